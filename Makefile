@@ -1,0 +1,38 @@
+# The two commands of the README: `make demo` and `make test` (fresh Debian 12, as root).
+JOBS  ?= $(shell nproc)
+BUILD ?= build
+
+.PHONY: all deps test-deps build demo test test-asan bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+test-deps:
+	@scripts/install-deps.sh --test
+
+build: deps
+	@cmake -S . -B $(BUILD)/release -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF -DGLOVEBAKE_BENCH=OFF >/dev/null
+	@cmake --build $(BUILD)/release -j $(JOBS) --target glovebake
+
+demo: build
+	@$(BUILD)/release/cli/glovebake demo --output $(BUILD)/demo
+
+test: test-deps
+	@cmake -S . -B $(BUILD)/test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGLOVEBAKE_BENCH=OFF >/dev/null
+	@cmake --build $(BUILD)/test -j $(JOBS)
+	@cd $(BUILD)/test && ctest --output-on-failure -j $(JOBS)
+
+# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-asan: test-deps
+	@cmake -S . -B $(BUILD)/asan -DCMAKE_BUILD_TYPE=Debug -DGLOVEBAKE_SANITIZE=ON -DGLOVEBAKE_BENCH=OFF >/dev/null
+	@cmake --build $(BUILD)/asan -j $(JOBS)
+	@cd $(BUILD)/asan && ctest --output-on-failure -j $(JOBS)
+
+bench: deps
+	@cmake -S . -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF >/dev/null
+	@cmake --build $(BUILD)/bench -j $(JOBS)
+
+clean:
+	rm -rf $(BUILD)

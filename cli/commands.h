@@ -1,0 +1,19 @@
+#pragma once
+// The glovebake commands. Each reads its arguments, calls the libraries and prints; main maps
+// exceptions to exit codes.
+
+#include "cli/args.h"
+
+namespace glovebake::cli {
+
+struct Command {
+  const char* name;
+  const char* summary;  // one line for `glovebake --help`
+  const char* usage;    // full text for `glovebake NAME --help`
+  int (*run)(Args& args);
+};
+
+extern const Command kInspectCommand;
+extern const Command kConvertCommand;
+
+}  // namespace glovebake::cli

@@ -1,0 +1,45 @@
+#include <filesystem>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "importers/read_markers.h"
+#include "importers/write_markers.h"
+
+namespace glovebake::cli {
+namespace {
+
+int convert(Args& args) {
+  auto out = args.option("--output", "-o");
+  auto inputs = args.positionals();
+  args.finish();
+  if (inputs.size() != 1) throw UsageError("expected one input file");
+  if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
+  const std::filesystem::path in_path = inputs[0], out_path = *out;
+  const std::string ext = out_path.extension().string();
+  if (ext != ".trc" && ext != ".csv" && ext != ".TRC" && ext != ".CSV") {
+    throw UsageError("output must end in .trc or .csv, got '" + out_path.string() + "'");
+  }
+  std::error_code ec;
+  if (std::filesystem::equivalent(in_path, out_path, ec)) throw UsageError("output would overwrite the input");
+
+  const MarkerData data = read_markers(in_path);
+  write_markers(out_path, data);
+  std::size_t missing = 0;
+  for (const auto& p : data.positions_mm) missing += is_missing(p);
+  std::cout << "wrote " << out_path.string() << ": " << data.frame_count() << " frames, " << data.marker_count()
+            << " markers, " << missing << " missing samples, millimetres";
+  if (data.source_units != "mm") std::cout << " (converted from " << data.source_units << ")";
+  std::cout << "\n";
+  return 0;
+}
+
+}  // namespace
+
+const Command kConvertCommand = {
+    "convert", "convert marker files (C3D, TRC, CSV) to TRC or CSV",
+    "usage: glovebake convert MARKERS.(c3d|trc|csv) -o OUT.(trc|csv)\n\n"
+    "Writes every frame with labels kept; missing markers stay missing (empty cells).\n"
+    "Output is in millimetres whatever the input unit; the unit conversion is reported.\n",
+    convert};
+
+}  // namespace glovebake::cli

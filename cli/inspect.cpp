@@ -1,0 +1,300 @@
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "core/errors.h"
+#include "importers/check_mesh.h"
+#include "importers/read_glove_csv.h"
+#include "importers/read_hand.h"
+#include "importers/read_markers.h"
+#include "importers/read_mesh.h"
+
+namespace glovebake::cli {
+namespace {
+
+using nlohmann::ordered_json;
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+double median_step_s(const std::vector<double>& times) {
+  if (times.size() < 2) return 0.0;
+  std::vector<double> steps(times.size() - 1);
+  for (std::size_t i = 1; i < times.size(); ++i) steps[i - 1] = times[i] - times[i - 1];
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  return steps[steps.size() / 2];
+}
+
+/// A marker CSV has `<M>_x,<M>_y,<M>_z` columns or a `# units:` line; anything else is a glove CSV.
+bool is_marker_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("# units:", 0) == 0) return true;
+    if (line.empty() || line[0] == '#') continue;
+    return line.find("_x,") != std::string::npos && line.find("_y,") != std::string::npos;
+  }
+  return false;
+}
+
+ordered_json mesh_summary(const TriangleMesh& mesh) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;
+  for (const auto& p : mesh.positions_mm) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const MeshReport report = check_mesh(mesh);
+  return {{"vertices", report.vertices},
+          {"triangles", report.triangles},
+          {"bounds_min_mm", {lo.x(), lo.y(), lo.z()}},
+          {"bounds_max_mm", {hi.x(), hi.y(), hi.z()}},
+          {"normals", !mesh.normals.empty()},
+          {"uvs", !mesh.uvs.empty()},
+          {"colors", !mesh.colors.empty()},
+          {"closed", report.closed},
+          {"outward", report.outward},
+          {"self_intersecting", report.self_intersecting},
+          {"degenerate_triangles", report.degenerate_triangles},
+          {"volume_mm3", report.volume_mm3},
+          {"area_mm2", report.area_mm2},
+          {"findings", report.findings}};
+}
+
+ordered_json inspect_markers(const std::filesystem::path& path) {
+  const MarkerData data = read_markers(path);
+  ordered_json markers = ordered_json::array();
+  std::size_t missing_total = 0;
+  for (std::size_t m = 0; m < data.marker_count(); ++m) {
+    std::size_t missing = 0, longest_gap = 0, gap = 0;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+    for (std::size_t f = 0; f < data.frame_count(); ++f) {
+      const auto& p = data.at(f, m);
+      if (is_missing(p)) {
+        ++missing;
+        longest_gap = std::max(longest_gap, ++gap);
+        continue;
+      }
+      gap = 0;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    missing_total += missing;
+    ordered_json entry = {{"label", data.labels[m]}, {"missing_frames", missing}, {"longest_gap_frames", longest_gap}};
+    if (missing < data.frame_count()) {
+      entry["min_mm"] = {lo.x(), lo.y(), lo.z()};
+      entry["max_mm"] = {hi.x(), hi.y(), hi.z()};
+    }
+    markers.push_back(entry);
+  }
+  return {{"kind", "markers"},
+          {"file", path.string()},
+          {"frames", data.frame_count()},
+          {"markers", data.marker_count()},
+          {"rate_hz", data.rate_hz},
+          {"first_frame", data.first_frame},
+          {"duration_s", data.frame_count() ? data.times_s.back() - data.times_s.front() : 0.0},
+          {"source_units", data.source_units},
+          {"missing_samples", missing_total},
+          {"per_marker", markers}};
+}
+
+ordered_json inspect_glove(const std::filesystem::path& path) {
+  const GloveTake take = read_glove_csv(path);
+  ordered_json sensors = ordered_json::array();
+  for (std::size_t s = 0; s < take.sensor_count(); ++s) {
+    auto column = take.channel(s);
+    double lo = INFINITY, hi = -INFINITY;
+    std::size_t dropouts = 0;
+    for (double v : column) {
+      if (std::isnan(v)) {
+        ++dropouts;
+        continue;
+      }
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    ordered_json entry = {{"name", take.sensors[s]}, {"dropouts", dropouts}};
+    if (dropouts < column.size()) entry["min"] = lo, entry["max"] = hi;
+    sensors.push_back(entry);
+  }
+  std::size_t repeats = 0;
+  for (std::size_t f = 1; f < take.frame_count(); ++f) repeats += take.times_s[f] == take.times_s[f - 1];
+  const double step = median_step_s(take.times_s);
+  return {{"kind", "glove take"},
+          {"file", path.string()},
+          {"frames", take.frame_count()},
+          {"sensors", take.sensor_count()},
+          {"rate_hz", step > 0 ? 1.0 / step : 0.0},
+          {"duration_s", take.times_s.back() - take.times_s.front()},
+          {"repeated_timestamps", repeats},
+          {"per_sensor", sensors}};
+}
+
+ordered_json inspect_hand(const std::filesystem::path& path) {
+  const HandRig rig = read_hand(path);
+  ordered_json segments = ordered_json::array();
+  for (const Segment& s : rig.segments) {
+    ordered_json entry = {{"name", s.name},
+                          {"parent", s.parent < 0 ? ordered_json() : ordered_json(rig.segments[s.parent].name)},
+                          {"sensor", s.sensor < 0 ? ordered_json() : ordered_json(rig.sensors[s.sensor])},
+                          {"markers", s.markers.size()}};
+    if (!s.mesh_path.empty()) {
+      entry["mesh"] = s.mesh_path;
+      entry["mesh_check"] = mesh_summary(read_mesh(s.mesh_path, rig.mesh_units_to_mm));
+    }
+    segments.push_back(entry);
+  }
+  return {{"kind", "hand rig"},     {"file", path.string()},          {"name", rig.name},
+          {"sensors", rig.sensors}, {"markers", rig.marker_names.size()}, {"segments", segments}};
+}
+
+ordered_json inspect_examples(const std::filesystem::path& path) {
+  // The manifest names its hand; read that first (errors point at whichever file is wrong).
+  std::filesystem::path hand_path;
+  {
+    std::ifstream in(path);
+    auto root = nlohmann::json::parse(in, nullptr, false);
+    if (root.is_object() && root.contains("hand") && root["hand"].is_string()) {
+      hand_path = path.parent_path() / root["hand"].get<std::string>();
+    }
+  }
+  if (hand_path.empty()) throw InputError(path.string(), "/hand", "missing \"hand\"");
+  const HandRig rig = read_hand(hand_path);
+  const ExampleSet set = read_examples(path, rig);
+  ordered_json examples = ordered_json::array();
+  for (const auto& e : set.examples) {
+    std::size_t missing = 0;
+    for (const auto& p : e.markers_mm) missing += is_missing(p);
+    examples.push_back({{"name", e.name}, {"phi", e.phi}, {"missing_markers", missing}});
+  }
+  return {{"kind", "posture examples"}, {"file", path.string()}, {"hand", set.hand_path.string()},
+          {"examples", examples}};
+}
+
+ordered_json inspect_mesh(const std::filesystem::path& path) {
+  ordered_json j = {{"kind", "mesh"}, {"file", path.string()}, {"units", "as stored (assumed mm)"}};
+  j.update(mesh_summary(read_mesh(path, 1.0)));
+  return j;
+}
+
+ordered_json inspect(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string(), "", "no such file");
+  const std::string ext = lower_extension(path);
+  if (ext == ".json") {
+    const std::string format = json_format(path);
+    if (format == "glovebake-hand/1") return inspect_hand(path);
+    if (format == "glovebake-examples/1") return inspect_examples(path);
+    throw InputError(path.string(), "/format", "unknown format \"" + format + "\"");
+  }
+  if (ext == ".trc" || ext == ".c3d") return inspect_markers(path);
+  if (ext == ".csv") return is_marker_csv(path) ? inspect_markers(path) : inspect_glove(path);
+  if (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") return inspect_mesh(path);
+  throw InputError(path.string(), "", "unknown file type '" + ext +
+                                          "' (expected .json, .trc, .c3d, .csv, .ply, .obj, .stl, .off)");
+}
+
+std::string number(double v) {
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+void print_text(const ordered_json& j, std::ostream& out) {
+  const std::string kind = j["kind"];
+  out << j["file"].get<std::string>() << ": " << kind << "\n";
+  if (kind == "markers") {
+    out << "  " << j["markers"] << " markers, " << j["frames"] << " frames at " << number(j["rate_hz"]) << " Hz ("
+        << number(j["duration_s"]) << " s), units " << j["source_units"].get<std::string>()
+        << " (shown in mm), " << j["missing_samples"] << " missing samples\n";
+    for (const auto& m : j["per_marker"]) {
+      out << "  " << std::left << std::setw(24) << m["label"].get<std::string>();
+      if (m.contains("min_mm")) {
+        out << " x " << number(m["min_mm"][0]) << ".." << number(m["max_mm"][0]) << "  y " << number(m["min_mm"][1])
+            << ".." << number(m["max_mm"][1]) << "  z " << number(m["min_mm"][2]) << ".." << number(m["max_mm"][2]);
+      }
+      if (m["missing_frames"].get<std::size_t>()) {
+        out << "  missing " << m["missing_frames"] << " (longest gap " << m["longest_gap_frames"] << ")";
+      }
+      out << "\n";
+    }
+  } else if (kind == "glove take") {
+    out << "  " << j["sensors"] << " sensors, " << j["frames"] << " frames at " << number(j["rate_hz"]) << " Hz ("
+        << number(j["duration_s"]) << " s), " << j["repeated_timestamps"] << " repeated timestamps\n";
+    for (const auto& s : j["per_sensor"]) {
+      out << "  " << std::left << std::setw(20) << s["name"].get<std::string>();
+      if (s.contains("min")) out << " " << number(s["min"]) << ".." << number(s["max"]);
+      if (s["dropouts"].get<std::size_t>()) out << "  dropouts " << s["dropouts"];
+      out << "\n";
+    }
+  } else if (kind == "hand rig") {
+    out << "  \"" << j["name"].get<std::string>() << "\": " << j["segments"].size() << " segments, " << j["markers"]
+        << " markers, " << j["sensors"].size() << " sensors\n";
+    for (const auto& s : j["segments"]) {
+      out << "  " << std::left << std::setw(14) << s["name"].get<std::string>() << " parent "
+          << std::setw(12) << (s["parent"].is_null() ? "-" : s["parent"].get<std::string>()) << " sensor "
+          << std::setw(18) << (s["sensor"].is_null() ? "-" : s["sensor"].get<std::string>());
+      if (s.contains("mesh_check")) {
+        const auto& m = s["mesh_check"];
+        out << " mesh " << m["triangles"] << " triangles" << (m["closed"].get<bool>() ? ", closed" : ", OPEN");
+        for (const auto& f : m["findings"]) out << "; " << f.get<std::string>();
+      }
+      out << "\n";
+    }
+  } else if (kind == "posture examples") {
+    out << "  " << j["examples"].size() << " examples for " << j["hand"].get<std::string>() << "\n";
+    for (const auto& e : j["examples"]) {
+      out << "  " << std::left << std::setw(24) << e["name"].get<std::string>();
+      if (e["missing_markers"].get<std::size_t>()) out << " missing markers " << e["missing_markers"];
+      out << "\n";
+    }
+  } else if (kind == "mesh") {
+    out << "  " << j["vertices"] << " vertices, " << j["triangles"] << " triangles, bounds ["
+        << number(j["bounds_min_mm"][0]) << ", " << number(j["bounds_min_mm"][1]) << ", "
+        << number(j["bounds_min_mm"][2]) << "] .. [" << number(j["bounds_max_mm"][0]) << ", "
+        << number(j["bounds_max_mm"][1]) << ", " << number(j["bounds_max_mm"][2]) << "]\n"
+        << "  " << (j["closed"].get<bool>() ? "closed" : "open") << ", "
+        << (j["outward"].get<bool>() ? "outward" : "not outward") << ", volume " << number(j["volume_mm3"])
+        << ", area " << number(j["area_mm2"]) << "\n";
+    for (const auto& f : j["findings"]) out << "  finding: " << f.get<std::string>() << "\n";
+  }
+}
+
+int run_inspect(Args& args) {
+  const bool as_json = args.flag("--json");
+  auto files = args.positionals();
+  args.finish();
+  if (files.empty()) throw UsageError("expected at least one file");
+  ordered_json all = ordered_json::array();
+  for (const auto& file : files) {
+    ordered_json j = inspect(file);
+    if (as_json) {
+      all.push_back(std::move(j));
+    } else {
+      print_text(j, std::cout);
+    }
+  }
+  if (as_json) std::cout << (all.size() == 1 ? all[0] : all).dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+const Command kInspectCommand = {
+    "inspect", "summarise any input: rig, examples, markers, glove CSV, mesh",
+    "usage: glovebake inspect FILE... [--json]\n\n"
+    "Summarises each file by its kind: hand rig or examples (.json), markers (.trc, .c3d, .csv\n"
+    "with <M>_x columns), glove take (.csv with a time column), mesh (.ply, .obj, .stl, .off):\n"
+    "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks.\n"
+    "  --json   print one JSON object per file (an array for several files)\n",
+    run_inspect};
+
+}  // namespace glovebake::cli

@@ -1,0 +1,89 @@
+// glovebake: bake data-glove takes into glTF animation of a measured hand.
+
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "core/errors.h"
+
+namespace glovebake::cli {
+namespace {
+
+// Exit codes: distinct per failure kind so scripts can tell them apart.
+constexpr int kExitUsage = 2;
+constexpr int kExitInput = 3;
+constexpr int kExitOutput = 4;
+constexpr int kExitInternal = 70;
+
+const Command* const kCommands[] = {
+    &kInspectCommand,
+    &kConvertCommand,
+};
+
+void print_overview(std::ostream& out) {
+  out << "glovebake: bake data-glove takes into glTF animation of a measured hand\n\n"
+         "usage: glovebake <command> [arguments]   (glovebake <command> --help for details)\n\n"
+         "commands:\n";
+  for (const Command* c : kCommands) {
+    out << "  " << c->name << std::string(12 - std::strlen(c->name), ' ') << c->summary << "\n";
+  }
+  out << "\nexit codes: 0 ok, " << kExitUsage << " usage, " << kExitInput << " bad input, " << kExitOutput
+      << " cannot write output, " << kExitInternal << " internal error\n";
+}
+
+int run(std::span<char*> argv) {
+  if (argv.size() < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    print_overview(std::cout);
+    return argv.size() < 2 ? kExitUsage : 0;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::cout << "glovebake 0.1.0\n";
+    return 0;
+  }
+  const Command* command = nullptr;
+  for (const Command* c : kCommands) {
+    if (argv[1] == std::string(c->name)) command = c;
+  }
+  if (!command) {
+    std::cerr << "glovebake: unknown command '" << argv[1] << "'\n\n";
+    print_overview(std::cerr);
+    return kExitUsage;
+  }
+  Args args(std::vector<std::string>(argv.begin() + 2, argv.end()));
+  if (args.wants_help()) {
+    std::cout << command->usage;
+    return 0;
+  }
+  try {
+    return command->run(args);
+  } catch (const UsageError& e) {
+    std::cerr << "glovebake " << command->name << ": " << e.what() << "\n\n" << command->usage;
+    return kExitUsage;
+  }
+}
+
+}  // namespace
+}  // namespace glovebake::cli
+
+int main(int argc, char** argv) {
+  using namespace glovebake;
+  try {
+    return cli::run(std::span<char*>(argv, static_cast<std::size_t>(argc)));
+  } catch (const InputError& e) {
+    std::cerr << "glovebake: " << e.what() << "\n";
+    return cli::kExitInput;
+  } catch (const OutputError& e) {
+    std::cerr << "glovebake: " << e.what() << "\n";
+    return cli::kExitOutput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "glovebake: " << e.what() << "\n";
+    return cli::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "glovebake: internal error: " << e.what() << "\n";
+    return cli::kExitInternal;
+  }
+}

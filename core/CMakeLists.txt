@@ -1,0 +1,11 @@
+# Plain data types shared by every stage: rig, markers, glove takes, examples, meshes, errors.
+add_library(glovebake_core STATIC
+  atomic_file.cpp
+  errors.cpp
+  hand.cpp
+  markers.cpp
+)
+add_library(glovebake::core ALIAS glovebake_core)
+target_include_directories(glovebake_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(glovebake_core PUBLIC Eigen3::Eigen)
+glovebake_defaults(glovebake_core)

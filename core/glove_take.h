@@ -1,0 +1,31 @@
+#pragma once
+// Glove samples: raw sensor values over time.
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace glovebake {
+
+/// Structure of arrays: one contiguous column per sensor. NaN is a dropout.
+struct GloveTake {
+  std::string name;                  // usually the file stem
+  std::vector<std::string> sensors;  // column names, in the order of `values` columns
+  std::vector<double> times_s;       // non-decreasing (repeats allowed; animation resamples)
+  std::vector<double> values;        // [sensor * frame_count() + frame], raw glove units
+
+  std::size_t frame_count() const { return times_s.size(); }
+  std::size_t sensor_count() const { return sensors.size(); }
+  std::span<const double> channel(std::size_t sensor) const {
+    return {values.data() + sensor * frame_count(), frame_count()};
+  }
+  std::span<double> channel(std::size_t sensor) {
+    return {values.data() + sensor * frame_count(), frame_count()};
+  }
+  double at(std::size_t frame, std::size_t sensor) const {
+    return values[sensor * frame_count() + frame];
+  }
+};
+
+}  // namespace glovebake

@@ -1,0 +1,41 @@
+#pragma once
+// Marker trajectories as read from TRC, CSV or C3D, converted to millimetres.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace glovebake {
+
+inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
+
+struct MarkerData {
+  std::vector<std::string> labels;
+  double rate_hz = 0.0;                       // 0 when the source states none (single frame)
+  int first_frame = 1;                        // frame number of frame 0 in the source
+  std::vector<double> times_s;                // one per frame
+  std::vector<Eigen::Vector3d> positions_mm;  // frame-major: [frame * labels.size() + marker]
+                                              // a missing sample has all three coordinates NaN
+  std::string source_units = "mm";            // the unit the file stated ("mm", "m", "cm", ...)
+
+  std::size_t frame_count() const { return times_s.size(); }
+  std::size_t marker_count() const { return labels.size(); }
+  const Eigen::Vector3d& at(std::size_t frame, std::size_t marker) const {
+    return positions_mm[frame * labels.size() + marker];
+  }
+  Eigen::Vector3d& at(std::size_t frame, std::size_t marker) {
+    return positions_mm[frame * labels.size() + marker];
+  }
+  int find(std::string_view label) const;
+};
+
+inline bool is_missing(const Eigen::Vector3d& p) { return !p.allFinite(); }
+
+/// Per marker, the mean position over the frames where it is present (kMissing if never).
+/// A static capture reduces to one pose this way.
+std::vector<Eigen::Vector3d> mean_positions(const MarkerData& data);
+
+}  // namespace glovebake

@@ -1,0 +1,64 @@
+#include "exporter/estimate_pivots.h"
+
+#include <Eigen/Cholesky>
+#include <cassert>
+#include <cstddef>
+
+namespace glovebake {
+namespace {
+
+constexpr double kRegularisationPerFrame = 1e-4;
+
+Eigen::Vector3d marker_centroid_mm(const HandRig& rig, const Segment& segment) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (int m : segment.markers) {
+    const Eigen::Vector3d& p = rig.reference_mm[static_cast<std::size_t>(m)];
+    if (!p.allFinite()) continue;
+    sum += p;
+    ++count;
+  }
+  return count ? Eigen::Vector3d(sum / count) : Eigen::Vector3d::Zero();
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
+                                                std::span<const PoseTrack> takes,
+                                                double max_offset_mm) {
+  std::vector<Eigen::Vector3d> pivots(rig.segments.size());
+  for (std::size_t s = 0; s < rig.segments.size(); ++s) {
+    const Segment& segment = rig.segments[s];
+    const Eigen::Vector3d c = marker_centroid_mm(rig, segment);
+    pivots[s] = c;
+    if (segment.parent < 0) continue;
+    const auto parent = static_cast<std::size_t>(segment.parent);
+
+    // Normal equations of Σ_f |A_f x + b_f|² + λ|x − c|², A_f = R_c − R_p, b_f = t_c − t_p.
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    std::size_t frames = 0;
+    for (const PoseTrack& take : takes) {
+      assert(take.segment_count == rig.segments.size());
+      for (std::size_t f = 0; f < take.frame_count(); ++f) {
+        const RigidMotion& child = take.at(f, s);
+        const RigidMotion& up = take.at(f, parent);
+        const Eigen::Matrix3d a = child.rotation.toRotationMatrix() - up.rotation.toRotationMatrix();
+        const Eigen::Vector3d b = child.translation_mm - up.translation_mm;
+        if (!a.allFinite() || !b.allFinite()) continue;
+        normal += a.transpose() * a;
+        rhs -= a.transpose() * b;
+        ++frames;
+      }
+    }
+    if (frames == 0) continue;
+    const double lambda = kRegularisationPerFrame * static_cast<double>(frames);
+    normal += lambda * Eigen::Matrix3d::Identity();
+    rhs += lambda * c;
+    const Eigen::Vector3d x = normal.ldlt().solve(rhs);
+    if (x.allFinite() && (x - c).norm() <= max_offset_mm) pivots[s] = x;
+  }
+  return pivots;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,362 @@
+#include "exporter/read_gltf_motion.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <tiny_gltf.h>
+#pragma GCC diagnostic pop
+
+#include "core/errors.h"
+
+namespace glovebake {
+namespace {
+
+struct Trs {
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  bool has_matrix = false;
+  Eigen::Matrix4d matrix = Eigen::Matrix4d::Identity();
+
+  Eigen::Matrix4d to_matrix() const {
+    if (has_matrix) return matrix;
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    m.topLeftCorner<3, 3>() = rotation.normalized().toRotationMatrix() * scale.asDiagonal();
+    m.topRightCorner<3, 1>() = translation;
+    return m;
+  }
+};
+
+// Images are not needed; skip decoding them.
+bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                  const unsigned char*, int, void*) {
+  return true;
+}
+
+class Reader {
+ public:
+  Reader(const tinygltf::Model& model, std::string source)
+      : model_(model), source_(std::move(source)) {}
+
+  // Accessor values as doubles, `components` per element (normalised integers mapped to 0..1).
+  std::vector<double> values(int index, int& components) const {
+    if (index < 0 || static_cast<std::size_t>(index) >= model_.accessors.size()) {
+      fail("/accessors/" + std::to_string(index), "accessor does not exist");
+    }
+    const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+    const std::string place = "/accessors/" + std::to_string(index);
+    components = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
+    const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
+    if (components <= 0 || size <= 0) fail(place, "unknown type or component type");
+    std::vector<double> out(a.count * static_cast<std::size_t>(components), 0.0);
+    if (a.bufferView < 0) return out;  // all zeros (sparse accessors are not used by us)
+    if (static_cast<std::size_t>(a.bufferView) >= model_.bufferViews.size()) {
+      fail(place + "/bufferView", "buffer view does not exist");
+    }
+    const tinygltf::BufferView& v = model_.bufferViews[static_cast<std::size_t>(a.bufferView)];
+    if (v.buffer < 0 || static_cast<std::size_t>(v.buffer) >= model_.buffers.size()) {
+      fail("/bufferViews/" + std::to_string(a.bufferView), "buffer does not exist");
+    }
+    const std::vector<unsigned char>& data = model_.buffers[static_cast<std::size_t>(v.buffer)].data;
+    const std::size_t element = static_cast<std::size_t>(size * components);
+    const std::size_t stride = v.byteStride ? v.byteStride : element;
+    const std::size_t start = v.byteOffset + a.byteOffset;
+    if (a.count > 0 && (start + stride * (a.count - 1) + element > data.size() ||
+                        stride * (a.count - 1) + element + a.byteOffset > v.byteLength)) {
+      fail(place, "accessor reaches past its buffer view");
+    }
+    for (std::size_t i = 0; i < a.count; ++i) {
+      const unsigned char* p = data.data() + start + i * stride;
+      for (int c = 0; c < components; ++c) {
+        out[i * components + c] = component(p + c * size, a.componentType, a.normalized);
+      }
+    }
+    return out;
+  }
+
+  [[noreturn]] void fail(const std::string& place, const std::string& what) const {
+    throw InputError(source_, place, what);
+  }
+
+ private:
+  static double component(const unsigned char* p, int type, bool normalized) {
+    auto get = [&](auto zero) {
+      decltype(zero) v;
+      std::memcpy(&v, p, sizeof v);
+      return v;
+    };
+    switch (type) {
+      case TINYGLTF_COMPONENT_TYPE_FLOAT: return get(0.0f);
+      case TINYGLTF_COMPONENT_TYPE_DOUBLE: return get(0.0);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+        const double v = get(std::uint8_t{});
+        return normalized ? v / 255.0 : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        const double v = get(std::int8_t{});
+        return normalized ? std::max(v / 127.0, -1.0) : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        const double v = get(std::uint16_t{});
+        return normalized ? v / 65535.0 : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        const double v = get(std::int16_t{});
+        return normalized ? std::max(v / 32767.0, -1.0) : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return get(std::uint32_t{});
+      case TINYGLTF_COMPONENT_TYPE_INT: return get(std::int32_t{});
+      default: return 0.0;
+    }
+  }
+
+  const tinygltf::Model& model_;
+  std::string source_;
+};
+
+struct Sampler {
+  std::vector<double> times;
+  std::vector<double> values;  // per key `width` values (×3 for CUBICSPLINE)
+  int width = 0;
+  std::string interpolation;
+};
+
+// Sampled value of one channel at time t (width 3 or 4).
+Eigen::VectorXd sample(const Sampler& s, double t) {
+  const int w = s.width;
+  const bool cubic = s.interpolation == "CUBICSPLINE";
+  auto value = [&](std::size_t k) {
+    return Eigen::Map<const Eigen::VectorXd>(s.values.data() + (cubic ? (3 * k + 1) * w : k * w), w);
+  };
+  const std::size_t n = s.times.size();
+  if (t <= s.times.front() || n == 1) return value(0);
+  if (t >= s.times.back()) return value(n - 1);
+  const std::size_t k1 = static_cast<std::size_t>(
+      std::upper_bound(s.times.begin(), s.times.end(), t) - s.times.begin());
+  const std::size_t k0 = k1 - 1;
+  const double dt = s.times[k1] - s.times[k0];
+  const double u = (t - s.times[k0]) / dt;
+  if (s.interpolation == "STEP") return value(k0);
+  if (cubic) {
+    const Eigen::Map<const Eigen::VectorXd> out0(s.values.data() + (3 * k0 + 2) * w, w);
+    const Eigen::Map<const Eigen::VectorXd> in1(s.values.data() + (3 * k1) * w, w);
+    const double u2 = u * u, u3 = u2 * u;
+    Eigen::VectorXd v = (2 * u3 - 3 * u2 + 1) * value(k0) + (u3 - 2 * u2 + u) * dt * out0 +
+                        (-2 * u3 + 3 * u2) * value(k1) + (u3 - u2) * dt * in1;
+    if (w == 4) v.normalize();
+    return v;
+  }
+  if (w == 4) {
+    const Eigen::Quaterniond a(value(k0)[3], value(k0)[0], value(k0)[1], value(k0)[2]);
+    const Eigen::Quaterniond b(value(k1)[3], value(k1)[0], value(k1)[1], value(k1)[2]);
+    const Eigen::Quaterniond q = a.normalized().slerp(u, b.normalized());
+    return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  }
+  return (1 - u) * value(k0) + u * value(k1);
+}
+
+std::vector<Eigen::Matrix4d> world_matrices(const std::vector<Trs>& local,
+                                            const std::vector<int>& parents,
+                                            const std::vector<int>& order) {
+  std::vector<Eigen::Matrix4d> world(local.size(), Eigen::Matrix4d::Identity());
+  for (int n : order) {
+    const auto i = static_cast<std::size_t>(n);
+    world[i] = parents[i] >= 0 ? Eigen::Matrix4d(world[static_cast<std::size_t>(parents[i])] *
+                                                 local[i].to_matrix())
+                               : local[i].to_matrix();
+  }
+  return world;
+}
+
+}  // namespace
+
+int GltfMotion::find_node(const std::string& name) const {
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+GltfMotion read_gltf_motion(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(ignore_image, nullptr);
+  std::string error, warning;
+  const std::string extension = path.extension().string();
+  const bool ok = (extension == ".glb" || extension == ".GLB")
+                      ? loader.LoadBinaryFromFile(&model, &error, &warning, source)
+                      : loader.LoadASCIIFromFile(&model, &error, &warning, source);
+  if (!ok) throw InputError(source, "byte 0", "not a readable glTF file: " + error);
+  const Reader reader(model, source);
+
+  GltfMotion out;
+  out.extensions_required = model.extensionsRequired;
+  const std::size_t count = model.nodes.size();
+  std::vector<int> parents(count, -1);
+  std::vector<Trs> rest(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const tinygltf::Node& node = model.nodes[i];
+    for (int child : node.children) {
+      if (child < 0 || static_cast<std::size_t>(child) >= count || parents[child] >= 0) {
+        reader.fail("/nodes/" + std::to_string(i) + "/children", "bad or shared child index");
+      }
+      parents[static_cast<std::size_t>(child)] = static_cast<int>(i);
+    }
+    Trs& trs = rest[i];
+    if (node.matrix.size() == 16) {
+      trs.has_matrix = true;
+      trs.matrix = Eigen::Map<const Eigen::Matrix4d>(node.matrix.data());  // column-major
+    }
+    if (node.translation.size() == 3) trs.translation = Eigen::Map<const Eigen::Vector3d>(node.translation.data());
+    if (node.rotation.size() == 4) {
+      trs.rotation = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1],
+                                        node.rotation[2]);
+    }
+    if (node.scale.size() == 3) trs.scale = Eigen::Map<const Eigen::Vector3d>(node.scale.data());
+  }
+  // Parents before children (breadth-first from the roots); a cycle leaves nodes unvisited.
+  std::vector<int> order;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (parents[i] < 0) order.push_back(static_cast<int>(i));
+  }
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    for (int child : model.nodes[static_cast<std::size_t>(order[k])].children) order.push_back(child);
+  }
+  if (order.size() != count) reader.fail("/nodes", "the node hierarchy has a cycle");
+
+  const std::vector<Eigen::Matrix4d> rest_world = world_matrices(rest, parents, order);
+  for (std::size_t i = 0; i < count; ++i) {
+    const tinygltf::Node& node = model.nodes[i];
+    GltfNodeInfo info;
+    info.name = node.name;
+    info.parent = parents[i];
+    info.rest_world = rest_world[i];
+    info.skin = node.skin;
+    if (node.mesh >= 0) {
+      if (static_cast<std::size_t>(node.mesh) >= model.meshes.size()) {
+        reader.fail("/nodes/" + std::to_string(i) + "/mesh", "mesh does not exist");
+      }
+      for (const tinygltf::Primitive& primitive : model.meshes[node.mesh].primitives) {
+        auto it = primitive.attributes.find("POSITION");
+        if (it == primitive.attributes.end()) continue;
+        int components = 0;
+        const std::vector<double> p = reader.values(it->second, components);
+        for (std::size_t v = 0; v + 2 < p.size(); v += 3) {
+          info.positions.emplace_back(static_cast<float>(p[v]), static_cast<float>(p[v + 1]),
+                                      static_cast<float>(p[v + 2]));
+        }
+        info.vertex_count += p.size() / 3;
+        const std::size_t indices =
+            primitive.indices >= 0
+                ? model.accessors.at(static_cast<std::size_t>(primitive.indices)).count
+                : p.size() / 3;
+        info.triangle_count += indices / 3;
+      }
+    }
+    out.nodes.push_back(std::move(info));
+  }
+
+  for (std::size_t s = 0; s < model.skins.size(); ++s) {
+    const tinygltf::Skin& skin = model.skins[s];
+    GltfSkinInfo info;
+    info.joints = skin.joints;
+    info.skeleton = skin.skeleton;
+    info.inverse_bind.assign(skin.joints.size(), Eigen::Matrix4d::Identity());
+    if (skin.inverseBindMatrices >= 0) {
+      int components = 0;
+      const std::vector<double> m = reader.values(skin.inverseBindMatrices, components);
+      if (components != 16 || m.size() != 16 * skin.joints.size()) {
+        reader.fail("/skins/" + std::to_string(s) + "/inverseBindMatrices",
+                    "needs one MAT4 per joint");
+      }
+      for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+        info.inverse_bind[j] = Eigen::Map<const Eigen::Matrix4d>(m.data() + 16 * j);
+      }
+    }
+    out.skins.push_back(std::move(info));
+  }
+
+  for (std::size_t a = 0; a < model.animations.size(); ++a) {
+    const tinygltf::Animation& animation = model.animations[a];
+    const std::string where = "/animations/" + std::to_string(a);
+    std::vector<Sampler> samplers;
+    for (std::size_t s = 0; s < animation.samplers.size(); ++s) {
+      const tinygltf::AnimationSampler& as = animation.samplers[s];
+      Sampler sampler;
+      int one = 0;
+      sampler.times = reader.values(as.input, one);
+      sampler.values = reader.values(as.output, sampler.width);
+      sampler.interpolation = as.interpolation.empty() ? "LINEAR" : as.interpolation;
+      const std::size_t per_key = sampler.interpolation == "CUBICSPLINE" ? 3 : 1;
+      if (one != 1 || sampler.times.empty() ||
+          sampler.values.size() != sampler.times.size() * per_key * sampler.width) {
+        reader.fail(where + "/samplers/" + std::to_string(s), "input and output counts differ");
+      }
+      if (!std::is_sorted(sampler.times.begin(), sampler.times.end())) {
+        reader.fail(where + "/samplers/" + std::to_string(s), "key times are not increasing");
+      }
+      samplers.push_back(std::move(sampler));
+    }
+    GltfAnimationSamples samples;
+    samples.name = animation.name;
+    for (const Sampler& s : samplers) {
+      samples.times_s.insert(samples.times_s.end(), s.times.begin(), s.times.end());
+    }
+    std::sort(samples.times_s.begin(), samples.times_s.end());
+    samples.times_s.erase(std::unique(samples.times_s.begin(), samples.times_s.end()),
+                          samples.times_s.end());
+    for (const tinygltf::AnimationChannel& c : animation.channels) {
+      GltfChannel channel;
+      channel.node = c.target_node;
+      channel.path = c.target_path;
+      if (c.sampler >= 0 && static_cast<std::size_t>(c.sampler) < samplers.size()) {
+        const Sampler& s = samplers[static_cast<std::size_t>(c.sampler)];
+        channel.interpolation = s.interpolation;
+        channel.times_s = s.times;
+        channel.values = s.values;
+        channel.width = s.width;
+      }
+      samples.channels.push_back(std::move(channel));
+    }
+    for (double t : samples.times_s) {
+      std::vector<Trs> local = rest;
+      for (std::size_t c = 0; c < animation.channels.size(); ++c) {
+        const tinygltf::AnimationChannel& channel = animation.channels[c];
+        if (channel.target_node < 0 || static_cast<std::size_t>(channel.target_node) >= count ||
+            channel.sampler < 0 || static_cast<std::size_t>(channel.sampler) >= samplers.size()) {
+          reader.fail(where + "/channels/" + std::to_string(c), "bad node or sampler index");
+        }
+        Trs& trs = local[static_cast<std::size_t>(channel.target_node)];
+        const Sampler& sampler = samplers[static_cast<std::size_t>(channel.sampler)];
+        const std::string& p = channel.target_path;
+        const int expected = p == "rotation" ? 4 : 3;
+        if ((p == "translation" || p == "rotation" || p == "scale") && sampler.width != expected) {
+          reader.fail(where + "/channels/" + std::to_string(c), "output type does not fit " + p);
+        }
+        if (p == "translation") {
+          trs.translation = sample(sampler, t);
+        } else if (p == "rotation") {
+          const Eigen::VectorXd q = sample(sampler, t);
+          trs.rotation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
+        } else if (p == "scale") {
+          trs.scale = sample(sampler, t);
+        } else {
+          continue;  // morph weights
+        }
+        trs.has_matrix = false;  // an animated node has TRS (the spec forbids matrix + animation)
+      }
+      const std::vector<Eigen::Matrix4d> world = world_matrices(local, parents, order);
+      samples.world.insert(samples.world.end(), world.begin(), world.end());
+    }
+    out.animations.push_back(std::move(samples));
+  }
+  return out;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,788 @@
+#include "exporter/write_gltf.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <tiny_gltf.h>
+#pragma GCC diagnostic pop
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "exporter/draco_mesh.h"
+#include "exporter/estimate_pivots.h"
+#include "exporter/png_bytes.h"
+
+namespace glovebake {
+namespace {
+
+using detail::PrimitiveStreams;
+
+constexpr double kMmToM = 0.001;
+constexpr int kArrayBuffer = TINYGLTF_TARGET_ARRAY_BUFFER;
+constexpr int kElementArrayBuffer = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+// A motion's quaternion may be this far from unit length before it is an error (then normalised).
+constexpr double kUnitQuaternionTolerance = 1e-6;
+// A channel is "constant" when every key is this close to the first (metres / quaternion units).
+constexpr double kConstantTolerance = 1e-9;
+constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
+
+Eigen::Matrix3d axis_rotation(GltfOptions::UpAxis rig_up) {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  if (rig_up == GltfOptions::UpAxis::z_up) {
+    r << 1, 0, 0,   // glTF x =  X
+        0, 0, 1,    // glTF y =  Z
+        0, -1, 0;   // glTF z = -Y
+  }
+  return r;
+}
+
+std::string take_source(const PoseTrack& take) { return "take '" + take.name + "'"; }
+
+std::string mesh_source(const HandRig& rig, std::size_t segment) {
+  const Segment& s = rig.segments[segment];
+  return s.mesh_path.empty() ? "mesh of segment '" + s.name + "'" : s.mesh_path;
+}
+
+// Appends bytes to the one binary buffer; returns the bufferView index.
+class BufferWriter {
+ public:
+  explicit BufferWriter(tinygltf::Model& model) : model_(model) {
+    model_.buffers.emplace_back();
+  }
+
+  int add_view(const void* data, std::size_t size, int target) {
+    std::vector<unsigned char>& bin = model_.buffers[0].data;
+    while (bin.size() % 4 != 0) bin.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = bin.size();
+    view.byteLength = size;
+    view.target = target;
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    bin.insert(bin.end(), bytes, bytes + size);
+    model_.bufferViews.push_back(view);
+    return static_cast<int>(model_.bufferViews.size() - 1);
+  }
+
+  int add_accessor(int view, int component_type, int type, std::size_t count,
+                   std::vector<double> min = {}, std::vector<double> max = {}) {
+    tinygltf::Accessor accessor;
+    accessor.bufferView = view;
+    accessor.componentType = component_type;
+    accessor.type = type;
+    accessor.count = count;
+    accessor.minValues = std::move(min);
+    accessor.maxValues = std::move(max);
+    model_.accessors.push_back(accessor);
+    return static_cast<int>(model_.accessors.size() - 1);
+  }
+
+  // Float vectors (Eigen fixed-size, float) as VEC2/3/4; min/max when asked.
+  template <typename Vec>
+  int add_floats(const std::vector<Vec>& values, int type, int target, bool bounds) {
+    constexpr int n = Vec::RowsAtCompileTime;
+    std::vector<float> flat;
+    flat.reserve(values.size() * n);
+    Vec lo = Vec::Constant(std::numeric_limits<float>::infinity());
+    Vec hi = Vec::Constant(-std::numeric_limits<float>::infinity());
+    for (const Vec& v : values) {
+      for (int c = 0; c < n; ++c) flat.push_back(v[c]);
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    const int view = add_view(flat.data(), flat.size() * sizeof(float), target);
+    std::vector<double> min, max;
+    if (bounds) {
+      for (int c = 0; c < n; ++c) {
+        min.push_back(lo[c]);
+        max.push_back(hi[c]);
+      }
+    }
+    return add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, type, values.size(), min, max);
+  }
+
+ private:
+  tinygltf::Model& model_;
+};
+
+struct CheckedTake {
+  const PoseTrack* take = nullptr;
+  std::vector<RigidMotion> motions;  // normalised rotations
+};
+
+CheckedTake check_take(const PoseTrack& take, std::size_t segment_count) {
+  assert(take.segment_count == segment_count);
+  assert(take.motions.size() == take.frame_count() * take.segment_count);
+  if (!std::isfinite(take.fps) || take.fps <= 0.0) {
+    throw InputError(take_source(take), "fps", "frame rate must be positive, is " +
+                                                   std::to_string(take.fps));
+  }
+  CheckedTake out{&take, take.motions};
+  for (std::size_t f = 0; f < take.frame_count(); ++f) {
+    for (std::size_t s = 0; s < segment_count; ++s) {
+      RigidMotion& m = out.motions[f * segment_count + s];
+      const std::string place = "frame " + std::to_string(f);
+      if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
+        throw InputError(take_source(take), place,
+                         "segment " + std::to_string(s) + " has a non-finite motion");
+      }
+      const double norm = m.rotation.norm();
+      if (std::abs(norm - 1.0) > kUnitQuaternionTolerance) {
+        throw InputError(take_source(take), place,
+                         "segment " + std::to_string(s) + " rotation is not a unit quaternion "
+                         "(norm " + std::to_string(norm) + ")");
+      }
+      m.rotation.normalize();
+    }
+  }
+  // Key times must stay strictly increasing once rounded to float.
+  float previous = -std::numeric_limits<float>::infinity();
+  for (std::size_t f = 0; f < take.frame_count(); ++f) {
+    const auto t = static_cast<float>(static_cast<double>(f) / take.fps);
+    if (!(t > previous) || !std::isfinite(t)) {
+      throw InputError(take_source(take), "frame " + std::to_string(f),
+                       "key time is not distinct from the previous one in float seconds "
+                       "(fps " + std::to_string(take.fps) + " too high for the take length)");
+    }
+    previous = t;
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3f> area_weighted_normals(const TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3d> sum(mesh.vertex_count(), Eigen::Vector3d::Zero());
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.positions_mm[t[0]].cast<double>();
+    const Eigen::Vector3d b = mesh.positions_mm[t[1]].cast<double>();
+    const Eigen::Vector3d c = mesh.positions_mm[t[2]].cast<double>();
+    const Eigen::Vector3d n = (b - a).cross(c - a);  // length = 2 × area
+    for (std::uint32_t i : t) sum[i] += n;
+  }
+  std::vector<Eigen::Vector3f> normals(sum.size());
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    const double len = sum[i].norm();
+    // A vertex on no non-degenerate triangle still needs a unit normal; any will do.
+    normals[i] = len > 0.0 ? Eigen::Vector3f((sum[i] / len).cast<float>())
+                           : Eigen::Vector3f::UnitZ();
+  }
+  return normals;
+}
+
+// Validates one segment mesh and converts it to glTF units/axes, relative to `origin_m`.
+PrimitiveStreams convert_mesh(const HandRig& rig, std::size_t segment, const TriangleMesh& mesh,
+                              const Eigen::Matrix3d& axes, const Eigen::Vector3d& origin_m,
+                              std::vector<std::string>& warnings) {
+  const std::string source = mesh_source(rig, segment);
+  const std::size_t n = mesh.vertex_count();
+  auto check_count = [&](std::size_t count, const char* what) {
+    if (count != 0 && count != n) {
+      throw InputError(source, "vertex 0", std::string(what) + " count " +
+                                               std::to_string(count) + " differs from the " +
+                                               std::to_string(n) + " vertices");
+    }
+  };
+  check_count(mesh.normals.size(), "normal");
+  check_count(mesh.uvs.size(), "UV");
+  check_count(mesh.colors.size(), "colour");
+  if (n > std::numeric_limits<std::uint32_t>::max() - 1) {
+    throw InputError(source, "vertex 0", "too many vertices for 32-bit indices");
+  }
+
+  PrimitiveStreams out;
+  out.positions.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = mesh.positions_mm[i];
+    if (!p.allFinite()) {
+      throw InputError(source, "vertex " + std::to_string(i), "non-finite position");
+    }
+    out.positions[i] = (kMmToM * (axes * p.cast<double>()) - origin_m).cast<float>();
+  }
+  out.triangles.reserve(mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (std::uint32_t i : mesh.triangles[t]) {
+      if (i >= n) {
+        throw InputError(source, "triangle " + std::to_string(t),
+                         "vertex index " + std::to_string(i) + " out of range (" +
+                             std::to_string(n) + " vertices)");
+      }
+    }
+    out.triangles.push_back(mesh.triangles[t]);
+  }
+
+  bool usable_normals = !mesh.normals.empty();
+  for (const Eigen::Vector3f& v : mesh.normals) {
+    if (!v.allFinite() || v.norm() < 1e-6f) {
+      usable_normals = false;
+      break;
+    }
+  }
+  if (!mesh.normals.empty() && !usable_normals) {
+    warnings.push_back(source + ": some vertex normals are zero or non-finite; recomputed all");
+  }
+  const std::vector<Eigen::Vector3f> normals =
+      usable_normals ? mesh.normals : area_weighted_normals(mesh);
+  out.normals.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.normals[i] = (axes * normals[i].cast<double>()).normalized().cast<float>();
+  }
+
+  out.uvs.reserve(mesh.uvs.size());
+  for (std::size_t i = 0; i < mesh.uvs.size(); ++i) {
+    const Eigen::Vector2f& uv = mesh.uvs[i];
+    if (!uv.allFinite()) throw InputError(source, "vertex " + std::to_string(i), "non-finite UV");
+    out.uvs.emplace_back(uv.x(), 1.0f - uv.y());  // glTF's UV origin is top-left
+  }
+  bool clamped = false;
+  out.colors.reserve(mesh.colors.size());
+  for (std::size_t i = 0; i < mesh.colors.size(); ++i) {
+    const Eigen::Vector4f& c = mesh.colors[i];
+    if (!c.allFinite()) {
+      throw InputError(source, "vertex " + std::to_string(i), "non-finite colour");
+    }
+    const Eigen::Vector4f k = c.cwiseMax(0.0f).cwiseMin(1.0f);
+    clamped = clamped || k != c;
+    out.colors.push_back(k);
+  }
+  if (clamped) warnings.push_back(source + ": vertex colours outside 0..1 were clamped");
+  return out;
+}
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "byte 0", "cannot open texture image");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Embeds a texture image; returns the glTF texture index.
+int add_texture(tinygltf::Model& model, BufferWriter& writer, const std::string& path) {
+  std::vector<std::uint8_t> bytes = read_bytes(path);
+  std::string mime;
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) {
+    mime = "image/png";
+  } else if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) {
+    mime = "image/jpeg";
+  } else {
+    std::vector<std::uint8_t> png;
+    if (!detail::reencode_as_png(bytes, png)) {
+      throw InputError(path, "byte 0", "not an image format glovebake can read");
+    }
+    bytes = std::move(png);
+    mime = "image/png";
+  }
+  tinygltf::Image image;
+  image.name = std::filesystem::path(path).stem().string();
+  image.mimeType = mime;
+  image.bufferView = writer.add_view(bytes.data(), bytes.size(), 0);
+  model.images.push_back(image);
+
+  if (model.samplers.empty()) {
+    tinygltf::Sampler sampler;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
+    model.samplers.push_back(sampler);
+  }
+  tinygltf::Texture texture;
+  texture.source = static_cast<int>(model.images.size() - 1);
+  texture.sampler = 0;
+  model.textures.push_back(texture);
+  return static_cast<int>(model.textures.size() - 1);
+}
+
+// Materials are created on first use: the plain skin tone, a white one that shows vertex
+// colours, and one per texture.
+class Materials {
+ public:
+  Materials(tinygltf::Model& model, BufferWriter& writer, const GltfOptions& options)
+      : model_(model), writer_(writer), options_(options) {}
+
+  int for_mesh(const TriangleMesh& mesh, bool has_uvs, const std::string& source,
+               std::vector<std::string>& warnings) {
+    if (!mesh.texture_path.empty()) {
+      if (has_uvs) return textured(mesh.texture_path);
+      warnings.push_back(source + ": has a texture but no UVs; texture not used");
+    }
+    if (!mesh.colors.empty()) {
+      if (vertex_colour_ < 0) vertex_colour_ = add("vertex colour", Eigen::Vector4f::Ones(), -1);
+      return vertex_colour_;
+    }
+    if (skin_ < 0) skin_ = add("skin", options_.skin_color, -1);
+    return skin_;
+  }
+
+ private:
+  int textured(const std::string& path) {
+    auto it = textured_.find(path);
+    if (it != textured_.end()) return it->second;
+    const int texture = add_texture(model_, writer_, path);
+    const int material = add(std::filesystem::path(path).stem().string(),
+                             Eigen::Vector4f::Ones(), texture);
+    textured_.emplace(path, material);
+    return material;
+  }
+
+  int add(const std::string& name, const Eigen::Vector4f& color, int texture) {
+    tinygltf::Material material;
+    material.name = name;
+    material.pbrMetallicRoughness.baseColorFactor = {color[0], color[1], color[2], color[3]};
+    material.pbrMetallicRoughness.metallicFactor = 0.0;
+    material.pbrMetallicRoughness.roughnessFactor = 0.6;
+    material.pbrMetallicRoughness.baseColorTexture.index = texture;
+    model_.materials.push_back(material);
+    return static_cast<int>(model_.materials.size() - 1);
+  }
+
+  tinygltf::Model& model_;
+  BufferWriter& writer_;
+  const GltfOptions& options_;
+  int skin_ = -1;
+  int vertex_colour_ = -1;
+  std::map<std::string, int> textured_;
+};
+
+tinygltf::Primitive plain_primitive(BufferWriter& writer, const PrimitiveStreams& s,
+                                    bool joints_16bit) {
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  primitive.attributes["POSITION"] =
+      writer.add_floats(s.positions, TINYGLTF_TYPE_VEC3, kArrayBuffer, true);
+  primitive.attributes["NORMAL"] =
+      writer.add_floats(s.normals, TINYGLTF_TYPE_VEC3, kArrayBuffer, false);
+  if (!s.uvs.empty()) {
+    primitive.attributes["TEXCOORD_0"] =
+        writer.add_floats(s.uvs, TINYGLTF_TYPE_VEC2, kArrayBuffer, false);
+  }
+  if (!s.colors.empty()) {
+    primitive.attributes["COLOR_0"] =
+        writer.add_floats(s.colors, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
+  }
+  if (!s.joints.empty()) {
+    int view;
+    if (joints_16bit) {
+      view = writer.add_view(s.joints.data(), s.joints.size() * 8, kArrayBuffer);
+    } else {
+      std::vector<std::uint8_t> narrow;
+      for (const auto& j : s.joints) {
+        for (std::uint16_t v : j) narrow.push_back(static_cast<std::uint8_t>(v));
+      }
+      view = writer.add_view(narrow.data(), narrow.size(), kArrayBuffer);
+    }
+    primitive.attributes["JOINTS_0"] = writer.add_accessor(
+        view, joints_16bit ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                           : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+        TINYGLTF_TYPE_VEC4, s.joints.size());
+    primitive.attributes["WEIGHTS_0"] =
+        writer.add_floats(s.weights, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
+  }
+  const std::size_t count = s.triangles.size() * 3;
+  int view;
+  int component;
+  if (s.positions.size() <= 65535) {
+    std::vector<std::uint16_t> indices;
+    for (const auto& t : s.triangles) {
+      for (std::uint32_t i : t) indices.push_back(static_cast<std::uint16_t>(i));
+    }
+    view = writer.add_view(indices.data(), indices.size() * 2, kElementArrayBuffer);
+    component = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  } else {
+    view = writer.add_view(s.triangles.data(), count * 4, kElementArrayBuffer);
+    component = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  }
+  primitive.indices = writer.add_accessor(view, component, TINYGLTF_TYPE_SCALAR, count);
+  return primitive;
+}
+
+tinygltf::Primitive draco_primitive(BufferWriter& writer, const PrimitiveStreams& s,
+                                    const GltfOptions& options, bool joints_16bit) {
+  detail::DracoSettings settings;
+  settings.position_bits = options.position_bits;
+  settings.normal_bits = options.normal_bits;
+  settings.uv_bits = options.uv_bits;
+  settings.color_bits = options.color_bits;
+  settings.compression_level = options.draco_compression_level;
+  settings.joints_16bit = joints_16bit;
+  const detail::DracoPrimitive d = detail::encode_draco_primitive(s, settings);
+
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  tinygltf::Value::Object ids;
+  auto attribute = [&](const char* name, int id, int component, int type,
+                       std::vector<double> min = {}, std::vector<double> max = {}) {
+    if (id < 0) return;
+    primitive.attributes[name] =
+        writer.add_accessor(-1, component, type, d.point_count, std::move(min), std::move(max));
+    ids[name] = tinygltf::Value(id);
+  };
+  const auto& lo = d.position_min;
+  const auto& hi = d.position_max;
+  attribute("POSITION", d.position_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3,
+            {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]});
+  attribute("NORMAL", d.normal_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+  attribute("TEXCOORD_0", d.uv_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2);
+  attribute("COLOR_0", d.color_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
+  attribute("JOINTS_0", d.joints_id,
+            joints_16bit ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                         : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+            TINYGLTF_TYPE_VEC4);
+  attribute("WEIGHTS_0", d.weights_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
+  // 16-bit indices whenever they fit: some readers (assimp 5.2) reject 32-bit Draco indices.
+  primitive.indices = writer.add_accessor(
+      -1,
+      d.point_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                             : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+      TINYGLTF_TYPE_SCALAR, d.index_count);
+
+  tinygltf::Value::Object extension;
+  extension["bufferView"] = tinygltf::Value(writer.add_view(d.bytes.data(), d.bytes.size(), 0));
+  extension["attributes"] = tinygltf::Value(ids);
+  primitive.extensions[kDracoExtension] = tinygltf::Value(extension);
+  return primitive;
+}
+
+// One take's samples of one node: local translation (m) and rotation per key.
+struct NodeKeys {
+  std::vector<Eigen::Vector3d> translation;
+  std::vector<Eigen::Quaterniond> rotation;
+};
+
+bool constant(const std::vector<Eigen::Vector3d>& v) {
+  return std::all_of(v.begin(), v.end(), [&](const Eigen::Vector3d& x) {
+    return (x - v.front()).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
+  });
+}
+
+bool constant(const std::vector<Eigen::Quaterniond>& q) {
+  return std::all_of(q.begin(), q.end(), [&](const Eigen::Quaterniond& x) {
+    return (x.coeffs() - q.front().coeffs()).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
+  });
+}
+
+bool is_identity(const Eigen::Quaterniond& q) {
+  const Eigen::Vector4d c = q.coeffs();  // x y z w
+  return (c - Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>() <= kConstantTolerance ||
+         (c + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
+}
+
+// Node local keys per take: W_k = C M_k C⁻¹ W_rest with W_rest = translate(pivot), then
+// local = parent W_k⁻¹ · W_k.
+std::vector<NodeKeys> node_keys(const HandRig& rig, const CheckedTake& take,
+                                const Eigen::Quaterniond& axes,
+                                const std::vector<Eigen::Vector3d>& pivots_m) {
+  const std::size_t segments = rig.segments.size();
+  const std::size_t frames = take.take->frame_count();
+  std::vector<NodeKeys> keys(segments);
+  std::vector<Eigen::Quaterniond> world_rotation(segments);
+  std::vector<Eigen::Vector3d> world_translation(segments);
+  for (std::size_t f = 0; f < frames; ++f) {
+    for (std::size_t s = 0; s < segments; ++s) {
+      const RigidMotion& m = take.motions[f * segments + s];
+      const Eigen::Quaterniond r = (axes * m.rotation * axes.conjugate()).normalized();
+      const Eigen::Vector3d t = kMmToM * (axes * m.translation_mm);
+      world_rotation[s] = r;
+      world_translation[s] = r * pivots_m[s] + t;
+      Eigen::Quaterniond local_r = r;
+      Eigen::Vector3d local_t = world_translation[s];
+      const int parent = rig.segments[s].parent;
+      if (parent >= 0) {
+        const auto p = static_cast<std::size_t>(parent);
+        local_r = (world_rotation[p].conjugate() * r).normalized();
+        local_t = world_rotation[p].conjugate() * (world_translation[s] - world_translation[p]);
+      }
+      if (!keys[s].rotation.empty() && keys[s].rotation.back().dot(local_r) < 0.0) {
+        local_r.coeffs() = -local_r.coeffs();  // stay in the previous key's hemisphere
+      }
+      keys[s].translation.push_back(local_t);
+      keys[s].rotation.push_back(local_r);
+    }
+  }
+  return keys;
+}
+
+// Checks the finished model's animations the way a validator would; a failure is a bug here.
+void check_animations(const tinygltf::Model& model) {
+  auto floats = [&](int accessor_index) {
+    const tinygltf::Accessor& a = model.accessors.at(static_cast<std::size_t>(accessor_index));
+    const tinygltf::BufferView& v = model.bufferViews.at(static_cast<std::size_t>(a.bufferView));
+    const int n = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
+    std::vector<float> out(a.count * static_cast<std::size_t>(n));
+    std::memcpy(out.data(), model.buffers[0].data.data() + v.byteOffset + a.byteOffset,
+                out.size() * sizeof(float));
+    return std::pair{out, n};
+  };
+  for (const tinygltf::Animation& animation : model.animations) {
+    if (animation.channels.empty()) throw std::logic_error("animation without channels");
+    for (const tinygltf::AnimationSampler& sampler : animation.samplers) {
+      const auto [times, one] = floats(sampler.input);
+      const auto [values, n] = floats(sampler.output);
+      if (times.empty() || values.size() != times.size() * static_cast<std::size_t>(n)) {
+        throw std::logic_error("animation sampler input/output counts differ");
+      }
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        if (!std::isfinite(times[k]) || (k > 0 && !(times[k] > times[k - 1]))) {
+          throw std::logic_error("animation key times not finite and strictly increasing");
+        }
+      }
+      for (float v : values) {
+        if (!std::isfinite(v)) throw std::logic_error("non-finite animation value");
+      }
+      if (n == 4) {
+        for (std::size_t k = 0; k < times.size(); ++k) {
+          const Eigen::Map<const Eigen::Vector4f> q(values.data() + 4 * k);
+          if (std::abs(q.norm() - 1.0f) > 1e-5f) throw std::logic_error("non-unit quaternion");
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up) {
+  Eigen::Matrix4d c = Eigen::Matrix4d::Identity();
+  c.topLeftCorner<3, 3>() = kMmToM * axis_rotation(rig_up);
+  return c;
+}
+
+GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
+                       std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
+                       const GltfOptions& options) {
+  const std::size_t segments = rig.segments.size();
+  assert(segments > 0);
+  assert(meshes.size() == segments);
+  assert(options.pivots_mm.empty() || options.pivots_mm.size() == segments);
+
+  const std::string extension = out.extension().string();
+  const bool binary = extension == ".glb" || extension == ".GLB";
+  if (!binary && extension != ".gltf" && extension != ".GLTF") {
+    throw OutputError(out.string(), "the output must end in .glb or .gltf");
+  }
+
+  GltfSummary summary;
+  std::vector<CheckedTake> checked;
+  for (const PoseTrack& take : takes) checked.push_back(check_take(take, segments));
+
+  const Eigen::Matrix3d axes = axis_rotation(options.rig_up);
+  const Eigen::Quaterniond axes_q(axes);
+  const std::vector<Eigen::Vector3d> pivots_mm =
+      options.pivots_mm.empty() ? estimate_pivots_mm(rig, takes) : options.pivots_mm;
+  std::vector<Eigen::Vector3d> pivots_m(segments);
+  for (std::size_t s = 0; s < segments; ++s) {
+    assert(pivots_mm[s].allFinite());
+    pivots_m[s] = kMmToM * (axes * pivots_mm[s]);
+  }
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = options.generator;
+  BufferWriter writer(model);
+  Materials materials(model, writer, options);
+  const bool skin = options.rig == GltfOptions::Rig::skin;
+  const bool joints_16bit = segments > 256;
+
+  // Nodes 0..segments-1 are the segments, in rig order; rest pose = pure translations.
+  model.nodes.resize(segments);
+  for (std::size_t s = 0; s < segments; ++s) {
+    tinygltf::Node& node = model.nodes[s];
+    node.name = rig.segments[s].name;
+    const int parent = rig.segments[s].parent;
+    Eigen::Vector3d local = pivots_m[s];
+    if (parent >= 0) {
+      local -= pivots_m[static_cast<std::size_t>(parent)];
+      model.nodes[static_cast<std::size_t>(parent)].children.push_back(static_cast<int>(s));
+    }
+    node.translation = {local[0], local[1], local[2]};
+  }
+
+  // Meshes: per segment (nodes) or one mesh with one primitive per segment (skin).
+  tinygltf::Mesh skin_mesh;
+  for (std::size_t s = 0; s < segments; ++s) {
+    const TriangleMesh& mesh = meshes[s];
+    const std::string source = mesh_source(rig, s);
+    if (mesh.triangles.empty()) {
+      summary.warnings.push_back(source + ": no triangles; segment '" + rig.segments[s].name +
+                                 "' is exported without a mesh");
+      continue;
+    }
+    const Eigen::Vector3d origin = skin ? Eigen::Vector3d::Zero() : pivots_m[s];
+    PrimitiveStreams streams = convert_mesh(rig, s, mesh, axes, origin, summary.warnings);
+    if (skin) {
+      streams.joints.assign(streams.positions.size(),
+                            {static_cast<std::uint16_t>(s), 0, 0, 0});
+      streams.weights.assign(streams.positions.size(), Eigen::Vector4f(1, 0, 0, 0));
+    }
+    tinygltf::Primitive primitive = options.draco
+                                        ? draco_primitive(writer, streams, options, joints_16bit)
+                                        : plain_primitive(writer, streams, joints_16bit);
+    primitive.material = materials.for_mesh(mesh, !streams.uvs.empty(), source, summary.warnings);
+    if (skin) {
+      skin_mesh.primitives.push_back(std::move(primitive));
+    } else {
+      tinygltf::Mesh m;
+      m.name = rig.segments[s].name;
+      m.primitives.push_back(std::move(primitive));
+      model.meshes.push_back(std::move(m));
+      model.nodes[s].mesh = static_cast<int>(model.meshes.size() - 1);
+    }
+  }
+  model.scenes.emplace_back();
+  model.scenes[0].name = rig.name;
+  model.scenes[0].nodes.push_back(0);
+  model.defaultScene = 0;
+
+  if (skin) {
+    tinygltf::Skin gltf_skin;
+    gltf_skin.name = rig.name.empty() ? "hand" : rig.name;
+    std::vector<float> inverse_bind(16 * segments, 0.0f);
+    for (std::size_t s = 0; s < segments; ++s) {
+      gltf_skin.joints.push_back(static_cast<int>(s));
+      Eigen::Matrix4f m = Eigen::Matrix4f::Identity();  // inverse of translate(pivot)
+      m.topRightCorner<3, 1>() = (-pivots_m[s]).cast<float>();
+      std::memcpy(inverse_bind.data() + 16 * s, m.data(), 16 * sizeof(float));  // column-major
+    }
+    gltf_skin.skeleton = 0;
+    gltf_skin.inverseBindMatrices = writer.add_accessor(
+        writer.add_view(inverse_bind.data(), inverse_bind.size() * sizeof(float), 0),
+        TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, segments);
+    model.skins.push_back(gltf_skin);
+
+    std::string name = (rig.name.empty() ? std::string("hand") : rig.name) + "_mesh";
+    while (rig.find_segment(name) >= 0) name += "_";
+    if (!skin_mesh.primitives.empty()) {
+      skin_mesh.name = name;
+      model.meshes.push_back(std::move(skin_mesh));
+      tinygltf::Node node;
+      node.name = name;
+      node.mesh = static_cast<int>(model.meshes.size() - 1);
+      node.skin = 0;
+      model.nodes.push_back(node);
+      model.scenes[0].nodes.push_back(static_cast<int>(model.nodes.size() - 1));
+    }
+  }
+
+  // Animations, one per take.
+  for (const CheckedTake& take : checked) {
+    const PoseTrack& track = *take.take;
+    const std::size_t frames = track.frame_count();
+    if (frames == 0) {
+      summary.warnings.push_back(take_source(track) + ": no frames; no animation written");
+      continue;
+    }
+    tinygltf::Animation animation;
+    animation.name = track.name;
+    std::vector<float> times(frames);
+    for (std::size_t f = 0; f < frames; ++f) {
+      times[f] = static_cast<float>(static_cast<double>(f) / track.fps);
+    }
+    int all_times = -1;
+    int first_time = -1;
+    auto input = [&](bool single) {
+      int& index = single ? first_time : all_times;
+      if (index < 0) {
+        const std::size_t n = single ? 1 : frames;
+        index = writer.add_accessor(writer.add_view(times.data(), n * sizeof(float), 0),
+                                    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, n,
+                                    {times.front()}, {times[n - 1]});
+      }
+      return index;
+    };
+    auto add_channel = [&](int node, const char* path, const std::vector<float>& values,
+                           int type, std::size_t keys) {
+      tinygltf::AnimationSampler sampler;
+      sampler.input = input(keys == 1);
+      sampler.output = writer.add_accessor(
+          writer.add_view(values.data(), values.size() * sizeof(float), 0),
+          TINYGLTF_COMPONENT_TYPE_FLOAT, type, keys);
+      sampler.interpolation = "LINEAR";
+      animation.samplers.push_back(sampler);
+      tinygltf::AnimationChannel channel;
+      channel.sampler = static_cast<int>(animation.samplers.size() - 1);
+      channel.target_node = node;
+      channel.target_path = path;
+      animation.channels.push_back(channel);
+      ++summary.channels_written;
+      summary.keys_written += keys;
+    };
+
+    const std::vector<NodeKeys> keys = node_keys(rig, take, axes_q, pivots_m);
+    for (std::size_t s = 0; s < segments; ++s) {
+      const auto node = static_cast<int>(s);
+      const std::vector<double>& rest = model.nodes[s].translation;
+      const Eigen::Vector3d rest_t(rest[0], rest[1], rest[2]);
+      const std::vector<Eigen::Vector3d>& t = keys[s].translation;
+      const std::vector<Eigen::Quaterniond>& r = keys[s].rotation;
+
+      const bool t_constant = constant(t);
+      if (t_constant && (t.front() - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+        ++summary.channels_omitted;
+      } else {
+        const std::size_t n = t_constant ? 1 : frames;
+        std::vector<float> values;
+        for (std::size_t k = 0; k < n; ++k) {
+          for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(t[k][c]));
+        }
+        add_channel(node, "translation", values, TINYGLTF_TYPE_VEC3, n);
+      }
+
+      const bool r_constant = constant(r);
+      if (r_constant && is_identity(r.front())) {
+        ++summary.channels_omitted;
+      } else {
+        const std::size_t n = r_constant ? 1 : frames;
+        std::vector<float> values;
+        for (std::size_t k = 0; k < n; ++k) {
+          const Eigen::Vector4f q = r[k].coeffs().cast<float>().normalized();  // x y z w
+          values.insert(values.end(), q.data(), q.data() + 4);
+        }
+        add_channel(node, "rotation", values, TINYGLTF_TYPE_VEC4, n);
+      }
+    }
+    if (animation.channels.empty()) {
+      // glTF needs at least one channel: keep the take, with the root at rest.
+      summary.warnings.push_back(take_source(track) +
+                                 ": no segment moves; written as one rest key of the root");
+      const std::vector<double>& rest = model.nodes[0].translation;
+      add_channel(0, "translation",
+                  {static_cast<float>(rest[0]), static_cast<float>(rest[1]),
+                   static_cast<float>(rest[2])},
+                  TINYGLTF_TYPE_VEC3, 1);
+      --summary.channels_omitted;
+    }
+    model.animations.push_back(std::move(animation));
+  }
+  check_animations(model);
+
+  if (options.draco) {
+    model.extensionsUsed.push_back(kDracoExtension);
+    model.extensionsRequired.push_back(kDracoExtension);
+  }
+  summary.pivots_mm = pivots_mm;
+  summary.nodes = model.nodes.size();
+  summary.meshes = model.meshes.size();
+  summary.animations = model.animations.size();
+
+  AtomicFile file(out, binary);
+  tinygltf::TinyGLTF gltf;
+  if (!gltf.WriteGltfSceneToStream(&model, file.stream(), !binary, binary) || !file.stream()) {
+    throw OutputError(out.string(), "writing the glTF stream failed");
+  }
+  file.commit();
+  std::error_code error;
+  summary.bytes_written = std::filesystem::file_size(out, error);
+  return summary;
+}
+
+}  // namespace glovebake

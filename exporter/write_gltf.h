@@ -1,0 +1,88 @@
+#pragma once
+// Bakes a posed hand into glTF 2.0 (.glb or .gltf): the rig's segment meshes as a node tree
+// (or one skinned mesh) and one animation per PoseTrack.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/hand.h"
+#include "core/mesh.h"
+#include "core/motion.h"
+
+namespace glovebake {
+
+struct GltfOptions {
+  /// nodes: one node per segment, each with its own mesh, hierarchy = the rig tree.
+  /// skin:  the same node tree as joints of one skin, plus one mesh node (not a joint) whose
+  ///        mesh has one primitive per segment, each vertex weighted 1.0 to its segment.
+  enum class Rig { nodes, skin };
+  /// The rig frame's up axis. The rig is in millimetres either way; glTF gets metres, +Y up.
+  ///   z_up: glTF (x, y, z) = 0.001 · (X, Z, -Y)   (right-handed Z-up, as Blender; the default)
+  ///   y_up: glTF (x, y, z) = 0.001 · (X, Y, Z)
+  enum class UpAxis { z_up, y_up };
+
+  Rig rig = Rig::nodes;
+  UpAxis rig_up = UpAxis::z_up;
+
+  /// KHR_draco_mesh_compression (required extension) with these quantisation bits.
+  bool draco = false;
+  int position_bits = 14;
+  int normal_bits = 10;
+  int uv_bits = 12;
+  int color_bits = 10;
+  int draco_compression_level = 7;  // 0 (fast) .. 10 (small), Draco's encoder speed = 10 - level
+
+  /// Node origins (pivots) in the rig frame, mm, one per segment; empty = estimate_pivots_mm().
+  std::vector<Eigen::Vector3d> pivots_mm;
+
+  /// Base colour of meshes without vertex colours or texture (linear RGBA).
+  Eigen::Vector4f skin_color = {0.80f, 0.52f, 0.40f, 1.0f};
+  std::string generator = "glovebake";
+};
+
+struct GltfSummary {
+  std::uintmax_t bytes_written = 0;
+  std::size_t nodes = 0;
+  std::size_t meshes = 0;
+  std::size_t animations = 0;
+  std::size_t channels_written = 0;
+  std::size_t channels_omitted = 0;  // constant over a take and equal to the rest value
+  std::size_t keys_written = 0;      // sum over all written samplers of their key count
+  std::vector<Eigen::Vector3d> pivots_mm;  // the node origins used, rig frame, per segment
+  std::vector<std::string> warnings;
+};
+
+/// Writes `out` atomically (core/AtomicFile); the format follows the extension (.glb binary,
+/// .gltf JSON with the buffer embedded as a data URI; textures are embedded in both).
+///
+/// `meshes`: one per rig segment (same order), millimetres, rig frame, in reference pose 0.
+/// A mesh without triangles gives a node without mesh (and a warning). Normals are computed
+/// (area-weighted) when absent; colours become COLOR_0; UVs (origin bottom-left, as OBJ/PLY)
+/// become TEXCOORD_0 with v flipped; `texture_path` (PNG/JPEG embedded as is, anything stb can
+/// read re-encoded to PNG) becomes the base colour texture when the mesh has UVs.
+///
+/// Frames: C = the rig→glTF conversion above (a rotation and a scale of 0.001). Node n's rest
+/// world matrix is a pure translation to C·pivot_n; its mesh vertices are C·v − C·pivot_n.
+/// For take T, key k is at time float(k / T.fps) seconds and node n's animated world matrix is
+///   W_k = C · M_k · C⁻¹ · W_rest,   M_k = T.at(k, n) (x ↦ R x + t, rig frame, mm),
+/// so W_k · W_rest⁻¹ is the segment's motion from pose 0 in glTF space. Local TRS per key comes
+/// from the parent's W_k. Channels are LINEAR, quaternions hemisphere-continuous; a channel that
+/// is constant over a take is omitted when it equals the rest value, else written with one key.
+///
+/// `takes`: each with segment_count == rig.segments.size(); several takes → several animations,
+/// named after the take. Throws InputError for non-finite or non-unit motions, fps <= 0, or
+/// bad mesh data (source = the segment's mesh_path); OutputError when `out` cannot be written
+/// or does not end in .glb/.gltf.
+GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
+                       std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
+                       const GltfOptions& options = {});
+
+/// C above as a homogeneous matrix: rig millimetres → glTF metres.
+Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up);
+
+}  // namespace glovebake

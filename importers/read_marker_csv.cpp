@@ -1,0 +1,213 @@
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <string_view>
+#include <unordered_set>
+#include <vector>
+
+#include "core/errors.h"
+#include "importers/read_markers.h"
+
+// CSV `time,<M>_x,<M>_y,<M>_z,...`, one row per frame, optionally preceded by `# units: m|cm|mm`.
+// No quoting: labels are plain names, cells are numbers or empty.
+
+namespace glovebake {
+namespace {
+
+struct Reader {
+  std::string source;
+
+  [[noreturn]] void fail(std::size_t line, std::string detail) const {
+    throw InputError(source, "line " + std::to_string(line), std::move(detail));
+  }
+  [[noreturn]] void fail(std::size_t line, std::size_t column, std::string detail) const {
+    throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(column),
+                     std::move(detail));
+  }
+};
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
+    s.remove_prefix(1);
+  }
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+std::vector<std::string_view> split_commas(std::string_view line) {
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true) {
+    std::size_t comma = line.find(',', start);
+    cells.push_back(trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string shown(std::string_view cell) {
+  constexpr std::size_t kMaxShown = 40;
+  std::string text;
+  for (char c : cell.substr(0, kMaxShown)) {
+    text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  }
+  if (cell.size() > kMaxShown) text += "...";
+  return "\"" + text + "\"";
+}
+
+std::string lowercase(std::string_view s) {
+  std::string lower(s);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower;
+}
+
+// The whole cell must be a finite decimal number.
+double parse_number(const Reader& reader, std::size_t line, std::size_t column,
+                    std::string_view cell, const char* what) {
+  std::string_view digits = cell;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double value = 0.0;
+  auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (cell.empty()) reader.fail(line, column, std::string(what) + " is empty");
+  if (error == std::errc::result_out_of_range) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is out of range");
+  }
+  if (error != std::errc() || end != digits.data() + digits.size()) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not a number");
+  }
+  if (!std::isfinite(value)) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not finite");
+  }
+  return value;
+}
+
+}  // namespace
+
+MarkerData read_marker_csv(const std::filesystem::path& path) {
+  Reader reader{path.string()};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(reader.source, "", "cannot open file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(reader.source, "", "read failed");
+
+  std::vector<std::string_view> lines;
+  {
+    std::string_view rest(text);
+    while (!rest.empty()) {
+      std::size_t nl = rest.find('\n');
+      lines.push_back(rest.substr(0, nl));
+      if (nl == std::string_view::npos) break;
+      rest.remove_prefix(nl + 1);
+    }
+  }
+  // Trailing blank lines are an editor's doing; blank lines in between are not allowed.
+  while (!lines.empty() && trim(lines.back()).empty()) lines.pop_back();
+
+  MarkerData data;
+  double scale = 1.0;
+  std::size_t line = 1;
+  if (!lines.empty() && trim(lines[0]).starts_with('#')) {
+    std::string_view comment = trim(trim(lines[0]).substr(1));
+    const std::string_view key = "units:";
+    if (lowercase(comment.substr(0, key.size())) != key) {
+      reader.fail(1, "expected \"# units: m|cm|mm\", found " + shown(lines[0]));
+    }
+    data.source_units = std::string(trim(comment.substr(key.size())));
+    const std::string unit = lowercase(data.source_units);
+    if (unit == "mm") {
+      scale = 1.0;
+    } else if (unit == "cm") {
+      scale = 10.0;
+    } else if (unit == "m") {
+      scale = 1000.0;
+    } else {
+      reader.fail(1, "unknown unit " + shown(data.source_units) + " (expected m, cm or mm)");
+    }
+    line = 2;
+  }
+
+  // Header: time, then complete x/y/z triples per marker.
+  if (line > lines.size()) reader.fail(line, "no header row (expected time,<M>_x,<M>_y,<M>_z,...)");
+  const std::vector<std::string_view> header = split_commas(lines[line - 1]);
+  if (header[0] != "time") {
+    reader.fail(line, 1, "first column must be \"time\", found " + shown(header[0]));
+  }
+  if (header.size() < 4 || (header.size() - 1) % 3 != 0) {
+    reader.fail(line, "expected time and complete <M>_x,<M>_y,<M>_z triples, found " +
+                          std::to_string(header.size()) + " columns");
+  }
+  std::unordered_set<std::string_view> seen;
+  for (std::size_t col = 1; col < header.size(); col += 3) {
+    std::string_view label;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::string_view name = header[col + k];
+      const std::string suffix = std::string("_") + "xyz"[k];
+      if (name.size() <= suffix.size() || !name.ends_with(suffix) ||
+          (k > 0 && name.substr(0, name.size() - 2) != label)) {
+        reader.fail(line, col + k + 1,
+                    "expected " + (k == 0 ? std::string("<marker>") : std::string(label)) +
+                        suffix + ", found " + shown(name));
+      }
+      if (k == 0) label = name.substr(0, name.size() - 2);
+    }
+    if (!seen.insert(label).second) reader.fail(line, col + 1, "duplicate marker " + shown(label));
+    data.labels.emplace_back(label);
+  }
+  const std::size_t markers = data.labels.size();
+  ++line;
+
+  if (line > lines.size()) reader.fail(line, "no data rows");
+  const std::size_t frames = lines.size() - line + 1;
+  data.times_s.reserve(frames);
+  data.positions_mm.reserve(frames * markers);
+  for (; line <= lines.size(); ++line) {
+    const std::vector<std::string_view> cells = split_commas(lines[line - 1]);
+    if (cells.size() != header.size()) {
+      reader.fail(line, "expected " + std::to_string(header.size()) + " cells, found " +
+                            std::to_string(cells.size()));
+    }
+    const double time_s = parse_number(reader, line, 1, cells[0], "time");
+    if (!data.times_s.empty() && !(time_s > data.times_s.back())) {
+      reader.fail(line, 1, "time does not increase");
+    }
+    data.times_s.push_back(time_s);
+    for (std::size_t m = 0; m < markers; ++m) {
+      const std::size_t col = 1 + 3 * m;
+      const int empty = cells[col].empty() + cells[col + 1].empty() + cells[col + 2].empty();
+      Eigen::Vector3d p = Eigen::Vector3d::Constant(kMissing);
+      if (empty == 0) {
+        for (int k = 0; k < 3; ++k) {
+          p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");
+        }
+      } else if (empty != 3) {
+        reader.fail(line, col + 1, "marker " + shown(data.labels[m]) +
+                                       " has some coordinates empty and some present");
+      }
+      data.positions_mm.push_back(p);
+    }
+  }
+
+  // Rate from the median step, robust to an occasional dropped frame.
+  if (data.frame_count() > 1) {
+    std::vector<double> steps(data.frame_count() - 1);
+    for (std::size_t f = 1; f < data.frame_count(); ++f) {
+      steps[f - 1] = data.times_s[f] - data.times_s[f - 1];
+    }
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    double median = steps[steps.size() / 2];
+    if (steps.size() % 2 == 0) {
+      median = 0.5 * (median + *std::max_element(steps.begin(), steps.begin() + steps.size() / 2));
+    }
+    data.rate_hz = 1.0 / median;
+  }
+  return data;
+}
+
+}  // namespace glovebake

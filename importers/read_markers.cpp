@@ -1,0 +1,21 @@
+#include "importers/read_markers.h"
+
+#include <cctype>
+#include <string>
+
+#include "core/errors.h"
+
+namespace glovebake {
+
+MarkerData read_markers(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".trc") return read_trc(path);
+  if (ext == ".csv") return read_marker_csv(path);
+  if (ext == ".c3d") return read_c3d(path);
+  throw InputError(path.string(), "",
+                   "unknown marker file extension \"" + path.extension().string() +
+                       "\" (expected .trc, .csv or .c3d)");
+}
+
+}  // namespace glovebake

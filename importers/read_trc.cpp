@@ -1,0 +1,307 @@
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <unordered_set>
+#include <vector>
+
+#include "core/errors.h"
+#include "importers/read_markers.h"
+
+// OpenSim TRC as written by OpenSim's TRCFileAdapter, Mokka, Cortex and MATLAB exporters:
+//   1 PathFileType <tab> 4 <tab> (X/Y/Z) <tab> name
+//   2 DataRate CameraRate NumFrames NumMarkers Units OrigDataRate OrigDataStartFrame OrigNumFrames
+//   3 the values of line 2
+//   4 Frame# Time label1 "" "" label2 "" "" ...
+//   5 "" "" X1 Y1 Z1 X2 Y2 Z2 ...
+//   (blank lines) then one row per frame: frame number, time (s), x y z per marker.
+// Tabs only: OpenSim 4 stopped splitting on spaces (opensim-core PR #2187) and pads numbers
+// with spaces ("       146"), so cells are trimmed instead. Trailing tabs are common.
+
+namespace glovebake {
+namespace {
+
+struct Reader {
+  std::string source;
+
+  [[noreturn]] void fail(std::size_t line, std::string detail) const {
+    throw InputError(source, "line " + std::to_string(line), std::move(detail));
+  }
+  [[noreturn]] void fail(std::size_t line, std::size_t column, std::string detail) const {
+    throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(column),
+                     std::move(detail));
+  }
+};
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_tabs(std::string_view line) {
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true) {
+    std::size_t tab = line.find('\t', start);
+    cells.push_back(trim(line.substr(start, tab == std::string_view::npos ? tab : tab - start)));
+    if (tab == std::string_view::npos) break;
+    start = tab + 1;
+  }
+  return cells;
+}
+
+std::string shown(std::string_view cell) {
+  constexpr std::size_t kMaxShown = 40;
+  std::string text;
+  for (char c : cell.substr(0, kMaxShown)) {
+    text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  }
+  if (cell.size() > kMaxShown) text += "...";
+  return "\"" + text + "\"";
+}
+
+bool is_nan_text(std::string_view cell) {
+  if (!cell.empty() && (cell.front() == '-' || cell.front() == '+')) cell.remove_prefix(1);
+  return cell.size() == 3 && std::tolower(static_cast<unsigned char>(cell[0])) == 'n' &&
+         std::tolower(static_cast<unsigned char>(cell[1])) == 'a' &&
+         std::tolower(static_cast<unsigned char>(cell[2])) == 'n';
+}
+
+// The whole cell must be a finite decimal number.
+double parse_number(const Reader& reader, std::size_t line, std::size_t column,
+                    std::string_view cell, const char* what) {
+  std::string_view digits = cell;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double value = 0.0;
+  auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (cell.empty()) reader.fail(line, column, std::string(what) + " is empty");
+  if (error == std::errc::result_out_of_range) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is out of range");
+  }
+  if (error != std::errc() || end != digits.data() + digits.size()) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not a number");
+  }
+  if (!std::isfinite(value)) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not finite");
+  }
+  return value;
+}
+
+long long parse_integer(const Reader& reader, std::size_t line, std::size_t column,
+                        std::string_view cell, const char* what) {
+  long long value = 0;
+  auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+  if (error != std::errc() || end != cell.data() + cell.size()) {
+    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not an integer");
+  }
+  return value;
+}
+
+double units_to_mm(std::string_view units) {
+  std::string lower(units);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower == "mm") return 1.0;
+  if (lower == "cm") return 10.0;
+  if (lower == "m") return 1000.0;
+  return 0.0;
+}
+
+}  // namespace
+
+MarkerData read_trc(const std::filesystem::path& path) {
+  Reader reader{path.string()};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(reader.source, "", "cannot open file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(reader.source, "", "read failed");
+
+  std::vector<std::string_view> lines;
+  {
+    std::string_view rest(text);
+    while (!rest.empty()) {
+      std::size_t nl = rest.find('\n');
+      lines.push_back(rest.substr(0, nl));
+      if (nl == std::string_view::npos) break;
+      rest.remove_prefix(nl + 1);
+    }
+  }
+  auto line_cells = [&](std::size_t number) {
+    if (number > lines.size()) reader.fail(number, "file ends inside the TRC header");
+    return split_tabs(lines[number - 1]);
+  };
+
+  // Line 1: PathFileType.
+  std::vector<std::string_view> cells = line_cells(1);
+  if (cells[0] != "PathFileType") {
+    reader.fail(1, 1, "not a TRC file: expected \"PathFileType\", found " + shown(cells[0]));
+  }
+
+  // Lines 2 and 3: header keys and their values, looked up by name.
+  const std::vector<std::string_view> keys = line_cells(2);
+  const std::vector<std::string_view> values = line_cells(3);
+  if (keys.size() == 1 && keys[0].find(' ') != std::string_view::npos) {
+    reader.fail(2, "header is not tab separated (TRC cells are separated by tabs)");
+  }
+  auto find_key = [&](std::string_view key) -> std::size_t {
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == key) {
+        if (i >= values.size() || values[i].empty()) {
+          reader.fail(3, i + 1, "no value for " + std::string(key));
+        }
+        return i;
+      }
+    }
+    reader.fail(2, "header has no " + std::string(key));
+  };
+  const std::size_t rate_col = find_key("DataRate");
+  const std::size_t frames_col = find_key("NumFrames");
+  const std::size_t markers_col = find_key("NumMarkers");
+  const std::size_t units_col = find_key("Units");
+
+  MarkerData data;
+  data.rate_hz = parse_number(reader, 3, rate_col + 1, values[rate_col], "DataRate");
+  if (data.rate_hz < 0.0) reader.fail(3, rate_col + 1, "DataRate is negative");
+  const long long frame_total =
+      parse_integer(reader, 3, frames_col + 1, values[frames_col], "NumFrames");
+  const long long marker_total =
+      parse_integer(reader, 3, markers_col + 1, values[markers_col], "NumMarkers");
+  if (frame_total < 1) reader.fail(3, frames_col + 1, "NumFrames must be at least 1");
+  if (marker_total < 1) reader.fail(3, markers_col + 1, "NumMarkers must be at least 1");
+  // Each frame takes at least one byte per marker cell, which bounds both counts by the file.
+  if (static_cast<unsigned long long>(frame_total) > lines.size() ||
+      static_cast<unsigned long long>(marker_total) > text.size() / 3) {
+    reader.fail(3, "NumFrames " + std::to_string(frame_total) + " / NumMarkers " +
+                       std::to_string(marker_total) + " do not fit in the file");
+  }
+  const std::size_t markers = static_cast<std::size_t>(marker_total);
+  const std::size_t frames = static_cast<std::size_t>(frame_total);
+  data.source_units = std::string(values[units_col]);
+  const double scale = units_to_mm(data.source_units);
+  if (scale == 0.0) {
+    reader.fail(3, units_col + 1, "unknown Units " + shown(data.source_units) +
+                                      " (expected mm, cm or m)");
+  }
+
+  // Line 4: Frame#, Time, then each label followed by two empty cells.
+  cells = line_cells(4);
+  if (cells.size() < 2 || cells[0] != "Frame#" || cells[1] != "Time") {
+    reader.fail(4, 1, "expected \"Frame#\" and \"Time\" to start the label row");
+  }
+  std::unordered_set<std::string_view> seen;
+  for (std::size_t m = 0; m < markers; ++m) {
+    const std::size_t col = 2 + 3 * m;
+    if (col >= cells.size() || cells[col].empty()) {
+      reader.fail(4, col + 1, "NumMarkers is " + std::to_string(markers) + " but only " +
+                                  std::to_string(m) + " marker labels are present");
+    }
+    for (std::size_t k = 1; k <= 2; ++k) {
+      if (col + k < cells.size() && !cells[col + k].empty()) {
+        reader.fail(4, col + k + 1, "expected an empty cell after label " + shown(cells[col]) +
+                                        ", found " + shown(cells[col + k]));
+      }
+    }
+    if (!seen.insert(cells[col]).second) {
+      reader.fail(4, col + 1, "duplicate marker label " + shown(cells[col]));
+    }
+    data.labels.emplace_back(cells[col]);
+  }
+  for (std::size_t col = 2 + 3 * markers; col < cells.size(); ++col) {
+    if (!cells[col].empty()) {
+      reader.fail(4, col + 1, "label " + shown(cells[col]) + " beyond NumMarkers " +
+                                  std::to_string(markers));
+    }
+  }
+
+  // Line 5: X1 Y1 Z1 ... for every marker.
+  cells = line_cells(5);
+  for (std::size_t m = 0; m < markers; ++m) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t col = 2 + 3 * m + k;
+      const std::string expected = std::string(1, "XYZ"[k]) + std::to_string(m + 1);
+      if (col >= cells.size() || cells[col] != expected) {
+        reader.fail(5, col + 1, "expected column name " + expected + ", found " +
+                                    (col < cells.size() ? shown(cells[col]) : "end of line"));
+      }
+    }
+  }
+
+  // Data rows. Some exporters (e.g. BTK's UpperLimbStatic.trc) append unlabelled trajectories
+  // beyond NumMarkers: they are checked like the rest and dropped, having no name to use.
+  std::size_t line = 6;
+  while (line <= lines.size() && trim(lines[line - 1]).empty()) ++line;
+  // Every cell takes at least one byte, so a well-formed file has frames × markers < its size;
+  // a header claiming more gets no reservation and fails on the row count below.
+  if (markers <= text.size() / frames) {
+    data.times_s.reserve(frames);
+    data.positions_mm.reserve(frames * markers);
+  }
+  const std::size_t row_cells = 2 + 3 * markers;
+  for (; line <= lines.size(); ++line) {
+    if (trim(lines[line - 1]).empty()) {
+      for (std::size_t rest = line; rest <= lines.size(); ++rest) {
+        if (!trim(lines[rest - 1]).empty()) reader.fail(line, "blank line inside the data");
+      }
+      break;
+    }
+    cells = split_tabs(lines[line - 1]);
+    if (cells.size() > row_cells && (cells.size() - 2) % 3 == 1 && cells.back().empty()) {
+      cells.pop_back();  // trailing tab
+    }
+    if (cells.size() < row_cells || (cells.size() - 2) % 3 != 0) {
+      reader.fail(line, "expected " + std::to_string(row_cells) + " cells (Frame#, Time, " +
+                            std::to_string(markers) + " × x y z), found " +
+                            std::to_string(cells.size()));
+    }
+    if (data.frame_count() == frames) {
+      reader.fail(line, "more data rows than NumFrames " + std::to_string(frames));
+    }
+    const long long frame_number = parse_integer(reader, line, 1, cells[0], "Frame#");
+    if (data.times_s.empty()) {
+      if (frame_number < std::numeric_limits<int>::min() ||
+          frame_number > std::numeric_limits<int>::max()) {
+        reader.fail(line, 1, "Frame# out of range");
+      }
+      data.first_frame = static_cast<int>(frame_number);
+    }
+    const double time_s = parse_number(reader, line, 2, cells[1], "Time");
+    if (!data.times_s.empty() && !(time_s > data.times_s.back())) {
+      reader.fail(line, 2, "Time does not increase");
+    }
+    data.times_s.push_back(time_s);
+    const std::size_t triples = (cells.size() - 2) / 3;
+    for (std::size_t m = 0; m < triples; ++m) {
+      const std::size_t col = 2 + 3 * m;
+      Eigen::Vector3d p;
+      int empty = 0;
+      int nan = 0;
+      for (int k = 0; k < 3; ++k) {
+        empty += cells[col + k].empty();
+        nan += is_nan_text(cells[col + k]);
+      }
+      // A missing marker is three empty cells (Mokka, BTK) or three NaN (OpenSim, pose2sim).
+      if (empty == 3 || nan == 3) {
+        p = Eigen::Vector3d::Constant(kMissing);
+      } else if (empty + nan > 0) {
+        reader.fail(line, col + 1, "marker " + std::to_string(m + 1) +
+                                       " has some coordinates missing and some present");
+      } else {
+        for (int k = 0; k < 3; ++k) {
+          p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");
+        }
+      }
+      if (m < markers) data.positions_mm.push_back(p);
+    }
+  }
+  if (data.frame_count() != frames) {
+    reader.fail(line, "NumFrames is " + std::to_string(frames) + " but " +
+                          std::to_string(data.frame_count()) + " data rows were found");
+  }
+  return data;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,59 @@
+#pragma once
+// Calibration: from the rig and its posture examples to a ready-to-pose hand model.
+
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/examples.h"
+#include "core/hand.h"
+#include "posing/complete.h"
+#include "posing/example_transforms.h"
+#include "posing/register_points.h"
+
+namespace glovebake {
+
+struct CalibrateOptions {
+  CompletionMethod method = CompletionMethod::linear;
+  std::vector<std::string> use;      // example names to use; empty: all
+  std::vector<std::string> exclude;  // example names to leave out (wins over `use`)
+  RegisterOptions registration;
+};
+
+/// Glove values seen in the used examples, raw glove units; NaN when no finite value.
+struct SensorRange {
+  double min = std::numeric_limits<double>::quiet_NaN();
+  double max = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Rigid-fit residual of one used example over the non-root segments (0 with only a root).
+struct ExampleResidual {
+  std::string name;
+  double mean_mm = 0.0;  // mean over segments of the per-segment rms
+  double max_mm = 0.0;   // worst segment
+};
+
+struct HandModel {
+  HandRig rig;
+  CompletionMethod method = CompletionMethod::linear;
+  std::vector<SegmentExamples> tables;    // per rig segment, over the used examples
+  CompletionModel completion;             // precomputed from `tables` for `method`
+  std::vector<SensorRange> sensor_ranges; // per rig sensor
+  std::vector<ExampleResidual> residuals; // per used example, in input order
+};
+
+/// Indices (input order) of the examples to use: all, or those named in `use`, minus those in
+/// `exclude`. Throws std::invalid_argument (a usage error: the names come from the command
+/// line) for a name matching no example, or when no example is left.
+std::vector<std::size_t> select_examples(std::span<const PostureExample> examples,
+                                         std::span<const std::string> use,
+                                         std::span<const std::string> exclude);
+
+/// Example transforms of the selected examples and the completion model for options.method.
+/// Throws std::invalid_argument as select_examples, InputError as example_transforms.
+HandModel calibrate(const HandRig& rig, std::span<const PostureExample> examples,
+                    const CalibrateOptions& options = {});
+
+}  // namespace glovebake

@@ -1,0 +1,206 @@
+#include "posing/complete.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace glovebake {
+namespace {
+
+constexpr int kRow = SegmentModel::kRow;
+// Below this squared length a combined quaternion is treated as zero (see fallback_q).
+constexpr double kMinSquaredNorm = 1e-24;
+
+constexpr int kChunk = SegmentModel::kChunk;
+
+inline LocalMotion from_components(const double* c, const SegmentModel& model) {
+  LocalMotion out;
+  const double n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
+  if (n2 > kMinSquaredNorm) [[likely]] {
+    const double inv = 1.0 / std::sqrt(n2);
+    out.q = Eigen::Quaterniond(c[0] * inv, c[1] * inv, c[2] * inv, c[3] * inv);
+  } else {
+    out.q = model.fallback_q;
+  }
+  out.t_mm = Eigen::Vector3d(c[4], c[5], c[6]);
+  return out;
+}
+
+// Fixed-width inner loops over kChunk examples: the compiler turns them into SIMD at -O2, and
+// the padding (φ = +∞, count 0) keeps them free of remainders.
+template <bool kSquared>
+LocalMotion complete_idw(const SegmentModel& model, double phi_s) {
+  const std::size_t k_count = model.phi.size();
+  const double* phi = model.phi.data();
+  const double* count = model.count.data();
+  const double* rows = model.rows.data();
+
+  // Scale the weights by the nearest distance so the nearest example weighs `count` and no
+  // 1/d overflows for a near hit; normalising afterwards makes this exactly eq. 9.
+  double lane_min[kChunk];
+  for (int j = 0; j < kChunk; ++j) lane_min[j] = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < k_count; k += kChunk) {
+    for (int j = 0; j < kChunk; ++j) {
+      const double d = std::fabs(phi_s - phi[k + j]);
+      lane_min[j] = d < lane_min[j] ? d : lane_min[j];
+    }
+  }
+  double d_min = lane_min[0];
+  for (int j = 1; j < kChunk; ++j) d_min = lane_min[j] < d_min ? lane_min[j] : d_min;
+  if (d_min == 0.0) [[unlikely]] {  // exact hit: that example (the mean of its ties)
+    std::size_t k = 0;
+    while (phi[k] != phi_s) ++k;
+    return from_components(rows + k * kRow, model);
+  }
+
+  double acc[kRow] = {};
+  for (std::size_t k = 0; k < k_count; k += kChunk) {
+    double w[kChunk];
+    for (int j = 0; j < kChunk; ++j) {
+      const double r = d_min / std::fabs(phi_s - phi[k + j]);  // padding: d_min / ∞ = 0
+      w[j] = count[k + j] * (kSquared ? r * r : r);
+    }
+    const double* row = rows + k * kRow;
+    for (int j = 0; j < kChunk; ++j) {
+      for (int c = 0; c < kRow; ++c) acc[c] += w[j] * row[j * kRow + c];
+    }
+  }
+  const double inv_sum = 1.0 / acc[7];
+  for (int c = 4; c < 7; ++c) acc[c] *= inv_sum;  // q is normalised anyway
+  return from_components(acc, model);
+}
+
+LocalMotion complete_linear(const SegmentModel& model, double phi_s) {
+  double c[7];
+  for (int i = 0; i < 7; ++i) c[i] = model.slope[i] * phi_s + model.intercept[i];
+  return from_components(c, model);
+}
+
+}  // namespace
+
+std::string_view method_name(CompletionMethod method) {
+  switch (method) {
+    case CompletionMethod::idw1: return "idw1";
+    case CompletionMethod::idw2: return "idw2";
+    case CompletionMethod::linear: return "linear";
+  }
+  return "?";
+}
+
+std::optional<CompletionMethod> parse_completion_method(std::string_view text) {
+  for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+    if (text == method_name(m)) return m;
+  }
+  return std::nullopt;
+}
+
+SegmentModel build_segment_model(const SegmentExamples& table, int parent,
+                                 CompletionMethod method) {
+  SegmentModel model;
+  model.method = method;
+  model.parent = parent;
+  model.sensor = table.sensor;
+  model.origin_mm = table.origin_mm;
+  if (table.sensor < 0) return model;  // root: identity, no tables
+  const std::size_t k_count = table.examples.size();
+  assert(k_count > 0);
+
+  std::vector<Eigen::Quaterniond> q(k_count);
+  for (std::size_t k = 0; k < k_count; ++k) q[k] = table.examples[k].q;
+  align_hemisphere(q);
+  auto component = [&](std::size_t k, int c) {
+    return c < 4 ? (c == 0 ? q[k].w() : q[k].vec()[c - 1]) : table.examples[k].t_mm[c - 4];
+  };
+
+  Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
+  for (const Eigen::Quaterniond& r : q) q_sum += r.coeffs();
+  if (q_sum.squaredNorm() > kMinSquaredNorm) {
+    model.fallback_q = Eigen::Quaterniond(q_sum.normalized());
+  }
+
+  // idw: sort by φ (stable, so ties keep input order), merge equal φ into their mean.
+  std::vector<std::size_t> order(k_count);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return table.examples[a].phi < table.examples[b].phi;
+  });
+  for (std::size_t i = 0; i < k_count;) {
+    const double phi = table.examples[order[i]].phi;
+    assert(std::isfinite(phi));
+    std::size_t j = i;
+    double sum[7] = {};
+    for (; j < k_count && table.examples[order[j]].phi == phi; ++j) {
+      for (int c = 0; c < 7; ++c) sum[c] += component(order[j], c);
+    }
+    const double n = double(j - i);
+    model.phi.push_back(phi);
+    model.count.push_back(n);
+    for (int c = 0; c < 7; ++c) model.rows.push_back(sum[c] / n);
+    model.rows.push_back(1.0);
+    i = j;
+  }
+  model.distinct = int(model.phi.size());
+  while (model.phi.size() % kChunk) {
+    model.phi.push_back(std::numeric_limits<double>::infinity());
+    model.count.push_back(0.0);
+    for (int c = 0; c < kRow; ++c) model.rows.push_back(0.0);
+  }
+
+  // linear: least-squares line per component, y = a φ + b.
+  double phi_mean = 0.0;
+  for (const ExampleTransform& e : table.examples) phi_mean += e.phi;
+  phi_mean /= double(k_count);
+  double sxx = 0.0;
+  for (const ExampleTransform& e : table.examples) sxx += (e.phi - phi_mean) * (e.phi - phi_mean);
+  const bool one_phi = model.distinct == 1;  // all examples at the same φ (or only one)
+  for (int c = 0; c < 7; ++c) {
+    double y_mean = 0.0;
+    for (std::size_t k = 0; k < k_count; ++k) y_mean += component(k, c);
+    y_mean /= double(k_count);
+    double sxy = 0.0;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      sxy += (table.examples[k].phi - phi_mean) * (component(k, c) - y_mean);
+    }
+    const double slope = one_phi ? 0.0 : sxy / sxx;
+    model.slope[c] = slope;
+    model.intercept[c] = y_mean - slope * phi_mean;
+  }
+  return model;
+}
+
+CompletionModel build_completion_model(const HandRig& rig, std::span<const SegmentExamples> tables,
+                                       CompletionMethod method) {
+  assert(tables.size() == rig.segments.size());
+  CompletionModel model;
+  model.method = method;
+  model.sensor_count = rig.sensors.size();
+  model.segments.reserve(tables.size());
+  for (std::size_t n = 0; n < tables.size(); ++n) {
+    model.segments.push_back(build_segment_model(tables[n], rig.segments[n].parent, method));
+  }
+  return model;
+}
+
+LocalMotion complete_segment(const SegmentModel& model, double phi) {
+  if (model.sensor < 0) return {};
+  switch (model.method) {
+    case CompletionMethod::idw1: return complete_idw<false>(model, phi);
+    case CompletionMethod::idw2: return complete_idw<true>(model, phi);
+    case CompletionMethod::linear: return complete_linear(model, phi);
+  }
+  return {};
+}
+
+void complete(const CompletionModel& model, std::span<const double> phi,
+              std::span<LocalMotion> local) {
+  assert(phi.size() == model.sensor_count);
+  assert(local.size() == model.segments.size());
+  for (std::size_t n = 0; n < model.segments.size(); ++n) {
+    const SegmentModel& segment = model.segments[n];
+    local[n] = segment.sensor < 0 ? LocalMotion{} : complete_segment(segment, phi[segment.sensor]);
+  }
+}
+
+}  // namespace glovebake

@@ -1,0 +1,142 @@
+#include "posing/example_transforms.h"
+
+#include <Eigen/Eigenvalues>
+#include <cassert>
+#include <cmath>
+
+#include "core/errors.h"
+
+namespace glovebake {
+namespace {
+
+// Canonical sign: w > 0, or the first non-zero of (x, y, z) positive when w == 0.
+Eigen::Quaterniond canonical_sign(const Eigen::Quaterniond& q) {
+  const double c[4] = {q.w(), q.x(), q.y(), q.z()};
+  for (double v : c) {
+    if (v > 0.0) return q;
+    if (v < 0.0) return Eigen::Quaterniond(-q.coeffs());
+  }
+  return q;
+}
+
+std::string rig_source(const HandRig& rig) { return rig.name.empty() ? "hand rig" : rig.name; }
+
+void gather(const std::vector<int>& markers, const std::vector<Eigen::Vector3d>& positions,
+            std::vector<Eigen::Vector3d>& out) {
+  out.clear();
+  for (int m : markers) out.push_back(positions[m]);
+}
+
+void check_example(const HandRig& rig, const PostureExample& example) {
+  if (example.phi.size() != rig.sensors.size()) {
+    throw InputError(example.name, "",
+                     "glove vector has " + std::to_string(example.phi.size()) +
+                         " values, the rig has " + std::to_string(rig.sensors.size()) + " sensors");
+  }
+  if (example.markers_mm.size() != rig.marker_names.size()) {
+    throw InputError(example.name, "",
+                     "posture has " + std::to_string(example.markers_mm.size()) +
+                         " markers, the rig has " + std::to_string(rig.marker_names.size()));
+  }
+}
+
+}  // namespace
+
+ExampleTransform example_transform(const HandRig& rig, int segment,
+                                   const PostureExample& example,
+                                   const RegisterOptions& options) {
+  assert(segment >= 0 && segment < int(rig.segments.size()));
+  assert(rig.reference_mm.size() == rig.marker_names.size());
+  check_example(rig, example);
+  const Segment& seg = rig.segments[segment];
+  ExampleTransform out;
+  out.name = example.name;
+  if (seg.parent < 0) return out;
+
+  assert(seg.sensor >= 0 && seg.sensor < int(rig.sensors.size()));
+  out.phi = example.phi[seg.sensor];
+  if (!std::isfinite(out.phi)) {
+    throw InputError(example.name, "sensor " + rig.sensors[seg.sensor],
+                     "glove value is not finite; segment " + seg.name + " is driven by it");
+  }
+  const Segment& parent = rig.segments[seg.parent];
+  const std::string rig_name = rig_source(rig);
+
+  // Eq. 1 step (a): register posture k's parent markers onto the parent's reference markers.
+  std::vector<Eigen::Vector3d> from, to;
+  gather(parent.markers, example.markers_mm, from);
+  gather(parent.markers, rig.reference_mm, to);
+  const std::string parent_place = "segment " + parent.name;
+  const RigidFit align =
+      register_points(from, to, {example.name, rig_name, parent_place}, options);
+
+  // Step (b): p'_k,j = align(p_k,j); fit p' ≈ R p_0 + c over segment n's markers.
+  gather(seg.markers, rig.reference_mm, from);
+  gather(seg.markers, example.markers_mm, to);
+  for (Eigen::Vector3d& p : to) p = align.rotation * p + align.translation_mm;  // NaN stays NaN
+  const std::string place = "segment " + seg.name;
+  const RigidFit fit = register_points(from, to, {rig_name, example.name, place}, options);
+
+  // Eq. 2: O_n = centroid of the parent's reference markers (the present ones).
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (int m : parent.markers) {
+    if (!rig.reference_mm[m].allFinite()) continue;
+    origin += rig.reference_mm[m];
+    ++count;
+  }
+  origin /= count;  // count >= 3: the parent registration above succeeded
+
+  // R p0 + c = R (p0 − O) + t + O  ⇒  t = c + R O − O.
+  out.q = canonical_sign(Eigen::Quaterniond(fit.rotation).normalized());
+  out.t_mm = fit.translation_mm + fit.rotation * origin - origin;
+  out.residual_mm = fit.rms_mm;
+  return out;
+}
+
+std::vector<SegmentExamples> example_transforms(const HandRig& rig,
+                                                std::span<const PostureExample> examples,
+                                                const RegisterOptions& options) {
+  std::vector<SegmentExamples> tables(rig.segments.size());
+  std::vector<Eigen::Quaterniond> q(examples.size());
+  for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+    const Segment& seg = rig.segments[n];
+    SegmentExamples& table = tables[n];
+    table.sensor = seg.sensor;
+    const std::vector<int>& origin_markers =
+        seg.parent < 0 ? seg.markers : rig.segments[seg.parent].markers;
+    int count = 0;
+    for (int m : origin_markers) {
+      if (!rig.reference_mm[m].allFinite()) continue;
+      table.origin_mm += rig.reference_mm[m];
+      ++count;
+    }
+    if (count) table.origin_mm /= count;
+    for (const PostureExample& example : examples) {
+      table.examples.push_back(example_transform(rig, int(n), example, options));
+    }
+    for (std::size_t k = 0; k < examples.size(); ++k) q[k] = table.examples[k].q;
+    align_hemisphere(q);
+    for (std::size_t k = 0; k < examples.size(); ++k) table.examples[k].q = q[k];
+  }
+  return tables;
+}
+
+void align_hemisphere(std::span<Eigen::Quaterniond> q) {
+  if (q.empty()) return;
+  Eigen::Matrix4d scatter = Eigen::Matrix4d::Zero();
+  for (const Eigen::Quaterniond& r : q) scatter += r.coeffs() * r.coeffs().transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(scatter);
+  const Eigen::Vector4d top = solver.eigenvectors().col(3);  // coeffs order (x, y, z, w)
+  const Eigen::Quaterniond mean = canonical_sign(Eigen::Quaterniond(top[3], top[0], top[1], top[2]));
+  for (Eigen::Quaterniond& r : q) {
+    const double dot = r.coeffs().dot(mean.coeffs());
+    if (dot < 0.0) {
+      r.coeffs() = -r.coeffs();
+    } else if (dot == 0.0) {
+      r = canonical_sign(r);
+    }
+  }
+}
+
+}  // namespace glovebake

@@ -1,0 +1,62 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# glovebake_test(NAME SOURCES... LIBS ...): one executable per test group, discovered by ctest.
+# Tests run in the build tree; GLOVEBAKE_SHARED_DATA points at ../shared/data of the checkout.
+function(glovebake_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    GLOVEBAKE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    GLOVEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GLOVEBAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  glovebake_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+glovebake_test(importers_tests
+  SOURCES
+    # rig, examples, glove CSV
+    importers/read_glove_csv_test.cpp
+    importers/read_hand_test.cpp
+    # markers: TRC, CSV, C3D
+    importers/read_c3d_test.cpp
+    importers/read_marker_csv_test.cpp
+    importers/read_trc_test.cpp
+    importers/write_markers_test.cpp
+    # meshes
+    importers/check_mesh_test.cpp
+    importers/read_mesh_test.cpp
+    importers/write_mesh_test.cpp
+  LIBS glovebake::importers)
+
+# posing
+glovebake_test(posing_tests
+  SOURCES
+    posing/calibrate_test.cpp
+    posing/complete_test.cpp
+    posing/evaluate_test.cpp
+    posing/example_transforms_test.cpp
+    posing/pose_test.cpp
+    posing/register_points_test.cpp
+  LIBS glovebake::posing)
+
+# exporter
+glovebake_test(exporter_tests
+  SOURCES
+    exporter/estimate_pivots_test.cpp
+    exporter/external_tools_test.cpp
+    exporter/write_gltf_test.cpp
+  LIBS glovebake::exporter nlohmann_json::nlohmann_json)
+# Blender's importer decodes Draco through this library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
+add_dependencies(exporter_tests glovebake_blender_draco)
+target_compile_definitions(exporter_tests PRIVATE
+  GLOVEBAKE_BLENDER_DRACO="$<TARGET_FILE:glovebake_blender_draco>")
+
+# samples
+glovebake_test(samples_tests
+  SOURCES
+    samples/sample_hand_test.cpp
+  LIBS glovebake::samples)

@@ -1,0 +1,240 @@
+#include "importers/read_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "core/errors.h"
+#include "importers/write_mesh.h"
+
+namespace glovebake {
+namespace {
+
+const std::filesystem::path kMeshes = std::filesystem::path(GLOVEBAKE_SHARED_DATA) / "meshes";
+
+class ReadMeshTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device seed;
+    dir_ = std::filesystem::temp_directory_path() /
+           ("glovebake-read-mesh-" + std::to_string(seed()) + std::to_string(seed()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::filesystem::path write(const std::string& name, const std::string& bytes) const {
+    const std::filesystem::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  }
+  std::string slurp(const std::filesystem::path& path) const {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+
+  // Expects InputError naming `path`, with `needle` in its detail, and nothing on stderr.
+  void expect_input_error(const std::filesystem::path& path, const std::string& needle,
+                          const std::string& place = "") const {
+    testing::internal::CaptureStderr();
+    try {
+      read_mesh(path);
+      testing::internal::GetCapturedStderr();
+      ADD_FAILURE() << "no InputError for " << path;
+    } catch (const InputError& e) {
+      const std::string err = testing::internal::GetCapturedStderr();
+      EXPECT_EQ(e.source(), path.string());
+      EXPECT_NE(e.detail().find(needle), std::string::npos) << e.what();
+      if (!place.empty()) {
+        EXPECT_EQ(e.place(), place) << e.what();
+      }
+      EXPECT_EQ(err, "") << "OpenMesh printed to stderr";
+    }
+  }
+
+  std::filesystem::path dir_;
+};
+
+TriangleMesh tetrahedron() {
+  TriangleMesh mesh;
+  mesh.positions_mm = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 0, 10}};
+  mesh.triangles = {{{0, 2, 1}}, {{0, 1, 3}}, {{1, 2, 3}}, {{0, 3, 2}}};
+  return mesh;
+}
+
+struct PhalanxExpectation {
+  const char* file;
+  std::size_t vertices;
+  std::size_t triangles;
+  float long_axis_mm;  // extent along y, the bone's axis in these files
+};
+
+TEST_F(ReadMeshTest, RealBinaryStlPhalangesInMetres) {
+  for (const PhalanxExpectation& e : {PhalanxExpectation{"2distph.stl", 1105, 2206, 15.64f},
+                                      PhalanxExpectation{"2midph.stl", 1002, 2000, 23.738f},
+                                      PhalanxExpectation{"2proxph.stl", 2563, 5122, 40.866f}}) {
+    const TriangleMesh mesh = read_mesh(kMeshes / e.file, 1000.0);
+    EXPECT_EQ(mesh.vertex_count(), e.vertices) << e.file;
+    EXPECT_EQ(mesh.triangles.size(), e.triangles) << e.file;
+    EXPECT_EQ(mesh.triangles.size(), (std::filesystem::file_size(kMeshes / e.file) - 84) / 50);
+    EXPECT_TRUE(mesh.normals.empty() && mesh.uvs.empty() && mesh.colors.empty());
+    Eigen::Vector3f lo = mesh.positions_mm[0], hi = lo;
+    for (const auto& p : mesh.positions_mm) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const Eigen::Vector3f extent = hi - lo;
+    EXPECT_NEAR(extent.y(), e.long_axis_mm, 0.01f) << e.file;
+    // A finger bone: a few mm thick, 1-5 cm long, near the origin of the hand model.
+    EXPECT_GT(extent.x(), 3.0f);
+    EXPECT_LT(extent.x(), 20.0f);
+    EXPECT_GT(extent.z(), 3.0f);
+    EXPECT_LT(extent.z(), 20.0f);
+    EXPECT_GT(extent.y(), extent.x());
+    EXPECT_LT(hi.y(), 0.0f);
+    EXPECT_GT(lo.y(), -60.0f);
+  }
+  // The same file in its own units is a thousand times smaller.
+  const TriangleMesh metres = read_mesh(kMeshes / "2distph.stl");
+  const TriangleMesh mm = read_mesh(kMeshes / "2distph.stl", 1000.0);
+  EXPECT_NEAR(metres.positions_mm[7].x() * 1000.0f, mm.positions_mm[7].x(), 1e-4f);
+}
+
+TEST_F(ReadMeshTest, AsciiPlyWithColoursAndStTexcoordsAndAQuad) {
+  const auto path = write("quad.ply",
+                          "ply\nformat ascii 1.0\ncomment hi\nelement vertex 4\n"
+                          "property float x\nproperty float y\nproperty float z\n"
+                          "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+                          "property float s\nproperty float t\n"
+                          "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                          "0 0 0 255 0 0 0 0\n2 0 0 0 128 0 1 0\n2 2 0 0 0 255 1 1\n"
+                          "0 2 0 188 188 188 0 1\n4 0 1 2 3\n");
+  const TriangleMesh mesh = read_mesh(path, 10.0);
+  ASSERT_EQ(mesh.vertex_count(), 4u);
+  ASSERT_EQ(mesh.triangles.size(), 2u);  // the quad, triangulated
+  EXPECT_EQ(mesh.positions_mm[2], Eigen::Vector3f(20, 20, 0));
+  EXPECT_TRUE(mesh.normals.empty());
+  ASSERT_EQ(mesh.uvs.size(), 4u);
+  EXPECT_EQ(mesh.uvs[1], Eigen::Vector2f(1, 0));
+  ASSERT_EQ(mesh.colors.size(), 4u);
+  EXPECT_EQ(mesh.colors[0], Eigen::Vector4f(1, 0, 0, 1));  // no alpha in the file: opaque
+  EXPECT_NEAR(mesh.colors[1].y(), 0.2158605f, 1e-6f);       // sRGB 128 decoded to linear
+  EXPECT_NEAR(mesh.colors[3].x(), 0.5028865f, 1e-6f);       // sRGB 188
+  for (const auto& t : mesh.triangles) {
+    for (std::uint32_t v : t) EXPECT_LT(v, 4u);
+  }
+}
+
+TEST_F(ReadMeshTest, ObjSplitsVerticesAtUvSeamsAndFindsTheTexture) {
+  std::filesystem::create_directories(dir_ / "tex");
+  write("tex/skin.png", "not really a png");
+  write("skin.mtl", "newmtl skin\nKd 1 1 1\nmap_Kd tex/skin.png\n");
+  const auto path = write("seam.obj",
+                          "mtllib skin.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                          "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\nvn 0 0 2\n"
+                          "usemtl skin\nf 1/1/1 2/2/1 3/3/1\nf 1/5/1 3/3/1 4/4/1\n");
+  const TriangleMesh mesh = read_mesh(path);
+  ASSERT_EQ(mesh.triangles.size(), 2u);
+  EXPECT_EQ(mesh.vertex_count(), 5u);  // vertex 1 has two uvs
+  ASSERT_EQ(mesh.uvs.size(), 5u);
+  ASSERT_EQ(mesh.normals.size(), 5u);
+  for (const auto& n : mesh.normals) EXPECT_EQ(n, Eigen::Vector3f(0, 0, 1));  // normalised
+  EXPECT_EQ(mesh.positions_mm[mesh.triangles[0][0]], mesh.positions_mm[mesh.triangles[1][0]]);
+  EXPECT_EQ(mesh.uvs[mesh.triangles[0][0]], Eigen::Vector2f(0, 0));
+  EXPECT_EQ(mesh.uvs[mesh.triangles[1][0]], Eigen::Vector2f(0.5f, 0.5f));
+  EXPECT_EQ(mesh.texture_path, (dir_ / "tex" / "skin.png").string());
+
+  std::filesystem::remove(dir_ / "tex" / "skin.png");
+  expect_input_error(path, "map_Kd");
+}
+
+TEST_F(ReadMeshTest, OffQuadIsTriangulated) {
+  const auto path = write("q.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  const TriangleMesh mesh = read_mesh(path);
+  EXPECT_EQ(mesh.vertex_count(), 4u);
+  EXPECT_EQ(mesh.triangles.size(), 2u);
+  // OpenMesh's OFF reader misreads comment lines, so they are refused rather than misread.
+  expect_input_error(write("c.off", "OFF\n# a comment\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                     "comments", "line 2");
+}
+
+TEST_F(ReadMeshTest, MissingFileAndUnknownExtension) {
+  expect_input_error(dir_ / "missing.ply", "no such file");
+  expect_input_error(write("mesh.fbx", "whatever"), "unknown mesh extension");
+  expect_input_error(dir_, "unknown mesh extension");
+}
+
+TEST_F(ReadMeshTest, EmptyFilesOfEveryFormat) {
+  for (const char* name : {"e.ply", "e.stl", "e.obj", "e.off"}) {
+    expect_input_error(write(name, ""), "empty file");
+  }
+}
+
+TEST_F(ReadMeshTest, GarbageBytes) {
+  std::mt19937 random(42);
+  std::string garbage(3000, '\0');
+  for (char& c : garbage) c = static_cast<char>(random());
+  expect_input_error(write("g.ply", garbage), "not a PLY file", "line 1");
+  expect_input_error(write("g.stl", garbage), "not a complete binary STL");
+  expect_input_error(write("g.obj", garbage), "no vertices");
+  expect_input_error(write("g.off", garbage), "OFF keyword", "line 1");
+}
+
+TEST_F(ReadMeshTest, TruncatedBinaryPlyAndStl) {
+  write_mesh(dir_ / "t.ply", tetrahedron());
+  write_mesh(dir_ / "t.stl", tetrahedron());
+  const std::string ply = slurp(dir_ / "t.ply");
+  const std::string stl = slurp(dir_ / "t.stl");
+  ASSERT_EQ(read_mesh(dir_ / "t.ply").triangles.size(), 4u);
+  expect_input_error(write("cut-faces.ply", ply.substr(0, ply.size() - 5)), "malformed PLY");
+  expect_input_error(write("cut-vertices.ply", ply.substr(0, ply.find("end_header") + 20)),
+                     "malformed PLY");
+  expect_input_error(write("cut-header.ply", ply.substr(0, 40)), "end_header");
+  expect_input_error(write("cut.stl", stl.substr(0, stl.size() - 10)),
+                     "declares 4 triangles, i.e. 284 bytes, but the file has 274");
+  expect_input_error(write("short.stl", stl.substr(0, 50)), "not a complete binary STL");
+}
+
+TEST_F(ReadMeshTest, FaceIndexOutOfRange) {
+  expect_input_error(write("bad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\nf 1 2 3\n"),
+                     "vertex index that does not exist");
+  expect_input_error(write("bad.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 9\n"),
+                     "vertex index that does not exist");
+  expect_input_error(write("neg.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 -9\n"),
+                     "vertex index that does not exist");
+}
+
+TEST_F(ReadMeshTest, NonFiniteCoordinates) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  expect_input_error(write("nan.ply", header + "0 0 0\n1 0 0\n0 nan 0\n3 0 1 2\n"),
+                     "vertex 2 has a non-finite coordinate 'nan'", "line 12");
+  expect_input_error(write("text.ply", header + "0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
+                     "vertex 1: coordinate 'zero' is not a number", "line 11");
+  expect_input_error(write("inf.obj", "v 0 0 0\nv 1 0 0\nv 1 -inf 0\nf 1 2 3\n"),
+                     "vertex 2 has a non-finite coordinate '-inf'", "line 3");
+  expect_input_error(write("big.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"),
+                     "vertex 1 has a non-finite coordinate '1e39'", "line 4");
+  expect_input_error(write("nan.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                      "vertex 1 0 0\nvertex 0 NaN 0\nendloop\nendfacet\nendsolid x\n"),
+                     "facet 0 vertex 2 has a non-finite coordinate", "line 6");
+
+  // Binary files carry NaN as bits: caught after reading, naming the vertex.
+  TriangleMesh mesh = tetrahedron();
+  mesh.positions_mm[3].z() = std::numeric_limits<float>::quiet_NaN();
+  write_mesh(dir_ / "nan-binary.ply", mesh);
+  expect_input_error(dir_ / "nan-binary.ply", "vertex 3 has a non-finite coordinate");
+  // Finite in metres, too large for a float in millimetres.
+  mesh.positions_mm[3].z() = 1e36f;
+  write_mesh(dir_ / "huge.ply", mesh);
+  EXPECT_NO_THROW(read_mesh(dir_ / "huge.ply"));
+  EXPECT_THROW(read_mesh(dir_ / "huge.ply", 1000.0), InputError);
+}
+
+TEST_F(ReadMeshTest, NoFaces) {
+  expect_input_error(write("points.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\n"), "no faces");
+  expect_input_error(write("points.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"), "no faces");
+}
+
+}  // namespace
+}  // namespace glovebake

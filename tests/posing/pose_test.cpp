@@ -1,0 +1,166 @@
+#include "posing/pose.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "core/errors.h"
+#include "posing/example_transforms.h"
+#include "tests/posing/helpers.h"
+
+namespace glovebake {
+namespace {
+
+using test::chain_rig;
+
+RigidMotion to_motion(const Eigen::Isometry3d& m) {
+  RigidMotion out;
+  out.rotation = Eigen::Quaterniond(m.rotation());
+  out.translation_mm = m.translation();
+  return out;
+}
+
+// A model whose tables hold one example: completing anywhere returns that example.
+CompletionModel single_example_model(const HandRig& rig, const std::vector<SegmentExamples>& tables) {
+  return build_completion_model(rig, tables, CompletionMethod::linear);
+}
+
+TEST(Pose, KnownAnswerForRotationAboutParentCentroid) {
+  const HandRig rig = chain_rig();
+  CompletionModel model;
+  model.sensor_count = 3;
+  model.segments.resize(3);
+  model.segments[1].parent = 0;
+  model.segments[1].origin_mm = test::parent_centroid(rig, 1);  // (10, 12.5, 2)
+  model.segments[2].parent = 1;
+  model.segments[2].origin_mm = test::parent_centroid(rig, 2);
+  std::vector<LocalMotion> local(3);
+  local[1].q = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  local[2].t_mm = Eigen::Vector3d(0, 0, 1);  // a pure slide of the distal, in proximal's frame
+  RigidMotion root;
+  root.translation_mm = Eigen::Vector3d(100, 0, 0);
+  std::vector<RigidMotion> world(3);
+  pose(model, local, world, root);
+  const std::vector<Eigen::Vector3d> markers = posed_markers(rig, world);
+  // x0 = (50, 0, 0): (40, −12.5, −2) about O → (12.5, 40, −2) → + O + root = (122.5, 52.5, 0).
+  EXPECT_LT((markers[4] - Eigen::Vector3d(122.5, 52.5, 0)).norm(), 1e-12);
+  // d0 = (80, 0, 0): slid by z + 1 in the proximal frame, then turned with the proximal.
+  EXPECT_LT((markers[7] - Eigen::Vector3d(122.5, 82.5, 1)).norm(), 1e-12);
+  // The palm only follows the root.
+  EXPECT_LT((markers[1] - Eigen::Vector3d(130, 0, 0)).norm(), 1e-12);
+}
+
+TEST(Pose, ExampleTransformsPoseTheExampleMarkersBack) {
+  const HandRig rig = chain_rig();
+  std::mt19937 rng(77);
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<Eigen::Quaterniond> q(3, Eigen::Quaterniond::Identity());
+    std::vector<Eigen::Vector3d> t(3, Eigen::Vector3d::Zero());
+    for (int n = 1; n < 3; ++n) {
+      q[n] = test::random_rotation(rng, 1.5);
+      t[n] = test::random_vector(rng, 3.0);
+    }
+    const Eigen::Isometry3d placement = test::random_placement(rng);
+    const PostureExample example{"k", {0.4, 0.6, 0.0}, test::posed(rig, q, t, placement)};
+    const std::vector<SegmentExamples> tables = example_transforms(rig, std::vector{example});
+
+    std::vector<LocalMotion> local(3);
+    for (int n = 0; n < 3; ++n) local[n] = {tables[n].examples[0].q, tables[n].examples[0].t_mm};
+    const CompletionModel model = single_example_model(rig, tables);
+    std::vector<RigidMotion> world(3), world_frame(3);
+    pose(model, local, world, to_motion(placement));
+    pose_frame(model, example.phi, world_frame, to_motion(placement));
+    const std::vector<Eigen::Vector3d> a = posed_markers(rig, world), b = posed_markers(rig, world_frame);
+    for (std::size_t m = 0; m < a.size(); ++m) {
+      EXPECT_LT((a[m] - example.markers_mm[m]).norm(), 1e-9) << "trial " << trial << " marker " << m;
+      EXPECT_LT((b[m] - example.markers_mm[m]).norm(), 1e-9) << "trial " << trial << " marker " << m;
+    }
+  }
+}
+
+TEST(Pose, PosedMarkersLeavesUnsegmentedMarkersMissing) {
+  HandRig rig = chain_rig();
+  rig.marker_names.push_back("loose");
+  rig.reference_mm.push_back({1, 1, 1});
+  const std::vector<RigidMotion> world(3);
+  const std::vector<Eigen::Vector3d> markers = posed_markers(rig, world);
+  ASSERT_EQ(markers.size(), 11u);
+  EXPECT_FALSE(markers[10].allFinite());
+  EXPECT_EQ(markers[9], rig.reference_mm[9]);
+}
+
+struct TakeFixture {
+  HandRig rig = chain_rig();
+  CompletionModel model;
+  GloveTake take;
+
+  TakeFixture() {
+    std::mt19937 rng(31);
+    std::vector<PostureExample> examples;
+    for (int k = 0; k < 4; ++k) {
+      std::vector<Eigen::Quaterniond> q(3, Eigen::Quaterniond::Identity());
+      std::vector<Eigen::Vector3d> t(3, Eigen::Vector3d::Zero());
+      for (int n = 1; n < 3; ++n) {
+        q[n] = test::random_rotation(rng, 1.0);
+        t[n] = test::random_vector(rng, 2.0);
+      }
+      examples.push_back({"k" + std::to_string(k), {0.3 * k, 1.0 - 0.2 * k, 0.0},
+                          test::posed(rig, q, t, test::random_placement(rng))});
+    }
+    model = build_completion_model(rig, example_transforms(rig, examples), CompletionMethod::idw1);
+    take.name = "take7";
+    take.sensors = rig.sensors;
+    const int frames = 6;
+    for (int f = 0; f < frames; ++f) take.times_s.push_back(f / 30.0);
+    take.values.resize(3 * frames);
+    for (int f = 0; f < frames; ++f) {
+      take.values[0 * frames + f] = 0.1 * f;
+      take.values[1 * frames + f] = 0.9 - 0.15 * f;
+      take.values[2 * frames + f] = std::numeric_limits<double>::quiet_NaN();  // drives nothing
+    }
+  }
+};
+
+TEST(Pose, TakeMatchesFrameByFramePosing) {
+  TakeFixture fx;
+  std::vector<RigidMotion> roots(fx.take.frame_count());
+  std::mt19937 rng(4);
+  for (RigidMotion& r : roots) r = to_motion(test::random_placement(rng));
+  const PoseTrack track = pose_take(fx.rig, fx.model, fx.take, 30.0, roots);
+  EXPECT_EQ(track.name, "take7");
+  EXPECT_EQ(track.fps, 30.0);
+  ASSERT_EQ(track.segment_count, 3u);
+  ASSERT_EQ(track.frame_count(), 6u);
+  std::vector<RigidMotion> world(3);
+  for (std::size_t f = 0; f < 6; ++f) {
+    const std::vector<double> phi = {fx.take.at(f, 0), fx.take.at(f, 1), 0.0};
+    pose_frame(fx.model, phi, world, roots[f]);
+    for (std::size_t n = 0; n < 3; ++n) {
+      EXPECT_EQ(track.at(f, n).rotation.coeffs(), world[n].rotation.coeffs());
+      EXPECT_EQ(track.at(f, n).translation_mm, world[n].translation_mm);
+    }
+  }
+  // Without root motions the root stays put.
+  const PoseTrack still = pose_take(fx.rig, fx.model, fx.take, 30.0);
+  EXPECT_EQ(still.at(3, 0).translation_mm, Eigen::Vector3d::Zero());
+  EXPECT_EQ(still.at(3, 0).rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+}
+
+TEST(Pose, TakeDropoutOnADrivingSensorIsAnInputError) {
+  TakeFixture fx;
+  fx.take.values[1 * 6 + 3] = std::numeric_limits<double>::quiet_NaN();
+  try {
+    pose_take(fx.rig, fx.model, fx.take, 30.0);
+    FAIL() << "dropout accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "take7");
+    EXPECT_EQ(e.place(), "frame 3");
+    EXPECT_NE(e.detail().find("s_dist"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace glovebake
