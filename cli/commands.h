@@ -15,5 +15,10 @@ struct Command {
 
 extern const Command kInspectCommand;
 extern const Command kConvertCommand;
+extern const Command kCalibrateCommand;
+extern const Command kPredictCommand;
+extern const Command kEvaluateCommand;
+extern const Command kSampleCommand;
+extern const Command kDemoCommand;
 
 }  // namespace glovebake::cli

@@ -22,6 +22,11 @@ constexpr int kExitInternal = 70;
 const Command* const kCommands[] = {
     &kInspectCommand,
     &kConvertCommand,
+    &kCalibrateCommand,
+    &kPredictCommand,
+    &kEvaluateCommand,
+    &kSampleCommand,
+    &kDemoCommand,
 };
 
 void print_overview(std::ostream& out) {

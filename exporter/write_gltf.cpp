@@ -564,6 +564,10 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
   assert(segments > 0);
   assert(meshes.size() == segments);
   assert(options.pivots_mm.empty() || options.pivots_mm.size() == segments);
+  assert(!options.draco || (options.position_bits >= 1 && options.position_bits <= 30 &&
+                            options.normal_bits >= 1 && options.normal_bits <= 30 &&
+                            options.uv_bits >= 1 && options.uv_bits <= 30 &&
+                            options.color_bits >= 1 && options.color_bits <= 30));
 
   const std::string extension = out.extension().string();
   const bool binary = extension == ".glb" || extension == ".GLB";

@@ -29,7 +29,8 @@ struct GltfOptions {
   Rig rig = Rig::nodes;
   UpAxis rig_up = UpAxis::z_up;
 
-  /// KHR_draco_mesh_compression (required extension) with these quantisation bits.
+  /// KHR_draco_mesh_compression (required extension) with these quantisation bits (1..30;
+  /// 14 bits over a 100 mm segment is a 6 µm step). Joints and weights stay exact.
   bool draco = false;
   int position_bits = 14;
   int normal_bits = 10;

@@ -4,6 +4,7 @@ find_package(CGAL REQUIRED)
 
 add_library(glovebake_importers STATIC
   # rig, examples, glove CSV
+  model_file.cpp
   read_glove_csv.cpp
   read_hand.cpp
   write_glove_csv.cpp
@@ -19,7 +20,7 @@ add_library(glovebake_importers STATIC
   write_mesh.cpp
 )
 add_library(glovebake::importers ALIAS glovebake_importers)
-target_link_libraries(glovebake_importers PUBLIC glovebake::core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(glovebake_importers PUBLIC glovebake::core glovebake::posing PRIVATE nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake_importers)
 # meshes: OpenMesh for reading/writing, CGAL (header-only) for check_mesh.cpp
 target_link_libraries(glovebake_importers PRIVATE OpenMeshCore CGAL::CGAL)

@@ -29,7 +29,8 @@ struct MeshReport {
 
 /// Pure analysis, never throws for any geometry (indices must be < vertex_count(), asserted).
 /// On a non-manifold mesh, triangles meeting only at the non-manifold spot may also be counted
-/// as self-intersecting (CGAL checks a copy whose non-manifold vertices were split).
+/// as self-intersecting (CGAL checks a copy whose non-manifold vertices were split), and so may
+/// triangles beside a zero-area one (CGAL's copy lacks it, leaving a T-junction).
 MeshReport check_mesh(const TriangleMesh& mesh);
 
 }  // namespace glovebake

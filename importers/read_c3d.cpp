@@ -87,7 +87,7 @@ class Bytes {
   // For the data section, whose extent is checked once before the frame loop.
   std::uint16_t u16_unchecked(std::size_t offset) const {
     const std::uint8_t* p = data_.data() + offset;
-    return false ? std::uint16_t(p[0] << 8 | p[1])
+    return processor_ == Processor::kMips ? std::uint16_t(p[0] << 8 | p[1])
                                           : std::uint16_t(p[1] << 8 | p[0]);
   }
   double real_unchecked(std::size_t offset) const {

@@ -3,10 +3,10 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/errors.h"
+#include "importers/json_reader.h"
 #include "importers/read_glove_csv.h"
 #include "importers/read_markers.h"
 
@@ -14,86 +14,7 @@ namespace glovebake {
 namespace {
 
 using nlohmann::json;
-
-/// JSON access that reports the file and JSON pointer of whatever is wrong.
-class JsonReader {
- public:
-  explicit JsonReader(std::filesystem::path path) : path_(std::move(path)) {}
-
-  json parse() const {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) throw InputError(path_.string(), "", "cannot open");
-    try {
-      return json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw InputError(path_.string(), "byte " + std::to_string(e.byte), "invalid JSON: " + strip(e.what()));
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
-    throw InputError(path_.string(), pointer.empty() ? "/" : pointer, what);
-  }
-
-  const json& member(const json& object, const std::string& pointer, const char* key) const {
-    auto it = object.find(key);
-    if (it == object.end()) fail(pointer, std::string("missing \"") + key + "\"");
-    return *it;
-  }
-
-  std::string string(const json& value, const std::string& pointer) const {
-    if (!value.is_string()) fail(pointer, "expected a string, found " + std::string(value.type_name()));
-    std::string s = value.get<std::string>();
-    if (s.empty()) fail(pointer, "empty string");
-    return s;
-  }
-
-  const json& array(const json& value, const std::string& pointer) const {
-    if (!value.is_array()) fail(pointer, "expected an array, found " + std::string(value.type_name()));
-    return value;
-  }
-
-  const json& object(const json& value, const std::string& pointer) const {
-    if (!value.is_object()) fail(pointer, "expected an object, found " + std::string(value.type_name()));
-    return value;
-  }
-
-  void only_keys(const json& object, const std::string& pointer, std::initializer_list<const char*> keys) const {
-    for (auto it = object.begin(); it != object.end(); ++it) {
-      if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; })) {
-        fail(pointer + "/" + it.key(), "unknown key \"" + it.key() + "\"");
-      }
-    }
-  }
-
-  void format(const json& root, const char* expected) const {
-    const std::string found = string(member(object(root, ""), "", "format"), "/format");
-    if (found != expected) fail("/format", "expected \"" + std::string(expected) + "\", found \"" + found + "\"");
-  }
-
-  std::filesystem::path resolve(const std::string& relative) const {
-    std::filesystem::path p(relative);
-    return p.is_absolute() ? p : (path_.parent_path() / p).lexically_normal();
-  }
-
-  std::pair<double, double> interval(const json& value, const std::string& pointer) const {
-    if (!value.is_array() || value.size() != 2 || !value[0].is_number() || !value[1].is_number()) {
-      fail(pointer, "expected [start, end] (two numbers)");
-    }
-    auto range = std::make_pair(value[0].get<double>(), value[1].get<double>());
-    if (!(range.first <= range.second)) fail(pointer, "start is after end");
-    return range;
-  }
-
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  static std::string strip(std::string what) {
-    // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 3, column 5: ".
-    auto at = what.find("parse error");
-    return at == std::string::npos ? what : what.substr(at);
-  }
-  std::filesystem::path path_;
-};
+using importers::JsonReader;
 
 /// Second singular value of the centred points: ~0 for coincident or collinear markers.
 double planar_spread_mm(const std::vector<Eigen::Vector3d>& points) {

@@ -1,7 +1,9 @@
 #include "posing/pose.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/errors.h"
@@ -80,37 +82,195 @@ std::vector<Eigen::Vector3d> posed_markers(const HandRig& rig, std::span<const R
   return out;
 }
 
+namespace {
+
+// pose_take works on blocks of kBlock frames in structure-of-arrays form: every loop below
+// runs over the frames of a block with a fixed trip count, so the compiler vectorises across
+// frames (the glove columns are already SoA), instead of the short per-segment dependency
+// chains of pose_frame.
+constexpr std::size_t kBlock = 16;
+constexpr double kMinSquaredNorm = 1e-24;  // the same limit as complete.cpp
+using Lanes = double[kBlock];
+
+struct BlockMotion {  // one segment, one block: world rotation (w, x, y, z) and translation
+  Lanes q[4];
+  Lanes t[3];
+};
+
+// Completed components (q.w q.x q.y q.z t.x t.y t.z, q normalised) for a block of φ.
+template <CompletionMethod kMethod>
+void complete_block(const SegmentModel& m, const double* phi, Lanes (&c)[7]) {
+  constexpr int kRow = SegmentModel::kRow;
+  if constexpr (kMethod == CompletionMethod::linear) {
+    for (int i = 0; i < 7; ++i) {
+      const double a = m.slope[i], b = m.intercept[i];
+      for (std::size_t f = 0; f < kBlock; ++f) c[i][f] = a * phi[f] + b;
+    }
+  } else {
+    constexpr bool kSquared = kMethod == CompletionMethod::idw2;
+    const std::size_t k_count = m.phi.size();
+    Lanes d_min, w, sum;
+    for (std::size_t f = 0; f < kBlock; ++f) d_min[f] = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < k_count; ++k) {
+      const double pk = m.phi[k];
+      for (std::size_t f = 0; f < kBlock; ++f) {
+        const double d = std::fabs(phi[f] - pk);
+        d_min[f] = d < d_min[f] ? d : d_min[f];
+      }
+    }
+    for (int i = 0; i < 7; ++i) {
+      for (std::size_t f = 0; f < kBlock; ++f) c[i][f] = 0.0;
+    }
+    for (std::size_t f = 0; f < kBlock; ++f) sum[f] = 0.0;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      const double pk = m.phi[k], count = m.count[k];
+      const double* row = m.rows.data() + k * kRow;
+      for (std::size_t f = 0; f < kBlock; ++f) {
+        const double r = d_min[f] / std::fabs(phi[f] - pk);  // as complete_segment
+        w[f] = count * (kSquared ? r * r : r);
+        sum[f] += w[f];
+      }
+      for (int i = 0; i < 7; ++i) {
+        const double v = row[i];
+        for (std::size_t f = 0; f < kBlock; ++f) c[i][f] += w[f] * v;
+      }
+    }
+    for (int i = 4; i < 7; ++i) {
+      for (std::size_t f = 0; f < kBlock; ++f) c[i][f] /= sum[f];
+    }
+    for (std::size_t f = 0; f < kBlock; ++f) {
+      if (d_min[f] != 0.0) [[likely]] continue;
+      std::size_t k = 0;  // exact hit (0/0 above): that example, the mean of its ties
+      while (m.phi[k] != phi[f]) ++k;
+      for (int i = 0; i < 7; ++i) c[i][f] = m.rows[k * kRow + i];
+    }
+  }
+  Lanes n2;
+  for (std::size_t f = 0; f < kBlock; ++f) {
+    n2[f] = c[0][f] * c[0][f] + c[1][f] * c[1][f] + c[2][f] * c[2][f] + c[3][f] * c[3][f];
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (std::size_t f = 0; f < kBlock; ++f) c[i][f] /= std::sqrt(n2[f]);
+  }
+  bool degenerate = false;
+  for (std::size_t f = 0; f < kBlock; ++f) degenerate |= !(n2[f] > kMinSquaredNorm);
+  if (degenerate) [[unlikely]] {  // as complete_segment: the examples' mean rotation
+    for (std::size_t f = 0; f < kBlock; ++f) {
+      if (n2[f] > kMinSquaredNorm) continue;
+      c[0][f] = m.fallback_q.w();
+      c[1][f] = m.fallback_q.x();
+      c[2][f] = m.fallback_q.y();
+      c[3][f] = m.fallback_q.z();
+    }
+  }
+}
+
+// world = parent ∘ (x ↦ q(x − O) + t + O), lane by lane (same formulas as compose()).
+void compose_block(const BlockMotion& parent, const Lanes (&c)[7], const Eigen::Vector3d& origin,
+                   BlockMotion& out) {
+  const double ox = origin.x(), oy = origin.y(), oz = origin.z();
+  for (std::size_t f = 0; f < kBlock; ++f) {
+    const double bw = c[0][f], bx = c[1][f], by = c[2][f], bz = c[3][f];
+    double sx = 2.0 * (by * oz - bz * oy), sy = 2.0 * (bz * ox - bx * oz), sz = 2.0 * (bx * oy - by * ox);
+    const double qox = ox + bw * sx + (by * sz - bz * sy);
+    const double qoy = oy + bw * sy + (bz * sx - bx * sz);
+    const double qoz = oz + bw * sz + (bx * sy - by * sx);
+    const double vx = c[4][f] + ox - qox, vy = c[5][f] + oy - qoy, vz = c[6][f] + oz - qoz;
+    const double aw = parent.q[0][f], ax = parent.q[1][f], ay = parent.q[2][f], az = parent.q[3][f];
+    sx = 2.0 * (ay * vz - az * vy);
+    sy = 2.0 * (az * vx - ax * vz);
+    sz = 2.0 * (ax * vy - ay * vx);
+    out.t[0][f] = vx + aw * sx + (ay * sz - az * sy) + parent.t[0][f];
+    out.t[1][f] = vy + aw * sy + (az * sx - ax * sz) + parent.t[1][f];
+    out.t[2][f] = vz + aw * sz + (ax * sy - ay * sx) + parent.t[2][f];
+    out.q[0][f] = aw * bw - ax * bx - ay * by - az * bz;
+    out.q[1][f] = aw * bx + ax * bw + ay * bz - az * by;
+    out.q[2][f] = aw * by - ax * bz + ay * bw + az * bx;
+    out.q[3][f] = aw * bz + ax * by - ay * bx + az * bw;
+  }
+}
+
+template <CompletionMethod kMethod>
+void pose_blocks(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
+                 std::span<const RigidMotion> root_motions, PoseTrack& track) {
+  const std::size_t frames = take.frame_count(), segments = model.segments.size();
+  std::vector<char> used(model.sensor_count, 0);
+  for (const SegmentModel& s : model.segments) {
+    if (s.sensor >= 0) used[s.sensor] = 1;
+  }
+  // Workspace, allocated once: world motions of every segment for one block, and a padded
+  // copy of the glove columns for the last, partial block.
+  std::vector<BlockMotion> world(segments);
+  std::vector<double> tail(model.sensor_count * kBlock, 0.0);
+  Lanes c[7];
+  for (std::size_t begin = 0; begin < frames; begin += kBlock) {
+    const std::size_t n = std::min(kBlock, frames - begin);
+    for (std::size_t s = 0; s < model.sensor_count; ++s) {
+      if (!used[s]) continue;
+      const double* column = take.values.data() + s * frames + begin;
+      for (std::size_t f = 0; f < n; ++f) {
+        if (!std::isfinite(column[f])) [[unlikely]] {
+          throw InputError(take.name, "frame " + std::to_string(begin + f),
+                           "sensor " + rig.sensors[s] + " has no value (dropout); fill gaps first");
+        }
+      }
+      if (n < kBlock) {
+        for (std::size_t f = 0; f < kBlock; ++f) tail[s * kBlock + f] = column[std::min(f, n - 1)];
+      }
+    }
+    for (std::size_t si = 0; si < segments; ++si) {
+      const SegmentModel& segment = model.segments[si];
+      BlockMotion& out = world[si];
+      if (segment.parent < 0) {
+        for (std::size_t f = 0; f < kBlock; ++f) {
+          const RigidMotion& r = root_motions.empty() ? RigidMotion{} : root_motions[begin + std::min(f, n - 1)];
+          out.q[0][f] = r.rotation.w();
+          out.q[1][f] = r.rotation.x();
+          out.q[2][f] = r.rotation.y();
+          out.q[3][f] = r.rotation.z();
+          for (int i = 0; i < 3; ++i) out.t[i][f] = r.translation_mm[i];
+        }
+        continue;
+      }
+      const double* phi = n < kBlock ? tail.data() + segment.sensor * kBlock
+                                     : take.values.data() + segment.sensor * frames + begin;
+      complete_block<kMethod>(segment, phi, c);
+      compose_block(world[segment.parent], c, segment.origin_mm, out);
+    }
+    for (std::size_t f = 0; f < n; ++f) {
+      RigidMotion* row = track.motions.data() + (begin + f) * segments;
+      for (std::size_t si = 0; si < segments; ++si) {
+        const BlockMotion& m = world[si];
+        row[si].rotation = Eigen::Quaterniond(m.q[0][f], m.q[1][f], m.q[2][f], m.q[3][f]);
+        row[si].translation_mm = Eigen::Vector3d(m.t[0][f], m.t[1][f], m.t[2][f]);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
                     double fps, std::span<const RigidMotion> root_motions) {
   assert(fps > 0.0);
   assert(take.sensors == rig.sensors && model.sensor_count == rig.sensors.size());
   assert(take.values.size() == take.sensor_count() * take.frame_count());
   assert(root_motions.empty() || root_motions.size() == take.frame_count());
-  const std::size_t frames = take.frame_count(), segments = model.segments.size();
-  const std::size_t sensors = model.sensor_count;
-
-  std::vector<char> used(sensors, 0);
-  for (const SegmentModel& s : model.segments) {
-    if (s.sensor >= 0) used[s.sensor] = 1;
-  }
   PoseTrack track;
   track.name = take.name;
   track.fps = fps;
-  track.segment_count = segments;
-  track.motions.resize(frames * segments);
-  std::vector<double> phi(sensors, 0.0);  // workspace, reused across frames
-  const RigidMotion identity;
-  for (std::size_t f = 0; f < frames; ++f) {
-    for (std::size_t s = 0; s < sensors; ++s) {
-      const double value = take.values[s * frames + f];
-      if (used[s] && !std::isfinite(value)) {
-        throw InputError(take.name, "frame " + std::to_string(f),
-                         "sensor " + rig.sensors[s] + " has no value (dropout); fill gaps first");
-      }
-      phi[s] = value;
-    }
-    pose_frame(model, phi, std::span<RigidMotion>(track.motions.data() + f * segments, segments),
-               root_motions.empty() ? identity : root_motions[f]);
+  track.segment_count = model.segments.size();
+  track.motions.resize(take.frame_count() * model.segments.size());
+  switch (model.method) {
+    case CompletionMethod::idw1:
+      pose_blocks<CompletionMethod::idw1>(rig, model, take, root_motions, track);
+      break;
+    case CompletionMethod::idw2:
+      pose_blocks<CompletionMethod::idw2>(rig, model, take, root_motions, track);
+      break;
+    case CompletionMethod::linear:
+      pose_blocks<CompletionMethod::linear>(rig, model, take, root_motions, track);
+      break;
   }
   return track;
 }

@@ -34,7 +34,9 @@ std::vector<Eigen::Vector3d> posed_markers(const HandRig& rig, std::span<const R
 /// columns are in rig sensor order (take.sensors == rig.sensors). root_motions: empty for the
 /// identity, else one per frame. Throws InputError(take.name, "frame <f>") when a sensor that
 /// drives a segment is not finite (a dropout the caller has to fill first).
-/// The frame loop does no allocation.
+/// Works on blocks of 16 frames in structure-of-arrays form (vectorised across frames), with
+/// model.method; equal to pose_frame frame by frame up to rounding. The frame loop does no
+/// allocation (the workspace is made once per call).
 PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
                     double fps, std::span<const RigidMotion> root_motions = {});
 

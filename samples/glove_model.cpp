@@ -10,17 +10,30 @@ namespace {
 
 // Working range of each sensor's angle, degrees (glove order), used to fit the curve into 8 bits.
 constexpr std::array<std::array<double, 2>, kSensorCount> kRange = {{
-    {-10, 80}, {-15, 70}, {-20, 90},                       // thumb roll, mcp, ip
-    {-25, 100}, {-5, 115}, {-25, 100}, {-5, 115},          // index, middle mcp/pip
-    {-25, 100}, {-5, 115}, {-25, 100}, {-5, 115},          // ring, little mcp/pip
-    {-25, 50}, {-15, 35}, {-15, 35}, {-15, 35},            // abductions
-    {-5, 35}, {-70, 75}, {-35, 25},                        // palm arch, wrist flex/abd
+    {-10, 80},
+    {-15, 70},
+    {-20, 90},  // thumb roll, mcp, ip
+    {-25, 100},
+    {-5, 115},
+    {-25, 100},
+    {-5, 115},  // index, middle mcp/pip
+    {-25, 100},
+    {-5, 115},
+    {-25, 100},
+    {-5, 115},  // ring, little mcp/pip
+    {-25, 50},
+    {-15, 35},
+    {-15, 35},
+    {-15, 35},  // abductions
+    {-5, 35},
+    {-70, 75},
+    {-35, 25},  // palm arch, wrist flex/abd
 }};
 
 // Sensors whose resistance falls as they bend, so the reading goes down.
-constexpr std::array<bool, kSensorCount> kInverted = {
-    false, false, false, false, false, false, false, false, false,
-    false, false, true,  false, true,  false, false, false, true};
+constexpr std::array<bool, kSensorCount> kInverted = {false, false, false, false, false, false,
+                                                      false, false, false, false, false, true,
+                                                      false, true,  false, false, false, true};
 
 }  // namespace
 
@@ -51,8 +64,8 @@ std::array<double, kSensorCount> sensor_angles_deg(const HandPosture& posture) {
 
 double response(const SensorCurve& curve, double angle_deg) {
   const double s = curve.saturation_deg;
-  return curve.offset +
-         curve.gain * (s * std::tanh(angle_deg / s) + curve.curvature * angle_deg * std::abs(angle_deg) / 100.0);
+  return curve.offset + curve.gain * (s * std::tanh(angle_deg / s) +
+                                      curve.curvature * angle_deg * std::abs(angle_deg) / 100.0);
 }
 
 std::vector<SensorCurve> make_curves(std::mt19937_64& rng) {

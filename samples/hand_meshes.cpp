@@ -11,7 +11,7 @@ namespace glovebake::sample_model {
 namespace {
 
 struct Ring {
-  double y;      // along the distal axis, mm from the origin
+  double y;  // along the distal axis, mm from the origin
   CrossSection section;
   double scale;  // of the section about its centre (domes shrink it toward the poles)
 };
@@ -41,13 +41,15 @@ TriangleMesh build_mesh(const SegmentShape& shape) {
   const int around = shape.around;
   const double p = 2.0 / shape.exponent;
   auto world = [&](double x, double y, double z) {
-    const Eigen::Vector3d w = shape.origin + x * shape.lateral + y * shape.distal + z * shape.dorsal;
+    const Eigen::Vector3d w =
+        shape.origin + x * shape.lateral + y * shape.distal + z * shape.dorsal;
     return Eigen::Vector3f(w.cast<float>());
   };
 
   TriangleMesh mesh;
   const CrossSection start = section_at(shape, 0.0), end = section_at(shape, 1.0);
-  mesh.positions_mm.push_back(world(start.lateral_centre, shape.y0 - shape.cap0, start.dorsal_centre));
+  mesh.positions_mm.push_back(
+      world(start.lateral_centre, shape.y0 - shape.cap0, start.dorsal_centre));
   for (const Ring& ring : rings) {
     const CrossSection& c = ring.section;
     for (int j = 0; j < around; ++j) {
@@ -67,16 +69,19 @@ TriangleMesh build_mesh(const SegmentShape& shape) {
   auto vertex = [&](std::size_t ring, int j) {
     return static_cast<Index>(1 + ring * around + (j % around));
   };
-  for (int j = 0; j < around; ++j) mesh.triangles.push_back({pole0, vertex(0, j), vertex(0, j + 1)});
+  for (int j = 0; j < around; ++j)
+    mesh.triangles.push_back({pole0, vertex(0, j), vertex(0, j + 1)});
   for (std::size_t r = 0; r + 1 < rings.size(); ++r) {
     for (int j = 0; j < around; ++j) {
-      const Index a = vertex(r, j), b = vertex(r, j + 1), c = vertex(r + 1, j + 1), d = vertex(r + 1, j);
+      const Index a = vertex(r, j), b = vertex(r, j + 1), c = vertex(r + 1, j + 1),
+                  d = vertex(r + 1, j);
       mesh.triangles.push_back({a, d, c});
       mesh.triangles.push_back({a, c, b});
     }
   }
   const std::size_t last = rings.size() - 1;
-  for (int j = 0; j < around; ++j) mesh.triangles.push_back({pole1, vertex(last, j + 1), vertex(last, j)});
+  for (int j = 0; j < around; ++j)
+    mesh.triangles.push_back({pole1, vertex(last, j + 1), vertex(last, j)});
 
   // Area-weighted vertex normals for smooth shading.
   std::vector<Eigen::Vector3d> normals(mesh.positions_mm.size(), Eigen::Vector3d::Zero());

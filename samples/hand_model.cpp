@@ -26,7 +26,7 @@ struct FingerSpec {
   Vector3d mcp;
   double splay_deg;
   double axis_tilt_deg;
-  double axis_roll_deg;   // obliquity of the flexion axis about the bone
+  double axis_roll_deg;  // obliquity of the flexion axis about the bone
   std::array<double, 3> lengths;
   double width, thickness;  // proximal phalanx base
   double twist_per_deg;     // axial rotation with MCP flexion (ring, little supinate)
@@ -34,10 +34,20 @@ struct FingerSpec {
 };
 
 const FingerSpec kFingers[4] = {
-    {"index", {-27.0, 90.0, 0.0}, 4.0, 2.0, 3.0, {43.0, 25.0, 21.0}, 18.0, 17.0, 0.0, 3.0, 2.5},
-    {"middle", {-8.0, 93.0, 0.0}, 0.0, -2.0, 1.5, {47.0, 29.0, 22.0}, 18.0, 17.0, 0.02, 3.0, 2.5},
-    {"ring", {10.0, 88.0, 0.0}, -4.0, -6.0, -2.0, {44.0, 28.0, 21.0}, 17.0, 16.0, 0.06, 2.6, 2.2},
-    {"little", {26.5, 79.0, 0.0}, -9.0, -10.0, -4.0, {35.0, 21.0, 19.0}, 15.0, 14.0, 0.10, 2.2, 1.8},
+    {"index", {-27.0, 90.0, 0.0}, 4.0, 2.0, 3.0, {43.0, 25.0, 21.0}, 18.0, 17.0, 0.0, 4.5, 3.5},
+    {"middle", {-8.0, 93.0, 0.0}, 0.0, -2.0, 1.5, {47.0, 29.0, 22.0}, 18.0, 17.0, 0.02, 4.5, 3.5},
+    {"ring", {10.0, 88.0, 0.0}, -4.0, -6.0, -2.0, {44.0, 28.0, 21.0}, 17.0, 16.0, 0.06, 4.0, 3.2},
+    {"little",
+     {26.5, 79.0, 0.0},
+     -9.0,
+     -10.0,
+     -4.0,
+     {35.0, 21.0, 19.0},
+     15.0,
+     14.0,
+     0.10,
+     3.6,
+     2.8},
 };
 
 constexpr int kFingerDof[4] = {kIndexAbd, kMiddleAbd, kRingAbd, kLittleAbd};
@@ -77,8 +87,8 @@ SegmentShape capsule(const Vector3d& base, const Vector3d& distal, const Vector3
   return s;
 }
 
-JointModel hinge(const Vector3d& centre, const Vector3d& distal, const Vector3d& dorsal,
-                 int dof, double tilt_deg, double roll_deg, double slide_long, double slide_palmar) {
+JointModel hinge(const Vector3d& centre, const Vector3d& distal, const Vector3d& dorsal, int dof,
+                 double tilt_deg, double roll_deg, double slide_long, double slide_palmar) {
   JointModel j;
   j.centre = centre;
   j.primary_dof = dof;
@@ -135,8 +145,9 @@ std::vector<SegmentModel> make_segments() {
   palm.joint.primary_axis = -Vector3d::UnitX();
   palm.joint.secondary_dof = kWristAbd;
   palm.joint.secondary_axis = unit(0.0, 0.08, 1.0);
-  palm.joint.slide_long_mm = 3.0;
-  palm.joint.slide_palmar_mm = 3.5;
+  palm.joint.slide_long_mm = 4.0;  // the midcarpal and radiocarpal rows share the motion
+  palm.joint.slide_palmar_mm = 4.0;
+  palm.joint.slide_range_deg = 70.0;
   segs.push_back(palm);
 
   // Ulnar palm (ring + little metacarpals), cupped by palm_arch about an oblique axis between
@@ -161,15 +172,16 @@ std::vector<SegmentModel> make_segments() {
   ulnar.joint.primary_axis = unit(-0.25, 1.0, 0.0);
   ulnar.joint.twist_axis = unit(-0.25, 1.0, 0.0);
   ulnar.joint.long_dir = Vector3d::UnitX();
-  ulnar.joint.slide_long_mm = -1.0;  // the fourth/fifth CMC joints glide radially as they cup
-  ulnar.joint.slide_palmar_mm = 1.0;
+  ulnar.joint.slide_long_mm = -2.0;  // the fourth/fifth CMC joints glide radially as they cup
+  ulnar.joint.slide_palmar_mm = 2.0;
+  ulnar.joint.slide_range_deg = 30.0;
   segs.push_back(ulnar);
 
   // Thumb: metacarpal from the trapezium, nail facing radially-dorsally in the flat hand.
   const Vector3d cmc(-22.0, 20.0, -8.0);
   const Vector3d thumb_dir = unit(-0.63, 0.77, -0.08);
-  const Vector3d nail = (unit(-0.55, 0.0, 0.83) - unit(-0.55, 0.0, 0.83).dot(thumb_dir) * thumb_dir)
-                            .normalized();
+  const Vector3d nail =
+      (unit(-0.55, 0.0, 0.83) - unit(-0.55, 0.0, 0.83).dot(thumb_dir) * thumb_dir).normalized();
   const std::array<double, 3> thumb_len = {45.0, 31.0, 27.0};
   const Vector3d thumb_mcp = cmc + thumb_len[0] * thumb_dir;
   const Vector3d thumb_ip = thumb_mcp + thumb_len[1] * thumb_dir;
@@ -195,8 +207,9 @@ std::vector<SegmentModel> make_segments() {
   meta.joint.twist_per_deg = 0.25;  // the metacarpal pronates as it opposes
   meta.joint.long_dir = thumb_dir;
   meta.joint.palmar_dir = -nail;
-  meta.joint.slide_long_mm = 2.5;
-  meta.joint.slide_palmar_mm = 1.5;
+  meta.joint.slide_long_mm = 3.0;  // saddle joint: rolls and glides on the trapezium
+  meta.joint.slide_palmar_mm = 2.5;
+  meta.joint.slide_range_deg = 70.0;
   segs.push_back(meta);
 
   SegmentModel tprox;
@@ -205,7 +218,8 @@ std::vector<SegmentModel> make_segments() {
   tprox.sensor = "thumb_mcp";
   tprox.shape = capsule(thumb_mcp, thumb_dir, nail, thumb_len[1], 21.0, 19.0, 19.0, 17.0, false);
   tprox.sites = {{{0.3, -0.55}, {0.3, 0.55}, {0.8, 0.0}}};
-  tprox.joint = hinge(thumb_mcp, thumb_dir, nail, kThumbMcp, -4.0, 2.0, 2.0, 1.5);
+  tprox.joint = hinge(thumb_mcp, thumb_dir, nail, kThumbMcp, -4.0, 2.0, 3.5, 3.0);
+  tprox.joint.slide_range_deg = 60.0;
   segs.push_back(tprox);
 
   SegmentModel tdist;
@@ -214,7 +228,7 @@ std::vector<SegmentModel> make_segments() {
   tdist.sensor = "thumb_ip";
   tdist.shape = capsule(thumb_ip, thumb_dir, nail, thumb_len[2], 19.5, 16.0, 17.0, 13.0, true);
   tdist.sites = {{{0.2, -0.6}, {0.2, 0.6}, {0.78, 0.0}}};
-  tdist.joint = hinge(thumb_ip, thumb_dir, nail, kThumbIp, 3.0, 0.0, 1.0, 0.8);
+  tdist.joint = hinge(thumb_ip, thumb_dir, nail, kThumbIp, 3.0, 0.0, 2.0, 1.5);
   segs.push_back(tdist);
 
   static const char* const kPhalanx[3] = {"prox", "mid", "dist"};
@@ -224,8 +238,8 @@ std::vector<SegmentModel> make_segments() {
     const Vector3d dir = rotated(Vector3d::UnitY(), z, spec.splay_deg);
     const double w = spec.width, h = spec.thickness;
     const std::array<std::array<double, 4>, 3> size = {{{w, h, 0.88 * w, 0.86 * h},
-                                                          {0.87 * w, 0.85 * h, 0.8 * w, 0.76 * h},
-                                                          {0.78 * w, 0.74 * h, 0.72 * w, 0.62 * h}}};
+                                                        {0.87 * w, 0.85 * h, 0.8 * w, 0.76 * h},
+                                                        {0.78 * w, 0.74 * h, 0.72 * w, 0.62 * h}}};
     Vector3d joint = spec.mcp;
     for (int k = 0; k < 3; ++k) {
       SegmentModel seg;
@@ -244,10 +258,10 @@ std::vector<SegmentModel> make_segments() {
         seg.joint.secondary_axis = z;
         seg.joint.twist_per_deg = spec.twist_per_deg;
       } else if (k == 1) {
-        seg.joint = hinge(joint, dir, z, dof, 0.5 * spec.axis_tilt_deg, 0.5 * spec.axis_roll_deg,
-                          1.5, 1.0);
+        seg.joint =
+            hinge(joint, dir, z, dof, 0.5 * spec.axis_tilt_deg, 0.5 * spec.axis_roll_deg, 2.5, 2.0);
       } else {
-        seg.joint = hinge(joint, dir, z, dof, 0.3 * spec.axis_tilt_deg, 0.0, 0.8, 0.6);
+        seg.joint = hinge(joint, dir, z, dof, 0.3 * spec.axis_tilt_deg, 0.0, 1.8, 1.2);
       }
       segs.push_back(seg);
       joint += spec.lengths[k] * dir;
@@ -269,11 +283,10 @@ double spow(double v, double p) { return std::copysign(std::pow(std::abs(v), p),
 
 const std::vector<std::string>& sensor_names() {
   static const std::vector<std::string> names = {
-      "thumb_roll",      "thumb_mcp",        "thumb_ip",        "index_mcp",
-      "index_pip",       "middle_mcp",       "middle_pip",      "ring_mcp",
-      "ring_pip",        "little_mcp",       "little_pip",      "thumb_index_abd",
-      "index_middle_abd", "middle_ring_abd", "ring_little_abd", "palm_arch",
-      "wrist_flex",      "wrist_abd"};
+      "thumb_roll", "thumb_mcp",       "thumb_ip",         "index_mcp",       "index_pip",
+      "middle_mcp", "middle_pip",      "ring_mcp",         "ring_pip",        "little_mcp",
+      "little_pip", "thumb_index_abd", "index_middle_abd", "middle_ring_abd", "ring_little_abd",
+      "palm_arch",  "wrist_flex",      "wrist_abd"};
   return names;
 }
 
@@ -312,8 +325,7 @@ Vector3d marker_position(const SegmentShape& shape, const MarkerSite& site) {
 
 Eigen::Isometry3d joint_motion(const JointModel& joint, const HandPosture& posture) {
   const double primary = joint.primary_dof >= 0 ? posture.angles_deg[joint.primary_dof] : 0.0;
-  const double secondary =
-      joint.secondary_dof >= 0 ? posture.angles_deg[joint.secondary_dof] : 0.0;
+  const double secondary = joint.secondary_dof >= 0 ? posture.angles_deg[joint.secondary_dof] : 0.0;
   const Eigen::Matrix3d r_primary = Eigen::AngleAxisd(primary * kDeg, joint.primary_axis).matrix();
   const Eigen::Matrix3d r_secondary =
       Eigen::AngleAxisd(secondary * kDeg, joint.secondary_axis).matrix();
@@ -329,9 +341,10 @@ Eigen::Isometry3d joint_motion(const JointModel& joint, const HandPosture& postu
   }
   // The instantaneous centre of rotation moves with flexion (joint surfaces roll and glide), so
   // no fixed point reproduces this motion.
-  const double r = primary / 90.0;
+  const double r = primary / joint.slide_range_deg;
   const Vector3d slide =
-      joint.slide_long_mm * r * joint.long_dir + joint.slide_palmar_mm * r * std::abs(r) * joint.palmar_dir;
+      r * std::abs(r) *
+      (joint.slide_long_mm * joint.long_dir + joint.slide_palmar_mm * joint.palmar_dir);
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
   motion.linear() = rotation;
   motion.translation() = joint.centre + outer * slide - rotation * joint.centre;

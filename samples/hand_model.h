@@ -50,7 +50,8 @@ inline constexpr double kMarkerLiftMm = 2.5;  // marker centre above the skin
 
 /// A joint whose centre slides with flexion (all vectors in the rig frame, pose 0):
 ///   x -> c(θ) + R x_rel,  R = outer · inner · twist,  c(θ) = c0 + R_outer(slide(θ)),
-///   slide(θ) = slide_long_mm · r · long_dir + slide_palmar_mm · r|r| · palmar_dir, r = θ / 90°,
+///   slide(θ) = r|r| (slide_long_mm · long_dir + slide_palmar_mm · palmar_dir), r = θ /
+///   slide_range_deg,
 /// θ the primary DOF. The primary DOF rotates about primary_axis; a secondary DOF (or -1)
 /// rotates about secondary_axis, outside the primary rotation unless secondary_inside.
 struct JointModel {
@@ -66,15 +67,16 @@ struct JointModel {
   Eigen::Vector3d palmar_dir = -Eigen::Vector3d::UnitZ();
   double slide_long_mm = 0.0;
   double slide_palmar_mm = 0.0;
+  double slide_range_deg = 90.0;  // the full slide is reached at this angle
 };
 
 struct SegmentModel {
   std::string name;
-  int parent = -1;        // index in segment_models()
-  std::string sensor;     // driving sensor name, empty for the root
+  int parent = -1;     // index in segment_models()
+  std::string sensor;  // driving sensor name, empty for the root
   SegmentShape shape;
   std::array<MarkerSite, 3> sites;
-  JointModel joint;       // relative to the parent; unused for the root
+  JointModel joint;  // relative to the parent; unused for the root
 };
 
 /// The section at body parameter t in [0, 1] (smooth blend start -> middle -> end).

@@ -45,9 +45,12 @@ struct Tremor {
   static Tremor make(std::mt19937_64& rng, double amplitude_deg) {
     Tremor tremor;
     for (auto& t : tremor.terms) {
-      t = {amplitude_deg * uniform(rng, 0.5, 1.0), uniform(rng, 8.0, 12.0),
-           uniform(rng, 0.0, 2.0 * std::numbers::pi), amplitude_deg * uniform(rng, 0.5, 1.5),
-           uniform(rng, 0.2, 0.8), uniform(rng, 0.0, 2.0 * std::numbers::pi)};
+      t = {amplitude_deg * uniform(rng, 0.5, 1.0),
+           uniform(rng, 8.0, 12.0),
+           uniform(rng, 0.0, 2.0 * std::numbers::pi),
+           amplitude_deg * uniform(rng, 0.5, 1.5),
+           uniform(rng, 0.2, 0.8),
+           uniform(rng, 0.0, 2.0 * std::numbers::pi)};
     }
     return tremor;
   }
@@ -86,13 +89,15 @@ GloveTake empty_take(const HandRig& rig, std::string name, std::size_t frames, d
 
 // Rotation about a uniformly random axis by an angle uniform in [0, max], translation uniform
 // in the cube [-max, max]^3.
-RigidMotion random_placement(std::mt19937_64& rng, double max_rotation_deg, double max_translation_mm) {
+RigidMotion random_placement(std::mt19937_64& rng, double max_rotation_deg,
+                             double max_translation_mm) {
   Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
   if (axis.norm() < 1e-9) axis = Eigen::Vector3d::UnitZ();
   const double angle = uniform(rng, 0.0, max_rotation_deg) * std::numbers::pi / 180.0;
   RigidMotion placement;
   placement.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized()));
-  for (int k = 0; k < 3; ++k) placement.translation_mm[k] = uniform(rng, -max_translation_mm, max_translation_mm);
+  for (int k = 0; k < 3; ++k)
+    placement.translation_mm[k] = uniform(rng, -max_translation_mm, max_translation_mm);
   return placement;
 }
 
@@ -142,7 +147,8 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
   // The reference capture defines the rig frame: pose 0, no placement, only marker noise.
   {
     auto rng = sample_random::stream(options_.seed, kReferenceStream);
-    const std::size_t frames = static_cast<std::size_t>(std::lround(kMarkerSeconds * kMarkerRateHz));
+    const std::size_t frames =
+        static_cast<std::size_t>(std::lround(kMarkerSeconds * kMarkerRateHz));
     reference_ = empty_capture(rig_, frames, kMarkerRateHz);
     for (std::size_t f = 0; f < frames; ++f) {
       for (std::size_t m = 0; m < true_reference_.size(); ++m) {
@@ -182,10 +188,12 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
     // Glove session: a static hold with tremor, 2 s at 100 Hz (both ends included, so the
     // median window holds an odd number of samples).
     const Tremor glove_tremor = Tremor::make(rng, options_.tremor_deg);
-    const std::size_t glove_frames = static_cast<std::size_t>(std::lround(kGloveHoldSeconds * kGloveRateHz)) + 1;
+    const std::size_t glove_frames =
+        static_cast<std::size_t>(std::lround(kGloveHoldSeconds * kGloveRateHz)) + 1;
     ex.glove = empty_take(rig_, grasp.name + ".glove", glove_frames, kGloveRateHz);
     for (std::size_t f = 0; f < glove_frames; ++f) {
-      const auto counts = glove_counts(glove_tremor.add_to(ex.glove_posture, ex.glove.times_s[f]), rng);
+      const auto counts =
+          glove_counts(glove_tremor.add_to(ex.glove_posture, ex.glove.times_s[f]), rng);
       for (std::size_t s = 0; s < counts.size(); ++s) ex.glove.channel(s)[f] = counts[s];
     }
 
@@ -201,20 +209,26 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
       const int abd = kFingerAbd[negative_finger];
       // Both joints off the same way, so the fingertip ends up clearly elsewhere: a flexed
       // finger was grasped straighter, a straight one more flexed.
-      const double flexion = 0.5 * (ex.glove_posture.angles_deg[abd + 1] + ex.glove_posture.angles_deg[abd + 2]);
+      const double flexion =
+          0.5 * (ex.glove_posture.angles_deg[abd + 1] + ex.glove_posture.angles_deg[abd + 2]);
       const double sign = flexion > 45.0 ? -1.0 : 1.0;
-      ex.negative_mcp_deg = sign * uniform(rng, options_.negative_min_deg, options_.negative_max_deg);
-      ex.negative_pip_deg = sign * uniform(rng, options_.negative_min_deg, options_.negative_max_deg);
+      ex.negative_mcp_deg =
+          sign * uniform(rng, options_.negative_min_deg, options_.negative_max_deg);
+      ex.negative_pip_deg =
+          sign * uniform(rng, options_.negative_min_deg, options_.negative_max_deg);
       ex.marker_posture.angles_deg[abd + 1] += ex.negative_mcp_deg;
       ex.marker_posture.angles_deg[abd + 2] += ex.negative_pip_deg;
       ex.marker_posture.angles_deg[abd + 3] += 2.0 / 3.0 * ex.negative_pip_deg;
     }
-    ex.placement = random_placement(rng, options_.placement_rotation_deg, options_.placement_translation_mm);
+    ex.placement =
+        random_placement(rng, options_.placement_rotation_deg, options_.placement_translation_mm);
     const Tremor marker_tremor = Tremor::make(rng, options_.tremor_deg);
-    const std::size_t marker_frames = static_cast<std::size_t>(std::lround(kMarkerSeconds * kMarkerRateHz));
+    const std::size_t marker_frames =
+        static_cast<std::size_t>(std::lround(kMarkerSeconds * kMarkerRateHz));
     ex.markers = empty_capture(rig_, marker_frames, kMarkerRateHz);
     for (std::size_t f = 0; f < marker_frames; ++f) {
-      const auto truth = true_markers_mm(marker_tremor.add_to(ex.marker_posture, ex.markers.times_s[f]));
+      const auto truth =
+          true_markers_mm(marker_tremor.add_to(ex.marker_posture, ex.markers.times_s[f]));
       for (std::size_t m = 0; m < truth.size(); ++m) {
         Eigen::Vector3d noise(normal(rng), normal(rng), normal(rng));
         ex.markers.at(f, m) = ex.placement.apply(truth[m]) + options_.marker_noise_mm * noise;
@@ -223,12 +237,14 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
 
     // What read_examples computes from the written files.
     ex.example.name = grasp.name;
-    ex.example.phi = hold_vector(ex.glove, std::pair(kGloveWindowStart, kGloveWindowEnd), grasp.name);
+    ex.example.phi =
+        hold_vector(ex.glove, std::pair(kGloveWindowStart, kGloveWindowEnd), grasp.name);
     ex.example.markers_mm = mean_positions(ex.markers);
     return ex;
   };
 
-  for (std::size_t k = 0; k < grasps.size(); ++k) examples_.push_back(record(grasps[k], k, negative_of[k]));
+  for (std::size_t k = 0; k < grasps.size(); ++k)
+    examples_.push_back(record(grasps[k], k, negative_of[k]));
   evaluation_ = record(sample_grasps::evaluation_grasp(), grasps.size(), -1);
 
   range_min_ = range_max_ = examples_.front().glove_posture;
@@ -251,7 +267,7 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
       const double t = fist_to_open_.glove.times_s[f];
       HandPosture p;
       for (int d = 0; d < kDofCount; ++d) {
-        double lag = 0.15;                                        // wrist, palm
+        double lag = 0.15;  // wrist, palm
         if (d >= kThumbRoll && d <= kThumbIp) lag = 0.05;
         if (d >= kIndexAbd) lag = 0.08 * ((d - kIndexAbd) / 4);  // index 0 ... little 0.24
         p.angles_deg[d] = fist.angles_deg[d] * (1.0 - smoothstep((t - 0.5 - lag) / 2.6));
@@ -276,8 +292,8 @@ HandPosture SampleHand::random_posture(std::mt19937_64& rng) const {
   for (int d = 0; d < kDofCount; ++d) {
     const double from = examples_[a].glove_posture.angles_deg[d];
     const double to = examples_[b].glove_posture.angles_deg[d];
-    p.angles_deg[d] = std::clamp(from + t * (to - from) + 2.0 * normal(rng), range_min_.angles_deg[d],
-                                 range_max_.angles_deg[d]);
+    p.angles_deg[d] = std::clamp(from + t * (to - from) + 2.0 * normal(rng),
+                                 range_min_.angles_deg[d], range_max_.angles_deg[d]);
   }
   return p;
 }
@@ -304,11 +320,13 @@ std::vector<Eigen::Vector3d> SampleHand::true_markers_mm(const HandPosture& post
 std::vector<double> SampleHand::true_phi(const HandPosture& posture) const {
   const auto angles = sample_glove::sensor_angles_deg(posture);
   std::vector<double> phi(angles.size());
-  for (std::size_t s = 0; s < angles.size(); ++s) phi[s] = sample_glove::response(curves_[s], angles[s]);
+  for (std::size_t s = 0; s < angles.size(); ++s)
+    phi[s] = sample_glove::response(curves_[s], angles[s]);
   return phi;
 }
 
-std::vector<double> SampleHand::glove_counts(const HandPosture& posture, std::mt19937_64& rng) const {
+std::vector<double> SampleHand::glove_counts(const HandPosture& posture,
+                                             std::mt19937_64& rng) const {
   std::vector<double> values = true_phi(posture);
   for (double& v : values) v = sample_glove::quantise(v, options_.glove_noise_counts, rng);
   return values;
@@ -337,12 +355,13 @@ SampleTake SampleHand::long_take(double seconds) const {
     }
     const double s = smoothstep((t - start) / duration);
     HandPosture p;
-    for (int d = 0; d < kDofCount; ++d) p.angles_deg[d] = from.angles_deg[d] + s * (to.angles_deg[d] - from.angles_deg[d]);
+    for (int d = 0; d < kDofCount; ++d)
+      p.angles_deg[d] = from.angles_deg[d] + s * (to.angles_deg[d] - from.angles_deg[d]);
     p = tremor.add_to(p, t);
     const auto angles = sample_glove::sensor_angles_deg(p);
     for (std::size_t c = 0; c < angles.size(); ++c) {
-      take.glove.channel(c)[f] =
-          sample_glove::quantise(sample_glove::response(curves_[c], angles[c]), options_.glove_noise_counts, rng);
+      take.glove.channel(c)[f] = sample_glove::quantise(
+          sample_glove::response(curves_[c], angles[c]), options_.glove_noise_counts, rng);
     }
   }
   return take;

@@ -28,12 +28,29 @@ namespace glovebake {
 /// abduction positive toward the thumb (radial), palm_arch positive cups the ulnar palm,
 /// thumb_roll positive swings the thumb under the palm (opposition). All zero = pose 0.
 enum Dof : int {
-  kWristFlex, kWristAbd, kPalmArch,
-  kThumbRoll, kThumbAbd, kThumbMcp, kThumbIp,
-  kIndexAbd, kIndexMcp, kIndexPip, kIndexDip,
-  kMiddleAbd, kMiddleMcp, kMiddlePip, kMiddleDip,
-  kRingAbd, kRingMcp, kRingPip, kRingDip,
-  kLittleAbd, kLittleMcp, kLittlePip, kLittleDip,
+  kWristFlex,
+  kWristAbd,
+  kPalmArch,
+  kThumbRoll,
+  kThumbAbd,
+  kThumbMcp,
+  kThumbIp,
+  kIndexAbd,
+  kIndexMcp,
+  kIndexPip,
+  kIndexDip,
+  kMiddleAbd,
+  kMiddleMcp,
+  kMiddlePip,
+  kMiddleDip,
+  kRingAbd,
+  kRingMcp,
+  kRingPip,
+  kRingDip,
+  kLittleAbd,
+  kLittleMcp,
+  kLittlePip,
+  kLittleDip,
   kDofCount
 };
 
@@ -54,33 +71,33 @@ struct SampleOptions {
   int negative_examples = 2;            // examples with one finger grasped clearly differently
   double negative_min_deg = 20.0;       // their offset at the finger's MCP and PIP
   double negative_max_deg = 30.0;
-  double placement_rotation_deg = 4.0;  // each example capture places the whole hand anew
+  double placement_rotation_deg = 4.0;     // each example capture places the whole hand anew
   double placement_translation_mm = 15.0;  // (random rigid motion up to these; 0 = rig frame)
-  double long_take_seconds = 0.0;       // > 0: write_sample_hand also writes takes/long_<s>s.csv
+  double long_take_seconds = 0.0;          // > 0: write_sample_hand also writes takes/long_<s>s.csv
   double long_take_rate_hz = 120.0;
 };
 
 /// One reference-object grasp, recorded in a glove session and, again, in a marker session.
 struct SampleExample {
-  PostureExample example;     // exactly what read_examples gives for the written files:
-                              // phi = median of the hold over glove_window, markers = mean
-  HandPosture glove_posture;  // true posture held in the glove session (without tremor)
-  HandPosture marker_posture; // true posture reproduced in the marker session
+  PostureExample example;        // exactly what read_examples gives for the written files:
+                                 // phi = median of the hold over glove_window, markers = mean
+  HandPosture glove_posture;     // true posture held in the glove session (without tremor)
+  HandPosture marker_posture;    // true posture reproduced in the marker session
   std::vector<double> true_phi;  // noise-free, unquantised glove values of glove_posture
-  RigidMotion placement;      // rig frame -> capture frame of the marker session
-  GloveTake glove;            // the 2 s hold at 100 Hz, raw counts
-  MarkerData markers;         // the 1 s capture at 100 Hz, capture frame, noisy
+  RigidMotion placement;         // rig frame -> capture frame of the marker session
+  GloveTake glove;               // the 2 s hold at 100 Hz, raw counts
+  MarkerData markers;            // the 1 s capture at 100 Hz, capture frame, noisy
   bool negative = false;
-  std::string negative_finger;  // "index", "middle", "ring" or "little" when negative
+  std::string negative_finger;    // "index", "middle", "ring" or "little" when negative
   double negative_mcp_deg = 0.0;  // the offsets added to that finger's MCP, PIP (and 2/3 of
   double negative_pip_deg = 0.0;  // the PIP offset to its DIP) in the marker session
 };
 
 /// A glove take with the true motion behind it.
 struct SampleTake {
-  GloveTake glove;                  // raw counts
+  GloveTake glove;                    // raw counts
   std::vector<HandPosture> postures;  // one per frame
-  MarkerData true_markers;          // one frame per glove frame, rig frame, noise-free
+  MarkerData true_markers;            // one frame per glove frame, rig frame, noise-free
 };
 
 /// The glove's response of one sensor to its joint angle a (degrees, after cross-coupling):
@@ -144,7 +161,7 @@ class SampleHand {
   std::vector<TriangleMesh> meshes_;
   MarkerData reference_;
   std::vector<Eigen::Vector3d> true_reference_;  // noise-free pose-0 markers
-  std::vector<SensorCurve> curves_;  // per sensor, drawn from the seed
+  std::vector<SensorCurve> curves_;              // per sensor, drawn from the seed
   std::vector<SampleExample> examples_;
   SampleExample evaluation_;
   SampleTake fist_to_open_;

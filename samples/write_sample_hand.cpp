@@ -1,7 +1,6 @@
 // The sample data set on disk; layout and formats in samples/README.md.
 
 #include <nlohmann/json.hpp>
-
 #include <system_error>
 
 #include "core/atomic_file.h"
@@ -38,7 +37,8 @@ Json posture_json(const HandPosture& posture) {
 Json placement_json(const RigidMotion& motion) {
   const Eigen::Quaterniond& q = motion.rotation;
   return {{"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}},
-          {"translation_mm", {motion.translation_mm.x(), motion.translation_mm.y(), motion.translation_mm.z()}}};
+          {"translation_mm",
+           {motion.translation_mm.x(), motion.translation_mm.y(), motion.translation_mm.z()}}};
 }
 
 Json example_entry(const SampleExample& ex, const std::string& folder) {
@@ -163,18 +163,17 @@ HandRig write_sample_hand(const fs::path& dir, const SampleHand& hand) {
   }
   Json dofs = Json::array();
   for (int d = 0; d < kDofCount; ++d) dofs.push_back(std::string(dof_name(d)));
-  write_json(dir / "truth" / "truth.json",
-             {{"format", "glovebake-sample-truth/1"},
-              {"seed", hand.options().seed},
-              {"options", options_json(hand.options())},
-              {"dofs", dofs},
-              {"sensors", rig.sensors},
-              {"sensor_curves", curves},
-              {"reference_phi", hand.true_phi(HandPosture{})},
-              {"negative_examples", negatives},
-              {"examples", example_truths},
-              {"evaluation", example_truth(eval)},
-              {"takes", takes}});
+  write_json(dir / "truth" / "truth.json", {{"format", "glovebake-sample-truth/1"},
+                                            {"seed", hand.options().seed},
+                                            {"options", options_json(hand.options())},
+                                            {"dofs", dofs},
+                                            {"sensors", rig.sensors},
+                                            {"sensor_curves", curves},
+                                            {"reference_phi", hand.true_phi(HandPosture{})},
+                                            {"negative_examples", negatives},
+                                            {"examples", example_truths},
+                                            {"evaluation", example_truth(eval)},
+                                            {"takes", takes}});
   return written;
 }
 

@@ -13,7 +13,12 @@ build_packages=(
 )
 test_packages=(
   # (test-only packages are added here)
+  # exporter: Blender's glTF importer (needs numpy), assimp's `assimp info`
+  blender python3-numpy assimp-utils
 )
+# exporter: node + npm for the Khronos glTF-Validator (tests/external); Debian's unless a node
+# with npm is already there (a NodeSource nodejs conflicts with Debian's npm package).
+if ! command -v npm >/dev/null 2>&1; then test_packages+=(nodejs npm); fi
 
 want=("${build_packages[@]}")
 if [[ "${1:-}" == "--test" ]]; then want+=("${test_packages[@]}"); fi
@@ -27,4 +32,10 @@ if ((${#missing[@]})); then
   if [[ $(id -u) -ne 0 ]]; then echo "install-deps: run as root (apt-get)" >&2; exit 1; fi
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# exporter: the glTF-Validator from tests/external/package-lock.json (npm registry).
+if [[ "${1:-}" == "--test" ]] && command -v npm >/dev/null 2>&1; then
+  echo "install-deps: npm ci in tests/external"
+  (cd tests/external && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -20,6 +20,7 @@ glovebake_test(importers_tests
   SOURCES
     # rig, examples, glove CSV
     importers/read_glove_csv_test.cpp
+    importers/model_file_test.cpp
     importers/read_hand_test.cpp
     # markers: TRC, CSV, C3D
     importers/read_c3d_test.cpp
@@ -60,3 +61,13 @@ glovebake_test(samples_tests
   SOURCES
     samples/sample_hand_test.cpp
   LIBS glovebake::samples)
+
+# markers: libFuzzer target for read_c3d (clang only; run by hand, not registered with ctest).
+# The reader is compiled into the target so that it carries the fuzzer's coverage instrumentation.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(fuzz_read_c3d fuzz/fuzz_read_c3d.cpp ${PROJECT_SOURCE_DIR}/importers/read_c3d.cpp)
+  target_link_libraries(fuzz_read_c3d PRIVATE glovebake::core)
+  target_compile_options(fuzz_read_c3d PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_read_c3d PRIVATE -fsanitize=fuzzer,address,undefined)
+  glovebake_defaults(fuzz_read_c3d)
+endif()

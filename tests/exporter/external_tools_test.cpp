@@ -221,12 +221,15 @@ TEST_F(ExternalTools, BlenderImportsHierarchyActionsAndMotions) {
                 quoted(expected),
             report);
     EXPECT_EQ(status, 0) << o.name << ":\n" << report;
-    EXPECT_NE(report.find("blender_check: " + file(o.name).string() + ": 0 failures"),
+    // 2 takes × 3 checked keys × 5 segments × 3 markers.
+    EXPECT_NE(report.find("blender_check: " + file(o.name).string() +
+                          ": 90 marker checks, 0 failures"),
               std::string::npos)
         << report;
-    if (o.draco) {
-      EXPECT_NE(report.find("Draco mesh compression is available"), std::string::npos) << report;
-      EXPECT_EQ(report.find("Draco Decoder"), std::string::npos) << report;
+    if (o.draco) {  // decoded by our libextern_draco.so, without complaint
+      EXPECT_NE(report.find("INFO: Draco Decoder: Decode primitive"), std::string::npos) << report;
+      EXPECT_EQ(report.find("ERROR"), std::string::npos) << report;
+      EXPECT_EQ(report.find("WARNING"), std::string::npos) << report;
     }
   }
 }

@@ -4,6 +4,7 @@
 #include "exporter/write_gltf.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -72,6 +73,8 @@ struct Case {
   const char* extension;
   GltfOptions::UpAxis up;
 };
+
+void PrintTo(const Case& c, std::ostream* out) { *out << c.name; }
 
 class RoundTrip : public ::testing::TestWithParam<Case> {};
 
@@ -268,6 +271,51 @@ TEST(WriteGltf, DracoKeepsGeometryWithinQuantisation) {
         nearest = std::min(nearest, (world - transform(c, q.cast<double>())).norm());
       }
       EXPECT_LE(nearest, 6e-6);
+    }
+  }
+}
+
+// The JSON side of KHR_draco_mesh_compression: declared used and required, 16-bit indices
+// (assimp 5.2 rejects 32-bit Draco indices), POSITION bounds, one compressed view per primitive.
+TEST(WriteGltf, DracoPrimitivesAreDeclaredWithShortIndicesAndBounds) {
+  TempDir dir("exporter-draco-json");
+  const SyntheticHand hand = make_synthetic_hand(dir.path());
+  GltfOptions options;
+  options.draco = true;
+  options.rig = GltfOptions::Rig::skin;
+  const auto file = dir / "hand.gltf";
+  write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
+  std::ifstream in(file);
+  const nlohmann::json gltf = nlohmann::json::parse(in);
+  const std::string draco = "KHR_draco_mesh_compression";
+  EXPECT_EQ(gltf["extensionsUsed"], nlohmann::json::array({draco}));
+  EXPECT_EQ(gltf["extensionsRequired"], nlohmann::json::array({draco}));
+  ASSERT_EQ(gltf["meshes"].size(), 1u);
+  ASSERT_EQ(gltf["meshes"][0]["primitives"].size(), 5u);
+  for (const auto& primitive : gltf["meshes"][0]["primitives"]) {
+    const auto& extension = primitive["extensions"][draco];
+    ASSERT_TRUE(extension.contains("bufferView"));
+    for (const char* name : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"}) {
+      EXPECT_TRUE(extension["attributes"].contains(name)) << name;
+      EXPECT_FALSE(gltf["accessors"][primitive["attributes"][name].get<int>()].contains(
+          "bufferView")) << name;
+    }
+    const auto& indices = gltf["accessors"][primitive["indices"].get<int>()];
+    EXPECT_EQ(indices["componentType"], 5123);  // UNSIGNED_SHORT
+    EXPECT_EQ(indices["count"], 240);
+    const auto& position = gltf["accessors"][primitive["attributes"]["POSITION"].get<int>()];
+    EXPECT_EQ(position["count"], 42);
+    ASSERT_EQ(position["min"].size(), 3u);
+    ASSERT_EQ(position["max"].size(), 3u);
+  }
+  // Animation inputs carry their bounds too; times are k / fps.
+  for (const auto& animation : gltf["animations"]) {
+    for (const auto& sampler : animation["samplers"]) {
+      const auto& input = gltf["accessors"][sampler["input"].get<int>()];
+      EXPECT_EQ(input["min"][0], 0.0);
+      EXPECT_TRUE(input["max"][0] == 0.0 || input["max"][0] == static_cast<double>(1.0f) ||
+                  input["max"][0] == static_cast<double>(0.4f))
+          << input["max"][0];
     }
   }
 }

@@ -14,6 +14,7 @@ import bpy
 from mathutils import Matrix, Quaternion, Vector
 
 failures = []
+marker_checks = 0
 
 
 def fail(message):
@@ -22,6 +23,7 @@ def fail(message):
 
 
 def main():
+    global marker_checks
     argv = sys.argv[sys.argv.index("--") + 1:]
     path, expected_path = argv[0], argv[1]
     with open(expected_path) as f:
@@ -160,13 +162,18 @@ def main():
                     points = s["markers_world_rest"]
                 else:
                     points = s["markers_local"]
-                for p, want in zip(points, check["markers"][s["name"]]):
+                wanted = check["markers"][s["name"]]
+                if len(wanted) != len(points):
+                    fail("take %s, %s: %d expected markers for %d reference markers"
+                         % (take["name"], s["name"], len(wanted), len(points)))
+                for p, want in zip(points, wanted):
+                    marker_checks += 1
                     got = m @ Vector(p)
                     error = (got - Vector(want)).length
                     if error > tolerance:
                         fail("take %s key %d (frame %.4f), %s: marker off by %.3g m"
                              % (take["name"], check["key"], frame, s["name"], error))
-    print("blender_check: %s: %d failures" % (path, len(failures)))
+    print("blender_check: %s: %d marker checks, %d failures" % (path, marker_checks, len(failures)))
 
 
 try:

@@ -188,8 +188,11 @@ TEST(CheckMesh, ZeroAreaAndRepeatedVertexTriangles) {
   EXPECT_TRUE(r.closed);
   EXPECT_TRUE(r.outward);  // decided by the volume: CGAL's copy has a hole at the sliver
   EXPECT_EQ(r.volume_mm3, 8.0);
-  ASSERT_EQ(r.findings.size(), 1u) << r.findings.back();
+  ASSERT_EQ(r.findings.size(), 2u);
   EXPECT_EQ(r.findings[0], "1 degenerate triangle (zero area or repeated vertex)");
+  // Without the sliver, m is a T-junction on triangle (0, 1, 4), which CGAL sees overlapping
+  // (0, 2, m) and (m, 2, 1) along the edge: reported, so the user removes the sliver properly.
+  EXPECT_EQ(r.findings[1], "self-intersecting (2 triangle pairs)");
 }
 
 TEST(CheckMesh, NonManifoldEdgeIsReportedNotCrashed) {

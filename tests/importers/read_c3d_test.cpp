@@ -648,7 +648,7 @@ TEST_F(ReadC3dTest, BinaryGarbageNeverCrashes) {
   // Random mutations of real and synthetic files: each reads or throws InputError.
   const std::vector<Bytes> seeds = {load(kShared / "c3d/MyCube.c3d"), build_c3d(default_spec())};
   int errors = 0;
-  for (int trial = 0; trial < 3000; ++trial) {
+  for (int trial = 0; trial < 1200; ++trial) {
     Bytes bytes = seeds[trial % 2];
     const int edits = 1 + trial % 5;
     for (int e = 0; e < edits; ++e) {

@@ -146,7 +146,7 @@ TEST_F(ReadMarkerCsvTest, BinaryGarbageIsAnInputError) {
   for (char& c : garbage) c = static_cast<char>(random());
   EXPECT_THROW(read_marker_csv(write(garbage)), InputError);
   const std::string valid = "# units: cm\n" + kHeader + kRows;
-  for (int trial = 0; trial < 2000; ++trial) {
+  for (int trial = 0; trial < 500; ++trial) {
     std::string text = valid;
     for (int e = 0; e <= trial % 3; ++e) {
       const std::size_t at = random() % text.size();

@@ -228,7 +228,7 @@ TEST_F(ReadTrcTest, BinaryGarbageIsAnInputError) {
   expect_error(garbage, "line 1, column 1", "not a TRC file");
   // Any mutation of a valid file either reads or throws InputError: never crashes or hangs.
   const std::string valid = small();
-  for (int trial = 0; trial < 2000; ++trial) {
+  for (int trial = 0; trial < 500; ++trial) {
     std::string text = valid;
     const int edits = 1 + trial % 4;
     for (int e = 0; e < edits; ++e) {

@@ -94,12 +94,12 @@ TEST(Pose, PosedMarkersLeavesUnsegmentedMarkersMissing) {
 
 struct TakeFixture {
   HandRig rig = chain_rig();
-  CompletionModel model;
+  std::vector<PostureExample> examples;
   GloveTake take;
+  static constexpr int kFrames = 41;  // two full blocks of pose_take and a partial one
 
-  TakeFixture() {
+  explicit TakeFixture() {
     std::mt19937 rng(31);
-    std::vector<PostureExample> examples;
     for (int k = 0; k < 4; ++k) {
       std::vector<Eigen::Quaterniond> q(3, Eigen::Quaterniond::Identity());
       std::vector<Eigen::Vector3d> t(3, Eigen::Vector3d::Zero());
@@ -110,17 +110,21 @@ struct TakeFixture {
       examples.push_back({"k" + std::to_string(k), {0.3 * k, 1.0 - 0.2 * k, 0.0},
                           test::posed(rig, q, t, test::random_placement(rng))});
     }
-    model = build_completion_model(rig, example_transforms(rig, examples), CompletionMethod::idw1);
     take.name = "take7";
     take.sensors = rig.sensors;
-    const int frames = 6;
-    for (int f = 0; f < frames; ++f) take.times_s.push_back(f / 30.0);
-    take.values.resize(3 * frames);
-    for (int f = 0; f < frames; ++f) {
-      take.values[0 * frames + f] = 0.1 * f;
-      take.values[1 * frames + f] = 0.9 - 0.15 * f;
-      take.values[2 * frames + f] = std::numeric_limits<double>::quiet_NaN();  // drives nothing
+    for (int f = 0; f < kFrames; ++f) take.times_s.push_back(f / 30.0);
+    take.values.resize(3 * kFrames);
+    for (int f = 0; f < kFrames; ++f) {
+      take.values[0 * kFrames + f] = -0.2 + 0.031 * f;
+      take.values[1 * kFrames + f] = 1.1 - 0.027 * f;
+      take.values[2 * kFrames + f] = std::numeric_limits<double>::quiet_NaN();  // drives nothing
     }
+    take.values[0 * kFrames + 5] = examples[1].phi[0];  // exact hits, in a full block ...
+    take.values[1 * kFrames + 5] = examples[2].phi[1];
+    take.values[0 * kFrames + 40] = examples[3].phi[0];  // ... and in the partial one
+  }
+  CompletionModel model(CompletionMethod method) const {
+    return build_completion_model(rig, example_transforms(rig, examples), method);
   }
 };
 
@@ -129,35 +133,49 @@ TEST(Pose, TakeMatchesFrameByFramePosing) {
   std::vector<RigidMotion> roots(fx.take.frame_count());
   std::mt19937 rng(4);
   for (RigidMotion& r : roots) r = to_motion(test::random_placement(rng));
-  const PoseTrack track = pose_take(fx.rig, fx.model, fx.take, 30.0, roots);
-  EXPECT_EQ(track.name, "take7");
-  EXPECT_EQ(track.fps, 30.0);
-  ASSERT_EQ(track.segment_count, 3u);
-  ASSERT_EQ(track.frame_count(), 6u);
-  std::vector<RigidMotion> world(3);
-  for (std::size_t f = 0; f < 6; ++f) {
-    const std::vector<double> phi = {fx.take.at(f, 0), fx.take.at(f, 1), 0.0};
-    pose_frame(fx.model, phi, world, roots[f]);
-    for (std::size_t n = 0; n < 3; ++n) {
-      EXPECT_EQ(track.at(f, n).rotation.coeffs(), world[n].rotation.coeffs());
-      EXPECT_EQ(track.at(f, n).translation_mm, world[n].translation_mm);
+  for (CompletionMethod method :
+       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+    const CompletionModel model = fx.model(method);
+    const PoseTrack track = pose_take(fx.rig, model, fx.take, 30.0, roots);
+    EXPECT_EQ(track.name, "take7");
+    EXPECT_EQ(track.fps, 30.0);
+    ASSERT_EQ(track.segment_count, 3u);
+    ASSERT_EQ(track.frame_count(), std::size_t(TakeFixture::kFrames));
+    std::vector<RigidMotion> world(3);
+    for (std::size_t f = 0; f < track.frame_count(); ++f) {
+      const std::vector<double> phi = {fx.take.at(f, 0), fx.take.at(f, 1), 0.0};
+      pose_frame(model, phi, world, roots[f]);
+      for (std::size_t n = 0; n < 3; ++n) {
+        EXPECT_LT((track.at(f, n).rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-14)
+            << method_name(method) << " frame " << f << " segment " << n;
+        EXPECT_LT((track.at(f, n).translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(), 1e-11)
+            << method_name(method) << " frame " << f << " segment " << n;
+      }
+    }
+    // Frame 5 hits examples 1 (proximal) and 2 (distal) exactly.
+    const std::vector<SegmentExamples> tables = example_transforms(fx.rig, fx.examples);
+    std::vector<LocalMotion> local = {{}, {tables[1].examples[1].q, tables[1].examples[1].t_mm},
+                                      {tables[2].examples[2].q, tables[2].examples[2].t_mm}};
+    pose(model, local, world, roots[5]);
+    if (method != CompletionMethod::linear) {
+      EXPECT_LT((track.at(5, 2).translation_mm - world[2].translation_mm).norm(), 1e-11);
     }
   }
   // Without root motions the root stays put.
-  const PoseTrack still = pose_take(fx.rig, fx.model, fx.take, 30.0);
+  const PoseTrack still = pose_take(fx.rig, fx.model(CompletionMethod::linear), fx.take, 30.0);
   EXPECT_EQ(still.at(3, 0).translation_mm, Eigen::Vector3d::Zero());
   EXPECT_EQ(still.at(3, 0).rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
 }
 
 TEST(Pose, TakeDropoutOnADrivingSensorIsAnInputError) {
   TakeFixture fx;
-  fx.take.values[1 * 6 + 3] = std::numeric_limits<double>::quiet_NaN();
+  fx.take.values[1 * TakeFixture::kFrames + 35] = std::numeric_limits<double>::quiet_NaN();
   try {
-    pose_take(fx.rig, fx.model, fx.take, 30.0);
+    pose_take(fx.rig, fx.model(CompletionMethod::idw1), fx.take, 30.0);
     FAIL() << "dropout accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "take7");
-    EXPECT_EQ(e.place(), "frame 3");
+    EXPECT_EQ(e.place(), "frame 35");
     EXPECT_NE(e.detail().find("s_dist"), std::string::npos) << e.what();
   }
 }

@@ -92,10 +92,10 @@ TEST(SampleHand, RigHasTheEighteenSegmentsMarkersAndSensorsOfThePaper) {
   ASSERT_EQ(rig.marker_names.size(), 54u);
   ASSERT_EQ(rig.reference_mm.size(), 54u);
   const std::vector<std::string> sensors = {
-      "thumb_roll", "thumb_mcp", "thumb_ip", "index_mcp", "index_pip", "middle_mcp",
-      "middle_pip", "ring_mcp", "ring_pip", "little_mcp", "little_pip", "thumb_index_abd",
-      "index_middle_abd", "middle_ring_abd", "ring_little_abd", "palm_arch", "wrist_flex",
-      "wrist_abd"};
+      "thumb_roll", "thumb_mcp",       "thumb_ip",         "index_mcp",       "index_pip",
+      "middle_mcp", "middle_pip",      "ring_mcp",         "ring_pip",        "little_mcp",
+      "little_pip", "thumb_index_abd", "index_middle_abd", "middle_ring_abd", "ring_little_abd",
+      "palm_arch",  "wrist_flex",      "wrist_abd"};
   EXPECT_EQ(rig.sensors, sensors);
 
   // A valid tree: one root first, parents before children, every marker used once.
@@ -121,7 +121,9 @@ TEST(SampleHand, RigHasTheEighteenSegmentsMarkersAndSensorsOfThePaper) {
   auto parent_of = [&](const char* name) {
     return rig.segments[rig.segments[rig.find_segment(name)].parent].name;
   };
-  auto sensor_of = [&](const char* name) { return rig.sensors[rig.segments[rig.find_segment(name)].sensor]; };
+  auto sensor_of = [&](const char* name) {
+    return rig.sensors[rig.segments[rig.find_segment(name)].sensor];
+  };
   EXPECT_EQ(parent_of("palm"), "forearm");
   EXPECT_EQ(parent_of("palm_ulnar"), "palm");
   EXPECT_EQ(parent_of("index_prox"), "palm");
@@ -148,7 +150,8 @@ TEST(SampleHand, HandHasAdultDimensions) {
   const Vector3d tip = p0[rig.find_marker("middle_dist_3")];
   EXPECT_GT(tip.y(), 170.0);
   EXPECT_LT(tip.y(), 200.0);
-  const double breadth = p0[rig.find_marker("palm_ulnar_2")].x() - p0[rig.find_marker("palm_1")].x();
+  const double breadth =
+      p0[rig.find_marker("palm_ulnar_2")].x() - p0[rig.find_marker("palm_1")].x();
   EXPECT_GT(breadth, 45.0);
   EXPECT_LT(breadth, 75.0);
 }
@@ -168,7 +171,8 @@ TEST(SampleHand, MarkersAreWellSpreadAndSitOnTheDorsalSkin) {
     const TriangleMesh& mesh = sample().meshes()[s];
     for (int k : m) {
       double nearest = 1e9;
-      for (const auto& v : mesh.positions_mm) nearest = std::min(nearest, (v.cast<double>() - p0[k]).norm());
+      for (const auto& v : mesh.positions_mm)
+        nearest = std::min(nearest, (v.cast<double>() - p0[k]).norm());
       EXPECT_GT(nearest, 1.5) << rig.marker_names[k];
       EXPECT_LT(nearest, 4.5) << rig.marker_names[k];
     }
@@ -191,7 +195,8 @@ TEST(SampleHand, MeshesAreClosedOrientedAndClean) {
     double volume = 0.0;
     for (const auto& t : mesh.triangles) {
       for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
-      const Vector3d a = mesh.positions_mm[t[0]].cast<double>(), b = mesh.positions_mm[t[1]].cast<double>(),
+      const Vector3d a = mesh.positions_mm[t[0]].cast<double>(),
+                     b = mesh.positions_mm[t[1]].cast<double>(),
                      c = mesh.positions_mm[t[2]].cast<double>();
       volume += a.dot(b.cross(c)) / 6.0;
       EXPECT_GT((b - a).cross(c - a).norm(), 1e-6);
@@ -202,7 +207,8 @@ TEST(SampleHand, MeshesAreClosedOrientedAndClean) {
     }
     EXPECT_EQ(unmatched, 0u);
     // Euler characteristic of a sphere: V - E + F = 2.
-    const long euler = static_cast<long>(mesh.vertex_count()) - static_cast<long>(directed.size() / 2) +
+    const long euler = static_cast<long>(mesh.vertex_count()) -
+                       static_cast<long>(directed.size() / 2) +
                        static_cast<long>(mesh.triangles.size());
     EXPECT_EQ(euler, 2);
     EXPECT_GT(volume, 0.0);
@@ -215,7 +221,9 @@ TEST(SampleHand, MeshesAreClosedOrientedAndClean) {
     EXPECT_NEAR(report.volume_mm3, volume, 1e-6 * volume);
   }
   // Plausible volumes: a distal phalanx is a few cm³, the forearm stub a few hundred.
-  auto volume_of = [&](const char* name) { return check_mesh(sample().meshes()[rig.find_segment(name)]).volume_mm3; };
+  auto volume_of = [&](const char* name) {
+    return check_mesh(sample().meshes()[rig.find_segment(name)]).volume_mm3;
+  };
   EXPECT_GT(volume_of("index_dist"), 1500.0);
   EXPECT_LT(volume_of("index_dist"), 6000.0);
   EXPECT_GT(volume_of("palm"), 40000.0);
@@ -304,9 +312,10 @@ TEST(SampleHand, WrittenFilesAreByteIdenticalForTheSameSeed) {
   EXPECT_EQ(files, files_under(dir / "b"));
   EXPECT_EQ(files, files_under(dir / "c"));
   for (const char* expected :
-       {"hand.json", "reference.trc", "examples.json", "meshes/forearm.ply", "meshes/little_dist.ply",
-        "examples/cylinder_50_power.glove.csv", "examples/cylinder_50_power.trc", "eval/eval.json",
-        "eval/bottle_60.glove.csv", "eval/bottle_60.trc", "takes/fist_to_open.csv", "takes/long_3s.csv",
+       {"hand.json", "reference.trc", "examples.json", "meshes/forearm.ply",
+        "meshes/little_dist.ply", "examples/cylinder_50_power.glove.csv",
+        "examples/cylinder_50_power.trc", "eval/eval.json", "eval/bottle_60.glove.csv",
+        "eval/bottle_60.trc", "takes/fist_to_open.csv", "takes/long_3s.csv",
         "truth/fist_to_open.trc", "truth/truth.json"}) {
     EXPECT_TRUE(std::find(files.begin(), files.end(), expected) != files.end()) << expected;
   }
@@ -335,7 +344,8 @@ TEST(SampleHand, SegmentMarkersAreRigidAcrossPostures) {
     for (std::size_t s = 0; s < hand.rig().segments.size(); ++s) {
       const auto& m = hand.rig().segments[s].markers;
       for (int i = 0; i < 3; ++i) {
-        EXPECT_NEAR((p[m[i]] - p[m[(i + 1) % 3]]).norm(), (p0[m[i]] - p0[m[(i + 1) % 3]]).norm(), 1e-9);
+        EXPECT_NEAR((p[m[i]] - p[m[(i + 1) % 3]]).norm(), (p0[m[i]] - p0[m[(i + 1) % 3]]).norm(),
+                    1e-9);
         EXPECT_LT((motions[s].apply(p0[m[i]]) - p[m[i]]).norm(), 1e-9);
       }
     }
@@ -351,13 +361,15 @@ TEST(SampleHand, JointsSlideSoNoFixedPointExplainsTheFlexion) {
     const char* segment;
     int dof;
     double from_deg, to_deg;
+    double min_residual_mm;  // the big joints slide most; DIP, IP and the palm arch glide less
   };
-  const Case cases[] = {{"palm", kWristFlex, -60, 60},    {"palm_ulnar", kPalmArch, 0, 30},
-                        {"thumb_meta", kThumbRoll, 0, 70}, {"thumb_prox", kThumbMcp, 0, 60},
-                        {"thumb_dist", kThumbIp, 0, 80},   {"index_prox", kIndexMcp, 0, 90},
-                        {"index_mid", kIndexPip, 0, 100},  {"index_dist", kIndexDip, 0, 70},
-                        {"middle_prox", kMiddleMcp, 0, 90}, {"ring_prox", kRingMcp, 0, 90},
-                        {"little_prox", kLittleMcp, 0, 90}, {"little_mid", kLittlePip, 0, 100}};
+  const Case cases[] = {
+      {"palm", kWristFlex, -60, 60, 1.0},      {"palm_ulnar", kPalmArch, 0, 30, 0.25},
+      {"thumb_meta", kThumbRoll, 0, 70, 1.0},  {"thumb_prox", kThumbMcp, 0, 60, 1.0},
+      {"thumb_dist", kThumbIp, 0, 80, 0.25},   {"index_prox", kIndexMcp, 0, 90, 1.0},
+      {"index_mid", kIndexPip, 0, 100, 1.0},   {"index_dist", kIndexDip, 0, 70, 0.25},
+      {"middle_prox", kMiddleMcp, 0, 90, 1.0}, {"ring_prox", kRingMcp, 0, 90, 1.0},
+      {"little_prox", kLittleMcp, 0, 90, 1.0}, {"little_mid", kLittlePip, 0, 100, 1.0}};
   for (const Case& c : cases) {
     const int s = hand.rig().find_segment(c.segment);
     const int parent = hand.rig().segments[s].parent;
@@ -368,7 +380,7 @@ TEST(SampleHand, JointsSlideSoNoFixedPointExplainsTheFlexion) {
       const auto motions = hand.segment_motions(p);
       relative.push_back(isometry(motions[parent]).inverse() * isometry(motions[s]));
     }
-    EXPECT_GT(fixed_point_residual_mm(relative), 1.0) << c.segment;
+    EXPECT_GT(fixed_point_residual_mm(relative), c.min_residual_mm) << c.segment;
   }
   // The measure itself: rotations about one fixed point leave no residual.
   std::vector<Eigen::Isometry3d> point_joint;
@@ -390,9 +402,12 @@ TEST(SampleHand, SegmentsAlsoMoveWithDofsOfOtherSensors) {
   const int s = hand.rig().find_segment("index_prox");
   const auto moved = hand.true_markers_mm(abducted);
   const auto still = hand.true_markers_mm(HandPosture{});
-  EXPECT_GT((moved[hand.rig().segments[s].markers[2]] - still[hand.rig().segments[s].markers[2]]).norm(), 5.0);
+  EXPECT_GT(
+      (moved[hand.rig().segments[s].markers[2]] - still[hand.rig().segments[s].markers[2]]).norm(),
+      5.0);
   const auto phi_moved = hand.true_phi(abducted), phi_still = hand.true_phi(HandPosture{});
-  EXPECT_LT(std::abs(phi_moved[hand.rig().find_sensor("index_mcp")] - phi_still[hand.rig().find_sensor("index_mcp")]),
+  EXPECT_LT(std::abs(phi_moved[hand.rig().find_sensor("index_mcp")] -
+                     phi_still[hand.rig().find_sensor("index_mcp")]),
             1e-9);
   EXPECT_GT(std::abs(phi_moved[hand.rig().find_sensor("index_middle_abd")] -
                      phi_still[hand.rig().find_sensor("index_middle_abd")]),
@@ -417,15 +432,23 @@ TEST(SampleHand, ExamplesAgreeWithTheirTruth) {
     EXPECT_DOUBLE_EQ(ex->glove.times_s.back(), 2.0);
     EXPECT_EQ(ex->markers.frame_count(), 100u);
     EXPECT_EQ(ex->markers.rate_hz, 100.0);
-    for (std::size_t s = 0; s < 18; ++s) EXPECT_LE(std::abs(ex->example.phi[s] - ex->true_phi[s]), 3.0);
+    for (std::size_t s = 0; s < 18; ++s)
+      EXPECT_LE(std::abs(ex->example.phi[s] - ex->true_phi[s]), 3.0);
+    // The capture is the reproduced posture plus tremor and its slow drift (which does not
+    // average out in 1 s), placed in the capture volume, plus marker noise.
     const auto truth = hand.true_markers_mm(ex->marker_posture);
+    double sum = 0.0;
     for (std::size_t m = 0; m < 54; ++m) {
-      EXPECT_LT((ex->example.markers_mm[m] - ex->placement.apply(truth[m])).norm(), 0.6);
+      const double error = (ex->example.markers_mm[m] - ex->placement.apply(truth[m])).norm();
+      EXPECT_LT(error, 2.5);
+      sum += error;
     }
+    EXPECT_LT(sum / 54.0, 1.0);
     // Reproduction error: a few degrees, never more than 2.5 sd except on a negative finger.
     double worst = 0.0;
     for (int d = 0; d < kDofCount; ++d) {
-      worst = std::max(worst, std::abs(ex->marker_posture.angles_deg[d] - ex->glove_posture.angles_deg[d]));
+      worst = std::max(
+          worst, std::abs(ex->marker_posture.angles_deg[d] - ex->glove_posture.angles_deg[d]));
     }
     EXPECT_GT(worst, 0.5);
     if (!ex->negative) {
@@ -441,7 +464,8 @@ TEST(SampleHand, DipFollowsPipOnlyLoosely) {
   int varied = 0;
   for (const auto& ex : sample().examples()) {
     for (int abd : {kIndexAbd, kMiddleAbd, kRingAbd, kLittleAbd}) {
-      const double pip = ex.glove_posture.angles_deg[abd + 2], dip = ex.glove_posture.angles_deg[abd + 3];
+      const double pip = ex.glove_posture.angles_deg[abd + 2],
+                   dip = ex.glove_posture.angles_deg[abd + 3];
       if (std::abs(dip - 2.0 / 3.0 * pip) > 1.0) ++varied;
       EXPECT_LT(std::abs(dip - 2.0 / 3.0 * pip), 40.0);
     }
@@ -449,9 +473,10 @@ TEST(SampleHand, DipFollowsPipOnlyLoosely) {
   EXPECT_GT(varied, 16);
 }
 
-// Per finger (thumb excluded: its four-DOF chain carries the most reproduction error), the worst error of its phalanges' markers when the palm part it hangs from is
+// Per finger, the worst error of its phalanges' markers when the palm part it hangs from is
 // aligned with the glove-consistent posture (the paper registers each segment to its parent);
-// the worst finger of the example, mm.
+// the worst of the four fingers, mm. (The thumb is left out: a negative example is a finger,
+// and the thumb's four-DOF chain carries the most ordinary reproduction error.)
 double worst_finger_error_mm(const SampleHand& hand, const SampleExample& ex) {
   const HandRig& rig = hand.rig();
   const auto truth = hand.true_markers_mm(ex.glove_posture);
@@ -462,7 +487,8 @@ double worst_finger_error_mm(const SampleHand& hand, const SampleExample& ex) {
     const auto align = fit_rigid(pick(ex.example.markers_mm, parent), pick(truth, parent));
     for (const Segment& seg : rig.segments) {
       if (seg.name.rfind(finger + "_", 0) != 0) continue;
-      for (int m : seg.markers) worst = std::max(worst, (align * ex.example.markers_mm[m] - truth[m]).norm());
+      for (int m : seg.markers)
+        worst = std::max(worst, (align * ex.example.markers_mm[m] - truth[m]).norm());
     }
   }
   return worst;
@@ -477,7 +503,6 @@ TEST(SampleHand, NegativeExamplesAreClearlyOff) {
     int negatives = 0;
     for (const SampleExample& ex : hand.examples()) {
       const double error = worst_finger_error_mm(hand, ex);
-      std::printf("%s %d %.2f\n", ex.example.name.c_str(), ex.negative, error);
       if (ex.negative) {
         ++negatives;
         least_negative = std::min(least_negative, error);
@@ -526,7 +551,9 @@ TEST(SampleHand, FistToOpenTakeMovesSmoothlyFromFistToPoseZero) {
   EXPECT_EQ(take.true_markers.times_s, take.glove.times_s);
   EXPECT_GT(take.postures.front().angles_deg[kMiddleMcp], 80.0);
   EXPECT_LT(std::abs(take.postures.back().angles_deg[kMiddleMcp]), 2.0);
-  const auto tip_of = [&](std::size_t f) { return take.true_markers.at(f, hand.rig().find_marker("index_dist_3")); };
+  const auto tip_of = [&](std::size_t f) {
+    return take.true_markers.at(f, hand.rig().find_marker("index_dist_3"));
+  };
   double biggest_step = 0.0;
   for (std::size_t f = 0; f < 480; ++f) {
     const auto truth = hand.true_markers_mm(take.postures[f]);

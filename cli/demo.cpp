@@ -1,0 +1,54 @@
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "importers/model_file.h"
+#include "importers/read_hand.h"
+#include "posing/evaluate.h"
+#include "samples/sample_hand.h"
+
+namespace glovebake::cli {
+namespace {
+
+int run_demo(Args& args) {
+  const std::filesystem::path out = args.option("--output", "-o").value_or("glovebake-demo");
+  auto rest = args.positionals();
+  args.finish();
+  if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
+
+  // The demo goes through the files, as a user would: write the sample, read it back.
+  const auto sample_dir = out / "sample";
+  std::cout << "1. sample hand          -> " << sample_dir.string() << "\n";
+  write_sample_hand(sample_dir, SampleOptions{});
+  const HandRig rig = read_hand(sample_dir / "hand.json");
+  const ExampleSet examples = read_examples(sample_dir / "examples.json", rig);
+  const ExampleSet eval = read_examples(sample_dir / "eval" / "eval.json", rig);
+
+  CalibrateOptions options;
+  const HandModel model = calibrate(rig, examples.examples, options);
+  const auto model_path = out / "model.json";
+  write_model(model_path, model);
+  std::cout << "2. calibrated model     -> " << model_path.string() << " (" << examples.examples.size()
+            << " examples, method " << method_name(model.method) << ")\n";
+
+  const auto results = evaluate(rig, examples.examples, eval.examples);
+  std::cout << "3. evaluation posture   marker error (mm):";
+  for (const auto& r : results) {
+    std::cout << "  " << method_name(r.method) << " mean " << std::fixed << std::setprecision(2) << r.mean_mm
+              << " max " << r.max_mm;
+  }
+  std::cout << "\n\ndemo output is in " << std::filesystem::absolute(out).lexically_normal().string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+const Command kDemoCommand = {
+    "demo", "run the main job on the bundled sample hand",
+    "usage: glovebake demo [-o DIR]   (default ./glovebake-demo)\n\n"
+    "Writes the sample hand, calibrates a model from its 16 posture examples, evaluates it on the\n"
+    "held-out evaluation posture and says where everything is.\n",
+    run_demo};
+
+}  // namespace glovebake::cli

@@ -1,0 +1,176 @@
+#include "importers/model_file.h"
+
+#include <cmath>
+
+#include "core/atomic_file.h"
+#include "importers/json_reader.h"
+
+namespace glovebake {
+namespace {
+
+using importers::json;
+using importers::JsonReader;
+
+json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json optional_number(double v) { return std::isfinite(v) ? json(v) : json(); }
+
+json rig_json(const HandRig& rig) {
+  json segments = json::array();
+  for (const Segment& s : rig.segments) {
+    json markers = json::array();
+    for (int m : s.markers) markers.push_back(rig.marker_names[m]);
+    json segment = {{"name", s.name},
+                    {"parent", s.parent < 0 ? json() : json(rig.segments[s.parent].name)},
+                    {"markers", markers}};
+    if (s.sensor >= 0) segment["sensor"] = rig.sensors[s.sensor];
+    if (!s.mesh_path.empty()) segment["mesh"] = std::filesystem::absolute(s.mesh_path).lexically_normal().string();
+    segments.push_back(segment);
+  }
+  json reference = json::object();
+  for (std::size_t m = 0; m < rig.marker_names.size(); ++m) reference[rig.marker_names[m]] = vec3(rig.reference_mm[m]);
+  return {{"name", rig.name},
+          {"mesh_units_to_mm", rig.mesh_units_to_mm},
+          {"sensors", rig.sensors},
+          {"segments", segments},
+          {"reference_mm", reference}};
+}
+
+}  // namespace
+
+void write_model(const std::filesystem::path& path, const HandModel& model) {
+  const HandRig& rig = model.rig;
+  json tables = json::array();
+  for (std::size_t n = 0; n < model.tables.size(); ++n) {
+    const SegmentExamples& table = model.tables[n];
+    json examples = json::array();
+    for (const ExampleTransform& e : table.examples) {
+      examples.push_back({{"name", e.name},
+                          {"phi", optional_number(e.phi)},
+                          {"q", {e.q.w(), e.q.x(), e.q.y(), e.q.z()}},
+                          {"t_mm", vec3(e.t_mm)},
+                          {"residual_mm", e.residual_mm}});
+    }
+    tables.push_back({{"segment", rig.segments[n].name}, {"origin_mm", vec3(table.origin_mm)}, {"examples", examples}});
+  }
+  json ranges = json::object();
+  for (std::size_t s = 0; s < rig.sensors.size() && s < model.sensor_ranges.size(); ++s) {
+    ranges[rig.sensors[s]] = {optional_number(model.sensor_ranges[s].min), optional_number(model.sensor_ranges[s].max)};
+  }
+  json residuals = json::array();
+  for (const auto& r : model.residuals) residuals.push_back({{"name", r.name}, {"mean_mm", r.mean_mm}, {"max_mm", r.max_mm}});
+
+  const json root = {{"format", "glovebake-model/1"},
+                     {"method", std::string(method_name(model.method))},
+                     {"hand", rig_json(rig)},
+                     {"tables", tables},
+                     {"sensor_ranges", ranges},
+                     {"residuals", residuals}};
+  AtomicFile file(path);
+  file.stream() << root.dump(1) << "\n";
+  file.commit();
+}
+
+HandModel read_model(const std::filesystem::path& path) {
+  JsonReader reader(path);
+  const json root = reader.parse();
+  reader.format(root, "glovebake-model/1");
+  HandModel model;
+  const std::string method = reader.string(reader.member(root, "", "method"), "/method");
+  auto parsed = parse_completion_method(method);
+  if (!parsed) reader.fail("/method", "unknown completion method \"" + method + "\"");
+  model.method = *parsed;
+
+  // The rig, as calibrate stored it (already sorted parents first).
+  const json& hand = reader.object(reader.member(root, "", "hand"), "/hand");
+  HandRig& rig = model.rig;
+  rig.name = reader.string(reader.member(hand, "/hand", "name"), "/hand/name");
+  rig.mesh_units_to_mm = reader.number(reader.member(hand, "/hand", "mesh_units_to_mm"), "/hand/mesh_units_to_mm");
+  const json& sensors = reader.array(reader.member(hand, "/hand", "sensors"), "/hand/sensors");
+  for (std::size_t i = 0; i < sensors.size(); ++i) rig.sensors.push_back(reader.string(sensors[i], "/hand/sensors/" + std::to_string(i)));
+  const json& reference = reader.object(reader.member(hand, "/hand", "reference_mm"), "/hand/reference_mm");
+  const json& segments = reader.array(reader.member(hand, "/hand", "segments"), "/hand/segments");
+  if (segments.empty()) reader.fail("/hand/segments", "no segments");
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const std::string pointer = "/hand/segments/" + std::to_string(i);
+    const json& object = reader.object(segments[i], pointer);
+    Segment segment;
+    segment.name = reader.string(reader.member(object, pointer, "name"), pointer + "/name");
+    const json& parent = reader.member(object, pointer, "parent");
+    if (i == 0) {
+      if (!parent.is_null()) reader.fail(pointer + "/parent", "the first segment must be the root");
+    } else {
+      const std::string parent_name = reader.string(parent, pointer + "/parent");
+      segment.parent = rig.find_segment(parent_name);  // earlier segments only: parents first
+      if (segment.parent < 0) reader.fail(pointer + "/parent", "parent \"" + parent_name + "\" is not an earlier segment");
+      const std::string sensor = reader.string(reader.member(object, pointer, "sensor"), pointer + "/sensor");
+      segment.sensor = rig.find_sensor(sensor);
+      if (segment.sensor < 0) reader.fail(pointer + "/sensor", "unknown sensor \"" + sensor + "\"");
+    }
+    if (object.contains("mesh")) segment.mesh_path = reader.string(object["mesh"], pointer + "/mesh");
+    const json& markers = reader.array(reader.member(object, pointer, "markers"), pointer + "/markers");
+    if (markers.size() < 3) reader.fail(pointer + "/markers", "a rigid segment needs at least 3 markers");
+    for (std::size_t m = 0; m < markers.size(); ++m) {
+      const std::string marker_pointer = pointer + "/markers/" + std::to_string(m);
+      const std::string name = reader.string(markers[m], marker_pointer);
+      if (rig.find_marker(name) >= 0) reader.fail(marker_pointer, "marker \"" + name + "\" is listed twice");
+      auto it = reference.find(name);
+      if (it == reference.end()) reader.fail("/hand/reference_mm", "no position for marker \"" + name + "\"");
+      const auto p = reader.numbers<3>(*it, "/hand/reference_mm/" + name);
+      segment.markers.push_back(static_cast<int>(rig.marker_names.size()));
+      rig.marker_names.push_back(name);
+      rig.reference_mm.emplace_back(p[0], p[1], p[2]);
+    }
+    rig.segments.push_back(std::move(segment));
+  }
+
+  const json& tables = reader.array(reader.member(root, "", "tables"), "/tables");
+  if (tables.size() != rig.segments.size()) reader.fail("/tables", "expected one table per segment");
+  for (std::size_t n = 0; n < tables.size(); ++n) {
+    const std::string pointer = "/tables/" + std::to_string(n);
+    const json& object = reader.object(tables[n], pointer);
+    SegmentExamples table;
+    table.sensor = rig.segments[n].sensor;
+    const auto origin = reader.numbers<3>(reader.member(object, pointer, "origin_mm"), pointer + "/origin_mm");
+    table.origin_mm = {origin[0], origin[1], origin[2]};
+    const json& examples = reader.array(reader.member(object, pointer, "examples"), pointer + "/examples");
+    if (n > 0 && examples.empty()) reader.fail(pointer + "/examples", "no examples for a driven segment");
+    for (std::size_t k = 0; k < examples.size(); ++k) {
+      const std::string ep = pointer + "/examples/" + std::to_string(k);
+      const json& e = reader.object(examples[k], ep);
+      ExampleTransform t;
+      t.name = reader.string(reader.member(e, ep, "name"), ep + "/name");
+      const json& phi = reader.member(e, ep, "phi");
+      if (n > 0) t.phi = reader.number(phi, ep + "/phi");
+      const auto q = reader.numbers<4>(reader.member(e, ep, "q"), ep + "/q");
+      t.q = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+      if (std::abs(t.q.norm() - 1.0) > 1e-6) reader.fail(ep + "/q", "not a unit quaternion");
+      const auto tm = reader.numbers<3>(reader.member(e, ep, "t_mm"), ep + "/t_mm");
+      t.t_mm = {tm[0], tm[1], tm[2]};
+      t.residual_mm = reader.number(reader.member(e, ep, "residual_mm"), ep + "/residual_mm");
+      table.examples.push_back(std::move(t));
+    }
+    model.tables.push_back(std::move(table));
+  }
+
+  const json& ranges = reader.object(reader.member(root, "", "sensor_ranges"), "/sensor_ranges");
+  model.sensor_ranges.resize(rig.sensors.size());
+  for (std::size_t s = 0; s < rig.sensors.size(); ++s) {
+    auto it = ranges.find(rig.sensors[s]);
+    if (it == ranges.end() || !it->is_array() || it->size() != 2) continue;
+    if ((*it)[0].is_number()) model.sensor_ranges[s].min = (*it)[0].get<double>();
+    if ((*it)[1].is_number()) model.sensor_ranges[s].max = (*it)[1].get<double>();
+  }
+  if (root.contains("residuals")) {
+    const json& residuals = reader.array(root["residuals"], "/residuals");
+    for (std::size_t i = 0; i < residuals.size(); ++i) {
+      const std::string rp = "/residuals/" + std::to_string(i);
+      model.residuals.push_back({reader.string(reader.member(residuals[i], rp, "name"), rp + "/name"),
+                                 reader.number(reader.member(residuals[i], rp, "mean_mm"), rp + "/mean_mm"),
+                                 reader.number(reader.member(residuals[i], rp, "max_mm"), rp + "/max_mm")});
+    }
+  }
+  model.completion = build_completion_model(rig, model.tables, model.method);
+  return model;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,19 @@
+#pragma once
+// The calibrated hand model file ("glovebake-model/1"): self-contained, so predict / bake /
+// pose need nothing but the model and a take.
+
+#include <filesystem>
+
+#include "posing/calibrate.h"
+
+namespace glovebake {
+
+/// Writes the rig (mesh paths absolute), reference markers, per-segment example tables
+/// (φ, q, t, residual), method, sensor ranges and residual summary. Atomic; OutputError.
+/// Numbers are written in shortest round-trip form: read_model gives back the same model.
+void write_model(const std::filesystem::path& path, const HandModel& model);
+
+/// Reads a model and rebuilds its completion tables. InputError with the JSON pointer.
+HandModel read_model(const std::filesystem::path& path);
+
+}  // namespace glovebake

@@ -1,0 +1,117 @@
+#include "importers/model_file.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/errors.h"
+#include "posing/pose.h"
+#include "tests/posing/helpers.h"
+#include "tests/temp_dir.h"
+
+namespace glovebake {
+namespace {
+
+using testing::TempDir;
+
+HandModel chain_model(CompletionMethod method) {
+  const HandRig rig = test::chain_rig();
+  std::mt19937 rng(7);
+  const auto truth = test::chord_truth(rig, rng, 10.0, 200.0);
+  std::vector<PostureExample> examples;
+  for (int k = 0; k < 5; ++k) {
+    const double x = 10.0 + 45.0 * k;
+    examples.push_back(test::truth_example(rig, truth, "e" + std::to_string(k), {x, 0.5 * x + 3, 0.0},
+                                           test::random_placement(rng)));
+  }
+  CalibrateOptions options;
+  options.method = method;
+  return calibrate(rig, examples, options);
+}
+
+TEST(ModelFile, RoundTripGivesTheSameModelAndPoses) {
+  for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+    SCOPED_TRACE(std::string(method_name(method)));
+    TempDir dir;
+    const HandModel model = chain_model(method);
+    write_model(dir / "model.json", model);
+    const HandModel back = read_model(dir / "model.json");
+
+    EXPECT_EQ(back.method, model.method);
+    EXPECT_EQ(back.rig.name, model.rig.name);
+    EXPECT_EQ(back.rig.sensors, model.rig.sensors);
+    EXPECT_EQ(back.rig.marker_names, model.rig.marker_names);
+    ASSERT_EQ(back.rig.segments.size(), model.rig.segments.size());
+    for (std::size_t n = 0; n < model.rig.segments.size(); ++n) {
+      EXPECT_EQ(back.rig.segments[n].parent, model.rig.segments[n].parent);
+      EXPECT_EQ(back.rig.segments[n].sensor, model.rig.segments[n].sensor);
+      EXPECT_EQ(back.rig.segments[n].markers, model.rig.segments[n].markers);
+    }
+    for (std::size_t m = 0; m < model.rig.reference_mm.size(); ++m) {
+      EXPECT_EQ(back.rig.reference_mm[m], model.rig.reference_mm[m]);  // exact
+    }
+    ASSERT_EQ(back.tables.size(), model.tables.size());
+    for (std::size_t n = 1; n < model.tables.size(); ++n) {
+      EXPECT_EQ(back.tables[n].origin_mm, model.tables[n].origin_mm);
+      ASSERT_EQ(back.tables[n].examples.size(), model.tables[n].examples.size());
+      for (std::size_t k = 0; k < model.tables[n].examples.size(); ++k) {
+        const auto& a = model.tables[n].examples[k];
+        const auto& b = back.tables[n].examples[k];
+        EXPECT_EQ(a.name, b.name);
+        EXPECT_EQ(a.phi, b.phi);
+        EXPECT_EQ(a.q.coeffs(), b.q.coeffs());
+        EXPECT_EQ(a.t_mm, b.t_mm);
+        EXPECT_EQ(a.residual_mm, b.residual_mm);
+      }
+    }
+    EXPECT_EQ(back.sensor_ranges[0].min, model.sensor_ranges[0].min);
+    EXPECT_EQ(back.sensor_ranges[1].max, model.sensor_ranges[1].max);
+    ASSERT_EQ(back.residuals.size(), model.residuals.size());
+
+    // The rebuilt completion poses bit-identically.
+    std::vector<RigidMotion> a(3), b(3);
+    for (double x : {0.0, 33.3, 120.0, 260.0}) {
+      const std::vector<double> phi = {x, 0.4 * x, 1.0};
+      pose_frame(model.completion, phi, a);
+      pose_frame(back.completion, phi, b);
+      for (int n = 0; n < 3; ++n) {
+        EXPECT_EQ(a[n].rotation.coeffs(), b[n].rotation.coeffs());
+        EXPECT_EQ(a[n].translation_mm, b[n].translation_mm);
+      }
+    }
+  }
+}
+
+TEST(ModelFile, RejectsDamagedModels) {
+  TempDir dir;
+  write_model(dir / "model.json", chain_model(CompletionMethod::linear));
+  const std::string text = testing::read_text(dir / "model.json");
+  struct Case {
+    std::string from, to;
+    std::vector<const char*> expected;
+  };
+  const std::vector<Case> cases = {
+      {"\"glovebake-model/1\"", "\"glovebake-model/9\"", {"/format"}},
+      {"\"method\": \"linear\"", "\"method\": \"spline\"", {"/method", "unknown completion method"}},
+      {"\"parent\": \"palm\"", "\"parent\": \"distal\"", {"/hand/segments/1/parent", "not an earlier segment"}},
+      {"\"sensor\": \"s_prox\"", "\"sensor\": \"s_nope\"", {"/hand/segments/1/sensor", "unknown sensor"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to);
+    std::string damaged = text;
+    auto at = damaged.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    damaged.replace(at, c.from.size(), c.to);
+    const auto path = dir.write("damaged.json", damaged);
+    try {
+      read_model(path);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& error) {
+      for (const char* fragment : c.expected) EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
+    }
+  }
+  EXPECT_INPUT_ERROR(read_model(dir.write("cut.json", text.substr(0, text.size() / 2))), "cut.json:byte", "invalid JSON");
+}
+
+}  // namespace
+}  // namespace glovebake
