@@ -26,6 +26,7 @@ add_subdirectory(core)
 add_subdirectory(posing)
 add_subdirectory(importers)
 add_subdirectory(exporter)
+add_subdirectory(capture)
 add_subdirectory(cli)
 add_subdirectory(samples)
 

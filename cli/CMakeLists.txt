@@ -2,9 +2,11 @@
 add_executable(glovebake
   args.cpp
   calibrate.cpp
+  capture.cpp
   common.cpp
   convert.cpp
   demo.cpp
+  devices.cpp
   evaluate.cpp
   inspect.cpp
   main.cpp
@@ -13,3 +15,11 @@ add_executable(glovebake
 )
 target_link_libraries(glovebake PRIVATE glovebake::importers glovebake::posing glovebake::samples nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake)
+# capture: device profiles ship in profiles/; `--profile NAME` looks in the installed folder
+# (beside the program's prefix, then the configured one) and in the source tree.
+include(GNUInstallDirs)
+target_link_libraries(glovebake PRIVATE glovebake::capture)
+target_compile_definitions(glovebake PRIVATE
+  GLOVEBAKE_INSTALLED_PROFILES_DIR="${CMAKE_INSTALL_FULL_DATADIR}/glovebake/profiles"
+  GLOVEBAKE_SOURCE_PROFILES_DIR="${PROJECT_SOURCE_DIR}/profiles")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glovebake/profiles)

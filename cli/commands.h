@@ -20,5 +20,7 @@ extern const Command kPredictCommand;
 extern const Command kEvaluateCommand;
 extern const Command kSampleCommand;
 extern const Command kDemoCommand;
+extern const Command kDevicesCommand;
+extern const Command kCaptureCommand;
 
 }  // namespace glovebake::cli

@@ -27,6 +27,8 @@ const Command* const kCommands[] = {
     &kEvaluateCommand,
     &kSampleCommand,
     &kDemoCommand,
+    &kDevicesCommand,
+    &kCaptureCommand,
 };
 
 void print_overview(std::ostream& out) {

@@ -4,7 +4,7 @@
 find_package(draco REQUIRED)
 
 add_library(glovebake_exporter STATIC
-  draco_mesh.cpp
+  encode_draco_primitive.cpp
   estimate_pivots.cpp
   read_gltf_motion.cpp
   tinygltf_impl.cpp

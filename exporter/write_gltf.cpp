@@ -22,9 +22,9 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "exporter/draco_mesh.h"
+#include "exporter/encode_draco_primitive.h"
 #include "exporter/estimate_pivots.h"
-#include "exporter/png_bytes.h"
+#include "exporter/reencode_as_png.h"
 
 namespace glovebake {
 namespace {

@@ -7,8 +7,12 @@
 
 namespace glovebake {
 
+/// Numbers are written as the shortest text that parses back to the same double, so reading
+/// the file back gives bit-identical times and positions. A label the format cannot carry
+/// (empty, or containing its separator or a line break) is an OutputError.
+
 /// OpenSim TRC in millimetres, every frame, labels kept, missing markers as empty cells.
-/// Written atomically (temp file + rename). Throws OutputError.
+/// Frame# counts from data.first_frame. Written atomically (temp file + rename). Throws OutputError.
 void write_trc(const std::filesystem::path& path, const MarkerData& data);
 
 /// CSV `time,<M>_x,<M>_y,<M>_z,...` in millimetres with a `# units: mm` first line.

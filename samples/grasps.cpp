@@ -1,5 +1,8 @@
 #include "samples/grasps.h"
 
+#include <algorithm>
+#include <cassert>
+#include <initializer_list>
 #include <limits>
 
 namespace glovebake::sample_grasps {
@@ -9,10 +12,11 @@ constexpr double kFollow = std::numeric_limits<double>::quiet_NaN();
 
 // wrist flex, wrist abd, palm arch | thumb roll, abd, mcp, ip | per finger: abd, mcp, pip, dip
 // (index, middle, ring, little), degrees, in Dof order.
-Grasp grasp(std::string name, std::array<double, kDofCount> deg) {
+Grasp grasp(std::string name, std::initializer_list<double> deg) {
+  assert(deg.size() == kDofCount);  // a short list would silently zero-fill an std::array
   Grasp g;
   g.name = std::move(name);
-  g.posture.angles_deg = deg;
+  std::copy(deg.begin(), deg.end(), g.posture.angles_deg.begin());
   return g;
 }
 

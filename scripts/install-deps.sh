@@ -12,7 +12,6 @@ build_packages=(
   libgtest-dev libbenchmark-dev
 )
 test_packages=(
-  # (test-only packages are added here)
   # exporter: Blender's glTF importer (needs numpy), assimp's `assimp info`
   blender python3-numpy assimp-utils
 )
@@ -31,11 +30,13 @@ if ((${#missing[@]})); then
   echo "install-deps: installing ${missing[*]}"
   if [[ $(id -u) -ne 0 ]]; then echo "install-deps: run as root (apt-get)" >&2; exit 1; fi
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
 fi
 
 # exporter: the glTF-Validator from tests/external/package-lock.json (npm registry).
-if [[ "${1:-}" == "--test" ]] && command -v npm >/dev/null 2>&1; then
+# Skipped when node_modules is newer than the lock file (already installed from it).
+lock=tests/external/package-lock.json installed=tests/external/node_modules/.package-lock.json
+if [[ "${1:-}" == "--test" ]] && command -v npm >/dev/null 2>&1 && ! [[ "$installed" -nt "$lock" ]]; then
   echo "install-deps: npm ci in tests/external"
   (cd tests/external && npm ci --no-audit --no-fund --loglevel=error)
 fi

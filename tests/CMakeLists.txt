@@ -60,6 +60,7 @@ target_compile_definitions(exporter_tests PRIVATE
 glovebake_test(samples_tests
   SOURCES
     samples/sample_hand_test.cpp
+    samples/table1_test.cpp
   LIBS glovebake::samples)
 
 # markers: libFuzzer target for read_c3d (clang only; run by hand, not registered with ctest).
@@ -71,3 +72,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(fuzz_read_c3d PRIVATE -fsanitize=fuzzer,address,undefined)
   glovebake_defaults(fuzz_read_c3d)
 endif()
+
+# cli: the program end to end
+glovebake_test(cli_tests
+  SOURCES cli/cli_test.cpp
+  LIBS glovebake::importers nlohmann_json::nlohmann_json)
+add_dependencies(cli_tests glovebake)
+target_compile_definitions(cli_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")

@@ -1,4 +1,4 @@
-#include "exporter/draco_mesh.h"
+#include "exporter/encode_draco_primitive.h"
 
 #include <draco/attributes/geometry_attribute.h>
 #include <draco/attributes/point_attribute.h>

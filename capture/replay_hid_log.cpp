@@ -1,0 +1,32 @@
+#include "capture/replay_hid_log.h"
+
+namespace glovebake {
+
+ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProfile& profile,
+                            const std::filesystem::path& csv) {
+  const HidLog log = read_hid_log(hidlog);
+  ReplayResult result;
+  result.header = log.header;
+  result.torn_tail_bytes = log.torn_tail_bytes;
+
+  TakeFiles files;
+  create_take_files(csv, false, files);
+  result.csv = files.paths.csv;
+  TakeEncoder encoder(profile);
+  std::string text = encoder.csv_header();
+  constexpr std::size_t kBatchBytes = 1 << 20;
+  for (const HidLogRecord& record : log.records) {
+    encoder.add(record.time_ns, record.bytes, text);
+    if (text.size() >= kBatchBytes) {
+      files.csv.append(text);
+      text.clear();
+    }
+  }
+  files.csv.append(text);
+  files.csv.sync();
+  files.csv.close();
+  result.stats = encoder.stats();
+  return result;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,25 @@
+#pragma once
+// Offline decoding of a raw report log, e.g. with a corrected profile. Goes through the same
+// TakeEncoder as live capture: the same log and profile give the live take's CSV byte for byte.
+
+#include <filesystem>
+
+#include "capture/glove_profile.h"
+#include "capture/hid_log.h"
+#include "capture/take_files.h"
+
+namespace glovebake {
+
+struct ReplayResult {
+  std::filesystem::path csv;       // the file written (numbered when `csv` existed)
+  HidLogHeader header;
+  std::size_t torn_tail_bytes = 0;  // a torn last record of the log, ignored
+  TakeStats stats;
+};
+
+/// Decodes every record of `hidlog` into a new take CSV at `csv` (never overwriting: see
+/// create_take_files). InputError for a damaged log, OutputError when it cannot write.
+ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProfile& profile,
+                            const std::filesystem::path& csv);
+
+}  // namespace glovebake

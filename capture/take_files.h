@@ -1,0 +1,102 @@
+#pragma once
+// The files of a recorded take: naming (a take is never overwritten), creation, the CSV rows
+// decoded from reports (shared by live capture and replay, so both write the same bytes),
+// and trimming a torn tail after a crash.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "capture/append_file.h"
+#include "capture/decode_report.h"
+#include "capture/glove_profile.h"
+
+namespace glovebake {
+
+struct TakePaths {
+  std::filesystem::path csv;
+  std::filesystem::path hidlog;
+};
+
+/// Take `number` of `requested` (which ends in ".csv"): 1 is `requested` itself with the log
+/// NAME.hidlog beside NAME.csv; 2, 3, ... are NAME-2.csv / NAME-2.hidlog, .... A ".glove.csv"
+/// suffix stays whole: cup.glove.csv, cup-2.glove.csv (log cup.glove.hidlog, cup-2.glove.hidlog).
+TakePaths take_paths(const std::filesystem::path& requested, int number);
+
+struct TakeFiles {
+  TakePaths paths;
+  AppendFile csv;
+  AppendFile hidlog;  // not opened when created without a log
+};
+
+/// Creates the first numbered take whose CSV (and, with a log, the log) does not exist yet,
+/// with O_EXCL, so that an existing take is never overwritten, also not by a concurrent run.
+void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files);
+
+struct ChannelRange {
+  double min = std::numeric_limits<double>::quiet_NaN();  // NaN until a report is decoded
+  double max = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct TakeStats {
+  std::size_t reports = 0;  // every report received (each is in the log)
+  DecodeStats decode;
+  std::vector<ChannelRange> ranges;  // per profile channel, over decoded reports
+};
+
+/// Report -> CSV row. Live capture and replay both go through this, in report order.
+class TakeEncoder {
+ public:
+  explicit TakeEncoder(const GloveProfile& profile);
+
+  /// "time,<channel>,...\n".
+  std::string csv_header() const;
+  /// Decodes one report received `time_ns` after the start; appends its row ("time,v,...\n",
+  /// time in seconds) to `csv` when it is glove data.
+  ReportKind add(std::uint64_t time_ns, std::span<const std::uint8_t> report, std::string& csv);
+
+  const TakeStats& stats() const { return stats_; }
+
+ private:
+  const GloveProfile* profile_;
+  ReportDecoder decoder_;
+  std::vector<double> values_;
+  TakeStats stats_;
+};
+
+/// Calls `record(time_ns, report)` for each record of hid_log.h's encoding in `records`
+/// (whole records, as produced by append_hid_log_record).
+template <typename F>
+void for_each_hid_log_record(std::string_view records, F&& record);
+
+struct RecoverResult {
+  std::size_t csv_bytes_cut = 0;     // a torn last line
+  std::size_t hidlog_bytes_cut = 0;  // a torn last record
+  bool has_hidlog = false;
+};
+
+/// Cuts what a crash may leave at the end of a take: the CSV after its last newline, the log
+/// (TAKE.hidlog beside TAKE.csv, if there) after its last good record. InputError when the log
+/// is damaged elsewhere; OutputError when a file cannot be truncated.
+RecoverResult recover_take(const std::filesystem::path& csv);
+
+// --- implementation
+
+template <typename F>
+void for_each_hid_log_record(std::string_view records, F&& record) {
+  const auto* p = reinterpret_cast<const std::uint8_t*>(records.data());
+  const auto* end = p + records.size();
+  while (p < end) {
+    std::uint64_t time_ns = 0;
+    for (int i = 0; i < 8; ++i) time_ns |= static_cast<std::uint64_t>(p[i]) << (8 * i);
+    const std::size_t size = p[8] | (std::size_t{p[9]} << 8);
+    record(time_ns, std::span<const std::uint8_t>(p + 10, size));
+    p += 10 + size + 4;
+  }
+}
+
+}  // namespace glovebake

@@ -1,0 +1,350 @@
+#include "samples/table1.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <utility>
+
+#include "posing/example_transforms.h"
+#include "posing/pose.h"
+#include "samples/sample_random.h"
+
+namespace glovebake {
+namespace {
+
+// Streams of their own, apart from the generator's (sample_hand.cpp uses 1..6 and 100..116).
+constexpr std::uint64_t kSelectionStream = 200;
+constexpr std::uint64_t kDenseStream = 201;
+constexpr std::size_t kSubsetSize = 8;
+
+ErrorSummary summarise(std::vector<double>& errors_mm) {
+  ErrorSummary out;
+  out.count = errors_mm.size();
+  if (errors_mm.empty()) {
+    out.mean_mm = out.median_mm = out.p95_mm = out.max_mm = std::nan("");
+    return out;
+  }
+  std::sort(errors_mm.begin(), errors_mm.end());
+  const std::size_t n = errors_mm.size();
+  out.mean_mm = std::accumulate(errors_mm.begin(), errors_mm.end(), 0.0) / double(n);
+  out.median_mm = n % 2 ? errors_mm[n / 2] : 0.5 * (errors_mm[n / 2 - 1] + errors_mm[n / 2]);
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * double(n)));  // 1-based
+  out.p95_mm = errors_mm[std::max<std::size_t>(rank, 1) - 1];
+  out.max_mm = errors_mm.back();
+  return out;
+}
+
+// A seeded permutation of 0..count-1 (Fisher-Yates with the generator's portable variates).
+std::vector<std::size_t> permutation(std::size_t count, std::uint64_t seed) {
+  std::vector<std::size_t> order(count);
+  std::iota(order.begin(), order.end(), 0);
+  auto rng = sample_random::stream(seed, kSelectionStream);
+  for (std::size_t i = count; i > 1; --i) {
+    const auto j = static_cast<std::size_t>(sample_random::uniform_index(rng, static_cast<int>(i)));
+    std::swap(order[i - 1], order[j]);
+  }
+  return order;
+}
+
+struct DensePosture {
+  std::vector<double> phi;                  // raw glove counts
+  std::vector<Eigen::Vector3d> truth_mm;    // true markers, rig frame
+};
+
+std::vector<DensePosture> dense_postures(const SampleHand& hand, const Table1Options& options) {
+  auto rng = sample_random::stream(options.seed, kDenseStream);
+  std::vector<DensePosture> out(static_cast<std::size_t>(options.dense_postures));
+  for (DensePosture& p : out) {
+    const HandPosture posture = hand.random_posture(rng);
+    p.phi = hand.glove_counts(posture, rng);
+    p.truth_mm = hand.true_markers_mm(posture);
+  }
+  return out;
+}
+
+ErrorSummary dense_error(const HandRig& rig, const CompletionModel& model,
+                         const std::vector<DensePosture>& postures,
+                         std::vector<double>& segment_mean_mm) {
+  std::vector<RigidMotion> world(rig.segments.size());
+  std::vector<double> errors_mm;
+  errors_mm.reserve(postures.size() * rig.marker_names.size());
+  segment_mean_mm.assign(rig.segments.size(), 0.0);
+  std::vector<double> segment_count(rig.segments.size(), 0.0);
+  for (const DensePosture& p : postures) {
+    pose_frame(model, p.phi, world);  // root = identity: the forearm stays in the rig frame
+    for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+      for (int m : rig.segments[n].markers) {
+        const double e = (world[n].apply(rig.reference_mm[m]) - p.truth_mm[m]).norm();
+        errors_mm.push_back(e);
+        segment_mean_mm[n] += e;
+        segment_count[n] += 1.0;
+      }
+    }
+  }
+  for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+    segment_mean_mm[n] = segment_count[n] > 0 ? segment_mean_mm[n] / segment_count[n] : std::nan("");
+  }
+  return summarise(errors_mm);
+}
+
+std::string fixed(double v, int digits = 2) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
+
+std::string paper_number(double v) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%#.3g", v);  // as printed in the paper: 8.87, 18.2, 30.0
+  return text;
+}
+
+std::string names_of(const Table1Report& report, const std::vector<std::size_t>& indices) {
+  std::string out;
+  for (std::size_t k : indices) {
+    if (!out.empty()) out += ", ";
+    out += "`" + report.example_names[k] + "`";
+    if (report.negative[k]) out += " (negative)";
+  }
+  return out;
+}
+
+const char* paper_method(int m) {
+  static const char* const kNames[] = {"1a", "1b", "2"};
+  return kNames[m];
+}
+
+}  // namespace
+
+PaperTable1Cell paper_table1(int configuration, int method) {
+  assert(configuration >= 0 && configuration < 3 && method >= 0 && method < 3);
+  // 表 1 マーカ位置の実測値と生成値の平均誤差 (mm): [configuration][method].
+  static const PaperTable1Cell kTable[3][3] = {
+      {{8.87, 8.40, 28.3}, {7.71, 6.91, 21.8}, {18.2, 15.4, 38.9}},  // (a) 8 random
+      {{8.88, 8.00, 22.2}, {7.15, 6.68, 15.1}, {6.69, 5.87, 15.1}},  // (b) negatives removed
+      {{8.88, 8.05, 30.0}, {7.90, 6.94, 20.2}, {7.03, 5.98, 18.1}},  // (c) all 16
+  };
+  return kTable[configuration][method];
+}
+
+std::vector<std::size_t> negative_segments(const Table1Report& report) {
+  std::vector<std::size_t> out;
+  for (std::size_t n = 0; n < report.segment_names.size(); ++n) {
+    const std::string& name = report.segment_names[n];
+    for (const std::string& finger : report.negative_finger) {
+      if (!finger.empty() && name.starts_with(finger + "_")) {
+        out.push_back(n);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+double mean_over_segments(const Table1Configuration& configuration, std::size_t method,
+                          const std::vector<std::size_t>& segments) {
+  assert(method < configuration.dense_segment_mean_mm.size());
+  if (segments.empty()) return std::nan("");
+  double sum = 0.0;
+  for (std::size_t n : segments) sum += configuration.dense_segment_mean_mm[method][n];
+  return sum / double(segments.size());
+}
+
+Table1Report compute_table1(const SampleHand& hand, const Table1Options& options) {
+  assert(options.dense_postures > 0);
+  const HandRig& rig = hand.rig();
+  const std::vector<SampleExample>& examples = hand.examples();
+
+  Table1Report report;
+  report.sample = hand.options();
+  report.options = options;
+  report.methods = {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear};
+  report.evaluation_name = hand.evaluation().example.name;
+  for (const Segment& s : rig.segments) report.segment_names.push_back(s.name);
+  for (const SampleExample& e : examples) {
+    report.example_names.push_back(e.example.name);
+    report.negative.push_back(e.negative);
+    report.negative_finger.push_back(e.negative ? e.negative_finger : std::string());
+    report.negative_note.push_back(e.negative ? e.negative_finger + " finger, MCP " +
+                                                    fixed(e.negative_mcp_deg, 1) + "°, PIP " +
+                                                    fixed(e.negative_pip_deg, 1) + "°"
+                                              : std::string());
+  }
+
+  const std::vector<std::size_t> order = permutation(examples.size(), options.seed);
+  std::vector<std::size_t> random8(order.begin(), order.begin() + std::min(kSubsetSize, order.size()));
+  std::vector<std::size_t> positive8, all, positives;
+  for (std::size_t k : order) {
+    if (!examples[k].negative && positive8.size() < kSubsetSize) positive8.push_back(k);
+  }
+  for (std::size_t k = 0; k < examples.size(); ++k) {
+    all.push_back(k);
+    if (!examples[k].negative) positives.push_back(k);
+  }
+  std::sort(random8.begin(), random8.end());
+  std::sort(positive8.begin(), positive8.end());
+
+  const auto add = [&](std::string key, std::string label, bool in_paper,
+                       std::vector<std::size_t> indices) {
+    Table1Configuration config;
+    config.key = std::move(key);
+    config.label = std::move(label);
+    config.in_paper = in_paper;
+    config.examples = std::move(indices);
+    report.configurations.push_back(std::move(config));
+  };
+  add("a", "8 random examples", true, random8);
+  add("b", "8 examples, negatives removed", true, positive8);
+  add("c", "all " + std::to_string(all.size()) + " examples", true, all);
+  add("d", "all " + std::to_string(positives.size()) + " positive examples", false, positives);
+
+  const std::vector<DensePosture> postures = dense_postures(hand, options);
+  const PostureExample held_out[] = {hand.evaluation().example};
+  EvaluateOptions evaluate_options;
+  evaluate_options.methods = report.methods;
+  evaluate_options.registration = options.registration;
+
+  for (Table1Configuration& config : report.configurations) {
+    std::vector<PostureExample> used;
+    for (std::size_t k : config.examples) used.push_back(examples[k].example);
+    config.held_out = evaluate(rig, used, held_out, evaluate_options);
+    const std::vector<SegmentExamples> tables = example_transforms(rig, used, options.registration);
+    for (CompletionMethod method : report.methods) {
+      std::vector<double> segment_mean_mm;
+      config.dense.push_back(
+          dense_error(rig, build_completion_model(rig, tables, method), postures, segment_mean_mm));
+      config.dense_segment_mean_mm.push_back(std::move(segment_mean_mm));
+    }
+  }
+  return report;
+}
+
+std::string format_table1_markdown(const Table1Report& report, std::string_view command) {
+  std::ostringstream out;
+  const std::size_t method_count = report.methods.size();
+  out << "# Table 1 on the sample hand\n\n"
+      << "Generated by `glovebake-table1` (samples/reproduce_table1.cpp); do not edit by hand.\n"
+      << "Regenerate from the repository root with\n\n"
+      << "```sh\n" << command << "\n```\n\n"
+      << "Sample hand: seed " << report.sample.seed << ", reproduction error "
+      << fixed(report.sample.reproduction_error_deg, 1) << "° sd per joint, marker noise "
+      << fixed(report.sample.marker_noise_mm, 1) << " mm, glove noise "
+      << fixed(report.sample.glove_noise_counts, 1) << " counts, tremor "
+      << fixed(report.sample.tremor_deg, 1) << "°, " << report.sample.negative_examples
+      << " negative examples (one finger's MCP and PIP off by "
+      << fixed(report.sample.negative_min_deg, 0) << "-" << fixed(report.sample.negative_max_deg, 0)
+      << "°). Selection and dense-posture seed " << report.options.seed << ", "
+      << report.options.dense_postures << " dense postures. "
+      << "Method `idw1` = the paper's method 1a, `idw2` = 1b, `linear` = 2.\n\n"
+      << "**The paper's numbers are theirs, on a real hand with their capture; ours are on the "
+         "synthetic sample hand.** They show the same experiment, not the same data: compare "
+         "trends, not values.\n\n";
+
+  out << "## Examples\n\n"
+      << "The 16 examples in examples.json order; negatives (ground truth of the sample): ";
+  std::vector<std::size_t> negatives;
+  for (std::size_t k = 0; k < report.negative.size(); ++k) {
+    if (report.negative[k]) negatives.push_back(k);
+  }
+  if (negatives.empty()) out << "none";
+  for (std::size_t i = 0; i < negatives.size(); ++i) {
+    out << (i ? "; " : "") << "`" << report.example_names[negatives[i]] << "` ("
+        << report.negative_note[negatives[i]] << " in the marker session)";
+  }
+  out << ".\n\n";
+  for (const Table1Configuration& c : report.configurations) {
+    out << "- (" << c.key << ") " << c.label << (c.in_paper ? "" : " *(not in the paper)*")
+        << ": " << names_of(report, c.examples) << "\n";
+  }
+  out << "\n(a) is the first 8 of a seeded random permutation of the 16 examples; (b) is the "
+         "first 8 positives of the same permutation, so it is (a) with each negative replaced "
+         "by the next positive drawn. (d) shows the effect of the negatives at almost equal "
+         "example count.\n\n";
+
+  out << "## Held-out evaluation posture (the paper's Table 1)\n\n"
+      << "`posing::evaluate`: examples fitted, the evaluation posture `" << report.evaluation_name
+      << "` predicted from its glove vector, the forearm placed by registering its reference "
+         "markers onto the measured ones; error = |posed − measured| over all "
+      << (report.configurations.empty() || report.configurations[0].held_out.empty()
+              ? 0
+              : report.configurations[0].held_out[0].marker_count)
+      << " markers of that one capture (which carries its own reproduction error and marker "
+         "noise, like the paper's).\n\n";
+  out << "| error (mm) | | ours idw1 | ours idw2 | ours linear | paper 1a | paper 1b | paper 2 |\n"
+      << "|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (std::size_t ci = 0; ci < report.configurations.size(); ++ci) {
+    const Table1Configuration& c = report.configurations[ci];
+    const char* stats[] = {"mean", "median", "max"};
+    for (int s = 0; s < 3; ++s) {
+      out << "| " << (s == 0 ? "(" + c.key + ") " + c.label : std::string()) << " | " << stats[s];
+      for (std::size_t m = 0; m < method_count; ++m) {
+        const MethodEvaluation& e = c.held_out[m];
+        const double v = s == 0 ? e.mean_mm : s == 1 ? e.median_mm : e.max_mm;
+        out << " | " << fixed(v);
+      }
+      for (int m = 0; m < 3; ++m) {
+        if (!c.in_paper) {
+          out << " | –";
+          continue;
+        }
+        const PaperTable1Cell p = paper_table1(static_cast<int>(ci), m);
+        out << " | " << paper_number(s == 0 ? p.mean_mm : s == 1 ? p.median_mm : p.max_mm);
+      }
+      out << " |\n";
+    }
+  }
+
+  out << "\n## Dense ground truth (the honest accuracy figure)\n\n"
+      << report.options.dense_postures
+      << " random postures (`SampleHand::random_posture`, inside the examples' range), each "
+         "read once by the simulated glove (`glove_counts`: noise, 8-bit quantisation), posed "
+         "with `pose_frame` with the forearm at the identity, and every posed marker compared "
+         "with the noise-free true marker (`true_markers_mm`): no capture noise and no "
+         "reproduction error on the reference side, many postures instead of one. p95 is the "
+         "nearest-rank 95th percentile.\n\n";
+  out << "| error (mm) | method | mean | median | p95 | max | markers |\n"
+      << "|---|---|---:|---:|---:|---:|---:|\n";
+  for (const Table1Configuration& c : report.configurations) {
+    for (std::size_t m = 0; m < method_count; ++m) {
+      const ErrorSummary& d = c.dense[m];
+      out << "| " << (m == 0 ? "(" + c.key + ") " + c.label : std::string()) << " | "
+          << method_name(report.methods[m]) << " (" << paper_method(static_cast<int>(m)) << ") | "
+          << fixed(d.mean_mm) << " | " << fixed(d.median_mm) << " | " << fixed(d.p95_mm) << " | "
+          << fixed(d.max_mm) << " | " << d.count << " |\n";
+    }
+  }
+  const std::vector<std::size_t> affected = negative_segments(report);
+  if (!affected.empty()) {
+    std::vector<std::size_t> others;
+    for (std::size_t n = 0; n < report.segment_names.size(); ++n) {
+      if (!std::binary_search(affected.begin(), affected.end(), n)) others.push_back(n);
+    }
+    std::string affected_names;
+    for (std::size_t n : affected) {
+      affected_names += (affected_names.empty() ? "" : ", ") + report.segment_names[n];
+    }
+    out << "\n### Where the negatives act\n\n"
+        << "A negative example is wrong only for the fingers grasped differently (" << affected_names
+        << "); for the other segments it is as good as any. Dense mean error (mm) over those "
+           "segments' markers and over all other markers:\n\n"
+        << "| configuration | method | negative fingers | other segments |\n"
+        << "|---|---|---:|---:|\n";
+    for (const Table1Configuration& c : report.configurations) {
+      for (std::size_t m = 0; m < method_count; ++m) {
+        out << "| " << (m == 0 ? "(" + c.key + ") " + c.label : std::string()) << " | "
+            << method_name(report.methods[m]) << " | " << fixed(mean_over_segments(c, m, affected))
+            << " | " << fixed(mean_over_segments(c, m, others)) << " |\n";
+      }
+    }
+  }
+  out << "\nPaper: 表 1 (Table 1) of posture-example-completion, sec. 5.2: the mean, median "
+         "and maximum over all markers of their one evaluation grasp, 8 random / 8 with the "
+         "negatives removed by hand / all 16 examples.\n";
+  return out.str();
+}
+
+}  // namespace glovebake
