@@ -1,6 +1,7 @@
 # The glovebake program: a thin shell that parses arguments and calls the libraries.
 add_executable(glovebake
   args.cpp
+  bake.cpp
   calibrate.cpp
   capture.cpp
   common.cpp
@@ -13,7 +14,7 @@ add_executable(glovebake
   predict.cpp
   sample.cpp
 )
-target_link_libraries(glovebake PRIVATE glovebake::importers glovebake::posing glovebake::samples nlohmann_json::nlohmann_json)
+target_link_libraries(glovebake PRIVATE glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake)
 # capture: device profiles ship in profiles/; `--profile NAME` looks in the installed folder
 # (beside the program's prefix, then the configured one) and in the source tree.

@@ -38,7 +38,18 @@ int run_demo(Args& args) {
     std::cout << "  " << method_name(r.method) << " mean " << std::fixed << std::setprecision(2) << r.mean_mm
               << " max " << r.max_mm;
   }
-  std::cout << "\n\ndemo output is in " << std::filesystem::absolute(out).lexically_normal().string() << "\n";
+  std::cout << "\n";
+
+  // 4. The main job: bake the take, exactly as `glovebake bake` does.
+  const auto glb = out / "fist_to_open.glb";
+  Args bake_args({(out / "model.json").string(), (sample_dir / "takes" / "fist_to_open.csv").string(), "-o", glb.string()});
+  std::cout << "4. baked animation      -> ";
+  std::cout.flush();
+  const int status = kBakeCommand.run(bake_args);
+  if (status != 0) return status;
+  std::cout << "\nopen " << std::filesystem::absolute(glb).lexically_normal().string()
+            << " in Blender (File > Import > glTF 2.0) or any glTF viewer.\n"
+            << "demo output is in " << std::filesystem::absolute(out).lexically_normal().string() << "\n";
   return 0;
 }
 
@@ -48,7 +59,8 @@ const Command kDemoCommand = {
     "demo", "run the main job on the bundled sample hand",
     "usage: glovebake demo [-o DIR]   (default ./glovebake-demo)\n\n"
     "Writes the sample hand, calibrates a model from its 16 posture examples, evaluates it on the\n"
-    "held-out evaluation posture and says where everything is.\n",
+    "held-out evaluation posture, bakes the fist-to-open take into fist_to_open.glb and says\n"
+    "where everything is.\n",
     run_demo};
 
 }  // namespace glovebake::cli

@@ -25,6 +25,7 @@ const Command* const kCommands[] = {
     &kCalibrateCommand,
     &kPredictCommand,
     &kEvaluateCommand,
+    &kBakeCommand,
     &kSampleCommand,
     &kDemoCommand,
     &kDevicesCommand,

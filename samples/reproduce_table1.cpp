@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
     const bool known = arg == "--seed" || arg == "--postures" || arg == "-o";
     if (!known || i + 1 >= argc) {
       std::cerr << "glovebake-table1: " << (known ? "missing value for " : "unknown argument ")
-                << arg << "\n" << kUsage;
+                << arg << "\n"
+                << kUsage;
       return kExitUsage;
     }
     const std::string_view value = argv[++i];
@@ -67,8 +68,8 @@ int main(int argc, char** argv) {
     options.seed = seed;
     options.dense_postures = postures;
     const glovebake::Table1Report report = glovebake::compute_table1(hand, options);
-    const std::string command = "glovebake-table1 --seed " + std::to_string(seed) +
-                                " --postures " + std::to_string(postures) + " -o " + output;
+    const std::string command = "glovebake-table1 --seed " + std::to_string(seed) + " --postures " +
+                                std::to_string(postures) + " -o " + output;
     const std::string markdown = glovebake::format_table1_markdown(report, command);
     if (output == "-") {
       std::cout << markdown;

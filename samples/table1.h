@@ -16,8 +16,8 @@
 namespace glovebake {
 
 struct Table1Options {
-  std::uint64_t seed = 1;     // the random choice of configuration (a) and the dense postures
-  int dense_postures = 300;   // SampleHand::random_posture draws, > 0
+  std::uint64_t seed = 1;    // the random choice of configuration (a) and the dense postures
+  int dense_postures = 300;  // SampleHand::random_posture draws, > 0
   RegisterOptions registration;
 };
 
@@ -33,10 +33,10 @@ struct ErrorSummary {
 
 /// One example selection, evaluated with every method (idw1, idw2, linear, in that order).
 struct Table1Configuration {
-  std::string key;    // "a", "b", "c", "d"
-  std::string label;  // e.g. "8 random examples"
-  bool in_paper = true;               // false for our extra configuration (d)
-  std::vector<std::size_t> examples;  // indices into SampleHand::examples(), ascending
+  std::string key;                         // "a", "b", "c", "d"
+  std::string label;                       // e.g. "8 random examples"
+  bool in_paper = true;                    // false for our extra configuration (d)
+  std::vector<std::size_t> examples;       // indices into SampleHand::examples(), ascending
   std::vector<MethodEvaluation> held_out;  // posing::evaluate on SampleHand::evaluation()
   std::vector<ErrorSummary> dense;         // per method: all rig markers of every dense posture
   std::vector<std::vector<double>> dense_segment_mean_mm;  // [method][rig segment], mm
@@ -45,11 +45,12 @@ struct Table1Configuration {
 struct Table1Report {
   SampleOptions sample;  // SampleHand::options(), seed included
   Table1Options options;
-  std::vector<CompletionMethod> methods;  // idw1, idw2, linear
-  std::vector<std::string> example_names;  // all 16, examples.json order
-  std::vector<bool> negative;              // per example, from the sample's ground truth
+  std::vector<CompletionMethod> methods;     // idw1, idw2, linear
+  std::vector<std::string> example_names;    // all 16, examples.json order
+  std::vector<bool> negative;                // per example, from the sample's ground truth
   std::vector<std::string> negative_finger;  // per example: "index" ... "little"; empty
-  std::vector<std::string> negative_note;  // per example: "little finger, MCP -24°, PIP -27°"; empty
+  std::vector<std::string>
+      negative_note;  // per example: "little finger, MCP -24°, PIP -27°"; empty
   std::string evaluation_name;
   std::vector<std::string> segment_names;  // rig segments
   /// (a) 8 examples drawn at random: the first 8 of a seeded permutation of the 16;

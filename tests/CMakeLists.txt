@@ -73,9 +73,27 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   glovebake_defaults(fuzz_read_c3d)
 endif()
 
+# animation
+glovebake_test(animation_tests
+  SOURCES animation/resample_test.cpp
+  LIBS glovebake::animation)
+
 # cli: the program end to end
 glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp
   LIBS glovebake::importers nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests glovebake)
 target_compile_definitions(cli_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")
+
+# capture
+glovebake_test(capture_tests
+  SOURCES
+    capture/capture_take_test.cpp
+    capture/decode_report_test.cpp
+    capture/devices_cli_test.cpp
+    capture/glove_profile_test.cpp
+    capture/hid_log_test.cpp
+  LIBS glovebake::capture)
+# devices_cli_test runs the real program (hidapi enumeration, errors before files).
+add_dependencies(capture_tests glovebake)
+target_compile_definitions(capture_tests PRIVATE GLOVEBAKE_CLI="$<TARGET_FILE:glovebake>")

@@ -36,9 +36,9 @@ constexpr std::size_t kLinear = 2;  // index of CompletionMethod::linear in repo
 TEST(Table1, ConfigurationsHoldTheDocumentedExamples) {
   const SampleHand& hand = default_hand();
   const Table1Report& report = default_report();
-  ASSERT_EQ(report.methods, (std::vector<CompletionMethod>{CompletionMethod::idw1,
-                                                           CompletionMethod::idw2,
-                                                           CompletionMethod::linear}));
+  ASSERT_EQ(report.methods,
+            (std::vector<CompletionMethod>{CompletionMethod::idw1, CompletionMethod::idw2,
+                                           CompletionMethod::linear}));
   ASSERT_EQ(report.configurations.size(), 4u);
   const auto& a = config(report, "a").examples;
   const auto& b = config(report, "b").examples;
@@ -64,7 +64,9 @@ TEST(Table1, ConfigurationsHoldTheDocumentedExamples) {
   for (std::size_t k : d) EXPECT_FALSE(is_negative(k));
   // (b) keeps every positive of (a): it differs only where (a) holds a negative.
   for (std::size_t k : a) {
-    if (!is_negative(k)) EXPECT_TRUE(std::binary_search(b.begin(), b.end(), k)) << k;
+    if (!is_negative(k)) {
+      EXPECT_TRUE(std::binary_search(b.begin(), b.end(), k)) << k;
+    }
   }
   // With the default seed (a) does hold a negative, so (a) vs (b) compares something.
   EXPECT_TRUE(std::any_of(a.begin(), a.end(), is_negative));
@@ -111,8 +113,10 @@ TEST(Table1, EveryErrorIsFiniteAndNonNegative) {
 
 // Noise-free sample: every capture is an exact rigid image of pose 0, so the registrations
 // are exact and idw at an example's own glove value must return that example's transforms.
-// An exact hit on a φ shared with another example returns the mean of the ties instead, so
-// a segment is checked only if no segment on its chain to the root ties with another example.
+// An exact hit on a φ that another example shares returns the mean of the ties instead, so a
+// segment is checked only if no segment on its chain to the root ties. The 8-bit counts tie
+// often; the examples carry their unquantised glove values (true_phi) here, which tie only
+// where two grasps really share a sensor's joint angles (e.g. the same wrist flexion).
 TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
   SampleOptions options;
   options.reproduction_error_deg = 0.0;
@@ -123,15 +127,10 @@ TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
   const SampleHand hand(options);
   const HandRig& rig = hand.rig();
   std::vector<PostureExample> examples;
-  for (const SampleExample& e : hand.examples()) examples.push_back(e.example);
-  const std::vector<SegmentExamples> tables = example_transforms(rig, examples);
-
-  double max_residual_mm = 0.0;
-  for (const SegmentExamples& t : tables) {
-    for (const ExampleTransform& e : t.examples) max_residual_mm = std::max(max_residual_mm, e.residual_mm);
+  for (const SampleExample& e : hand.examples()) {
+    examples.push_back(e.example);
+    examples.back().phi = e.true_phi;
   }
-  EXPECT_LT(max_residual_mm, 1e-6);  // exact up to rounding: the data is noise-free
-
   auto tied = [&](std::size_t k, int segment) {
     const int s = rig.segments[segment].sensor;
     for (std::size_t j = 0; j < examples.size(); ++j) {
@@ -139,12 +138,21 @@ TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
     }
     return false;
   };
+  const std::vector<SegmentExamples> tables = example_transforms(rig, examples);
 
-  for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+  double max_residual_mm = 0.0;
+  for (const SegmentExamples& t : tables) {
+    for (const ExampleTransform& e : t.examples)
+      max_residual_mm = std::max(max_residual_mm, e.residual_mm);
+  }
+  EXPECT_LT(max_residual_mm, 1e-6);  // exact up to rounding: the data is noise-free
+
+  for (CompletionMethod method :
+       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
     SCOPED_TRACE(std::string(method_name(method)));
     const CompletionModel model = build_completion_model(rig, tables, method);
-    std::size_t checked = 0, total = 0;
     double worst_mm = 0.0;
+    std::size_t checked = 0, total = 0;
     for (std::size_t k = 0; k < examples.size(); ++k) {
       // Root: reference root markers registered onto the example's (as posing::evaluate does).
       std::vector<Eigen::Vector3d> from, to;
@@ -179,10 +187,12 @@ TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
         }
       }
     }
-    // Most segments have no tie, so the check is not vacuous.
-    EXPECT_GT(checked, total / 2) << checked << " of " << total;
+    // Most segments are checked (244 of 288 with the default seed): the test is not vacuous.
+    EXPECT_GE(checked, total * 3 / 4) << checked << " of " << total;
     // The regression line does not pass through the examples: the same check must fail there.
-    if (method == CompletionMethod::linear) EXPECT_GT(worst_mm, 1.0);
+    if (method == CompletionMethod::linear) {
+      EXPECT_GT(worst_mm, 1.0);
+    }
   }
 }
 
@@ -203,7 +213,8 @@ TEST(Table1, RemovingGrossNegativesHelpsTheRegression) {
   ASSERT_FALSE(affected.empty());
   for (std::size_t n : affected) {
     const std::string& name = report.segment_names[n];
-    EXPECT_TRUE(name.ends_with("_prox") || name.ends_with("_mid") || name.ends_with("_dist")) << name;
+    EXPECT_TRUE(name.ends_with("_prox") || name.ends_with("_mid") || name.ends_with("_dist"))
+        << name;
   }
   const Table1Configuration& a = config(report, "a");
   const Table1Configuration& b = config(report, "b");

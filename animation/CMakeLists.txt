@@ -1,0 +1,7 @@
+# Between posing and export: glove streams made uniform and clean, keys made compact.
+add_library(glovebake_animation STATIC
+  resample.cpp
+)
+add_library(glovebake::animation ALIAS glovebake_animation)
+target_link_libraries(glovebake_animation PUBLIC glovebake::core glovebake::posing)
+glovebake_defaults(glovebake_animation)

@@ -1,0 +1,64 @@
+// Runs the real glovebake program: `devices` through hidapi, and capture's error before files.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <regex>
+#include <string>
+
+#include "tests/temp_dir.h"
+
+namespace glovebake {
+namespace {
+
+struct Run {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Run run(const std::string& arguments) {
+  const std::string command = std::string("'") + GLOVEBAKE_CLI + "' " + arguments + " 2>&1 </dev/null";
+  Run result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return result;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) result.output.append(buffer, n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+TEST(DevicesCommand, ListsOrSaysNone) {
+  const Run r = run("devices");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // No device here is a valid outcome; either way the first line says what was found.
+  const std::regex first_line(R"(^(no HID devices found \(.*\)|[0-9]+ HID devices?:)\n)");
+  EXPECT_TRUE(std::regex_search(r.output, first_line)) << r.output;
+  if (r.output.rfind("no HID devices", 0) != 0) {
+    EXPECT_TRUE(std::regex_search(r.output, std::regex(R"(\n  [0-9a-f]{4}:[0-9a-f]{4}  manufacturer )"))) << r.output;
+  }
+}
+
+TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
+  testing::TempDir dir;
+  const auto out = dir / "take.csv";
+  // ffff:fffe is no real device; the shipped profile is found by its bare name.
+  const Run r = run("capture --profile generic --device ffff:fffe -o '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("ffff:fffe: no such HID device"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(CaptureCommand, BadProfileIsAnInputErrorWithPointer) {
+  testing::TempDir dir;
+  const auto profile = dir.write("p.json", R"({"format": "glovebake-glove-profile/1", "name": "x", "channels": [{"name": "a", "byte": 1}]})");
+  const Run r = run("capture --profile '" + profile.string() + "' --device ffff:fffe -o '" + (dir / "t.csv").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("p.json:/channels/0: missing \"bits\""), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "t.csv"));
+}
+
+}  // namespace
+}  // namespace glovebake

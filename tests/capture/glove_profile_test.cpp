@@ -1,0 +1,119 @@
+#include "capture/glove_profile.h"
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "tests/temp_dir.h"
+
+namespace glovebake {
+namespace {
+
+using testing::TempDir;
+
+const std::string kSourceProfiles = std::string(GLOVEBAKE_SOURCE_DIR) + "/profiles";
+
+std::string profile_json(const std::string& channels, const std::string& extra = "") {
+  return R"({"format": "glovebake-glove-profile/1", "name": "t", )" + extra + R"("channels": [)" + channels + "]}";
+}
+
+TEST(ReadGloveProfile, ReadsEveryKey) {
+  TempDir dir;
+  const auto path = dir.write("p.json", profile_json(
+      R"({"name": "a", "byte": 2, "bits": 12, "bit": 4, "signed": true, "endian": "big", "scale": 0.5, "offset": 3},
+         {"name": "b", "byte": 5})",
+      R"("device": {"vendor_id": "0x16C0", "product_id": "0486", "interface": 1}, "report_id": 3,
+         "sequence": {"byte": 1, "bits": 8}, "defaults": {"bits": 16, "endian": "little", "scale": 2}, )"));
+  const GloveProfile p = read_glove_profile(path);
+  EXPECT_EQ(p.name, "t");
+  ASSERT_TRUE(p.device);
+  EXPECT_EQ(p.device->vendor_id, 0x16c0);
+  EXPECT_EQ(p.device->product_id, 0x0486);
+  EXPECT_EQ(p.device->interface_number, 1);
+  EXPECT_EQ(p.report_id, 3);
+  ASSERT_TRUE(p.sequence);
+  EXPECT_EQ(p.sequence->byte, 1);
+  ASSERT_EQ(p.channels.size(), 2u);
+  const auto& a = p.channels[0];
+  EXPECT_EQ(a.field.byte, 2);
+  EXPECT_EQ(a.field.bit, 4);
+  EXPECT_EQ(a.field.bits, 12);
+  EXPECT_TRUE(a.field.is_signed);
+  EXPECT_TRUE(a.field.big_endian);
+  EXPECT_EQ(a.scale, 0.5);
+  EXPECT_EQ(a.offset, 3);
+  const auto& b = p.channels[1];  // from the defaults
+  EXPECT_EQ(b.field.bits, 16);
+  EXPECT_FALSE(b.field.big_endian);
+  EXPECT_FALSE(b.field.is_signed);
+  EXPECT_EQ(b.scale, 2);
+  EXPECT_EQ(p.report_size(), 7u);
+  EXPECT_EQ(p.channel_names(), (std::vector<std::string>{"a", "b"}));
+}
+
+TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
+  TempDir dir;
+  struct Case {
+    std::string json;
+    std::string pointer;
+    std::string what;
+  };
+  const std::vector<Case> cases = {
+      {profile_json(R"({"name": "a", "byte": 1, "bitz": 8})"), "/channels/0/bitz", "unknown key"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "b", "byte": 2, "bits": 33})"), "/channels/1/bits", "out of range"},
+      {profile_json(R"({"name": "a", "byte": 1})"), "/channels/0", "missing \"bits\""},
+      {profile_json(R"({"name": "a", "byte": 1.5, "bits": 8})"), "/channels/0/byte", "whole number"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "bit": 8})"), "/channels/0/bit", "out of range"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "endian": "middle"})"), "/channels/0/endian", "little"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "scale": 0})"), "/channels/0/scale", "not 0"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "a", "byte": 2, "bits": 8})"), "/channels/1/name", "twice"},
+      {profile_json(R"({"name": "time", "byte": 1, "bits": 8})"), "/channels/0/name", "column name"},
+      {profile_json(R"({"name": "a,b", "byte": 1, "bits": 8})"), "/channels/0/name", "column name"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 16}, {"name": "b", "byte": 2, "bits": 8})"), "/channels/1", "overlaps channel \"a\""},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 4}, {"name": "b", "byte": 1, "bit": 3, "bits": 2})"), "/channels/1", "overlaps"},
+      {profile_json(R"({"name": "a", "byte": 0, "bits": 8})", R"("report_id": 1, )"), "/channels/0/byte", "report id"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("sequence": {"byte": 1, "bits": 8}, )"), "/channels/0", "sequence"},
+      {profile_json(R"({"name": "a", "byte": 4095, "bits": 16})"), "/channels/0", "largest HID report"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("report_id": 0, )"), "/report_id", "out of range"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("device": {"vendor_id": 5824, "product_id": "1"}, )"), "/device/vendor_id", "hexadecimal"},
+      {profile_json(""), "/channels", "at least one channel"},
+      {R"({"format": "glovebake-hand/1"})", "/format", "expected \"glovebake-glove-profile/1\""},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
+    SCOPED_TRACE(cases[i].json);
+    EXPECT_INPUT_ERROR(read_glove_profile(path), path.string().c_str(), (":" + cases[i].pointer + ":").c_str(),
+                       cases[i].what.c_str());
+  }
+}
+
+TEST(ReadGloveProfile, InvalidJsonNamesTheByte) {
+  TempDir dir;
+  const auto path = dir.write("broken.json", R"({"format": )");
+  EXPECT_INPUT_ERROR(read_glove_profile(path), "broken.json:byte ", "invalid JSON");
+}
+
+TEST(ReadGloveProfile, ShippedProfilesReadAndFitTheSampleGlove) {
+  for (const char* name : {"generic", "teensy-flex18"}) {
+    SCOPED_TRACE(name);
+    const std::vector<std::filesystem::path> dirs = {kSourceProfiles};
+    const GloveProfile p = read_glove_profile(find_glove_profile(name, dirs));
+    EXPECT_EQ(p.channels.size(), 18u);
+    EXPECT_TRUE(p.sequence.has_value());
+  }
+}
+
+TEST(FindGloveProfile, BareNamesSearchTheFoldersInOrder) {
+  TempDir dir;
+  dir.write("first/x.json", "{}");
+  dir.write("second/x.json", "{}");
+  dir.write("second/y.json", "{}");
+  const std::vector<std::filesystem::path> dirs = {dir / "first", dir / "second"};
+  EXPECT_EQ(find_glove_profile("x", dirs), dir / "first/x.json");
+  EXPECT_EQ(find_glove_profile("y", dirs), dir / "second/y.json");
+  // Paths are taken as they are, found or not (read_glove_profile then names a missing file).
+  EXPECT_EQ(find_glove_profile("some/where.json", dirs), std::filesystem::path("some/where.json"));
+  EXPECT_INPUT_ERROR(find_glove_profile("z", dirs), "z:", "no such profile", (dir / "second").string().c_str());
+}
+
+}  // namespace
+}  // namespace glovebake
