@@ -10,6 +10,7 @@ add_executable(glovebake
   devices.cpp
   evaluate.cpp
   inspect.cpp
+  pose.cpp
   main.cpp
   predict.cpp
   sample.cpp

@@ -19,6 +19,7 @@ extern const Command kCalibrateCommand;
 extern const Command kPredictCommand;
 extern const Command kEvaluateCommand;
 extern const Command kBakeCommand;
+extern const Command kPoseCommand;
 extern const Command kSampleCommand;
 extern const Command kDemoCommand;
 extern const Command kDevicesCommand;

@@ -26,6 +26,7 @@ const Command* const kCommands[] = {
     &kPredictCommand,
     &kEvaluateCommand,
     &kBakeCommand,
+    &kPoseCommand,
     &kSampleCommand,
     &kDemoCommand,
     &kDevicesCommand,

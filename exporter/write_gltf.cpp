@@ -557,9 +557,13 @@ Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up) {
   return c;
 }
 
-GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
+namespace {
+
+// write_gltf (pose == nullptr: rest = pose 0) and write_gltf_pose (one frame, no takes: the
+// nodes' own transforms are that frame).
+GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
-                       const GltfOptions& options) {
+                       const PoseTrack* pose, const GltfOptions& options) {
   const std::size_t segments = rig.segments.size();
   assert(segments > 0);
   assert(meshes.size() == segments);
@@ -582,7 +586,9 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
   const Eigen::Matrix3d axes = axis_rotation(options.rig_up);
   const Eigen::Quaterniond axes_q(axes);
   const std::vector<Eigen::Vector3d> pivots_mm =
-      options.pivots_mm.empty() ? estimate_pivots_mm(rig, takes) : options.pivots_mm;
+      !options.pivots_mm.empty() ? options.pivots_mm
+      : pose != nullptr          ? estimate_pivots_mm(rig, std::span(pose, 1))
+                                 : estimate_pivots_mm(rig, takes);
   std::vector<Eigen::Vector3d> pivots_m(segments);
   for (std::size_t s = 0; s < segments; ++s) {
     assert(pivots_mm[s].allFinite());
@@ -609,6 +615,18 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
       model.nodes[static_cast<std::size_t>(parent)].children.push_back(static_cast<int>(s));
     }
     node.translation = {local[0], local[1], local[2]};
+  }
+  if (pose != nullptr) {
+    // The pose as the nodes' own TRS: the local keys of a one-frame take.
+    const std::vector<NodeKeys> local = node_keys(rig, check_take(*pose, segments), axes_q, pivots_m);
+    for (std::size_t s = 0; s < segments; ++s) {
+      const Eigen::Vector3d& t = local[s].translation.front();
+      model.nodes[s].translation = {t[0], t[1], t[2]};
+      if (!is_identity(local[s].rotation.front())) {
+        const Eigen::Vector4d q = local[s].rotation.front().coeffs().normalized();  // x y z w
+        model.nodes[s].rotation = {q[0], q[1], q[2], q[3]};
+      }
+    }
   }
 
   // Meshes: per segment (nodes) or one mesh with one primitive per segment (skin).
@@ -787,6 +805,26 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
   std::error_code error;
   summary.bytes_written = std::filesystem::file_size(out, error);
   return summary;
+}
+
+}  // namespace
+
+GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
+                       std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
+                       const GltfOptions& options) {
+  return write_file(out, rig, meshes, takes, nullptr, options);
+}
+
+GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig,
+                            std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world,
+                            const GltfOptions& options) {
+  assert(world.size() == rig.segments.size());
+  PoseTrack pose;
+  pose.name = "pose";
+  pose.fps = 1.0;
+  pose.segment_count = rig.segments.size();
+  pose.motions.assign(world.begin(), world.end());
+  return write_file(out, rig, meshes, {}, &pose, options);
 }
 
 }  // namespace glovebake

@@ -83,6 +83,18 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
                        const GltfOptions& options = {});
 
+/// A static posed hand: what write_gltf writes without takes (no animation), except that every
+/// node's own TRS is the pose, so a viewer shows the hand posed (in Blender: posed objects, or
+/// a posed armature with --rig skin, ready to edit). `world`: one motion from pose 0 per rig
+/// segment (rig frame, mm), as pose_frame gives. Node n's world matrix is
+///   W = C · world[n] · C⁻¹ · W_rest,   W_rest = translate(C·pivot_n)   (as a baked key),
+/// and the mesh vertices and skin bind matrices are those of write_gltf (pose 0). Pivots:
+/// options.pivots_mm, else estimate_pivots_mm over this single pose. Throws as write_gltf
+/// (source "take 'pose'" for a bad motion).
+GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig,
+                            std::span<const TriangleMesh> meshes,
+                            std::span<const RigidMotion> world, const GltfOptions& options = {});
+
 /// C above as a homogeneous matrix: rig millimetres → glTF metres.
 Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up);
 

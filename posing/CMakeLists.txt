@@ -7,6 +7,10 @@ add_library(glovebake_posing STATIC
   example_transforms.cpp
   pose.cpp
   register_points.cpp
+  # beyond the paper: kinematic / automatic completion, negative-example detection
+  detect_negatives.cpp
+  fit_kinematic.cpp
+  select_completion.cpp
 )
 add_library(glovebake::posing ALIAS glovebake_posing)
 target_link_libraries(glovebake_posing PUBLIC glovebake::core Eigen3::Eigen)

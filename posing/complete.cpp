@@ -1,5 +1,8 @@
 #include "posing/complete.h"
 
+#include "posing/fit_kinematic.h"
+#include "posing/select_completion.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -85,19 +88,34 @@ std::string_view method_name(CompletionMethod method) {
     case CompletionMethod::idw1: return "idw1";
     case CompletionMethod::idw2: return "idw2";
     case CompletionMethod::linear: return "linear";
+    case CompletionMethod::kinematic: return "kinematic";
+    case CompletionMethod::automatic: return "auto";
   }
   return "?";
 }
 
 std::optional<CompletionMethod> parse_completion_method(std::string_view text) {
-  for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+  for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
+                             CompletionMethod::kinematic, CompletionMethod::automatic}) {
     if (text == method_name(m)) return m;
   }
   return std::nullopt;
 }
 
-SegmentModel build_segment_model(const SegmentExamples& table, int parent,
-                                 CompletionMethod method) {
+std::string_view extrapolation_name(Extrapolation e) {
+  return e == Extrapolation::clamp ? "clamp" : "extend";
+}
+
+std::optional<Extrapolation> parse_extrapolation(std::string_view text) {
+  if (text == "extend") return Extrapolation::extend;
+  if (text == "clamp") return Extrapolation::clamp;
+  return std::nullopt;
+}
+
+namespace {
+
+// The paper's three methods on a table whose examples are all used.
+SegmentModel build_paper_model(const SegmentExamples& table, int parent, CompletionMethod method) {
   SegmentModel model;
   model.method = method;
   model.parent = parent;
@@ -170,25 +188,111 @@ SegmentModel build_segment_model(const SegmentExamples& table, int parent,
   return model;
 }
 
+std::vector<Eigen::Vector3d> default_probes(const Eigen::Vector3d& origin) {
+  std::vector<Eigen::Vector3d> probes;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double sign : {-1.0, 1.0}) probes.push_back(origin + sign * 30.0 * Eigen::Vector3d::Unit(axis));
+  }
+  return probes;
+}
+
+}  // namespace
+
+SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
+                                   const CompletionCandidate& candidate,
+                                   Extrapolation extrapolation) {
+  SegmentModel model;
+  if (table.sensor < 0) {
+    model.method = candidate.method;
+    model.parent = parent;
+    model.origin_mm = table.origin_mm;
+    return model;
+  }
+  const bool all_used = std::all_of(table.examples.begin(), table.examples.end(),
+                                    [](const ExampleTransform& e) { return e.weight != 0.0; });
+  if (candidate.method == CompletionMethod::kinematic) {
+    model.method = CompletionMethod::kinematic;
+    model.parent = parent;
+    model.sensor = table.sensor;
+    model.origin_mm = table.origin_mm;
+    std::vector<ExampleTransform> examples = table.examples;
+    std::vector<Eigen::Quaterniond> q(examples.size());
+    std::vector<double> weights(examples.size());
+    for (std::size_t k = 0; k < examples.size(); ++k) {
+      q[k] = examples[k].q;
+      weights[k] = std::max(0.0, examples[k].weight);
+    }
+    align_hemisphere(q);
+    for (std::size_t k = 0; k < examples.size(); ++k) examples[k].q = q[k];
+    model.kinematic = fit_kinematic(examples, weights, candidate.variant);
+    model.fallback_q = model.kinematic.q_mean;
+  } else if (all_used) {
+    model = build_paper_model(table, parent, candidate.method);
+  } else {
+    SegmentExamples used = table;
+    used.examples.clear();
+    for (const ExampleTransform& e : table.examples) {
+      if (e.weight != 0.0) used.examples.push_back(e);
+    }
+    model = build_paper_model(used, parent, candidate.method);
+  }
+  double lo = INFINITY, hi = -INFINITY;
+  for (const ExampleTransform& e : table.examples) {
+    if (e.weight == 0.0) continue;
+    lo = std::min(lo, e.phi);
+    hi = std::max(hi, e.phi);
+  }
+  model.phi_min = lo;
+  model.phi_max = hi;
+  model.extrapolation = extrapolation;
+  return model;
+}
+
+SegmentModel build_segment_model(const SegmentExamples& table, int parent, CompletionMethod method,
+                                 Extrapolation extrapolation,
+                                 std::span<const Eigen::Vector3d> probe_mm) {
+  if (method != CompletionMethod::kinematic && method != CompletionMethod::automatic) {
+    return build_candidate_model(table, parent, {method, -1}, extrapolation);
+  }
+  if (table.sensor < 0) return build_candidate_model(table, parent, {method, -1}, extrapolation);
+  const std::vector<Eigen::Vector3d> fallback = probe_mm.empty() ? default_probes(table.origin_mm)
+                                                                 : std::vector<Eigen::Vector3d>();
+  const std::span<const Eigen::Vector3d> probes = probe_mm.empty() ? std::span(fallback) : probe_mm;
+  const SelectedCandidate best = select_candidate(table, completion_candidates(method), probes);
+  SegmentModel model = build_candidate_model(table, parent, best.candidate, extrapolation);
+  model.loo_error_mm = best.loo_error_mm;
+  return model;
+}
+
 CompletionModel build_completion_model(const HandRig& rig, std::span<const SegmentExamples> tables,
-                                       CompletionMethod method) {
+                                       CompletionMethod method, Extrapolation extrapolation) {
   assert(tables.size() == rig.segments.size());
   CompletionModel model;
   model.method = method;
+  model.extrapolation = extrapolation;
   model.sensor_count = rig.sensors.size();
   model.segments.reserve(tables.size());
+  std::vector<Eigen::Vector3d> probes;
   for (std::size_t n = 0; n < tables.size(); ++n) {
-    model.segments.push_back(build_segment_model(tables[n], rig.segments[n].parent, method));
+    probes.clear();
+    for (int m : rig.segments[n].markers) {
+      if (rig.reference_mm[m].allFinite()) probes.push_back(rig.reference_mm[m]);
+    }
+    model.segments.push_back(
+        build_segment_model(tables[n], rig.segments[n].parent, method, extrapolation, probes));
   }
   return model;
 }
 
 LocalMotion complete_segment(const SegmentModel& model, double phi) {
   if (model.sensor < 0) return {};
+  if (model.extrapolation == Extrapolation::clamp) phi = std::clamp(phi, model.phi_min, model.phi_max);
   switch (model.method) {
     case CompletionMethod::idw1: return complete_idw<false>(model, phi);
     case CompletionMethod::idw2: return complete_idw<true>(model, phi);
     case CompletionMethod::linear: return complete_linear(model, phi);
+    case CompletionMethod::kinematic: return complete_kinematic(model.kinematic, phi, model.extrapolation);
+    case CompletionMethod::automatic: break;  // never a segment's own method
   }
   return {};
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -23,7 +24,40 @@ namespace glovebake {
 /// The weights of eq. 9 are normalised to sum 1. q is re-normalised after combining (the
 /// components are combined as a 4-vector, so the hemisphere rule must hold: see
 /// align_hemisphere); t is not.
-enum class CompletionMethod { idw1, idw2, linear };
+/// Beyond the paper (docs/method.md, "Beyond the paper"; posing/fit_kinematic.h):
+///   kinematic  a fitted joint: rotation = smooth curve in the rotation vectors about the
+///              examples' mean rotation (a fixed axis unless the data say otherwise), translation
+///              = rotation about a fitted centre plus a polynomial slide; the variant (degrees,
+///              one axis or free) is chosen per segment by leave-one-out error
+///   automatic  ("auto") per segment, the best of idw1, idw2, linear and the kinematic variants
+///              by leave-one-out error (posing/select_completion.h)
+enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic };
+
+/// What completion does with a glove value outside the range of the examples' φ (per segment,
+/// the used examples): `extend` lets each method continue as it does (linear its line, idw
+/// evens its weights out, kinematic continues its angle and slide along the tangent at the
+/// range's end: a straight, monotone continuation instead of the polynomial's curve); `clamp`
+/// holds φ at the nearest end of the range, so the pose stops at the last example's.
+enum class Extrapolation { extend, clamp };
+std::string_view extrapolation_name(Extrapolation e);  // "extend", "clamp"
+std::optional<Extrapolation> parse_extrapolation(std::string_view text);
+
+/// Fitted joint of the kinematic method, u = (φ − phi_centre) / phi_scale:
+///   q(φ) = exp(r(u)) ⊗ q_mean,  r(u) = Σ_i rot[i] uⁱ (rotation vector, radians, i < 4);
+///   t(φ) = (I − R(φ)) centre_mm + Σ_i slide_mm[i] uⁱ  (i < 3).
+/// For a hinge through C the rot[i] are parallel to its axis and centre_mm = C − O_n.
+/// Outside [u_min, u_max] (the examples' range) see Extrapolation.
+struct KinematicModel {
+  double phi_centre = 0.0, phi_scale = 1.0;
+  double u_min = 0.0, u_max = 0.0;
+  Eigen::Quaterniond q_mean = Eigen::Quaterniond::Identity();
+  std::array<Eigen::Vector3d, 4> rot{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                     Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, 3> slide_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                          Eigen::Vector3d::Zero()};
+  int variant = -1;  // index into kinematic_variants() that was fitted
+};
 
 std::string_view method_name(CompletionMethod method);                     // "idw1", ...
 std::optional<CompletionMethod> parse_completion_method(std::string_view text);
@@ -63,24 +97,42 @@ struct SegmentModel {
   // Used only if a combined q has (numerically) zero length, which needs a linear
   // extrapolation through the origin of R⁴; the examples' mean rotation.
   Eigen::Quaterniond fallback_q = Eigen::Quaterniond::Identity();
+
+  // Beyond the paper. The examples' φ range (used ones), the policy outside it, and the
+  // kinematic joint (when method == kinematic). For the paper's methods with `extend` none of
+  // this changes a result.
+  double phi_min = 0.0, phi_max = 0.0;
+  Extrapolation extrapolation = Extrapolation::extend;
+  KinematicModel kinematic;
+  double loo_error_mm = std::numeric_limits<double>::quiet_NaN();  // auto/kinematic: the chosen
+                                                                    // candidate's LOO error
 };
 
 /// All segments (HandRig::segments order: parents precede children).
 struct CompletionModel {
-  CompletionMethod method = CompletionMethod::linear;
+  CompletionMethod method = CompletionMethod::linear;  // automatic: segments differ
+  Extrapolation extrapolation = Extrapolation::extend;
   std::size_t sensor_count = 0;  // length of the glove vector φ
   std::vector<SegmentModel> segments;
 };
 
 /// Builds a segment's model from its table; the table's quaternions are re-aligned to one
 /// hemisphere (align_hemisphere), so their signs do not matter, and used as given otherwise
-/// (example_transforms gives unit ones). Precondition: a non-root table is not empty and its
-/// φ are finite.
-SegmentModel build_segment_model(const SegmentExamples& table, int parent, CompletionMethod method);
+/// (example_transforms gives unit ones). Examples with weight 0 (rejected) are left out; the
+/// paper's methods ignore other weights. Precondition: a non-root table has an example of
+/// weight > 0 and its φ are finite.
+/// probe_mm: points (rig frame, mm, pose 0; usually the segment's reference markers) on which
+/// kinematic / automatic measure motion errors for their leave-one-out choice; empty: points
+/// 30 mm around the origin.
+SegmentModel build_segment_model(const SegmentExamples& table, int parent, CompletionMethod method,
+                                 Extrapolation extrapolation = Extrapolation::extend,
+                                 std::span<const Eigen::Vector3d> probe_mm = {});
 
-/// One model per rig segment. Precondition: tables.size() == rig.segments.size().
+/// One model per rig segment (probes: each segment's reference markers). Precondition:
+/// tables.size() == rig.segments.size().
 CompletionModel build_completion_model(const HandRig& rig, std::span<const SegmentExamples> tables,
-                                       CompletionMethod method);
+                                       CompletionMethod method,
+                                       Extrapolation extrapolation = Extrapolation::extend);
 
 /// Completed relative motion of one segment at glove value phi (of its driving sensor). idw:
 /// an exact hit returns that example (the mean of ties); far outside the example range the

@@ -24,6 +24,7 @@ struct ExampleTransform {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // R_kn, unit, (w, x, y, z)
   Eigen::Vector3d t_mm = Eigen::Vector3d::Zero();         // t_kn, mm, parent reference frame
   double residual_mm = 0.0;  // rms of the rigid fit of n's markers (0 for the root)
+  double weight = 1.0;       // completion weight: 1 used, 0 rejected (calibrate --reject)
 };
 
 /// The table of one segment over the examples.

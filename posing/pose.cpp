@@ -101,7 +101,19 @@ struct BlockMotion {  // one segment, one block: world rotation (w, x, y, z) and
 template <CompletionMethod kMethod>
 void complete_block(const SegmentModel& m, const double* phi, Lanes (&c)[7]) {
   constexpr int kRow = SegmentModel::kRow;
-  if constexpr (kMethod == CompletionMethod::linear) {
+  if constexpr (kMethod == CompletionMethod::automatic) {
+    // Beyond the paper (kinematic, per-segment choice, clamping): frame by frame, each segment
+    // with its own method; complete_segment already returns a unit q.
+    for (std::size_t f = 0; f < kBlock; ++f) {
+      const LocalMotion local = complete_segment(m, phi[f]);
+      c[0][f] = local.q.w();
+      c[1][f] = local.q.x();
+      c[2][f] = local.q.y();
+      c[3][f] = local.q.z();
+      for (int i = 0; i < 3; ++i) c[4 + i][f] = local.t_mm[i];
+    }
+    return;
+  } else if constexpr (kMethod == CompletionMethod::linear) {
     for (int i = 0; i < 7; ++i) {
       const double a = m.slope[i], b = m.intercept[i];
       for (std::size_t f = 0; f < kBlock; ++f) c[i][f] = a * phi[f] + b;
@@ -261,7 +273,13 @@ PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const Glov
   track.fps = fps;
   track.segment_count = model.segments.size();
   track.motions.resize(take.frame_count() * model.segments.size());
-  switch (model.method) {
+  const CompletionMethod method =
+      model.extrapolation == Extrapolation::extend ? model.method : CompletionMethod::automatic;
+  switch (method) {
+    case CompletionMethod::kinematic:
+    case CompletionMethod::automatic:
+      pose_blocks<CompletionMethod::automatic>(rig, model, take, root_motions, track);
+      break;
     case CompletionMethod::idw1:
       pose_blocks<CompletionMethod::idw1>(rig, model, take, root_motions, track);
       break;

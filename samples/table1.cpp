@@ -233,6 +233,8 @@ std::string format_table1_markdown(const Table1Report& report, std::string_view 
       << "Regenerate from the repository root with\n\n"
       << "```sh\n"
       << command << "\n```\n\n"
+      << "(`glovebake-table1` is the CMake target of that name; the binary is "
+         "`<build>/samples/glovebake-table1`.)\n\n"
       << "Sample hand: seed " << report.sample.seed << ", reproduction error "
       << fixed(report.sample.reproduction_error_deg, 1) << "° sd per joint, marker noise "
       << fixed(report.sample.marker_noise_mm, 1) << " mm, glove noise "

@@ -80,10 +80,13 @@ glovebake_test(animation_tests
 
 # cli: the program end to end
 glovebake_test(cli_tests
-  SOURCES cli/cli_test.cpp
-  LIBS glovebake::importers nlohmann_json::nlohmann_json)
+  SOURCES cli/cli_test.cpp cli/bake_test.cpp
+  LIBS glovebake::importers glovebake::exporter nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests glovebake)
 target_compile_definitions(cli_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")
+# bake_test: Blender decodes Draco through the exporter's libextern_draco.so.
+add_dependencies(cli_tests glovebake_blender_draco)
+target_compile_definitions(cli_tests PRIVATE GLOVEBAKE_BLENDER_DRACO="$<TARGET_FILE:glovebake_blender_draco>")
 
 # capture
 glovebake_test(capture_tests

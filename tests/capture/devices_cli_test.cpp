@@ -12,14 +12,14 @@
 namespace glovebake {
 namespace {
 
-struct Run {
+struct ProgramRun {
   int exit_code = -1;
   std::string output;  // stdout and stderr
 };
 
-Run run(const std::string& arguments) {
+ProgramRun run_program(const std::string& arguments) {
   const std::string command = std::string("'") + GLOVEBAKE_CLI + "' " + arguments + " 2>&1 </dev/null";
-  Run result;
+  ProgramRun result;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return result;
   char buffer[4096];
@@ -31,7 +31,7 @@ Run run(const std::string& arguments) {
 }
 
 TEST(DevicesCommand, ListsOrSaysNone) {
-  const Run r = run("devices");
+  const ProgramRun r = run_program("devices");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // No device here is a valid outcome; either way the first line says what was found.
   const std::regex first_line(R"(^(no HID devices found \(.*\)|[0-9]+ HID devices?:)\n)");
@@ -45,7 +45,7 @@ TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
   testing::TempDir dir;
   const auto out = dir / "take.csv";
   // ffff:fffe is no real device; the shipped profile is found by its bare name.
-  const Run r = run("capture --profile generic --device ffff:fffe -o '" + out.string() + "'");
+  const ProgramRun r = run_program("capture --profile generic --device ffff:fffe -o '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("ffff:fffe: no such HID device"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
@@ -54,7 +54,7 @@ TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
 TEST(CaptureCommand, BadProfileIsAnInputErrorWithPointer) {
   testing::TempDir dir;
   const auto profile = dir.write("p.json", R"({"format": "glovebake-glove-profile/1", "name": "x", "channels": [{"name": "a", "byte": 1}]})");
-  const Run r = run("capture --profile '" + profile.string() + "' --device ffff:fffe -o '" + (dir / "t.csv").string() + "'");
+  const ProgramRun r = run_program("capture --profile '" + profile.string() + "' --device ffff:fffe -o '" + (dir / "t.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("p.json:/channels/0: missing \"bits\""), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "t.csv"));

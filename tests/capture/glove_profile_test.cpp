@@ -81,8 +81,10 @@ TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
     SCOPED_TRACE(cases[i].json);
-    EXPECT_INPUT_ERROR(read_glove_profile(path), path.string().c_str(), (":" + cases[i].pointer + ":").c_str(),
-                       cases[i].what.c_str());
+    // Named strings: the macro keeps only their c_str() pointers.
+    const std::string file = path.string();
+    const std::string pointer = ":" + cases[i].pointer + ":";
+    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(), cases[i].what.c_str());
   }
 }
 
@@ -112,7 +114,8 @@ TEST(FindGloveProfile, BareNamesSearchTheFoldersInOrder) {
   EXPECT_EQ(find_glove_profile("y", dirs), dir / "second/y.json");
   // Paths are taken as they are, found or not (read_glove_profile then names a missing file).
   EXPECT_EQ(find_glove_profile("some/where.json", dirs), std::filesystem::path("some/where.json"));
-  EXPECT_INPUT_ERROR(find_glove_profile("z", dirs), "z:", "no such profile", (dir / "second").string().c_str());
+  const std::string second = (dir / "second").string();
+  EXPECT_INPUT_ERROR(find_glove_profile("z", dirs), "z:", "no such profile", second.c_str());
 }
 
 }  // namespace

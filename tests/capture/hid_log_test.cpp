@@ -107,7 +107,8 @@ TEST(HidLog, DamageInTheMiddleIsAnError) {
   const std::size_t first_record = encode_hid_log_header(sample_header()).size();
   log[first_record + 11] ^= 0x40;  // first record's second report byte
   const auto path = dir.write("m.hidlog", log);
-  EXPECT_INPUT_ERROR(read_hid_log(path), ("m.hidlog:byte " + std::to_string(first_record)).c_str(), "checksum");
+  const std::string place = "m.hidlog:byte " + std::to_string(first_record);
+  EXPECT_INPUT_ERROR(read_hid_log(path), place.c_str(), "checksum");
 }
 
 TEST(HidLog, TimeGoingBackIsAnError) {

@@ -201,8 +201,9 @@ TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
 // even without any noise), and leaving out an example also loses its good segments. For the
 // default seed linear (b) < (a) holds but linear (d) < (c) does not, and across seeds (b) vs (a)
 // goes either way. With grossly wrong negatives (60-80°) removing them must help linear where
-// they act (the finger they got wrong) and overall; that held for seeds 1-12 with a margin of
-// at least 0.7 mm on those fingers; the test checks the default seed.
+// they act (the finger they got wrong) and overall. For seeds 1-12 (d) < (c) held with margins
+// of >= 1.4 mm on those fingers and >= 0.27 mm overall, and (b) < (a) wherever (a) held a
+// negative; the test checks the default seed.
 TEST(Table1, RemovingGrossNegativesHelpsTheRegression) {
   SampleOptions options;
   options.negative_min_deg = 60.0;

@@ -1,0 +1,222 @@
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "cli/common.h"
+#include "core/errors.h"
+#include "exporter/estimate_pivots.h"
+#include "exporter/write_gltf.h"
+#include "importers/model_file.h"
+#include "importers/read_mesh.h"
+#include "importers/write_mesh.h"
+#include "posing/pose.h"
+
+namespace glovebake::cli {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+double parse_number(std::string_view text, const std::string& what) {
+  double value = 0;
+  auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+    throw UsageError(what + " expects a finite number, got '" + std::string(text) + "'");
+  }
+  return value;
+}
+
+/// --glove v1,...,vN: exactly one finite value per model sensor, in the model's sensor order.
+std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
+  std::vector<double> phi;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = text.find(',', start);
+    phi.push_back(parse_number(std::string_view(text).substr(start, end - start), "--glove"));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  if (phi.size() != rig.sensors.size()) {
+    std::string names;
+    for (const auto& s : rig.sensors) names += (names.empty() ? "" : ",") + s;
+    throw UsageError("--glove expects " + std::to_string(rig.sensors.size()) + " values (" + names + "), got " +
+                     std::to_string(phi.size()));
+  }
+  return phi;
+}
+
+/// --frame TAKE.csv:INDEX: row INDEX (0-based, over the take's samples) of the take, in the
+/// model's sensor order. A dropout in a driving sensor is an InputError naming the frame;
+/// other sensors are not used, so their dropouts do not matter.
+std::vector<double> read_frame(const std::string& spec, const HandModel& model) {
+  const std::size_t colon = spec.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) {
+    throw UsageError("--frame expects TAKE.csv:INDEX, got '" + spec + "'");
+  }
+  const std::string path = spec.substr(0, colon);
+  const std::string index_text = spec.substr(colon + 1);
+  std::size_t index = 0;
+  auto [end, error] = std::from_chars(index_text.data(), index_text.data() + index_text.size(), index);
+  if (error != std::errc() || end != index_text.data() + index_text.size()) {
+    throw UsageError("--frame index must be a whole number >= 0, got '" + index_text + "'");
+  }
+  const GloveTake take = read_take_for(model, path);
+  if (index >= take.frame_count()) {
+    throw UsageError("--frame index " + std::to_string(index) + " is out of range: " + path + " has " +
+                     std::to_string(take.frame_count()) + " frames (0.." + std::to_string(take.frame_count() - 1) +
+                     ")");
+  }
+  std::vector<double> phi(take.sensor_count());
+  for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
+  for (const Segment& segment : model.rig.segments) {
+    if (segment.sensor >= 0 && !std::isfinite(phi[segment.sensor])) {
+      throw InputError(path, "frame " + std::to_string(index),
+                       "sensor '" + model.rig.sensors[segment.sensor] + "' (drives segment '" + segment.name +
+                           "') is a dropout");
+    }
+  }
+  for (double& v : phi) {
+    if (!std::isfinite(v)) v = 0.0;  // drives nothing
+  }
+  return phi;
+}
+
+/// Node origins at the joints, from the model's own posture examples (their measured relative
+/// motions, composed root to leaf): a single pose cannot tell where a joint is.
+std::vector<Eigen::Vector3d> pivots_from_examples(const HandModel& model) {
+  const std::size_t segments = model.rig.segments.size();
+  const std::size_t examples = segments ? model.tables[0].examples.size() : 0;
+  PoseTrack track;
+  track.name = "examples";
+  track.fps = 1.0;
+  track.segment_count = segments;
+  track.motions.resize(examples * segments);
+  std::vector<LocalMotion> local(segments);
+  for (std::size_t k = 0; k < examples; ++k) {
+    for (std::size_t n = 0; n < segments; ++n) {
+      const ExampleTransform& e = model.tables[n].examples[k];
+      local[n] = {e.q, e.t_mm};
+    }
+    pose(model.completion, local, std::span(track.motions).subspan(k * segments, segments));
+  }
+  return estimate_pivots_mm(model.rig, std::span(&track, 1));
+}
+
+/// Every segment mesh moved by its world motion and merged into one, millimetres. An attribute
+/// (normals, UVs, colours) is kept only when every segment mesh with vertices has it.
+TriangleMesh posed_mesh(const std::vector<TriangleMesh>& meshes, std::span<const RigidMotion> world) {
+  bool normals = true, uvs = true, colors = true, any = false;
+  for (const TriangleMesh& m : meshes) {
+    if (m.vertex_count() == 0) continue;
+    any = true;
+    normals = normals && !m.normals.empty();
+    uvs = uvs && !m.uvs.empty();
+    colors = colors && !m.colors.empty();
+  }
+  TriangleMesh out;
+  if (!any) return out;
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    const TriangleMesh& m = meshes[n];
+    const auto offset = static_cast<std::uint32_t>(out.positions_mm.size());
+    for (const Eigen::Vector3f& p : m.positions_mm) out.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
+    if (normals) {
+      for (const Eigen::Vector3f& v : m.normals) out.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
+    }
+    if (uvs) out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
+    if (colors) out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
+    for (const auto& t : m.triangles) out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  }
+  return out;
+}
+
+int run_pose(Args& args) {
+  auto out = args.option("--output", "-o");
+  auto glove = args.option("--glove");
+  auto frame = args.option("--frame");
+  auto method = args.option("--method");
+  auto rig_option = args.option("--rig");
+  auto up = args.option("--up");
+  const bool draco = args.flag("--draco");
+  auto files = args.positionals();
+  args.finish();
+  if (files.size() != 1) throw UsageError("expected one MODEL.json");
+  if (glove.has_value() == frame.has_value()) throw UsageError("give exactly one of --glove V1,...,VN or --frame TAKE.csv:INDEX");
+  if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply");
+  const std::string ext = lower_extension(*out);
+  const bool gltf = ext == ".glb" || ext == ".gltf";
+  if (!gltf && ext != ".obj" && ext != ".ply") throw UsageError("output must end in .glb, .gltf, .obj or .ply");
+  GltfOptions options;
+  if (rig_option && *rig_option != "nodes" && *rig_option != "skin") {
+    throw UsageError("--rig expects nodes or skin, got '" + *rig_option + "'");
+  }
+  if (rig_option && *rig_option == "skin") options.rig = GltfOptions::Rig::skin;
+  if (up && *up != "z" && *up != "y") throw UsageError("--up expects z or y (the rig's up axis), got '" + *up + "'");
+  if (up && *up == "y") options.rig_up = GltfOptions::UpAxis::y_up;
+  options.draco = draco;
+  if (!gltf && (rig_option || up || draco)) throw UsageError("--rig, --up and --draco apply to glTF output only");
+
+  HandModel model = read_model(files[0]);
+  if (method) {
+    model.method = parse_method_option(method, model.method);
+    model.completion = build_completion_model(model.rig, model.tables, model.method);
+  }
+  const std::vector<double> phi = glove ? parse_glove(*glove, model.rig) : read_frame(*frame, model);
+
+  std::vector<RigidMotion> world(model.rig.segments.size());
+  pose_frame(model.completion, phi, world);
+  std::vector<TriangleMesh> meshes(model.rig.segments.size());
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    if (!model.rig.segments[n].mesh_path.empty()) meshes[n] = read_mesh(model.rig.segments[n].mesh_path, model.rig.mesh_units_to_mm);
+  }
+
+  std::vector<std::string> warnings;
+  for (const Segment& s : model.rig.segments) {
+    if (s.sensor < 0) continue;
+    const SensorRange& r = model.sensor_ranges[s.sensor];
+    if (phi[s.sensor] < r.min || phi[s.sensor] > r.max) {
+      warnings.push_back("sensor '" + model.rig.sensors[s.sensor] + "' = " + std::to_string(phi[s.sensor]) +
+                         " is outside the examples' range (extrapolated)");
+    }
+  }
+  if (gltf) {
+    options.pivots_mm = pivots_from_examples(model);
+    const GltfSummary summary = write_gltf_pose(*out, model.rig, meshes, world, options);
+    warnings.insert(warnings.end(), summary.warnings.begin(), summary.warnings.end());
+    std::cout << "wrote " << *out << ": posed hand, " << model.rig.segments.size() << " segments, "
+              << summary.bytes_written << " bytes, no animation\n";
+  } else {
+    const TriangleMesh mesh = posed_mesh(meshes, world);
+    if (mesh.triangles.empty()) throw InputError(files[0], "/segments", "the rig has no segment meshes to pose");
+    write_mesh(*out, mesh, 1.0 / model.rig.mesh_units_to_mm);
+    std::cout << "wrote " << *out << ": posed hand, " << mesh.vertex_count() << " vertices, " << mesh.triangles.size()
+              << " triangles (rig frame, the rig's mesh units)\n";
+  }
+  for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
+  return 0;
+}
+
+}  // namespace
+
+const Command kPoseCommand = {
+    "pose", "write one posed hand (static glTF, or a merged OBJ/PLY mesh)",
+    "usage: glovebake pose MODEL.json (--glove V1,...,VN | --frame TAKE.csv:INDEX)\n"
+    "                      -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply\n"
+    "                      [--method idw1|idw2|linear] [--rig nodes|skin] [--up z|y] [--draco]\n\n"
+    "Poses the measured hand for one glove vector (root at the reference pose).\n"
+    "  --glove   one value per model sensor, comma separated, in the model's sensor order\n"
+    "  --frame   row INDEX (0-based, over the take's samples) of a glove take\n"
+    "glTF: the segment tree without animation, each node's own transform being the pose (node\n"
+    "origins at the joints, estimated from the model's examples), so Blender shows posed objects\n"
+    "(or, with --rig skin, a posed armature) that can be edited further. OBJ/PLY: every segment\n"
+    "mesh posed and merged into one mesh, in the rig frame and the rig's mesh units.\n",
+    run_pose};
+
+}  // namespace glovebake::cli

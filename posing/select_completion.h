@@ -1,0 +1,54 @@
+#pragma once
+// Per-segment choice of a completion model by leave-one-out error (the kinematic and automatic
+// methods, beyond the paper), and the leave-one-out residuals that negative-example detection
+// builds on.
+
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "posing/complete.h"
+#include "posing/example_transforms.h"
+
+namespace glovebake {
+
+/// A concrete model: one of the paper's methods (variant −1) or a kinematic variant (index
+/// into kinematic_variants()).
+struct CompletionCandidate {
+  CompletionMethod method = CompletionMethod::linear;
+  int variant = -1;
+};
+
+/// What `method` chooses from: kinematic its variants; automatic idw1, idw2, linear and the
+/// kinematic variants (in that order: ties go to the earlier); any other method itself.
+std::vector<CompletionCandidate> completion_candidates(CompletionMethod method);
+
+/// The segment model of one candidate over the table's examples of weight ≠ 0 (the paper's
+/// methods ignore other weights; the kinematic fit uses them). As build_segment_model.
+SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
+                                   const CompletionCandidate& candidate,
+                                   Extrapolation extrapolation = Extrapolation::extend);
+
+/// RMS over the probe points p of |a(p) − b(p)|, a(p) = q_a (p − O) + t_a + O (mm).
+double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eigen::Vector3d& origin_mm,
+                          std::span<const Eigen::Vector3d> probe_mm);
+
+/// Per example k: the motion distance between example k and the candidate fitted to the other
+/// examples (their weights as given), at φ_k. NaN for examples of weight 0 and when no other
+/// example has weight > 0.
+std::vector<double> leave_one_out_errors(const SegmentExamples& table,
+                                         const CompletionCandidate& candidate,
+                                         std::span<const Eigen::Vector3d> probe_mm);
+
+struct SelectedCandidate {
+  CompletionCandidate candidate;
+  double loo_error_mm = 0.0;  // mean of its finite leave-one-out errors (NaN: none)
+};
+
+/// The candidate with the least mean leave-one-out error; with fewer than 3 used examples the
+/// first candidate (no fair comparison is possible). Precondition: candidates not empty.
+SelectedCandidate select_candidate(const SegmentExamples& table,
+                                   std::span<const CompletionCandidate> candidates,
+                                   std::span<const Eigen::Vector3d> probe_mm);
+
+}  // namespace glovebake
