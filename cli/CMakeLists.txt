@@ -17,6 +17,7 @@ add_executable(glovebake
 )
 target_link_libraries(glovebake PRIVATE glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake)
+install(TARGETS glovebake RUNTIME DESTINATION bin)
 # capture: device profiles ship in profiles/; `--profile NAME` looks in the installed folder
 # (beside the program's prefix, then the configured one) and in the source tree.
 include(GNUInstallDirs)

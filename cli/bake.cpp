@@ -105,6 +105,7 @@ int run_bake(Args& args) {
   auto fps_option = args.number("--fps");
   auto method = args.option("--method");
   const GltfOptions options = gltf_options(args);
+  const bool timings = args.flag("--timings");
   auto files = args.positionals();
   args.finish();
   if (files.size() < 2) throw UsageError("expected MODEL.json TAKE.csv [TAKE2.csv ...]");
@@ -113,14 +114,27 @@ int run_bake(Args& args) {
   if (ext != ".glb" && ext != ".gltf") throw UsageError("output must end in .glb or .gltf");
   if (fps_option && *fps_option <= 0) throw UsageError("--fps expects a rate > 0");
 
+  // Wall time per stage, for --timings (docs/performance.md).
+  enum Stage { kModel, kMeshes, kParse, kResample, kPose, kRangeCheck, kWrite, kStages };
+  static constexpr const char* kStageNames[kStages] = {"model", "meshes", "parse", "resample", "pose", "range check", "write"};
+  double stage_s[kStages] = {};
+  auto lap_start = std::chrono::steady_clock::now();
+  const auto lap = [&](Stage stage) {
+    const auto now = std::chrono::steady_clock::now();
+    stage_s[stage] += std::chrono::duration<double>(now - lap_start).count();
+    lap_start = now;
+  };
+
   Progress progress;
   HandModel model = read_model(files[0]);
   if (method) {
     model.method = parse_method_option(method, model.method);
     model.completion = build_completion_model(model.rig, model.tables, model.method);
   }
+  lap(kModel);
   progress.show("reading meshes");
   const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
+  lap(kMeshes);
 
   std::vector<PoseTrack> tracks;
   std::vector<std::string> warnings;
@@ -128,22 +142,27 @@ int run_bake(Args& args) {
   for (std::size_t i = 1; i < files.size(); ++i) {
     progress.show("posing " + bar(i - 1, files.size() - 1) + " " + files[i]);
     GloveTake take = read_take_for(model, files[i]);
+    lap(kParse);
     const double fps = fps_option ? *fps_option : median_rate_hz(take);
     if (!(fps > 0)) throw InputError(files[i], "time", "cannot tell the take's rate (fewer than 2 distinct times); give --fps");
     GloveTake uniform = resample(take, fps);
     uniform.name = files[i];  // errors name the file
+    lap(kResample);
     PoseTrack track = pose_take(model.rig, model.completion, uniform, fps);
     track.name = std::filesystem::path(files[i]).stem().string();
+    lap(kPose);
     if (const std::size_t outside = count_out_of_range(model, uniform)) {
       warnings.push_back(track.name + ": " + std::to_string(outside) + " of " + std::to_string(uniform.frame_count()) +
                          " frames have sensor values outside the examples' range (extrapolated)");
     }
     frames += track.frame_count();
     tracks.push_back(std::move(track));
+    lap(kRangeCheck);
   }
   progress.show("writing " + *out);
   const GltfSummary summary = write_gltf(*out, model.rig, meshes, tracks, options);
   progress.done();
+  lap(kWrite);
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   warnings.insert(warnings.end(), summary.warnings.begin(), summary.warnings.end());
@@ -152,6 +171,11 @@ int run_bake(Args& args) {
             << human_bytes(summary.bytes_written) << ", " << std::fixed << std::setprecision(2) << seconds << " s"
             << (warnings.empty() ? "" : ", " + std::to_string(warnings.size()) + " warnings") << "\n";
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
+  if (timings) {
+    std::cout << "timings:" << std::setprecision(3);
+    for (int stage = 0; stage < kStages; ++stage) std::cout << (stage ? ", " : " ") << kStageNames[stage] << " " << stage_s[stage] << " s";
+    std::cout << "\n";
+  }
   return 0;
 }
 
@@ -167,7 +191,9 @@ const Command kBakeCommand = {
     "  --fps     key rate (default: each take's own median rate; takes are resampled to it)\n"
     "  --rig     nodes (default) or skin: one skinned mesh with a joint per segment\n"
     "  --up      the rig's up axis: z (default, converted to glTF +Y up) or y\n"
-    "  --draco   KHR_draco_mesh_compression with the given quantisation bits\n",
+    "  --draco   KHR_draco_mesh_compression with the given quantisation bits\n"
+    "  --timings print the wall time of each stage (model, meshes, parse, resample, pose, range\n"
+    "            check, write)\n",
     run_bake};
 
 }  // namespace glovebake::cli

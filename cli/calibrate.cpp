@@ -13,7 +13,16 @@ namespace {
 int run_calibrate(Args& args) {
   auto out = args.option("--output", "-o");
   CalibrateOptions options;
-  options.method = parse_method_option(args.option("--method"), CompletionMethod::linear);
+  options.method = parse_method_option(args.option("--method"), CompletionMethod::automatic);
+  if (auto reject = args.option("--reject")) {
+    if (*reject == "auto") options.reject = RejectMode::automatic;
+    else if (*reject != "none") throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
+  }
+  if (auto extrapolation = args.option("--extrapolation")) {
+    auto parsed = parse_extrapolation(*extrapolation);
+    if (!parsed) throw UsageError("unknown --extrapolation '" + *extrapolation + "' (extend, clamp)");
+    options.extrapolation = *parsed;
+  }
   options.use = args.options("--use");
   options.exclude = args.options("--exclude");
   auto files = args.positionals();
@@ -33,6 +42,16 @@ int run_calibrate(Args& args) {
     std::cout << "  " << std::left << std::setw(26) << r.name << " mean " << std::fixed << std::setprecision(2)
               << r.mean_mm << " mm, worst segment " << r.max_mm << " mm\n";
   }
+  if (options.reject == RejectMode::automatic) {
+    std::cout << "rejected (example, segment) pairs: " << model.rejected.size()
+              << (model.rejected.empty() ? "\n" : " (leave-one-out error of the robust fit > threshold)\n");
+    for (const NegativeFinding& f : model.rejected) {
+      std::cout << "  " << std::left << std::setw(26) << f.example_name << std::setw(16)
+                << rig.segments[f.segment].name << std::right << std::fixed << std::setprecision(1)
+                << f.loo_error_mm << " mm, " << f.rotation_deg << " deg (threshold " << f.threshold_mm
+                << " mm)\n";
+    }
+  }
   return 0;
 }
 
@@ -40,12 +59,19 @@ int run_calibrate(Args& args) {
 
 const Command kCalibrateCommand = {
     "calibrate", "fit a hand model from the rig and its posture examples",
-    "usage: glovebake calibrate HAND.json EXAMPLES.json -o MODEL.json [--method idw1|idw2|linear]\n"
-    "                           [--use NAME...] [--exclude NAME...]\n\n"
+    "usage: glovebake calibrate HAND.json EXAMPLES.json -o MODEL.json\n"
+    "                           [--method auto|kinematic|idw1|idw2|linear] [--reject none|auto]\n"
+    "                           [--extrapolation extend|clamp] [--use NAME...] [--exclude NAME...]\n\n"
     "Computes every example's per-segment transform relative to its parent (paper eq. 1-5) and\n"
     "writes a self-contained model: rig, reference markers, example tables (phi, q, t), method,\n"
     "sensor ranges and each example's rigid-fit residual.\n"
-    "  --method   completion method (default linear; see docs/method.md)\n"
+    "  --method   completion method (default auto: per segment the best of the paper's idw1,\n"
+    "             idw2, linear and the fitted-joint kinematic models by leave-one-out error;\n"
+    "             see docs/method.md)\n"
+    "  --reject   auto: detect negative examples per segment (robust fit, leave-one-out error)\n"
+    "             and leave them out of that segment's completion; lists what was rejected and why\n"
+    "  --extrapolation  glove values outside the examples' range: extend (default; each method\n"
+    "             continues, kinematic along its tangent) or clamp (hold at the range's end)\n"
     "  --use      only these examples (names, space or comma separated)\n"
     "  --exclude  leave these examples out\n",
     run_calibrate};

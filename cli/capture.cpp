@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "capture/capture_take.h"
 #include "capture/replay_hid_log.h"
@@ -114,6 +113,7 @@ std::vector<std::string> range_lines(const GloveProfile& profile, const TakeStat
                   std::isnan(r.min) ? "-" : short_number(r.min).c_str(), std::isnan(r.max) ? "-" : short_number(r.max).c_str());
     line += cell;
     if ((c + 1) % per_line == 0 || c + 1 == profile.channels.size()) {
+      line.erase(line.find_last_not_of(' ') + 1);
       lines.push_back(line);
       line.clear();
     }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -178,12 +179,17 @@ int run_pose(Args& args) {
   }
 
   std::vector<std::string> warnings;
+  std::vector<bool> driving(model.rig.sensors.size(), false);
   for (const Segment& s : model.rig.segments) {
-    if (s.sensor < 0) continue;
-    const SensorRange& r = model.sensor_ranges[s.sensor];
-    if (phi[s.sensor] < r.min || phi[s.sensor] > r.max) {
-      warnings.push_back("sensor '" + model.rig.sensors[s.sensor] + "' = " + std::to_string(phi[s.sensor]) +
-                         " is outside the examples' range (extrapolated)");
+    if (s.sensor >= 0) driving[s.sensor] = true;
+  }
+  for (std::size_t i = 0; i < driving.size(); ++i) {
+    const SensorRange& r = model.sensor_ranges[i];
+    if (driving[i] && (phi[i] < r.min || phi[i] > r.max)) {
+      std::ostringstream text;
+      text << "sensor '" << model.rig.sensors[i] << "' = " << phi[i] << " is outside the examples' range " << r.min
+           << ".." << r.max << " (extrapolated)";
+      warnings.push_back(text.str());
     }
   }
   if (gltf) {

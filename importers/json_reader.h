@@ -1,6 +1,7 @@
 #pragma once
-// Internal to importers/: JSON access that reports the file and JSON pointer of whatever is
-// wrong. Not part of the public API (keeps nlohmann out of the public headers).
+// For the readers of glovebake's JSON formats (importers/, capture/ profiles): JSON access that
+// reports the file and JSON pointer of whatever is wrong. Include it from .cpp files only, so
+// nlohmann stays out of the public headers.
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,6 @@
 #include "importers/model_file.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/atomic_file.h"
@@ -44,11 +45,13 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
     const SegmentExamples& table = model.tables[n];
     json examples = json::array();
     for (const ExampleTransform& e : table.examples) {
-      examples.push_back({{"name", e.name},
-                          {"phi", optional_number(e.phi)},
-                          {"q", {e.q.w(), e.q.x(), e.q.y(), e.q.z()}},
-                          {"t_mm", vec3(e.t_mm)},
-                          {"residual_mm", e.residual_mm}});
+      json example = {{"name", e.name},
+                      {"phi", optional_number(e.phi)},
+                      {"q", {e.q.w(), e.q.x(), e.q.y(), e.q.z()}},
+                      {"t_mm", vec3(e.t_mm)},
+                      {"residual_mm", e.residual_mm}};
+      if (e.weight != 1.0) example["weight"] = e.weight;  // rejected (calibrate --reject)
+      examples.push_back(example);
     }
     tables.push_back({{"segment", rig.segments[n].name}, {"origin_mm", vec3(table.origin_mm)}, {"examples", examples}});
   }
@@ -61,6 +64,7 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
 
   const json root = {{"format", "glovebake-model/1"},
                      {"method", std::string(method_name(model.method))},
+                     {"extrapolation", std::string(extrapolation_name(model.extrapolation))},
                      {"hand", rig_json(rig)},
                      {"tables", tables},
                      {"sensor_ranges", ranges},
@@ -79,6 +83,12 @@ HandModel read_model(const std::filesystem::path& path) {
   auto parsed = parse_completion_method(method);
   if (!parsed) reader.fail("/method", "unknown completion method \"" + method + "\"");
   model.method = *parsed;
+  if (root.contains("extrapolation")) {  // absent in files from before it existed: extend
+    const std::string text = reader.string(root["extrapolation"], "/extrapolation");
+    auto extrapolation = parse_extrapolation(text);
+    if (!extrapolation) reader.fail("/extrapolation", "unknown extrapolation \"" + text + "\" (extend, clamp)");
+    model.extrapolation = *extrapolation;
+  }
 
   // The rig, as calibrate stored it (already sorted parents first).
   const json& hand = reader.object(reader.member(root, "", "hand"), "/hand");
@@ -147,7 +157,15 @@ HandModel read_model(const std::filesystem::path& path) {
       const auto tm = reader.numbers<3>(reader.member(e, ep, "t_mm"), ep + "/t_mm");
       t.t_mm = {tm[0], tm[1], tm[2]};
       t.residual_mm = reader.number(reader.member(e, ep, "residual_mm"), ep + "/residual_mm");
+      if (e.contains("weight")) {
+        t.weight = reader.number(e["weight"], ep + "/weight");
+        if (!(t.weight >= 0.0 && t.weight <= 1.0)) reader.fail(ep + "/weight", "weight must be in 0..1");
+      }
       table.examples.push_back(std::move(t));
+    }
+    if (n > 0 && std::none_of(table.examples.begin(), table.examples.end(),
+                              [](const ExampleTransform& t) { return t.weight > 0.0; })) {
+      reader.fail(pointer + "/examples", "every example of a driven segment has weight 0");
     }
     model.tables.push_back(std::move(table));
   }
@@ -169,7 +187,7 @@ HandModel read_model(const std::filesystem::path& path) {
                                  reader.number(reader.member(residuals[i], rp, "max_mm"), rp + "/max_mm")});
     }
   }
-  model.completion = build_completion_model(rig, model.tables, model.method);
+  model.completion = build_completion_model(rig, model.tables, model.method, model.extrapolation);
   return model;
 }
 

@@ -9,7 +9,8 @@
 namespace glovebake {
 
 /// Writes the rig (mesh paths absolute), reference markers, per-segment example tables
-/// (φ, q, t, residual), method, sensor ranges and residual summary. Atomic; OutputError.
+/// (φ, q, t, residual, and a weight where it is not 1: a rejected example), method,
+/// extrapolation policy, sensor ranges and residual summary. Atomic; OutputError.
 /// Numbers are written in shortest round-trip form: read_model gives back the same model.
 void write_model(const std::filesystem::path& path, const HandModel& model);
 

@@ -73,14 +73,13 @@ GloveTake read_glove_csv(const std::filesystem::path& path) {
       const bool is_time = static_cast<int>(c) == time_column;
       std::string_view cell = cells[c];
       double value = std::numeric_limits<double>::quiet_NaN();
-      if (!is_time && (cell.empty() || text::is_nan_word(cell))) {
+      if (!is_time && (cell.empty() || text::is_nan_text(cell))) {
         // dropout
       } else if (auto parsed = text::parse_finite(cell)) {
         value = *parsed;
       } else {
         throw InputError(source, line_place(line_number, header[c]),
-                         cell.empty() ? "time is empty"
-                                      : "'" + std::string(cell) + "' is not a finite number");
+                         text::number_problem(cell, is_time ? "time" : "value"));
       }
       if (is_time) {
         if (!take.times_s.empty() && value < take.times_s.back()) {

@@ -11,6 +11,7 @@
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "importers/text_cells.h"
 
 // CSV `time,<M>_x,<M>_y,<M>_z,...`, one row per frame, optionally preceded by `# units: m|cm|mm`.
 // No quoting: labels are plain names, cells are numbers or empty.
@@ -30,37 +31,8 @@ struct Reader {
   }
 };
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-    s.remove_prefix(1);
-  }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
 
-std::vector<std::string_view> split_commas(std::string_view line) {
-  std::vector<std::string_view> cells;
-  std::size_t start = 0;
-  while (true) {
-    std::size_t comma = line.find(',', start);
-    cells.push_back(trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
 
-std::string shown(std::string_view cell) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string text;
-  for (char c : cell.substr(0, kMaxShown)) {
-    text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-  }
-  if (cell.size() > kMaxShown) text += "...";
-  return "\"" + text + "\"";
-}
 
 std::string lowercase(std::string_view s) {
   std::string lower(s);
@@ -71,21 +43,9 @@ std::string lowercase(std::string_view s) {
 // The whole cell must be a finite decimal number.
 double parse_number(const Reader& reader, std::size_t line, std::size_t column,
                     std::string_view cell, const char* what) {
-  std::string_view digits = cell;
-  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
-  double value = 0.0;
-  auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-  if (cell.empty()) reader.fail(line, column, std::string(what) + " is empty");
-  if (error == std::errc::result_out_of_range) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is out of range");
-  }
-  if (error != std::errc() || end != digits.data() + digits.size()) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not a number");
-  }
-  if (!std::isfinite(value)) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not finite");
-  }
-  return value;
+  const auto value = text::parse_finite(cell);
+  if (!value) reader.fail(line, column, text::number_problem(cell, what));
+  return *value;
 }
 
 }  // namespace
@@ -108,18 +68,18 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
     }
   }
   // Trailing blank lines are an editor's doing; blank lines in between are not allowed.
-  while (!lines.empty() && trim(lines.back()).empty()) lines.pop_back();
+  while (!lines.empty() && text::trim(lines.back()).empty()) lines.pop_back();
 
   MarkerData data;
   double scale = 1.0;
   std::size_t line = 1;
-  if (!lines.empty() && trim(lines[0]).starts_with('#')) {
-    std::string_view comment = trim(trim(lines[0]).substr(1));
+  if (!lines.empty() && text::trim(lines[0]).starts_with('#')) {
+    std::string_view comment = text::trim(text::trim(lines[0]).substr(1));
     const std::string_view key = "units:";
     if (lowercase(comment.substr(0, key.size())) != key) {
-      reader.fail(1, "expected \"# units: m|cm|mm\", found " + shown(lines[0]));
+      reader.fail(1, "expected \"# units: m|cm|mm\", found " + text::shown(lines[0]));
     }
-    data.source_units = std::string(trim(comment.substr(key.size())));
+    data.source_units = std::string(text::trim(comment.substr(key.size())));
     const std::string unit = lowercase(data.source_units);
     if (unit == "mm") {
       scale = 1.0;
@@ -128,16 +88,16 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
     } else if (unit == "m") {
       scale = 1000.0;
     } else {
-      reader.fail(1, "unknown unit " + shown(data.source_units) + " (expected m, cm or mm)");
+      reader.fail(1, "unknown unit " + text::shown(data.source_units) + " (expected m, cm or mm)");
     }
     line = 2;
   }
 
   // Header: time, then complete x/y/z triples per marker.
   if (line > lines.size()) reader.fail(line, "no header row (expected time,<M>_x,<M>_y,<M>_z,...)");
-  const std::vector<std::string_view> header = split_commas(lines[line - 1]);
+  const std::vector<std::string_view> header = text::split(lines[line - 1], ',');
   if (header[0] != "time") {
-    reader.fail(line, 1, "first column must be \"time\", found " + shown(header[0]));
+    reader.fail(line, 1, "first column must be \"time\", found " + text::shown(header[0]));
   }
   if (header.size() < 4 || (header.size() - 1) % 3 != 0) {
     reader.fail(line, "expected time and complete <M>_x,<M>_y,<M>_z triples, found " +
@@ -153,11 +113,11 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
           (k > 0 && name.substr(0, name.size() - 2) != label)) {
         reader.fail(line, col + k + 1,
                     "expected " + (k == 0 ? std::string("<marker>") : std::string(label)) +
-                        suffix + ", found " + shown(name));
+                        suffix + ", found " + text::shown(name));
       }
       if (k == 0) label = name.substr(0, name.size() - 2);
     }
-    if (!seen.insert(label).second) reader.fail(line, col + 1, "duplicate marker " + shown(label));
+    if (!seen.insert(label).second) reader.fail(line, col + 1, "duplicate marker " + text::shown(label));
     data.labels.emplace_back(label);
   }
   const std::size_t markers = data.labels.size();
@@ -168,7 +128,7 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
   data.times_s.reserve(frames);
   data.positions_mm.reserve(frames * markers);
   for (; line <= lines.size(); ++line) {
-    const std::vector<std::string_view> cells = split_commas(lines[line - 1]);
+    const std::vector<std::string_view> cells = text::split(lines[line - 1], ',');
     if (cells.size() != header.size()) {
       reader.fail(line, "expected " + std::to_string(header.size()) + " cells, found " +
                             std::to_string(cells.size()));
@@ -187,7 +147,7 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
           p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");
         }
       } else if (empty != 3) {
-        reader.fail(line, col + 1, "marker " + shown(data.labels[m]) +
+        reader.fail(line, col + 1, "marker " + text::shown(data.labels[m]) +
                                        " has some coordinates empty and some present");
       }
       data.positions_mm.push_back(p);

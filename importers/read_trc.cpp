@@ -11,6 +11,7 @@
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "importers/text_cells.h"
 
 // OpenSim TRC as written by OpenSim's TRCFileAdapter, Mokka, Cortex and MATLAB exporters:
 //   1 PathFileType <tab> 4 <tab> (X/Y/Z) <tab> name
@@ -37,59 +38,16 @@ struct Reader {
   }
 };
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
 
-std::vector<std::string_view> split_tabs(std::string_view line) {
-  std::vector<std::string_view> cells;
-  std::size_t start = 0;
-  while (true) {
-    std::size_t tab = line.find('\t', start);
-    cells.push_back(trim(line.substr(start, tab == std::string_view::npos ? tab : tab - start)));
-    if (tab == std::string_view::npos) break;
-    start = tab + 1;
-  }
-  return cells;
-}
 
-std::string shown(std::string_view cell) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string text;
-  for (char c : cell.substr(0, kMaxShown)) {
-    text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-  }
-  if (cell.size() > kMaxShown) text += "...";
-  return "\"" + text + "\"";
-}
 
-bool is_nan_text(std::string_view cell) {
-  if (!cell.empty() && (cell.front() == '-' || cell.front() == '+')) cell.remove_prefix(1);
-  return cell.size() == 3 && std::tolower(static_cast<unsigned char>(cell[0])) == 'n' &&
-         std::tolower(static_cast<unsigned char>(cell[1])) == 'a' &&
-         std::tolower(static_cast<unsigned char>(cell[2])) == 'n';
-}
 
 // The whole cell must be a finite decimal number.
 double parse_number(const Reader& reader, std::size_t line, std::size_t column,
                     std::string_view cell, const char* what) {
-  std::string_view digits = cell;
-  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
-  double value = 0.0;
-  auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-  if (cell.empty()) reader.fail(line, column, std::string(what) + " is empty");
-  if (error == std::errc::result_out_of_range) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is out of range");
-  }
-  if (error != std::errc() || end != digits.data() + digits.size()) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not a number");
-  }
-  if (!std::isfinite(value)) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not finite");
-  }
-  return value;
+  const auto value = text::parse_finite(cell);
+  if (!value) reader.fail(line, column, text::number_problem(cell, what));
+  return *value;
 }
 
 long long parse_integer(const Reader& reader, std::size_t line, std::size_t column,
@@ -97,7 +55,7 @@ long long parse_integer(const Reader& reader, std::size_t line, std::size_t colu
   long long value = 0;
   auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
   if (error != std::errc() || end != cell.data() + cell.size()) {
-    reader.fail(line, column, std::string(what) + " " + shown(cell) + " is not an integer");
+    reader.fail(line, column, std::string(what) + " " + text::shown(cell) + " is not an integer");
   }
   return value;
 }
@@ -132,13 +90,13 @@ MarkerData read_trc(const std::filesystem::path& path) {
   }
   auto line_cells = [&](std::size_t number) {
     if (number > lines.size()) reader.fail(number, "file ends inside the TRC header");
-    return split_tabs(lines[number - 1]);
+    return text::split(lines[number - 1], '\t');
   };
 
   // Line 1: PathFileType.
   std::vector<std::string_view> cells = line_cells(1);
   if (cells[0] != "PathFileType") {
-    reader.fail(1, 1, "not a TRC file: expected \"PathFileType\", found " + shown(cells[0]));
+    reader.fail(1, 1, "not a TRC file: expected \"PathFileType\", found " + text::shown(cells[0]));
   }
 
   // Lines 2 and 3: header keys and their values, looked up by name.
@@ -183,7 +141,7 @@ MarkerData read_trc(const std::filesystem::path& path) {
   data.source_units = std::string(values[units_col]);
   const double scale = units_to_mm(data.source_units);
   if (scale == 0.0) {
-    reader.fail(3, units_col + 1, "unknown Units " + shown(data.source_units) +
+    reader.fail(3, units_col + 1, "unknown Units " + text::shown(data.source_units) +
                                       " (expected mm, cm or m)");
   }
 
@@ -201,18 +159,18 @@ MarkerData read_trc(const std::filesystem::path& path) {
     }
     for (std::size_t k = 1; k <= 2; ++k) {
       if (col + k < cells.size() && !cells[col + k].empty()) {
-        reader.fail(4, col + k + 1, "expected an empty cell after label " + shown(cells[col]) +
-                                        ", found " + shown(cells[col + k]));
+        reader.fail(4, col + k + 1, "expected an empty cell after label " + text::shown(cells[col]) +
+                                        ", found " + text::shown(cells[col + k]));
       }
     }
     if (!seen.insert(cells[col]).second) {
-      reader.fail(4, col + 1, "duplicate marker label " + shown(cells[col]));
+      reader.fail(4, col + 1, "duplicate marker label " + text::shown(cells[col]));
     }
     data.labels.emplace_back(cells[col]);
   }
   for (std::size_t col = 2 + 3 * markers; col < cells.size(); ++col) {
     if (!cells[col].empty()) {
-      reader.fail(4, col + 1, "label " + shown(cells[col]) + " beyond NumMarkers " +
+      reader.fail(4, col + 1, "label " + text::shown(cells[col]) + " beyond NumMarkers " +
                                   std::to_string(markers));
     }
   }
@@ -225,7 +183,7 @@ MarkerData read_trc(const std::filesystem::path& path) {
       const std::string expected = std::string(1, "XYZ"[k]) + std::to_string(m + 1);
       if (col >= cells.size() || cells[col] != expected) {
         reader.fail(5, col + 1, "expected column name " + expected + ", found " +
-                                    (col < cells.size() ? shown(cells[col]) : "end of line"));
+                                    (col < cells.size() ? text::shown(cells[col]) : "end of line"));
       }
     }
   }
@@ -233,7 +191,7 @@ MarkerData read_trc(const std::filesystem::path& path) {
   // Data rows. Some exporters (e.g. BTK's UpperLimbStatic.trc) append unlabelled trajectories
   // beyond NumMarkers: they are checked like the rest and dropped, having no name to use.
   std::size_t line = 6;
-  while (line <= lines.size() && trim(lines[line - 1]).empty()) ++line;
+  while (line <= lines.size() && text::trim(lines[line - 1]).empty()) ++line;
   // Every cell takes at least one byte, so a well-formed file has frames × markers < its size;
   // a header claiming more gets no reservation and fails on the row count below.
   if (markers <= text.size() / frames) {
@@ -242,13 +200,13 @@ MarkerData read_trc(const std::filesystem::path& path) {
   }
   const std::size_t row_cells = 2 + 3 * markers;
   for (; line <= lines.size(); ++line) {
-    if (trim(lines[line - 1]).empty()) {
+    if (text::trim(lines[line - 1]).empty()) {
       for (std::size_t rest = line; rest <= lines.size(); ++rest) {
-        if (!trim(lines[rest - 1]).empty()) reader.fail(line, "blank line inside the data");
+        if (!text::trim(lines[rest - 1]).empty()) reader.fail(line, "blank line inside the data");
       }
       break;
     }
-    cells = split_tabs(lines[line - 1]);
+    cells = text::split(lines[line - 1], '\t');
     if (cells.size() > row_cells && (cells.size() - 2) % 3 == 1 && cells.back().empty()) {
       cells.pop_back();  // trailing tab
     }
@@ -281,7 +239,7 @@ MarkerData read_trc(const std::filesystem::path& path) {
       int nan = 0;
       for (int k = 0; k < 3; ++k) {
         empty += cells[col + k].empty();
-        nan += is_nan_text(cells[col + k]);
+        nan += text::is_nan_text(cells[col + k]);
       }
       // A missing marker is three empty cells (Mokka, BTK) or three NaN (OpenSim, pose2sim).
       if (empty == 3 || nan == 3) {

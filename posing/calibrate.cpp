@@ -51,8 +51,13 @@ HandModel calibrate(const HandRig& rig, std::span<const PostureExample> examples
   HandModel model;
   model.rig = rig;
   model.method = options.method;
+  model.extrapolation = options.extrapolation;
   model.tables = example_transforms(rig, used, options.registration);
-  model.completion = build_completion_model(rig, model.tables, options.method);
+  if (options.reject == RejectMode::automatic) {
+    model.rejected = detect_negatives(rig, model.tables, options.detect);
+    for (const NegativeFinding& f : model.rejected) model.tables[f.segment].examples[f.example].weight = 0.0;
+  }
+  model.completion = build_completion_model(rig, model.tables, options.method, options.extrapolation);
 
   model.sensor_ranges.resize(rig.sensors.size());
   for (const PostureExample& e : used) {

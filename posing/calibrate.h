@@ -10,13 +10,23 @@
 #include "core/examples.h"
 #include "core/hand.h"
 #include "posing/complete.h"
+#include "posing/detect_negatives.h"
 #include "posing/example_transforms.h"
 #include "posing/register_points.h"
 
 namespace glovebake {
 
+/// What calibrate does about negative examples (docs/method.md, "Beyond the paper").
+enum class RejectMode {
+  none,  // use every selected example (the paper's procedure)
+  automatic,  // detect_negatives, and give the flagged (example, segment) pairs weight 0
+};
+
 struct CalibrateOptions {
-  CompletionMethod method = CompletionMethod::linear;
+  CompletionMethod method = CompletionMethod::automatic;  // the paper's were linear etc.
+  Extrapolation extrapolation = Extrapolation::extend;
+  RejectMode reject = RejectMode::none;
+  DetectOptions detect;              // for RejectMode::automatic
   std::vector<std::string> use;      // example names to use; empty: all
   std::vector<std::string> exclude;  // example names to leave out (wins over `use`)
   RegisterOptions registration;
@@ -38,10 +48,14 @@ struct ExampleResidual {
 struct HandModel {
   HandRig rig;
   CompletionMethod method = CompletionMethod::linear;
-  std::vector<SegmentExamples> tables;    // per rig segment, over the used examples
+  Extrapolation extrapolation = Extrapolation::extend;
+  std::vector<SegmentExamples> tables;    // per rig segment, over the used examples; rejected
+                                          // (example, segment) pairs have weight 0
   CompletionModel completion;             // precomputed from `tables` for `method`
   std::vector<SensorRange> sensor_ranges; // per rig sensor
   std::vector<ExampleResidual> residuals; // per used example, in input order
+  std::vector<NegativeFinding> rejected;  // calibrate's findings (RejectMode::automatic);
+                                          // not stored in the model file (the weights are)
 };
 
 /// Indices (input order) of the examples to use: all, or those named in `use`, minus those in
@@ -51,7 +65,8 @@ std::vector<std::size_t> select_examples(std::span<const PostureExample> example
                                          std::span<const std::string> use,
                                          std::span<const std::string> exclude);
 
-/// Example transforms of the selected examples and the completion model for options.method.
+/// Example transforms of the selected examples, rejection (options.reject) and the completion
+/// model for options.method and options.extrapolation.
 /// Throws std::invalid_argument as select_examples, InputError as example_transforms.
 HandModel calibrate(const HandRig& rig, std::span<const PostureExample> examples,
                     const CalibrateOptions& options = {});

@@ -17,3 +17,9 @@ target_link_libraries(glovebake_samples PUBLIC glovebake::posing)
 add_executable(glovebake-table1 reproduce_table1.cpp)
 target_link_libraries(glovebake-table1 PRIVATE glovebake::samples glovebake::posing)
 glovebake_defaults(glovebake-table1)
+
+# fidelity report: dense ground-truth error of every completion method over several seeds,
+# negative-example detection, point-joint baseline (docs/fidelity.md).
+add_executable(glovebake-fidelity fidelity_report.cpp)
+target_link_libraries(glovebake-fidelity PRIVATE glovebake::samples glovebake::posing)
+glovebake_defaults(glovebake-fidelity)

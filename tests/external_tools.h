@@ -34,7 +34,7 @@ inline bool in_ci() {
 }
 
 /// Single-quoted for the shell (test paths have no quotes in them).
-inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+inline std::string shell_quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 /// Runs a shell command; returns its exit status (-1 when it did not exit normally) and puts
 /// stdout and stderr together into `output`.
@@ -152,9 +152,9 @@ inline nlohmann::json blender_expectations(const HandRig& rig, std::span<const s
 /// The blender command line for one file and its expectations (Draco through `draco_library`).
 inline std::string blender_check_command(const std::filesystem::path& file, const std::filesystem::path& expected,
                                          const std::filesystem::path& draco_library) {
-  return "BLENDER_EXTERN_DRACO_LIBRARY_PATH=" + quoted(draco_library) +
-         " blender -b --factory-startup --python-exit-code 1 --python " + quoted(kExternal / "blender_check.py") +
-         " -- " + quoted(file) + " " + quoted(expected);
+  return "BLENDER_EXTERN_DRACO_LIBRARY_PATH=" + shell_quoted(draco_library) +
+         " blender -b --factory-startup --python-exit-code 1 --python " + shell_quoted(kExternal / "blender_check.py") +
+         " -- " + shell_quoted(file) + " " + shell_quoted(expected);
 }
 
 }  // namespace glovebake::testing

@@ -35,7 +35,7 @@ using testing::ExpectedTake;
 using testing::have_command;
 using testing::have_validator;
 using testing::kExternal;
-using testing::quoted;
+using testing::shell_quoted;
 using testing::run_command;
 using testing::TempDir;
 
@@ -102,7 +102,7 @@ class BakeTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    ASSERT_EQ(glovebake("sample -o " + quoted(sample(""))).exit_code, 0);
+    ASSERT_EQ(glovebake("sample -o " + shell_quoted(sample(""))).exit_code, 0);
     const Invocation calibrate =
         glovebake("calibrate " + sample("hand.json") + " " + sample("examples.json") + " -o " + path("model.json"));
     ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
@@ -212,7 +212,9 @@ TEST_F(BakeTest, BakedMotionReadBackIsPredictsMarkersWithinAMicrometre) {
       const std::size_t last = take.predicted.frame_count() - 1;
       const int tip = rig().find_marker("middle_dist_1");
       ASSERT_GE(tip, 0);
-      if (take.name == "fist_to_open") EXPECT_GT((take.predicted.at(0, tip) - take.predicted.at(last, tip)).norm(), 30.0);
+      if (take.name == "fist_to_open") {
+        EXPECT_GT((take.predicted.at(0, tip) - take.predicted.at(last, tip)).norm(), 30.0);
+      }
     }
   }
 }
@@ -221,7 +223,7 @@ TEST_F(BakeTest, KhronosValidatorReportsNoErrorsOrWarnings) {
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
   for (const Output& o : *outputs_) {
     std::string report;
-    EXPECT_EQ(run_command("node " + quoted(kExternal / "validate.mjs") + " " + quoted(path(o.file)), report), 0)
+    EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(path(o.file)), report), 0)
         << o.file << ":\n"
         << report;
     EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
@@ -237,7 +239,7 @@ TEST_F(BakeTest, AssimpLoadsEveryOutputWithAllItsGeometry) {
   }
   for (const Output& o : *outputs_) {
     std::string report;
-    EXPECT_EQ(run_command("assimp info " + quoted(path(o.file)), report), 0) << o.file << ":\n" << report;
+    EXPECT_EQ(run_command("assimp info " + shell_quoted(path(o.file)), report), 0) << o.file << ":\n" << report;
     EXPECT_EQ(report.find("ERROR"), std::string::npos) << o.file << ":\n" << report;
     EXPECT_TRUE(std::regex_search(report, std::regex("Vertices: +" + std::to_string(vertices) + "\n"))) << o.file << report;
     EXPECT_TRUE(std::regex_search(report, std::regex("Faces: +" + std::to_string(triangles) + "\n"))) << o.file << report;
@@ -440,9 +442,15 @@ TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
         ASSERT_GE(node, 0);
         const GltfNodeInfo& info = motion.nodes[node];
         ASSERT_EQ(info.positions.size(), segment_meshes[n].vertex_count());
+        std::vector<Eigen::Vector3d> want;
+        for (const Eigen::Vector3f& v : segment_meshes[n].positions_mm) want.push_back(transform(c, world[n].apply(v.cast<double>())));
         for (std::size_t i = 0; i < info.positions.size(); ++i) {
-          const Eigen::Vector3d want = transform(c, world[n].apply(segment_meshes[n].positions_mm[i].cast<double>()));
-          worst_mm = std::max(worst_mm, 1000.0 * (transform(info.rest_world, info.positions[i].cast<double>()) - want).norm());
+          const Eigen::Vector3d got = transform(info.rest_world, info.positions[i].cast<double>());
+          double error_m = (got - want[i]).norm();
+          if (draco) {  // Draco reorders the vertices: the nearest posed vertex
+            for (const Eigen::Vector3d& w : want) error_m = std::min(error_m, (got - w).norm());
+          }
+          worst_mm = std::max(worst_mm, 1000.0 * error_m);
         }
       }
       // Draco quantises positions (14 bits over a segment: micrometres).
@@ -462,7 +470,7 @@ TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
     }
     if (have_validator()) {
       std::string report;
-      EXPECT_EQ(run_command("node " + quoted(kExternal / "validate.mjs") + " " + quoted(file), report), 0) << report;
+      EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file), report), 0) << report;
       EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
     }
   }
@@ -475,6 +483,7 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
   const std::string obj = (out / "p.obj").string();
   std::string seventeen = "1";
   for (int i = 1; i < 17; ++i) seventeen += ",1";
+  const std::size_t frames = (*takes_)[0].predicted.frame_count();
   struct Case {
     std::string arguments;
     int exit_code;
@@ -485,7 +494,9 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
       {"--glove " + seventeen + ",x", 2, "--glove expects a finite number, got 'x'"},
       {"", 2, "give exactly one of --glove"},
       {"--glove " + seventeen + ",1 --frame " + (*takes_)[0].csv + ":0", 2, "give exactly one of --glove"},
-      {"--frame " + (*takes_)[0].csv + ":481", 2, "--frame index 481 is out of range: " + (*takes_)[0].csv + " has 481 frames (0..480)"},
+      {"--frame " + (*takes_)[0].csv + ":" + std::to_string(frames), 2,
+       "--frame index " + std::to_string(frames) + " is out of range: " + (*takes_)[0].csv + " has " +
+           std::to_string(frames) + " frames (0.." + std::to_string(frames - 1) + ")"},
       {"--frame " + (*takes_)[0].csv + ":-1", 2, "whole number"},
       {"--frame " + (*takes_)[0].csv, 2, "TAKE.csv:INDEX"},
       {"--frame " + path("nothing.csv") + ":0", 3, "nothing.csv"},

@@ -32,7 +32,7 @@ using testing::have_command;
 using testing::have_validator;
 using testing::kExternal;
 using testing::make_synthetic_hand;
-using testing::quoted;
+using testing::shell_quoted;
 using testing::run_command;
 using testing::SyntheticHand;
 using testing::TempDir;
@@ -82,7 +82,7 @@ TEST_F(ExternalTools, KhronosValidatorReportsNoErrorsOrWarnings) {
   for (const Output& o : kOutputs) {
     std::string report;
     const int status =
-        run_command("node " + quoted(kExternal / "validate.mjs") + " " + quoted(file(o.name)), report);
+        run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file(o.name)), report);
     EXPECT_EQ(status, 0) << o.name << ":\n" << report;
     EXPECT_NE(report.find("0 errors, 0 warnings"), std::string::npos) << report;
     std::cout << report;  // the infos, for the log
@@ -98,7 +98,7 @@ TEST_F(ExternalTools, ValidatorCatchesABrokenFile) {
   for (auto& accessor : gltf["accessors"]) accessor.erase("min");
   std::ofstream(file("broken.gltf")) << gltf.dump();
   std::string report;
-  EXPECT_EQ(run_command("node " + quoted(kExternal / "validate.mjs") + " " + quoted(file("broken.gltf")),
+  EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file("broken.gltf")),
                 report),
             1)
       << report;
@@ -108,7 +108,7 @@ TEST_F(ExternalTools, AssimpLoadsEveryOutput) {
   REQUIRE_TOOL(have_command("assimp"), "assimp (Debian assimp-utils)");
   for (const Output& o : kOutputs) {
     std::string report;
-    EXPECT_EQ(run_command("assimp info " + quoted(file(o.name)), report), 0) << o.name << ":\n" << report;
+    EXPECT_EQ(run_command("assimp info " + shell_quoted(file(o.name)), report), 0) << o.name << ":\n" << report;
     EXPECT_EQ(report.find("ERROR"), std::string::npos) << o.name << ":\n" << report;
     // Every mesh decoded (Draco too): 5 segments × 42 vertices / 80 triangles, both takes.
     EXPECT_TRUE(std::regex_search(report, std::regex("Vertices: +210\n"))) << o.name << report;

@@ -85,9 +85,9 @@ TEST(ReadGloveCsv, RejectsMalformedFiles) {
   EXPECT_INPUT_ERROR(read_glove_csv(dir.write("count.csv", "time,a\n0,1\n1,2,3\n")), "count.csv:line 3",
                      "expected 2 cells, found 3");
   EXPECT_INPUT_ERROR(read_glove_csv(dir.write("text.csv", "time,a\n0,1\n1,abc\n")), "text.csv:line 3",
-                     "column 'a'", "'abc' is not a finite number");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("trail.csv", "time,a\n0,1x\n")), "line 2", "'1x'");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("inf.csv", "time,a\n0,inf\n")), "line 2", "'inf'");
+                     "column 'a'", "value \"abc\" is not a number");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("trail.csv", "time,a\n0,1x\n")), "line 2", "\"1x\" is not a number");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("inf.csv", "time,a\n0,inf\n")), "line 2", "\"inf\" is not finite");
   EXPECT_INPUT_ERROR(read_glove_csv(dir.write("back.csv", "time,a\n0,1\n0.5,1\n0.25,1\n")), "line 4",
                      "goes back");
   EXPECT_INPUT_ERROR(read_glove_csv(dir.write("tnan.csv", "time,a\n,1\n")), "line 2", "time is empty");
