@@ -64,6 +64,12 @@ class BufferWriter {
     model_.buffers.emplace_back();
   }
 
+  /// Room for `bytes` more (an optimisation only: views are appended either way).
+  void reserve(std::size_t bytes) {
+    std::vector<unsigned char>& bin = model_.buffers[0].data;
+    bin.reserve(bin.size() + bytes);
+  }
+
   int add_view(const void* data, std::size_t size, int target) {
     std::vector<unsigned char>& bin = model_.buffers[0].data;
     while (bin.size() % 4 != 0) bin.push_back(0);
@@ -119,9 +125,10 @@ class BufferWriter {
   tinygltf::Model& model_;
 };
 
+// A take whose motions are finite with unit rotations (up to kUnitQuaternionTolerance; they
+// are normalised where used) and whose key times are distinct in float.
 struct CheckedTake {
   const PoseTrack* take = nullptr;
-  std::vector<RigidMotion> motions;  // normalised rotations
 };
 
 CheckedTake check_take(const PoseTrack& take, std::size_t segment_count) {
@@ -131,22 +138,20 @@ CheckedTake check_take(const PoseTrack& take, std::size_t segment_count) {
     throw InputError(take_source(take), "fps", "frame rate must be positive, is " +
                                                    std::to_string(take.fps));
   }
-  CheckedTake out{&take, take.motions};
+  CheckedTake out{&take};
   for (std::size_t f = 0; f < take.frame_count(); ++f) {
     for (std::size_t s = 0; s < segment_count; ++s) {
-      RigidMotion& m = out.motions[f * segment_count + s];
-      const std::string place = "frame " + std::to_string(f);
+      const RigidMotion& m = take.motions[f * segment_count + s];
       if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-        throw InputError(take_source(take), place,
+        throw InputError(take_source(take), "frame " + std::to_string(f),
                          "segment " + std::to_string(s) + " has a non-finite motion");
       }
       const double norm = m.rotation.norm();
       if (std::abs(norm - 1.0) > kUnitQuaternionTolerance) {
-        throw InputError(take_source(take), place,
+        throw InputError(take_source(take), "frame " + std::to_string(f),
                          "segment " + std::to_string(s) + " rotation is not a unit quaternion "
                          "(norm " + std::to_string(norm) + ")");
       }
-      m.rotation.normalize();
     }
   }
   // Key times must stay strictly increasing once rounded to float.
@@ -453,23 +458,18 @@ tinygltf::Primitive draco_primitive(BufferWriter& writer, const PrimitiveStreams
   return primitive;
 }
 
-// One take's samples of one node: local translation (m) and rotation per key.
+// One take's local keys of one node, already as the glTF's float values (translation x y z in
+// metres, rotation x y z w), with the first key in double and whether the channel is constant
+// (every key within kConstantTolerance of the first, compared in double).
 struct NodeKeys {
-  std::vector<Eigen::Vector3d> translation;
-  std::vector<Eigen::Quaterniond> rotation;
+  std::vector<float> translation;
+  std::vector<float> rotation;
+  Eigen::Vector3d first_translation = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond first_rotation = Eigen::Quaterniond::Identity();
+  Eigen::Quaterniond last_rotation = Eigen::Quaterniond::Identity();  // for the hemisphere rule
+  bool translation_constant = true;
+  bool rotation_constant = true;
 };
-
-bool constant(const std::vector<Eigen::Vector3d>& v) {
-  return std::all_of(v.begin(), v.end(), [&](const Eigen::Vector3d& x) {
-    return (x - v.front()).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
-  });
-}
-
-bool constant(const std::vector<Eigen::Quaterniond>& q) {
-  return std::all_of(q.begin(), q.end(), [&](const Eigen::Quaterniond& x) {
-    return (x.coeffs() - q.front().coeffs()).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
-  });
-}
 
 bool is_identity(const Eigen::Quaterniond& q) {
   const Eigen::Vector4d c = q.coeffs();  // x y z w
@@ -478,19 +478,24 @@ bool is_identity(const Eigen::Quaterniond& q) {
 }
 
 // Node local keys per take: W_k = C M_k C⁻¹ W_rest with W_rest = translate(pivot), then
-// local = parent W_k⁻¹ · W_k.
+// local = parent W_k⁻¹ · W_k. One pass over the take, frame by frame (the motions are
+// frame-major), keeping only the float values that go into the file.
 std::vector<NodeKeys> node_keys(const HandRig& rig, const CheckedTake& take,
                                 const Eigen::Quaterniond& axes,
                                 const std::vector<Eigen::Vector3d>& pivots_m) {
   const std::size_t segments = rig.segments.size();
   const std::size_t frames = take.take->frame_count();
   std::vector<NodeKeys> keys(segments);
+  for (NodeKeys& k : keys) {
+    k.translation.reserve(3 * frames);
+    k.rotation.reserve(4 * frames);
+  }
   std::vector<Eigen::Quaterniond> world_rotation(segments);
   std::vector<Eigen::Vector3d> world_translation(segments);
   for (std::size_t f = 0; f < frames; ++f) {
     for (std::size_t s = 0; s < segments; ++s) {
-      const RigidMotion& m = take.motions[f * segments + s];
-      const Eigen::Quaterniond r = (axes * m.rotation * axes.conjugate()).normalized();
+      const RigidMotion& m = take.take->motions[f * segments + s];
+      const Eigen::Quaterniond r = (axes * m.rotation.normalized() * axes.conjugate()).normalized();
       const Eigen::Vector3d t = kMmToM * (axes * m.translation_mm);
       world_rotation[s] = r;
       world_translation[s] = r * pivots_m[s] + t;
@@ -502,11 +507,23 @@ std::vector<NodeKeys> node_keys(const HandRig& rig, const CheckedTake& take,
         local_r = (world_rotation[p].conjugate() * r).normalized();
         local_t = world_rotation[p].conjugate() * (world_translation[s] - world_translation[p]);
       }
-      if (!keys[s].rotation.empty() && keys[s].rotation.back().dot(local_r) < 0.0) {
+      NodeKeys& k = keys[s];
+      if (f > 0 && k.last_rotation.dot(local_r) < 0.0) {
         local_r.coeffs() = -local_r.coeffs();  // stay in the previous key's hemisphere
       }
-      keys[s].translation.push_back(local_t);
-      keys[s].rotation.push_back(local_r);
+      k.last_rotation = local_r;
+      if (f == 0) {
+        k.first_translation = local_t;
+        k.first_rotation = local_r;
+      } else {
+        k.translation_constant = k.translation_constant &&
+            (local_t - k.first_translation).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
+        k.rotation_constant = k.rotation_constant &&
+            (local_r.coeffs() - k.first_rotation.coeffs()).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
+      }
+      for (int c = 0; c < 3; ++c) k.translation.push_back(static_cast<float>(local_t[c]));
+      const Eigen::Vector4f q = local_r.coeffs().cast<float>().normalized();  // x y z w
+      k.rotation.insert(k.rotation.end(), q.data(), q.data() + 4);
     }
   }
   return keys;
@@ -514,14 +531,27 @@ std::vector<NodeKeys> node_keys(const HandRig& rig, const CheckedTake& take,
 
 // Checks the finished model's animations the way a validator would; a failure is a bug here.
 void check_animations(const tinygltf::Model& model) {
+  // The accessor's floats in place (read with memcpy: the buffer is bytes).
+  struct Floats {
+    const unsigned char* data = nullptr;
+    std::size_t count = 0;  // floats
+    std::size_t size() const { return count; }
+    bool empty() const { return count == 0; }
+    float operator[](std::size_t i) const {
+      float v;
+      std::memcpy(&v, data + i * sizeof(float), sizeof v);
+      return v;
+    }
+  };
   auto floats = [&](int accessor_index) {
     const tinygltf::Accessor& a = model.accessors.at(static_cast<std::size_t>(accessor_index));
     const tinygltf::BufferView& v = model.bufferViews.at(static_cast<std::size_t>(a.bufferView));
     const int n = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
-    std::vector<float> out(a.count * static_cast<std::size_t>(n));
-    std::memcpy(out.data(), model.buffers[0].data.data() + v.byteOffset + a.byteOffset,
-                out.size() * sizeof(float));
-    return std::pair{out, n};
+    const std::size_t count = a.count * static_cast<std::size_t>(n);
+    if (v.byteOffset + a.byteOffset + count * sizeof(float) > model.buffers[0].data.size()) {
+      throw std::logic_error("animation accessor outside the buffer");
+    }
+    return std::pair{Floats{model.buffers[0].data.data() + v.byteOffset + a.byteOffset, count}, n};
   };
   for (const tinygltf::Animation& animation : model.animations) {
     if (animation.channels.empty()) throw std::logic_error("animation without channels");
@@ -536,12 +566,12 @@ void check_animations(const tinygltf::Model& model) {
           throw std::logic_error("animation key times not finite and strictly increasing");
         }
       }
-      for (float v : values) {
-        if (!std::isfinite(v)) throw std::logic_error("non-finite animation value");
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        if (!std::isfinite(values[i])) throw std::logic_error("non-finite animation value");
       }
       if (n == 4) {
         for (std::size_t k = 0; k < times.size(); ++k) {
-          const Eigen::Map<const Eigen::Vector4f> q(values.data() + 4 * k);
+          const Eigen::Vector4f q(values[4 * k], values[4 * k + 1], values[4 * k + 2], values[4 * k + 3]);
           if (std::abs(q.norm() - 1.0f) > 1e-5f) throw std::logic_error("non-unit quaternion");
         }
       }
@@ -620,10 +650,10 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     // The pose as the nodes' own TRS: the local keys of a one-frame take.
     const std::vector<NodeKeys> local = node_keys(rig, check_take(*pose, segments), axes_q, pivots_m);
     for (std::size_t s = 0; s < segments; ++s) {
-      const Eigen::Vector3d& t = local[s].translation.front();
+      const Eigen::Vector3d& t = local[s].first_translation;
       model.nodes[s].translation = {t[0], t[1], t[2]};
-      if (!is_identity(local[s].rotation.front())) {
-        const Eigen::Vector4d q = local[s].rotation.front().coeffs().normalized();  // x y z w
+      if (!is_identity(local[s].first_rotation)) {
+        const Eigen::Vector4d q = local[s].first_rotation.coeffs().normalized();  // x y z w
         model.nodes[s].rotation = {q[0], q[1], q[2], q[3]};
       }
     }
@@ -739,38 +769,34 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       summary.keys_written += keys;
     };
 
-    const std::vector<NodeKeys> keys = node_keys(rig, take, axes_q, pivots_m);
+    std::vector<NodeKeys> keys = node_keys(rig, take, axes_q, pivots_m);
+    // Every key of every channel at most, plus alignment: the buffer grows once.
+    writer.reserve(frames * sizeof(float) * (1 + 7 * segments) + 64 * segments);
     for (std::size_t s = 0; s < segments; ++s) {
       const auto node = static_cast<int>(s);
       const std::vector<double>& rest = model.nodes[s].translation;
       const Eigen::Vector3d rest_t(rest[0], rest[1], rest[2]);
-      const std::vector<Eigen::Vector3d>& t = keys[s].translation;
-      const std::vector<Eigen::Quaterniond>& r = keys[s].rotation;
+      NodeKeys& k = keys[s];
 
-      const bool t_constant = constant(t);
-      if (t_constant && (t.front() - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+      const bool t_constant = k.translation_constant;
+      if (t_constant && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
         ++summary.channels_omitted;
       } else {
         const std::size_t n = t_constant ? 1 : frames;
-        std::vector<float> values;
-        for (std::size_t k = 0; k < n; ++k) {
-          for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(t[k][c]));
-        }
-        add_channel(node, "translation", values, TINYGLTF_TYPE_VEC3, n);
+        k.translation.resize(3 * n);
+        add_channel(node, "translation", k.translation, TINYGLTF_TYPE_VEC3, n);
       }
+      std::vector<float>().swap(k.translation);  // in the buffer now
 
-      const bool r_constant = constant(r);
-      if (r_constant && is_identity(r.front())) {
+      const bool r_constant = k.rotation_constant;
+      if (r_constant && is_identity(k.first_rotation)) {
         ++summary.channels_omitted;
       } else {
         const std::size_t n = r_constant ? 1 : frames;
-        std::vector<float> values;
-        for (std::size_t k = 0; k < n; ++k) {
-          const Eigen::Vector4f q = r[k].coeffs().cast<float>().normalized();  // x y z w
-          values.insert(values.end(), q.data(), q.data() + 4);
-        }
-        add_channel(node, "rotation", values, TINYGLTF_TYPE_VEC4, n);
+        k.rotation.resize(4 * n);
+        add_channel(node, "rotation", k.rotation, TINYGLTF_TYPE_VEC4, n);
       }
+      std::vector<float>().swap(k.rotation);
     }
     if (animation.channels.empty()) {
       // glTF needs at least one channel: keep the take, with the root at rest.

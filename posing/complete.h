@@ -29,8 +29,10 @@ namespace glovebake {
 ///              examples' mean rotation (a fixed axis unless the data say otherwise), translation
 ///              = rotation about a fitted centre plus a polynomial slide; the variant (degrees,
 ///              one axis or free) is chosen per segment by leave-one-out error
-///   automatic  ("auto") per segment, the best of idw1, idw2, linear and the kinematic variants
-///              by leave-one-out error (posing/select_completion.h)
+///   automatic  ("auto") per segment, the best of linear and the kinematic variants by
+///              leave-one-out error (posing/select_completion.h); idw1/idw2 are not candidates:
+///              on the sample hand they lost on dense error and, when chosen, raised the max
+///              error (docs/fidelity.md)
 enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic };
 
 /// What completion does with a glove value outside the range of the examples' φ (per segment,

@@ -15,7 +15,7 @@ namespace {
 // no motion shows), larger on the curvature terms, so that with 8 examples a cubic does not
 // chase one example's noise.
 constexpr double kRidgeLow = 1e-8;
-constexpr double kRidgeCurve = 1e-3;
+constexpr double kRidgeCurve = 1e-6;
 
 constexpr KinematicVariant kVariants[] = {
     {1, 1, true},  {2, 1, true},  {1, 2, true},  {2, 2, true},  {3, 2, true},  {2, 0, true},

@@ -11,9 +11,7 @@ namespace glovebake {
 std::vector<CompletionCandidate> completion_candidates(CompletionMethod method) {
   std::vector<CompletionCandidate> out;
   if (method == CompletionMethod::automatic) {
-    for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
-      out.push_back({m, -1});
-    }
+    out.push_back({CompletionMethod::linear, -1});
   }
   if (method == CompletionMethod::automatic || method == CompletionMethod::kinematic) {
     for (int v = 0; v < int(kinematic_variants().size()); ++v) out.push_back({CompletionMethod::kinematic, v});

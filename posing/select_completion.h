@@ -19,8 +19,8 @@ struct CompletionCandidate {
   int variant = -1;
 };
 
-/// What `method` chooses from: kinematic its variants; automatic idw1, idw2, linear and the
-/// kinematic variants (in that order: ties go to the earlier); any other method itself.
+/// What `method` chooses from: kinematic its variants; automatic linear and the kinematic
+/// variants (in that order: ties go to the earlier); any other method itself.
 std::vector<CompletionCandidate> completion_candidates(CompletionMethod method);
 
 /// The segment model of one candidate over the table's examples of weight ≠ 0 (the paper's

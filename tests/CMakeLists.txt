@@ -21,6 +21,7 @@ glovebake_test(importers_tests
     # rig, examples, glove CSV
     importers/read_glove_csv_test.cpp
     importers/model_file_test.cpp
+    importers/model_file_weights_test.cpp
     importers/read_hand_test.cpp
     # markers: TRC, CSV, C3D
     importers/read_c3d_test.cpp
@@ -42,6 +43,7 @@ glovebake_test(posing_tests
     posing/example_transforms_test.cpp
     posing/pose_test.cpp
     posing/register_points_test.cpp
+    posing/detect_negatives_test.cpp posing/fit_kinematic_test.cpp posing/select_completion_test.cpp
   LIBS glovebake::posing)
 
 # exporter
@@ -76,7 +78,9 @@ endif()
 # animation
 glovebake_test(animation_tests
   SOURCES animation/resample_test.cpp
-  LIBS glovebake::animation)
+    # stream repair, smoothing, trim / re-zero, keyframe reduction
+    animation/reduce_keys_test.cpp
+  LIBS glovebake::animation glovebake::samples)
 
 # cli: the program end to end
 glovebake_test(cli_tests

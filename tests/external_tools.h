@@ -121,6 +121,7 @@ inline nlohmann::json blender_expectations(const HandRig& rig, std::span<const s
     j["vertex_count"] = vertex_counts[s];
     out["segments"].push_back(j);
   }
+  out["takes"] = nlohmann::json::array();
   for (std::size_t t = 0; t < takes.size(); ++t) {
     const ExpectedTake& take = takes[t];
     nlohmann::json j;

@@ -473,8 +473,36 @@ TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
       EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file), report), 0) << report;
       EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
     }
+    if (have_command("blender") && !draco) {
+      // What a Blender user sees on import, without touching any action: the posed hand.
+      // Node origins of this file: C·v − local position (nodes) or the inverse bind (skin).
+      std::vector<Eigen::Vector3d> pivots;
+      std::vector<std::size_t> vertex_counts;
+      for (std::size_t n = 0; n < rig().segments.size(); ++n) {
+        const GltfNodeInfo& info = motion.nodes[motion.find_node(rig().segments[n].name)];
+        const Eigen::Vector3d origin_m =
+            skin ? Eigen::Vector3d(-motion.skins[0].inverse_bind[n].topRightCorner<3, 1>())
+                 : Eigen::Vector3d(transform(c, segment_meshes[n].positions_mm[0].cast<double>()) -
+                                   info.positions[0].cast<double>());
+        pivots.push_back(transform(c.inverse(), origin_m));
+        vertex_counts.push_back(segment_meshes[n].vertex_count());
+      }
+      nlohmann::json expectations = blender_expectations(rig(), vertex_counts, {}, motion, pivots, skin);
+      for (std::size_t n = 0; n < rig().segments.size(); ++n) {
+        for (int m : rig().segments[n].markers) {
+          expectations["pose"]["markers"][rig().segments[n].name].push_back(
+              testing::json_vector(testing::to_blender(transform(c, world[n].apply(rig().reference_mm[m])))));
+        }
+      }
+      const std::string expected = (out / "posed.expected.json").string();
+      std::ofstream(expected) << expectations.dump(1);
+      std::string report;
+      EXPECT_EQ(run_command(blender_check_command(file, expected, GLOVEBAKE_BLENDER_DRACO), report), 0) << report;
+      EXPECT_NE(report.find("blender_check: " + file + ": 54 marker checks, 0 failures"), std::string::npos) << report;
+    }
   }
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
+  REQUIRE_TOOL(have_command("blender"), "blender (Debian blender)");
 }
 
 TEST_F(BakeTest, PoseArgumentErrorsAreClear) {

@@ -6,6 +6,8 @@
 #               vertex_count}]
 #   takes: [{name, fps, frame_count, max_keys: {segment: n (0 = no action)},
 #            checks: [{key, time_s, markers: {segment: [[x, y, z], ...]}}]}]
+#   pose (optional, for a static file): {markers: {segment: [[x, y, z], ...]}}, where the
+#            imported scene itself (no animation) must put each segment's markers
 # Prints one line per failed check and exits 1 on any failure (0 otherwise).
 import json
 import sys
@@ -108,6 +110,21 @@ def main():
     if skin:
         for name in names:
             rest_inverse[name] = (arm.matrix_world @ arm.data.bones[name].matrix_local).inverted()
+
+    if "pose" in expected:
+        # A static pose: what the import shows, before any action is touched.
+        bpy.context.view_layer.update()
+        for s in segments:
+            m = world(s["name"])
+            points = s["markers_local"]
+            if skin:
+                m = m @ rest_inverse[s["name"]]
+                points = s["markers_world_rest"]
+            for p, want in zip(points, expected["pose"]["markers"][s["name"]]):
+                marker_checks += 1
+                error = (m @ Vector(p) - Vector(want)).length
+                if error > tolerance:
+                    fail("pose, %s: marker off by %.3g m" % (s["name"], error))
 
     owners = {id(animated_owner(n)): animated_owner(n) for n in names}.values()
     for take in expected["takes"]:

@@ -1,0 +1,80 @@
+#pragma once
+// Keyframe reduction with a guaranteed bound: which frames of a baked take the exporter has to
+// write so that, interpolated the way glTF does (LINEAR: slerp / lerp), every segment's points
+// stay within a tolerance of the full animation at every frame.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/hand.h"
+#include "core/mesh.h"
+#include "core/motion.h"
+
+namespace glovebake {
+
+/// The kept key frames of one segment (node): ascending frame indices into the track. A channel
+/// with several keys always has the first and the last frame; a channel that the tolerance lets
+/// hold one value has the single key {0} (the value of frame 0, held over the whole take).
+struct KeySelection {
+  std::vector<std::uint32_t> rotation_frames;
+  std::vector<std::uint32_t> translation_frames;
+};
+
+struct KeyReduction {
+  std::vector<KeySelection> segments;  // one per rig segment
+  /// Keys of the unreduced channels, counted as the exporter writes them today: every frame,
+  /// or 1 for a channel constant to the exporter's test (1e-6 mm, 1e-9 quaternion units).
+  std::size_t keys_before = 0;
+  std::size_t keys_after = 0;  // sum of all rotation_frames and translation_frames sizes
+  /// Composed error of the selection: max over frames, segments and points of the distance
+  /// between the reduced and the full animation (evaluate_reduction), mm. <= tolerance_mm.
+  double max_error_mm = 0.0;
+  int refinement_passes = 0;  // verification passes that had to insert keys
+};
+
+/// Where a selection is worst.
+struct ReductionError {
+  double max_error_mm = 0.0;
+  std::size_t frame = 0;
+  std::size_t segment = 0;
+};
+
+/// Selects the keys to write for `track`.
+///
+/// Channels are the node-local TRS of the glTF node tree (write_gltf), computed in the rig
+/// frame in mm (the exporter's rig→glTF map C is a fixed rotation and scale, which slerp and
+/// lerp commute with, so the selection holds there as well):
+///   W_n(k) = M_n(k) · Translation(pivot_n),   L_n(k) = W_parent(k)⁻¹ · W_n(k)  (root: W_0),
+/// rotations kept hemisphere-continuous from frame to frame (as the exporter does).
+/// Interpolation between kept keys: slerp for rotations (the glTF / shortest-arc form; kept
+/// neighbours always have a non-negative dot product, so the long way round never arises),
+/// lerp for translations, the parameter linear in the frame index (glTF key times k / fps).
+/// The reduced world motions are recomposed root to leaf.
+///
+/// Points checked per segment: its finite reference markers (rig.reference_mm) and, when
+/// `meshes` is given (empty, or one per segment), the 8 corners of each non-empty mesh's
+/// bounding box. The error of a rigid-motion difference is convex in the point, so the box
+/// corners bound every mesh vertex.
+///
+/// Guarantee: the returned selection has evaluate_reduction(...) <= tolerance_mm, checked over
+/// every frame by a final pass. tolerance_mm <= 0 keeps every frame of every non-constant
+/// channel. Preconditions: track.segment_count == rig.segments.size(), pivots_mm one finite
+/// point per segment (rig frame, pose 0, mm: GltfSummary::pivots_mm or estimate_pivots_mm),
+/// tolerance_mm either <= 0 or >= 1e-6.
+/// Throws InputError(track.name, "frame <f>") for a non-finite motion or a rotation that is
+/// not a unit quaternion (within 1e-6).
+KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
+                         double tolerance_mm, std::span<const TriangleMesh> meshes = {});
+
+/// The composed error of `selection` (one per segment; each channel: ascending frames, either
+/// one key or first and last included), computed from scratch over every frame as described
+/// for reduce_keys, with the same points. Preconditions as reduce_keys.
+ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig,
+                                  std::span<const Eigen::Vector3d> pivots_mm,
+                                  std::span<const KeySelection> selection,
+                                  std::span<const TriangleMesh> meshes = {});
+
+}  // namespace glovebake

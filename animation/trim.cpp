@@ -1,0 +1,36 @@
+#include "animation/trim.h"
+
+#include <algorithm>
+#include <cassert>
+#include <sstream>
+
+#include "core/errors.h"
+
+namespace glovebake {
+
+GloveTake trim(const GloveTake& take, double t0_s, double t1_s) {
+  assert(t0_s <= t1_s);
+  // Times are non-decreasing, so the window is one contiguous run of frames.
+  const auto first = std::lower_bound(take.times_s.begin(), take.times_s.end(), t0_s);
+  const auto last = std::upper_bound(first, take.times_s.end(), t1_s);
+  if (first == last) {
+    std::ostringstream what;
+    what << "trim window " << t0_s << " .. " << t1_s << " s holds no frame";
+    if (take.frame_count()) what << "; the take spans " << take.times_s.front() << " .. " << take.times_s.back() << " s";
+    throw InputError(take.name, "time", what.str());
+  }
+  const auto begin = std::size_t(first - take.times_s.begin());
+  const auto count = std::size_t(last - first);
+  GloveTake out;
+  out.name = take.name;
+  out.sensors = take.sensors;
+  out.times_s.assign(first, last);
+  out.values.resize(count * take.sensor_count());
+  for (std::size_t s = 0; s < take.sensor_count(); ++s) {
+    const auto column = take.channel(s).subspan(begin, count);
+    std::copy(column.begin(), column.end(), out.channel(s).begin());
+  }
+  return out;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,14 @@
+#pragma once
+// Cutting a take to a time window.
+
+#include "core/glove_take.h"
+
+namespace glovebake {
+
+/// The frames with t0_s <= time <= t1_s (the take's own time stamps, kept as they are;
+/// resample restarts the times at 0). Precondition: t0_s <= t1_s (the CLI checks its --trim).
+/// Throws InputError(take.name, "time") when no frame lies in the window, naming the take's
+/// time span.
+GloveTake trim(const GloveTake& take, double t0_s, double t1_s);
+
+}  // namespace glovebake

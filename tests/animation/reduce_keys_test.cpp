@@ -1,0 +1,322 @@
+#include "animation/reduce_keys.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "animation/smooth.h"
+#include "core/errors.h"
+#include "posing/calibrate.h"
+#include "posing/pose.h"
+#include "samples/sample_hand.h"
+#include "tests/temp_dir.h"
+
+namespace glovebake {
+namespace {
+
+// Pivots as the exporter falls back to for the root: the reference-marker centroid per segment.
+// (Farther from the joints than estimate_pivots_mm's, so the translation channels move more.)
+std::vector<Eigen::Vector3d> centroid_pivots(const HandRig& rig) {
+  std::vector<Eigen::Vector3d> pivots;
+  for (const Segment& segment : rig.segments) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int m : segment.markers) sum += rig.reference_mm[std::size_t(m)];
+    pivots.push_back(sum / double(segment.markers.size()));
+  }
+  return pivots;
+}
+
+struct Sample {
+  SampleHand hand;
+  HandModel model;
+  PoseTrack track;  // fist_to_open at 120 Hz
+  Sample() : hand(), model(calibrate(hand.rig(), examples(hand))) {
+    track = pose_take(model.rig, model.completion, hand.fist_to_open().glove, SampleHand::kTakeRateHz);
+  }
+  static std::vector<PostureExample> examples(const SampleHand& hand) {
+    std::vector<PostureExample> out;
+    for (const SampleExample& e : hand.examples()) out.push_back(e.example);
+    return out;
+  }
+};
+
+const Sample& sample() {
+  static const Sample s;
+  return s;
+}
+
+// An independent reconstruction (4x4 matrices, Eigen's slerp, its own key lookup) of the
+// reduced animation: the max distance over every frame of every given point per segment.
+double independent_error(const PoseTrack& track, const HandRig& rig, const std::vector<Eigen::Vector3d>& pivots,
+                         const std::vector<KeySelection>& selection,
+                         const std::vector<std::vector<Eigen::Vector3d>>& points) {
+  const std::size_t n = track.frame_count(), segments = rig.segments.size();
+  const auto world = [&](std::size_t k, std::size_t s) {
+    Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+    m.linear() = track.at(k, s).rotation.toRotationMatrix();
+    m.translation() = track.at(k, s).translation_mm;
+    return m * Eigen::Translation3d(pivots[s]);
+  };
+  // Full local TRS per frame, rotation signs continuous.
+  std::vector<std::vector<Eigen::Quaterniond>> q(segments);
+  std::vector<std::vector<Eigen::Vector3d>> t(segments);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t s = 0; s < segments; ++s) {
+      const int p = rig.segments[s].parent;
+      const Eigen::Isometry3d local = p < 0 ? world(k, s) : world(k, std::size_t(p)).inverse() * world(k, s);
+      Eigen::Quaterniond r(local.rotation());
+      if (k > 0 && r.dot(q[s].back()) < 0) r.coeffs() *= -1;
+      q[s].push_back(r);
+      t[s].push_back(local.translation());
+    }
+  }
+  const auto bracket = [](const std::vector<std::uint32_t>& keys, std::size_t k, double& u) {
+    std::size_t i = 0;
+    while (i + 1 < keys.size() && keys[i + 1] <= k) ++i;
+    if (i + 1 == keys.size() || k <= keys[i]) {
+      u = 0;
+      return std::pair<std::size_t, std::size_t>{keys[i], keys[i]};
+    }
+    u = double(k - keys[i]) / double(keys[i + 1] - keys[i]);
+    return std::pair<std::size_t, std::size_t>{keys[i], keys[i + 1]};
+  };
+  double worst = 0;
+  std::vector<Eigen::Isometry3d> reduced(segments);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t s = 0; s < segments; ++s) {
+      double u = 0;
+      const auto [ra, rb] = bracket(selection[s].rotation_frames, k, u);
+      const Eigen::Quaterniond r = q[s][ra].slerp(u, q[s][rb]);
+      const auto [ta, tb] = bracket(selection[s].translation_frames, k, u);
+      const Eigen::Vector3d tr = (1 - u) * t[s][ta] + u * t[s][tb];
+      Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+      local.linear() = r.toRotationMatrix();
+      local.translation() = tr;
+      const int p = rig.segments[s].parent;
+      reduced[s] = p < 0 ? local : reduced[std::size_t(p)] * local;
+      const Eigen::Isometry3d full = world(k, s);
+      for (const Eigen::Vector3d& x : points[s]) {
+        worst = std::max(worst, (reduced[s] * (x - pivots[s]) - full * (x - pivots[s])).norm());
+      }
+    }
+  }
+  return worst;
+}
+
+std::vector<std::vector<Eigen::Vector3d>> marker_points(const HandRig& rig) {
+  std::vector<std::vector<Eigen::Vector3d>> points(rig.segments.size());
+  for (std::size_t s = 0; s < rig.segments.size(); ++s) {
+    for (int m : rig.segments[s].markers) points[s].push_back(rig.reference_mm[std::size_t(m)]);
+  }
+  return points;
+}
+
+void expect_well_formed(const KeyReduction& r, std::size_t frames) {
+  std::size_t total = 0;
+  for (const KeySelection& s : r.segments) {
+    for (const auto* keys : {&s.rotation_frames, &s.translation_frames}) {
+      ASSERT_FALSE(keys->empty());
+      total += keys->size();
+      if (keys->size() == 1) {
+        EXPECT_EQ(keys->front(), 0u);
+        continue;
+      }
+      EXPECT_EQ(keys->front(), 0u);
+      EXPECT_EQ(keys->back(), frames - 1);
+      for (std::size_t i = 1; i < keys->size(); ++i) EXPECT_LT((*keys)[i - 1], (*keys)[i]);
+    }
+  }
+  EXPECT_EQ(total, r.keys_after);
+}
+
+// The raw take is 8-bit glove counts with noise: the bound follows every quantisation step of
+// the unreduced animation, so the raw take reduces less than a smoothed one (next test).
+TEST(ReduceKeys, RawFistToOpenAtHalfMillimetreStaysWithinTheBound) {
+  const Sample& s = sample();
+  const HandRig& rig = s.model.rig;
+  const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
+  const double tolerance_mm = 0.5;
+  const KeyReduction r = reduce_keys(s.track, rig, pivots, tolerance_mm);
+  expect_well_formed(r, s.track.frame_count());
+  ASSERT_EQ(s.track.frame_count(), 480u);  // 4 s at 120 Hz
+  EXPECT_GE(r.keys_before, 30u * 480u);  // almost every channel moves
+  EXPECT_GE(r.keys_before, 3 * r.keys_after) << r.keys_before << " -> " << r.keys_after;
+  EXPECT_LE(r.max_error_mm, tolerance_mm);
+  const ReductionError check = evaluate_reduction(s.track, rig, pivots, r.segments);
+  EXPECT_EQ(check.max_error_mm, r.max_error_mm);
+  EXPECT_LE(independent_error(s.track, rig, pivots, r.segments, marker_points(rig)), tolerance_mm + 1e-9);
+  // The root (forearm) does not move: one key each.
+  EXPECT_EQ(r.segments[0].rotation_frames.size(), 1u);
+  EXPECT_EQ(r.segments[0].translation_frames.size(), 1u);
+  std::cout << "fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after << " keys ("
+            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm << " mm, "
+            << r.refinement_passes << " refinement passes\n";
+}
+
+TEST(ReduceKeys, MeshBoxCornersBoundEveryMeshVertex) {
+  const Sample& s = sample();
+  const HandRig& rig = s.model.rig;
+  const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
+  const double tolerance_mm = 0.5;
+  const std::vector<TriangleMesh>& meshes = s.hand.meshes();
+  const KeyReduction with_meshes = reduce_keys(s.track, rig, pivots, tolerance_mm, meshes);
+  const KeyReduction markers_only = reduce_keys(s.track, rig, pivots, tolerance_mm);
+  expect_well_formed(with_meshes, s.track.frame_count());
+  EXPECT_LE(with_meshes.max_error_mm, tolerance_mm);
+  // Every vertex, checked independently; markers alone do not bound the (larger) meshes.
+  std::vector<std::vector<Eigen::Vector3d>> vertices(rig.segments.size());
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    for (const Eigen::Vector3f& v : meshes[n].positions_mm) vertices[n].push_back(v.cast<double>());
+  }
+  EXPECT_LE(independent_error(s.track, rig, pivots, with_meshes.segments, vertices), tolerance_mm + 1e-9);
+  EXPECT_GT(evaluate_reduction(s.track, rig, pivots, markers_only.segments, meshes).max_error_mm,
+            markers_only.max_error_mm);
+  EXPECT_GE(with_meshes.keys_after, markers_only.keys_after);
+}
+
+TEST(ReduceKeys, TighterToleranceKeepsMoreKeysAndZeroKeepsEveryFrame) {
+  const Sample& s = sample();
+  const HandRig& rig = s.model.rig;
+  const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
+  const KeyReduction coarse = reduce_keys(s.track, rig, pivots, 2.0);
+  const KeyReduction fine = reduce_keys(s.track, rig, pivots, 0.05);
+  EXPECT_LE(coarse.max_error_mm, 2.0);
+  EXPECT_LE(fine.max_error_mm, 0.05);
+  EXPECT_LT(coarse.keys_after, fine.keys_after);
+  const KeyReduction all = reduce_keys(s.track, rig, pivots, 0.0);
+  expect_well_formed(all, s.track.frame_count());
+  EXPECT_EQ(all.keys_after, all.keys_before);
+  EXPECT_LT(all.max_error_mm, 1e-9);
+}
+
+TEST(ReduceKeys, EvaluateReductionSeesADroppedKey) {
+  // The check can fail: first and last frame only is far off for fist -> open.
+  const Sample& s = sample();
+  const HandRig& rig = s.model.rig;
+  const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
+  const std::uint32_t last = std::uint32_t(s.track.frame_count() - 1);
+  std::vector<KeySelection> ends(rig.segments.size(), KeySelection{{0, last}, {0, last}});
+  const ReductionError e = evaluate_reduction(s.track, rig, pivots, ends);
+  EXPECT_GT(e.max_error_mm, 5.0);
+  EXPECT_GT(e.frame, 0u);
+  EXPECT_LT(e.frame, last);
+  EXPECT_NEAR(e.max_error_mm, independent_error(s.track, rig, pivots, ends, marker_points(rig)), 1e-9);
+}
+
+// A two-segment rig: root at rest, a child turning about the z axis through its pivot.
+HandRig hinge_rig() {
+  HandRig rig;
+  rig.sensors = {"s"};
+  rig.marker_names = {"r1", "r2", "r3", "c1", "c2", "c3"};
+  rig.reference_mm = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 20, 0}, {0, 60, 0}, {10, 40, 0}};
+  rig.segments = {{"root", -1, {0, 1, 2}, -1, ""}, {"child", 0, {3, 4, 5}, 0, ""}};
+  return rig;
+}
+
+PoseTrack hinge_track(double total_angle_rad, std::size_t frames, const Eigen::Vector3d& pivot) {
+  PoseTrack track;
+  track.name = "hinge";
+  track.fps = 100;
+  track.segment_count = 2;
+  for (std::size_t k = 0; k < frames; ++k) {
+    track.motions.push_back({});
+    const double angle = total_angle_rad * double(k) / double(frames - 1);
+    RigidMotion m;
+    m.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
+    m.translation_mm = pivot - m.rotation * pivot;  // turns about the pivot
+    track.motions.push_back(m);
+  }
+  return track;
+}
+
+TEST(ReduceKeys, UniformTurnAboutThePivotNeedsOnlyItsEnds) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  const PoseTrack track = hinge_track(std::numbers::pi / 2, 101, pivots[1]);
+  const KeyReduction r = reduce_keys(track, rig, pivots, 0.01);
+  EXPECT_EQ(r.keys_before, 1u + 1u + 101u + 1u);  // only the child's rotation moves
+  EXPECT_EQ(r.segments[1].rotation_frames, (std::vector<std::uint32_t>{0, 100}));  // slerp is exact
+  EXPECT_EQ(r.segments[1].translation_frames, (std::vector<std::uint32_t>{0}));
+  EXPECT_EQ(r.segments[0].rotation_frames, (std::vector<std::uint32_t>{0}));
+  EXPECT_EQ(r.keys_after, 5u);
+  EXPECT_LT(r.max_error_mm, 1e-9);
+}
+
+TEST(ReduceKeys, TurnsBeyondHalfARevolutionKeepKeysLessThanHalfATurnApart) {
+  // 300° in one go: slerp between the ends would take the short way (−60°). Kept neighbours
+  // stay less than 180° apart, so shortest-arc and plain slerp agree on every interval.
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  const PoseTrack track = hinge_track(300.0 * std::numbers::pi / 180.0, 121, pivots[1]);
+  const KeyReduction r = reduce_keys(track, rig, pivots, 1.0);
+  const auto& keys = r.segments[1].rotation_frames;
+  ASSERT_GE(keys.size(), 3u);
+  for (std::size_t i = 1; i < keys.size(); ++i) {
+    EXPECT_LE(double(keys[i] - keys[i - 1]) * 300.0 / 120.0, 180.0) << i;  // degrees apart
+  }
+  EXPECT_LE(r.max_error_mm, 1.0);
+  const double exact = independent_error(track, rig, pivots, r.segments, marker_points(rig));
+  EXPECT_NEAR(exact, r.max_error_mm, 1e-9);
+}
+
+TEST(ReduceKeys, OffPivotTurnMovesTheTranslationChannel) {
+  // The child turns about (0, 20) but its node origin is at (0, 40): its local translation
+  // follows a circle, which lerp approximates; the bound still holds.
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 40, 0}};
+  const PoseTrack track = hinge_track(std::numbers::pi / 2, 101, Eigen::Vector3d(0, 20, 0));
+  const KeyReduction r = reduce_keys(track, rig, pivots, 0.1);
+  EXPECT_GT(r.segments[1].translation_frames.size(), 2u);
+  EXPECT_LE(r.max_error_mm, 0.1);
+  EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)), 0.1 + 1e-9);
+}
+
+TEST(ReduceKeys, SingleFrameAndEmptyTracks) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  const KeyReduction one = reduce_keys(hinge_track(1.0, 2, pivots[1]), rig, pivots, 0.5);
+  EXPECT_LE(one.max_error_mm, 0.5);
+  PoseTrack empty;
+  empty.segment_count = 2;
+  const KeyReduction none = reduce_keys(empty, rig, pivots, 0.5);
+  EXPECT_EQ(none.keys_after, 0u);
+  EXPECT_EQ(none.segments.size(), 2u);
+}
+
+TEST(ReduceKeys, NonFiniteOrNonUnitMotionIsAnInputError) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  PoseTrack track = hinge_track(1.0, 10, pivots[1]);
+  track.motions[2 * 7 + 1].translation_mm.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 7", "child", "not finite");
+  track = hinge_track(1.0, 10, pivots[1]);
+  track.motions[2 * 3].rotation.coeffs() *= 1.01;
+  EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 3", "root", "unit quaternion");
+}
+
+
+// What `bake --smooth 4,0.01 --tolerance-mm 0.5` does to the take: a light One Euro filter
+// (4 Hz at rest) before posing, then the reduction. The target: >= 5x fewer keys.
+TEST(ReduceKeys, SmoothedFistToOpenAtHalfMillimetreHasFiveTimesFewerKeysWithinTheBound) {
+  const Sample& s = sample();
+  const HandRig& rig = s.model.rig;
+  const GloveTake glove = smooth(s.hand.fist_to_open().glove, SampleHand::kTakeRateHz, {4.0, 0.01, 1.0});
+  const PoseTrack track = pose_take(rig, s.model.completion, glove, SampleHand::kTakeRateHz);
+  const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
+  const double tolerance_mm = 0.5;
+  const KeyReduction r = reduce_keys(track, rig, pivots, tolerance_mm);
+  expect_well_formed(r, track.frame_count());
+  EXPECT_GE(r.keys_before, 30u * 480u);
+  EXPECT_GE(r.keys_before, 5 * r.keys_after) << r.keys_before << " -> " << r.keys_after;
+  EXPECT_LE(r.max_error_mm, tolerance_mm);
+  EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)), tolerance_mm + 1e-9);
+  std::cout << "smoothed fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after << " keys ("
+            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm << " mm\n";
+}
+
+}  // namespace
+}  // namespace glovebake
