@@ -13,11 +13,12 @@ namespace glovebake {
 namespace {
 
 // Without repair, the checks it would have made on times and holes still apply.
-void check_no_dropouts(const GloveTake& take) {
+void check_no_dropouts(const GloveTake& take, const std::optional<TimeWindow>& trim) {
   for (std::size_t s = 0; s < take.sensor_count(); ++s) {
     const auto column = take.channel(s);
     for (std::size_t f = 0; f < column.size(); ++f) {
-      if (std::isnan(column[f])) {
+      const bool kept = !trim || (take.times_s[f] >= trim->t0_s && take.times_s[f] <= trim->t1_s);
+      if (kept && std::isnan(column[f])) {
         std::ostringstream what;
         what << "dropout (empty or NaN) at " << take.times_s[f] << " s; repair is off (--no-repair), so it cannot be filled";
         throw InputError(take.name, "frame " + std::to_string(f) + ", sensor '" + take.sensors[s] + "'", what.str());
@@ -26,10 +27,13 @@ void check_no_dropouts(const GloveTake& take) {
   }
 }
 
-void throw_unfilled(const GloveTake& take, const StreamReport& report, const RepairOptions& options) {
+// Only dropouts that reach the trim window are errors: the message's advice is to trim them off.
+void throw_unfilled(const GloveTake& take, const StreamReport& report, const RepairOptions& options,
+                    const std::optional<TimeWindow>& trim) {
   for (const SensorReport& sensor : report.sensors) {
     for (const StreamIssue& issue : sensor.issues) {
       if (issue.kind != StreamIssueKind::dropout) continue;
+      if (trim && (issue.t1_s < trim->t0_s || issue.t0_s > trim->t1_s)) continue;
       const bool at_start = issue.first_frame == 0;
       const bool at_end = issue.first_frame + issue.count == take.frame_count();
       std::ostringstream what;
@@ -53,7 +57,7 @@ ProcessedTake process_take(GloveTake take, const StreamOptions& options, std::sp
   ProcessedTake out;
   if (options.repair) {
     out.report = repair(take, options.repair_options);
-    if (out.report.has_errors()) throw_unfilled(take, out.report, options.repair_options);
+    if (out.report.has_errors()) throw_unfilled(take, out.report, options.repair_options, options.trim);
   } else {
     out.report.take = take.name;
     for (const std::string& s : take.sensors) out.report.sensors.push_back({s, {}});
@@ -65,7 +69,7 @@ ProcessedTake process_take(GloveTake take, const StreamOptions& options, std::sp
         throw InputError(take.name, "frame " + std::to_string(f), what.str());
       }
     }
-    check_no_dropouts(take);
+    check_no_dropouts(take, options.trim);
   }
   if (options.rezero) {
     assert(rezero_reference.size() == take.sensor_count());

@@ -36,10 +36,11 @@ struct ProcessedTake {
 
 /// repair → re-zero → trim → resample → smooth, in that order: the re-zero window is in the
 /// raw take's time and may lie outside the trimmed part; smoothing needs the uniform rate.
-/// `rezero_reference`: one finite value per take sensor (the glove vector of the posture held
-/// in the re-zero window); only read when options.rezero is set.
+/// `rezero_reference`: one value per take sensor (the glove vector of the posture held in the
+/// re-zero window; NaN leaves that sensor as it is); only read when options.rezero is set.
 /// Throws InputError(take.name, ...) for decreasing or non-finite times, a dropout that repair
-/// cannot fill (naming the sensor and its time range, and how to get past it), a take with
+/// cannot fill (naming the sensor and its time range, and how to get past it) or, without
+/// repair, any dropout — in both cases only inside the trim window, if any — a take with
 /// fewer than two distinct times (no rate; give fps), a trim or re-zero window without frames.
 ProcessedTake process_take(GloveTake take, const StreamOptions& options,
                            std::span<const double> rezero_reference = {});

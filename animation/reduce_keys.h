@@ -15,14 +15,6 @@
 
 namespace glovebake {
 
-/// The kept key frames of one segment (node): ascending frame indices into the track. A channel
-/// with several keys always has the first and the last frame; a channel that the tolerance lets
-/// hold one value has the single key {0} (the value of frame 0, held over the whole take).
-struct KeySelection {
-  std::vector<std::uint32_t> rotation_frames;
-  std::vector<std::uint32_t> translation_frames;
-};
-
 struct KeyReduction {
   std::vector<KeySelection> segments;  // one per rig segment
   /// Keys of the unreduced channels, counted as the exporter writes them today: every frame,

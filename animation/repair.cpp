@@ -84,7 +84,8 @@ void fill_dropouts(const GloveTake& take, std::span<double> column, const Repair
     std::size_t end = f + 1;
     while (end < n && std::isnan(column[end])) ++end;
     const StreamIssue run{StreamIssueKind::dropout, take.times_s[f], take.times_s[end - 1], f, end - f};
-    if (f > 0 && end < n && take.times_s[end] - take.times_s[f - 1] <= options.max_gap_s) {
+    // max_gap_s > 0 first: a hole between repeated time stamps is 0 s long, and 0 fills nothing.
+    if (options.max_gap_s > 0 && f > 0 && end < n && take.times_s[end] - take.times_s[f - 1] <= options.max_gap_s) {
       const double ta = take.times_s[f - 1], tb = take.times_s[end];
       const double a = column[f - 1], b = column[end];
       for (std::size_t g = f; g < end; ++g) {

@@ -25,6 +25,7 @@ std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s, std::span<
   std::vector<double> offsets(take.sensor_count());
   std::vector<double> window;
   for (std::size_t s = 0; s < take.sensor_count(); ++s) {
+    if (std::isnan(reference_phi[s])) continue;  // offsets[s] stays 0
     assert(std::isfinite(reference_phi[s]));
     window.clear();
     for (double v : take.channel(s).subspan(begin, count)) {

@@ -2,6 +2,8 @@
 add_executable(glovebake
   args.cpp
   bake.cpp
+  bake_job.cpp
+  batch.cpp
   calibrate.cpp
   capture.cpp
   common.cpp

@@ -2,6 +2,8 @@
 // The glovebake commands. Each reads its arguments, calls the libraries and prints; main maps
 // exceptions to exit codes.
 
+#include <string>
+
 #include "cli/args.h"
 
 namespace glovebake::cli {
@@ -9,7 +11,7 @@ namespace glovebake::cli {
 struct Command {
   const char* name;
   const char* summary;  // one line for `glovebake --help`
-  const char* usage;    // full text for `glovebake NAME --help`
+  std::string usage;   // full text for `glovebake NAME --help`
   int (*run)(Args& args);
 };
 
@@ -24,5 +26,6 @@ extern const Command kSampleCommand;
 extern const Command kDemoCommand;
 extern const Command kDevicesCommand;
 extern const Command kCaptureCommand;
+extern const Command kBatchCommand;
 
 }  // namespace glovebake::cli

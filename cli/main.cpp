@@ -31,6 +31,7 @@ const Command* const kCommands[] = {
     &kDemoCommand,
     &kDevicesCommand,
     &kCaptureCommand,
+    &kBatchCommand,
 };
 
 void print_overview(std::ostream& out) {

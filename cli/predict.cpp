@@ -2,8 +2,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cli/bake_job.h"
 #include "cli/commands.h"
-#include "cli/common.h"
 #include "core/errors.h"
 #include "importers/model_file.h"
 #include "importers/write_markers.h"
@@ -14,26 +14,21 @@ namespace {
 
 int run_predict(Args& args) {
   auto out = args.option("--output", "-o");
-  auto method = args.option("--method");
+  const BakeSettings settings = read_stream_settings(args);
   auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
 
-  HandModel model = read_model(files[0]);
-  if (method) {
-    model.method = parse_method_option(method, model.method);
-    model.completion = build_completion_model(model.rig, model.tables, model.method);
-  }
-  GloveTake take = read_take_for(model, files[1]);
-  // pose_take names the take in its errors: use the file path so the user can find it.
-  take.name = files[1];
-  const PoseTrack track = pose_take(model.rig, model.completion, take, 1.0);
+  const HandModel model = model_for(read_model(files[0]), settings);
+  const PreparedTake prepared = prepare_take(model, files[1], settings);
+  const GloveTake& take = prepared.take.uniform;
+  const PoseTrack track = pose_take(model.rig, model.completion, take, prepared.take.fps);
 
   MarkerData markers;
   markers.labels = model.rig.marker_names;
   markers.times_s = take.times_s;
-  if (take.frame_count() > 1) markers.rate_hz = double(take.frame_count() - 1) / (take.times_s.back() - take.times_s.front());
+  markers.rate_hz = prepared.take.fps;
   markers.positions_mm.reserve(take.frame_count() * markers.labels.size());
   std::vector<RigidMotion> world(model.rig.segments.size());
   for (std::size_t f = 0; f < track.frame_count(); ++f) {
@@ -42,12 +37,11 @@ int run_predict(Args& args) {
     markers.positions_mm.insert(markers.positions_mm.end(), posed.begin(), posed.end());
   }
   write_markers(*out, markers);
-  const std::size_t outside = count_out_of_range(model, take);
-  std::cout << "wrote " << *out << ": " << track.frame_count() << " frames, " << markers.labels.size()
-            << " markers (mm, root at the reference pose), method " << method_name(model.method) << "\n";
-  if (outside) {
-    std::cout << "warning: " << outside << " frames have sensor values outside the examples' range (extrapolated)\n";
-  }
+  std::cout << "wrote " << *out << ": " << track.frame_count() << " frames at " << prepared.take.fps << " Hz, "
+            << markers.labels.size() << " markers (mm, root at the reference pose), method "
+            << method_name(model.method) << "\n";
+  for (const auto& n : prepared.notes) std::cout << "note: " << n << "\n";
+  for (const auto& w : prepared.warnings) std::cout << "warning: " << w << "\n";
   return 0;
 }
 
@@ -55,9 +49,11 @@ int run_predict(Args& args) {
 
 const Command kPredictCommand = {
     "predict", "predict marker positions for every frame of a glove take",
-    "usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [--method idw1|idw2|linear]\n\n"
-    "For every glove frame, completes each segment's transform from the model's examples and\n"
-    "moves the reference markers with it (root at the reference pose). Output in millimetres.\n",
+    std::string("usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [options]\n\n"
+                "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
+                "times k / fps from 0), completes each segment's transform from the model's examples\n"
+                "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n") +
+        kStreamOptionsUsage,
     run_predict};
 
 }  // namespace glovebake::cli

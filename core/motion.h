@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,14 @@ struct PoseTrack {
   const RigidMotion& at(std::size_t frame, std::size_t segment) const {
     return motions[frame * segment_count + segment];
   }
+};
+
+/// The kept key frames of one segment (node): ascending frame indices into the track. A channel
+/// with several keys always has the first and the last frame; a channel that the tolerance lets
+/// hold one value has the single key {0} (the value of frame 0, held over the whole take).
+struct KeySelection {
+  std::vector<std::uint32_t> rotation_frames;
+  std::vector<std::uint32_t> translation_frames;
 };
 
 }  // namespace glovebake

@@ -182,7 +182,7 @@ int GltfMotion::find_node(const std::string& name) const {
   return -1;
 }
 
-GltfMotion read_gltf_motion(const std::filesystem::path& path) {
+GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rate_hz) {
   const std::string source = path.string();
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
@@ -311,6 +311,16 @@ GltfMotion read_gltf_motion(const std::filesystem::path& path) {
     std::sort(samples.times_s.begin(), samples.times_s.end());
     samples.times_s.erase(std::unique(samples.times_s.begin(), samples.times_s.end()),
                           samples.times_s.end());
+    if (sample_rate_hz > 0 && !samples.times_s.empty()) {
+      // Every frame k / rate up to the last key (times as the exporter writes them: float).
+      const double end = samples.times_s.back();
+      samples.times_s.clear();
+      for (std::size_t k = 0;; ++k) {
+        const double t = static_cast<float>(static_cast<double>(k) / sample_rate_hz);
+        if (t > end) break;
+        samples.times_s.push_back(t);
+      }
+    }
     for (const tinygltf::AnimationChannel& c : animation.channels) {
       GltfChannel channel;
       channel.node = c.target_node;

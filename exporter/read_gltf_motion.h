@@ -54,7 +54,10 @@ struct GltfMotion {
 /// Reads .glb or .gltf (decoding KHR_draco_mesh_compression). Animated properties follow
 /// their samplers (STEP, LINEAR with quaternion slerp; CUBICSPLINE uses the keyed values and
 /// their Hermite tangents); unanimated ones keep the node's rest TRS / matrix.
+/// `world` is sampled at the union of the animation's key times, or, with sample_rate_hz > 0,
+/// at every float(k / sample_rate_hz) up to its last key (how a reduced file is checked at
+/// every original frame).
 /// Throws InputError when the file cannot be parsed or references data that is not there.
-GltfMotion read_gltf_motion(const std::filesystem::path& path);
+GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rate_hz = 0.0);
 
 }  // namespace glovebake

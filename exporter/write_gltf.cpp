@@ -529,6 +529,21 @@ std::vector<NodeKeys> node_keys(const HandRig& rig, const CheckedTake& take,
   return keys;
 }
 
+// A key selection must fit its take: one entry per segment, each channel ascending frames,
+// one key {0} or the first and the last frame. A violation is the caller's bug.
+void check_selection(const std::vector<KeySelection>& selection, std::size_t segments, std::size_t frames) {
+  if (selection.size() != segments) throw std::invalid_argument("key selection: one entry per segment expected");
+  for (const KeySelection& s : selection) {
+    for (const std::vector<std::uint32_t>* list : {&s.rotation_frames, &s.translation_frames}) {
+      const bool ok = list->size() == 1 ? list->front() == 0
+                      : list->size() > 1 && list->front() == 0 && list->back() == frames - 1 &&
+                            std::is_sorted(list->begin(), list->end()) &&
+                            std::adjacent_find(list->begin(), list->end()) == list->end();
+      if (!ok) throw std::invalid_argument("key selection: a channel's frames are not {0} or 0 .. last ascending");
+    }
+  }
+}
+
 // Checks the finished model's animations the way a validator would; a failure is a bug here.
 void check_animations(const tinygltf::Model& model) {
   // The accessor's floats in place (read with memcpy: the buffer is bytes).
@@ -726,35 +741,44 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   }
 
   // Animations, one per take.
-  for (const CheckedTake& take : checked) {
+  for (std::size_t t = 0; t < checked.size(); ++t) {
+    const CheckedTake& take = checked[t];
     const PoseTrack& track = *take.take;
     const std::size_t frames = track.frame_count();
     if (frames == 0) {
       summary.warnings.push_back(take_source(track) + ": no frames; no animation written");
       continue;
     }
+    const std::vector<KeySelection>* selection =
+        t < options.key_frames.size() && !options.key_frames[t].empty() ? &options.key_frames[t] : nullptr;
+    if (selection != nullptr) check_selection(*selection, segments, frames);
     tinygltf::Animation animation;
     animation.name = track.name;
     std::vector<float> times(frames);
     for (std::size_t f = 0; f < frames; ++f) {
       times[f] = static_cast<float>(static_cast<double>(f) / track.fps);
     }
-    int all_times = -1;
-    int first_time = -1;
-    auto input = [&](bool single) {
-      int& index = single ? first_time : all_times;
-      if (index < 0) {
-        const std::size_t n = single ? 1 : frames;
-        index = writer.add_accessor(writer.add_view(times.data(), n * sizeof(float), 0),
-                                    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, n,
-                                    {times.front()}, {times[n - 1]});
+    // One time accessor per distinct frame list (every frame, frame 0, or a selection's).
+    std::map<std::vector<std::uint32_t>, int> time_accessors;
+    auto input = [&](const std::vector<std::uint32_t>& list) {
+      auto [it, inserted] = time_accessors.try_emplace(list, -1);
+      if (inserted) {
+        std::vector<float> kept(list.size());
+        for (std::size_t i = 0; i < list.size(); ++i) kept[i] = times[list[i]];
+        it->second = writer.add_accessor(writer.add_view(kept.data(), kept.size() * sizeof(float), 0),
+                                         TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, kept.size(),
+                                         {kept.front()}, {kept.back()});
       }
-      return index;
+      return it->second;
     };
-    auto add_channel = [&](int node, const char* path, const std::vector<float>& values,
-                           int type, std::size_t keys) {
+    std::vector<std::uint32_t> every_frame(frames);
+    for (std::size_t f = 0; f < frames; ++f) every_frame[f] = static_cast<std::uint32_t>(f);
+    const std::vector<std::uint32_t> first_frame{0};
+    auto add_channel = [&](int node, const char* path, const std::vector<float>& values, int type,
+                           const std::vector<std::uint32_t>& key_frames) {
+      const std::size_t keys = key_frames.size();
       tinygltf::AnimationSampler sampler;
-      sampler.input = input(keys == 1);
+      sampler.input = input(key_frames);
       sampler.output = writer.add_accessor(
           writer.add_view(values.data(), values.size() * sizeof(float), 0),
           TINYGLTF_COMPONENT_TYPE_FLOAT, type, keys);
@@ -768,6 +792,19 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       ++summary.channels_written;
       summary.keys_written += keys;
     };
+    // The frames of one channel to write: the selection's, else all (one when constant).
+    auto chosen = [&](const std::vector<std::uint32_t>* selected, bool constant) -> const std::vector<std::uint32_t>& {
+      if (selected != nullptr) return *selected;
+      return constant ? first_frame : every_frame;
+    };
+    // values holds `width` floats per frame; keeps those of `list` (in place, in order).
+    auto keep = [](std::vector<float>& values, std::size_t width, const std::vector<std::uint32_t>& list) {
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        std::copy_n(values.begin() + static_cast<std::ptrdiff_t>(width * list[i]), width,
+                    values.begin() + static_cast<std::ptrdiff_t>(width * i));
+      }
+      values.resize(width * list.size());
+    };
 
     std::vector<NodeKeys> keys = node_keys(rig, take, axes_q, pivots_m);
     // Every key of every channel at most, plus alignment: the buffer grows once.
@@ -778,23 +815,23 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       const Eigen::Vector3d rest_t(rest[0], rest[1], rest[2]);
       NodeKeys& k = keys[s];
 
-      const bool t_constant = k.translation_constant;
-      if (t_constant && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+      const std::vector<std::uint32_t>& t_frames =
+          chosen(selection ? &(*selection)[s].translation_frames : nullptr, k.translation_constant);
+      if (t_frames.size() == 1 && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
         ++summary.channels_omitted;
       } else {
-        const std::size_t n = t_constant ? 1 : frames;
-        k.translation.resize(3 * n);
-        add_channel(node, "translation", k.translation, TINYGLTF_TYPE_VEC3, n);
+        keep(k.translation, 3, t_frames);
+        add_channel(node, "translation", k.translation, TINYGLTF_TYPE_VEC3, t_frames);
       }
       std::vector<float>().swap(k.translation);  // in the buffer now
 
-      const bool r_constant = k.rotation_constant;
-      if (r_constant && is_identity(k.first_rotation)) {
+      const std::vector<std::uint32_t>& r_frames =
+          chosen(selection ? &(*selection)[s].rotation_frames : nullptr, k.rotation_constant);
+      if (r_frames.size() == 1 && is_identity(k.first_rotation)) {
         ++summary.channels_omitted;
       } else {
-        const std::size_t n = r_constant ? 1 : frames;
-        k.rotation.resize(4 * n);
-        add_channel(node, "rotation", k.rotation, TINYGLTF_TYPE_VEC4, n);
+        keep(k.rotation, 4, r_frames);
+        add_channel(node, "rotation", k.rotation, TINYGLTF_TYPE_VEC4, r_frames);
       }
       std::vector<float>().swap(k.rotation);
     }
@@ -806,7 +843,7 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       add_channel(0, "translation",
                   {static_cast<float>(rest[0]), static_cast<float>(rest[1]),
                    static_cast<float>(rest[2])},
-                  TINYGLTF_TYPE_VEC3, 1);
+                  TINYGLTF_TYPE_VEC3, first_frame);
       --summary.channels_omitted;
     }
     model.animations.push_back(std::move(animation));

@@ -38,6 +38,11 @@ struct GltfOptions {
   int color_bits = 10;
   int draco_compression_level = 7;  // 0 (fast) .. 10 (small), Draco's encoder speed = 10 - level
 
+  /// Keyframe reduction (animation/reduce_keys): per take, one selection per rig segment of
+  /// the frames to write; empty (or an empty entry for a take) = every frame. A channel whose
+  /// selection is one key holds frame 0's value (omitted when that is the rest value).
+  std::vector<std::vector<KeySelection>> key_frames;
+
   /// Node origins (pivots) in the rig frame, mm, one per segment; empty = estimate_pivots_mm().
   std::vector<Eigen::Vector3d> pivots_mm;
 

@@ -79,12 +79,16 @@ endif()
 glovebake_test(animation_tests
   SOURCES animation/resample_test.cpp
     # stream repair, smoothing, trim / re-zero, keyframe reduction
+    animation/repair_test.cpp
+    animation/smooth_test.cpp
+    animation/trim_rezero_test.cpp
+    animation/process_take_test.cpp
     animation/reduce_keys_test.cpp
   LIBS glovebake::animation glovebake::samples)
 
 # cli: the program end to end
 glovebake_test(cli_tests
-  SOURCES cli/cli_test.cpp cli/bake_test.cpp
+  SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp
   LIBS glovebake::importers glovebake::exporter nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests glovebake)
 target_compile_definitions(cli_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")

@@ -315,9 +315,12 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
   // Another glove's sensor names (same count).
   std::string other = "time";
   for (std::size_t i = 0; i < rig().sensors.size(); ++i) other += ",sensor_" + std::to_string(i);
-  // A dropout of a driving sensor in the 4th sample.
+  // A dropout of the first sensor from the 4th sample on, 40 samples (1/3 s at 120 Hz): longer
+  // than repair fills (0.1 s by default).
   std::vector<std::string> dropout = rows;
-  dropout[3] = dropout[3].substr(0, dropout[3].find(',') + 1) + dropout[3].substr(dropout[3].find(',', dropout[3].find(',') + 1));
+  for (std::size_t r = 3; r < 43; ++r) {
+    dropout[r] = dropout[r].substr(0, dropout[r].find(',') + 1) + dropout[r].substr(dropout[r].find(',', dropout[r].find(',') + 1));
+  }
 
   struct Case {
     std::string file, contents;
@@ -328,7 +331,8 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
       {"back.csv", join(header, back), {"back.csv:line 7, column 'time'", "goes back"}},
       {"empty.csv", header + "\n", {"empty.csv:line 1", "no samples"}},
       {"other_glove.csv", join(other, rows), {"other_glove.csv:header", "missing sensor columns", rig().sensors[0]}},
-      {"dropout.csv", join(header, dropout), {"dropout.csv:frame 3"}},
+      {"dropout.csv", join(header, dropout),
+       {"dropout.csv:frame 3, sensor '" + rig().sensors[0] + "'", "dropout of 40 samples", "--max-gap"}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.file);

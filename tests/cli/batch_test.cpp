@@ -1,0 +1,285 @@
+// `glovebake bake` stream and reduction options, and `glovebake batch`, end to end on the
+// sample hand: a reduced file re-sampled at every original frame stays within its tolerance
+// of the full bake; repairs are reported; batch isolates failures, resumes and reports.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "exporter/read_gltf_motion.h"
+#include "exporter/write_gltf.h"
+#include "importers/model_file.h"
+#include "tests/external_tools.h"
+#include "tests/temp_dir.h"
+
+namespace glovebake {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::have_validator;
+using testing::kExternal;
+using testing::run_command;
+using testing::shell_quoted;
+using testing::TempDir;
+
+struct Invocation {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Invocation glovebake(const std::string& arguments) {
+  Invocation run;
+  run.exit_code = run_command(std::string(GLOVEBAKE_PROGRAM) + " " + arguments, run.output);
+  return run;
+}
+
+// The glove take's lines: header and rows.
+struct Csv {
+  std::string header;
+  std::vector<std::string> rows;
+  std::string text() const {
+    std::string t = header + "\n";
+    for (const std::string& r : rows) t += r + "\n";
+    return t;
+  }
+};
+
+Csv read_csv(const fs::path& path) {
+  std::ifstream in(path);
+  Csv csv;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (csv.header.empty()) {
+      csv.header = line;
+    } else {
+      csv.rows.push_back(line);
+    }
+  }
+  return csv;
+}
+
+// Empties column `column` (0 = time) of a row.
+std::string without_cell(const std::string& row, std::size_t column) {
+  std::size_t begin = 0;
+  for (std::size_t c = 0; c < column; ++c) begin = row.find(',', begin) + 1;
+  const std::size_t end = row.find(',', begin);
+  return row.substr(0, begin) + (end == std::string::npos ? "" : row.substr(end));
+}
+
+class StreamAndBatchTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    ASSERT_EQ(glovebake("sample -o " + shell_quoted(*dir_ / "s")).exit_code, 0);
+    const Invocation calibrate = glovebake("calibrate " + path("s/hand.json") + " " + path("s/examples.json") +
+                                           " -o " + path("model.json"));
+    ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
+  static std::string take() { return path("s/takes/fist_to_open.csv"); }
+
+  static TempDir* dir_;
+};
+TempDir* StreamAndBatchTest::dir_ = nullptr;
+
+Eigen::Vector3d transform(const Eigen::Matrix4d& m, const Eigen::Vector3d& p) {
+  return m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();
+}
+
+TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheTolerance) {
+  TempDir out;
+  const std::string smooth = " --smooth 4,0.01";
+  const Invocation full = glovebake("bake " + path("model.json") + " " + take() + smooth + " -o " + (out / "full.glb").string());
+  ASSERT_EQ(full.exit_code, 0) << full.output;
+  const Invocation reduced = glovebake("bake " + path("model.json") + " " + take() + smooth +
+                                       " --tolerance-mm 0.5 -o " + (out / "reduced.glb").string());
+  ASSERT_EQ(reduced.exit_code, 0) << reduced.output;
+  EXPECT_NE(reduced.output.find(" mm off)"), std::string::npos) << reduced.output;
+
+  const GltfMotion a = read_gltf_motion(out / "full.glb", 120.0);
+  const GltfMotion b = read_gltf_motion(out / "reduced.glb", 120.0);
+  ASSERT_EQ(a.animations.size(), 1u);
+  ASSERT_EQ(b.animations.size(), 1u);
+  ASSERT_EQ(a.animations[0].times_s.size(), 480u);
+  ASSERT_EQ(b.animations[0].times_s, a.animations[0].times_s);  // same frames, every one checked
+
+  std::size_t keys_full = 0, keys_reduced = 0;
+  for (const GltfChannel& c : a.animations[0].channels) keys_full += c.times_s.size();
+  for (const GltfChannel& c : b.animations[0].channels) keys_reduced += c.times_s.size();
+  EXPECT_GE(keys_full, 5 * keys_reduced) << keys_full << " -> " << keys_reduced;
+
+  // Every segment's reference markers and mesh vertices, as each file moves them.
+  const HandModel model = read_model(path("model.json"));
+  const Eigen::Matrix4d c = rig_to_gltf(GltfOptions::UpAxis::z_up);
+  double worst_mm = 0.0;
+  const std::size_t nodes = a.nodes.size();
+  for (std::size_t n = 0; n < model.rig.segments.size(); ++n) {
+    const int node = a.find_node(model.rig.segments[n].name);
+    ASSERT_GE(node, 0);
+    ASSERT_EQ(b.find_node(model.rig.segments[n].name), node);
+    std::vector<Eigen::Vector3d> points;  // glTF rest world, metres
+    for (int m : model.rig.segments[n].markers) points.push_back(transform(c, model.rig.reference_mm[std::size_t(m)]));
+    for (const Eigen::Vector3f& v : a.nodes[std::size_t(node)].positions) {
+      points.push_back(transform(a.nodes[std::size_t(node)].rest_world, v.cast<double>()));
+    }
+    const Eigen::Matrix4d rest_inverse = a.nodes[std::size_t(node)].rest_world.inverse();
+    for (std::size_t k = 0; k < 480; ++k) {
+      const Eigen::Matrix4d ma = a.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
+      const Eigen::Matrix4d mb = b.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
+      for (const Eigen::Vector3d& p : points) worst_mm = std::max(worst_mm, 1000.0 * (transform(ma, p) - transform(mb, p)).norm());
+    }
+  }
+  EXPECT_LE(worst_mm, 0.5 + 2e-3);  // the bound, plus float storage of the keys
+  EXPECT_GT(worst_mm, 0.05);        // and the reduction did use it
+  std::cout << "reduced fist_to_open: " << keys_full << " -> " << keys_reduced << " keys, max " << worst_mm << " mm\n";
+
+  if (have_validator()) {
+    std::string report;
+    EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(out / "reduced.glb"), report), 0)
+        << report;
+    EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
+  }
+  REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
+}
+
+TEST_F(StreamAndBatchTest, ShortDropoutIsFilledAndNotedLongOneIsAnErrorUnlessTrimmedOff) {
+  TempDir out;
+  Csv csv = read_csv(take());
+  const std::string first_sensor = csv.header.substr(csv.header.find(',') + 1, csv.header.find(',', 5) - csv.header.find(',') - 1);
+  csv.rows[10] = without_cell(csv.rows[10], 1);  // one sample: filled
+  const fs::path one = out.write("one.csv", csv.text());
+  const Invocation filled = glovebake("bake " + path("model.json") + " " + one.string() + " -o " + (out / "one.glb").string());
+  EXPECT_EQ(filled.exit_code, 0) << filled.output;
+  EXPECT_NE(filled.output.find("note: one: sensor '" + first_sensor + "': dropout (filled) ×1 (1 sample) at"),
+            std::string::npos)
+      << filled.output;
+  // Without repair the same hole is an error that names file, frame and sensor.
+  const Invocation raw = glovebake("bake " + path("model.json") + " " + one.string() + " --no-repair -o " +
+                                   (out / "raw.glb").string());
+  EXPECT_EQ(raw.exit_code, 3) << raw.output;
+  EXPECT_NE(raw.output.find("one.csv:frame 10, sensor '" + first_sensor + "'"), std::string::npos) << raw.output;
+  EXPECT_FALSE(fs::exists(out / "raw.glb"));
+
+  // A hole at the start (frames 0..59, 0.5 s): an error ...
+  for (std::size_t r = 0; r < 60; ++r) csv.rows[r] = without_cell(csv.rows[r], 1);
+  const fs::path start = out.write("start.csv", csv.text());
+  const Invocation hole = glovebake("bake " + path("model.json") + " " + start.string() + " -o " + (out / "start.glb").string());
+  EXPECT_EQ(hole.exit_code, 3) << hole.output;
+  EXPECT_NE(hole.output.find("start.csv:frame 0, sensor '" + first_sensor + "'"), std::string::npos) << hole.output;
+  EXPECT_NE(hole.output.find("--trim"), std::string::npos) << hole.output;
+  EXPECT_FALSE(fs::exists(out / "start.glb"));
+  // ... that --trim cuts off: 1 .. 3.5 s at 120 Hz is 301 frames.
+  const Invocation trimmed = glovebake("bake " + path("model.json") + " " + start.string() + " --trim 1:3.5 -o " +
+                                       (out / "start.glb").string());
+  EXPECT_EQ(trimmed.exit_code, 0) << trimmed.output;
+  EXPECT_NE(trimmed.output.find("1 take, 301 frames"), std::string::npos) << trimmed.output;
+}
+
+TEST_F(StreamAndBatchTest, RezeroAndSmoothAreReportedAndBadValuesAreUsageErrors) {
+  TempDir out;
+  const Invocation rezero = glovebake("bake " + path("model.json") + " " + take() +
+                                      " --rezero 3.5:4 --rezero-example flat_hand -o " + (out / "r.glb").string());
+  EXPECT_EQ(rezero.exit_code, 0) << rezero.output;
+  EXPECT_NE(rezero.output.find("re-zeroed to example 'flat_hand'"), std::string::npos) << rezero.output;
+  for (const char* bad : {"--smooth 0,1", "--smooth 1", "--trim 3:1", "--rezero 1:0", "--tolerance-mm 0",
+                                 "--rezero-example flat_hand", "--adc 5:1", "--fps -1", "--method nope"}) {
+    SCOPED_TRACE(bad);
+    const Invocation r = glovebake("bake " + path("model.json") + " " + take() + " " + std::string(bad) + " -o " + (out / "x.glb").string());
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_FALSE(fs::exists(out / "x.glb"));
+  }
+  const Invocation unknown = glovebake("bake " + path("model.json") + " " + take() +
+                                       " --rezero 3.5:4 --rezero-example nope -o " + (out / "x.glb").string());
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("no example 'nope'"), std::string::npos) << unknown.output;
+}
+
+nlohmann::json read_report(const fs::path& dir) {
+  std::ifstream in(dir / "batch-report.json");
+  return nlohmann::json::parse(in);
+}
+
+const nlohmann::json& entry(const nlohmann::json& report, const std::string& stem) {
+  for (const nlohmann::json& e : report.at("takes")) {
+    if (fs::path(e.at("take").get<std::string>()).stem() == stem) return e;
+  }
+  static const nlohmann::json none;
+  ADD_FAILURE() << "no entry for " << stem << " in " << report.dump(1);
+  return none;
+}
+
+TEST_F(StreamAndBatchTest, BatchIsolatesFailuresResumesAndReports) {
+  TempDir out;
+  const std::string text = testing::read_text(take());
+  out.write("takes/a.csv", text);
+  out.write("takes/b.csv", text);
+  out.write("takes/c.csv", text);
+  out.write("takes/broken.csv", "time,nothing\n0,1\n");
+  out.write("takes/notes.txt", "not a take");
+  const std::string batch = "batch " + path("model.json") + " " + (out / "takes").string() + " -o " +
+                            (out / "baked").string() + " -j 2 --tolerance-mm 0.5";
+
+  const Invocation first = glovebake(batch);
+  EXPECT_EQ(first.exit_code, 3) << first.output;  // one failed
+  EXPECT_NE(first.output.find("batch: 4 takes, 4 to bake, 0 up to date, 2 workers"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("batch: FAILED " + (out / "takes/broken.csv").string() + ": "), std::string::npos)
+      << first.output;
+  EXPECT_NE(first.output.find("batch: 3 baked, 0 up to date, 1 failed"), std::string::npos) << first.output;
+  for (const char* stem : {"a", "b", "c"}) EXPECT_TRUE(fs::exists(out / "baked" / (std::string(stem) + ".glb"))) << stem;
+  EXPECT_FALSE(fs::exists(out / "baked/broken.glb"));
+  nlohmann::json report = read_report(out / "baked");
+  EXPECT_EQ(report.at("format"), "glovebake-batch-report/1");
+  EXPECT_EQ(report.at("settings"), "--tolerance-mm 0.5");
+  EXPECT_EQ(report.at("takes").size(), 4u);
+  EXPECT_EQ(entry(report, "a").at("status"), "ok");
+  EXPECT_EQ(entry(report, "a").at("frames"), 480);
+  EXPECT_LT(entry(report, "a").at("keys").get<int>(), entry(report, "a").at("keys_full").get<int>());
+  EXPECT_EQ(entry(report, "a").at("bytes").get<std::uintmax_t>(), fs::file_size(out / "baked/a.glb"));
+  EXPECT_EQ(entry(report, "broken").at("status"), "failed");
+  EXPECT_NE(entry(report, "broken").at("error").get<std::string>().find("broken.csv:header"), std::string::npos);
+
+  // Run again: only the failed take is tried; the outputs are not rewritten.
+  const auto a_time = fs::last_write_time(out / "baked/a.glb");
+  const Invocation second = glovebake(batch);
+  EXPECT_EQ(second.exit_code, 3) << second.output;
+  EXPECT_NE(second.output.find("batch: 4 takes, 1 to bake, 3 up to date"), std::string::npos) << second.output;
+  EXPECT_EQ(fs::last_write_time(out / "baked/a.glb"), a_time);
+  report = read_report(out / "baked");
+  EXPECT_EQ(entry(report, "a").at("status"), "up to date");
+  EXPECT_EQ(entry(report, "a").at("frames"), 480);  // carried over
+
+  // The broken take fixed and one take edited (newer than its output): those two are baked.
+  fs::remove(out / "takes/broken.csv");
+  out.write("takes/b.csv", text);
+  fs::last_write_time(out / "takes/b.csv", fs::last_write_time(out / "baked/b.glb") + std::chrono::seconds(2));
+  const Invocation third = glovebake(batch);
+  EXPECT_EQ(third.exit_code, 0) << third.output;
+  EXPECT_NE(third.output.find("batch: 3 takes, 1 to bake, 2 up to date"), std::string::npos) << third.output;
+  EXPECT_NE(third.output.find("batch: ok " + (out / "takes/b.csv").string()), std::string::npos) << third.output;
+
+  // Other options: nothing is up to date.
+  const Invocation other = glovebake("batch " + path("model.json") + " '" + (out / "takes").string() + "/[ab].csv' -o " +
+                                     (out / "baked").string() + " -j 1");
+  EXPECT_EQ(other.exit_code, 0) << other.output;
+  EXPECT_NE(other.output.find("batch: 2 takes, 2 to bake, 0 up to date, 1 worker"), std::string::npos) << other.output;
+
+  // Nothing to bake is an input error.
+  const Invocation none = glovebake("batch " + path("model.json") + " '" + (out / "takes").string() + "/*.nope' -o " +
+                                    (out / "baked").string());
+  EXPECT_EQ(none.exit_code, 3) << none.output;
+  EXPECT_NE(none.output.find("names no take"), std::string::npos) << none.output;
+}
+
+}  // namespace
+}  // namespace glovebake
