@@ -1,5 +1,8 @@
 // glovebake: bake data-glove takes into glTF animation of a measured hand.
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -76,11 +79,35 @@ int run(std::span<char*> argv) {
   }
 }
 
+// A bake touches hundreds of MB of fresh memory; on a VM each 4 KiB page fault is expensive,
+// and glibc only asks for transparent huge pages when told so at process start (the tunable
+// is read by the dynamic loader). So the program re-executes itself once with
+// glibc.malloc.hugetlb=1 added: 10x fewer page faults, about 2x faster bakes
+// (docs/performance.md). GLOVEBAKE_HUGEPAGES=0 turns it off; if exec fails, run as is.
+void use_huge_pages(char** argv) {
+  const char* setting = std::getenv("GLOVEBAKE_HUGEPAGES");
+  if (setting != nullptr) return;  // "0": off; anything else: this is the re-executed process
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  std::string value = tunables ? std::string(tunables) : std::string();
+  if (value.find("glibc.malloc.hugetlb") != std::string::npos) return;  // the user's own choice
+  value = (value.empty() ? "" : value + ":") + "glibc.malloc.hugetlb=1";
+  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0 || ::setenv("GLOVEBAKE_HUGEPAGES", "1", 1) != 0) return;
+  ::execv("/proc/self/exe", argv);
+  // exec failed (no /proc, say): carry on without; restore what the caller had.
+  if (tunables) {
+    ::setenv("GLIBC_TUNABLES", tunables, 1);
+  } else {
+    ::unsetenv("GLIBC_TUNABLES");
+  }
+  ::unsetenv("GLOVEBAKE_HUGEPAGES");
+}
+
 }  // namespace
 }  // namespace glovebake::cli
 
 int main(int argc, char** argv) {
   using namespace glovebake;
+  glovebake::cli::use_huge_pages(argv);
   try {
     return cli::run(std::span<char*>(argv, static_cast<std::size_t>(argc)));
   } catch (const InputError& e) {
