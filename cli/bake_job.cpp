@@ -155,7 +155,7 @@ const char* const kBakeOptionsUsage =
 
 const char* const kStreamOptionsUsage =
     "  --fps HZ          key rate (default: each take's own median rate; takes are resampled)\n"
-    "  --method M        completion: auto, kinematic, linear, idw1, idw2 (default: the model's)\n"
+    "  --method M        completion: auto, coupled, kinematic, linear, idw1, idw2 (default: the model's)\n"
     "stream stage (docs/animation.md), in this order:\n"
     "  repair            on by default: fills dropouts up to --max-gap S (0.1), removes one-\n"
     "                    sample spikes, reports stuck (--stuck S, 2.0) and saturated sensors\n"

@@ -14,9 +14,12 @@ int run_calibrate(Args& args) {
   auto out = args.option("--output", "-o");
   CalibrateOptions options;
   options.method = parse_method_option(args.option("--method"), CompletionMethod::automatic);
+  // The default: negative examples found and left out (docs/fidelity.md: with auto this halves
+  // the paper's mean and max error on the sample; without rejection the max is not halved).
+  options.reject = RejectMode::automatic;
   if (auto reject = args.option("--reject")) {
-    if (*reject == "auto") options.reject = RejectMode::automatic;
-    else if (*reject != "none") throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
+    if (*reject == "none") options.reject = RejectMode::none;
+    else if (*reject != "auto") throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
   }
   if (auto extrapolation = args.option("--extrapolation")) {
     auto parsed = parse_extrapolation(*extrapolation);
@@ -60,16 +63,17 @@ int run_calibrate(Args& args) {
 const Command kCalibrateCommand = {
     "calibrate", "fit a hand model from the rig and its posture examples",
     "usage: glovebake calibrate HAND.json EXAMPLES.json -o MODEL.json\n"
-    "                           [--method auto|kinematic|idw1|idw2|linear] [--reject none|auto]\n"
+    "                           [--method auto|coupled|kinematic|idw1|idw2|linear] [--reject auto|none]\n"
     "                           [--extrapolation extend|clamp] [--use NAME...] [--exclude NAME...]\n\n"
     "Computes every example's per-segment transform relative to its parent (paper eq. 1-5) and\n"
     "writes a self-contained model: rig, reference markers, example tables (phi, q, t), method,\n"
     "sensor ranges and each example's rigid-fit residual.\n"
-    "  --method   completion method (default auto: per segment the best of the paper's idw1,\n"
-    "             idw2, linear and the fitted-joint kinematic models by leave-one-out error;\n"
-    "             see docs/method.md)\n"
-    "  --reject   auto: detect negative examples per segment (robust fit, leave-one-out error)\n"
-    "             and leave them out of that segment's completion; lists what was rejected and why\n"
+    "  --method   completion method (default auto: per segment the best by leave-one-out error\n"
+    "             of the paper's linear, the fitted-joint kinematic models and the coupled models\n"
+    "             that add the sensors driving no segment, e.g. abduction; see docs/method.md)\n"
+    "  --reject   auto (default): detect negative examples per segment (robust fit, leave-one-out\n"
+    "             error) and leave them out of that segment's completion; lists what was rejected\n"
+    "             and why. none: use every example (the paper's procedure)\n"
     "  --extrapolation  glove values outside the examples' range: extend (default; each method\n"
     "             continues, kinematic along its tangent) or clamp (hold at the range's end)\n"
     "  --use      only these examples (names, space or comma separated)\n"

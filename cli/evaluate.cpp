@@ -1,12 +1,21 @@
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <span>
 
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "core/atomic_file.h"
+#include "core/errors.h"
+#include "exporter/write_plot.h"
 #include "importers/read_hand.h"
 #include "posing/evaluate.h"
 
@@ -38,17 +47,238 @@ void print_table(const HandRig& rig, const std::vector<MethodEvaluation>& result
   }
 }
 
+
+// ---- --plots: the paper's Fig. 12 per segment, and the per-segment errors -----------------
+
+// Okabe-Ito colours (distinguishable with the common colour-vision deficiencies).
+PlotColor method_color(CompletionMethod method) {
+  switch (method) {
+    case CompletionMethod::idw1: return {0.902f, 0.624f, 0.0f};       // orange
+    case CompletionMethod::idw2: return {0.337f, 0.706f, 0.914f};     // sky blue
+    case CompletionMethod::linear: return {0.0f, 0.620f, 0.451f};     // bluish green
+    case CompletionMethod::kinematic: return {0.835f, 0.369f, 0.0f};  // vermillion
+    case CompletionMethod::automatic: return {0.0f, 0.447f, 0.698f};  // blue
+    default: return {0.55f, 0.40f, 0.75f};                            // any later method: violet
+  }
+}
+constexpr PlotColor kExampleColor{0.1f, 0.1f, 0.1f};
+constexpr PlotColor kRejectedColor{0.8f, 0.0f, 0.6f};  // magenta cross
+constexpr PlotColor kOutsideRange{0.95f, 0.95f, 0.95f};
+constexpr int kCurveSamples = 481;
+
+std::string hex(PlotColor c) {
+  char text[8];
+  std::snprintf(text, sizeof text, "#%02x%02x%02x", int(std::lround(c.r * 255)), int(std::lround(c.g * 255)),
+                int(std::lround(c.b * 255)));
+  return text;
+}
+
+// File name part: letters, digits, '-' and '_' kept, anything else '_'.
+std::string file_stem(const std::string& name) {
+  std::string out = name;
+  for (char& c : out) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  }
+  return out.empty() ? "segment" : out;
+}
+
+ordered_json layout_json(const PanelLayout& L) {
+  return {{"left", L.left},   {"top", L.top},     {"right", L.right}, {"bottom", L.bottom},
+          {"x_min", L.x_min}, {"x_max", L.x_max}, {"y_min", L.y_min}, {"y_max", L.y_max}};
+}
+
+struct PlotJob {
+  const HandRig& rig;
+  std::span<const SegmentExamples> tables;  // with calibrate's rejection weights
+  std::span<const CompletionModel> models;  // one per evaluated method
+  std::span<const MethodEvaluation> results;
+  std::string error_title;
+};
+
+// One segment: q0 (large, left) and q1..q3 (small, right) against the driving sensor, a curve
+// per method, the examples as dots, rejected ones (weight 0) as crosses.
+Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
+  const Segment& segment = job.rig.segments[n];
+  const SegmentExamples& table = job.tables[n];
+  const std::string& sensor = job.rig.sensors[segment.sensor];
+  // [lo, hi]: the used examples' range (outside it the curves extrapolate, shaded); the axis
+  // also covers the rejected ones.
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, all_lo = lo, all_hi = hi;
+  Eigen::Vector4d reference = Eigen::Vector4d::Zero();
+  std::size_t rejected = 0;
+  for (const ExampleTransform& e : table.examples) {
+    all_lo = std::min(all_lo, e.phi);
+    all_hi = std::max(all_hi, e.phi);
+    if (e.weight == 0.0) {
+      ++rejected;
+      continue;
+    }
+    lo = std::min(lo, e.phi);
+    hi = std::max(hi, e.phi);
+    reference += e.q.coeffs();
+  }
+  const double span = all_hi > all_lo ? all_hi - all_lo : 1.0;
+  const double x0 = all_lo - 0.08 * span, x1 = all_hi + 0.08 * span;
+
+  Plot plot;
+  plot.width_px = 1200;
+  plot.height_px = 720;
+  plot.title = segment.name + ": completion on " + sensor + "  (" + std::to_string(table.examples.size()) +
+               " examples" + (rejected ? ", " + std::to_string(rejected) + " rejected" : std::string()) + ")";
+  const std::array<std::string, 4> names{"q0 (w)", "q1 (x)", "q2 (y)", "q3 (z)"};
+  for (int c = 0; c < 4; ++c) {
+    PlotPanel panel;
+    if (c == 0) {
+      panel.frame = {0.0, 0.0, 0.64, 1.0};
+      panel.y.label = names[0];
+      panel.x.label = sensor + " (glove value)";
+      panel.legend = PlotLegend::best;
+    } else {
+      panel.frame = {0.655, (c - 1) / 3.0, 1.0, c / 3.0};  // the small panels' margins keep them apart
+      panel.title = names[c];
+      panel.font_px = 12;
+      if (c == 3) panel.x.label = sensor;
+    }
+    panel.x.min = x0;
+    panel.x.max = x1;
+    panel.bands = {{x0, lo, kOutsideRange}, {hi, x1, kOutsideRange}};
+    plot.panels.push_back(panel);
+  }
+
+  // Curves, each sample put in the examples' hemisphere (q and −q are one rotation).
+  for (std::size_t m = 0; m < job.models.size(); ++m) {
+    const CompletionModel& model = job.models[m];
+    const SegmentModel& sm = model.segments[n];
+    std::array<PlotSeries, 4> curves;
+    std::string label(method_name(model.method));
+    if (model.method == CompletionMethod::automatic) label += " (chose " + std::string(method_name(sm.method)) + ")";
+    for (int c = 0; c < 4; ++c) {
+      curves[c].label = c == 0 ? label : "";
+      curves[c].color = method_color(model.method);
+      curves[c].line_width_px = model.method == CompletionMethod::automatic ? 2.8 : 2.2;
+    }
+    for (int i = 0; i < kCurveSamples; ++i) {
+      const double phi = x0 + (x1 - x0) * i / (kCurveSamples - 1);
+      Eigen::Vector4d q = complete_segment(sm, phi).q.coeffs();  // x y z w
+      if (q.dot(reference) < 0) q = -q;
+      const std::array<double, 4> wxyz{q[3], q[0], q[1], q[2]};
+      for (int c = 0; c < 4; ++c) {
+        curves[c].x.push_back(phi);
+        curves[c].y.push_back(wxyz[c]);
+      }
+    }
+    for (int c = 0; c < 4; ++c) plot.panels[c].series.push_back(std::move(curves[c]));
+  }
+
+  // Examples on top: used ones as dots, rejected ones as crosses.
+  ordered_json examples = ordered_json::array();
+  for (int c = 0; c < 4; ++c) {
+    PlotSeries used, dropped;
+    used.label = c == 0 ? "example" : "";
+    used.color = kExampleColor;
+    used.marker = PlotMarker::dot;
+    used.marker_radius_px = c == 0 ? 5.0 : 3.5;
+    dropped.label = c == 0 && rejected ? "rejected example (weight 0)" : "";
+    dropped.color = kRejectedColor;
+    dropped.marker = PlotMarker::cross;
+    dropped.marker_radius_px = c == 0 ? 7.0 : 5.0;
+    for (const ExampleTransform& e : table.examples) {
+      Eigen::Vector4d q = e.q.coeffs();
+      if (q.dot(reference) < 0) q = -q;
+      const std::array<double, 4> wxyz{q[3], q[0], q[1], q[2]};
+      PlotSeries& s = e.weight == 0.0 ? dropped : used;
+      s.x.push_back(e.phi);
+      s.y.push_back(wxyz[c]);
+      if (c == 0) examples.push_back({{"name", e.name}, {"phi", e.phi}, {"q0", wxyz[0]}, {"rejected", e.weight == 0.0}});
+    }
+    plot.panels[c].series.push_back(std::move(used));
+    if (!dropped.x.empty()) plot.panels[c].series.push_back(std::move(dropped));
+  }
+  info["segment"] = segment.name;
+  info["sensor"] = sensor;
+  info["examples"] = examples;
+  info["q0_panel"] = layout_json(plot_layout(plot)[0]);
+  return plot;
+}
+
+Plot error_plot(const PlotJob& job, ordered_json& info) {
+  Plot plot;
+  PlotPanel panel;
+  for (const Segment& s : job.rig.segments) panel.categories.push_back(s.name);
+  for (const MethodEvaluation& r : job.results) {
+    char mean[64];
+    std::snprintf(mean, sizeof mean, " (mean %.2f mm)", r.mean_mm);
+    panel.bars.push_back({std::string(method_name(r.method)) + mean, method_color(r.method), r.segment_mean_mm});
+  }
+  panel.x.label = "mean marker error per segment (mm)";
+  panel.legend = PlotLegend::best;
+  plot.title = job.error_title;
+  plot.width_px = 1000;
+  const int rows = int(job.results.size()) * 8 + 12;
+  plot.height_px = std::max(420, 130 + int(panel.categories.size()) * rows);
+  plot.panels.push_back(std::move(panel));
+  info["categories"] = plot.panels[0].categories;
+  info["panel"] = layout_json(plot_layout(plot)[0]);
+  return plot;
+}
+
+void write_plots(const std::filesystem::path& dir, const PlotJob& job) {
+  ordered_json index = ordered_json::object();
+  ordered_json colours = ordered_json::object();
+  for (const CompletionModel& m : job.models) colours[std::string(method_name(m.method))] = hex(method_color(m.method));
+  colours["example"] = hex(kExampleColor);
+  colours["rejected"] = hex(kRejectedColor);
+  index["colors"] = colours;
+  ordered_json segments = ordered_json::array();
+  std::set<std::string> taken;
+  std::size_t written = 0;
+  for (std::size_t n = 0; n < job.rig.segments.size(); ++n) {
+    if (job.rig.segments[n].sensor < 0) continue;
+    std::string stem = "completion_" + file_stem(job.rig.segments[n].name);
+    for (int k = 2; taken.count(stem); ++k) stem = "completion_" + file_stem(job.rig.segments[n].name) + "_" + std::to_string(k);
+    taken.insert(stem);
+    ordered_json info = ordered_json::object();
+    const Plot plot = completion_plot(job, int(n), info);
+    info["file"] = stem + ".png";
+    write_plot_png(dir / (stem + ".png"), plot);
+    segments.push_back(info);
+    ++written;
+  }
+  index["segments"] = segments;
+  ordered_json errors = ordered_json::object();
+  errors["file"] = "errors.png";
+  const Plot plot = error_plot(job, errors);
+  write_plot_png(dir / "errors.png", plot);
+  index["errors"] = errors;
+  AtomicFile file(dir / "plots.json");
+  file.stream() << index.dump(2) << "\n";
+  file.commit();
+  std::cout << "wrote " << written + 1 << " plots and plots.json to " << dir.string() << "\n";
+}
+
 int run_evaluate(Args& args) {
   auto holdout = args.options("--holdout");
   auto use = args.options("--use");
   auto exclude = args.options("--exclude");
   auto method_names = args.options("--methods");
   auto json_path = args.option("--json");
+  auto plots_dir = args.option("--plots");
+  auto reject = args.option("--reject");
   const bool loo = args.flag("--loo");
   auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected HAND.json EXAMPLES.json");
   if (holdout.empty() == !loo) throw UsageError("give either --holdout NAME... or --loo");
+  RejectMode reject_mode = RejectMode::none;
+  if (reject) {
+    if (!plots_dir) throw UsageError("--reject applies to --plots only");
+    if (*reject == "auto") reject_mode = RejectMode::automatic;
+    else if (*reject != "none") throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
+  }
+  // Before any work: the folder must exist (it is not created, so a typo writes nothing).
+  if (plots_dir && !std::filesystem::is_directory(*plots_dir)) {
+    throw OutputError(*plots_dir, "--plots: no such directory");
+  }
 
   EvaluateOptions options;
   if (!method_names.empty()) {
@@ -95,6 +325,27 @@ int run_evaluate(Args& args) {
     file.stream() << root.dump(2) << "\n";
     file.commit();
   }
+
+  if (plots_dir) {
+    // The curves are the models fitted on all used examples (what calibrate would build), with
+    // calibrate's rejection when asked; the bars are the errors measured above.
+    CalibrateOptions calibrate_options;
+    calibrate_options.method = CompletionMethod::linear;
+    calibrate_options.reject = reject_mode;
+    calibrate_options.registration = options.registration;
+    const HandModel fitted = calibrate(rig, used, calibrate_options);
+    std::vector<CompletionModel> models;
+    for (CompletionMethod method : options.methods) models.push_back(build_completion_model(rig, fitted.tables, method));
+    std::string title;
+    if (loo) {
+      title = "Leave-one-out marker error per segment (" + std::to_string(used.size()) + " examples)";
+    } else {
+      title = "Held-out marker error per segment (";
+      for (std::size_t h = 0; h < held.size(); ++h) title += (h ? ", " : "") + held[h].name;
+      title += "; fit on " + std::to_string(used.size()) + ")";
+    }
+    write_plots(*plots_dir, PlotJob{rig, fitted.tables, models, results, title});
+  }
   return 0;
 }
 
@@ -104,11 +355,17 @@ const Command kEvaluateCommand = {
     "evaluate", "measure completion accuracy on held-out postures (paper Table 1)",
     "usage: glovebake evaluate HAND.json EXAMPLES.json (--holdout NAME... | --loo)\n"
     "                          [--use NAME...] [--exclude NAME...] [--methods idw1,idw2,linear]\n"
-    "                          [--json OUT.json]\n\n"
+    "                          [--json OUT.json] [--plots DIR [--reject none|auto]]\n\n"
     "Fits on the used examples, completes every held-out posture from its glove vector, places\n"
     "the root by registering the root segment's markers, and compares all predicted markers with\n"
     "the measured ones: mean / median / max error in mm per method, and per segment.\n"
-    "  --loo   leave-one-out over the used examples instead of --holdout\n",
+    "  --loo     leave-one-out over the used examples instead of --holdout\n"
+    "  --plots   write PNG plots into the existing folder DIR: per segment its completion curves\n"
+    "            (q0..q3 against the driving sensor, one curve per method, fitted on the used\n"
+    "            examples; the examples as dots) as completion_<segment>.png, the per-segment\n"
+    "            errors as errors.png, and what they show in numbers as plots.json\n"
+    "  --reject  auto: fit the curves without the examples calibrate --reject auto rejects and\n"
+    "            mark them as crosses (the error figures are unchanged)\n",
     run_evaluate};
 
 }  // namespace glovebake::cli

@@ -215,7 +215,7 @@ const Command kPoseCommand = {
     "pose", "write one posed hand (static glTF, or a merged OBJ/PLY mesh)",
     "usage: glovebake pose MODEL.json (--glove V1,...,VN | --frame TAKE.csv:INDEX)\n"
     "                      -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply\n"
-    "                      [--method idw1|idw2|linear] [--rig nodes|skin] [--up z|y] [--draco]\n\n"
+    "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] [--up z|y] [--draco]\n\n"
     "Poses the measured hand for one glove vector (root at the reference pose).\n"
     "  --glove   one value per model sensor, comma separated, in the model's sensor order\n"
     "  --frame   row INDEX (0-based, over the take's samples) of a glove take\n"

@@ -51,9 +51,16 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
                       {"t_mm", vec3(e.t_mm)},
                       {"residual_mm", e.residual_mm}};
       if (e.weight != 1.0) example["weight"] = e.weight;  // rejected (calibrate --reject)
+      if (!table.coupled_sensors.empty()) example["coupled_phi"] = e.coupled_phi;
       examples.push_back(example);
     }
-    tables.push_back({{"segment", rig.segments[n].name}, {"origin_mm", vec3(table.origin_mm)}, {"examples", examples}});
+    json t = {{"segment", rig.segments[n].name}, {"origin_mm", vec3(table.origin_mm)}, {"examples", examples}};
+    if (!table.coupled_sensors.empty()) {  // the coupled models' inputs (beyond the paper)
+      json names = json::array();
+      for (int c : table.coupled_sensors) names.push_back(rig.sensors[std::size_t(c)]);
+      t["coupled_sensors"] = names;
+    }
+    tables.push_back(t);
   }
   json ranges = json::object();
   for (std::size_t s = 0; s < rig.sensors.size() && s < model.sensor_ranges.size(); ++s) {
@@ -142,6 +149,20 @@ HandModel read_model(const std::filesystem::path& path) {
     table.sensor = rig.segments[n].sensor;
     const auto origin = reader.numbers<3>(reader.member(object, pointer, "origin_mm"), pointer + "/origin_mm");
     table.origin_mm = {origin[0], origin[1], origin[2]};
+    if (object.contains("coupled_sensors")) {  // absent in files from before coupled models
+      const json& names = reader.array(object["coupled_sensors"], pointer + "/coupled_sensors");
+      for (std::size_t c = 0; c < names.size(); ++c) {
+        const std::string cp = pointer + "/coupled_sensors/" + std::to_string(c);
+        const std::string name = reader.string(names[c], cp);
+        const int sensor = rig.find_sensor(name);
+        if (sensor < 0) reader.fail(cp, "unknown sensor \"" + name + "\"");
+        if (std::find(table.coupled_sensors.begin(), table.coupled_sensors.end(), sensor) != table.coupled_sensors.end()) {
+          reader.fail(cp, "sensor \"" + name + "\" is listed twice");
+        }
+        if (n == 0 || sensor == table.sensor) reader.fail(cp, "a coupled sensor needs a driven segment and another sensor");
+        table.coupled_sensors.push_back(sensor);
+      }
+    }
     const json& examples = reader.array(reader.member(object, pointer, "examples"), pointer + "/examples");
     if (n > 0 && examples.empty()) reader.fail(pointer + "/examples", "no examples for a driven segment");
     for (std::size_t k = 0; k < examples.size(); ++k) {
@@ -160,6 +181,17 @@ HandModel read_model(const std::filesystem::path& path) {
       if (e.contains("weight")) {
         t.weight = reader.number(e["weight"], ep + "/weight");
         if (!(t.weight >= 0.0 && t.weight <= 1.0)) reader.fail(ep + "/weight", "weight must be in 0..1");
+      }
+      if (!table.coupled_sensors.empty()) {
+        const json& values = reader.array(reader.member(e, ep, "coupled_phi"), ep + "/coupled_phi");
+        if (values.size() != table.coupled_sensors.size()) {
+          reader.fail(ep + "/coupled_phi", "expected one value per coupled sensor");
+        }
+        for (std::size_t c = 0; c < values.size(); ++c) {
+          const double v = reader.number(values[c], ep + "/coupled_phi/" + std::to_string(c));
+          if (!std::isfinite(v)) reader.fail(ep + "/coupled_phi/" + std::to_string(c), "not a finite number");
+          t.coupled_phi.push_back(v);
+        }
       }
       table.examples.push_back(std::move(t));
     }

@@ -7,8 +7,9 @@ add_library(glovebake_posing STATIC
   example_transforms.cpp
   pose.cpp
   register_points.cpp
-  # beyond the paper: kinematic / automatic completion, negative-example detection
+  # beyond the paper: kinematic / coupled / automatic completion, negative-example detection
   detect_negatives.cpp
+  fit_coupled.cpp
   fit_kinematic.cpp
   select_completion.cpp
 )

@@ -1,5 +1,6 @@
 #include "posing/complete.h"
 
+#include "posing/fit_coupled.h"
 #include "posing/fit_kinematic.h"
 #include "posing/select_completion.h"
 
@@ -90,13 +91,15 @@ std::string_view method_name(CompletionMethod method) {
     case CompletionMethod::linear: return "linear";
     case CompletionMethod::kinematic: return "kinematic";
     case CompletionMethod::automatic: return "auto";
+    case CompletionMethod::coupled: return "coupled";
   }
   return "?";
 }
 
 std::optional<CompletionMethod> parse_completion_method(std::string_view text) {
   for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
-                             CompletionMethod::kinematic, CompletionMethod::automatic}) {
+                             CompletionMethod::kinematic, CompletionMethod::automatic,
+                             CompletionMethod::coupled}) {
     if (text == method_name(m)) return m;
   }
   return std::nullopt;
@@ -210,7 +213,29 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
   }
   const bool all_used = std::all_of(table.examples.begin(), table.examples.end(),
                                     [](const ExampleTransform& e) { return e.weight != 0.0; });
-  if (candidate.method == CompletionMethod::kinematic) {
+  if (candidate.method == CompletionMethod::coupled) {
+    model.method = CompletionMethod::coupled;
+    model.parent = parent;
+    model.sensor = table.sensor;
+    model.origin_mm = table.origin_mm;
+    SegmentExamples aligned = table;
+    std::vector<Eigen::Quaterniond> q(aligned.examples.size());
+    std::vector<double> weights(aligned.examples.size());
+    for (std::size_t k = 0; k < aligned.examples.size(); ++k) {
+      q[k] = aligned.examples[k].q;
+      weights[k] = std::max(0.0, aligned.examples[k].weight);
+    }
+    align_hemisphere(q);
+    for (std::size_t k = 0; k < aligned.examples.size(); ++k) aligned.examples[k].q = q[k];
+    int slots[CoupledModel::kMaxInputs];
+    int inputs = 0;
+    for (int s : candidate.coupled_slots) {
+      if (s >= 0) slots[inputs++] = s;
+    }
+    assert(inputs > 0);
+    model.coupled = fit_coupled(aligned, weights, std::span<const int>(slots, std::size_t(inputs)), candidate.variant);
+    model.fallback_q = Eigen::Quaterniond::Identity();
+  } else if (candidate.method == CompletionMethod::kinematic) {
     model.method = CompletionMethod::kinematic;
     model.parent = parent;
     model.sensor = table.sensor;
@@ -251,14 +276,25 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
 SegmentModel build_segment_model(const SegmentExamples& table, int parent, CompletionMethod method,
                                  Extrapolation extrapolation,
                                  std::span<const Eigen::Vector3d> probe_mm) {
-  if (method != CompletionMethod::kinematic && method != CompletionMethod::automatic) {
+  if (method != CompletionMethod::kinematic && method != CompletionMethod::automatic &&
+      method != CompletionMethod::coupled) {
     return build_candidate_model(table, parent, {method, -1}, extrapolation);
   }
   if (table.sensor < 0) return build_candidate_model(table, parent, {method, -1}, extrapolation);
   const std::vector<Eigen::Vector3d> fallback = probe_mm.empty() ? default_probes(table.origin_mm)
                                                                  : std::vector<Eigen::Vector3d>();
   const std::span<const Eigen::Vector3d> probes = probe_mm.empty() ? std::span(fallback) : probe_mm;
-  const SelectedCandidate best = select_candidate(table, completion_candidates(method), probes);
+  SelectedCandidate best;
+  if (method == CompletionMethod::coupled) {
+    best = select_coupled(table, probes);  // falls back to kinematic without coupled candidates
+    if (!std::isfinite(best.loo_error_mm)) best = select_candidate(table, completion_candidates(method), probes);
+  } else {
+    best = select_candidate(table, completion_candidates(method), probes);
+    if (method == CompletionMethod::automatic && std::isfinite(best.loo_error_mm)) {
+      const SelectedCandidate coupled = select_coupled(table, probes);
+      if (coupled.loo_error_mm < (1.0 - kCoupledMargin) * best.loo_error_mm) best = coupled;
+    }
+  }
   SegmentModel model = build_candidate_model(table, parent, best.candidate, extrapolation);
   model.loo_error_mm = best.loo_error_mm;
   return model;
@@ -292,9 +328,24 @@ LocalMotion complete_segment(const SegmentModel& model, double phi) {
     case CompletionMethod::idw2: return complete_idw<true>(model, phi);
     case CompletionMethod::linear: return complete_linear(model, phi);
     case CompletionMethod::kinematic: return complete_kinematic(model.kinematic, phi, model.extrapolation);
+    case CompletionMethod::coupled: {
+      const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
+      return complete_coupled(model.coupled, phi, centre, model.extrapolation);
+    }
     case CompletionMethod::automatic: break;  // never a segment's own method
   }
   return {};
+}
+
+LocalMotion complete_segment(const SegmentModel& model, std::span<const double> glove) {
+  if (model.sensor < 0) return {};
+  const double phi = glove[std::size_t(model.sensor)];
+  if (model.method != CompletionMethod::coupled) return complete_segment(model, phi);
+  double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
+  for (int j = 0; j < model.coupled.inputs; ++j) psi[j] = glove[std::size_t(model.coupled.sensor[j])];
+  const double clamped =
+      model.extrapolation == Extrapolation::clamp ? std::clamp(phi, model.phi_min, model.phi_max) : phi;
+  return complete_coupled(model.coupled, clamped, psi, model.extrapolation);
 }
 
 void complete(const CompletionModel& model, std::span<const double> phi,
@@ -303,7 +354,7 @@ void complete(const CompletionModel& model, std::span<const double> phi,
   assert(local.size() == model.segments.size());
   for (std::size_t n = 0; n < model.segments.size(); ++n) {
     const SegmentModel& segment = model.segments[n];
-    local[n] = segment.sensor < 0 ? LocalMotion{} : complete_segment(segment, phi[segment.sensor]);
+    local[n] = segment.sensor < 0 ? LocalMotion{} : complete_segment(segment, phi);
   }
 }
 

@@ -32,8 +32,14 @@ namespace glovebake {
 ///   automatic  ("auto") per segment, the best of linear and the kinematic variants by
 ///              leave-one-out error (posing/select_completion.h); idw1/idw2 are not candidates:
 ///              on the sample hand they lost on dense error and, when chosen, raised the max
-///              error (docs/fidelity.md)
-enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic };
+///              error (docs/fidelity.md); also the coupled models (below), each taken only
+///              when its leave-one-out error beats the best single-sensor one by a margin
+///   coupled    a joint driven by its sensor plus one or two *coupled* sensors (the glove's
+///              sensors that drive no segment: abductions, wrist abduction), a second rotation
+///              axis per coupled sensor (posing/fit_coupled.h); sensors and variant chosen per
+///              segment by leave-one-out error; segments without coupled candidates fall back
+///              to kinematic
+enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic, coupled };
 
 /// What completion does with a glove value outside the range of the examples' φ (per segment,
 /// the used examples): `extend` lets each method continue as it does (linear its line, idw
@@ -59,6 +65,37 @@ struct KinematicModel {
   std::array<Eigen::Vector3d, 3> slide_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                           Eigen::Vector3d::Zero()};
   int variant = -1;  // index into kinematic_variants() that was fitted
+};
+
+/// Fitted joint of the coupled method (posing/fit_coupled.h). u = (φ − phi_centre) / phi_scale
+/// on the driving sensor, v_j = (ψ_j − v_centre[j]) / v_scale[j] on coupled sensor j < inputs:
+///   a(u) = Σ_{1≤i<4} rot[i] uⁱ    (primary rotation vector, radians; rot[0] = 0)
+///   b(v) = Σ_j axis_rot[j] v_j     (second axis, radians)
+///   q = exp(b) ⊗ q_centre ⊗ exp(a)  (outer: the coupled DOF turns the primary's axis with it)
+///   q = exp(a) ⊗ q_centre ⊗ exp(b)  (inner)
+///   t = (I − R) centre_mm + Σ_i slide_mm[i] uⁱ + Σ_j coupled_slide_mm[j] v_j.
+/// Exact for two hinges through one centre at angles polynomial in u and linear in v.
+/// Outside the examples' range: u as KinematicModel; v is linear anyway, so `extend` continues
+/// it and `clamp` holds it at the range's end. A non-finite coupled value is taken at its
+/// examples' centre (v = 0): a missing abduction reading poses the mean abduction.
+struct CoupledModel {
+  static constexpr int kMaxInputs = 2;
+  double phi_centre = 0.0, phi_scale = 1.0;
+  double u_min = 0.0, u_max = 0.0;
+  int inputs = 0;                                   // coupled sensors used, 1..kMaxInputs
+  std::array<int, kMaxInputs> sensor{-1, -1};       // HandRig::sensors index of each
+  std::array<int, kMaxInputs> slot{-1, -1};         // index into ExampleTransform::coupled_phi
+  std::array<double, kMaxInputs> v_centre{}, v_scale{1.0, 1.0}, v_min{}, v_max{};
+  bool outer = true;
+  Eigen::Quaterniond q_centre = Eigen::Quaterniond::Identity();  // the motion at u = v = 0
+  std::array<Eigen::Vector3d, 4> rot{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                     Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, kMaxInputs> axis_rot{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, 3> slide_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                          Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, kMaxInputs> coupled_slide_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  int variant = -1;  // index into coupled_variants()
 };
 
 std::string_view method_name(CompletionMethod method);                     // "idw1", ...
@@ -106,6 +143,7 @@ struct SegmentModel {
   double phi_min = 0.0, phi_max = 0.0;
   Extrapolation extrapolation = Extrapolation::extend;
   KinematicModel kinematic;
+  CoupledModel coupled;  // when method == coupled
   double loo_error_mm = std::numeric_limits<double>::quiet_NaN();  // auto/kinematic: the chosen
                                                                     // candidate's LOO error
 };
@@ -138,8 +176,13 @@ CompletionModel build_completion_model(const HandRig& rig, std::span<const Segme
 
 /// Completed relative motion of one segment at glove value phi (of its driving sensor). idw:
 /// an exact hit returns that example (the mean of ties); far outside the example range the
-/// weights even out. linear extrapolates. No allocation.
+/// weights even out. linear extrapolates. A coupled model takes its coupled sensors at their
+/// examples' centre here (use the glove-vector overload). No allocation.
 LocalMotion complete_segment(const SegmentModel& model, double phi);
+
+/// The same from the whole glove vector (size sensor_count): a coupled model reads its coupled
+/// sensors from it. No allocation.
+LocalMotion complete_segment(const SegmentModel& model, std::span<const double> glove);
 
 /// Completed relative motion of every segment for glove vector phi (size sensor_count) into
 /// local (size segments). No allocation. phi must be finite (a NaN gives NaN motions).

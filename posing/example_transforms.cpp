@@ -1,6 +1,7 @@
 #include "posing/example_transforms.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -94,6 +95,18 @@ ExampleTransform example_transform(const HandRig& rig, int segment,
   return out;
 }
 
+std::vector<int> coupled_sensors(const HandRig& rig) {
+  std::vector<char> drives(rig.sensors.size(), 0);
+  for (const Segment& s : rig.segments) {
+    if (s.sensor >= 0) drives[std::size_t(s.sensor)] = 1;
+  }
+  std::vector<int> out;
+  for (std::size_t i = 0; i < drives.size(); ++i) {
+    if (!drives[i]) out.push_back(int(i));
+  }
+  return out;
+}
+
 std::vector<SegmentExamples> example_transforms(const HandRig& rig,
                                                 std::span<const PostureExample> examples,
                                                 const RegisterOptions& options) {
@@ -114,6 +127,17 @@ std::vector<SegmentExamples> example_transforms(const HandRig& rig,
     if (count) table.origin_mm /= count;
     for (const PostureExample& example : examples) {
       table.examples.push_back(example_transform(rig, int(n), example, options));
+    }
+    if (seg.sensor >= 0) {  // coupled candidates: finite in every example (sizes checked above)
+      for (int c : coupled_sensors(rig)) {
+        const bool finite = std::all_of(examples.begin(), examples.end(), [&](const PostureExample& e) {
+          return std::isfinite(e.phi[std::size_t(c)]);
+        });
+        if (finite) table.coupled_sensors.push_back(c);
+      }
+      for (std::size_t k = 0; k < examples.size(); ++k) {
+        for (int c : table.coupled_sensors) table.examples[k].coupled_phi.push_back(examples[k].phi[std::size_t(c)]);
+      }
     }
     for (std::size_t k = 0; k < examples.size(); ++k) q[k] = table.examples[k].q;
     align_hemisphere(q);

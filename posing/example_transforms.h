@@ -25,6 +25,7 @@ struct ExampleTransform {
   Eigen::Vector3d t_mm = Eigen::Vector3d::Zero();         // t_kn, mm, parent reference frame
   double residual_mm = 0.0;  // rms of the rigid fit of n's markers (0 for the root)
   double weight = 1.0;       // completion weight: 1 used, 0 rejected (calibrate --reject)
+  std::vector<double> coupled_phi;  // Φ_k at SegmentExamples::coupled_sensors, same order
 };
 
 /// The table of one segment over the examples.
@@ -34,7 +35,16 @@ struct SegmentExamples {
                                                         // own centroid (unused)
   int sensor = -1;                                      // HandRig::segments[n].sensor
   std::vector<ExampleTransform> examples;               // input order
+  // Beyond the paper: the sensors the coupled models may add to `sensor` (coupled_sensors()
+  // of the rig; empty for the root and in model files written before them).
+  std::vector<int> coupled_sensors;
 };
+
+/// The candidate coupled sensors of a rig (docs/method.md, "Coupled sensors"): the sensors that
+/// drive no segment (on a CyberGlove-style glove the abductions and the wrist abduction, the
+/// DOFs the single-sensor model cannot see), in rig order. The same for every driven segment;
+/// which of them a segment uses is chosen per segment by leave-one-out error.
+std::vector<int> coupled_sensors(const HandRig& rig);
 
 /// One posture, one segment. The root is the identity (the glove does not see the arm): its
 /// examples carry q = 1, t = 0, residual 0, phi NaN. q is returned with w ≥ 0 (the sign the
@@ -47,7 +57,8 @@ ExampleTransform example_transform(const HandRig& rig, int segment,
                                    const RegisterOptions& options = {});
 
 /// Tables for every segment (index = HandRig::segments index) over `examples`; the quaternions
-/// of each table are put in one hemisphere with align_hemisphere.
+/// of each table are put in one hemisphere with align_hemisphere. Driven segments get the
+/// rig's coupled_sensors() that are finite in every example, and each example their values.
 std::vector<SegmentExamples> example_transforms(const HandRig& rig,
                                                 std::span<const PostureExample> examples,
                                                 const RegisterOptions& options = {});

@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "core/markers.h"
+#include "posing/fit_coupled.h"
 
 namespace glovebake {
 namespace {
@@ -68,8 +69,7 @@ void pose_frame(const CompletionModel& model, std::span<const double> phi,
       world[n] = root;  // the root's local motion is the identity
       continue;
     }
-    compose(world[segment.parent], complete_segment(segment, phi[segment.sensor]),
-            segment.origin_mm, world[n]);
+    compose(world[segment.parent], complete_segment(segment, phi), segment.origin_mm, world[n]);
   }
 }
 
@@ -98,14 +98,25 @@ struct BlockMotion {  // one segment, one block: world rotation (w, x, y, z) and
 };
 
 // Completed components (q.w q.x q.y q.z t.x t.y t.z, q normalised) for a block of φ.
+// coupled: for a coupled segment, the block's columns of its coupled sensors (else unused).
 template <CompletionMethod kMethod>
-void complete_block(const SegmentModel& m, const double* phi, Lanes (&c)[7]) {
+void complete_block(const SegmentModel& m, const double* phi, const double* const* coupled,
+                    Lanes (&c)[7]) {
   constexpr int kRow = SegmentModel::kRow;
   if constexpr (kMethod == CompletionMethod::automatic) {
-    // Beyond the paper (kinematic, per-segment choice, clamping): frame by frame, each segment
-    // with its own method; complete_segment already returns a unit q.
+    // Beyond the paper (kinematic, coupled, per-segment choice, clamping): frame by frame, each
+    // segment with its own method; complete_segment already returns a unit q.
+    const bool is_coupled = m.method == CompletionMethod::coupled;
     for (std::size_t f = 0; f < kBlock; ++f) {
-      const LocalMotion local = complete_segment(m, phi[f]);
+      LocalMotion local;
+      if (is_coupled) {
+        double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
+        for (int j = 0; j < m.coupled.inputs; ++j) psi[j] = coupled[j][f];
+        const double p = m.extrapolation == Extrapolation::clamp ? std::clamp(phi[f], m.phi_min, m.phi_max) : phi[f];
+        local = complete_coupled(m.coupled, p, psi, m.extrapolation);
+      } else {
+        local = complete_segment(m, phi[f]);
+      }
       c[0][f] = local.q.w();
       c[1][f] = local.q.x();
       c[2][f] = local.q.y();
@@ -206,9 +217,12 @@ template <CompletionMethod kMethod>
 void pose_blocks(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
                  std::span<const RigidMotion> root_motions, PoseTrack& track) {
   const std::size_t frames = take.frame_count(), segments = model.segments.size();
-  std::vector<char> used(model.sensor_count, 0);
+  std::vector<char> used(model.sensor_count, 0);     // driving: must be finite
+  std::vector<char> copied(model.sensor_count, 0);   // also coupled (a NaN poses the centre)
   for (const SegmentModel& s : model.segments) {
-    if (s.sensor >= 0) used[s.sensor] = 1;
+    if (s.sensor >= 0) used[s.sensor] = copied[s.sensor] = 1;
+    if (s.method != CompletionMethod::coupled) continue;
+    for (int j = 0; j < s.coupled.inputs; ++j) copied[std::size_t(s.coupled.sensor[j])] = 1;
   }
   // Workspace, allocated once: world motions of every segment for one block, and a padded
   // copy of the glove columns for the last, partial block.
@@ -218,9 +232,9 @@ void pose_blocks(const HandRig& rig, const CompletionModel& model, const GloveTa
   for (std::size_t begin = 0; begin < frames; begin += kBlock) {
     const std::size_t n = std::min(kBlock, frames - begin);
     for (std::size_t s = 0; s < model.sensor_count; ++s) {
-      if (!used[s]) continue;
+      if (!copied[s]) continue;
       const double* column = take.values.data() + s * frames + begin;
-      for (std::size_t f = 0; f < n; ++f) {
+      for (std::size_t f = 0; f < n && used[s]; ++f) {
         if (!std::isfinite(column[f])) [[unlikely]] {
           throw InputError(take.name, "frame " + std::to_string(begin + f),
                            "sensor " + rig.sensors[s] + " has no value (dropout); fill gaps first");
@@ -244,9 +258,16 @@ void pose_blocks(const HandRig& rig, const CompletionModel& model, const GloveTa
         }
         continue;
       }
-      const double* phi = n < kBlock ? tail.data() + segment.sensor * kBlock
-                                     : take.values.data() + segment.sensor * frames + begin;
-      complete_block<kMethod>(segment, phi, c);
+      const auto column = [&](int sensor) {
+        return n < kBlock ? tail.data() + std::size_t(sensor) * kBlock
+                          : take.values.data() + std::size_t(sensor) * frames + begin;
+      };
+      const double* phi = column(segment.sensor);
+      const double* coupled[CoupledModel::kMaxInputs] = {nullptr, nullptr};
+      if (segment.method == CompletionMethod::coupled) {
+        for (int j = 0; j < segment.coupled.inputs; ++j) coupled[j] = column(segment.coupled.sensor[j]);
+      }
+      complete_block<kMethod>(segment, phi, coupled, c);
       compose_block(world[segment.parent], c, segment.origin_mm, out);
     }
     for (std::size_t f = 0; f < n; ++f) {
@@ -277,6 +298,7 @@ PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const Glov
       model.extrapolation == Extrapolation::extend ? model.method : CompletionMethod::automatic;
   switch (method) {
     case CompletionMethod::kinematic:
+    case CompletionMethod::coupled:
     case CompletionMethod::automatic:
       pose_blocks<CompletionMethod::automatic>(rig, model, take, root_motions, track);
       break;

@@ -1,9 +1,11 @@
 #include "posing/select_completion.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <limits>
 
+#include "posing/fit_coupled.h"
 #include "posing/fit_kinematic.h"
 
 namespace glovebake {
@@ -13,7 +15,8 @@ std::vector<CompletionCandidate> completion_candidates(CompletionMethod method) 
   if (method == CompletionMethod::automatic) {
     out.push_back({CompletionMethod::linear, -1});
   }
-  if (method == CompletionMethod::automatic || method == CompletionMethod::kinematic) {
+  if (method == CompletionMethod::automatic || method == CompletionMethod::kinematic ||
+      method == CompletionMethod::coupled) {
     for (int v = 0; v < int(kinematic_variants().size()); ++v) out.push_back({CompletionMethod::kinematic, v});
     return out;
   }
@@ -34,6 +37,15 @@ double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eige
   return std::sqrt(sum / double(probe_mm.size()));
 }
 
+LocalMotion complete_at_example(const SegmentModel& model, const ExampleTransform& e) {
+  if (model.method != CompletionMethod::coupled) return complete_segment(model, e.phi);
+  const double phi =
+      model.extrapolation == Extrapolation::clamp ? std::clamp(e.phi, model.phi_min, model.phi_max) : e.phi;
+  double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
+  for (int j = 0; j < model.coupled.inputs; ++j) psi[j] = e.coupled_phi[std::size_t(model.coupled.slot[j])];
+  return complete_coupled(model.coupled, phi, psi, model.extrapolation);
+}
+
 std::vector<double> leave_one_out_errors(const SegmentExamples& table,
                                          const CompletionCandidate& candidate,
                                          std::span<const Eigen::Vector3d> probe_mm) {
@@ -47,11 +59,61 @@ std::vector<double> leave_one_out_errors(const SegmentExamples& table,
     rest.examples[k].weight = 0.0;
     const SegmentModel model = build_candidate_model(rest, -1, candidate);
     rest.examples[k].weight = table.examples[k].weight;
-    const LocalMotion predicted = complete_segment(model, table.examples[k].phi);
+    const LocalMotion predicted = complete_at_example(model, table.examples[k]);
     const LocalMotion measured{table.examples[k].q, table.examples[k].t_mm};
     out[k] = motion_distance_mm(predicted, measured, table.origin_mm, probe_mm);
   }
   return out;
+}
+
+namespace {
+
+double mean_loo_error(const SegmentExamples& table, const CompletionCandidate& c,
+                      std::span<const Eigen::Vector3d> probe_mm) {
+  const std::vector<double> errors = leave_one_out_errors(table, c, probe_mm);
+  double sum = 0.0, weight = 0.0;
+  for (std::size_t k = 0; k < errors.size(); ++k) {
+    if (!std::isfinite(errors[k])) continue;
+    sum += table.examples[k].weight * errors[k];
+    weight += table.examples[k].weight;
+  }
+  return weight > 0.0 ? sum / weight : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+SelectedCandidate select_coupled(const SegmentExamples& table, std::span<const Eigen::Vector3d> probe_mm) {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  SelectedCandidate best{{CompletionMethod::coupled, 0, {-1, -1}}, kNone};
+  int used = 0;
+  for (const ExampleTransform& e : table.examples) used += e.weight > 0.0;
+  if (used < kMinCoupledExamples) return best;
+  // Coupled sensors that vary over the used examples.
+  std::vector<int> slots;
+  for (std::size_t s = 0; s < table.coupled_sensors.size(); ++s) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const ExampleTransform& e : table.examples) {
+      if (!(e.weight > 0.0) || s >= e.coupled_phi.size()) continue;
+      lo = std::min(lo, e.coupled_phi[s]);
+      hi = std::max(hi, e.coupled_phi[s]);
+    }
+    if (hi > lo) slots.push_back(int(s));
+  }
+  const auto consider = [&](const CompletionCandidate& c) {
+    const double error = mean_loo_error(table, c, probe_mm);
+    if (error < best.loo_error_mm) best = {c, error};
+  };
+  for (int s : slots) consider({CompletionMethod::coupled, 0, {s, -1}});
+  if (!std::isfinite(best.loo_error_mm)) return best;
+  const int first = best.candidate.coupled_slots[0];
+  const SelectedCandidate single = best;
+  for (int s : slots) {
+    if (s != first) consider({CompletionMethod::coupled, 0, {first, s}});
+  }
+  if (best.loo_error_mm >= (1.0 - kCoupledMargin) * single.loo_error_mm) best = single;
+  const std::array<int, CoupledModel::kMaxInputs> chosen = best.candidate.coupled_slots;
+  for (int v = 1; v < int(coupled_variants().size()); ++v) consider({CompletionMethod::coupled, v, chosen});
+  return best;
 }
 
 SelectedCandidate select_candidate(const SegmentExamples& table,
@@ -64,14 +126,7 @@ SelectedCandidate select_candidate(const SegmentExamples& table,
   if (used < 3) return best;
   double best_error = std::numeric_limits<double>::infinity();
   for (const CompletionCandidate& c : candidates) {
-    const std::vector<double> errors = leave_one_out_errors(table, c, probe_mm);
-    double sum = 0.0, weight = 0.0;
-    for (std::size_t k = 0; k < errors.size(); ++k) {
-      if (!std::isfinite(errors[k])) continue;
-      sum += table.examples[k].weight * errors[k];
-      weight += table.examples[k].weight;
-    }
-    const double mean = weight > 0.0 ? sum / weight : std::numeric_limits<double>::infinity();
+    const double mean = mean_loo_error(table, c, probe_mm);
     if (mean < best_error) {
       best_error = mean;
       best = {c, mean};

@@ -4,6 +4,7 @@
 // builds on.
 
 #include <Eigen/Core>
+#include <array>
 #include <span>
 #include <vector>
 
@@ -12,15 +13,19 @@
 
 namespace glovebake {
 
-/// A concrete model: one of the paper's methods (variant −1) or a kinematic variant (index
-/// into kinematic_variants()).
+/// A concrete model: one of the paper's methods (variant −1), a kinematic variant (index into
+/// kinematic_variants()) or a coupled variant (index into coupled_variants()) with its coupled
+/// sensors (indices into the table's coupled_sensors; −1 = unused).
 struct CompletionCandidate {
   CompletionMethod method = CompletionMethod::linear;
   int variant = -1;
+  std::array<int, CoupledModel::kMaxInputs> coupled_slots{-1, -1};
 };
 
 /// What `method` chooses from: kinematic its variants; automatic linear and the kinematic
-/// variants (in that order: ties go to the earlier); any other method itself.
+/// variants (in that order: ties go to the earlier); coupled the kinematic variants (its
+/// fallback); any other method itself. The coupled candidates depend on the table: see
+/// select_coupled.
 std::vector<CompletionCandidate> completion_candidates(CompletionMethod method);
 
 /// The segment model of one candidate over the table's examples of weight ≠ 0 (the paper's
@@ -33,8 +38,12 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
 double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eigen::Vector3d& origin_mm,
                           std::span<const Eigen::Vector3d> probe_mm);
 
+/// The completed motion of a segment model at example e's glove values (φ and, for a coupled
+/// model, e.coupled_phi).
+LocalMotion complete_at_example(const SegmentModel& model, const ExampleTransform& e);
+
 /// Per example k: the motion distance between example k and the candidate fitted to the other
-/// examples (their weights as given), at φ_k. NaN for examples of weight 0 and when no other
+/// examples (their weights as given), at φ_k (and its coupled values). NaN for examples of weight 0 and when no other
 /// example has weight > 0.
 std::vector<double> leave_one_out_errors(const SegmentExamples& table,
                                          const CompletionCandidate& candidate,
@@ -50,5 +59,19 @@ struct SelectedCandidate {
 SelectedCandidate select_candidate(const SegmentExamples& table,
                                    std::span<const CompletionCandidate> candidates,
                                    std::span<const Eigen::Vector3d> probe_mm);
+
+/// Coupled sensors of one segment, chosen greedily by mean leave-one-out error: the best single
+/// coupled sensor (with coupled_variants()[0]), then the best second one if it lowers the error
+/// by the margin kCoupledMargin, then the best variant for that set. loo_error_mm = +∞ (and the candidate
+/// meaningless) when the table has no coupled sensor that varies, or fewer than
+/// kMinCoupledExamples used examples.
+inline constexpr int kMinCoupledExamples = 6;
+SelectedCandidate select_coupled(const SegmentExamples& table, std::span<const Eigen::Vector3d> probe_mm);
+
+/// automatic takes the coupled candidate only if its leave-one-out error is below
+/// (1 − kCoupledMargin) × the best single-sensor candidate's (and select_coupled adds a second
+/// sensor only on the same terms): the coupled choice is made over more candidates, so its
+/// leave-one-out error is the more optimistic one.
+inline constexpr double kCoupledMargin = 0.1;
 
 }  // namespace glovebake

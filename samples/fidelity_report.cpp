@@ -88,17 +88,31 @@ Dense dense_postures(const SampleHand& hand, int count) {
   return d;
 }
 
-Summary dense_error(const HandRig& rig, const CompletionModel& model, const Dense& dense) {
+// Per segment: mean and max over its markers and the postures.
+struct SegmentError {
+  double mean = 0, max = 0;
+};
+
+Summary dense_error(const HandRig& rig, const CompletionModel& model, const Dense& dense,
+                    std::vector<SegmentError>* per_segment = nullptr) {
   std::vector<RigidMotion> world(rig.segments.size());
   std::vector<double> errors;
+  std::vector<SegmentError> segments(rig.segments.size());
+  std::vector<std::size_t> counts(rig.segments.size(), 0);
   for (std::size_t i = 0; i < dense.phi.size(); ++i) {
     pose_frame(model, dense.phi[i], world);  // root = identity: the forearm stays in the rig frame
     for (std::size_t n = 0; n < rig.segments.size(); ++n) {
       for (int m : rig.segments[n].markers) {
-        errors.push_back((world[n].apply(rig.reference_mm[m]) - dense.truth[i][m]).norm());
+        const double e = (world[n].apply(rig.reference_mm[m]) - dense.truth[i][m]).norm();
+        errors.push_back(e);
+        segments[n].mean += e;
+        segments[n].max = std::max(segments[n].max, e);
+        ++counts[n];
       }
     }
   }
+  for (std::size_t n = 0; n < segments.size(); ++n) segments[n].mean /= double(std::max<std::size_t>(counts[n], 1));
+  if (per_segment) *per_segment = segments;
   return summarise(errors);
 }
 
@@ -166,6 +180,8 @@ struct SeedReport {
   std::vector<std::string> negatives;   // "name (finger)"
   std::vector<std::string> findings;    // "name segment err mm / deg"
   std::vector<std::string> auto_choice; // per segment the chosen candidate
+  std::vector<std::string> segment_names;
+  std::vector<SegmentError> linear_segments, auto_segments;  // per segment, all 16 examples
 };
 
 std::string fixed(double v, int digits = 2) {
@@ -187,21 +203,32 @@ SeedReport run_seed(const SampleOptions& sample, int postures) {
   SeedReport report;
   report.sample = sample;
 
-  const auto add = [&](const std::string& label, const CompletionModel& model) {
-    report.rows.push_back({label, dense_error(rig, model, dense)});
+  const auto add = [&](const std::string& label, const CompletionModel& model,
+                       std::vector<SegmentError>* per_segment = nullptr) {
+    report.rows.push_back({label, dense_error(rig, model, dense, per_segment)});
   };
+  for (const Segment& s : rig.segments) report.segment_names.push_back(s.name);
   CalibrateOptions options;
   for (CompletionMethod m : {CompletionMethod::linear, CompletionMethod::idw1, CompletionMethod::idw2,
-                             CompletionMethod::kinematic, CompletionMethod::automatic}) {
+                             CompletionMethod::kinematic, CompletionMethod::coupled,
+                             CompletionMethod::automatic}) {
     options.method = m;
     options.reject = RejectMode::none;
     const HandModel model = calibrate(rig, examples, options);
-    add(std::string(method_name(m)), model.completion);
+    add(std::string(method_name(m)), model.completion,
+        m == CompletionMethod::linear      ? &report.linear_segments
+        : m == CompletionMethod::automatic ? &report.auto_segments
+                                           : nullptr);
     if (m == CompletionMethod::automatic) {
       for (std::size_t n = 1; n < rig.segments.size(); ++n) {
         const SegmentModel& s = model.completion.segments[n];
         std::string c(method_name(s.method));
         if (s.method == CompletionMethod::kinematic) c += "#" + std::to_string(s.kinematic.variant);
+        if (s.method == CompletionMethod::coupled) {
+          c += "#" + std::to_string(s.coupled.variant) + "(";
+          for (int j = 0; j < s.coupled.inputs; ++j) c += (j ? "+" : "") + rig.sensors[std::size_t(s.coupled.sensor[j])];
+          c += ")";
+        }
         report.auto_choice.push_back(rig.segments[n].name + " " + c);
       }
     }
@@ -268,6 +295,28 @@ std::string markdown(const std::vector<SeedReport>& seeds, int postures, const s
     }
     out << "| " << labels[i] << " | " << fixed(worst_mean) << " | " << fixed(worst_max) << " |\n";
   }
+  out << "\n`glovebake calibrate` uses `auto --reject auto` unless told otherwise (`--method`, "
+         "`--reject none`): the issue's goal — mean and max at most 0.5 x the paper's `linear`, with "
+         "no manual curation — holds for that row in every setting; `auto` without rejection halves "
+         "the mean but not the max, which comes from the negative examples.\n";
+  // Where the error is: per segment, linear vs auto, mean over settings and worst max.
+  out << "\n## Where the error is\n\n"
+      << "Per segment (world error of its markers, so a segment inherits its parents' errors), "
+         "`linear` and `auto` on all 16 examples: the mean over settings of the per-setting mean, "
+         "and the largest max of any setting.\n\n"
+      << "| segment | linear mean | linear max | auto mean | auto max |\n|---|---:|---:|---:|---:|\n";
+  for (std::size_t n = 1; n < seeds[0].segment_names.size(); ++n) {
+    double lm = 0, lx = 0, am = 0, ax = 0;
+    for (const SeedReport& s : seeds) {
+      lm += s.linear_segments[n].mean / double(seeds.size());
+      am += s.auto_segments[n].mean / double(seeds.size());
+      lx = std::max(lx, s.linear_segments[n].max);
+      ax = std::max(ax, s.auto_segments[n].max);
+    }
+    out << "| " << seeds[0].segment_names[n] << " | " << fixed(lm) << " | " << fixed(lx) << " | " << fixed(am)
+        << " | " << fixed(ax) << " |\n";
+  }
+  out << "\n";
   std::size_t pairs = 0, flagged = 0, hits = 0;
   for (const SeedReport& s : seeds) pairs += s.true_pairs, flagged += s.flagged, hits += s.hits;
   out << "\nNegative-example detection (`calibrate --reject auto`), all settings: " << hits << " of "
@@ -299,7 +348,8 @@ std::string markdown(const std::vector<SeedReport>& seeds, int postures, const s
     for (const std::string& f : s.findings) out << "- " << f << "\n";
     out << "\n`auto` chose per segment: ";
     for (std::size_t i = 0; i < s.auto_choice.size(); ++i) out << (i ? ", " : "") << s.auto_choice[i];
-    out << " (`kinematic#v` = kinematic_variants()[v]).\n\n";
+    out << " (`kinematic#v` = kinematic_variants()[v], `coupled#v(sensors)` = coupled_variants()[v] with "
+           "those coupled sensors).\n\n";
   }
   return out.str();
 }

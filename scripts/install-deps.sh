@@ -2,6 +2,7 @@
 # Installs what glovebake needs on Debian 12, skipping what is already there.
 #   scripts/install-deps.sh          build dependencies
 #   scripts/install-deps.sh --test   build + test dependencies (validator, Blender, assimp)
+#   scripts/install-deps.sh --bench  build + bench dependencies (GNU time, gltfpack, gltf-transform)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,6 +10,7 @@ build_packages=(
   cmake g++ make pkg-config
   libeigen3-dev libopenmesh-dev libcgal-dev libtinygltf-dev libdraco-dev libhidapi-dev
   libopenimageio-dev openimageio-tools nlohmann-json3-dev libstb-dev
+  fonts-dejavu-core  # exporter/write_plot.cpp: DejaVuSans.ttf for plot text
   libgtest-dev libbenchmark-dev
 )
 test_packages=(
@@ -18,9 +20,13 @@ test_packages=(
 # exporter: node + npm for the Khronos glTF-Validator (tests/external); Debian's unless a node
 # with npm is already there (a NodeSource nodejs conflicts with Debian's npm package).
 if ! command -v npm >/dev/null 2>&1; then test_packages+=(nodejs npm); fi
+# bench/bake_bench.sh: GNU time for wall time and peak RSS, node for the tools it compares with.
+bench_packages=(time)
+if ! command -v npm >/dev/null 2>&1; then bench_packages+=(nodejs npm); fi
 
 want=("${build_packages[@]}")
 if [[ "${1:-}" == "--test" ]]; then want+=("${test_packages[@]}"); fi
+if [[ "${1:-}" == "--bench" ]]; then want+=("${bench_packages[@]}"); fi
 
 missing=()
 for p in "${want[@]}"; do
@@ -39,4 +45,11 @@ lock=tests/external/package-lock.json installed=tests/external/node_modules/.pac
 if [[ "${1:-}" == "--test" ]] && command -v npm >/dev/null 2>&1 && ! [[ "$installed" -nt "$lock" ]]; then
   echo "install-deps: npm ci in tests/external"
   (cd tests/external && npm ci --no-audit --no-fund --loglevel=error)
+fi
+
+# bench: gltfpack and @gltf-transform/cli from bench/package-lock.json.
+lock=bench/package-lock.json installed=bench/node_modules/.package-lock.json
+if [[ "${1:-}" == "--bench" ]] && command -v npm >/dev/null 2>&1 && ! [[ "$installed" -nt "$lock" ]]; then
+  echo "install-deps: npm ci in bench"
+  (cd bench && npm ci --no-audit --no-fund --loglevel=error)
 fi

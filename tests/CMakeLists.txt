@@ -44,6 +44,7 @@ glovebake_test(posing_tests
     posing/pose_test.cpp
     posing/register_points_test.cpp
     posing/detect_negatives_test.cpp posing/fit_kinematic_test.cpp posing/select_completion_test.cpp
+    posing/fit_coupled_test.cpp
   LIBS glovebake::posing)
 
 # exporter
@@ -52,7 +53,8 @@ glovebake_test(exporter_tests
     exporter/estimate_pivots_test.cpp
     exporter/external_tools_test.cpp
     exporter/write_gltf_test.cpp
-  LIBS glovebake::exporter nlohmann_json::nlohmann_json)
+    exporter/write_plot_test.cpp
+  LIBS glovebake::exporter nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 # Blender's importer decodes Draco through this library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
 add_dependencies(exporter_tests glovebake_blender_draco)
 target_compile_definitions(exporter_tests PRIVATE
@@ -89,7 +91,9 @@ glovebake_test(animation_tests
 # cli: the program end to end
 glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp
-  LIBS glovebake::importers glovebake::exporter nlohmann_json::nlohmann_json)
+    cli/plots_test.cpp
+  LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
+       OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)
 target_compile_definitions(cli_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")
 # bake_test: Blender decodes Draco through the exporter's libextern_draco.so.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "core/errors.h"
@@ -80,6 +82,65 @@ TEST(ModelFile, RoundTripGivesTheSameModelAndPoses) {
       }
     }
   }
+}
+
+// Coupled models (beyond the paper) need the examples' coupled sensor values: they are stored
+// per table, read back, and the rebuilt model poses bit-identically; a file without them (as
+// written before coupled models) still reads, and completes without coupling.
+TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
+  const HandRig rig = test::chain_rig();
+  std::mt19937 rng(5);
+  const Eigen::Quaterniond b(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+  std::vector<PostureExample> examples;
+  for (int k = 0; k < 10; ++k) {
+    const double x = 20.0 * k, spare = 40.0 + 97.0 * std::fmod(0.37 * k, 1.0);
+    std::vector<Eigen::Quaterniond> q = {Eigen::Quaterniond::Identity(),
+                                         Eigen::Quaterniond(Eigen::AngleAxisd((spare - 90.0) / 200.0, Eigen::Vector3d::UnitZ())) *
+                                             Eigen::Quaterniond(Eigen::AngleAxisd(0.008 * x, Eigen::Vector3d::UnitY())),
+                                         Eigen::Quaterniond(Eigen::AngleAxisd(0.004 * x, Eigen::Vector3d::UnitY()))};
+    std::vector<Eigen::Vector3d> t(3, Eigen::Vector3d::Zero());
+    examples.push_back({"e" + std::to_string(k), {x, x, spare}, test::posed(rig, q, t, test::random_placement(rng))});
+  }
+  CalibrateOptions options;
+  options.method = CompletionMethod::coupled;
+  const HandModel model = calibrate(rig, examples, options);
+  ASSERT_EQ(model.completion.segments[1].method, CompletionMethod::coupled);
+  TempDir dir;
+  write_model(dir / "model.json", model);
+  const HandModel back = read_model(dir / "model.json");
+  for (std::size_t n = 1; n < 3; ++n) {
+    EXPECT_EQ(back.tables[n].coupled_sensors, model.tables[n].coupled_sensors);
+    for (std::size_t k = 0; k < examples.size(); ++k) {
+      EXPECT_EQ(back.tables[n].examples[k].coupled_phi, model.tables[n].examples[k].coupled_phi);
+    }
+  }
+  std::vector<RigidMotion> a(3), c(3);
+  for (double x : {0.0, 55.5, 170.0}) {
+    const std::vector<double> phi = {x, x, 60.0 + 0.3 * x};
+    pose_frame(model.completion, phi, a);
+    pose_frame(back.completion, phi, c);
+    for (int n = 0; n < 3; ++n) {
+      EXPECT_EQ(a[n].rotation.coeffs(), c[n].rotation.coeffs());
+      EXPECT_EQ(a[n].translation_mm, c[n].translation_mm);
+    }
+  }
+  // Old file: strip the coupled data.
+  nlohmann::json root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
+  for (auto& table : root["tables"]) {
+    table.erase("coupled_sensors");
+    for (auto& e : table["examples"]) e.erase("coupled_phi");
+  }
+  const HandModel old = read_model(dir.write("old.json", root.dump()));
+  EXPECT_TRUE(old.tables[1].coupled_sensors.empty());
+  EXPECT_NE(old.completion.segments[1].method, CompletionMethod::coupled);
+  // Damaged coupled data is an input error with its place.
+  root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
+  root["tables"][1]["coupled_sensors"][0] = "s_nope";
+  EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/1/coupled_sensors/0", "unknown sensor");
+  root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
+  root["tables"][1]["examples"][0]["coupled_phi"] = nlohmann::json::array();
+  EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())), "/tables/1/examples/0/coupled_phi",
+                     "one value per coupled sensor");
 }
 
 TEST(ModelFile, RejectsDamagedModels) {

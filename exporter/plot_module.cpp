@@ -1,0 +1,95 @@
+// write_plot_png and plot_layout for the program: forwarded to libglovebake_plot.so, loaded on
+// first use, so that only commands that draw pay for OpenImageIO's shared libraries.
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <climits>
+#include <cstdlib>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/errors.h"
+#include "exporter/write_plot.h"
+
+namespace glovebake {
+namespace {
+
+using LayoutFn = int (*)(const Plot*, std::vector<PanelLayout>*, std::string*);
+using WriteFn = int (*)(const Plot*, const char*, std::string*);
+
+struct Module {
+  LayoutFn layout = nullptr;
+  WriteFn write_png = nullptr;
+  std::string problem;  // why it could not be loaded
+};
+
+std::filesystem::path program_dir() {
+  char buffer[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buffer, sizeof buffer - 1);
+  if (n <= 0) return {};
+  return std::filesystem::path(std::string(buffer, std::size_t(n))).parent_path();
+}
+
+Module load() {
+  Module module;
+  std::vector<std::filesystem::path> candidates;
+  if (const char* env = std::getenv("GLOVEBAKE_PLOT_MODULE")) candidates.emplace_back(env);
+  if (const auto dir = program_dir(); !dir.empty()) {
+    candidates.push_back(dir / "../lib/glovebake/libglovebake_plot.so");  // installed
+    candidates.push_back(dir / "../exporter/libglovebake_plot.so");        // build tree, from cli/
+  }
+  candidates.emplace_back(GLOVEBAKE_BUILD_PLOT_MODULE);
+  for (const auto& path : candidates) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      module.problem += (module.problem.empty() ? "" : ", ") + path.string() + " (missing)";
+      continue;
+    }
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle == nullptr) {
+      module.problem += (module.problem.empty() ? "" : ", ") + path.string() + " (" + ::dlerror() + ")";
+      continue;
+    }
+    module.layout = reinterpret_cast<LayoutFn>(::dlsym(handle, "glovebake_plot_layout"));
+    module.write_png = reinterpret_cast<WriteFn>(::dlsym(handle, "glovebake_plot_write_png"));
+    if (module.layout && module.write_png) return module;
+    module.problem += (module.problem.empty() ? "" : ", ") + path.string() + " (not a glovebake plot module)";
+    ::dlclose(handle);
+  }
+  module.layout = nullptr;
+  module.write_png = nullptr;
+  return module;
+}
+
+const Module& plot_module() {
+  static const Module module = load();  // thread-safe, once
+  return module;
+}
+
+}  // namespace
+
+std::vector<PanelLayout> plot_layout(const Plot& plot) {
+  const Module& m = plot_module();
+  if (!m.layout) throw OutputError("libglovebake_plot.so", "cannot load the plotting module: tried " + m.problem);
+  std::vector<PanelLayout> out;
+  std::string error;
+  if (m.layout(&plot, &out, &error) != 0) throw std::runtime_error("plot layout: " + error);
+  return out;
+}
+
+void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
+  const Module& m = plot_module();
+  if (!m.write_png) throw OutputError(path.string(), "cannot load the plotting module: tried " + m.problem);
+  std::string error;
+  const int status = m.write_png(&plot, path.c_str(), &error);
+  if (status == 0) return;
+  if (status == 4) {
+    const std::string prefix = path.string() + ": ";
+    throw OutputError(path.string(), error.rfind(prefix, 0) == 0 ? error.substr(prefix.size()) : error);
+  }
+  throw std::runtime_error("plotting " + path.string() + ": " + error);
+}
+
+}  // namespace glovebake
