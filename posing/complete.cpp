@@ -4,6 +4,7 @@
 #include "posing/fit_kinematic.h"
 #include "posing/select_completion.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -76,6 +77,43 @@ LocalMotion complete_idw(const SegmentModel& model, double phi_s) {
   return from_components(acc, model);
 }
 
+// idw weights, Markley's weighted average for the rotation. The rows hold hemisphere-aligned
+// q (ties merged to their normalised mean), but Σ w q qᵀ does not depend on those signs.
+template <bool kSquared>
+LocalMotion complete_markley(const SegmentModel& model, double phi_s) {
+  const std::size_t k_count = std::size_t(model.distinct);
+  const double* phi = model.phi.data();
+  const double* rows = model.rows.data();
+  double d_min = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < k_count; ++k) d_min = std::min(d_min, std::fabs(phi_s - phi[k]));
+  if (d_min == 0.0) [[unlikely]] {
+    std::size_t k = 0;
+    while (phi[k] != phi_s) ++k;
+    return from_components(rows + k * kRow, model);
+  }
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  double w_sum = 0.0;
+  for (std::size_t k = 0; k < k_count; ++k) {
+    const double r = d_min / std::fabs(phi_s - phi[k]);
+    const double w = model.count[k] * (kSquared ? r * r : r);
+    const double* row = rows + k * kRow;
+    Eigen::Vector4d q(row[0], row[1], row[2], row[3]);
+    const double n = q.norm();
+    if (n > 0) q /= n;
+    m.noalias() += w * q * q.transpose();
+    t += w * Eigen::Vector3d(row[4], row[5], row[6]);
+    w_sum += w;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(m);
+  Eigen::Vector4d q = eigen.eigenvectors().col(3);  // largest eigenvalue (ascending order)
+  if (q[0] < 0) q = -q;                             // w >= 0, as the tables
+  LocalMotion out;
+  out.q = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  out.t_mm = t / w_sum;
+  return out;
+}
+
 LocalMotion complete_linear(const SegmentModel& model, double phi_s) {
   double c[7];
   for (int i = 0; i < 7; ++i) c[i] = model.slope[i] * phi_s + model.intercept[i];
@@ -92,6 +130,8 @@ std::string_view method_name(CompletionMethod method) {
     case CompletionMethod::kinematic: return "kinematic";
     case CompletionMethod::automatic: return "auto";
     case CompletionMethod::coupled: return "coupled";
+    case CompletionMethod::markley1: return "markley1";
+    case CompletionMethod::markley2: return "markley2";
   }
   return "?";
 }
@@ -99,7 +139,8 @@ std::string_view method_name(CompletionMethod method) {
 std::optional<CompletionMethod> parse_completion_method(std::string_view text) {
   for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
                              CompletionMethod::kinematic, CompletionMethod::automatic,
-                             CompletionMethod::coupled}) {
+                             CompletionMethod::coupled, CompletionMethod::markley1,
+                             CompletionMethod::markley2}) {
     if (text == method_name(m)) return m;
   }
   return std::nullopt;
@@ -332,6 +373,8 @@ LocalMotion complete_segment(const SegmentModel& model, double phi) {
       const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
       return complete_coupled(model.coupled, phi, centre, model.extrapolation);
     }
+    case CompletionMethod::markley1: return complete_markley<false>(model, phi);
+    case CompletionMethod::markley2: return complete_markley<true>(model, phi);
     case CompletionMethod::automatic: break;  // never a segment's own method
   }
   return {};

@@ -39,7 +39,12 @@ namespace glovebake {
 ///              axis per coupled sensor (posing/fit_coupled.h); sensors and variant chosen per
 ///              segment by leave-one-out error; segments without coupled candidates fall back
 ///              to kinematic
-enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic, coupled };
+///   markley1, markley2  the weights of idw1 / idw2, but the rotation is the weighted Markley
+///              average (the principal eigenvector of Σ w_k q_k q_kᵀ; Markley et al. 2007)
+///              instead of the normalised component sum: blind to the signs of the examples'
+///              quaternions (q and −q are the same rotation), so it needs no hemisphere rule;
+///              about one axis it is the circular mean of the angles. Translation as idw.
+enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic, coupled, markley1, markley2 };
 
 /// What completion does with a glove value outside the range of the examples' φ (per segment,
 /// the used examples): `extend` lets each method continue as it does (linear its line, idw

@@ -299,6 +299,8 @@ PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const Glov
   switch (method) {
     case CompletionMethod::kinematic:
     case CompletionMethod::coupled:
+    case CompletionMethod::markley1:
+    case CompletionMethod::markley2:
     case CompletionMethod::automatic:
       pose_blocks<CompletionMethod::automatic>(rig, model, take, root_motions, track);
       break;

@@ -210,6 +210,7 @@ SeedReport run_seed(const SampleOptions& sample, int postures) {
   for (const Segment& s : rig.segments) report.segment_names.push_back(s.name);
   CalibrateOptions options;
   for (CompletionMethod m : {CompletionMethod::linear, CompletionMethod::idw1, CompletionMethod::idw2,
+                             CompletionMethod::markley1, CompletionMethod::markley2,
                              CompletionMethod::kinematic, CompletionMethod::coupled,
                              CompletionMethod::automatic}) {
     options.method = m;

@@ -44,6 +44,7 @@ glovebake_test(posing_tests
     posing/pose_test.cpp
     posing/register_points_test.cpp
     posing/detect_negatives_test.cpp posing/fit_kinematic_test.cpp posing/select_completion_test.cpp
+    posing/markley_test.cpp
     posing/fit_coupled_test.cpp
   LIBS glovebake::posing)
 
