@@ -24,6 +24,7 @@
 #include "importers/read_mesh.h"
 #include "posing/pose.h"
 #include "tests/external_tools.h"
+#include "tests/cli/run_glovebake.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -39,16 +40,8 @@ using testing::shell_quoted;
 using testing::run_command;
 using testing::TempDir;
 
-struct Invocation {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Invocation glovebake(const std::string& arguments) {
-  Invocation run;
-  run.exit_code = run_command(std::string(GLOVEBAKE_PROGRAM) + " " + arguments, run.output);
-  return run;
-}
+using testing::glovebake;
+using testing::Invocation;
 
 Eigen::Vector3d transform(const Eigen::Matrix4d& m, const Eigen::Vector3d& p) {
   return m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();

@@ -16,6 +16,7 @@
 #include "exporter/write_gltf.h"
 #include "importers/model_file.h"
 #include "tests/external_tools.h"
+#include "tests/cli/run_glovebake.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -28,16 +29,8 @@ using testing::run_command;
 using testing::shell_quoted;
 using testing::TempDir;
 
-struct Invocation {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Invocation glovebake(const std::string& arguments) {
-  Invocation run;
-  run.exit_code = run_command(std::string(GLOVEBAKE_PROGRAM) + " " + arguments, run.output);
-  return run;
-}
+using testing::glovebake;
+using testing::Invocation;
 
 // The glove take's lines: header and rows.
 struct Csv {

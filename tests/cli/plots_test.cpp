@@ -18,6 +18,7 @@
 
 #include "importers/read_hand.h"
 #include "posing/calibrate.h"
+#include "tests/cli/run_glovebake.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -25,22 +26,8 @@ namespace {
 
 using testing::TempDir;
 
-struct Invocation {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Invocation glovebake(const std::string& arguments) {
-  const std::string command = std::string(GLOVEBAKE_PROGRAM) + " " + arguments + " 2>&1";
-  Invocation run;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe.get())) > 0) run.output.append(buffer.data(), n);
-  const int status = pclose(pipe.release());
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using testing::glovebake;
+using testing::Invocation;
 
 struct Image {
   int width = 0, height = 0, channels = 0;
