@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "animation/trim.h"
 #include "core/errors.h"
 
 namespace glovebake {
@@ -12,16 +13,7 @@ namespace glovebake {
 std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s, std::span<const double> reference_phi) {
   assert(t0_s <= t1_s);
   assert(reference_phi.size() == take.sensor_count());
-  const auto first = std::lower_bound(take.times_s.begin(), take.times_s.end(), t0_s);
-  const auto last = std::upper_bound(first, take.times_s.end(), t1_s);
-  if (first == last) {
-    std::ostringstream what;
-    what << "re-zero window " << t0_s << " .. " << t1_s << " s holds no frame";
-    if (take.frame_count()) what << "; the take spans " << take.times_s.front() << " .. " << take.times_s.back() << " s";
-    throw InputError(take.name, "time", what.str());
-  }
-  const auto begin = std::size_t(first - take.times_s.begin());
-  const auto count = std::size_t(last - first);
+  const auto [begin, count] = frames_in_window(take, t0_s, t1_s, "re-zero window");
   std::vector<double> offsets(take.sensor_count());
   std::vector<double> window;
   for (std::size_t s = 0; s < take.sensor_count(); ++s) {

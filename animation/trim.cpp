@@ -8,23 +8,26 @@
 
 namespace glovebake {
 
-GloveTake trim(const GloveTake& take, double t0_s, double t1_s) {
+FrameRange frames_in_window(const GloveTake& take, double t0_s, double t1_s, const char* window_name) {
   assert(t0_s <= t1_s);
   // Times are non-decreasing, so the window is one contiguous run of frames.
   const auto first = std::lower_bound(take.times_s.begin(), take.times_s.end(), t0_s);
   const auto last = std::upper_bound(first, take.times_s.end(), t1_s);
   if (first == last) {
     std::ostringstream what;
-    what << "trim window " << t0_s << " .. " << t1_s << " s holds no frame";
+    what << window_name << " " << t0_s << " .. " << t1_s << " s holds no frame";
     if (take.frame_count()) what << "; the take spans " << take.times_s.front() << " .. " << take.times_s.back() << " s";
     throw InputError(take.name, "time", what.str());
   }
-  const auto begin = std::size_t(first - take.times_s.begin());
-  const auto count = std::size_t(last - first);
+  return {std::size_t(first - take.times_s.begin()), std::size_t(last - first)};
+}
+
+GloveTake trim(const GloveTake& take, double t0_s, double t1_s) {
+  const auto [begin, count] = frames_in_window(take, t0_s, t1_s, "trim window");
   GloveTake out;
   out.name = take.name;
   out.sensors = take.sensors;
-  out.times_s.assign(first, last);
+  out.times_s.assign(take.times_s.begin() + std::ptrdiff_t(begin), take.times_s.begin() + std::ptrdiff_t(begin + count));
   out.values.resize(count * take.sensor_count());
   for (std::size_t s = 0; s < take.sensor_count(); ++s) {
     const auto column = take.channel(s).subspan(begin, count);
