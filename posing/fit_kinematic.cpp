@@ -7,6 +7,8 @@
 #include <cmath>
 #include <vector>
 
+#include "posing/rotation_vector.h"
+
 namespace glovebake {
 namespace {
 
@@ -22,25 +24,9 @@ constexpr KinematicVariant kVariants[] = {
     {1, 1, false}, {2, 1, false}, {2, 2, false}, {3, 2, false},
 };
 
-Eigen::Quaterniond exp_rotation(const Eigen::Vector3d& r) {
-  const double angle = r.norm();
-  if (angle < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
-  const Eigen::Vector3d v = std::sin(0.5 * angle) / angle * r;
-  return Eigen::Quaterniond(std::cos(0.5 * angle), v.x(), v.y(), v.z());
-}
-
-Eigen::Vector3d log_rotation(Eigen::Quaterniond q) {
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-  const double s = q.vec().norm();
-  if (s < 1e-12) return 2.0 * q.vec();
-  return 2.0 * std::atan2(s, q.w()) / s * q.vec();
-}
-
-double power(double u, int i) {
-  double p = 1.0;
-  for (int k = 0; k < i; ++k) p *= u;
-  return p;
-}
+using rotation_vector::exp_rotation;
+using rotation_vector::log_rotation;
+using rotation_vector::power;
 
 // Polynomial Σ c[i] uⁱ and its derivative, evaluated by Horner.
 template <typename T, std::size_t N>
