@@ -127,15 +127,11 @@ void BM_PoseFrame(benchmark::State& state, CompletionMethod method) {
   state.SetItemsProcessed(state.iterations());
 }
 
-void BM_PoseTake(benchmark::State& state, CompletionMethod method) {
+GloveTake bench_take(const HandModel& model, std::size_t frames) {
   const Setup& s = setup();
-  CalibrateOptions options;
-  options.method = method;
-  const HandModel model = calibrate(s.rig, s.examples, options);
   GloveTake take;
   take.name = "bench";
   take.sensors = model.rig.sensors;
-  const std::size_t frames = Setup::kFrames * 8;
   for (std::size_t f = 0; f < frames; ++f) take.times_s.push_back(f / 120.0);
   take.values.resize(frames * kSensors);
   for (std::size_t sensor = 0; sensor < kSensors; ++sensor) {
@@ -143,16 +139,90 @@ void BM_PoseTake(benchmark::State& state, CompletionMethod method) {
       take.values[sensor * frames + f] = s.phis[(f % Setup::kFrames) * kSensors + sensor];
     }
   }
+  return take;
+}
+
+// Completion + pose of every frame of a take, block by block, into the poser's own
+// structure-of-arrays block (TakePoser::pose_block): the posing throughput itself, with the
+// vector kernel named in the benchmark.
+void BM_PoseBlock(benchmark::State& state, CompletionMethod method, std::string kernel) {
+  if (!use_pose_kernel(kernel)) {
+    state.SkipWithError(("no " + kernel + " kernel on this CPU").c_str());
+    return;
+  }
+  CalibrateOptions options;
+  options.method = method;
+  const HandModel model = calibrate(setup().rig, setup().examples, options);
+  const GloveTake take = bench_take(model, Setup::kFrames);
+  TakePoser poser(model.rig, model.completion);
+  for (auto _ : state) {
+    for (std::size_t begin = 0; begin < Setup::kFrames; begin += TakePoser::kBlockFrames) {
+      poser.pose_block(take, begin);
+      benchmark::DoNotOptimize(poser.block().data());
+      benchmark::ClobberMemory();
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * Setup::kFrames);
+  use_pose_kernel(pose_kernel_names().front());
+}
+
+// The same into RigidMotion rows (TakePoser::pose), a reused buffer that stays in cache.
+void BM_TakePoser(benchmark::State& state, CompletionMethod method, std::string kernel) {
+  if (!use_pose_kernel(kernel)) {
+    state.SkipWithError(("no " + kernel + " kernel on this CPU").c_str());
+    return;
+  }
+  CalibrateOptions options;
+  options.method = method;
+  const HandModel model = calibrate(setup().rig, setup().examples, options);
+  const GloveTake take = bench_take(model, Setup::kFrames);
+  TakePoser poser(model.rig, model.completion);
+  std::vector<RigidMotion> block(TakePoser::kBlockFrames * model.rig.segments.size());
+  for (auto _ : state) {
+    for (std::size_t begin = 0; begin < Setup::kFrames; begin += TakePoser::kBlockFrames) {
+      poser.pose(take, begin, block);
+      benchmark::DoNotOptimize(block.data());
+      benchmark::ClobberMemory();
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * Setup::kFrames);
+  use_pose_kernel(pose_kernel_names().front());
+}
+
+// pose_take on an 8192-frame take: the above plus allocating and filling the PoseTrack.
+void BM_PoseTake(benchmark::State& state, CompletionMethod method) {
+  CalibrateOptions options;
+  options.method = method;
+  const HandModel model = calibrate(setup().rig, setup().examples, options);
+  const std::size_t frames = Setup::kFrames * 8;
+  const GloveTake take = bench_take(model, frames);
   for (auto _ : state) {
     PoseTrack track = pose_take(model.rig, model.completion, take, 120.0);
     benchmark::DoNotOptimize(track.motions.data());
   }
   state.SetItemsProcessed(state.iterations() * frames);
+  state.SetLabel(std::string(pose_kernel_name()));
 }
 
 BENCHMARK_CAPTURE(BM_PoseFrame, idw1, CompletionMethod::idw1);
 BENCHMARK_CAPTURE(BM_PoseFrame, idw2, CompletionMethod::idw2);
 BENCHMARK_CAPTURE(BM_PoseFrame, linear, CompletionMethod::linear);
+BENCHMARK_CAPTURE(BM_PoseFrame, auto, CompletionMethod::automatic);
+BENCHMARK_CAPTURE(BM_PoseBlock, idw1/avx512, CompletionMethod::idw1, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw2/avx512, CompletionMethod::idw2, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, linear/avx512, CompletionMethod::linear, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw1/avx2, CompletionMethod::idw1, "avx2");
+BENCHMARK_CAPTURE(BM_PoseBlock, linear/avx2, CompletionMethod::linear, "avx2");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw1/generic, CompletionMethod::idw1, "generic");
+BENCHMARK_CAPTURE(BM_PoseBlock, linear/generic, CompletionMethod::linear, "generic");
+BENCHMARK_CAPTURE(BM_TakePoser, idw1/avx512, CompletionMethod::idw1, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, idw2/avx512, CompletionMethod::idw2, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, linear/avx512, CompletionMethod::linear, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, auto/avx512, CompletionMethod::automatic, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, idw1/avx2, CompletionMethod::idw1, "avx2");
+BENCHMARK_CAPTURE(BM_TakePoser, linear/avx2, CompletionMethod::linear, "avx2");
+BENCHMARK_CAPTURE(BM_TakePoser, idw1/generic, CompletionMethod::idw1, "generic");
+BENCHMARK_CAPTURE(BM_TakePoser, linear/generic, CompletionMethod::linear, "generic");
 BENCHMARK_CAPTURE(BM_PoseTake, idw1, CompletionMethod::idw1);
 BENCHMARK_CAPTURE(BM_PoseTake, idw2, CompletionMethod::idw2);
 BENCHMARK_CAPTURE(BM_PoseTake, linear, CompletionMethod::linear);

@@ -6,6 +6,7 @@ add_library(glovebake_posing STATIC
   evaluate.cpp
   example_transforms.cpp
   pose.cpp
+  pose_kernel_generic.cpp
   register_points.cpp
   # beyond the paper: kinematic / coupled / automatic completion, negative-example detection
   detect_negatives.cpp
@@ -20,3 +21,13 @@ glovebake_defaults(glovebake_posing)
 # sqrt without errno (never read) and GCC's -O3 cost model instead of -O2's "very cheap" one.
 target_compile_options(glovebake_posing PRIVATE -fno-math-errno
                        $<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>)
+
+# pose_kernel.inc once more per x86-64 vector level, picked at run time by the CPU (pose.cpp), so
+# a build for the baseline target still poses at the machine's width.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(glovebake_posing PRIVATE pose_kernel_avx2.cpp pose_kernel_avx512.cpp)
+  set_source_files_properties(pose_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")
+  set_source_files_properties(pose_kernel_avx512.cpp PROPERTIES
+                              COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512")
+  target_compile_definitions(glovebake_posing PRIVATE GLOVEBAKE_X86_POSE_KERNELS=1)
+endif()

@@ -20,12 +20,19 @@ constexpr double kMinSquaredNorm = 1e-24;
 
 constexpr int kChunk = SegmentModel::kChunk;
 
+// Above this squared length (|q| > 1e150: linear far outside the examples) q is scaled before
+// normalising, since |q|² would overflow.
+constexpr double kMaxSquaredNorm = 1e300;
+
 inline LocalMotion from_components(const double* c, const SegmentModel& model) {
   LocalMotion out;
   const double n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
-  if (n2 > kMinSquaredNorm) [[likely]] {
+  if (n2 > kMinSquaredNorm && n2 <= kMaxSquaredNorm) [[likely]] {
     const double inv = 1.0 / std::sqrt(n2);
     out.q = Eigen::Quaterniond(c[0] * inv, c[1] * inv, c[2] * inv, c[3] * inv);
+  } else if (n2 > kMaxSquaredNorm) {
+    const double m = std::max({std::fabs(c[0]), std::fabs(c[1]), std::fabs(c[2]), std::fabs(c[3])});
+    out.q = Eigen::Quaterniond(c[0] / m, c[1] / m, c[2] / m, c[3] / m).normalized();
   } else {
     out.q = model.fallback_q;
   }

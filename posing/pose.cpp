@@ -1,6 +1,7 @@
 #include "posing/pose.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -9,6 +10,7 @@
 #include "core/errors.h"
 #include "core/markers.h"
 #include "posing/fit_coupled.h"
+#include "posing/pose_kernel.h"
 
 namespace glovebake {
 namespace {
@@ -84,34 +86,166 @@ std::vector<Eigen::Vector3d> posed_markers(const HandRig& rig, std::span<const R
 
 namespace {
 
-// pose_take works on blocks of kBlock frames in structure-of-arrays form: every loop below
-// runs over the frames of a block with a fixed trip count, so the compiler vectorises across
-// frames (the glove columns are already SoA), instead of the short per-segment dependency
-// chains of pose_frame.
-constexpr std::size_t kBlock = 16;
-constexpr double kMinSquaredNorm = 1e-24;  // the same limit as complete.cpp
-using Lanes = double[kBlock];
+using pose_kernel::BlockMotion;
+using KernelFunction = void (*)(const pose_kernel::Plan&, const double* const*, BlockMotion*,
+                                const pose_kernel::Output&);
 
-struct BlockMotion {  // one segment, one block: world rotation (w, x, y, z) and translation
-  Lanes q[4];
-  Lanes t[3];
+// The kernel writes RigidMotions itself when they are the 8 doubles it assumes (Eigen's
+// Quaterniond x y z w, the Vector3d, padding): the case with every Eigen configuration we know.
+bool kernel_can_write_rigid_motions() {
+  const RigidMotion m;
+  const auto* base = reinterpret_cast<const char*>(&m);
+  return sizeof(RigidMotion) == 8 * sizeof(double) &&
+         reinterpret_cast<const char*>(m.rotation.coeffs().data()) == base &&
+         reinterpret_cast<const char*>(m.translation_mm.data()) == base + 4 * sizeof(double);
+}
+
+struct Kernel {
+  std::string_view name;
+  KernelFunction run;
 };
 
-// Completed components (q.w q.x q.y q.z t.x t.y t.z, q normalised) for a block of φ.
-// coupled: for a coupled segment, the block's columns of its coupled sensors (else unused).
-template <CompletionMethod kMethod>
-void complete_block(const SegmentModel& m, const double* phi, const double* const* coupled,
-                    Lanes (&c)[7]) {
-  constexpr int kRow = SegmentModel::kRow;
-  if constexpr (kMethod == CompletionMethod::automatic) {
-    // Beyond the paper (kinematic, coupled, per-segment choice, clamping): frame by frame, each
-    // segment with its own method; complete_segment already returns a unit q.
-    const bool is_coupled = m.method == CompletionMethod::coupled;
-    for (std::size_t f = 0; f < kBlock; ++f) {
+std::vector<Kernel> available_kernels() {  // widest first
+  std::vector<Kernel> kernels;
+#if GLOVEBAKE_X86_POSE_KERNELS
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("x86-64-v4")) kernels.push_back({"avx512", pose_kernel::pose_block_avx512});
+  if (__builtin_cpu_supports("x86-64-v3")) kernels.push_back({"avx2", pose_kernel::pose_block_avx2});
+#endif
+  kernels.push_back({"generic", pose_kernel::pose_block_generic});
+  return kernels;
+}
+
+const std::vector<Kernel>& kernels() {
+  static const std::vector<Kernel> all = available_kernels();
+  return all;
+}
+
+std::atomic<const Kernel*>& current_kernel() {
+  static std::atomic<const Kernel*> current{&kernels().front()};
+  return current;
+}
+
+const Kernel* find_kernel(std::string_view name) {
+  for (const Kernel& k : kernels()) {
+    if (k.name == name) return &k;
+  }
+  return nullptr;
+}
+
+pose_kernel::Kind vector_kind(const SegmentModel& m) {
+  if (m.parent < 0) return pose_kernel::Kind::root;
+  if (m.extrapolation != Extrapolation::extend) return pose_kernel::Kind::scalar;
+  switch (m.method) {
+    case CompletionMethod::linear: return pose_kernel::Kind::linear;
+    case CompletionMethod::idw1: return pose_kernel::Kind::idw1;
+    case CompletionMethod::idw2: return pose_kernel::Kind::idw2;
+    default: return pose_kernel::Kind::scalar;
+  }
+}
+
+// pose_kernel::Segment::n2 and p from the linear model: q O q* is the quadratic form
+// B(q, q) with B(x, y) = (x_w y_w − x_u·y_u) O + (x_u·O) y_u + (y_u·O) x_u + x_w (y_u × O) + y_w (x_u × O),
+// so at q = aφ + b it is B(a,a) φ² + 2 B(a,b) φ + B(b,b).
+void set_linear_quadratics(const SegmentModel& m, pose_kernel::Segment& k) {
+  const Eigen::Vector4d a(m.slope[0], m.slope[1], m.slope[2], m.slope[3]);
+  const Eigen::Vector4d b(m.intercept[0], m.intercept[1], m.intercept[2], m.intercept[3]);
+  const Eigen::Vector3d& o = m.origin_mm;
+  const auto form = [&](const Eigen::Vector4d& x, const Eigen::Vector4d& y) -> Eigen::Vector3d {
+    const Eigen::Vector3d xu = x.tail<3>(), yu = y.tail<3>();
+    return (x[0] * y[0] - xu.dot(yu)) * o + xu.dot(o) * yu + yu.dot(o) * xu + x[0] * yu.cross(o) +
+           y[0] * xu.cross(o);
+  };
+  const Eigen::Vector3d p2 = form(a, a), p1 = 2.0 * form(a, b), p0 = form(b, b);
+  for (int c = 0; c < 3; ++c) {
+    k.p[c][0] = p2[c];
+    k.p[c][1] = p1[c];
+    k.p[c][2] = p0[c];
+  }
+  k.n2[0] = a.squaredNorm();
+  k.n2[1] = 2.0 * a.dot(b);
+  k.n2[2] = b.squaredNorm();
+}
+
+}  // namespace
+
+std::string_view pose_kernel_name() { return current_kernel().load()->name; }
+
+std::vector<std::string_view> pose_kernel_names() {
+  std::vector<std::string_view> names;
+  for (const Kernel& k : kernels()) names.push_back(k.name);
+  return names;
+}
+
+bool use_pose_kernel(std::string_view name) {
+  const Kernel* k = find_kernel(name);
+  if (k) current_kernel().store(k);
+  return k != nullptr;
+}
+
+struct TakePoser::State {
+  static constexpr std::size_t kFrames = pose_kernel::kFrames;
+  static_assert(kFrames == kBlockFrames);
+
+  const HandRig& rig;
+  const CompletionModel& model;
+  KernelFunction kernel;
+  std::vector<pose_kernel::Segment> segments;
+  std::vector<std::vector<double>> weighted_rows;  // per segment, see pose_kernel::Segment
+  pose_kernel::Plan plan;
+  std::vector<char> driving;    // must be finite
+  std::vector<char> read;       // driving or coupled (a NaN there poses the examples' centre)
+  std::vector<const double*> columns;
+  std::vector<double> tail;     // padded copy of the columns for the last, partial block
+  std::vector<BlockMotion> world;
+
+  State(const HandRig& r, const CompletionModel& m)
+      : rig(r), model(m), kernel(current_kernel().load()->run), driving(m.sensor_count, 0),
+        read(m.sensor_count, 0), columns(m.sensor_count, nullptr), tail(m.sensor_count * kFrames, 0.0),
+        world(m.segments.size()) {
+    for (const SegmentModel& s : m.segments) {
+      pose_kernel::Segment k;
+      k.kind = vector_kind(s);
+      k.parent = s.parent;
+      k.sensor = s.sensor;
+      for (int i = 0; i < 3; ++i) k.origin[i] = s.origin_mm[i];
+      for (int i = 0; i < 7; ++i) {
+        k.slope[i] = s.slope[i];
+        k.intercept[i] = s.intercept[i];
+      }
+      set_linear_quadratics(s, k);
+      k.k_count = std::size_t(s.distinct);  // the padding is for complete.cpp's SIMD over examples
+      k.phi = s.phi.data();
+      k.count = s.count.data();
+      k.rows = s.rows.data();
+      std::vector<double>& weighted = weighted_rows.emplace_back(s.rows);
+      for (std::size_t row = 0; row < s.count.size(); ++row) {
+        for (int i = 0; i < SegmentModel::kRow; ++i) weighted[row * SegmentModel::kRow + i] *= s.count[row];
+      }
+      k.weighted_rows = weighted.data();
+      const double fallback[4] = {s.fallback_q.w(), s.fallback_q.x(), s.fallback_q.y(), s.fallback_q.z()};
+      for (int i = 0; i < 4; ++i) k.fallback_q[i] = fallback[i];
+      segments.push_back(k);
+      if (s.sensor >= 0) driving[std::size_t(s.sensor)] = read[std::size_t(s.sensor)] = 1;
+      if (s.method != CompletionMethod::coupled) continue;
+      for (int j = 0; j < s.coupled.inputs; ++j) read[std::size_t(s.coupled.sensor[j])] = 1;
+    }
+    plan = {segments.data(), segments.size(), &State::complete_scalar, this};
+  }
+
+  // Checks and pads the block's columns, fills the roots; returns the block's frame count.
+  std::size_t prepare(const GloveTake& take, std::size_t begin, std::span<const RigidMotion> root_motions);
+
+  // Kind::scalar segments: complete_segment frame by frame (q already unit).
+  static void complete_scalar(const void* context, std::size_t n, const double* const* cols,
+                              pose_kernel::Lanes* c) {
+    const SegmentModel& m = static_cast<const State*>(context)->model.segments[n];
+    const double* phi = cols[m.sensor];
+    for (std::size_t f = 0; f < kFrames; ++f) {
       LocalMotion local;
-      if (is_coupled) {
+      if (m.method == CompletionMethod::coupled) {
         double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-        for (int j = 0; j < m.coupled.inputs; ++j) psi[j] = coupled[j][f];
+        for (int j = 0; j < m.coupled.inputs; ++j) psi[j] = cols[m.coupled.sensor[j]][f];
         const double p = m.extrapolation == Extrapolation::clamp ? std::clamp(phi[f], m.phi_min, m.phi_max) : phi[f];
         local = complete_coupled(m.coupled, p, psi, m.extrapolation);
       } else {
@@ -123,196 +257,119 @@ void complete_block(const SegmentModel& m, const double* phi, const double* cons
       c[3][f] = local.q.z();
       for (int i = 0; i < 3; ++i) c[4 + i][f] = local.t_mm[i];
     }
-    return;
-  } else if constexpr (kMethod == CompletionMethod::linear) {
-    for (int i = 0; i < 7; ++i) {
-      const double a = m.slope[i], b = m.intercept[i];
-      for (std::size_t f = 0; f < kBlock; ++f) c[i][f] = a * phi[f] + b;
-    }
-  } else {
-    constexpr bool kSquared = kMethod == CompletionMethod::idw2;
-    const std::size_t k_count = m.phi.size();
-    Lanes d_min, w, sum;
-    for (std::size_t f = 0; f < kBlock; ++f) d_min[f] = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < k_count; ++k) {
-      const double pk = m.phi[k];
-      for (std::size_t f = 0; f < kBlock; ++f) {
-        const double d = std::fabs(phi[f] - pk);
-        d_min[f] = d < d_min[f] ? d : d_min[f];
-      }
-    }
-    for (int i = 0; i < 7; ++i) {
-      for (std::size_t f = 0; f < kBlock; ++f) c[i][f] = 0.0;
-    }
-    for (std::size_t f = 0; f < kBlock; ++f) sum[f] = 0.0;
-    for (std::size_t k = 0; k < k_count; ++k) {
-      const double pk = m.phi[k], count = m.count[k];
-      const double* row = m.rows.data() + k * kRow;
-      for (std::size_t f = 0; f < kBlock; ++f) {
-        const double r = d_min[f] / std::fabs(phi[f] - pk);  // as complete_segment
-        w[f] = count * (kSquared ? r * r : r);
-        sum[f] += w[f];
-      }
-      for (int i = 0; i < 7; ++i) {
-        const double v = row[i];
-        for (std::size_t f = 0; f < kBlock; ++f) c[i][f] += w[f] * v;
-      }
-    }
-    for (int i = 4; i < 7; ++i) {
-      for (std::size_t f = 0; f < kBlock; ++f) c[i][f] /= sum[f];
-    }
-    for (std::size_t f = 0; f < kBlock; ++f) {
-      if (d_min[f] != 0.0) [[likely]] continue;
-      std::size_t k = 0;  // exact hit (0/0 above): that example, the mean of its ties
-      while (m.phi[k] != phi[f]) ++k;
-      for (int i = 0; i < 7; ++i) c[i][f] = m.rows[k * kRow + i];
-    }
   }
-  Lanes n2;
-  for (std::size_t f = 0; f < kBlock; ++f) {
-    n2[f] = c[0][f] * c[0][f] + c[1][f] * c[1][f] + c[2][f] * c[2][f] + c[3][f] * c[3][f];
-  }
-  for (int i = 0; i < 4; ++i) {
-    for (std::size_t f = 0; f < kBlock; ++f) c[i][f] /= std::sqrt(n2[f]);
-  }
-  bool degenerate = false;
-  for (std::size_t f = 0; f < kBlock; ++f) degenerate |= !(n2[f] > kMinSquaredNorm);
-  if (degenerate) [[unlikely]] {  // as complete_segment: the examples' mean rotation
-    for (std::size_t f = 0; f < kBlock; ++f) {
-      if (n2[f] > kMinSquaredNorm) continue;
-      c[0][f] = m.fallback_q.w();
-      c[1][f] = m.fallback_q.x();
-      c[2][f] = m.fallback_q.y();
-      c[3][f] = m.fallback_q.z();
-    }
-  }
+};
+
+TakePoser::TakePoser(const HandRig& rig, const CompletionModel& model)
+    : state_(std::make_unique<State>(rig, model)) {
+  assert(model.sensor_count == rig.sensors.size());
 }
 
-// world = parent ∘ (x ↦ q(x − O) + t + O), lane by lane (same formulas as compose()).
-void compose_block(const BlockMotion& parent, const Lanes (&c)[7], const Eigen::Vector3d& origin,
-                   BlockMotion& out) {
-  const double ox = origin.x(), oy = origin.y(), oz = origin.z();
-  for (std::size_t f = 0; f < kBlock; ++f) {
-    const double bw = c[0][f], bx = c[1][f], by = c[2][f], bz = c[3][f];
-    double sx = 2.0 * (by * oz - bz * oy), sy = 2.0 * (bz * ox - bx * oz), sz = 2.0 * (bx * oy - by * ox);
-    const double qox = ox + bw * sx + (by * sz - bz * sy);
-    const double qoy = oy + bw * sy + (bz * sx - bx * sz);
-    const double qoz = oz + bw * sz + (bx * sy - by * sx);
-    const double vx = c[4][f] + ox - qox, vy = c[5][f] + oy - qoy, vz = c[6][f] + oz - qoz;
-    const double aw = parent.q[0][f], ax = parent.q[1][f], ay = parent.q[2][f], az = parent.q[3][f];
-    sx = 2.0 * (ay * vz - az * vy);
-    sy = 2.0 * (az * vx - ax * vz);
-    sz = 2.0 * (ax * vy - ay * vx);
-    out.t[0][f] = vx + aw * sx + (ay * sz - az * sy) + parent.t[0][f];
-    out.t[1][f] = vy + aw * sy + (az * sx - ax * sz) + parent.t[1][f];
-    out.t[2][f] = vz + aw * sz + (ax * sy - ay * sx) + parent.t[2][f];
-    out.q[0][f] = aw * bw - ax * bx - ay * by - az * bz;
-    out.q[1][f] = aw * bx + ax * bw + ay * bz - az * by;
-    out.q[2][f] = aw * by - ax * bz + ay * bw + az * bx;
-    out.q[3][f] = aw * bz + ax * by - ay * bx + az * bw;
-  }
-}
+TakePoser::~TakePoser() = default;
 
-template <CompletionMethod kMethod>
-void pose_blocks(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
-                 std::span<const RigidMotion> root_motions, PoseTrack& track) {
-  const std::size_t frames = take.frame_count(), segments = model.segments.size();
-  std::vector<char> used(model.sensor_count, 0);     // driving: must be finite
-  std::vector<char> copied(model.sensor_count, 0);   // also coupled (a NaN poses the centre)
-  for (const SegmentModel& s : model.segments) {
-    if (s.sensor >= 0) used[s.sensor] = copied[s.sensor] = 1;
-    if (s.method != CompletionMethod::coupled) continue;
-    for (int j = 0; j < s.coupled.inputs; ++j) copied[std::size_t(s.coupled.sensor[j])] = 1;
-  }
-  // Workspace, allocated once: world motions of every segment for one block, and a padded
-  // copy of the glove columns for the last, partial block.
-  std::vector<BlockMotion> world(segments);
-  std::vector<double> tail(model.sensor_count * kBlock, 0.0);
-  Lanes c[7];
-  for (std::size_t begin = 0; begin < frames; begin += kBlock) {
-    const std::size_t n = std::min(kBlock, frames - begin);
-    for (std::size_t s = 0; s < model.sensor_count; ++s) {
-      if (!copied[s]) continue;
-      const double* column = take.values.data() + s * frames + begin;
-      for (std::size_t f = 0; f < n && used[s]; ++f) {
-        if (!std::isfinite(column[f])) [[unlikely]] {
-          throw InputError(take.name, "frame " + std::to_string(begin + f),
-                           "sensor " + rig.sensors[s] + " has no value (dropout); fill gaps first");
-        }
+namespace {
+
+// Root motions into the block (lanes ≥ n repeat frame n − 1).
+void fill_roots(const CompletionModel& model, std::span<const RigidMotion> root_motions, std::size_t begin,
+                std::size_t n, std::vector<BlockMotion>& world) {
+  for (std::size_t si = 0; si < model.segments.size(); ++si) {
+    if (model.segments[si].parent >= 0) continue;
+    BlockMotion& out = world[si];
+    for (std::size_t f = 0; f < kPoseBlockFrames; ++f) {
+      double q[4] = {1, 0, 0, 0}, t[3] = {0, 0, 0};
+      if (!root_motions.empty()) {
+        const RigidMotion& r = root_motions[begin + std::min(f, n - 1)];
+        q[0] = r.rotation.w();
+        q[1] = r.rotation.x();
+        q[2] = r.rotation.y();
+        q[3] = r.rotation.z();
+        for (int i = 0; i < 3; ++i) t[i] = r.translation_mm[i];
       }
-      if (n < kBlock) {
-        for (std::size_t f = 0; f < kBlock; ++f) tail[s * kBlock + f] = column[std::min(f, n - 1)];
-      }
-    }
-    for (std::size_t si = 0; si < segments; ++si) {
-      const SegmentModel& segment = model.segments[si];
-      BlockMotion& out = world[si];
-      if (segment.parent < 0) {
-        for (std::size_t f = 0; f < kBlock; ++f) {
-          const RigidMotion& r = root_motions.empty() ? RigidMotion{} : root_motions[begin + std::min(f, n - 1)];
-          out.q[0][f] = r.rotation.w();
-          out.q[1][f] = r.rotation.x();
-          out.q[2][f] = r.rotation.y();
-          out.q[3][f] = r.rotation.z();
-          for (int i = 0; i < 3; ++i) out.t[i][f] = r.translation_mm[i];
-        }
-        continue;
-      }
-      const auto column = [&](int sensor) {
-        return n < kBlock ? tail.data() + std::size_t(sensor) * kBlock
-                          : take.values.data() + std::size_t(sensor) * frames + begin;
-      };
-      const double* phi = column(segment.sensor);
-      const double* coupled[CoupledModel::kMaxInputs] = {nullptr, nullptr};
-      if (segment.method == CompletionMethod::coupled) {
-        for (int j = 0; j < segment.coupled.inputs; ++j) coupled[j] = column(segment.coupled.sensor[j]);
-      }
-      complete_block<kMethod>(segment, phi, coupled, c);
-      compose_block(world[segment.parent], c, segment.origin_mm, out);
-    }
-    for (std::size_t f = 0; f < n; ++f) {
-      RigidMotion* row = track.motions.data() + (begin + f) * segments;
-      for (std::size_t si = 0; si < segments; ++si) {
-        const BlockMotion& m = world[si];
-        row[si].rotation = Eigen::Quaterniond(m.q[0][f], m.q[1][f], m.q[2][f], m.q[3][f]);
-        row[si].translation_mm = Eigen::Vector3d(m.t[0][f], m.t[1][f], m.t[2][f]);
-      }
+      for (int i = 0; i < 4; ++i) out.q[i][f] = q[i];
+      for (int i = 0; i < 3; ++i) out.t[i][f] = t[i];
     }
   }
 }
 
 }  // namespace
 
+std::size_t TakePoser::State::prepare(const GloveTake& take, std::size_t begin,
+                                      std::span<const RigidMotion> root_motions) {
+  const std::size_t frames = take.frame_count();
+  assert(take.sensors == rig.sensors && begin < frames);
+  assert(root_motions.empty() || root_motions.size() == frames);
+  const std::size_t n = std::min(kFrames, frames - begin);
+  for (std::size_t s = 0; s < model.sensor_count; ++s) {
+    if (!read[s]) continue;
+    const double* column = take.values.data() + s * frames + begin;
+    if (driving[s]) {
+      bool finite = true;  // no early exit: the loop vectorises
+      for (std::size_t f = 0; f < n; ++f) finite &= std::fabs(column[f]) <= std::numeric_limits<double>::max();
+      if (!finite) [[unlikely]] {
+        std::size_t f = 0;
+        while (std::isfinite(column[f])) ++f;
+        throw InputError(take.name, "frame " + std::to_string(begin + f),
+                         "sensor " + rig.sensors[s] + " has no value (dropout); fill gaps first");
+      }
+    }
+    if (n < kFrames) {
+      double* padded = tail.data() + s * kFrames;
+      for (std::size_t f = 0; f < kFrames; ++f) padded[f] = column[std::min(f, n - 1)];
+      column = padded;
+    }
+    columns[s] = column;
+  }
+  fill_roots(model, root_motions, begin, n, world);
+  return n;
+}
+
+std::size_t TakePoser::pose(const GloveTake& take, std::size_t begin, std::span<RigidMotion> world,
+                            std::span<const RigidMotion> root_motions) {
+  State& st = *state_;
+  const std::size_t n = st.prepare(take, begin, root_motions), segments = st.model.segments.size();
+  assert(world.size() >= n * segments);
+  static const bool direct = kernel_can_write_rigid_motions();
+  if (direct) {
+    const pose_kernel::Output output{reinterpret_cast<double*>(world.data()), 8 * segments, n};
+    st.kernel(st.plan, st.columns.data(), st.world.data(), output);
+    return n;
+  }
+  st.kernel(st.plan, st.columns.data(), st.world.data(), {});
+  for (std::size_t f = 0; f < n; ++f) {
+    RigidMotion* row = world.data() + f * segments;
+    for (std::size_t si = 0; si < segments; ++si) {
+      const BlockMotion& m = st.world[si];
+      row[si].rotation = Eigen::Quaterniond(m.q[0][f], m.q[1][f], m.q[2][f], m.q[3][f]);
+      row[si].translation_mm = Eigen::Vector3d(m.t[0][f], m.t[1][f], m.t[2][f]);
+    }
+  }
+  return n;
+}
+
+std::size_t TakePoser::pose_block(const GloveTake& take, std::size_t begin,
+                                  std::span<const RigidMotion> root_motions) {
+  State& st = *state_;
+  const std::size_t n = st.prepare(take, begin, root_motions);
+  st.kernel(st.plan, st.columns.data(), st.world.data(), {});
+  return n;
+}
+
+std::span<const BlockMotion> TakePoser::block() const { return state_->world; }
+
 PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
                     double fps, std::span<const RigidMotion> root_motions) {
   assert(fps > 0.0);
   assert(take.sensors == rig.sensors && model.sensor_count == rig.sensors.size());
   assert(take.values.size() == take.sensor_count() * take.frame_count());
-  assert(root_motions.empty() || root_motions.size() == take.frame_count());
   PoseTrack track;
   track.name = take.name;
   track.fps = fps;
   track.segment_count = model.segments.size();
   track.motions.resize(take.frame_count() * model.segments.size());
-  const CompletionMethod method =
-      model.extrapolation == Extrapolation::extend ? model.method : CompletionMethod::automatic;
-  switch (method) {
-    case CompletionMethod::kinematic:
-    case CompletionMethod::coupled:
-    case CompletionMethod::markley1:
-    case CompletionMethod::markley2:
-    case CompletionMethod::automatic:
-      pose_blocks<CompletionMethod::automatic>(rig, model, take, root_motions, track);
-      break;
-    case CompletionMethod::idw1:
-      pose_blocks<CompletionMethod::idw1>(rig, model, take, root_motions, track);
-      break;
-    case CompletionMethod::idw2:
-      pose_blocks<CompletionMethod::idw2>(rig, model, take, root_motions, track);
-      break;
-    case CompletionMethod::linear:
-      pose_blocks<CompletionMethod::linear>(rig, model, take, root_motions, track);
-      break;
+  TakePoser poser(rig, model);
+  const std::size_t segments = model.segments.size();
+  for (std::size_t begin = 0; begin < take.frame_count(); begin += TakePoser::kBlockFrames) {
+    poser.pose(take, begin, std::span(track.motions).subspan(begin * segments), root_motions);
   }
   return track;
 }

@@ -2,12 +2,16 @@
 // Posing: compose the completed relative motions root to leaf into world motions from pose 0.
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <memory>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "core/glove_take.h"
 #include "core/hand.h"
 #include "core/motion.h"
+#include "posing/block_motion.h"
 #include "posing/complete.h"
 
 namespace glovebake {
@@ -34,10 +38,53 @@ std::vector<Eigen::Vector3d> posed_markers(const HandRig& rig, std::span<const R
 /// columns are in rig sensor order (take.sensors == rig.sensors). root_motions: empty for the
 /// identity, else one per frame. Throws InputError(take.name, "frame <f>") when a sensor that
 /// drives a segment is not finite (a dropout the caller has to fill first).
-/// Works on blocks of 16 frames in structure-of-arrays form (vectorised across frames), with
-/// model.method; equal to pose_frame frame by frame up to rounding. The frame loop does no
-/// allocation (the workspace is made once per call).
+/// TakePoser over the whole take; equal to pose_frame frame by frame up to rounding.
 PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
                     double fps, std::span<const RigidMotion> root_motions = {});
+
+/// Poses a take a block of frames at a time into the caller's buffer, for consumers that stream
+/// (and pose_take). Works on kBlockFrames frames in structure-of-arrays form, vectorised across
+/// frames: the paper's methods (idw1, idw2, linear with `extend`) in vector code of the CPU's
+/// width (pose_kernel_name), every other segment (kinematic, coupled, markley, clamped) frame by
+/// frame with complete_segment. pose() does no allocation.
+class TakePoser {
+ public:
+  static constexpr std::size_t kBlockFrames = kPoseBlockFrames;
+
+  /// rig and model must outlive the poser. Preconditions as pose_take.
+  TakePoser(const HandRig& rig, const CompletionModel& model);
+  ~TakePoser();
+  TakePoser(const TakePoser&) = delete;
+  TakePoser& operator=(const TakePoser&) = delete;
+
+  /// Frames [begin, begin + n) of `take`, n = min(kBlockFrames, frame_count − begin), into
+  /// world[f * segments + s] (size ≥ n · segments); returns n. root_motions as pose_take (indexed
+  /// by take frame). Throws as pose_take.
+  std::size_t pose(const GloveTake& take, std::size_t begin, std::span<RigidMotion> world,
+                   std::span<const RigidMotion> root_motions = {});
+
+  /// The same frames into the poser's own structure-of-arrays block, one BlockMotion per
+  /// segment (valid until the next call; lanes ≥ n repeat frame n − 1): for consumers that
+  /// convert anyway (the exporter writes floats), without the RigidMotion rows. Returns n.
+  std::size_t pose_block(const GloveTake& take, std::size_t begin,
+                         std::span<const RigidMotion> root_motions = {});
+  std::span<const BlockMotion> block() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// The vector code TakePoser runs: "avx512", "avx2" (x86-64, chosen by the CPU at start-up) or
+/// "generic" (the build's baseline target).
+std::string_view pose_kernel_name();
+
+/// The kernels this build and CPU can run, widest first (the first is the default).
+std::vector<std::string_view> pose_kernel_names();
+
+/// Makes TakePosers created from now on run the named kernel, to compare kernels (tests,
+/// benchmarks); false (and no change) if this build or CPU lacks it. Not for use while other
+/// threads create TakePosers.
+bool use_pose_kernel(std::string_view name);
 
 }  // namespace glovebake

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/errors.h"
@@ -128,11 +130,31 @@ struct TakeFixture {
   }
 };
 
+// Runs the enclosing test body once per vector kernel this build and CPU have (widest first),
+// and restores the default afterwards.
+struct EachKernel {
+  std::vector<std::string_view> names = pose_kernel_names();
+  ~EachKernel() { use_pose_kernel(names.front()); }
+};
+
+TEST(Pose, KernelsIncludeTheBaselineAndTheDefaultIsTheWidest) {
+  const std::vector<std::string_view> names = pose_kernel_names();
+  ASSERT_FALSE(names.empty());
+  EXPECT_EQ(names.back(), "generic");
+  EXPECT_EQ(pose_kernel_name(), names.front());
+  EXPECT_FALSE(use_pose_kernel("sse9"));
+  EXPECT_EQ(pose_kernel_name(), names.front());
+}
+
 TEST(Pose, TakeMatchesFrameByFramePosing) {
   TakeFixture fx;
   std::vector<RigidMotion> roots(fx.take.frame_count());
   std::mt19937 rng(4);
   for (RigidMotion& r : roots) r = to_motion(test::random_placement(rng));
+  EachKernel kernels;
+  for (std::string_view kernel : kernels.names) {
+  ASSERT_TRUE(use_pose_kernel(kernel));
+  SCOPED_TRACE(std::string(kernel));
   for (CompletionMethod method :
        {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
     const CompletionModel model = fx.model(method);
@@ -161,10 +183,78 @@ TEST(Pose, TakeMatchesFrameByFramePosing) {
       EXPECT_LT((track.at(5, 2).translation_mm - world[2].translation_mm).norm(), 1e-11);
     }
   }
+  }
   // Without root motions the root stays put.
   const PoseTrack still = pose_take(fx.rig, fx.model(CompletionMethod::linear), fx.take, 30.0);
   EXPECT_EQ(still.at(3, 0).translation_mm, Eigen::Vector3d::Zero());
   EXPECT_EQ(still.at(3, 0).rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+}
+
+// Every lane of the vector kernels against complete.cpp's scalar formulas where they branch:
+// exact hits, nearest distances too small or too large for the reciprocal path, and a linear
+// q through zero (the examples' mean rotation instead).
+TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
+  TakeFixture fx;
+  const double hit = fx.examples[2].phi[0];
+  const double edge_phi[] = {hit, std::nextafter(hit, 2.0), hit + 1e-160, hit - 1e-149, 1e151, -1e200,
+                             3e149, 0.5, 0.25, -0.75};
+  for (std::size_t i = 0; i < std::size(edge_phi); ++i) {
+    fx.take.values[0 * TakeFixture::kFrames + 17 + i] = edge_phi[i];  // the second block
+    fx.take.values[1 * TakeFixture::kFrames + 30 - i] = edge_phi[i];
+  }
+  EachKernel kernels;
+  for (std::string_view kernel : kernels.names) {
+    ASSERT_TRUE(use_pose_kernel(kernel));
+    for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+      CompletionModel model = fx.model(method);
+      if (method == CompletionMethod::linear) {  // q = (φ − 0.5, 0, 0, 0): zero length at φ = 0.5
+        SegmentModel& s = model.segments[1];
+        s.slope = {1.0, 0.0, 0.0, 0.0, 0.1, 0.2, 0.3};
+        s.intercept = {-0.5, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0};
+        s.fallback_q = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
+      }
+      const PoseTrack track = pose_take(fx.rig, model, fx.take, 30.0);
+      std::vector<RigidMotion> world(3);
+      for (std::size_t f = 16; f < 32; ++f) {
+        const std::vector<double> phi = {fx.take.at(f, 0), fx.take.at(f, 1), 0.0};
+        pose_frame(model, phi, world);
+        for (std::size_t n = 0; n < 3; ++n) {
+          const RigidMotion& got = track.at(f, n);
+          ASSERT_TRUE(got.rotation.coeffs().allFinite() && got.translation_mm.allFinite())
+              << kernel << " " << method_name(method) << " frame " << f << " segment " << n;
+          const double scale = std::max(1.0, world[n].translation_mm.norm());
+          EXPECT_LT((got.rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-14)
+              << kernel << " " << method_name(method) << " frame " << f << " segment " << n;
+          EXPECT_LT((got.translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(), 1e-11 * scale)
+              << kernel << " " << method_name(method) << " frame " << f << " segment " << n;
+        }
+      }
+    }
+  }
+}
+
+TEST(Pose, PoseBlockHoldsWhatPoseWritesAndRepeatsTheLastFrameInThePartialBlock) {
+  TakeFixture fx;
+  const CompletionModel model = fx.model(CompletionMethod::idw2);
+  TakePoser rows(fx.rig, model), blocks(fx.rig, model);
+  std::vector<RigidMotion> world(TakePoser::kBlockFrames * 3);
+  for (std::size_t begin = 0; begin < fx.take.frame_count(); begin += TakePoser::kBlockFrames) {
+    const std::size_t n = rows.pose(fx.take, begin, world);
+    ASSERT_EQ(blocks.pose_block(fx.take, begin), n);
+    ASSERT_EQ(n, std::min<std::size_t>(16, fx.take.frame_count() - begin));
+    const std::span<const BlockMotion> block = blocks.block();
+    ASSERT_EQ(block.size(), 3u);
+    for (std::size_t f = 0; f < TakePoser::kBlockFrames; ++f) {
+      for (std::size_t s = 0; s < 3; ++s) {
+        const RigidMotion& m = world[std::min(f, n - 1) * 3 + s];
+        EXPECT_EQ(block[s].q[0][f], m.rotation.w());
+        EXPECT_EQ(block[s].q[1][f], m.rotation.x());
+        EXPECT_EQ(block[s].q[2][f], m.rotation.y());
+        EXPECT_EQ(block[s].q[3][f], m.rotation.z());
+        for (int i = 0; i < 3; ++i) EXPECT_EQ(block[s].t[i][f], m.translation_mm[i]);
+      }
+    }
+  }
 }
 
 TEST(Pose, TakeDropoutOnADrivingSensorIsAnInputError) {

@@ -1,0 +1,11 @@
+// pose_kernel.inc compiled for x86-64-v3 (AVX2, FMA): see posing/CMakeLists.txt.
+#define GLOVEBAKE_KERNEL_BYTES 32
+#include "posing/pose_kernel.inc"
+
+namespace glovebake::pose_kernel {
+
+void pose_block_avx2(const Plan& plan, const double* const* columns, BlockMotion* world, const Output& output) {
+  pose_block_impl(plan, columns, world, output);
+}
+
+}  // namespace glovebake::pose_kernel
