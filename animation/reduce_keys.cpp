@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +21,11 @@ constexpr double kConstantQuaternion = 1e-9;
 // longest chain through it). Errors of different channels rarely add up in full, so this is
 // optimistic; the verification passes insert keys where it was too optimistic.
 constexpr double kInitialShare = 2.0;
+// Storing a unit quaternion as normalised shorts moves each component by at most 0.5 / 32767,
+// the quaternion by at most 1 / 32767 and so the rotation by at most twice that angle.
+constexpr double kShortAngle = 2.0 / 32767.0 * 1.001;
+// Short rotation keys are used where their rounding costs at most this share of the tolerance.
+constexpr double kShortShare = 0.05;
 
 // glTF's slerp (shortest arc), with the interval's angle computed once.
 class Slerp {
@@ -70,6 +76,25 @@ struct Context {
   std::vector<Eigen::Vector3d> x;
   std::vector<Eigen::Vector3d> z;
   std::vector<Eigen::Vector3d> pivot;  // per segment
+  // How keys are stored: per segment, rotations as normalised shorts (else floats); per
+  // channel (2 s rotation, 2 s + 1 translation), constant at the rest value (no channel).
+  std::vector<char> shorts;
+  std::vector<char> at_rest;
+  std::vector<Eigen::Vector3d> rest_translation;  // per segment: pivot − parent pivot
+  // Key values given by a selection (evaluate_reduction), else the frames' own, as stored.
+  std::span<const KeySelection> given;
+
+  // The value the key of frame k (key index i) of segment s holds, as a viewer decodes it.
+  Eigen::Quaterniond key_rotation_at(std::size_t s, std::size_t i, std::size_t k) const {
+    if (!given.empty() && !given[s].rotations.empty()) return given[s].rotations[i].normalized();
+    if (at_rest[2 * s]) return Eigen::Quaterniond::Identity();
+    return key_rotation(local_rotation[s * frames + k], shorts[s]).normalized();
+  }
+  Eigen::Vector3d key_translation_at(std::size_t s, std::size_t i, std::size_t k) const {
+    if (!given.empty() && !given[s].translations_mm.empty()) return given[s].translations_mm[i];
+    if (at_rest[2 * s + 1]) return rest_translation[s];
+    return key_translation_mm(local_translation[s * frames + k]);
+  }
 };
 
 Context make_context(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
@@ -102,6 +127,12 @@ Context make_context(const PoseTrack& track, const HandRig& rig, std::span<const
     c.point_begin.push_back(c.x.size());
   }
 
+  c.shorts.assign(c.segments, 0);
+  c.at_rest.assign(2 * c.segments, 0);
+  for (std::size_t s = 0; s < c.segments; ++s) {
+    const int p = c.parent[s];
+    c.rest_translation.push_back(p >= 0 ? Eigen::Vector3d(c.pivot[s] - c.pivot[std::size_t(p)]) : c.pivot[s]);
+  }
   c.world_rotation.resize(c.segments * n);
   c.world_translation.resize(c.segments * n);
   c.local_rotation.resize(c.segments * n);
@@ -172,17 +203,19 @@ class Interpolator {
   Eigen::Quaterniond rotation(std::size_t s, std::size_t k) const {
     const auto [a, b] = interval(2 * s);
     // Holding, or before the first key: the first key's value; after the interval: its end.
-    if (k <= a || a == b) return c_.local_rotation[s * c_.frames + a];
-    if (k >= b) return c_.local_rotation[s * c_.frames + b];
+    const std::size_t i = index_[2 * s];
+    if (k <= a || a == b) return c_.key_rotation_at(s, i, a);
+    if (k >= b) return c_.key_rotation_at(s, i + 1, b);
     return slerp_[2 * s](double(k - a) / double(b - a));
   }
   Eigen::Vector3d translation(std::size_t s, std::size_t k) const {
     const auto [a, b] = interval(2 * s + 1);
-    const Eigen::Vector3d* t = c_.local_translation.data() + s * c_.frames;
-    if (k <= a || a == b) return t[a];
-    if (k >= b) return t[b];
+    const std::size_t i = index_[2 * s + 1];
+    if (k <= a || a == b) return c_.key_translation_at(s, i, a);
+    if (k >= b) return c_.key_translation_at(s, i + 1, b);
     const double u = double(k - a) / double(b - a);
-    return t[a] + u * (t[b] - t[a]);
+    const Eigen::Vector3d ta = c_.key_translation_at(s, i, a);
+    return ta + u * (c_.key_translation_at(s, i + 1, b) - ta);
   }
 
  private:
@@ -191,7 +224,7 @@ class Interpolator {
     const auto [a, b] = interval(ch);
     if (a != b) {
       const std::size_t s = ch / 2;
-      slerp_[ch] = Slerp(c_.local_rotation[s * c_.frames + a], c_.local_rotation[s * c_.frames + b]);
+      slerp_[ch] = Slerp(c_.key_rotation_at(s, index_[ch], a), c_.key_rotation_at(s, index_[ch] + 1, b));
     }
   }
 
@@ -317,14 +350,15 @@ class Reducer {
   double error(std::size_t ch, std::size_t a, std::size_t b, std::size_t k, const Slerp& slerp) const {
     const std::size_t s = ch / 2, n = c_.frames;
     if (ch % 2 == 0) {
-      const Eigen::Quaterniond q = a == b || k == a ? c_.local_rotation[s * n + a]
-                                   : k == b         ? c_.local_rotation[s * n + b]
+      const Eigen::Quaterniond q = a == b || k == a ? c_.key_rotation_at(s, 0, a)
+                                   : k == b         ? c_.key_rotation_at(s, 0, b)
                                                     : slerp(double(k - a) / double(b - a));
       return chord(q, c_.local_rotation[s * n + k]) * radius_[s * n + k];
     }
     if (!has_points_[s]) return 0.0;
     const Eigen::Vector3d* t = c_.local_translation.data() + s * n;
-    const Eigen::Vector3d v = a == b ? t[a] : t[a] + (double(k - a) / double(b - a)) * (t[b] - t[a]);
+    const Eigen::Vector3d ta = c_.key_translation_at(s, 0, a);
+    const Eigen::Vector3d v = a == b ? ta : ta + (double(k - a) / double(b - a)) * (c_.key_translation_at(s, 0, b) - ta);
     return (v - t[k]).norm();
   }
 
@@ -332,7 +366,7 @@ class Reducer {
   std::pair<double, std::size_t> worst(std::size_t ch, std::size_t a, std::size_t b) const {
     const std::size_t s = ch / 2, n = c_.frames;
     Slerp slerp;
-    if (ch % 2 == 0 && a != b) slerp = Slerp(c_.local_rotation[s * n + a], c_.local_rotation[s * n + b]);
+    if (ch % 2 == 0 && a != b) slerp = Slerp(c_.key_rotation_at(s, 0, a), c_.key_rotation_at(s, 0, b));
     const std::size_t first = a == b ? 0 : a + 1, last = a == b ? n : b;
     double max_error = 0.0;
     std::size_t at = first;
@@ -348,13 +382,13 @@ class Reducer {
   bool split(std::size_t ch, std::size_t a, std::size_t b, double budget) {
     bool added = false;
     std::vector<std::pair<std::size_t, std::size_t>> stack{{a, b}};
-    const std::size_t s = ch / 2, n = c_.frames;
+    const std::size_t s = ch / 2;
     while (!stack.empty()) {
       const auto [lo, hi] = stack.back();
       stack.pop_back();
       if (hi - lo < 2) continue;
       auto [max_error, at] = worst(ch, lo, hi);
-      const bool far_apart = ch % 2 == 0 && c_.local_rotation[s * n + lo].dot(c_.local_rotation[s * n + hi]) < 0;
+      const bool far_apart = ch % 2 == 0 && c_.key_rotation_at(s, 0, lo).dot(c_.key_rotation_at(s, 0, hi)) <= 0;
       if (max_error <= budget && !far_apart) continue;
       if (max_error == 0.0) at = lo + (hi - lo) / 2;
       flags_[ch][at] = 1;
@@ -467,6 +501,9 @@ class Reducer {
   }
 
   const Keys& keys() const { return keys_; }
+  double max_radius(std::size_t s) const {
+    return *std::max_element(radius_.begin() + std::ptrdiff_t(s * c_.frames), radius_.begin() + std::ptrdiff_t((s + 1) * c_.frames));
+  }
 
  private:
   const Context& c_;
@@ -492,19 +529,52 @@ bool constant_channel(const Context& c, std::size_t ch) {
   return true;
 }
 
+
+// Constant channels at their rest value are written as no channel (the exporter omits them):
+// their key is the rest value itself.
+void mark_at_rest(Context& c) {
+  for (std::size_t s = 0; s < c.segments; ++s) {
+    const Eigen::Vector4d q = c.local_rotation[s * c.frames].coeffs();
+    c.at_rest[2 * s] = constant_channel(c, 2 * s) &&
+                       std::min((q - Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>(),
+                                (q + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>()) <= kConstantQuaternion;
+    c.at_rest[2 * s + 1] = constant_channel(c, 2 * s + 1) &&
+                           (c.local_translation[s * c.frames] - c.rest_translation[s]).lpNorm<Eigen::Infinity>() <= kConstantMm;
+  }
+}
+
+KeySelection to_selection(const Context& c, const Keys& keys, std::size_t s) {
+  KeySelection out;
+  out.rotation_frames = keys[2 * s];
+  out.translation_frames = keys[2 * s + 1];
+  out.rotation_shorts = c.shorts[s] != 0;
+  for (std::uint32_t k : out.rotation_frames) {
+    out.rotations.push_back(c.at_rest[2 * s] ? Eigen::Quaterniond::Identity()
+                                             : key_rotation(c.local_rotation[s * c.frames + k], out.rotation_shorts));
+  }
+  for (std::uint32_t k : out.translation_frames) out.translations_mm.push_back(c.key_translation_at(s, 0, k));
+  return out;
+}
+
 }  // namespace
 
 KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
                          double tolerance_mm, std::span<const TriangleMesh> meshes) {
   assert(tolerance_mm <= 0 || tolerance_mm >= 1e-6);
-  const Context c = make_context(track, rig, pivots_mm, meshes);
+  Context c = make_context(track, rig, pivots_mm, meshes);
   KeyReduction result;
   result.segments.resize(c.segments);
   if (c.frames == 0) return result;
+  mark_at_rest(c);
   const std::size_t channels = 2 * c.segments;
   for (std::size_t ch = 0; ch < channels; ++ch) result.keys_before += constant_channel(c, ch) ? 1 : c.frames;
 
   Reducer reducer(c, tolerance_mm);
+  // Rotation keys as normalised shorts where their rounding is small against the tolerance
+  // (it is part of every error computed below, so the bound includes it).
+  for (std::size_t s = 0; s < c.segments; ++s) {
+    c.shorts[s] = tolerance_mm > 0 && kShortAngle * reducer.max_radius(s) <= kShortShare * tolerance_mm;
+  }
   if (tolerance_mm <= 0) {
     for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch, constant_channel(c, ch));
   } else {
@@ -515,16 +585,23 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
       if (!ranges.empty()) ++result.refinement_passes;
     }
   }
-  // The guarantee: a check from scratch over every frame, independent of the bookkeeping
-  // above. Should it ever fail (it would take errors at rounding level), keep every frame.
-  result.max_error_mm = evaluate(c, reducer.keys()).max_error_mm;
+  // The guarantee: a check from scratch over every frame of the keys as they will be stored,
+  // independent of the bookkeeping above. Should it ever fail (it would take errors at
+  // rounding level), keep every frame, as floats.
+  const auto check = [&] {
+    for (std::size_t s = 0; s < c.segments; ++s) result.segments[s] = to_selection(c, reducer.keys(), s);
+    c.given = result.segments;  // (not a copy of the context: it holds the whole track, twice)
+    const double max_error_mm = evaluate(c, reducer.keys()).max_error_mm;
+    c.given = {};
+    return max_error_mm;
+  };
+  result.max_error_mm = check();
   if (tolerance_mm > 0 && result.max_error_mm > tolerance_mm) {
+    std::fill(c.shorts.begin(), c.shorts.end(), 0);
     for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch, constant_channel(c, ch));
-    result.max_error_mm = evaluate(c, reducer.keys()).max_error_mm;
+    result.max_error_mm = check();
   }
   for (std::size_t s = 0; s < c.segments; ++s) {
-    result.segments[s].rotation_frames = reducer.keys()[2 * s];
-    result.segments[s].translation_frames = reducer.keys()[2 * s + 1];
     result.keys_after += reducer.keys()[2 * s].size() + reducer.keys()[2 * s + 1].size();
   }
   return result;
@@ -533,7 +610,9 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
 ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
                                   std::span<const KeySelection> selection, std::span<const TriangleMesh> meshes) {
   assert(selection.size() == rig.segments.size());
-  const Context c = make_context(track, rig, pivots_mm, meshes);
+  Context c = make_context(track, rig, pivots_mm, meshes);
+  if (c.frames > 0) mark_at_rest(c);
+  c.given = selection;
   return evaluate(c, to_keys(selection));
 }
 

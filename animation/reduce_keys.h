@@ -1,7 +1,7 @@
 #pragma once
-// Keyframe reduction with a guaranteed bound: which frames of a baked take the exporter has to
-// write so that, interpolated the way glTF does (LINEAR: slerp / lerp), every segment's points
-// stay within a tolerance of the full animation at every frame.
+// Keyframe reduction with a guaranteed bound: which keys (frames and stored values) the
+// exporter has to write so that, interpolated the way glTF does (LINEAR: slerp / lerp), every segment's
+// points stay within a tolerance of the full animation at every frame.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -41,29 +41,33 @@ struct ReductionError {
 /// lerp commute with, so the selection holds there as well):
 ///   W_n(k) = M_n(k) · Translation(pivot_n),   L_n(k) = W_parent(k)⁻¹ · W_n(k)  (root: W_0),
 /// rotations kept hemisphere-continuous from frame to frame (as the exporter does).
-/// Interpolation between kept keys: slerp for rotations (the glTF / shortest-arc form; kept
-/// neighbours always have a non-negative dot product, so the long way round never arises),
-/// lerp for translations, the parameter linear in the frame index (glTF key times k / fps).
-/// The reduced world motions are recomposed root to leaf.
+/// Key values are the kept frames' own, rounded to their storage: translations float metres,
+/// rotations normalised shorts where their rounding moves the segment's subtree points by at
+/// most 5 % of the tolerance, else floats (KeySelection). Interpolation between kept keys: slerp for
+/// the stored rotations renormalised (the glTF / shortest-arc form; kept neighbours always
+/// have a positive dot product, so the long way round never arises), lerp for translations,
+/// the parameter linear in the frame index (glTF key times k / fps). A single key at the rest
+/// value is an omitted channel. The reduced world motions are recomposed root to leaf.
 ///
 /// Points checked per segment: its finite reference markers (rig.reference_mm) and, when
 /// `meshes` is given (empty, or one per segment), the 8 corners of each non-empty mesh's
 /// bounding box. The error of a rigid-motion difference is convex in the point, so the box
 /// corners bound every mesh vertex.
 ///
-/// Guarantee: the returned selection has evaluate_reduction(...) <= tolerance_mm, checked over
-/// every frame by a final pass. tolerance_mm <= 0 keeps every frame of every non-constant
-/// channel. Preconditions: track.segment_count == rig.segments.size(), pivots_mm one finite
-/// point per segment (rig frame, pose 0, mm: GltfSummary::pivots_mm or estimate_pivots_mm),
-/// tolerance_mm either <= 0 or >= 1e-6.
+/// Guarantee: the returned selection, as stored, has evaluate_reduction(...) <= tolerance_mm,
+/// checked over every frame by a final pass. tolerance_mm <= 0 keeps every frame of every
+/// non-constant channel (float values of the frames). Preconditions: track.segment_count ==
+/// rig.segments.size(), pivots_mm one finite point per segment (rig frame, pose 0, mm:
+/// GltfSummary::pivots_mm or estimate_pivots_mm), tolerance_mm either <= 0 or >= 1e-6.
 /// Throws InputError(track.name, "frame <f>") for a non-finite motion or a rotation that is
 /// not a unit quaternion (within 1e-6).
 KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
                          double tolerance_mm, std::span<const TriangleMesh> meshes = {});
 
 /// The composed error of `selection` (one per segment; each channel: ascending frames, either
-/// one key or first and last included), computed from scratch over every frame as described
-/// for reduce_keys, with the same points. Preconditions as reduce_keys.
+/// one key or first and last included; its values as stored, or none: then the frames' own
+/// values as the exporter writes them, float), computed from scratch over every frame as
+/// described for reduce_keys, with the same points. Preconditions as reduce_keys.
 ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig,
                                   std::span<const Eigen::Vector3d> pivots_mm,
                                   std::span<const KeySelection> selection,

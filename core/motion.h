@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -32,12 +33,42 @@ struct PoseTrack {
   }
 };
 
-/// The kept key frames of one segment (node): ascending frame indices into the track. A channel
-/// with several keys always has the first and the last frame; a channel that the tolerance lets
-/// hold one value has the single key {0} (the value of frame 0, held over the whole take).
+/// The keys of one segment (node) as the exporter writes them: ascending frame indices into the
+/// track and, per key, its value. A channel with several keys always has the first and the
+/// last frame; a channel that the tolerance lets hold one value has the single key {0}, held
+/// over the whole take.
+///
+/// Values (node-local TRS in the rig frame: rotation, translation in mm) are exactly what the
+/// file stores, already rounded to its storage (key_translation_mm / key_rotation below), so
+/// that a check of the selection sees what a viewer sees. They need not be the track's own
+/// values at those frames: the reduction fits them. Empty = the track's values at the frames.
+/// A single key equal to the rest value (identity rotation; translation pivot − parent pivot,
+/// unrounded) stands for "no channel": the exporter omits it and the node's rest TRS applies.
 struct KeySelection {
   std::vector<std::uint32_t> rotation_frames;
   std::vector<std::uint32_t> translation_frames;
+  std::vector<Eigen::Quaterniond> rotations;  // one per rotation frame, as stored (not renormalised)
+  std::vector<Eigen::Vector3d> translations_mm;  // one per translation frame
+  /// Rotations stored as normalised signed shorts (glTF componentType 5122, normalized: every
+  /// component of `rotations` is c / 32767 for an integer c), else as floats.
+  bool rotation_shorts = false;
 };
+
+/// A translation key as glTF stores it: float metres, back in mm (exact: 1000 · float).
+inline Eigen::Vector3d key_translation_mm(const Eigen::Vector3d& mm) {
+  Eigen::Vector3d out;
+  for (int i = 0; i < 3; ++i) out[i] = 1000.0 * double(static_cast<float>(0.001 * mm[i]));
+  return out;
+}
+
+/// A unit rotation key as glTF stores it: float components, or normalised shorts c / 32767
+/// (rounded to nearest; a reader decodes max(c / 32767, -1) and renormalises).
+inline Eigen::Quaterniond key_rotation(const Eigen::Quaterniond& unit, bool shorts) {
+  Eigen::Vector4d c = unit.coeffs();
+  for (int i = 0; i < 4; ++i) {
+    c[i] = shorts ? std::round(c[i] * 32767.0) / 32767.0 : double(static_cast<float>(c[i]));
+  }
+  return Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
+}
 
 }  // namespace glovebake

@@ -5,6 +5,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -13,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <type_traits>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
@@ -541,32 +543,40 @@ void check_selection(const std::vector<KeySelection>& selection, std::size_t seg
                             std::adjacent_find(list->begin(), list->end()) == list->end();
       if (!ok) throw std::invalid_argument("key selection: a channel's frames are not {0} or 0 .. last ascending");
     }
+    if ((!s.rotations.empty() && s.rotations.size() != s.rotation_frames.size()) ||
+        (!s.translations_mm.empty() && s.translations_mm.size() != s.translation_frames.size())) {
+      throw std::invalid_argument("key selection: values are not one per frame");
+    }
   }
 }
 
 // Checks the finished model's animations the way a validator would; a failure is a bug here.
 void check_animations(const tinygltf::Model& model) {
-  // The accessor's floats in place (read with memcpy: the buffer is bytes).
-  struct Floats {
-    const unsigned char* data = nullptr;
-    std::size_t count = 0;  // floats
-    std::size_t size() const { return count; }
-    bool empty() const { return count == 0; }
-    float operator[](std::size_t i) const {
-      float v;
-      std::memcpy(&v, data + i * sizeof(float), sizeof v);
-      return v;
-    }
-  };
+  // The accessor's values as a reader decodes them (floats; normalised shorts for rotations).
   auto floats = [&](int accessor_index) {
     const tinygltf::Accessor& a = model.accessors.at(static_cast<std::size_t>(accessor_index));
     const tinygltf::BufferView& v = model.bufferViews.at(static_cast<std::size_t>(a.bufferView));
     const int n = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
     const std::size_t count = a.count * static_cast<std::size_t>(n);
-    if (v.byteOffset + a.byteOffset + count * sizeof(float) > model.buffers[0].data.size()) {
+    const bool shorts = a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT;
+    if (!shorts && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) throw std::logic_error("animation accessor type");
+    if (shorts && !a.normalized) throw std::logic_error("animation shorts not normalized");
+    const std::size_t size = shorts ? sizeof(std::int16_t) : sizeof(float);
+    if (v.byteOffset + a.byteOffset + count * size > model.buffers[0].data.size()) {
       throw std::logic_error("animation accessor outside the buffer");
     }
-    return std::pair{Floats{model.buffers[0].data.data() + v.byteOffset + a.byteOffset, count}, n};
+    const unsigned char* data = model.buffers[0].data.data() + v.byteOffset + a.byteOffset;
+    std::vector<float> out(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      if (shorts) {
+        std::int16_t c;
+        std::memcpy(&c, data + i * size, size);
+        out[i] = std::max(static_cast<float>(c) / 32767.0f, -1.0f);
+      } else {
+        std::memcpy(&out[i], data + i * size, size);
+      }
+    }
+    return std::pair{std::move(out), n};
   };
   for (const tinygltf::Animation& animation : model.animations) {
     if (animation.channels.empty()) throw std::logic_error("animation without channels");
@@ -587,7 +597,8 @@ void check_animations(const tinygltf::Model& model) {
       if (n == 4) {
         for (std::size_t k = 0; k < times.size(); ++k) {
           const Eigen::Vector4f q(values[4 * k], values[4 * k + 1], values[4 * k + 2], values[4 * k + 3]);
-          if (std::abs(q.norm() - 1.0f) > 1e-5f) throw std::logic_error("non-unit quaternion");
+          // Normalised shorts are unit to their rounding (the validator allows 0.00674).
+          if (std::abs(q.norm() - 1.0f) > 1e-4f) throw std::logic_error("non-unit quaternion");
         }
       }
     }
@@ -774,14 +785,19 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     std::vector<std::uint32_t> every_frame(frames);
     for (std::size_t f = 0; f < frames; ++f) every_frame[f] = static_cast<std::uint32_t>(f);
     const std::vector<std::uint32_t> first_frame{0};
-    auto add_channel = [&](int node, const char* path, const std::vector<float>& values, int type,
+    // values: floats, or (rotations) normalised shorts.
+    auto add_channel = [&](int node, const char* path, const auto& values, int type,
                            const std::vector<std::uint32_t>& key_frames) {
+      using Component = typename std::decay_t<decltype(values)>::value_type;
+      constexpr bool shorts = std::is_same_v<Component, std::int16_t>;
       const std::size_t keys = key_frames.size();
       tinygltf::AnimationSampler sampler;
       sampler.input = input(key_frames);
       sampler.output = writer.add_accessor(
-          writer.add_view(values.data(), values.size() * sizeof(float), 0),
-          TINYGLTF_COMPONENT_TYPE_FLOAT, type, keys);
+          writer.add_view(values.data(), values.size() * sizeof(Component), 0),
+          shorts ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT, type, keys);
+      model.accessors.back().normalized = shorts;
+      summary.quantised_rotation_channels += shorts ? 1 : 0;
       sampler.interpolation = "LINEAR";
       animation.samplers.push_back(sampler);
       tinygltf::AnimationChannel channel;
@@ -806,7 +822,14 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       values.resize(width * list.size());
     };
 
-    std::vector<NodeKeys> keys = node_keys(rig, take, axes_q, pivots_m);
+    // The selection's own key values where it has them (a reduction's fitted keys), else the
+    // take's local keys at the selected frames.
+    bool selection_has_values = selection != nullptr;
+    for (std::size_t s = 0; selection != nullptr && s < segments; ++s) {
+      selection_has_values = selection_has_values && !(*selection)[s].rotations.empty() &&
+                             !(*selection)[s].translations_mm.empty();
+    }
+    std::vector<NodeKeys> keys = selection_has_values ? std::vector<NodeKeys>(segments) : node_keys(rig, take, axes_q, pivots_m);
     // Every key of every channel at most, plus alignment: the buffer grows once.
     writer.reserve(frames * sizeof(float) * (1 + 7 * segments) + 64 * segments);
     for (std::size_t s = 0; s < segments; ++s) {
@@ -814,24 +837,68 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       const std::vector<double>& rest = model.nodes[s].translation;
       const Eigen::Vector3d rest_t(rest[0], rest[1], rest[2]);
       NodeKeys& k = keys[s];
+      const KeySelection* selected = selection ? &(*selection)[s] : nullptr;
 
-      const std::vector<std::uint32_t>& t_frames =
-          chosen(selection ? &(*selection)[s].translation_frames : nullptr, k.translation_constant);
-      if (t_frames.size() == 1 && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
-        ++summary.channels_omitted;
+      if (selected != nullptr && !selected->translations_mm.empty()) {
+        const std::vector<std::uint32_t>& t_frames = selected->translation_frames;
+        std::vector<float> values;
+        values.reserve(3 * t_frames.size());
+        for (const Eigen::Vector3d& t_mm : selected->translations_mm) {
+          const Eigen::Vector3d t = kMmToM * (axes * t_mm);  // exact: the keys are float metres already
+          for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(t[c]));
+        }
+        if (t_frames.size() == 1 && (kMmToM * (axes * selected->translations_mm[0]) - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+          ++summary.channels_omitted;
+        } else {
+          add_channel(node, "translation", values, TINYGLTF_TYPE_VEC3, t_frames);
+        }
       } else {
-        keep(k.translation, 3, t_frames);
-        add_channel(node, "translation", k.translation, TINYGLTF_TYPE_VEC3, t_frames);
+        const std::vector<std::uint32_t>& t_frames =
+            chosen(selected ? &selected->translation_frames : nullptr, k.translation_constant);
+        if (t_frames.size() == 1 && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+          ++summary.channels_omitted;
+        } else {
+          keep(k.translation, 3, t_frames);
+          add_channel(node, "translation", k.translation, TINYGLTF_TYPE_VEC3, t_frames);
+        }
       }
       std::vector<float>().swap(k.translation);  // in the buffer now
 
-      const std::vector<std::uint32_t>& r_frames =
-          chosen(selection ? &(*selection)[s].rotation_frames : nullptr, k.rotation_constant);
-      if (r_frames.size() == 1 && is_identity(k.first_rotation)) {
-        ++summary.channels_omitted;
+      if (selected != nullptr && !selected->rotations.empty()) {
+        const std::vector<std::uint32_t>& r_frames = selected->rotation_frames;
+        // The rig→glTF axes are a signed permutation: x y z move exactly, w stays.
+        auto gltf_rotation = [&](const Eigen::Quaterniond& q) {
+          const Eigen::Vector3d v = axes * q.vec();
+          return Eigen::Vector4d(v[0], v[1], v[2], q.w());
+        };
+        if (r_frames.size() == 1 && is_identity(selected->rotations[0])) {
+          ++summary.channels_omitted;
+        } else if (selected->rotation_shorts) {
+          std::vector<std::int16_t> values;
+          values.reserve(4 * r_frames.size());
+          for (const Eigen::Quaterniond& q : selected->rotations) {
+            const Eigen::Vector4d g = gltf_rotation(q);
+            for (int c = 0; c < 4; ++c) values.push_back(static_cast<std::int16_t>(std::lround(g[c] * 32767.0)));
+          }
+          add_channel(node, "rotation", values, TINYGLTF_TYPE_VEC4, r_frames);
+        } else {
+          std::vector<float> values;
+          values.reserve(4 * r_frames.size());
+          for (const Eigen::Quaterniond& q : selected->rotations) {
+            const Eigen::Vector4d g = gltf_rotation(q);
+            for (int c = 0; c < 4; ++c) values.push_back(static_cast<float>(g[c]));
+          }
+          add_channel(node, "rotation", values, TINYGLTF_TYPE_VEC4, r_frames);
+        }
       } else {
-        keep(k.rotation, 4, r_frames);
-        add_channel(node, "rotation", k.rotation, TINYGLTF_TYPE_VEC4, r_frames);
+        const std::vector<std::uint32_t>& r_frames =
+            chosen(selected ? &selected->rotation_frames : nullptr, k.rotation_constant);
+        if (r_frames.size() == 1 && is_identity(k.first_rotation)) {
+          ++summary.channels_omitted;
+        } else {
+          keep(k.rotation, 4, r_frames);
+          add_channel(node, "rotation", k.rotation, TINYGLTF_TYPE_VEC4, r_frames);
+        }
       }
       std::vector<float>().swap(k.rotation);
     }
@@ -841,8 +908,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
                                  ": no segment moves; written as one rest key of the root");
       const std::vector<double>& rest = model.nodes[0].translation;
       add_channel(0, "translation",
-                  {static_cast<float>(rest[0]), static_cast<float>(rest[1]),
-                   static_cast<float>(rest[2])},
+                  std::vector<float>{static_cast<float>(rest[0]), static_cast<float>(rest[1]),
+                                     static_cast<float>(rest[2])},
                   TINYGLTF_TYPE_VEC3, first_frame);
       --summary.channels_omitted;
     }

@@ -39,8 +39,11 @@ struct GltfOptions {
   int draco_compression_level = 7;  // 0 (fast) .. 10 (small), Draco's encoder speed = 10 - level
 
   /// Keyframe reduction (animation/reduce_keys): per take, one selection per rig segment of
-  /// the frames to write; empty (or an empty entry for a take) = every frame. A channel whose
-  /// selection is one key holds frame 0's value (omitted when that is the rest value).
+  /// the keys to write; empty (or an empty entry for a take) = every frame. A selection with
+  /// key values writes those (rig frame, already rounded to their storage: they map to the
+  /// file exactly), rotations as normalised shorts when it says so; without values the take's
+  /// own values at the selected frames are written. A channel whose selection is one key holds
+  /// that value (omitted when it is the rest value).
   std::vector<std::vector<KeySelection>> key_frames;
 
   /// Node origins (pivots) in the rig frame, mm, one per segment; empty = estimate_pivots_mm().
@@ -59,6 +62,7 @@ struct GltfSummary {
   std::size_t channels_written = 0;
   std::size_t channels_omitted = 0;  // constant over a take and equal to the rest value
   std::size_t keys_written = 0;      // sum over all written samplers of their key count
+  std::size_t quantised_rotation_channels = 0;  // rotation keys written as normalised shorts
   std::vector<Eigen::Vector3d> pivots_mm;  // the node origins used, rig frame, per segment
   std::vector<std::string> warnings;
 };

@@ -74,15 +74,25 @@ double independent_error(const PoseTrack& track, const HandRig& rig, const std::
       t[s].push_back(local.translation());
     }
   }
+  // The keys around frame k: indices i, j into the channel's frames and the parameter u.
   const auto bracket = [](const std::vector<std::uint32_t>& keys, std::size_t k, double& u) {
     std::size_t i = 0;
     while (i + 1 < keys.size() && keys[i + 1] <= k) ++i;
     if (i + 1 == keys.size() || k <= keys[i]) {
       u = 0;
-      return std::pair<std::size_t, std::size_t>{keys[i], keys[i]};
+      return std::pair<std::size_t, std::size_t>{i, i};
     }
     u = double(k - keys[i]) / double(keys[i + 1] - keys[i]);
-    return std::pair<std::size_t, std::size_t>{keys[i], keys[i + 1]};
+    return std::pair<std::size_t, std::size_t>{i, i + 1};
+  };
+  // A key's value: the selection's (as stored: renormalised, as a viewer does), else the frame's.
+  const auto rotation = [&](std::size_t s, std::size_t i) {
+    const KeySelection& keys = selection[s];
+    return keys.rotations.empty() ? q[s][keys.rotation_frames[i]] : keys.rotations[i].normalized();
+  };
+  const auto translation = [&](std::size_t s, std::size_t i) {
+    const KeySelection& keys = selection[s];
+    return keys.translations_mm.empty() ? t[s][keys.translation_frames[i]] : keys.translations_mm[i];
   };
   double worst = 0;
   std::vector<Eigen::Isometry3d> reduced(segments);
@@ -90,9 +100,9 @@ double independent_error(const PoseTrack& track, const HandRig& rig, const std::
     for (std::size_t s = 0; s < segments; ++s) {
       double u = 0;
       const auto [ra, rb] = bracket(selection[s].rotation_frames, k, u);
-      const Eigen::Quaterniond r = q[s][ra].slerp(u, q[s][rb]);
+      const Eigen::Quaterniond r = rotation(s, ra).slerp(u, rotation(s, rb));
       const auto [ta, tb] = bracket(selection[s].translation_frames, k, u);
-      const Eigen::Vector3d tr = (1 - u) * t[s][ta] + u * t[s][tb];
+      const Eigen::Vector3d tr = (1 - u) * translation(s, ta) + u * translation(s, tb);
       Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
       local.linear() = r.toRotationMatrix();
       local.translation() = tr;
@@ -149,6 +159,18 @@ TEST(ReduceKeys, RawFistToOpenAtHalfMillimetreStaysWithinTheBound) {
   const ReductionError check = evaluate_reduction(s.track, rig, pivots, r.segments);
   EXPECT_EQ(check.max_error_mm, r.max_error_mm);
   EXPECT_LE(independent_error(s.track, rig, pivots, r.segments, marker_points(rig)), tolerance_mm + 1e-9);
+  // Rotation keys as normalised shorts (components c / 32767), their rounding inside the bound.
+  std::size_t shorts = 0;
+  for (const KeySelection& keys : r.segments) {
+    ASSERT_EQ(keys.rotations.size(), keys.rotation_frames.size());
+    ASSERT_EQ(keys.translations_mm.size(), keys.translation_frames.size());
+    if (!keys.rotation_shorts) continue;
+    ++shorts;
+    for (const Eigen::Quaterniond& q : keys.rotations) {
+      for (int i = 0; i < 4; ++i) EXPECT_EQ(q.coeffs()[i], std::round(q.coeffs()[i] * 32767) / 32767);
+    }
+  }
+  EXPECT_GE(shorts, rig.segments.size() - 1);
   // The root (forearm) does not move: one key each.
   EXPECT_EQ(r.segments[0].rotation_frames.size(), 1u);
   EXPECT_EQ(r.segments[0].translation_frames.size(), 1u);
@@ -190,7 +212,7 @@ TEST(ReduceKeys, TighterToleranceKeepsMoreKeysAndZeroKeepsEveryFrame) {
   const KeyReduction all = reduce_keys(s.track, rig, pivots, 0.0);
   expect_well_formed(all, s.track.frame_count());
   EXPECT_EQ(all.keys_after, all.keys_before);
-  EXPECT_LT(all.max_error_mm, 1e-9);
+  EXPECT_LT(all.max_error_mm, 1e-4);  // the frames' own values, stored as floats
 }
 
 TEST(ReduceKeys, EvaluateReductionSeesADroppedKey) {
@@ -199,12 +221,15 @@ TEST(ReduceKeys, EvaluateReductionSeesADroppedKey) {
   const HandRig& rig = s.model.rig;
   const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
   const std::uint32_t last = std::uint32_t(s.track.frame_count() - 1);
-  std::vector<KeySelection> ends(rig.segments.size(), KeySelection{{0, last}, {0, last}});
+  KeySelection first_and_last;  // the frames' own values
+  first_and_last.rotation_frames = first_and_last.translation_frames = {0, last};
+  std::vector<KeySelection> ends(rig.segments.size(), first_and_last);
   const ReductionError e = evaluate_reduction(s.track, rig, pivots, ends);
   EXPECT_GT(e.max_error_mm, 5.0);
   EXPECT_GT(e.frame, 0u);
   EXPECT_LT(e.frame, last);
-  EXPECT_NEAR(e.max_error_mm, independent_error(s.track, rig, pivots, ends, marker_points(rig)), 1e-9);
+  // Without values the check sees the frames' values as floats; the independent one in double.
+  EXPECT_NEAR(e.max_error_mm, independent_error(s.track, rig, pivots, ends, marker_points(rig)), 1e-4);
 }
 
 // A two-segment rig: root at rest, a child turning about the z axis through its pivot.
@@ -243,7 +268,8 @@ TEST(ReduceKeys, UniformTurnAboutThePivotNeedsOnlyItsEnds) {
   EXPECT_EQ(r.segments[1].translation_frames, (std::vector<std::uint32_t>{0}));
   EXPECT_EQ(r.segments[0].rotation_frames, (std::vector<std::uint32_t>{0}));
   EXPECT_EQ(r.keys_after, 5u);
-  EXPECT_LT(r.max_error_mm, 1e-9);
+  EXPECT_LT(r.max_error_mm, 1e-4);  // the float storage of the two keys
+  EXPECT_NEAR(independent_error(track, rig, pivots, r.segments, marker_points(rig)), r.max_error_mm, 1e-9);
 }
 
 TEST(ReduceKeys, TurnsBeyondHalfARevolutionKeepKeysLessThanHalfATurnApart) {

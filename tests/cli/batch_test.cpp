@@ -6,8 +6,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -90,39 +93,57 @@ Eigen::Vector3d transform(const Eigen::Matrix4d& m, const Eigen::Vector3d& p) {
   return m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();
 }
 
-TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheTolerance) {
-  TempDir out;
-  const std::string smooth = " --smooth 4,0.01";
-  const Invocation full = glovebake("bake " + path("model.json") + " " + take() + smooth + " -o " + (out / "full.glb").string());
-  ASSERT_EQ(full.exit_code, 0) << full.output;
-  const Invocation reduced = glovebake("bake " + path("model.json") + " " + take() + smooth +
-                                       " --tolerance-mm 0.5 -o " + (out / "reduced.glb").string());
-  ASSERT_EQ(reduced.exit_code, 0) << reduced.output;
+// The JSON chunk of a .glb.
+nlohmann::json glb_json(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  return nlohmann::json::parse(bytes.substr(20, length));
+}
+
+struct Resampled {
+  std::size_t keys_full = 0, keys_reduced = 0;
+  double max_error_mm = 0.0;
+};
+
+// Bakes the sample's fist_to_open with `options`, plain and with --tolerance-mm 0.5, reads both
+// files back re-sampled at every original frame and measures the largest distance between
+// them of any reference marker or mesh vertex; checks that the validator accepts the reduced one.
+Resampled bake_and_resample(const fs::path& out, const std::string& model, const std::string& take,
+                            const std::string& options) {
+  Resampled r;
+  const Invocation full = glovebake("bake " + model + " " + take + options + " -o " + (out / "full.glb").string());
+  EXPECT_EQ(full.exit_code, 0) << full.output;
+  const Invocation reduced = glovebake("bake " + model + " " + take + options + " --tolerance-mm 0.5 -o " +
+                                       (out / "reduced.glb").string());
+  EXPECT_EQ(reduced.exit_code, 0) << reduced.output;
   EXPECT_NE(reduced.output.find(" mm off)"), std::string::npos) << reduced.output;
+  if (full.exit_code != 0 || reduced.exit_code != 0) return r;
 
   const GltfMotion a = read_gltf_motion(out / "full.glb", 120.0);
   const GltfMotion b = read_gltf_motion(out / "reduced.glb", 120.0);
-  ASSERT_EQ(a.animations.size(), 1u);
-  ASSERT_EQ(b.animations.size(), 1u);
-  ASSERT_EQ(a.animations[0].times_s.size(), 480u);
-  ASSERT_EQ(b.animations[0].times_s, a.animations[0].times_s);  // same frames, every one checked
+  EXPECT_EQ(a.animations.size(), 1u);
+  EXPECT_EQ(b.animations.size(), 1u);
+  if (a.animations.size() != 1 || b.animations.size() != 1) return r;
+  EXPECT_EQ(a.animations[0].times_s.size(), 480u);
+  EXPECT_EQ(b.animations[0].times_s, a.animations[0].times_s);  // same frames, every one checked
+  if (b.animations[0].times_s != a.animations[0].times_s || a.animations[0].times_s.size() != 480u) return r;
 
-  std::size_t keys_full = 0, keys_reduced = 0;
-  for (const GltfChannel& c : a.animations[0].channels) keys_full += c.times_s.size();
-  for (const GltfChannel& c : b.animations[0].channels) keys_reduced += c.times_s.size();
-  EXPECT_GE(keys_full, 5 * keys_reduced) << keys_full << " -> " << keys_reduced;
+  for (const GltfChannel& c : a.animations[0].channels) r.keys_full += c.times_s.size();
+  for (const GltfChannel& c : b.animations[0].channels) r.keys_reduced += c.times_s.size();
 
   // Every segment's reference markers and mesh vertices, as each file moves them.
-  const HandModel model = read_model(path("model.json"));
+  const HandModel hand = read_model(model);
   const Eigen::Matrix4d c = rig_to_gltf(GltfOptions::UpAxis::z_up);
-  double worst_mm = 0.0;
   const std::size_t nodes = a.nodes.size();
-  for (std::size_t n = 0; n < model.rig.segments.size(); ++n) {
-    const int node = a.find_node(model.rig.segments[n].name);
-    ASSERT_GE(node, 0);
-    ASSERT_EQ(b.find_node(model.rig.segments[n].name), node);
+  for (std::size_t n = 0; n < hand.rig.segments.size(); ++n) {
+    const int node = a.find_node(hand.rig.segments[n].name);
+    EXPECT_GE(node, 0);
+    EXPECT_EQ(b.find_node(hand.rig.segments[n].name), node);
+    if (node < 0) continue;
     std::vector<Eigen::Vector3d> points;  // glTF rest world, metres
-    for (int m : model.rig.segments[n].markers) points.push_back(transform(c, model.rig.reference_mm[std::size_t(m)]));
+    for (int m : hand.rig.segments[n].markers) points.push_back(transform(c, hand.rig.reference_mm[std::size_t(m)]));
     for (const Eigen::Vector3f& v : a.nodes[std::size_t(node)].positions) {
       points.push_back(transform(a.nodes[std::size_t(node)].rest_world, v.cast<double>()));
     }
@@ -130,12 +151,11 @@ TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheToleran
     for (std::size_t k = 0; k < 480; ++k) {
       const Eigen::Matrix4d ma = a.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
       const Eigen::Matrix4d mb = b.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
-      for (const Eigen::Vector3d& p : points) worst_mm = std::max(worst_mm, 1000.0 * (transform(ma, p) - transform(mb, p)).norm());
+      for (const Eigen::Vector3d& p : points) {
+        r.max_error_mm = std::max(r.max_error_mm, 1000.0 * (transform(ma, p) - transform(mb, p)).norm());
+      }
     }
   }
-  EXPECT_LE(worst_mm, 0.5 + 2e-3);  // the bound, plus float storage of the keys
-  EXPECT_GT(worst_mm, 0.05);        // and the reduction did use it
-  std::cout << "reduced fist_to_open: " << keys_full << " -> " << keys_reduced << " keys, max " << worst_mm << " mm\n";
 
   if (have_validator()) {
     std::string report;
@@ -143,6 +163,46 @@ TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheToleran
         << report;
     EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
   }
+  return r;
+}
+
+TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheTolerance) {
+  TempDir out;
+  const Resampled r = bake_and_resample(out.path(), path("model.json"), take(), " --smooth 4,0.01");
+  EXPECT_GE(r.keys_full, 5 * r.keys_reduced) << r.keys_full << " -> " << r.keys_reduced;
+  // The bound; the reference file's own keys are floats of the full animation (1e-5 mm).
+  EXPECT_LE(r.max_error_mm, 0.5 + 1e-4);
+  EXPECT_GT(r.max_error_mm, 0.05);  // and the reduction did use it
+  std::cout << "reduced smoothed fist_to_open: " << r.keys_full << " -> " << r.keys_reduced << " keys ("
+            << double(r.keys_full) / double(r.keys_reduced) << "x), max " << r.max_error_mm << " mm\n";
+  REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
+}
+
+// The raw take (8-bit glove counts with noise, no smoothing) at 0.5 mm, with normalised-short
+// rotation keys, checked on the file as a viewer reads it. (The 5x is not reached yet.)
+TEST_F(StreamAndBatchTest, RawTakeReducedWithShortRotationKeysStaysWithinTheToleranceResampledFromTheFile) {
+  TempDir out;
+  const Resampled r = bake_and_resample(out.path(), path("model.json"), take(), "");
+  EXPECT_GE(r.keys_full, 3 * r.keys_reduced) << r.keys_full << " -> " << r.keys_reduced;
+  EXPECT_LE(r.max_error_mm, 0.5 + 1e-4);
+  EXPECT_GT(r.max_error_mm, 0.05);
+  // Rotation keys are normalised shorts (glTF core: componentType 5122, normalized).
+  const nlohmann::json gltf = glb_json(out / "reduced.glb");
+  std::size_t shorts = 0, rotations = 0;
+  for (const nlohmann::json& channel : gltf.at("animations").at(0).at("channels")) {
+    if (channel.at("target").at("path") != "rotation") continue;
+    ++rotations;
+    const std::size_t sampler = channel.at("sampler");
+    const std::size_t output = gltf.at("animations").at(0).at("samplers").at(sampler).at("output");
+    const nlohmann::json& accessor = gltf.at("accessors").at(output);
+    if (accessor.at("componentType") == 5122 && accessor.value("normalized", false)) ++shorts;
+  }
+  EXPECT_GT(rotations, 10u);
+  EXPECT_EQ(shorts, rotations);
+  std::cout << "reduced raw fist_to_open: " << r.keys_full << " -> " << r.keys_reduced << " keys ("
+            << double(r.keys_full) / double(r.keys_reduced) << "x), max " << r.max_error_mm << " mm, " << shorts
+            << " of " << rotations << " rotation channels as shorts, " << fs::file_size(out / "full.glb") << " -> "
+            << fs::file_size(out / "reduced.glb") << " bytes\n";
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
 }
 
