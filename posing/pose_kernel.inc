@@ -43,7 +43,10 @@ inline V load(const double* p) {
 }
 inline void store(double* p, V v) { std::memcpy(p, &v, sizeof v); }
 inline V splat(double x) { return V{} + x; }
-inline V magnitude(V x) { return x < 0.0 ? -x : x; }
+typedef long long Bits __attribute__((vector_size(GLOVEBAKE_KERNEL_BYTES)));
+inline V magnitude(V x) {  // clears the sign bits: one instruction instead of compare and blend
+  return reinterpret_cast<V>(reinterpret_cast<Bits>(x) & 0x7fffffffffffffffLL);
+}
 inline V smaller(V a, V b) { return a < b ? a : b; }
 
 // 1/x and 1/√x for normal, finite x > 0. With AVX-512: the 14-bit hardware estimate and two
@@ -193,8 +196,7 @@ inline V shuffle(V a, V b) {
 #if defined(__clang__)
   return __builtin_shufflevector(a, b, kIndex...);
 #else
-  typedef long long Mask __attribute__((vector_size(GLOVEBAKE_KERNEL_BYTES)));
-  return __builtin_shuffle(a, b, Mask{kIndex...});
+  return __builtin_shuffle(a, b, Bits{kIndex...});
 #endif
 }
 
