@@ -5,6 +5,9 @@
 
 #include "core/atomic_file.h"
 #include "importers/json_reader.h"
+#include "posing/fit_coupled.h"
+#include "posing/fit_kinematic.h"
+#include "posing/select_completion.h"
 
 namespace glovebake {
 namespace {
@@ -36,6 +39,63 @@ json rig_json(const HandRig& rig) {
           {"reference_mm", reference}};
 }
 
+// The methods that choose a model per segment by leave-one-out error: the file keeps each
+// segment's choice, so reading it refits that one model instead of repeating the selection
+// (which takes most of a second on the sample hand, on every predict and bake).
+bool chooses_per_segment(CompletionMethod m) {
+  return m == CompletionMethod::kinematic || m == CompletionMethod::automatic || m == CompletionMethod::coupled;
+}
+
+json choice_json(const SegmentModel& m) {
+  json choice = {{"method", std::string(method_name(m.method))}};
+  if (m.method == CompletionMethod::kinematic) choice["variant"] = m.kinematic.variant;
+  if (m.method == CompletionMethod::coupled) {
+    choice["variant"] = m.coupled.variant;
+    json slots = json::array();
+    for (int j = 0; j < m.coupled.inputs; ++j) slots.push_back(m.coupled.slot[std::size_t(j)]);
+    choice["coupled_slots"] = slots;
+  }
+  choice["loo_error_mm"] = optional_number(m.loo_error_mm);
+  return choice;
+}
+
+// The candidate a "choice" object names, checked against the table it applies to.
+CompletionCandidate read_choice(JsonReader& reader, const json& object, const std::string& pointer,
+                                const SegmentExamples& table) {
+  CompletionCandidate c;
+  const std::string method = reader.string(reader.member(object, pointer, "method"), pointer + "/method");
+  const auto parsed = parse_completion_method(method);
+  if (!parsed || *parsed == CompletionMethod::automatic) {
+    reader.fail(pointer + "/method", "not a segment's completion method: \"" + method + "\"");
+  }
+  c.method = *parsed;
+  const auto variant = [&](std::size_t count) {
+    const double v = reader.number(reader.member(object, pointer, "variant"), pointer + "/variant");
+    if (!(v >= 0 && v < double(count) && v == std::floor(v))) reader.fail(pointer + "/variant", "no such variant");
+    return int(v);
+  };
+  if (c.method == CompletionMethod::kinematic) c.variant = variant(kinematic_variants().size());
+  if (c.method == CompletionMethod::coupled) {
+    c.variant = variant(coupled_variants().size());
+    const json& slots = reader.array(reader.member(object, pointer, "coupled_slots"), pointer + "/coupled_slots");
+    if (slots.empty() || slots.size() > std::size_t(CoupledModel::kMaxInputs)) {
+      reader.fail(pointer + "/coupled_slots", "expected 1 or 2 coupled sensors");
+    }
+    for (std::size_t j = 0; j < slots.size(); ++j) {
+      const std::string sp = pointer + "/coupled_slots/" + std::to_string(j);
+      const double v = reader.number(slots[j], sp);
+      if (!(v >= 0 && v < double(table.coupled_sensors.size()) && v == std::floor(v))) {
+        reader.fail(sp, "not an index into the table's coupled_sensors");
+      }
+      c.coupled_slots[j] = int(v);
+    }
+    if (c.coupled_slots[1] >= 0 && c.coupled_slots[1] == c.coupled_slots[0]) {
+      reader.fail(pointer + "/coupled_slots", "a coupled sensor is listed twice");
+    }
+  }
+  return c;
+}
+
 }  // namespace
 
 void write_model(const std::filesystem::path& path, const HandModel& model) {
@@ -55,6 +115,9 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
       examples.push_back(example);
     }
     json t = {{"segment", rig.segments[n].name}, {"origin_mm", vec3(table.origin_mm)}, {"examples", examples}};
+    if (n > 0 && chooses_per_segment(model.method) && n < model.completion.segments.size()) {
+      t["choice"] = choice_json(model.completion.segments[n]);
+    }
     if (!table.coupled_sensors.empty()) {  // the coupled models' inputs (beyond the paper)
       json names = json::array();
       for (int c : table.coupled_sensors) names.push_back(rig.sensors[std::size_t(c)]);
@@ -141,6 +204,8 @@ HandModel read_model(const std::filesystem::path& path) {
   }
 
   const json& tables = reader.array(reader.member(root, "", "tables"), "/tables");
+  std::vector<CompletionCandidate> choices;  // per driven segment, when the file has them
+  std::vector<double> loo_errors;
   if (tables.size() != rig.segments.size()) reader.fail("/tables", "expected one table per segment");
   for (std::size_t n = 0; n < tables.size(); ++n) {
     const std::string pointer = "/tables/" + std::to_string(n);
@@ -199,6 +264,11 @@ HandModel read_model(const std::filesystem::path& path) {
                               [](const ExampleTransform& t) { return t.weight > 0.0; })) {
       reader.fail(pointer + "/examples", "every example of a driven segment has weight 0");
     }
+    if (n > 0 && chooses_per_segment(model.method) && object.contains("choice")) {
+      choices.push_back(read_choice(reader, reader.object(object["choice"], pointer + "/choice"), pointer + "/choice", table));
+      const json& loo = reader.member(object["choice"], pointer + "/choice", "loo_error_mm");
+      loo_errors.push_back(loo.is_null() ? NAN : reader.number(loo, pointer + "/choice/loo_error_mm"));
+    }
     model.tables.push_back(std::move(table));
   }
 
@@ -219,7 +289,20 @@ HandModel read_model(const std::filesystem::path& path) {
                                  reader.number(reader.member(residuals[i], rp, "max_mm"), rp + "/max_mm")});
     }
   }
-  model.completion = build_completion_model(rig, model.tables, model.method, model.extrapolation);
+  if (!choices.empty() && choices.size() == rig.segments.size() - 1) {
+    CompletionModel& completion = model.completion;
+    completion.method = model.method;
+    completion.extrapolation = model.extrapolation;
+    completion.sensor_count = rig.sensors.size();
+    completion.segments.push_back(build_candidate_model(model.tables[0], -1, {model.method, -1}, model.extrapolation));
+    for (std::size_t n = 1; n < rig.segments.size(); ++n) {
+      SegmentModel m = build_candidate_model(model.tables[n], rig.segments[n].parent, choices[n - 1], model.extrapolation);
+      m.loo_error_mm = loo_errors[n - 1];
+      completion.segments.push_back(std::move(m));
+    }
+  } else {  // a paper method, or a file from before the choices were kept: select again
+    model.completion = build_completion_model(rig, model.tables, model.method, model.extrapolation);
+  }
   return model;
 }
 

@@ -128,6 +128,7 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
   nlohmann::json root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
   for (auto& table : root["tables"]) {
     table.erase("coupled_sensors");
+    table.erase("choice");
     for (auto& e : table["examples"]) e.erase("coupled_phi");
   }
   const HandModel old = read_model(dir.write("old.json", root.dump()));
@@ -141,6 +142,59 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
   root["tables"][1]["examples"][0]["coupled_phi"] = nlohmann::json::array();
   EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())), "/tables/1/examples/0/coupled_phi",
                      "one value per coupled sensor");
+}
+
+// Methods that choose per segment by leave-one-out error keep each segment's choice in the
+// file; reading refits that model (bit-identical) instead of selecting again, and a damaged
+// choice is an input error with its place.
+TEST(ModelFile, PerSegmentChoicesAreKeptAndRead) {
+  for (CompletionMethod method : {CompletionMethod::automatic, CompletionMethod::kinematic}) {
+    SCOPED_TRACE(std::string(method_name(method)));
+    TempDir dir;
+    const HandModel model = chain_model(method);
+    write_model(dir / "model.json", model);
+    nlohmann::json root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
+    EXPECT_FALSE(root["tables"][0].contains("choice"));  // the root has nothing to choose
+    for (std::size_t n = 1; n < 3; ++n) {
+      ASSERT_TRUE(root["tables"][n].contains("choice"));
+      EXPECT_EQ(root["tables"][n]["choice"]["method"], method_name(model.completion.segments[n].method));
+    }
+    const HandModel back = read_model(dir / "model.json");
+    for (std::size_t n = 0; n < 3; ++n) {
+      EXPECT_EQ(back.completion.segments[n].method, model.completion.segments[n].method);
+      EXPECT_EQ(back.completion.segments[n].kinematic.variant, model.completion.segments[n].kinematic.variant);
+      const double loo = model.completion.segments[n].loo_error_mm;
+      if (std::isnan(loo)) {
+        EXPECT_TRUE(std::isnan(back.completion.segments[n].loo_error_mm));
+      } else {
+        EXPECT_EQ(back.completion.segments[n].loo_error_mm, loo);
+      }
+    }
+    std::vector<RigidMotion> a(3), b(3);
+    for (double x : {0.0, 33.3, 120.0, 260.0}) {
+      const std::vector<double> phi = {x, 0.4 * x, 1.0};
+      pose_frame(model.completion, phi, a);
+      pose_frame(back.completion, phi, b);
+      for (int n = 0; n < 3; ++n) {
+        EXPECT_EQ(a[n].rotation.coeffs(), b[n].rotation.coeffs());
+        EXPECT_EQ(a[n].translation_mm, b[n].translation_mm);
+      }
+    }
+    // The file's choice is what is used (not a new selection).
+    root["tables"][2]["choice"] = {{"method", "idw2"}, {"loo_error_mm", 1.5}};
+    const HandModel chosen = read_model(dir.write("chosen.json", root.dump()));
+    EXPECT_EQ(chosen.completion.segments[2].method, CompletionMethod::idw2);
+    EXPECT_EQ(chosen.completion.segments[2].loo_error_mm, 1.5);
+    EXPECT_EQ(chosen.completion.segments[1].method, model.completion.segments[1].method);
+
+    root["tables"][2]["choice"] = {{"method", "kinematic"}, {"variant", 99}, {"loo_error_mm", 1.0}};
+    EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/2/choice/variant", "no such variant");
+    root["tables"][2]["choice"] = {{"method", "auto"}, {"loo_error_mm", 1.0}};
+    EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())), "/tables/2/choice/method", "auto");
+    root["tables"][2]["choice"] = {{"method", "coupled"}, {"variant", 0}, {"coupled_slots", {5}}, {"loo_error_mm", 1.0}};
+    EXPECT_INPUT_ERROR(read_model(dir.write("bad3.json", root.dump())), "/tables/2/choice/coupled_slots/0",
+                       "coupled_sensors");
+  }
 }
 
 TEST(ModelFile, RejectsDamagedModels) {
