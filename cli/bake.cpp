@@ -1,6 +1,8 @@
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <thread>
 
 #include "cli/bake_job.h"
 #include "cli/commands.h"
@@ -12,7 +14,8 @@ namespace {
 
 int run_bake(Args& args) {
   auto out = args.option("--output", "-o");
-  const BakeSettings settings = read_bake_settings(args);
+  BakeSettings settings = read_bake_settings(args);
+  settings.pose_threads = std::max(1u, std::thread::hardware_concurrency());
   const bool timings = args.flag("--timings");
   auto files = args.positionals();
   args.finish();

@@ -299,7 +299,8 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
     result.warnings.insert(result.warnings.end(), prepared.warnings.begin(), prepared.warnings.end());
     lap(0);
     tell(counter + "posing " + std::to_string(prepared.take.uniform.frame_count()) + " frames");
-    PoseTrack track = pose_take(model.rig, model.completion, prepared.take.uniform, prepared.take.fps);
+    PoseTrack track = pose_take(model.rig, model.completion, prepared.take.uniform, prepared.take.fps, {},
+                                settings.pose_threads);
     track.name = prepared.name;
     lap(1);
     result.frames += track.frame_count();

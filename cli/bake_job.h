@@ -21,6 +21,7 @@ struct BakeSettings {
   StreamOptions stream;
   std::optional<std::string> rezero_example;  // absent: the example closest to pose 0
   double tolerance_mm = 0.0;                  // keyframe reduction; 0 = every frame
+  unsigned pose_threads = 1;  // pose_take's threads: bake uses every core, batch one per worker
   GltfOptions gltf;
   /// The options as given, in a canonical order: batch compares it to tell whether an output
   /// is up to date.

@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <type_traits>
@@ -19,6 +20,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 #pragma GCC diagnostic pop
 
@@ -607,6 +609,49 @@ void check_animations(const tinygltf::Model& model) {
 
 }  // namespace
 
+namespace {
+
+// GLB (glTF 2.0 binary container): a 12-byte header, the JSON chunk (padded with spaces) and
+// the BIN chunk (padded with zeros), each 4-byte aligned. Written here rather than by tinygltf,
+// whose writer copies the whole buffer (hundreds of MiB for a long take) once more first: the
+// JSON is tinygltf's for the model with the buffer moved out, its byteLength put back.
+void write_glb(tinygltf::Model& model, const std::filesystem::path& out, std::ostream& stream) {
+  std::vector<unsigned char> bin = std::move(model.buffers[0].data);
+  model.buffers[0].data.clear();
+  std::ostringstream text;
+  tinygltf::TinyGLTF gltf;
+  const bool serialised = gltf.WriteGltfSceneToStream(&model, text, false, false);
+  model.buffers[0].data = std::move(bin);
+  if (!serialised) throw OutputError(out.string(), "serialising the glTF JSON failed");
+  nlohmann::json root = nlohmann::json::parse(text.str());
+  const std::vector<unsigned char>& data = model.buffers[0].data;
+  root["buffers"][0] = {{"byteLength", data.size()}};
+  std::string json_chunk = root.dump();
+  while (json_chunk.size() % 4 != 0) json_chunk.push_back(' ');
+  const std::size_t bin_padded = (data.size() + 3) / 4 * 4;
+  const std::uint64_t total = 12 + 8 + json_chunk.size() + 8 + bin_padded;
+  if (total > 0xFFFFFFFFu) throw OutputError(out.string(), "larger than the 4 GiB a GLB file can hold; use .gltf");
+  const auto u32 = [&](std::uint64_t v) {
+    const std::uint32_t x = static_cast<std::uint32_t>(v);
+    const unsigned char le[4] = {static_cast<unsigned char>(x), static_cast<unsigned char>(x >> 8),
+                                 static_cast<unsigned char>(x >> 16), static_cast<unsigned char>(x >> 24)};
+    stream.write(reinterpret_cast<const char*>(le), 4);
+  };
+  stream.write("glTF", 4);
+  u32(2);
+  u32(total);
+  u32(json_chunk.size());
+  stream.write("JSON", 4);
+  stream.write(json_chunk.data(), static_cast<std::streamsize>(json_chunk.size()));
+  u32(bin_padded);
+  stream.write("BIN\0", 4);
+  stream.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+  const char zeros[3] = {0, 0, 0};
+  stream.write(zeros, static_cast<std::streamsize>(bin_padded - data.size()));
+}
+
+}  // namespace
+
 Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up) {
   Eigen::Matrix4d c = Eigen::Matrix4d::Identity();
   c.topLeftCorner<3, 3>() = kMmToM * axis_rotation(rig_up);
@@ -927,10 +972,15 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   summary.animations = model.animations.size();
 
   AtomicFile file(out, binary);
-  tinygltf::TinyGLTF gltf;
-  if (!gltf.WriteGltfSceneToStream(&model, file.stream(), !binary, binary) || !file.stream()) {
-    throw OutputError(out.string(), "writing the glTF stream failed");
+  if (binary && !model.buffers[0].data.empty()) {
+    write_glb(model, out, file.stream());
+  } else {
+    tinygltf::TinyGLTF gltf;
+    if (!gltf.WriteGltfSceneToStream(&model, file.stream(), !binary, binary)) {
+      throw OutputError(out.string(), "writing the glTF stream failed");
+    }
   }
+  if (!file.stream()) throw OutputError(out.string(), "writing the glTF stream failed");
   file.commit();
   std::error_code error;
   summary.bytes_written = std::filesystem::file_size(out, error);

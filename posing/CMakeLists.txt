@@ -15,7 +15,8 @@ add_library(glovebake_posing STATIC
   select_completion.cpp
 )
 add_library(glovebake::posing ALIAS glovebake_posing)
-target_link_libraries(glovebake_posing PUBLIC glovebake::core Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(glovebake_posing PUBLIC glovebake::core Eigen3::Eigen PRIVATE Threads::Threads)
 glovebake_defaults(glovebake_posing)
 # The per-frame loops of pose_take run over blocks of frames and are meant to vectorise:
 # sqrt without errno (never read) and GCC's -O3 cost model instead of -O2's "very cheap" one.

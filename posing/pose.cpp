@@ -4,8 +4,10 @@
 #include <atomic>
 #include <cassert>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <string>
+#include <thread>
 
 #include "core/errors.h"
 #include "core/markers.h"
@@ -357,8 +359,8 @@ std::size_t TakePoser::pose_block(const GloveTake& take, std::size_t begin,
 std::span<const BlockMotion> TakePoser::block() const { return state_->world; }
 
 PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
-                    double fps, std::span<const RigidMotion> root_motions) {
-  assert(fps > 0.0);
+                    double fps, std::span<const RigidMotion> root_motions, unsigned threads) {
+  assert(fps > 0.0 && threads >= 1);
   assert(take.sensors == rig.sensors && model.sensor_count == rig.sensors.size());
   assert(take.values.size() == take.sensor_count() * take.frame_count());
   PoseTrack track;
@@ -366,10 +368,26 @@ PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const Glov
   track.fps = fps;
   track.segment_count = model.segments.size();
   track.motions.resize(take.frame_count() * model.segments.size());
-  TakePoser poser(rig, model);
-  const std::size_t segments = model.segments.size();
-  for (std::size_t begin = 0; begin < take.frame_count(); begin += TakePoser::kBlockFrames) {
-    poser.pose(take, begin, std::span(track.motions).subspan(begin * segments), root_motions);
+  const std::size_t segments = model.segments.size(), block = TakePoser::kBlockFrames;
+  const std::size_t blocks = (take.frame_count() + block - 1) / block;
+  const std::size_t runs = std::clamp<std::size_t>(threads, 1, std::max<std::size_t>(blocks, 1));
+  std::vector<std::exception_ptr> errors(runs);
+  const auto pose_run = [&](std::size_t run) {
+    try {
+      TakePoser poser(rig, model);
+      for (std::size_t b = blocks * run / runs; b < blocks * (run + 1) / runs; ++b) {
+        poser.pose(take, b * block, std::span(track.motions).subspan(b * block * segments), root_motions);
+      }
+    } catch (...) {
+      errors[run] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> workers;
+  for (std::size_t run = 1; run < runs; ++run) workers.emplace_back(pose_run, run);
+  pose_run(0);
+  for (std::thread& w : workers) w.join();
+  for (const std::exception_ptr& e : errors) {  // runs are in frame order: the first bad frame
+    if (e) std::rethrow_exception(e);
   }
   return track;
 }

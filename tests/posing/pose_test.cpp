@@ -257,6 +257,28 @@ TEST(Pose, PoseBlockHoldsWhatPoseWritesAndRepeatsTheLastFrameInThePartialBlock) 
   }
 }
 
+TEST(Pose, ThreadsPoseTheSameTrackAndReportTheFirstBadFrame) {
+  TakeFixture fx;
+  const CompletionModel model = fx.model(CompletionMethod::idw1);
+  const PoseTrack one = pose_take(fx.rig, model, fx.take, 30.0);
+  for (unsigned threads : {2u, 3u, 8u}) {  // 3 blocks: 8 threads are capped at 3
+    const PoseTrack many = pose_take(fx.rig, model, fx.take, 30.0, {}, threads);
+    ASSERT_EQ(many.motions.size(), one.motions.size());
+    for (std::size_t i = 0; i < one.motions.size(); ++i) {
+      EXPECT_EQ(many.motions[i].rotation.coeffs(), one.motions[i].rotation.coeffs()) << threads << " threads, " << i;
+      EXPECT_EQ(many.motions[i].translation_mm, one.motions[i].translation_mm) << threads << " threads, " << i;
+    }
+  }
+  fx.take.values[1 * TakeFixture::kFrames + 38] = std::numeric_limits<double>::quiet_NaN();  // third block
+  fx.take.values[1 * TakeFixture::kFrames + 20] = std::numeric_limits<double>::quiet_NaN();  // second
+  try {
+    pose_take(fx.rig, model, fx.take, 30.0, {}, 3);
+    FAIL() << "dropout accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.place(), "frame 20");
+  }
+}
+
 TEST(Pose, TakeDropoutOnADrivingSensorIsAnInputError) {
   TakeFixture fx;
   fx.take.values[1 * TakeFixture::kFrames + 35] = std::numeric_limits<double>::quiet_NaN();
