@@ -25,6 +25,11 @@ struct KeyReduction {
   /// between the reduced and the full animation (evaluate_reduction), mm. <= tolerance_mm.
   double max_error_mm = 0.0;
   int refinement_passes = 0;  // verification passes that had to insert keys
+  /// How much the full animation jitters from frame to frame: the median over frames of the
+  /// largest distance of a checked point between the animation and its 5-frame centred mean
+  /// (mm; 0 when not reduced). A tolerance below it has to follow the noise, so most keys stay;
+  /// smoothing the take (--smooth) first is what makes such a take small.
+  double jitter_mm = 0.0;
 };
 
 /// Where a selection is worst.

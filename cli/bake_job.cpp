@@ -317,6 +317,13 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
       const KeyReduction reduction = reduce_keys(tracks[t], model.rig, gltf.pivots_mm, settings.tolerance_mm, meshes);
       result.keys_full += reduction.keys_before;
       result.max_reduction_error_mm = std::max(result.max_reduction_error_mm, reduction.max_error_mm);
+      if (reduction.jitter_mm > settings.tolerance_mm) {
+        std::ostringstream note;
+        note << std::setprecision(2) << tracks[t].name << ": the animation jitters by " << reduction.jitter_mm
+             << " mm from frame to frame (median), more than --tolerance-mm " << settings.tolerance_mm
+             << ", so the keys follow the noise; smoothing first (e.g. --smooth 4,0.01) makes the file much smaller";
+        result.notes.push_back(note.str());
+      }
       gltf.key_frames.push_back(reduction.segments);
     }
     lap(2);

@@ -174,9 +174,12 @@ TEST(ReduceKeys, RawFistToOpenAtHalfMillimetreStaysWithinTheBound) {
   // The root (forearm) does not move: one key each.
   EXPECT_EQ(r.segments[0].rotation_frames.size(), 1u);
   EXPECT_EQ(r.segments[0].translation_frames.size(), 1u);
+  // Why the raw take reduces only about 3x: its frame-to-frame jitter (8-bit glove counts with
+  // noise) is larger than the tolerance, so the bound has to follow the noise.
+  EXPECT_GT(r.jitter_mm, 2 * tolerance_mm);
   std::cout << "fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after << " keys ("
             << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm << " mm, "
-            << r.refinement_passes << " refinement passes\n";
+            << r.refinement_passes << " refinement passes, jitter " << r.jitter_mm << " mm\n";
 }
 
 TEST(ReduceKeys, MeshBoxCornersBoundEveryMeshVertex) {
@@ -340,8 +343,10 @@ TEST(ReduceKeys, SmoothedFistToOpenAtHalfMillimetreHasFiveTimesFewerKeysWithinTh
   EXPECT_GE(r.keys_before, 5 * r.keys_after) << r.keys_before << " -> " << r.keys_after;
   EXPECT_LE(r.max_error_mm, tolerance_mm);
   EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)), tolerance_mm + 1e-9);
+  EXPECT_LT(r.jitter_mm, tolerance_mm);  // smoothed: the jitter is inside the tolerance
   std::cout << "smoothed fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after << " keys ("
-            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm << " mm\n";
+            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm
+            << " mm, jitter " << r.jitter_mm << " mm\n";
 }
 
 }  // namespace
