@@ -26,6 +26,10 @@ namespace glovebake {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::blender_check_command;
+using testing::blender_expectations;
+using testing::ExpectedTake;
+using testing::have_command;
 using testing::have_validator;
 using testing::kExternal;
 using testing::run_command;
@@ -166,6 +170,43 @@ Resampled bake_and_resample(const fs::path& out, const std::string& model, const
   return r;
 }
 
+// Blender imports a reduced file (its own key frames per channel, normalised-short rotations)
+// and moves every segment's markers, at the first, middle and last frame, where our reading of
+// the same file puts them (0.01 mm): both decode the keys and interpolate the same way.
+void blender_shows_what_the_file_says(const fs::path& file, const HandRig& rig, std::size_t frames, double fps) {
+  if (!have_command("blender")) return;  // REQUIRE_TOOL in the caller's test reports it
+  const GltfMotion motion = read_gltf_motion(file, fps);
+  ASSERT_EQ(motion.animations.size(), 1u);
+  ASSERT_EQ(motion.animations[0].times_s.size(), frames);
+  const Eigen::Matrix4d c = rig_to_gltf(GltfOptions::UpAxis::z_up), c_inverse = c.inverse();
+  std::vector<Eigen::Vector3d> pivots;
+  std::vector<std::size_t> vertex_counts;
+  for (const Segment& s : rig.segments) {
+    const int node = motion.find_node(s.name);
+    ASSERT_GE(node, 0) << s.name;
+    pivots.push_back(transform(c_inverse, motion.nodes[std::size_t(node)].rest_world.topRightCorner<3, 1>()));
+    vertex_counts.push_back(motion.nodes[std::size_t(node)].positions.size());
+  }
+  ExpectedTake expected{motion.animations[0].name, fps, frames, {}};
+  expected.markers_mm = [&](std::size_t key, std::size_t segment) {
+    const std::size_t node = std::size_t(motion.find_node(rig.segments[segment].name));
+    const Eigen::Matrix4d m = c_inverse * motion.animations[0].world[key * motion.nodes.size() + node] *
+                              motion.nodes[node].rest_world.inverse() * c;
+    std::vector<Eigen::Vector3d> markers;
+    for (int i : rig.segments[segment].markers) markers.push_back(transform(m, rig.reference_mm[std::size_t(i)]));
+    return markers;
+  };
+  const nlohmann::json expectations =
+      blender_expectations(rig, vertex_counts, std::span(&expected, 1), motion, pivots, false);
+  const fs::path expected_file = file.string() + ".expected.json";
+  std::ofstream(expected_file) << expectations.dump(1);
+  std::string report;
+  EXPECT_EQ(run_command(blender_check_command(file.string(), expected_file.string(), GLOVEBAKE_BLENDER_DRACO), report), 0)
+      << report;
+  const std::size_t markers = 3 * rig.marker_names.size();
+  EXPECT_NE(report.find(": " + std::to_string(markers) + " marker checks, 0 failures"), std::string::npos) << report;
+}
+
 TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheTolerance) {
   TempDir out;
   const Resampled r = bake_and_resample(out.path(), path("model.json"), take(), " --smooth 4,0.01");
@@ -179,7 +220,8 @@ TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheToleran
 }
 
 // The raw take (8-bit glove counts with noise, no smoothing) at 0.5 mm, with normalised-short
-// rotation keys, checked on the file as a viewer reads it. (The 5x is not reached yet.)
+// rotation keys, checked on the file as a viewer reads it, and in Blender. (3x, not the issue's
+// 5x: the take's own jitter is above the tolerance; docs/animation.md.)
 TEST_F(StreamAndBatchTest, RawTakeReducedWithShortRotationKeysStaysWithinTheToleranceResampledFromTheFile) {
   TempDir out;
   const Resampled r = bake_and_resample(out.path(), path("model.json"), take(), "");
@@ -199,11 +241,13 @@ TEST_F(StreamAndBatchTest, RawTakeReducedWithShortRotationKeysStaysWithinTheTole
   }
   EXPECT_GT(rotations, 10u);
   EXPECT_EQ(shorts, rotations);
+  blender_shows_what_the_file_says(out / "reduced.glb", read_model(path("model.json")).rig, 480, 120.0);
   std::cout << "reduced raw fist_to_open: " << r.keys_full << " -> " << r.keys_reduced << " keys ("
             << double(r.keys_full) / double(r.keys_reduced) << "x), max " << r.max_error_mm << " mm, " << shorts
             << " of " << rotations << " rotation channels as shorts, " << fs::file_size(out / "full.glb") << " -> "
             << fs::file_size(out / "reduced.glb") << " bytes\n";
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
+  REQUIRE_TOOL(have_command("blender"), "blender (Debian blender)");
 }
 
 TEST_F(StreamAndBatchTest, ShortDropoutIsFilledAndNotedLongOneIsAnErrorUnlessTrimmedOff) {
