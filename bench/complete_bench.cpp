@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/glove_take.h"
@@ -142,10 +143,13 @@ GloveTake bench_take(const HandModel& model, std::size_t frames) {
   return take;
 }
 
-// Completion + pose of every frame of a take, block by block, into the poser's own
-// structure-of-arrays block (TakePoser::pose_block): the posing throughput itself, with the
-// vector kernel named in the benchmark.
-void BM_PoseBlock(benchmark::State& state, CompletionMethod method, std::string kernel) {
+// Completion + pose of every frame of a take, block by block, with the vector kernel named in
+// the benchmark: into the poser's own structure-of-arrays block (TakePoser::pose_block, the
+// posing throughput itself) or into RigidMotion rows (TakePoser::pose, a reused buffer that
+// stays in cache).
+enum class Into { block, rows };
+
+void BM_Poser(benchmark::State& state, CompletionMethod method, std::string kernel, Into into) {
   if (!use_pose_kernel(kernel)) {
     state.SkipWithError(("no " + kernel + " kernel on this CPU").c_str());
     return;
@@ -155,10 +159,16 @@ void BM_PoseBlock(benchmark::State& state, CompletionMethod method, std::string 
   const HandModel model = calibrate(setup().rig, setup().examples, options);
   const GloveTake take = bench_take(model, Setup::kFrames);
   TakePoser poser(model.rig, model.completion);
+  std::vector<RigidMotion> rows(TakePoser::kBlockFrames * model.rig.segments.size());
   for (auto _ : state) {
     for (std::size_t begin = 0; begin < Setup::kFrames; begin += TakePoser::kBlockFrames) {
-      poser.pose_block(take, begin);
-      benchmark::DoNotOptimize(poser.block().data());
+      if (into == Into::block) {
+        poser.pose_block(take, begin);
+        benchmark::DoNotOptimize(poser.block().data());
+      } else {
+        poser.pose(take, begin, rows);
+        benchmark::DoNotOptimize(rows.data());
+      }
       benchmark::ClobberMemory();
     }
   }
@@ -166,27 +176,12 @@ void BM_PoseBlock(benchmark::State& state, CompletionMethod method, std::string 
   use_pose_kernel(pose_kernel_names().front());
 }
 
-// The same into RigidMotion rows (TakePoser::pose), a reused buffer that stays in cache.
+void BM_PoseBlock(benchmark::State& state, CompletionMethod method, std::string kernel) {
+  BM_Poser(state, method, std::move(kernel), Into::block);
+}
+
 void BM_TakePoser(benchmark::State& state, CompletionMethod method, std::string kernel) {
-  if (!use_pose_kernel(kernel)) {
-    state.SkipWithError(("no " + kernel + " kernel on this CPU").c_str());
-    return;
-  }
-  CalibrateOptions options;
-  options.method = method;
-  const HandModel model = calibrate(setup().rig, setup().examples, options);
-  const GloveTake take = bench_take(model, Setup::kFrames);
-  TakePoser poser(model.rig, model.completion);
-  std::vector<RigidMotion> block(TakePoser::kBlockFrames * model.rig.segments.size());
-  for (auto _ : state) {
-    for (std::size_t begin = 0; begin < Setup::kFrames; begin += TakePoser::kBlockFrames) {
-      poser.pose(take, begin, block);
-      benchmark::DoNotOptimize(block.data());
-      benchmark::ClobberMemory();
-    }
-  }
-  state.SetItemsProcessed(state.iterations() * Setup::kFrames);
-  use_pose_kernel(pose_kernel_names().front());
+  BM_Poser(state, method, std::move(kernel), Into::rows);
 }
 
 // pose_take on an 8192-frame take: the above plus allocating and filling the PoseTrack.

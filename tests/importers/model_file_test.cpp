@@ -31,6 +31,24 @@ HandModel chain_model(CompletionMethod method) {
   return calibrate(rig, examples, options);
 }
 
+// Both completions pose the three-segment chain bit-identically at every glove vector.
+void expect_same_poses(const CompletionModel& a, const CompletionModel& b,
+                       const std::vector<std::vector<double>>& gloves) {
+  std::vector<RigidMotion> pa(3), pb(3);
+  for (const std::vector<double>& phi : gloves) {
+    pose_frame(a, phi, pa);
+    pose_frame(b, phi, pb);
+    for (int n = 0; n < 3; ++n) {
+      EXPECT_EQ(pa[n].rotation.coeffs(), pb[n].rotation.coeffs());
+      EXPECT_EQ(pa[n].translation_mm, pb[n].translation_mm);
+    }
+  }
+}
+
+// Glove vectors along the chain models' examples.
+const std::vector<std::vector<double>> kChainGloves = {{0.0, 0.0, 1.0}, {33.3, 0.4 * 33.3, 1.0},
+                                                       {120.0, 0.4 * 120.0, 1.0}, {260.0, 0.4 * 260.0, 1.0}};
+
 TEST(ModelFile, RoundTripGivesTheSameModelAndPoses) {
   for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
     SCOPED_TRACE(std::string(method_name(method)));
@@ -70,17 +88,7 @@ TEST(ModelFile, RoundTripGivesTheSameModelAndPoses) {
     EXPECT_EQ(back.sensor_ranges[1].max, model.sensor_ranges[1].max);
     ASSERT_EQ(back.residuals.size(), model.residuals.size());
 
-    // The rebuilt completion poses bit-identically.
-    std::vector<RigidMotion> a(3), b(3);
-    for (double x : {0.0, 33.3, 120.0, 260.0}) {
-      const std::vector<double> phi = {x, 0.4 * x, 1.0};
-      pose_frame(model.completion, phi, a);
-      pose_frame(back.completion, phi, b);
-      for (int n = 0; n < 3; ++n) {
-        EXPECT_EQ(a[n].rotation.coeffs(), b[n].rotation.coeffs());
-        EXPECT_EQ(a[n].translation_mm, b[n].translation_mm);
-      }
-    }
+    expect_same_poses(model.completion, back.completion, kChainGloves);  // bit-identical
   }
 }
 
@@ -114,16 +122,7 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
       EXPECT_EQ(back.tables[n].examples[k].coupled_phi, model.tables[n].examples[k].coupled_phi);
     }
   }
-  std::vector<RigidMotion> a(3), c(3);
-  for (double x : {0.0, 55.5, 170.0}) {
-    const std::vector<double> phi = {x, x, 60.0 + 0.3 * x};
-    pose_frame(model.completion, phi, a);
-    pose_frame(back.completion, phi, c);
-    for (int n = 0; n < 3; ++n) {
-      EXPECT_EQ(a[n].rotation.coeffs(), c[n].rotation.coeffs());
-      EXPECT_EQ(a[n].translation_mm, c[n].translation_mm);
-    }
-  }
+  expect_same_poses(model.completion, back.completion, {{0.0, 0.0, 60.0}, {55.5, 55.5, 76.65}, {170.0, 170.0, 111.0}});
   // Old file: strip the coupled data.
   nlohmann::json root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
   for (auto& table : root["tables"]) {
@@ -170,16 +169,7 @@ TEST(ModelFile, PerSegmentChoicesAreKeptAndRead) {
         EXPECT_EQ(back.completion.segments[n].loo_error_mm, loo);
       }
     }
-    std::vector<RigidMotion> a(3), b(3);
-    for (double x : {0.0, 33.3, 120.0, 260.0}) {
-      const std::vector<double> phi = {x, 0.4 * x, 1.0};
-      pose_frame(model.completion, phi, a);
-      pose_frame(back.completion, phi, b);
-      for (int n = 0; n < 3; ++n) {
-        EXPECT_EQ(a[n].rotation.coeffs(), b[n].rotation.coeffs());
-        EXPECT_EQ(a[n].translation_mm, b[n].translation_mm);
-      }
-    }
+    expect_same_poses(model.completion, back.completion, kChainGloves);
     // The file's choice is what is used (not a new selection).
     root["tables"][2]["choice"] = {{"method", "idw2"}, {"loo_error_mm", 1.5}};
     const HandModel chosen = read_model(dir.write("chosen.json", root.dump()));
