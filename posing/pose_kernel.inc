@@ -1,12 +1,13 @@
 // The body of pose_kernel.h's pose_block_* (included once by each of pose_kernel_{generic,avx2,
 // avx512}.cpp, each compiled for its own -march, with GLOVEBAKE_KERNEL_BYTES its vector width).
-// Everything here has internal linkage. The lanes are frames: GCC vector types of that width,
+// Everything here has internal linkage, and it calls builtins rather than the inline functions
+// of <cmath> / <cstring>: an unoptimised build emits those out of line, and the linker could keep
+// this TU's AVX-512 copy for every TU. The lanes are frames: GCC vector types of that width,
 // written out rather than left to the auto-vectoriser, which unrolled the 16-frame loops and
 // shuffled across components instead. The formulas are those of complete.cpp and pose.cpp's
 // pose_frame, in the same order, so results agree up to rounding.
 
-#include <cmath>
-#include <cstring>
+#include <cstddef>
 #if defined(__AVX512F__) && GLOVEBAKE_KERNEL_BYTES == 64
 #include <immintrin.h>
 #define GLOVEBAKE_KERNEL_ESTIMATES 1
@@ -38,10 +39,10 @@ constexpr double kMaxSquaredNorm = 1e300;  // above: normalised after scaling, a
 
 inline V load(const double* p) {
   V v;
-  std::memcpy(&v, p, sizeof v);
+  __builtin_memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store(double* p, V v) { std::memcpy(p, &v, sizeof v); }
+inline void store(double* p, V v) { __builtin_memcpy(p, &v, sizeof v); }
 inline V splat(double x) { return V{} + x; }
 typedef long long Bits __attribute__((vector_size(GLOVEBAKE_KERNEL_BYTES)));
 inline V magnitude(V x) {  // clears the sign bits: one instruction instead of compare and blend
@@ -70,7 +71,7 @@ inline V reciprocal_square_root(V x) {
   return y;
 #else
   V r;
-  for (std::size_t i = 0; i < kWidth; ++i) r[i] = 1.0 / std::sqrt(x[i]);  // one vector sqrt, divide
+  for (std::size_t i = 0; i < kWidth; ++i) r[i] = 1.0 / __builtin_sqrt(x[i]);  // one vector sqrt, divide
   return r;
 #endif
 }
@@ -88,7 +89,7 @@ inline void complete_linear(const Segment& s, V phi, V* c) {
 // by frame, exactly as complete.cpp does them.
 void complete_idw_frame(const Segment& s, double phi, bool squared, double* c) {
   double d_min = INFINITY;
-  for (std::size_t k = 0; k < s.k_count; ++k) d_min = std::fmin(d_min, std::fabs(phi - s.phi[k]));
+  for (std::size_t k = 0; k < s.k_count; ++k) d_min = __builtin_fmin(d_min, __builtin_fabs(phi - s.phi[k]));
   std::size_t hit = 0;
   while (hit < s.k_count && s.phi[hit] != phi) ++hit;
   if (hit < s.k_count) {
@@ -98,7 +99,7 @@ void complete_idw_frame(const Segment& s, double phi, bool squared, double* c) {
   double sum = 0.0;
   for (int i = 0; i < 7; ++i) c[i] = 0.0;
   for (std::size_t k = 0; k < s.k_count; ++k) {
-    const double r = d_min / std::fabs(phi - s.phi[k]);
+    const double r = d_min / __builtin_fabs(phi - s.phi[k]);
     const double w = s.count[k] * (squared ? r * r : r);
     sum += w;
     for (int i = 0; i < 7; ++i) c[i] += w * s.rows[k * kRow + i];
@@ -136,11 +137,11 @@ void normalise_frame(const double* fallback_q, double* q) {
     return;
   }
   if (n2 > kMaxSquaredNorm) {  // far outside the examples: scale first, |q|² would overflow
-    const double m = std::fmax(std::fmax(std::fabs(q[0]), std::fabs(q[1])), std::fmax(std::fabs(q[2]), std::fabs(q[3])));
+    const double m = __builtin_fmax(__builtin_fmax(__builtin_fabs(q[0]), __builtin_fabs(q[1])), __builtin_fmax(__builtin_fabs(q[2]), __builtin_fabs(q[3])));
     for (int i = 0; i < 4; ++i) q[i] /= m;
     n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
   }
-  const double inv = 1.0 / std::sqrt(n2);
+  const double inv = 1.0 / __builtin_sqrt(n2);
   for (int i = 0; i < 4; ++i) q[i] *= inv;
 }
 
