@@ -52,10 +52,11 @@ inline V smaller(V a, V b) { return a < b ? a : b; }
 
 // 1/x and 1/√x for normal, finite x > 0. With AVX-512: the 14-bit hardware estimate and two
 // Newton steps (each squares the relative error: 2⁻¹⁴ → 2⁻²⁸ → below double rounding), several
-// times the throughput of a vector divide or square root. Elsewhere: divide and square root.
+// times the throughput of a vector divide or square root (the zero-masking forms, all lanes on:
+// GCC 12 warns about the plain ones' undefined source). Elsewhere: divide and square root.
 inline V reciprocal(V x) {
 #ifdef GLOVEBAKE_KERNEL_ESTIMATES
-  V y = reinterpret_cast<V>(_mm512_rcp14_pd(reinterpret_cast<__m512d>(x)));
+  V y = reinterpret_cast<V>(_mm512_maskz_rcp14_pd(0xFF, reinterpret_cast<__m512d>(x)));
   y += y * (1.0 - x * y);
   y += y * (1.0 - x * y);
   return y;
@@ -65,7 +66,7 @@ inline V reciprocal(V x) {
 }
 inline V reciprocal_square_root(V x) {
 #ifdef GLOVEBAKE_KERNEL_ESTIMATES
-  V y = reinterpret_cast<V>(_mm512_rsqrt14_pd(reinterpret_cast<__m512d>(x)));
+  V y = reinterpret_cast<V>(_mm512_maskz_rsqrt14_pd(0xFF, reinterpret_cast<__m512d>(x)));
   y *= 1.5 - 0.5 * x * y * y;
   y *= 1.5 - 0.5 * x * y * y;
   return y;
@@ -88,7 +89,7 @@ inline void complete_linear(const Segment& s, V phi, V* c) {
 // [1e-150, 1e150] (where 1/d² could overflow or every weight underflow) are done again frame
 // by frame, exactly as complete.cpp does them.
 void complete_idw_frame(const Segment& s, double phi, bool squared, double* c) {
-  double d_min = INFINITY;
+  double d_min = __builtin_inf();
   for (std::size_t k = 0; k < s.k_count; ++k) d_min = __builtin_fmin(d_min, __builtin_fabs(phi - s.phi[k]));
   std::size_t hit = 0;
   while (hit < s.k_count && s.phi[hit] != phi) ++hit;
@@ -110,7 +111,7 @@ void complete_idw_frame(const Segment& s, double phi, bool squared, double* c) {
 template <bool kSquared>
 inline void complete_idw(const Segment& s, V phi, const double* phi_lanes, V* c) {
   V acc[kRow] = {};
-  V d_min = splat(INFINITY);
+  V d_min = splat(__builtin_inf());
   for (std::size_t k = 0; k < s.k_count; ++k) {
     const double* row = s.weighted_rows + k * kRow;
     const V d = magnitude(phi - s.phi[k]);
