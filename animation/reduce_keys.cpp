@@ -83,23 +83,35 @@ struct Context {
   std::vector<Eigen::Vector3d> rest_translation;  // per segment: pivot − parent pivot
   // Key values given by a selection (evaluate_reduction), else the frames' own, as stored.
   std::span<const KeySelection> given;
-  // When set (same layout as local_*): the values keys take instead of the frames' own
-  // (measure_jitter's centred means).
-  std::vector<Eigen::Quaterniond> key_rotation_source;
-  std::vector<Eigen::Vector3d> key_translation_source;
+  // When > 0, keys take the mean of their frame and this many neighbours on each side (fewer at
+  // the ends) instead of the frame's own value: measure_jitter_mm.
+  std::size_t key_mean_radius = 0;
+
+  Eigen::Quaterniond mean_rotation(std::size_t s, std::size_t k) const {
+    const std::size_t r = std::min({key_mean_radius, k, frames - 1 - k});
+    Eigen::Vector4d q = Eigen::Vector4d::Zero();
+    for (std::size_t j = k - r; j <= k + r; ++j) q += local_rotation[s * frames + j].coeffs();  // continuous
+    return Eigen::Quaterniond(q.normalized());
+  }
+  Eigen::Vector3d mean_translation(std::size_t s, std::size_t k) const {
+    const std::size_t r = std::min({key_mean_radius, k, frames - 1 - k});
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
+    for (std::size_t j = k - r; j <= k + r; ++j) t += local_translation[s * frames + j];
+    return t / double(2 * r + 1);
+  }
 
   // The value the key of frame k (key index i) of segment s holds, as a viewer decodes it.
   Eigen::Quaterniond key_rotation_at(std::size_t s, std::size_t i, std::size_t k) const {
     if (!given.empty() && !given[s].rotations.empty()) return given[s].rotations[i].normalized();
     if (at_rest[2 * s]) return Eigen::Quaterniond::Identity();
-    const auto& source = key_rotation_source.empty() ? local_rotation : key_rotation_source;
-    return key_rotation(source[s * frames + k], shorts[s]).normalized();
+    if (key_mean_radius > 0) return key_rotation(mean_rotation(s, k), shorts[s]).normalized();
+    return key_rotation(local_rotation[s * frames + k], shorts[s]).normalized();
   }
   Eigen::Vector3d key_translation_at(std::size_t s, std::size_t i, std::size_t k) const {
     if (!given.empty() && !given[s].translations_mm.empty()) return given[s].translations_mm[i];
     if (at_rest[2 * s + 1]) return rest_translation[s];
-    const auto& source = key_translation_source.empty() ? local_translation : key_translation_source;
-    return key_translation_mm(source[s * frames + k]);
+    if (key_mean_radius > 0) return key_translation_mm(mean_translation(s, k));
+    return key_translation_mm(local_translation[s * frames + k]);
   }
 };
 
@@ -554,23 +566,8 @@ void mark_at_rest(Context& c) {
 // of any checked point from the full animation; the median over frames. A tolerance below it
 // has to follow the frame-to-frame noise, so few keys can go.
 double measure_jitter_mm(Context& c) {
-  constexpr std::size_t kRadius = 2;
   const std::size_t n = c.frames;
-  c.key_rotation_source.resize(c.local_rotation.size());
-  c.key_translation_source.resize(c.local_translation.size());
-  for (std::size_t s = 0; s < c.segments; ++s) {
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t r = std::min({kRadius, k, n - 1 - k});
-      Eigen::Vector4d q = Eigen::Vector4d::Zero();
-      Eigen::Vector3d t = Eigen::Vector3d::Zero();
-      for (std::size_t j = k - r; j <= k + r; ++j) {
-        q += c.local_rotation[s * n + j].coeffs();  // hemisphere-continuous
-        t += c.local_translation[s * n + j];
-      }
-      c.key_rotation_source[s * n + k] = Eigen::Quaterniond(q.normalized());
-      c.key_translation_source[s * n + k] = t / double(2 * r + 1);
-    }
-  }
+  c.key_mean_radius = 2;
   std::vector<std::uint32_t> all(n);
   for (std::size_t k = 0; k < n; ++k) all[k] = static_cast<std::uint32_t>(k);
   const Keys every(2 * c.segments, all);
@@ -583,8 +580,7 @@ double measure_jitter_mm(Context& c) {
     compose(c, interp, k, frame);
     worst[k] = *std::max_element(frame.error_mm.begin(), frame.error_mm.end());
   }
-  c.key_rotation_source.clear();
-  c.key_translation_source.clear();
+  c.key_mean_radius = 0;
   std::nth_element(worst.begin(), worst.begin() + std::ptrdiff_t(n / 2), worst.end());
   return worst[n / 2];
 }
