@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "posing/rotation_vector.h"
+#include "posing/used_phi.h"
 
 namespace glovebake {
 namespace {
@@ -75,17 +76,12 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
 
   // Normalised inputs: u on the driving sensor, v_j on the coupled ones (centre and half range
   // of the used examples).
-  double lo = INFINITY, hi = -INFINITY, w_sum = 0.0;
-  std::vector<double> distinct;
+  const UsedPhi range = used_phi(examples, weights);
+  const double lo = range.lo, hi = range.hi, w_sum = range.weight_sum;
+  const std::vector<double>& distinct = range.distinct;
   std::array<double, kMaxInputs> v_lo{INFINITY, INFINITY}, v_hi{-INFINITY, -INFINITY};
   for (std::size_t k = 0; k < examples.size(); ++k) {
     if (!(weights[k] > 0.0)) continue;
-    lo = std::min(lo, examples[k].phi);
-    hi = std::max(hi, examples[k].phi);
-    w_sum += weights[k];
-    if (std::find(distinct.begin(), distinct.end(), examples[k].phi) == distinct.end()) {
-      distinct.push_back(examples[k].phi);
-    }
     for (int j = 0; j < model.inputs; ++j) {
       const double psi = examples[k].coupled_phi[std::size_t(slots[j])];
       v_lo[j] = std::min(v_lo[j], psi);

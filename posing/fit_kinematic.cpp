@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "posing/rotation_vector.h"
+#include "posing/used_phi.h"
 
 namespace glovebake {
 namespace {
@@ -52,17 +53,9 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
   model.variant = variant_index;
 
   // φ range and distinct values of the used examples.
-  double lo = INFINITY, hi = -INFINITY, w_sum = 0.0;
-  std::vector<double> distinct;
-  for (std::size_t k = 0; k < examples.size(); ++k) {
-    if (!(weights[k] > 0.0)) continue;
-    lo = std::min(lo, examples[k].phi);
-    hi = std::max(hi, examples[k].phi);
-    w_sum += weights[k];
-    if (std::find(distinct.begin(), distinct.end(), examples[k].phi) == distinct.end()) {
-      distinct.push_back(examples[k].phi);
-    }
-  }
+  const UsedPhi range = used_phi(examples, weights);
+  const double lo = range.lo, hi = range.hi, w_sum = range.weight_sum;
+  const std::vector<double>& distinct = range.distinct;
   assert(w_sum > 0.0);
   const int cap = int(distinct.size()) - 1;
   const int rot_degree = std::min(variant.rot_degree, cap);
