@@ -108,14 +108,7 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
   const int slide_degree = std::min(variant.slide_degree, cap);
 
   // Weighted mean rotation (Markley), the centre's starting point.
-  Eigen::Matrix4d scatter = Eigen::Matrix4d::Zero();
-  for (std::size_t k = 0; k < examples.size(); ++k) {
-    if (weights[k] > 0.0) scatter += weights[k] * examples[k].q.coeffs() * examples[k].q.coeffs().transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> mean_solver(scatter);
-  Eigen::Vector4d top = mean_solver.eigenvectors().col(3);
-  if (top[3] < 0.0) top = -top;
-  const Eigen::Quaterniond q_mean = Eigen::Quaterniond(top[3], top[0], top[1], top[2]).normalized();
+  const Eigen::Quaterniond q_mean = weighted_mean_rotation(examples, weights);
 
   std::vector<double> u(examples.size(), 0.0), v(examples.size() * kMaxInputs, 0.0);
   std::vector<Eigen::Vector3d> r(examples.size(), Eigen::Vector3d::Zero());

@@ -65,15 +65,7 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
   model.u_min = (lo - model.phi_centre) / model.phi_scale;
   model.u_max = (hi - model.phi_centre) / model.phi_scale;
 
-  // Weighted mean rotation (Markley): the principal eigenvector of Σ w q qᵀ.
-  Eigen::Matrix4d scatter = Eigen::Matrix4d::Zero();
-  for (std::size_t k = 0; k < examples.size(); ++k) {
-    if (weights[k] > 0.0) scatter += weights[k] * examples[k].q.coeffs() * examples[k].q.coeffs().transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> mean_solver(scatter);
-  Eigen::Vector4d top = mean_solver.eigenvectors().col(3);
-  if (top[3] < 0.0) top = -top;
-  model.q_mean = Eigen::Quaterniond(top[3], top[0], top[1], top[2]).normalized();
+  model.q_mean = weighted_mean_rotation(examples, weights);
 
   // Rotation vectors about the mean and the normalised sensor values.
   std::vector<Eigen::Vector3d> r(examples.size(), Eigen::Vector3d::Zero());

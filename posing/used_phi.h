@@ -1,6 +1,9 @@
 #pragma once
-// What the kinematic and coupled fits first take from a segment's examples of weight > 0.
+// What the kinematic and coupled fits first take from a segment's examples of weight > 0: the
+// φ range and the mean rotation.
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <span>
@@ -28,6 +31,20 @@ inline UsedPhi used_phi(std::span<const ExampleTransform> examples, std::span<co
     }
   }
   return out;
+}
+
+/// Weighted mean rotation (Markley): the principal eigenvector of Σ w q qᵀ over the examples of
+/// weight > 0, w ≥ 0; blind to the signs of the examples' q.
+inline Eigen::Quaterniond weighted_mean_rotation(std::span<const ExampleTransform> examples,
+                                                 std::span<const double> weights) {
+  Eigen::Matrix4d scatter = Eigen::Matrix4d::Zero();
+  for (std::size_t k = 0; k < examples.size(); ++k) {
+    if (weights[k] > 0.0) scatter += weights[k] * examples[k].q.coeffs() * examples[k].q.coeffs().transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(scatter);
+  Eigen::Vector4d top = solver.eigenvectors().col(3);
+  if (top[3] < 0.0) top = -top;
+  return Eigen::Quaterniond(top[3], top[0], top[1], top[2]).normalized();
 }
 
 }  // namespace glovebake
