@@ -24,9 +24,11 @@ test: test-deps
 	@cmake --build $(BUILD)/test -j $(JOBS)
 	@cd $(BUILD)/test && ctest --output-on-failure -j $(JOBS)
 
-# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer. Debug keeps the asserts;
+# -O1 (which ASan is designed for) keeps the leave-one-out evaluations inside ctest's timeout.
 test-asan: test-deps
-	@cmake -S . -B $(BUILD)/asan -DCMAKE_BUILD_TYPE=Debug -DGLOVEBAKE_SANITIZE=ON -DGLOVEBAKE_BENCH=OFF >/dev/null
+	@cmake -S . -B $(BUILD)/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+	  -DGLOVEBAKE_SANITIZE=ON -DGLOVEBAKE_BENCH=OFF >/dev/null
 	@cmake --build $(BUILD)/asan -j $(JOBS)
 	@cd $(BUILD)/asan && LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 ctest --output-on-failure -j $(JOBS)
 
