@@ -272,13 +272,41 @@ PreparedTake prepare_take(const HandModel& model, const std::string& path, const
   return out;
 }
 
+namespace {
+
+// A take posed block by block as the exporter reads it.
+class PosingReader final : public MotionReader {
+ public:
+  PosingReader(const HandModel& model, const GloveTake& take)
+      : poser_(model.rig, model.completion), take_(take),
+        rows_(TakePoser::kBlockFrames * model.rig.segments.size()) {}
+  std::span<const RigidMotion> read(std::size_t begin) override {
+    const std::size_t n = poser_.pose(take_, begin, rows_);
+    return std::span<const RigidMotion>(rows_).first(n * (rows_.size() / TakePoser::kBlockFrames));
+  }
+
+ private:
+  TakePoser poser_;
+  const GloveTake& take_;
+  std::vector<RigidMotion> rows_;
+};
+
+}  // namespace
+
 BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& meshes,
                       const std::vector<std::string>& takes, const std::filesystem::path& out,
                       const BakeSettings& settings, const std::function<void(const std::string&)>& progress) {
   const auto start = std::chrono::steady_clock::now();
   auto lap_start = start;
-  std::vector<std::pair<std::string, double>> stages = {
-      {"read + stream", 0.0}, {"pose", 0.0}, {"reduce", 0.0}, {"write", 0.0}};
+  // A plain bake poses each block as the exporter writes it (no track in memory); a reduced
+  // one needs the whole track first.
+  const bool streamed = settings.tolerance_mm <= 0;
+  std::vector<std::pair<std::string, double>> stages;
+  if (streamed) {
+    stages = {{"read + stream", 0.0}, {"pose + write", 0.0}};
+  } else {
+    stages = {{"read + stream", 0.0}, {"pose", 0.0}, {"reduce", 0.0}, {"write", 0.0}};
+  }
   const auto lap = [&](std::size_t stage) {
     const auto now = std::chrono::steady_clock::now();
     stages[stage].second += std::chrono::duration<double>(now - lap_start).count();
@@ -289,27 +317,44 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
   };
 
   BakeResult result;
+  std::vector<PreparedTake> prepared(takes.size());
   std::vector<PoseTrack> tracks;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     const std::string& path = takes[i];
     const std::string counter = "take " + std::to_string(i + 1) + "/" + std::to_string(takes.size()) + ": ";
     tell(counter + "reading and cleaning " + path);
-    const PreparedTake prepared = prepare_take(model, path, settings);
-    result.notes.insert(result.notes.end(), prepared.notes.begin(), prepared.notes.end());
-    result.warnings.insert(result.warnings.end(), prepared.warnings.begin(), prepared.warnings.end());
+    prepared[i] = prepare_take(model, path, settings);
+    result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
+    result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(), prepared[i].warnings.end());
+    result.frames += prepared[i].take.uniform.frame_count();
     lap(0);
-    tell(counter + "posing " + std::to_string(prepared.take.uniform.frame_count()) + " frames");
-    PoseTrack track = pose_take(model.rig, model.completion, prepared.take.uniform, prepared.take.fps, {},
+    if (streamed) continue;
+    tell(counter + "posing " + std::to_string(prepared[i].take.uniform.frame_count()) + " frames");
+    PoseTrack track = pose_take(model.rig, model.completion, prepared[i].take.uniform, prepared[i].take.fps, {},
                                 settings.pose_threads);
-    track.name = prepared.name;
+    track.name = prepared[i].name;
     lap(1);
-    result.frames += track.frame_count();
     tracks.push_back(std::move(track));
+    // The glove samples are not needed any more.
+    prepared[i].take.uniform = GloveTake{};
   }
-  result.takes = tracks.size();
+  result.takes = takes.size();
 
   GltfOptions gltf = settings.gltf;
-  if (settings.tolerance_mm > 0) {
+  gltf.threads = std::max(1u, settings.pose_threads);
+  GltfSummary summary;
+  if (streamed) {
+    std::vector<TakeStream> streams;
+    for (const PreparedTake& take : prepared) {
+      const GloveTake& glove = take.take.uniform;
+      streams.push_back(TakeStream{take.name, take.take.fps, glove.frame_count(), [&model, &glove] {
+                                     return std::make_unique<PosingReader>(model, glove);
+                                   }});
+    }
+    tell("posing and writing " + out.string());
+    summary = write_gltf_streamed(out, model.rig, meshes, streams, gltf);
+    lap(1);
+  } else {
     // The reduction must see the node origins the exporter will use.
     if (gltf.pivots_mm.empty()) gltf.pivots_mm = estimate_pivots_mm(model.rig, tracks);
     for (std::size_t t = 0; t < tracks.size(); ++t) {
@@ -327,12 +372,12 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
       gltf.key_frames.push_back(reduction.segments);
     }
     lap(2);
+    tell("writing " + out.string());
+    summary = write_gltf(out, model.rig, meshes, tracks, gltf);
+    lap(3);
   }
-  tell("writing " + out.string());
-  const GltfSummary summary = write_gltf(out, model.rig, meshes, tracks, gltf);
-  lap(3);
   result.keys = summary.keys_written;
-  if (settings.tolerance_mm <= 0) result.keys_full = summary.keys_written;
+  if (streamed) result.keys_full = summary.keys_written;
   result.channels = summary.channels_written;
   result.bytes = summary.bytes_written;
   result.warnings.insert(result.warnings.end(), summary.warnings.begin(), summary.warnings.end());

@@ -18,6 +18,7 @@ endforeach()
 add_library(glovebake_exporter STATIC
   encode_draco_primitive.cpp
   estimate_pivots.cpp
+  node_keys.cpp
   read_gltf_motion.cpp
   tinygltf_impl.cpp
   plot_module.cpp

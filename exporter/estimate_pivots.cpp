@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <cassert>
 #include <cstddef>
+#include <vector>
 
 namespace glovebake {
 namespace {
@@ -23,10 +24,29 @@ Eigen::Vector3d marker_centroid_mm(const HandRig& rig, const Segment& segment) {
 
 }  // namespace
 
+std::vector<std::size_t> pivot_sample_frames(std::size_t frame_count) {
+  std::vector<std::size_t> frames;
+  if (frame_count <= kPivotSampleFrames) {
+    frames.resize(frame_count);
+    for (std::size_t f = 0; f < frame_count; ++f) frames[f] = f;
+    return frames;
+  }
+  frames.resize(kPivotSampleFrames);
+  // floor(i · last / (N − 1)) in integers without overflow (last = q (N − 1) + r): the same
+  // frames on every machine, ascending, distinct, the first and the last included.
+  const std::size_t steps = kPivotSampleFrames - 1;
+  const std::size_t q = (frame_count - 1) / steps;
+  const std::size_t r = (frame_count - 1) % steps;
+  for (std::size_t i = 0; i < kPivotSampleFrames; ++i) frames[i] = i * q + i * r / steps;
+  return frames;
+}
+
 std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
                                                 std::span<const PoseTrack> takes,
                                                 double max_offset_mm) {
   std::vector<Eigen::Vector3d> pivots(rig.segments.size());
+  std::vector<std::vector<std::size_t>> sample(takes.size());
+  for (std::size_t t = 0; t < takes.size(); ++t) sample[t] = pivot_sample_frames(takes[t].frame_count());
   for (std::size_t s = 0; s < rig.segments.size(); ++s) {
     const Segment& segment = rig.segments[s];
     const Eigen::Vector3d c = marker_centroid_mm(rig, segment);
@@ -38,9 +58,10 @@ std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
     Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     std::size_t frames = 0;
-    for (const PoseTrack& take : takes) {
+    for (std::size_t t = 0; t < takes.size(); ++t) {
+      const PoseTrack& take = takes[t];
       assert(take.segment_count == rig.segments.size());
-      for (std::size_t f = 0; f < take.frame_count(); ++f) {
+      for (const std::size_t f : sample[t]) {
         const RigidMotion& child = take.at(f, s);
         const RigidMotion& up = take.at(f, parent);
         const Eigen::Matrix3d a = child.rotation.toRotationMatrix() - up.rotation.toRotationMatrix();

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <sstream>
 #include <string>
@@ -28,20 +29,23 @@
 #include "core/errors.h"
 #include "exporter/encode_draco_primitive.h"
 #include "exporter/estimate_pivots.h"
+#include "exporter/node_keys.h"
 #include "exporter/reencode_as_png.h"
 
 namespace glovebake {
 namespace {
 
+using detail::kConstantTolerance;
+using detail::node_keys;
+using detail::NodeKeys;
 using detail::PrimitiveStreams;
+using detail::TakeKeys;
 
 constexpr double kMmToM = 0.001;
 constexpr int kArrayBuffer = TINYGLTF_TARGET_ARRAY_BUFFER;
 constexpr int kElementArrayBuffer = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
 // A motion's quaternion may be this far from unit length before it is an error (then normalised).
 constexpr double kUnitQuaternionTolerance = 1e-6;
-// A channel is "constant" when every key is this close to the first (metres / quaternion units).
-constexpr double kConstantTolerance = 1e-9;
 constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
 
 Eigen::Matrix3d axis_rotation(GltfOptions::UpAxis rig_up) {
@@ -54,38 +58,61 @@ Eigen::Matrix3d axis_rotation(GltfOptions::UpAxis rig_up) {
   return r;
 }
 
-std::string take_source(const PoseTrack& take) { return "take '" + take.name + "'"; }
-
 std::string mesh_source(const HandRig& rig, std::size_t segment) {
   const Segment& s = rig.segments[segment];
   return s.mesh_path.empty() ? "mesh of segment '" + s.name + "'" : s.mesh_path;
 }
 
-// Appends bytes to the one binary buffer; returns the bufferView index.
+// The one binary buffer, as a list of views laid out 4-byte aligned: small arrays (meshes,
+// key times) copied in, and key arrays referenced where node_keys computed them (hundreds of
+// MiB for a long take: copying them once more would cost as much as computing them). Written
+// out view by view.
 class BufferWriter {
  public:
   explicit BufferWriter(tinygltf::Model& model) : model_(model) {
     model_.buffers.emplace_back();
   }
 
-  /// Room for `bytes` more (an optimisation only: views are appended either way).
-  void reserve(std::size_t bytes) {
-    std::vector<unsigned char>& bin = model_.buffers[0].data;
-    bin.reserve(bin.size() + bytes);
+  /// Copies `size` bytes; returns the bufferView index.
+  int add_view(const void* data, std::size_t size, int target) {
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    const std::size_t at = owned_.size();
+    owned_.insert(owned_.end(), bytes, bytes + size);
+    return add(Slice{nullptr, at, size}, target);
   }
 
-  int add_view(const void* data, std::size_t size, int target) {
-    std::vector<unsigned char>& bin = model_.buffers[0].data;
-    while (bin.size() % 4 != 0) bin.push_back(0);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = bin.size();
-    view.byteLength = size;
-    view.target = target;
-    const auto* bytes = static_cast<const unsigned char*>(data);
-    bin.insert(bin.end(), bytes, bytes + size);
-    model_.bufferViews.push_back(view);
-    return static_cast<int>(model_.bufferViews.size() - 1);
+  /// References `size` bytes at `data`, which must stay unchanged until the buffer is written.
+  int add_external_view(const void* data, std::size_t size, int target) {
+    return add(Slice{static_cast<const unsigned char*>(data), 0, size}, target);
+  }
+
+  const unsigned char* view_data(int view) const {
+    const Slice& slice = slices_.at(static_cast<std::size_t>(view));
+    return slice.external != nullptr ? slice.external : owned_.data() + slice.owned_at;
+  }
+
+  std::size_t size() const { return size_; }
+
+  /// Writes the buffer's bytes (views and the zeros between them) to `out`.
+  void write(std::ostream& out) const {
+    static constexpr char kZeros[4] = {0, 0, 0, 0};
+    std::size_t at = 0;
+    for (std::size_t v = 0; v < slices_.size(); ++v) {
+      const std::size_t offset = model_.bufferViews[v].byteOffset;
+      out.write(kZeros, static_cast<std::streamsize>(offset - at));
+      out.write(reinterpret_cast<const char*>(view_data(static_cast<int>(v))),
+                static_cast<std::streamsize>(slices_[v].size));
+      at = offset + slices_[v].size;
+    }
+  }
+
+  /// The buffer as one array (for a .gltf, whose buffer is a data URI).
+  std::vector<unsigned char> bytes() const {
+    std::vector<unsigned char> out(size_, 0);
+    for (std::size_t v = 0; v < slices_.size(); ++v) {
+      std::copy_n(view_data(static_cast<int>(v)), slices_[v].size, out.begin() + model_.bufferViews[v].byteOffset);
+    }
+    return out;
   }
 
   int add_accessor(int view, int component_type, int type, std::size_t count,
@@ -126,41 +153,41 @@ class BufferWriter {
   }
 
  private:
+  struct Slice {
+    const unsigned char* external;  // else owned_ from owned_at
+    std::size_t owned_at;
+    std::size_t size;
+  };
+
+  int add(const Slice& slice, int target) {
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = (size_ + 3) / 4 * 4;
+    view.byteLength = slice.size;
+    view.target = target;
+    size_ = view.byteOffset + slice.size;
+    model_.bufferViews.push_back(view);
+    slices_.push_back(slice);
+    assert(slices_.size() == model_.bufferViews.size());
+    return static_cast<int>(model_.bufferViews.size() - 1);
+  }
+
   tinygltf::Model& model_;
+  std::vector<unsigned char> owned_;
+  std::vector<Slice> slices_;
+  std::size_t size_ = 0;
 };
 
-// A take whose motions are finite with unit rotations (up to kUnitQuaternionTolerance; they
-// are normalised where used) and whose key times are distinct in float.
-struct CheckedTake {
-  const PoseTrack* take = nullptr;
-};
+std::string take_source(const TakeStream& take) { return "take '" + take.name + "'"; }
 
-CheckedTake check_take(const PoseTrack& take, std::size_t segment_count) {
-  assert(take.segment_count == segment_count);
-  assert(take.motions.size() == take.frame_count() * take.segment_count);
+// A take's rate must be positive and its key times distinct once rounded to float. (Its
+// motions are checked as node_keys reads them.)
+void check_take_times(const TakeStream& take) {
   if (!std::isfinite(take.fps) || take.fps <= 0.0) {
-    throw InputError(take_source(take), "fps", "frame rate must be positive, is " +
-                                                   std::to_string(take.fps));
+    throw InputError(take_source(take), "fps", "frame rate must be positive, is " + std::to_string(take.fps));
   }
-  CheckedTake out{&take};
-  for (std::size_t f = 0; f < take.frame_count(); ++f) {
-    for (std::size_t s = 0; s < segment_count; ++s) {
-      const RigidMotion& m = take.motions[f * segment_count + s];
-      if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-        throw InputError(take_source(take), "frame " + std::to_string(f),
-                         "segment " + std::to_string(s) + " has a non-finite motion");
-      }
-      const double norm = m.rotation.norm();
-      if (std::abs(norm - 1.0) > kUnitQuaternionTolerance) {
-        throw InputError(take_source(take), "frame " + std::to_string(f),
-                         "segment " + std::to_string(s) + " rotation is not a unit quaternion "
-                         "(norm " + std::to_string(norm) + ")");
-      }
-    }
-  }
-  // Key times must stay strictly increasing once rounded to float.
   float previous = -std::numeric_limits<float>::infinity();
-  for (std::size_t f = 0; f < take.frame_count(); ++f) {
+  for (std::size_t f = 0; f < take.frames; ++f) {
     const auto t = static_cast<float>(static_cast<double>(f) / take.fps);
     if (!(t > previous) || !std::isfinite(t)) {
       throw InputError(take_source(take), "frame " + std::to_string(f),
@@ -169,7 +196,25 @@ CheckedTake check_take(const PoseTrack& take, std::size_t segment_count) {
     }
     previous = t;
   }
-  return out;
+}
+
+// A PoseTrack read in runs of rows (no copy).
+class TrackReader final : public MotionReader {
+ public:
+  explicit TrackReader(const PoseTrack& track) : track_(track) {}
+  std::span<const RigidMotion> read(std::size_t begin) override {
+    constexpr std::size_t kFrames = 256;
+    const std::size_t n = std::min(kFrames, track_.frame_count() - begin);
+    return std::span(track_.motions).subspan(begin * track_.segment_count, n * track_.segment_count);
+  }
+
+ private:
+  const PoseTrack& track_;
+};
+
+TakeStream stream_of(const PoseTrack& track) {
+  return TakeStream{track.name, track.fps, track.frame_count(),
+                    [&track] { return std::make_unique<TrackReader>(track); }};
 }
 
 std::vector<Eigen::Vector3f> area_weighted_normals(const TriangleMesh& mesh) {
@@ -462,75 +507,10 @@ tinygltf::Primitive draco_primitive(BufferWriter& writer, const PrimitiveStreams
   return primitive;
 }
 
-// One take's local keys of one node, already as the glTF's float values (translation x y z in
-// metres, rotation x y z w), with the first key in double and whether the channel is constant
-// (every key within kConstantTolerance of the first, compared in double).
-struct NodeKeys {
-  std::vector<float> translation;
-  std::vector<float> rotation;
-  Eigen::Vector3d first_translation = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond first_rotation = Eigen::Quaterniond::Identity();
-  Eigen::Quaterniond last_rotation = Eigen::Quaterniond::Identity();  // for the hemisphere rule
-  bool translation_constant = true;
-  bool rotation_constant = true;
-};
-
 bool is_identity(const Eigen::Quaterniond& q) {
   const Eigen::Vector4d c = q.coeffs();  // x y z w
   return (c - Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>() <= kConstantTolerance ||
          (c + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
-}
-
-// Node local keys per take: W_k = C M_k C⁻¹ W_rest with W_rest = translate(pivot), then
-// local = parent W_k⁻¹ · W_k. One pass over the take, frame by frame (the motions are
-// frame-major), keeping only the float values that go into the file.
-std::vector<NodeKeys> node_keys(const HandRig& rig, const CheckedTake& take,
-                                const Eigen::Quaterniond& axes,
-                                const std::vector<Eigen::Vector3d>& pivots_m) {
-  const std::size_t segments = rig.segments.size();
-  const std::size_t frames = take.take->frame_count();
-  std::vector<NodeKeys> keys(segments);
-  for (NodeKeys& k : keys) {
-    k.translation.reserve(3 * frames);
-    k.rotation.reserve(4 * frames);
-  }
-  std::vector<Eigen::Quaterniond> world_rotation(segments);
-  std::vector<Eigen::Vector3d> world_translation(segments);
-  for (std::size_t f = 0; f < frames; ++f) {
-    for (std::size_t s = 0; s < segments; ++s) {
-      const RigidMotion& m = take.take->motions[f * segments + s];
-      const Eigen::Quaterniond r = (axes * m.rotation.normalized() * axes.conjugate()).normalized();
-      const Eigen::Vector3d t = kMmToM * (axes * m.translation_mm);
-      world_rotation[s] = r;
-      world_translation[s] = r * pivots_m[s] + t;
-      Eigen::Quaterniond local_r = r;
-      Eigen::Vector3d local_t = world_translation[s];
-      const int parent = rig.segments[s].parent;
-      if (parent >= 0) {
-        const auto p = static_cast<std::size_t>(parent);
-        local_r = (world_rotation[p].conjugate() * r).normalized();
-        local_t = world_rotation[p].conjugate() * (world_translation[s] - world_translation[p]);
-      }
-      NodeKeys& k = keys[s];
-      if (f > 0 && k.last_rotation.dot(local_r) < 0.0) {
-        local_r.coeffs() = -local_r.coeffs();  // stay in the previous key's hemisphere
-      }
-      k.last_rotation = local_r;
-      if (f == 0) {
-        k.first_translation = local_t;
-        k.first_rotation = local_r;
-      } else {
-        k.translation_constant = k.translation_constant &&
-            (local_t - k.first_translation).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
-        k.rotation_constant = k.rotation_constant &&
-            (local_r.coeffs() - k.first_rotation.coeffs()).lpNorm<Eigen::Infinity>() <= kConstantTolerance;
-      }
-      for (int c = 0; c < 3; ++c) k.translation.push_back(static_cast<float>(local_t[c]));
-      const Eigen::Vector4f q = local_r.coeffs().cast<float>().normalized();  // x y z w
-      k.rotation.insert(k.rotation.end(), q.data(), q.data() + 4);
-    }
-  }
-  return keys;
 }
 
 // A key selection must fit its take: one entry per segment, each channel ascending frames,
@@ -552,55 +532,71 @@ void check_selection(const std::vector<KeySelection>& selection, std::size_t seg
   }
 }
 
-// Checks the finished model's animations the way a validator would; a failure is a bug here.
-void check_animations(const tinygltf::Model& model) {
-  // The accessor's values as a reader decodes them (floats; normalised shorts for rotations).
-  auto floats = [&](int accessor_index) {
+// An animation accessor's values as a reader decodes them (floats; normalised shorts for
+// rotations), read in place.
+class AnimationValues {
+ public:
+  AnimationValues(const tinygltf::Model& model, const BufferWriter& writer, int accessor_index) {
     const tinygltf::Accessor& a = model.accessors.at(static_cast<std::size_t>(accessor_index));
     const tinygltf::BufferView& v = model.bufferViews.at(static_cast<std::size_t>(a.bufferView));
-    const int n = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
-    const std::size_t count = a.count * static_cast<std::size_t>(n);
-    const bool shorts = a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT;
-    if (!shorts && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) throw std::logic_error("animation accessor type");
-    if (shorts && !a.normalized) throw std::logic_error("animation shorts not normalized");
-    const std::size_t size = shorts ? sizeof(std::int16_t) : sizeof(float);
-    if (v.byteOffset + a.byteOffset + count * size > model.buffers[0].data.size()) {
-      throw std::logic_error("animation accessor outside the buffer");
+    width_ = static_cast<std::size_t>(tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type)));
+    count_ = a.count;
+    shorts_ = a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT;
+    if (!shorts_ && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) throw std::logic_error("animation accessor type");
+    if (shorts_ && !a.normalized) throw std::logic_error("animation shorts not normalized");
+    if (a.byteOffset + count_ * width_ * (shorts_ ? 2 : 4) > v.byteLength) {
+      throw std::logic_error("animation accessor outside its view");
     }
-    const unsigned char* data = model.buffers[0].data.data() + v.byteOffset + a.byteOffset;
-    std::vector<float> out(count);
-    for (std::size_t i = 0; i < count; ++i) {
-      if (shorts) {
-        std::int16_t c;
-        std::memcpy(&c, data + i * size, size);
-        out[i] = std::max(static_cast<float>(c) / 32767.0f, -1.0f);
-      } else {
-        std::memcpy(&out[i], data + i * size, size);
-      }
+    data_ = writer.view_data(a.bufferView) + a.byteOffset;
+  }
+  std::size_t count() const { return count_; }
+  std::size_t width() const { return width_; }
+  float operator()(std::size_t key, std::size_t component) const {
+    const std::size_t i = key * width_ + component;
+    if (shorts_) {
+      std::int16_t c;
+      std::memcpy(&c, data_ + 2 * i, 2);
+      return std::max(static_cast<float>(c) / 32767.0f, -1.0f);
     }
-    return std::pair{std::move(out), n};
-  };
+    float f;
+    std::memcpy(&f, data_ + 4 * i, 4);
+    return f;
+  }
+
+ private:
+  const unsigned char* data_ = nullptr;
+  std::size_t width_ = 0, count_ = 0;
+  bool shorts_ = false;
+};
+
+// Checks the finished model's animations the way a validator would; a failure is a bug here.
+void check_animations(const tinygltf::Model& model, const BufferWriter& writer) {
   for (const tinygltf::Animation& animation : model.animations) {
     if (animation.channels.empty()) throw std::logic_error("animation without channels");
+    std::set<int> checked_inputs;
     for (const tinygltf::AnimationSampler& sampler : animation.samplers) {
-      const auto [times, one] = floats(sampler.input);
-      const auto [values, n] = floats(sampler.output);
-      if (times.empty() || values.size() != times.size() * static_cast<std::size_t>(n)) {
+      const AnimationValues times(model, writer, sampler.input);
+      const AnimationValues values(model, writer, sampler.output);
+      if (times.count() == 0 || times.width() != 1 || values.count() != times.count()) {
         throw std::logic_error("animation sampler input/output counts differ");
       }
-      for (std::size_t k = 0; k < times.size(); ++k) {
-        if (!std::isfinite(times[k]) || (k > 0 && !(times[k] > times[k - 1]))) {
-          throw std::logic_error("animation key times not finite and strictly increasing");
+      if (checked_inputs.insert(sampler.input).second) {
+        for (std::size_t k = 0; k < times.count(); ++k) {
+          if (!std::isfinite(times(k, 0)) || (k > 0 && !(times(k, 0) > times(k - 1, 0)))) {
+            throw std::logic_error("animation key times not finite and strictly increasing");
+          }
         }
       }
-      for (std::size_t i = 0; i < values.size(); ++i) {
-        if (!std::isfinite(values[i])) throw std::logic_error("non-finite animation value");
-      }
-      if (n == 4) {
-        for (std::size_t k = 0; k < times.size(); ++k) {
-          const Eigen::Vector4f q(values[4 * k], values[4 * k + 1], values[4 * k + 2], values[4 * k + 3]);
-          // Normalised shorts are unit to their rounding (the validator allows 0.00674).
-          if (std::abs(q.norm() - 1.0f) > 1e-4f) throw std::logic_error("non-unit quaternion");
+      for (std::size_t k = 0; k < values.count(); ++k) {
+        float norm2 = 0.0f;
+        for (std::size_t c = 0; c < values.width(); ++c) {
+          const float x = values(k, c);
+          if (!std::isfinite(x)) throw std::logic_error("non-finite animation value");
+          norm2 += x * x;
+        }
+        // Normalised shorts are unit to their rounding (the validator allows 0.00674).
+        if (values.width() == 4 && std::abs(std::sqrt(norm2) - 1.0f) > 1e-4f) {
+          throw std::logic_error("non-unit quaternion");
         }
       }
     }
@@ -613,22 +609,21 @@ namespace {
 
 // GLB (glTF 2.0 binary container): a 12-byte header, the JSON chunk (padded with spaces) and
 // the BIN chunk (padded with zeros), each 4-byte aligned. Written here rather than by tinygltf,
-// whose writer copies the whole buffer (hundreds of MiB for a long take) once more first: the
-// JSON is tinygltf's for the model with the buffer moved out, its byteLength put back.
-void write_glb(tinygltf::Model& model, const std::filesystem::path& out, std::ostream& stream) {
-  std::vector<unsigned char> bin = std::move(model.buffers[0].data);
-  model.buffers[0].data.clear();
+// whose writer wants the whole buffer as one array (and copies it once more): the JSON is
+// tinygltf's for the model without buffer data, the byteLength put in, the BIN chunk the
+// writer's views as they are.
+void write_glb(tinygltf::Model& model, const BufferWriter& writer, const std::filesystem::path& out,
+               std::ostream& stream) {
   std::ostringstream text;
   tinygltf::TinyGLTF gltf;
-  const bool serialised = gltf.WriteGltfSceneToStream(&model, text, false, false);
-  model.buffers[0].data = std::move(bin);
-  if (!serialised) throw OutputError(out.string(), "serialising the glTF JSON failed");
+  if (!gltf.WriteGltfSceneToStream(&model, text, false, false)) {
+    throw OutputError(out.string(), "serialising the glTF JSON failed");
+  }
   nlohmann::json root = nlohmann::json::parse(text.str());
-  const std::vector<unsigned char>& data = model.buffers[0].data;
-  root["buffers"][0] = {{"byteLength", data.size()}};
+  root["buffers"][0] = {{"byteLength", writer.size()}};
   std::string json_chunk = root.dump();
   while (json_chunk.size() % 4 != 0) json_chunk.push_back(' ');
-  const std::size_t bin_padded = (data.size() + 3) / 4 * 4;
+  const std::size_t bin_padded = (writer.size() + 3) / 4 * 4;
   const std::uint64_t total = 12 + 8 + json_chunk.size() + 8 + bin_padded;
   if (total > 0xFFFFFFFFu) throw OutputError(out.string(), "larger than the 4 GiB a GLB file can hold; use .gltf");
   const auto u32 = [&](std::uint64_t v) {
@@ -645,9 +640,9 @@ void write_glb(tinygltf::Model& model, const std::filesystem::path& out, std::os
   stream.write(json_chunk.data(), static_cast<std::streamsize>(json_chunk.size()));
   u32(bin_padded);
   stream.write("BIN\0", 4);
-  stream.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+  writer.write(stream);
   const char zeros[3] = {0, 0, 0};
-  stream.write(zeros, static_cast<std::streamsize>(bin_padded - data.size()));
+  stream.write(zeros, static_cast<std::streamsize>(bin_padded - writer.size()));
 }
 
 }  // namespace
@@ -660,15 +655,16 @@ Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up) {
 
 namespace {
 
-// write_gltf (pose == nullptr: rest = pose 0) and write_gltf_pose (one frame, no takes: the
-// nodes' own transforms are that frame).
+// write_gltf and write_gltf_streamed (pose == nullptr: rest = pose 0), and write_gltf_pose (one
+// frame, no takes: the nodes' own transforms are that frame). pivots_mm: one per segment.
 GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
-                       std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
-                       const PoseTrack* pose, const GltfOptions& options) {
+                       std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
+                       const std::vector<Eigen::Vector3d>& pivots_mm, const TakeStream* pose,
+                       const GltfOptions& options) {
   const std::size_t segments = rig.segments.size();
   assert(segments > 0);
   assert(meshes.size() == segments);
-  assert(options.pivots_mm.empty() || options.pivots_mm.size() == segments);
+  assert(pivots_mm.size() == segments);
   assert(!options.draco || (options.position_bits >= 1 && options.position_bits <= 30 &&
                             options.normal_bits >= 1 && options.normal_bits <= 30 &&
                             options.uv_bits >= 1 && options.uv_bits <= 30 &&
@@ -681,20 +677,13 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   }
 
   GltfSummary summary;
-  std::vector<CheckedTake> checked;
-  for (const PoseTrack& take : takes) checked.push_back(check_take(take, segments));
-
   const Eigen::Matrix3d axes = axis_rotation(options.rig_up);
-  const Eigen::Quaterniond axes_q(axes);
-  const std::vector<Eigen::Vector3d> pivots_mm =
-      !options.pivots_mm.empty() ? options.pivots_mm
-      : pose != nullptr          ? estimate_pivots_mm(rig, std::span(pose, 1))
-                                 : estimate_pivots_mm(rig, takes);
   std::vector<Eigen::Vector3d> pivots_m(segments);
   for (std::size_t s = 0; s < segments; ++s) {
     assert(pivots_mm[s].allFinite());
     pivots_m[s] = kMmToM * (axes * pivots_mm[s]);
   }
+  const unsigned threads = std::max(1u, options.threads);
 
   tinygltf::Model model;
   model.asset.version = "2.0";
@@ -719,12 +708,12 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   }
   if (pose != nullptr) {
     // The pose as the nodes' own TRS: the local keys of a one-frame take.
-    const std::vector<NodeKeys> local = node_keys(rig, check_take(*pose, segments), axes_q, pivots_m);
+    const TakeKeys local = node_keys(rig, *pose, axes, pivots_m, kUnitQuaternionTolerance, 1);
     for (std::size_t s = 0; s < segments; ++s) {
-      const Eigen::Vector3d& t = local[s].first_translation;
+      const Eigen::Vector3d& t = local.nodes[s].first_translation;
       model.nodes[s].translation = {t[0], t[1], t[2]};
-      if (!is_identity(local[s].first_rotation)) {
-        const Eigen::Vector4d q = local[s].first_rotation.coeffs().normalized();  // x y z w
+      if (!is_identity(local.nodes[s].first_rotation)) {
+        const Eigen::Vector4d q = local.nodes[s].first_rotation.coeffs().normalized();  // x y z w
         model.nodes[s].rotation = {q[0], q[1], q[2], q[3]};
       }
     }
@@ -796,23 +785,25 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     }
   }
 
-  // Animations, one per take.
-  for (std::size_t t = 0; t < checked.size(); ++t) {
-    const CheckedTake& take = checked[t];
-    const PoseTrack& track = *take.take;
-    const std::size_t frames = track.frame_count();
+  // Animations, one per take. The key arrays stay where node_keys put them until the file
+  // is written (the buffer references them).
+  std::vector<TakeKeys> take_keys;
+  take_keys.reserve(takes.size());
+  for (std::size_t t = 0; t < takes.size(); ++t) {
+    const TakeStream& take = takes[t];
+    const std::size_t frames = take.frames;
     if (frames == 0) {
-      summary.warnings.push_back(take_source(track) + ": no frames; no animation written");
+      summary.warnings.push_back(take_source(take) + ": no frames; no animation written");
       continue;
     }
     const std::vector<KeySelection>* selection =
         t < options.key_frames.size() && !options.key_frames[t].empty() ? &options.key_frames[t] : nullptr;
     if (selection != nullptr) check_selection(*selection, segments, frames);
     tinygltf::Animation animation;
-    animation.name = track.name;
+    animation.name = take.name;
     std::vector<float> times(frames);
     for (std::size_t f = 0; f < frames; ++f) {
-      times[f] = static_cast<float>(static_cast<double>(f) / track.fps);
+      times[f] = static_cast<float>(static_cast<double>(f) / take.fps);
     }
     // One time accessor per distinct frame list (every frame, frame 0, or a selection's).
     std::map<std::vector<std::uint32_t>, int> time_accessors;
@@ -830,17 +821,14 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     std::vector<std::uint32_t> every_frame(frames);
     for (std::size_t f = 0; f < frames; ++f) every_frame[f] = static_cast<std::uint32_t>(f);
     const std::vector<std::uint32_t> first_frame{0};
-    // values: floats, or (rotations) normalised shorts.
-    auto add_channel = [&](int node, const char* path, const auto& values, int type,
+    // `view` holds the keys of `key_frames`: floats, or (rotations) normalised shorts.
+    auto add_channel = [&](int node, const char* path, int view, bool shorts, int type,
                            const std::vector<std::uint32_t>& key_frames) {
-      using Component = typename std::decay_t<decltype(values)>::value_type;
-      constexpr bool shorts = std::is_same_v<Component, std::int16_t>;
       const std::size_t keys = key_frames.size();
       tinygltf::AnimationSampler sampler;
       sampler.input = input(key_frames);
-      sampler.output = writer.add_accessor(
-          writer.add_view(values.data(), values.size() * sizeof(Component), 0),
-          shorts ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT, type, keys);
+      sampler.output = writer.add_accessor(view, shorts ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                           type, keys);
       model.accessors.back().normalized = shorts;
       summary.quantised_rotation_channels += shorts ? 1 : 0;
       sampler.interpolation = "LINEAR";
@@ -853,35 +841,42 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       ++summary.channels_written;
       summary.keys_written += keys;
     };
+    // Keys of a node's channel from node_keys: `width` floats per frame at `values`. Every frame
+    // (or the first, constant) are referenced in place; a selection's frames are copied out.
+    auto add_computed = [&](int node, const char* path, const float* values, std::size_t width, int type,
+                            const std::vector<std::uint32_t>& key_frames) {
+      int view = -1;
+      if (&key_frames == &every_frame || &key_frames == &first_frame) {
+        view = writer.add_external_view(values, key_frames.size() * width * sizeof(float), 0);
+      } else {
+        std::vector<float> kept(width * key_frames.size());
+        for (std::size_t i = 0; i < key_frames.size(); ++i) {
+          std::copy_n(values + width * key_frames[i], width, kept.begin() + static_cast<std::ptrdiff_t>(width * i));
+        }
+        view = writer.add_view(kept.data(), kept.size() * sizeof(float), 0);
+      }
+      add_channel(node, path, view, false, type, key_frames);
+    };
     // The frames of one channel to write: the selection's, else all (one when constant).
     auto chosen = [&](const std::vector<std::uint32_t>* selected, bool constant) -> const std::vector<std::uint32_t>& {
       if (selected != nullptr) return *selected;
       return constant ? first_frame : every_frame;
     };
-    // values holds `width` floats per frame; keeps those of `list` (in place, in order).
-    auto keep = [](std::vector<float>& values, std::size_t width, const std::vector<std::uint32_t>& list) {
-      for (std::size_t i = 0; i < list.size(); ++i) {
-        std::copy_n(values.begin() + static_cast<std::ptrdiff_t>(width * list[i]), width,
-                    values.begin() + static_cast<std::ptrdiff_t>(width * i));
-      }
-      values.resize(width * list.size());
-    };
 
     // The selection's own key values where it has them (a reduction's fitted keys), else the
-    // take's local keys at the selected frames.
+    // take's local keys (at the selected frames).
     bool selection_has_values = selection != nullptr;
     for (std::size_t s = 0; selection != nullptr && s < segments; ++s) {
       selection_has_values = selection_has_values && !(*selection)[s].rotations.empty() &&
                              !(*selection)[s].translations_mm.empty();
     }
-    std::vector<NodeKeys> keys = selection_has_values ? std::vector<NodeKeys>(segments) : node_keys(rig, take, axes_q, pivots_m);
-    // Every key of every channel at most, plus alignment: the buffer grows once.
-    writer.reserve(frames * sizeof(float) * (1 + 7 * segments) + 64 * segments);
+    take_keys.push_back(selection_has_values ? TakeKeys{}
+                                             : node_keys(rig, take, axes, pivots_m, kUnitQuaternionTolerance, threads));
+    const TakeKeys& keys = take_keys.back();
     for (std::size_t s = 0; s < segments; ++s) {
       const auto node = static_cast<int>(s);
       const std::vector<double>& rest = model.nodes[s].translation;
       const Eigen::Vector3d rest_t(rest[0], rest[1], rest[2]);
-      NodeKeys& k = keys[s];
       const KeySelection* selected = selection ? &(*selection)[s] : nullptr;
 
       if (selected != nullptr && !selected->translations_mm.empty()) {
@@ -895,19 +890,19 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
         if (t_frames.size() == 1 && (kMmToM * (axes * selected->translations_mm[0]) - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
           ++summary.channels_omitted;
         } else {
-          add_channel(node, "translation", values, TINYGLTF_TYPE_VEC3, t_frames);
+          add_channel(node, "translation", writer.add_view(values.data(), values.size() * sizeof(float), 0), false,
+                      TINYGLTF_TYPE_VEC3, t_frames);
         }
       } else {
+        const NodeKeys& k = keys.nodes[s];
         const std::vector<std::uint32_t>& t_frames =
             chosen(selected ? &selected->translation_frames : nullptr, k.translation_constant);
         if (t_frames.size() == 1 && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
           ++summary.channels_omitted;
         } else {
-          keep(k.translation, 3, t_frames);
-          add_channel(node, "translation", k.translation, TINYGLTF_TYPE_VEC3, t_frames);
+          add_computed(node, "translation", k.translation, 3, TINYGLTF_TYPE_VEC3, t_frames);
         }
       }
-      std::vector<float>().swap(k.translation);  // in the buffer now
 
       if (selected != nullptr && !selected->rotations.empty()) {
         const std::vector<std::uint32_t>& r_frames = selected->rotation_frames;
@@ -925,7 +920,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
             const Eigen::Vector4d g = gltf_rotation(q);
             for (int c = 0; c < 4; ++c) values.push_back(static_cast<std::int16_t>(std::lround(g[c] * 32767.0)));
           }
-          add_channel(node, "rotation", values, TINYGLTF_TYPE_VEC4, r_frames);
+          add_channel(node, "rotation", writer.add_view(values.data(), values.size() * sizeof(std::int16_t), 0), true,
+                      TINYGLTF_TYPE_VEC4, r_frames);
         } else {
           std::vector<float> values;
           values.reserve(4 * r_frames.size());
@@ -933,34 +929,32 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
             const Eigen::Vector4d g = gltf_rotation(q);
             for (int c = 0; c < 4; ++c) values.push_back(static_cast<float>(g[c]));
           }
-          add_channel(node, "rotation", values, TINYGLTF_TYPE_VEC4, r_frames);
+          add_channel(node, "rotation", writer.add_view(values.data(), values.size() * sizeof(float), 0), false,
+                      TINYGLTF_TYPE_VEC4, r_frames);
         }
       } else {
+        const NodeKeys& k = keys.nodes[s];
         const std::vector<std::uint32_t>& r_frames =
             chosen(selected ? &selected->rotation_frames : nullptr, k.rotation_constant);
         if (r_frames.size() == 1 && is_identity(k.first_rotation)) {
           ++summary.channels_omitted;
         } else {
-          keep(k.rotation, 4, r_frames);
-          add_channel(node, "rotation", k.rotation, TINYGLTF_TYPE_VEC4, r_frames);
+          add_computed(node, "rotation", k.rotation, 4, TINYGLTF_TYPE_VEC4, r_frames);
         }
       }
-      std::vector<float>().swap(k.rotation);
     }
     if (animation.channels.empty()) {
       // glTF needs at least one channel: keep the take, with the root at rest.
-      summary.warnings.push_back(take_source(track) +
-                                 ": no segment moves; written as one rest key of the root");
+      summary.warnings.push_back(take_source(take) + ": no segment moves; written as one rest key of the root");
       const std::vector<double>& rest = model.nodes[0].translation;
-      add_channel(0, "translation",
-                  std::vector<float>{static_cast<float>(rest[0]), static_cast<float>(rest[1]),
-                                     static_cast<float>(rest[2])},
+      const std::vector<float> value{static_cast<float>(rest[0]), static_cast<float>(rest[1]), static_cast<float>(rest[2])};
+      add_channel(0, "translation", writer.add_view(value.data(), value.size() * sizeof(float), 0), false,
                   TINYGLTF_TYPE_VEC3, first_frame);
       --summary.channels_omitted;
     }
     model.animations.push_back(std::move(animation));
   }
-  check_animations(model);
+  check_animations(model, writer);
 
   if (options.draco) {
     model.extensionsUsed.push_back(kDracoExtension);
@@ -972,9 +966,10 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   summary.animations = model.animations.size();
 
   AtomicFile file(out, binary);
-  if (binary && !model.buffers[0].data.empty()) {
-    write_glb(model, out, file.stream());
+  if (binary && writer.size() > 0) {
+    write_glb(model, writer, out, file.stream());
   } else {
+    model.buffers[0].data = writer.bytes();
     tinygltf::TinyGLTF gltf;
     if (!gltf.WriteGltfSceneToStream(&model, file.stream(), !binary, binary)) {
       throw OutputError(out.string(), "writing the glTF stream failed");
@@ -987,12 +982,57 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   return summary;
 }
 
+// Pivots of streamed takes: estimate_pivots_mm over each take's pivot_sample_frames, read
+// through one reader per take.
+std::vector<Eigen::Vector3d> streamed_pivots_mm(const HandRig& rig, std::span<const TakeStream> takes) {
+  std::vector<PoseTrack> samples;
+  const std::size_t segments = rig.segments.size();
+  for (const TakeStream& take : takes) {
+    PoseTrack& sample = samples.emplace_back();
+    sample.segment_count = segments;
+    if (take.frames == 0) continue;
+    const std::unique_ptr<MotionReader> reader = take.open();
+    std::span<const RigidMotion> rows;
+    std::size_t begin = 0;
+    for (const std::size_t f : pivot_sample_frames(take.frames)) {
+      if (rows.empty() || f >= begin + rows.size() / segments) {
+        begin = f;
+        rows = reader->read(f);
+      }
+      const auto row = rows.subspan((f - begin) * segments, segments);
+      sample.motions.insert(sample.motions.end(), row.begin(), row.end());
+    }
+  }
+  // (The sample of a take with at most kPivotSampleFrames frames is the whole take, so
+  // estimate_pivots_mm uses every frame of it.)
+  return estimate_pivots_mm(rig, samples);
+}
+
 }  // namespace
 
 GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
                        const GltfOptions& options) {
-  return write_file(out, rig, meshes, takes, nullptr, options);
+  std::vector<TakeStream> streams;
+  for (const PoseTrack& track : takes) {
+    assert(track.segment_count == rig.segments.size());
+    assert(track.motions.size() == track.frame_count() * track.segment_count);
+    streams.push_back(stream_of(track));
+    check_take_times(streams.back());
+  }
+  const std::vector<Eigen::Vector3d> pivots_mm =
+      !options.pivots_mm.empty() ? options.pivots_mm : estimate_pivots_mm(rig, takes);
+  return write_file(out, rig, meshes, streams, pivots_mm, nullptr, options);
+}
+
+GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
+                                std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
+                                const GltfOptions& options) {
+  if (!options.key_frames.empty()) throw std::invalid_argument("write_gltf_streamed: key selections need write_gltf");
+  for (const TakeStream& take : takes) check_take_times(take);
+  const std::vector<Eigen::Vector3d> pivots_mm =
+      !options.pivots_mm.empty() ? options.pivots_mm : streamed_pivots_mm(rig, takes);
+  return write_file(out, rig, meshes, takes, pivots_mm, nullptr, options);
 }
 
 GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig,
@@ -1004,7 +1044,10 @@ GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig
   pose.fps = 1.0;
   pose.segment_count = rig.segments.size();
   pose.motions.assign(world.begin(), world.end());
-  return write_file(out, rig, meshes, {}, &pose, options);
+  const TakeStream stream = stream_of(pose);
+  const std::vector<Eigen::Vector3d> pivots_mm =
+      !options.pivots_mm.empty() ? options.pivots_mm : estimate_pivots_mm(rig, std::span(&pose, 1));
+  return write_file(out, rig, meshes, {}, pivots_mm, &stream, options);
 }
 
 }  // namespace glovebake

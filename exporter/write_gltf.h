@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -49,9 +51,34 @@ struct GltfOptions {
   /// Node origins (pivots) in the rig frame, mm, one per segment; empty = estimate_pivots_mm().
   std::vector<Eigen::Vector3d> pivots_mm;
 
+  /// Threads that turn a take's motions into node keys (each reads its own run of frames:
+  /// with TakeStreams, poses them); the file is the same for any count ≥ 1.
+  unsigned threads = 1;
+
   /// Base colour of meshes without vertex colours or texture (linear RGBA).
   Eigen::Vector4f skin_color = {0.80f, 0.52f, 0.40f, 1.0f};
   std::string generator = "glovebake";
+};
+
+/// A take's world motions a block of frames at a time, for a take that is never held whole in
+/// memory (bake poses each block as it is written).
+class MotionReader {
+ public:
+  virtual ~MotionReader() = default;
+  /// The motions of frames begin .. begin + n − 1 for some n ≥ 1 (begin + n ≤ the take's
+  /// frames), frame-major as PoseTrack::motions, valid until the next call. May throw
+  /// InputError (e.g. a dropout), which write_gltf passes on.
+  virtual std::span<const RigidMotion> read(std::size_t begin) = 0;
+};
+
+/// A take for write_gltf that is read through MotionReaders.
+struct TakeStream {
+  std::string name;  // the animation's name
+  double fps = 0.0;
+  std::size_t frames = 0;
+  /// A new reader over the take: write_gltf opens one per thread (concurrently) and uses each
+  /// from that thread only, in ascending frames.
+  std::function<std::unique_ptr<MotionReader>()> open;
 };
 
 struct GltfSummary {
@@ -90,6 +117,15 @@ struct GltfSummary {
 /// or does not end in .glb/.gltf.
 GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
+                       const GltfOptions& options = {});
+
+/// write_gltf from takes read block by block: the same file for the same motions, but no
+/// PoseTrack is materialised; each thread (options.threads) turns its run of frames into float
+/// keys as it reads them. Without options.pivots_mm the pivots are estimated from each take's
+/// pivot_sample_frames, read first. options.key_frames must be empty (a key selection needs the
+/// whole track).
+GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
+                       std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
                        const GltfOptions& options = {});
 
 /// A static posed hand: what write_gltf writes without takes (no animation), except that every

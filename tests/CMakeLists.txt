@@ -54,6 +54,7 @@ glovebake_test(exporter_tests
     exporter/estimate_pivots_test.cpp
     exporter/external_tools_test.cpp
     exporter/write_gltf_test.cpp
+    exporter/write_gltf_streamed_test.cpp
     exporter/write_plot_test.cpp
   LIBS glovebake::exporter nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 # Blender's importer decodes Draco through this library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
