@@ -39,8 +39,9 @@ GloveTake resample(const GloveTake& take, double fps) {
   }
   group_start.push_back(n);
   const std::size_t m = times.size();
-  std::vector<double> merged(m * sensors);
-  for (std::size_t s = 0; s < sensors; ++s) {
+  // Without repeats the take's own columns are the merged ones.
+  std::vector<double> merged(m < n ? m * sensors : 0);
+  for (std::size_t s = 0; s < sensors && m < n; ++s) {
     auto column = take.channel(s);
     for (std::size_t g = 0; g < m; ++g) {
       double sum = 0;
@@ -59,7 +60,7 @@ GloveTake resample(const GloveTake& take, double fps) {
   for (std::size_t k = 0; k < frames; ++k) out.times_s[k] = double(k) / fps;
   out.values.resize(frames * sensors);
   for (std::size_t s = 0; s < sensors; ++s) {
-    const double* column = merged.data() + s * m;
+    const double* column = m < n ? merged.data() + s * m : take.channel(s).data();
     double* target = out.values.data() + s * frames;
     std::size_t i = 0;  // times[i] <= t < times[i + 1]
     for (std::size_t k = 0; k < frames; ++k) {

@@ -247,7 +247,7 @@ PreparedTake prepare_take(const HandModel& model, const std::string& path, const
   std::vector<double> reference;
   std::string reference_name;
   if (settings.stream.rezero) reference = rezero_reference(model, settings.rezero_example, reference_name);
-  GloveTake take = read_take_for(model, path);
+  GloveTake take = read_take_for(model, path, settings.pose_threads);
   out.name = take.name;
   take.name = path;  // errors name the file
   out.take = process_take(std::move(take), settings.stream, reference);

@@ -11,8 +11,8 @@ CompletionMethod parse_method_option(const std::optional<std::string>& text, Com
   return *method;
 }
 
-GloveTake read_take_for(const HandModel& model, const std::string& path) {
-  GloveTake take = select_sensors(read_glove_csv(path), model.rig.sensors, path);
+GloveTake read_take_for(const HandModel& model, const std::string& path, unsigned threads) {
+  GloveTake take = select_sensors(read_glove_csv(path, threads), model.rig.sensors, path);
   take.name = std::filesystem::path(path).stem().string();
   return take;
 }

@@ -24,6 +24,13 @@ struct RunEnds {
   Eigen::Vector3d first_t, min_t, max_t;
 };
 
+// q v q⁻¹ for a unit q, Eigen's formula, inline: the loop below does it twice per key.
+inline Eigen::Vector3d rotate(const Eigen::Quaterniond& q, const Eigen::Vector3d& v) {
+  Eigen::Vector3d uv = q.vec().cross(v);
+  uv += uv;
+  return v + q.w() * uv + q.vec().cross(uv);
+}
+
 class RunConverter {
  public:
   RunConverter(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
@@ -60,11 +67,11 @@ class RunConverter {
                              std::to_string(norm) + ")");
       }
       // C R C⁻¹ for a signed permutation C: the vector part moves exactly, w stays.
-      const Eigen::Vector4d unit = m.rotation.coeffs() / norm;
+      const Eigen::Vector4d unit = m.rotation.coeffs() * (1.0 / norm);
       Eigen::Quaterniond world_q(unit[3], 0, 0, 0);
       world_q.vec() = axes_ * unit.head<3>();
       world_q_[s] = world_q;
-      world_t_[s] = world_q * pivots_m_[s] + kMmToM * (axes_ * m.translation_mm);
+      world_t_[s] = rotate(world_q, pivots_m_[s]) + kMmToM * (axes_ * m.translation_mm);
       Eigen::Quaterniond local_q = world_q;
       Eigen::Vector3d local_t = world_t_[s];
       const int parent = rig_.segments[s].parent;
@@ -72,7 +79,7 @@ class RunConverter {
         const auto p = static_cast<std::size_t>(parent);
         const Eigen::Quaterniond up = world_q_[p].conjugate();
         local_q = (up * world_q).normalized();
-        local_t = up * (world_t_[s] - world_t_[p]);
+        local_t = rotate(up, world_t_[s] - world_t_[p]);
       }
       Eigen::Vector4d q = local_q.coeffs();
       RunEnds& e = ends[s];
@@ -90,8 +97,7 @@ class RunConverter {
       float* t_out = keys_.storage.get() + s * 7 * frames + 3 * f;
       float* q_out = keys_.storage.get() + s * 7 * frames + 3 * frames + 4 * f;
       for (int c = 0; c < 3; ++c) t_out[c] = static_cast<float>(local_t[c]);
-      const Eigen::Vector4f qf = q.cast<float>().normalized();
-      for (int c = 0; c < 4; ++c) q_out[c] = qf[c];
+      for (int c = 0; c < 4; ++c) q_out[c] = static_cast<float>(q[c]);  // unit to float rounding
     }
   }
 

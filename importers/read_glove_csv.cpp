@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <exception>
 #include <fstream>
 #include <limits>
+#include <string_view>
+#include <thread>
 
 #include "core/errors.h"
 #include "importers/text_cells.h"
@@ -11,34 +15,162 @@
 namespace glovebake {
 namespace {
 
+// Files smaller than this are parsed on one thread (starting threads would cost more).
+constexpr std::size_t kBytesPerThread = 1 << 20;
+
 std::string line_place(std::size_t line, std::string_view column = {}) {
   std::string place = "line " + std::to_string(line);
   if (!column.empty()) place += ", column '" + std::string(column) + "'";
   return place;
 }
 
-}  // namespace
-
-GloveTake read_glove_csv(const std::filesystem::path& path) {
-  const std::string source = path.string();
+std::string read_whole_file(const std::filesystem::path& path, const std::string& source) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(source, "", "cannot open glove CSV");
+  std::string bytes;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(source, "", "cannot read glove CSV");
+  bytes.resize(static_cast<std::size_t>(size));
+  in.seekg(0);
+  in.read(bytes.data(), size);
+  if (in.gcount() != size) throw InputError(source, "", "cannot read glove CSV");
+  return bytes;
+}
 
-  std::string line;
+// The lines of [begin, end), '\n'-terminated (the last one need not be), without a trailing
+// '\r' (CRLF files), as text::read_line gives them.
+template <typename Visit>
+void for_each_line(const char* begin, const char* end, Visit&& visit) {
+  while (begin < end) {
+    const char* stop = static_cast<const char*>(std::memchr(begin, '\n', static_cast<std::size_t>(end - begin)));
+    const char* next = stop ? stop + 1 : end;
+    std::string_view line(begin, static_cast<std::size_t>((stop ? stop : end) - begin));
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    visit(line);
+    begin = next;
+  }
+}
+
+// Blank lines and '#' comments are skipped anywhere.
+bool skipped(std::string_view line) { return text::trim(line).empty() || line.front() == '#'; }
+
+// One run of whole lines of the body, parsed on its own thread straight into the take's columns.
+struct Chunk {
+  const char* begin = nullptr;
+  const char* end = nullptr;
+  std::size_t lines = 0;        // all lines, for numbering
+  std::size_t frames = 0;       // data lines
+  std::size_t first_line = 0;   // number of its first line in the file
+  std::size_t first_frame = 0;  // index of its first data line in the take
+  std::size_t first_data_line = 0;
+  bool first_time_read = false;  // the first data line's time parsed (times_s[first_frame])
+  std::exception_ptr error;
+  std::size_t error_line = 0;
+};
+
+class BodyParser {
+ public:
+  BodyParser(const std::string& source, const std::vector<std::string>& header, std::size_t time_column,
+             GloveTake& take)
+      : source_(source), header_(header), time_column_(time_column), take_(take) {}
+
+  void count(Chunk& chunk) const {
+    for_each_line(chunk.begin, chunk.end, [&](std::string_view line) {
+      if (chunk.frames == 0) chunk.first_data_line = chunk.lines;  // relative until numbered
+      ++chunk.lines;
+      chunk.frames += skipped(line) ? 0 : 1;
+    });
+  }
+
+  // Throws the chunk's first error (InputError naming line and column).
+  void parse(Chunk& chunk) const {
+    const std::size_t frames = take_.frame_count();
+    std::size_t line_number = chunk.first_line;
+    std::size_t frame = chunk.first_frame;
+    for_each_line(chunk.begin, chunk.end, [&](std::string_view line) {
+      const std::size_t number = line_number++;
+      if (skipped(line)) return;
+      chunk.error_line = number;
+      const std::size_t cells = 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+      if (cells != header_.size()) {
+        throw InputError(source_, line_place(number),
+                         "expected " + std::to_string(header_.size()) + " cells, found " + std::to_string(cells));
+      }
+      std::size_t sensor = 0;
+      std::size_t start = 0;
+      for (std::size_t c = 0; c < cells; ++c) {
+        std::size_t stop = line.find(',', start);
+        if (stop == std::string_view::npos) stop = line.size();
+        const std::string_view cell = text::trim(line.substr(start, stop - start));
+        start = stop + 1;
+        const bool is_time = c == time_column_;
+        double value = std::numeric_limits<double>::quiet_NaN();
+        if (!is_time && (cell.empty() || text::is_nan_text(cell))) {
+          // dropout
+        } else if (auto parsed = text::parse_finite(cell)) {
+          value = *parsed;
+        } else {
+          throw InputError(source_, line_place(number, header_[c]), text::number_problem(cell, is_time ? "time" : "value"));
+        }
+        if (is_time) {
+          if (frame > chunk.first_frame && value < take_.times_s[frame - 1]) throw_goes_back(number, value, take_.times_s[frame - 1]);
+          take_.times_s[frame] = value;
+          chunk.first_time_read = chunk.first_time_read || frame == chunk.first_frame;
+        } else {
+          take_.values[sensor++ * frames + frame] = value;
+        }
+      }
+      ++frame;
+    });
+  }
+
+  [[noreturn]] void throw_goes_back(std::size_t line, double value, double previous) const {
+    throw InputError(source_, line_place(line, "time"),
+                     "time " + text::format_exact(value) + " s goes back (previous " + text::format_exact(previous) + " s)");
+  }
+
+ private:
+  const std::string& source_;
+  const std::vector<std::string>& header_;
+  std::size_t time_column_;
+  GloveTake& take_;
+};
+
+// Runs f(i) for i in [0, n), on up to n threads (the calling one included).
+template <typename F>
+void run_each(std::size_t n, F&& f) {
+  std::vector<std::jthread> workers;
+  for (std::size_t i = 1; i < n; ++i) workers.emplace_back([&f, i] { f(i); });
+  if (n > 0) f(0);
+}
+
+}  // namespace
+
+GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads) {
+  const std::string source = path.string();
+  const std::string bytes = read_whole_file(path, source);
+  const char* const end = bytes.data() + bytes.size();
+
+  // The header: the first line that is not blank or a comment.
+  const char* body = bytes.data();
   std::size_t line_number = 0;
   std::vector<std::string> header;
-  while (text::read_line(in, line)) {
+  while (body < end && header.empty()) {
+    const char* stop = static_cast<const char*>(std::memchr(body, '\n', static_cast<std::size_t>(end - body)));
+    std::string_view line(body, static_cast<std::size_t>((stop ? stop : end) - body));
+    body = stop ? stop + 1 : end;
     ++line_number;
-    if (text::trim(line).empty() || line.front() == '#') continue;
-    if (line.find('\0') != std::string::npos) {
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (skipped(line)) continue;
+    if (line.find('\0') != std::string_view::npos) {
       throw InputError(source, line_place(line_number), "binary data, not a CSV text file");
     }
     for (std::string_view cell : text::split(line, ',')) header.emplace_back(cell);
-    break;
   }
   if (header.empty()) throw InputError(source, "line 1", "empty file: expected a header 'time,<sensor>,...'");
 
-  int time_column = -1;
+  std::size_t time_column = header.size();
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (header[c].empty()) {
       throw InputError(source, line_place(line_number), "column " + std::to_string(c + 1) + " has no name");
@@ -46,65 +178,72 @@ GloveTake read_glove_csv(const std::filesystem::path& path) {
     if (std::find(header.begin(), header.begin() + c, header[c]) != header.begin() + c) {
       throw InputError(source, line_place(line_number), "column '" + header[c] + "' appears twice");
     }
-    if (header[c] == "time") time_column = static_cast<int>(c);
+    if (header[c] == "time") time_column = c;
   }
-  if (time_column < 0) {
+  if (time_column == header.size()) {
     throw InputError(source, line_place(line_number), "header has no 'time' column (seconds)");
   }
 
   GloveTake take;
   take.name = path.stem().string();
   for (std::size_t c = 0; c < header.size(); ++c) {
-    if (static_cast<int>(c) != time_column) take.sensors.push_back(header[c]);
+    if (c != time_column) take.sensors.push_back(header[c]);
   }
-  // Rows are read frame-major, then transposed into one column per sensor.
-  std::vector<double> rows;
-  const std::size_t sensor_count = take.sensors.size();
-  while (text::read_line(in, line)) {
-    ++line_number;
-    if (text::trim(line).empty() || line.front() == '#') continue;
-    auto cells = text::split(line, ',');
-    if (cells.size() != header.size()) {
-      throw InputError(source, line_place(line_number),
-                       "expected " + std::to_string(header.size()) + " cells, found " +
-                           std::to_string(cells.size()));
-    }
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      const bool is_time = static_cast<int>(c) == time_column;
-      std::string_view cell = cells[c];
-      double value = std::numeric_limits<double>::quiet_NaN();
-      if (!is_time && (cell.empty() || text::is_nan_text(cell))) {
-        // dropout
-      } else if (auto parsed = text::parse_finite(cell)) {
-        value = *parsed;
-      } else {
-        throw InputError(source, line_place(line_number, header[c]),
-                         text::number_problem(cell, is_time ? "time" : "value"));
-      }
-      if (is_time) {
-        if (!take.times_s.empty() && value < take.times_s.back()) {
-          throw InputError(source, line_place(line_number, "time"),
-                           "time " + text::format_exact(value) + " s goes back (previous " +
-                               text::format_exact(take.times_s.back()) + " s)");
-        }
-        take.times_s.push_back(value);
-      } else {
-        rows.push_back(value);
-      }
-    }
-  }
-  if (take.times_s.empty()) throw InputError(source, line_place(line_number), "no samples after the header");
 
-  const std::size_t frames = take.times_s.size();
-  take.values.resize(frames * sensor_count);
-  for (std::size_t f = 0; f < frames; ++f) {
-    for (std::size_t s = 0; s < sensor_count; ++s) take.values[s * frames + f] = rows[f * sensor_count + s];
+  // The body in runs of whole lines, one per thread: count the data lines of each (so every
+  // run knows where its frames go), then parse them into the columns.
+  const std::size_t body_bytes = static_cast<std::size_t>(end - body);
+  const std::size_t runs = std::clamp<std::size_t>(std::min<std::size_t>(threads, body_bytes / kBytesPerThread), 1, 64);
+  std::vector<Chunk> chunks(runs);
+  const char* at = body;
+  for (std::size_t r = 0; r < runs; ++r) {
+    chunks[r].begin = at;
+    if (r + 1 == runs) {
+      at = end;
+    } else {
+      const char* cut = std::max(at, body + body_bytes * (r + 1) / runs);
+      const void* stop = std::memchr(cut, '\n', static_cast<std::size_t>(end - cut));
+      at = stop ? static_cast<const char*>(stop) + 1 : end;
+    }
+    chunks[r].end = at;
+  }
+  const BodyParser parser(source, header, time_column, take);
+  run_each(runs, [&](std::size_t r) { parser.count(chunks[r]); });
+  std::size_t frames = 0;
+  std::size_t next_line = line_number + 1;
+  for (Chunk& chunk : chunks) {
+    chunk.first_line = next_line;
+    chunk.first_data_line += next_line;
+    chunk.first_frame = frames;
+    next_line += chunk.lines;
+    frames += chunk.frames;
+  }
+  if (frames == 0) throw InputError(source, line_place(next_line - 1), "no samples after the header");
+  take.times_s.resize(frames);
+  take.values.resize(frames * take.sensors.size());
+  run_each(runs, [&](std::size_t r) {
+    try {
+      parser.parse(chunks[r]);
+    } catch (...) {
+      chunks[r].error = std::current_exception();
+    }
+  });
+  // The first error in the file: a run's own, or time going back where two runs meet (on the
+  // run's first data line: before any error of the run on a later line).
+  for (std::size_t r = 0; r < runs; ++r) {
+    const Chunk& chunk = chunks[r];
+    const bool own_error_later = !chunk.error || chunk.error_line > chunk.first_data_line;
+    if (chunk.first_frame > 0 && chunk.first_time_read && own_error_later &&
+        take.times_s[chunk.first_frame] < take.times_s[chunk.first_frame - 1]) {
+      parser.throw_goes_back(chunk.first_data_line, take.times_s[chunk.first_frame], take.times_s[chunk.first_frame - 1]);
+    }
+    if (chunk.error) std::rethrow_exception(chunk.error);
   }
   return take;
 }
 
-GloveTake select_sensors(const GloveTake& take, std::span<const std::string> sensors,
-                         const std::string& source) {
+GloveTake select_sensors(GloveTake take, std::span<const std::string> sensors, const std::string& source) {
+  if (std::equal(take.sensors.begin(), take.sensors.end(), sensors.begin(), sensors.end())) return take;
   GloveTake out;
   out.name = take.name;
   out.times_s = take.times_s;
