@@ -142,7 +142,45 @@ pose_kernel::Kind vector_kind(const SegmentModel& m) {
     case CompletionMethod::linear: return pose_kernel::Kind::linear;
     case CompletionMethod::idw1: return pose_kernel::Kind::idw1;
     case CompletionMethod::idw2: return pose_kernel::Kind::idw2;
+    case CompletionMethod::kinematic: return pose_kernel::Kind::kinematic;
+    case CompletionMethod::coupled: return pose_kernel::Kind::coupled;
     default: return pose_kernel::Kind::scalar;
+  }
+}
+
+// pose_kernel::Segment's joint fields from the kinematic or coupled model.
+void set_joint_model(const SegmentModel& m, pose_kernel::Segment& k) {
+  static_assert(CoupledModel::kMaxInputs == 2 && std::tuple_size_v<decltype(m.kinematic.rot)> == 4 &&
+                std::tuple_size_v<decltype(m.kinematic.slide_mm)> == 3 && std::tuple_size_v<decltype(m.coupled.rot)> == 4);
+  const auto copy3 = [](const Eigen::Vector3d& v, double* out) {
+    for (int i = 0; i < 3; ++i) out[i] = v[i];
+  };
+  const auto copy_q = [](const Eigen::Quaterniond& q, double* out) {
+    out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
+  };
+  if (m.method == CompletionMethod::kinematic) {
+    const KinematicModel& j = m.kinematic;
+    k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
+    for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
+    for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
+    copy3(j.centre_mm, k.centre);
+    copy_q(j.q_mean, k.q_fixed);
+  } else if (m.method == CompletionMethod::coupled) {
+    const CoupledModel& j = m.coupled;
+    k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
+    for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
+    for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
+    copy3(j.centre_mm, k.centre);
+    copy_q(j.q_centre, k.q_fixed);
+    k.inputs = j.inputs;
+    k.outer = j.outer;
+    for (int i = 0; i < j.inputs; ++i) {
+      k.coupled_sensor[i] = j.sensor[std::size_t(i)];
+      k.v_centre[i] = j.v_centre[std::size_t(i)];
+      k.v_scale[i] = j.v_scale[std::size_t(i)];
+      copy3(j.axis_rot[std::size_t(i)], k.axis_rot[i]);
+      copy3(j.coupled_slide_mm[std::size_t(i)], k.coupled_slide[i]);
+    }
   }
 }
 
@@ -216,6 +254,7 @@ struct TakePoser::State {
         k.intercept[i] = s.intercept[i];
       }
       set_linear_quadratics(s, k);
+      set_joint_model(s, k);
       k.k_count = std::size_t(s.distinct);  // the padding is for complete.cpp's SIMD over examples
       k.phi = s.phi.data();
       k.count = s.count.data();

@@ -77,6 +77,151 @@ inline V reciprocal_square_root(V x) {
 #endif
 }
 
+inline V square_root(V x) {
+  V r;
+  for (std::size_t i = 0; i < kWidth; ++i) r[i] = __builtin_sqrt(x[i]);  // one vector sqrt
+  return r;
+}
+
+// sin x and cos x for x ≥ 0: x = j π/2 + y with |y| ≤ π/4 (π/2 in three parts, the first two
+// with 31 and 32 significant bits, so j · part is exact for j < 2²¹), then the Taylor series of
+// sin y to y¹⁵ and cos y to y¹⁶ (the first omitted terms are below 5e-17 at π/4). Lanes with
+// x > 1e6 (never a joint's half angle, but an extrapolated one might be) use the library.
+constexpr double kPiOver2Part1 = 1.5707963267341256141662597656250;
+constexpr double kPiOver2Part2 = 6.0771005063039659765862650237977e-11;
+constexpr double kPiOver2Part3 = 2.0222662487959506949347086375410e-21;
+constexpr double kTwoOverPi = 0.63661977236758134307553505349006;
+constexpr double kLargeAngle = 1e6;
+
+inline void sincos(V x, V& sin_x, V& cos_x) {
+  const Bits j = __builtin_convertvector(x * kTwoOverPi + 0.5, Bits);  // round(x · 2/π), x ≥ 0
+  const V jd = __builtin_convertvector(j, V);
+  const V y = ((x - jd * kPiOver2Part1) - jd * kPiOver2Part2) - jd * kPiOver2Part3;
+  const V z = y * y;
+  // 1/n! (n = 3 .. 16), alternating signs, in Horner form.
+  const V sin_y = y + y * z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800 +
+                  z * (1.0 / 6227020800 + z * (-1.0 / 1307674368000.0)))))));
+  const V cos_y = 1.0 - 0.5 * z + z * z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 +
+                  z * (1.0 / 479001600 + z * (-1.0 / 87178291200.0 + z * (1.0 / 20922789888000.0)))))));
+  const Bits quadrant = j & 3;
+  const Bits swap = (quadrant & 1) != 0;  // odd quadrants: sin x = ±cos y, cos x = ∓sin y
+  const V s = swap ? cos_y : sin_y, c = swap ? sin_y : cos_y;
+  sin_x = quadrant >= 2 ? -s : s;
+  cos_x = (quadrant == 1) | (quadrant == 2) ? -c : c;
+  for (std::size_t i = 0; i < kWidth; ++i) {
+    if (!(x[i] <= kLargeAngle)) [[unlikely]] {
+      sin_x[i] = __builtin_sin(x[i]);
+      cos_x[i] = __builtin_cos(x[i]);
+    }
+  }
+}
+
+// The rotation by |r| about r / |r| (rotation_vector::exp_rotation): q = (w, x, y z).
+inline void exp_rotation(const V* r, V* q) {
+  const V n2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  const V angle = square_root(n2);
+  V s, c;
+  sincos(0.5 * angle, s, c);
+  const V k = s / angle;
+  // Below 1e-12 rad: (1, r/2) normalised (first order).
+  const auto small = angle < 1e-12;
+  const V inv = 1.0 / square_root(1.0 + 0.25 * n2);
+  q[0] = small ? inv : c;
+  for (int i = 0; i < 3; ++i) q[1 + i] = small ? 0.5 * r[i] * inv : k * r[i];
+}
+
+// a ⊗ b (w x y z).
+inline void multiply(const V* a, const V* b, V* out) {
+  const V w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+  const V x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+  const V y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+  const V z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+  out[0] = w, out[1] = x, out[2] = y, out[3] = z;
+}
+
+inline void splat_quaternion(const double* q, V* out) {
+  for (int i = 0; i < 4; ++i) out[i] = splat(q[i]);
+}
+
+// Value and slope of Σ_{i<N} c[i] uⁱ per component (Horner, as fit_kinematic's polynomial).
+template <int N>
+inline void polynomial(const double (*c)[3], V u, V* value, V* slope) {
+  for (int k = 0; k < 3; ++k) {
+    value[k] = splat(c[N - 1][k]);
+    slope[k] = V{};
+  }
+  for (int i = N - 2; i >= 0; --i) {
+    for (int k = 0; k < 3; ++k) {
+      slope[k] = slope[k] * u + value[k];
+      value[k] = value[k] * u + c[i][k];
+    }
+  }
+}
+
+// The joint models' common part: u, the rotation-vector polynomial r(u) and slide s(u), each
+// continued along its tangent outside [u_min, u_max] (Extrapolation::extend).
+inline void joint_polynomials(const Segment& s, V phi, V* r, V* slide) {
+  const V u = (phi - s.phi_centre) / s.phi_scale;
+  V u_end = u < s.u_min ? splat(s.u_min) : u;
+  u_end = s.u_max < u_end ? splat(s.u_max) : u_end;
+  V dr[3], ds[3];
+  polynomial<4>(s.rot, u_end, r, dr);
+  polynomial<3>(s.slide, u_end, slide, ds);
+  const V du = u - u_end;
+  for (int k = 0; k < 3; ++k) {
+    r[k] += du * dr[k];
+    slide[k] += du * ds[k];
+  }
+}
+
+// c = (q̂, (I − R(q̂)) centre + slide) from an unnormalised joint rotation q.
+inline void joint_motion(const Segment& s, const V* q, const V* slide, V* c) {
+  const V inv = reciprocal_square_root(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int i = 0; i < 4; ++i) c[i] = q[i] * inv;
+  const double ox = s.centre[0], oy = s.centre[1], oz = s.centre[2];
+  const V bw = c[0], bx = c[1], by = c[2], bz = c[3];
+  const V sx = 2.0 * (by * oz - bz * oy), sy = 2.0 * (bz * ox - bx * oz), sz = 2.0 * (bx * oy - by * ox);
+  c[4] = slide[0] - (bw * sx + (by * sz - bz * sy));  // centre − (centre + w s + u × s)
+  c[5] = slide[1] - (bw * sy + (bz * sx - bx * sz));
+  c[6] = slide[2] - (bw * sz + (bx * sy - by * sx));
+}
+
+// KinematicModel: q = exp(r(u)) q_mean, t = (I − R) centre + s(u) (complete_kinematic).
+inline void complete_kinematic(const Segment& s, V phi, V* c) {
+  V r[3], slide[3], e[4], fixed[4], q[4];
+  joint_polynomials(s, phi, r, slide);
+  exp_rotation(r, e);
+  splat_quaternion(s.q_fixed, fixed);
+  multiply(e, fixed, q);
+  joint_motion(s, q, slide, c);
+}
+
+// CoupledModel: the primary a(u) and the coupled sensors' b(v) (complete_coupled).
+inline void complete_coupled(const Segment& s, V phi, const double* const* columns, std::size_t f, V* c) {
+  V a[3], slide[3], b[3] = {};
+  joint_polynomials(s, phi, a, slide);
+  for (int j = 0; j < s.inputs; ++j) {
+    const V psi = load(columns[s.coupled_sensor[j]] + f);
+    const V v = magnitude(psi) <= __DBL_MAX__ ? (psi - s.v_centre[j]) / s.v_scale[j] : V{};  // NaN, ±inf → 0
+    for (int k = 0; k < 3; ++k) {
+      b[k] += v * s.axis_rot[j][k];
+      slide[k] += v * s.coupled_slide[j][k];
+    }
+  }
+  V ea[4], eb[4], fixed[4], half[4], q[4];
+  exp_rotation(a, ea);
+  exp_rotation(b, eb);
+  splat_quaternion(s.q_fixed, fixed);
+  if (s.outer) {
+    multiply(eb, fixed, half);
+    multiply(half, ea, q);
+  } else {
+    multiply(ea, fixed, half);
+    multiply(half, eb, q);
+  }
+  joint_motion(s, q, slide, c);
+}
+
 // Completed components c (q.w q.x q.y q.z t.x t.y t.z) of one vector of frames.
 inline void complete_linear(const Segment& s, V phi, V* c) {
   for (int i = 0; i < 7; ++i) c[i] = s.slope[i] * phi + s.intercept[i];
@@ -301,11 +446,13 @@ void pose_block_impl(const Plan& plan, const double* const* columns, BlockMotion
         if (output.out) write_rows(world[n], f, n, output);
         continue;
       }
-      V c[7];
+      V c[7] = {};
       switch (s.kind) {
         case Kind::linear: complete_linear(s, phi, c); normalise(s, c); break;
         case Kind::idw1: complete_idw<false>(s, phi, phi_lanes + f, c); normalise(s, c); break;
         case Kind::idw2: complete_idw<true>(s, phi, phi_lanes + f, c); normalise(s, c); break;
+        case Kind::kinematic: complete_kinematic(s, phi, c); break;
+        case Kind::coupled: complete_coupled(s, phi, columns, f, c); break;
         case Kind::scalar:
           for (int i = 0; i < 7; ++i) c[i] = load(scalar[i] + f);
           break;
@@ -319,6 +466,17 @@ void pose_block_impl(const Plan& plan, const double* const* columns, BlockMotion
   for (std::size_t n = 0; n < plan.segment_count; ++n) {  // the roots, as given
     if (plan.segments[n].kind != Kind::root) continue;
     for (std::size_t f = 0; f < kFrames; f += kWidth) write_rows(world[n], f, n, output);
+  }
+}
+
+// sincos for the tests (pose_kernel.h).
+void sincos_impl(const double* x, double* sin_x, double* cos_x, std::size_t n) {
+  for (std::size_t i = 0; i < n; i += kWidth) {
+    double lanes[kWidth] = {};
+    for (std::size_t k = 0; k < kWidth && i + k < n; ++k) lanes[k] = x[i + k];
+    V s, c;
+    sincos(load(lanes), s, c);
+    for (std::size_t k = 0; k < kWidth && i + k < n; ++k) sin_x[i + k] = s[k], cos_x[i + k] = c[k];
   }
 }
 

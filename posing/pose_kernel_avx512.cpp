@@ -8,4 +8,6 @@ void pose_block_avx512(const Plan& plan, const double* const* columns, BlockMoti
   pose_block_impl(plan, columns, world, output);
 }
 
+void sincos_avx512(const double* x, double* sin, double* cos, std::size_t n) { sincos_impl(x, sin, cos, n); }
+
 }  // namespace glovebake::pose_kernel

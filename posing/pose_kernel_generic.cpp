@@ -8,4 +8,6 @@ void pose_block_generic(const Plan& plan, const double* const* columns, BlockMot
   pose_block_impl(plan, columns, world, output);
 }
 
+void sincos_generic(const double* x, double* sin, double* cos, std::size_t n) { sincos_impl(x, sin, cos, n); }
+
 }  // namespace glovebake::pose_kernel

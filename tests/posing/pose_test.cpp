@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -11,6 +12,8 @@
 
 #include "core/errors.h"
 #include "posing/example_transforms.h"
+#include "posing/pose_kernel.h"
+#include "tests/posing/coupled_truth.h"
 #include "tests/posing/helpers.h"
 
 namespace glovebake {
@@ -230,6 +233,104 @@ TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
         }
       }
     }
+  }
+}
+
+// The fitted joints (kinematic and coupled, both coupled orders) in every kernel: inside the
+// examples' range, far beyond it (the polynomials continue along their tangent, angles of many
+// turns), and with the coupled sensor missing (NaN, ±inf: its examples' centre).
+TEST(Pose, JointModelKernelsMatchFrameByFramePosing) {
+  const HandRig rig = test::chain_rig();
+  struct Case {
+    CompletionMethod method;
+    bool outer;
+  };
+  GloveTake take;
+  take.name = "joints";
+  take.sensors = rig.sensors;
+  const std::size_t frames = 53;  // three full blocks and a partial one
+  for (std::size_t f = 0; f < frames; ++f) take.times_s.push_back(double(f) / 100.0);
+  take.values.resize(3 * frames);
+  for (std::size_t f = 0; f < frames; ++f) {
+    take.values[0 * frames + f] = -30.0 + 5.0 * double(f);
+    take.values[1 * frames + f] = 210.0 - 4.5 * double(f);
+    take.values[2 * frames + f] = 20.0 + 3.5 * double(f);
+  }
+  const double far[] = {-4000.0, 2500.0, 9e4, -3e5};
+  for (std::size_t i = 0; i < std::size(far); ++i) {
+    take.values[0 * frames + 20 + i] = far[i];
+    take.values[1 * frames + 40 - i] = far[i];
+    take.values[2 * frames + 30 + i] = far[i];
+  }
+  take.values[2 * frames + 7] = NAN;
+  take.values[2 * frames + 8] = INFINITY;
+  take.values[2 * frames + 50] = -INFINITY;
+  EachKernel kernels;
+  for (const Case c : {Case{CompletionMethod::kinematic, true}, Case{CompletionMethod::coupled, true},
+                       Case{CompletionMethod::coupled, false}}) {
+    test::TwoAxisTruth truth;
+    truth.outer = c.outer;
+    truth.axis_a = Eigen::Vector3d(0.1, 1.0, 0.2);
+    truth.axis_b = Eigen::Vector3d(0.0, 0.3, 1.0);
+    std::mt19937 rng(11);
+    std::vector<PostureExample> examples;
+    for (int k = 0; k < 12; ++k) {
+      examples.push_back(truth.example(rig, "e" + std::to_string(k), test::random_glove(rng), test::random_placement(rng)));
+    }
+    const CompletionModel model = build_completion_model(rig, example_transforms(rig, examples), c.method);
+    ASSERT_EQ(model.segments[1].method, c.method);
+    ASSERT_EQ(model.segments[2].method, c.method == CompletionMethod::coupled ? CompletionMethod::coupled : c.method);
+    if (c.method == CompletionMethod::coupled) {
+      ASSERT_EQ(model.segments[1].coupled.outer, c.outer);
+    }
+    for (std::string_view kernel : kernels.names) {
+      ASSERT_TRUE(use_pose_kernel(kernel));
+      const std::string what = std::string(kernel) + " " + std::string(method_name(c.method)) + (c.outer ? " outer" : " inner");
+      const PoseTrack track = pose_take(rig, model, take, 100.0);
+      std::vector<RigidMotion> world(3);
+      for (std::size_t f = 0; f < frames; ++f) {
+        const std::vector<double> phi = {take.at(f, 0), take.at(f, 1), take.at(f, 2)};
+        pose_frame(model, phi, world);
+        // Far outside, the angles are many turns: rounding grows with them (∝ φ / the examples' span).
+        double turns = 1.0;
+        for (double p : phi) turns = std::isfinite(p) ? std::max(turns, std::abs(p) / 200.0) : turns;
+        for (std::size_t n = 0; n < 3; ++n) {
+          const RigidMotion& got = track.at(f, n);
+          const double scale = std::max(1.0, world[n].translation_mm.norm());
+          ASSERT_LT((got.rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-14 * turns)
+              << what << " frame " << f << " segment " << n;
+          ASSERT_LT((got.translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(), 1e-11 * scale * turns)
+              << what << " frame " << f << " segment " << n;
+        }
+      }
+    }
+  }
+}
+
+// The kernels' sin and cos against the library's, over the half angles a joint can have and
+// beyond (multiples of π/2 and their neighbours, where the reduction matters most).
+TEST(Pose, KernelSinCosMatchTheLibrary) {
+  std::vector<double> x;
+  for (int i = 0; i <= 20000; ++i) x.push_back(0.0005 * i);  // 0 .. 10 rad
+  for (int k = 1; k < 2000; ++k) {
+    const double m = k * M_PI / 2;
+    for (double d : {-1e-9, 0.0, 1e-9}) x.push_back(m + d);
+    x.push_back(std::nextafter(m, 0.0));
+  }
+  for (double big : {1e3, 12345.678, 9.9e5, 1e6, 1.0000001e6, 3e9, 1e300}) x.push_back(big);
+  x.push_back(std::numeric_limits<double>::denorm_min());
+  using SinCos = void (*)(const double*, double*, double*, std::size_t);
+  std::vector<std::pair<std::string_view, SinCos>> kernels = {{"generic", pose_kernel::sincos_generic}};
+  if (__builtin_cpu_supports("x86-64-v3")) kernels.push_back({"avx2", pose_kernel::sincos_avx2});
+  if (__builtin_cpu_supports("x86-64-v4")) kernels.push_back({"avx512", pose_kernel::sincos_avx512});
+  for (const auto& [name, sincos] : kernels) {
+    std::vector<double> s(x.size()), c(x.size());
+    sincos(x.data(), s.data(), c.data(), x.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      worst = std::max({worst, std::abs(s[i] - std::sin(x[i])), std::abs(c[i] - std::cos(x[i]))});
+    }
+    EXPECT_LT(worst, 4e-16) << name;
   }
 }
 
