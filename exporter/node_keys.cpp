@@ -78,7 +78,7 @@ class RunConverter {
       if (parent >= 0) {
         const auto p = static_cast<std::size_t>(parent);
         const Eigen::Quaterniond up = world_q_[p].conjugate();
-        local_q = (up * world_q).normalized();
+        local_q = up * world_q;  // unit to rounding (both factors are): not normalised again
         local_t = rotate(up, world_t_[s] - world_t_[p]);
       }
       Eigen::Vector4d q = local_q.coeffs();
