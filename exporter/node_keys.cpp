@@ -20,23 +20,49 @@ constexpr std::size_t kRunAlignFrames = 1024;
 // What a run of frames found per node, for joining the runs: the first and last rotation (the
 // hemisphere rule across runs) and the componentwise range of every key (the constant test).
 struct RunEnds {
-  Eigen::Vector4d first_q, last_q, min_q, max_q;  // x y z w, the run's own signs
-  Eigen::Vector3d first_t, min_t, max_t;
+  Eigen::Vector4d first_q = Eigen::Vector4d::Zero(), last_q = Eigen::Vector4d::Zero();  // x y z w, the run's own signs
+  Eigen::Vector4d min_q = Eigen::Vector4d::Zero(), max_q = Eigen::Vector4d::Zero();
+  Eigen::Vector3d first_t = Eigen::Vector3d::Zero(), min_t = Eigen::Vector3d::Zero(), max_t = Eigen::Vector3d::Zero();
 };
 
-// q v q⁻¹ for a unit q, Eigen's formula, inline: the loop below does it twice per key.
-inline Eigen::Vector3d rotate(const Eigen::Quaterniond& q, const Eigen::Vector3d& v) {
-  Eigen::Vector3d uv = q.vec().cross(v);
-  uv += uv;
-  return v + q.w() * uv + q.vec().cross(uv);
+// Frames are converted kLanes at a time, structure of arrays (component × frame), so that the
+// arithmetic runs across frames instead of along one long dependency chain per key.
+constexpr std::size_t kLanes = 16;
+using Lanes = double[kLanes];
+
+// One segment's world motion for a block of frames in glTF axes and metres: q = (x, y, z, w).
+struct BlockWorld {
+  Lanes q[4];
+  Lanes t[3];
+};
+
+// r = q v q⁻¹ per lane for unit q (x y z w): v + w·uv + u × uv with uv = 2 u × v.
+inline void rotate(const Lanes* q, const Lanes* v, Lanes* r) {
+  for (std::size_t i = 0; i < kLanes; ++i) {
+    const double ux = q[0][i], uy = q[1][i], uz = q[2][i], w = q[3][i];
+    const double vx = v[0][i], vy = v[1][i], vz = v[2][i];
+    const double cx = 2.0 * (uy * vz - uz * vy), cy = 2.0 * (uz * vx - ux * vz), cz = 2.0 * (ux * vy - uy * vx);
+    r[0][i] = vx + w * cx + (uy * cz - uz * cy);
+    r[1][i] = vy + w * cy + (uz * cx - ux * cz);
+    r[2][i] = vz + w * cz + (ux * cy - uy * cx);
+  }
 }
 
 class RunConverter {
  public:
   RunConverter(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
                std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, TakeKeys& keys)
-      : rig_(rig), take_(take), axes_(axes), pivots_m_(pivots_m), unit_tolerance_(unit_tolerance),
-        keys_(keys), world_q_(rig.segments.size()), world_t_(rig.segments.size()) {}
+      : rig_(rig), take_(take), pivots_m_(pivots_m), unit_tolerance_(unit_tolerance), keys_(keys),
+        world_(rig.segments.size()) {
+    // The axes are a signed permutation: (axes · v)[k] = sign[k] · v[from[k]], exactly.
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        if (axes(k, j) != 0.0) from_[k] = j, sign_[k] = axes(k, j);
+      }
+      assert(std::abs(sign_[k]) == 1.0);
+    }
+    for (std::size_t s = 0; s < rig.segments.size(); ++s) assert(rig.segments[s].parent < static_cast<int>(s));
+  }
 
   // Frames [begin, end) into keys_.storage; ends: one per segment.
   void convert(std::size_t begin, std::size_t end, std::vector<RunEnds>& ends) {
@@ -47,57 +73,131 @@ class RunConverter {
       const std::span<const RigidMotion> rows = reader->read(f);
       assert(!rows.empty() && rows.size() % segments == 0);
       const std::size_t n = std::min(rows.size() / segments, end - f);
-      for (std::size_t i = 0; i < n; ++i, ++f) frame(f, rows.subspan(i * segments, segments), f == begin, ends);
+      for (std::size_t i = 0; i < n; i += kLanes) {
+        const std::size_t lanes = std::min(kLanes, n - i);
+        block(f + i, lanes, rows.subspan(i * segments, lanes * segments), f + i == begin, ends);
+      }
+      f += n;
     }
   }
 
  private:
-  void frame(std::size_t f, std::span<const RigidMotion> motions, bool first, std::vector<RunEnds>& ends) {
-    const std::size_t segments = motions.size();
+  // The first non-finite or non-unit motion of the block, frame by frame, is an error.
+  void check(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows) const {
+    const std::size_t segments = rig_.segments.size();
+    const double lo = (1.0 - unit_tolerance_) * (1.0 - unit_tolerance_);
+    const double hi = (1.0 + unit_tolerance_) * (1.0 + unit_tolerance_);
+    bool fine = true;
+    for (const RigidMotion& m : rows) {
+      const double n2 = m.rotation.coeffs().squaredNorm();
+      fine = fine && n2 >= lo && n2 <= hi && m.translation_mm.allFinite();  // NaN fails the range
+    }
+    if (fine) [[likely]] return;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t s = 0; s < segments; ++s) {
+        const RigidMotion& m = rows[i * segments + s];
+        const std::string place = "frame " + std::to_string(f0 + i);
+        if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
+          throw InputError(source(), place, "segment " + std::to_string(s) + " has a non-finite motion");
+        }
+        const double norm = m.rotation.norm();
+        const double n2 = m.rotation.coeffs().squaredNorm();
+        if (n2 < lo || n2 > hi) {
+          throw InputError(source(), place, "segment " + std::to_string(s) + " rotation is not a unit quaternion (norm " +
+                                                std::to_string(norm) + ")");
+        }
+      }
+    }
+  }
+
+  void block(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows, bool first, std::vector<RunEnds>& ends) {
+    check(f0, n, rows);
+    const std::size_t segments = rig_.segments.size();
     const std::size_t frames = keys_.frames;
     for (std::size_t s = 0; s < segments; ++s) {
-      const RigidMotion& m = motions[s];
-      if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-        throw InputError(source(), "frame " + std::to_string(f), "segment " + std::to_string(s) + " has a non-finite motion");
+      // Gather (lanes ≥ n repeat the last frame) and convert: C R C⁻¹ moves the vector part
+      // exactly and keeps w; the rotation normalised.
+      BlockWorld& w = world_[s];
+      Lanes t_mm[3];
+      for (std::size_t i = 0; i < kLanes; ++i) {
+        const RigidMotion& m = rows[std::min(i, n - 1) * segments + s];
+        const double* q = m.rotation.coeffs().data();  // x y z w
+        const double inv = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int k = 0; k < 3; ++k) {
+          w.q[k][i] = sign_[k] * q[from_[k]] * inv;
+          t_mm[k][i] = sign_[k] * m.translation_mm[from_[k]];
+        }
+        w.q[3][i] = q[3] * inv;
       }
-      const double norm = m.rotation.norm();
-      if (std::abs(norm - 1.0) > unit_tolerance_) {
-        throw InputError(source(), "frame " + std::to_string(f),
-                         "segment " + std::to_string(s) + " rotation is not a unit quaternion (norm " +
-                             std::to_string(norm) + ")");
+      Lanes pivot[3];
+      for (int k = 0; k < 3; ++k) std::fill_n(pivot[k], kLanes, pivots_m_[s][k]);
+      rotate(w.q, pivot, w.t);
+      for (int k = 0; k < 3; ++k) {
+        for (std::size_t i = 0; i < kLanes; ++i) w.t[k][i] += kMmToM * t_mm[k][i];
       }
-      // C R C⁻¹ for a signed permutation C: the vector part moves exactly, w stays.
-      const Eigen::Vector4d unit = m.rotation.coeffs() * (1.0 / norm);
-      Eigen::Quaterniond world_q(unit[3], 0, 0, 0);
-      world_q.vec() = axes_ * unit.head<3>();
-      world_q_[s] = world_q;
-      world_t_[s] = rotate(world_q, pivots_m_[s]) + kMmToM * (axes_ * m.translation_mm);
-      Eigen::Quaterniond local_q = world_q;
-      Eigen::Vector3d local_t = world_t_[s];
+
+      // Local to the parent: q = q_p⁻¹ q, t = q_p⁻¹ (t − t_p).
+      Lanes local_q[4], local_t[3];
       const int parent = rig_.segments[s].parent;
-      if (parent >= 0) {
-        const auto p = static_cast<std::size_t>(parent);
-        const Eigen::Quaterniond up = world_q_[p].conjugate();
-        local_q = up * world_q;  // unit to rounding (both factors are): not normalised again
-        local_t = rotate(up, world_t_[s] - world_t_[p]);
-      }
-      Eigen::Vector4d q = local_q.coeffs();
-      RunEnds& e = ends[s];
-      if (first) {
-        e.first_q = e.min_q = e.max_q = q;
-        e.first_t = e.min_t = e.max_t = local_t;
+      if (parent < 0) {
+        std::copy_n(&w.q[0][0], 4 * kLanes, &local_q[0][0]);
+        std::copy_n(&w.t[0][0], 3 * kLanes, &local_t[0][0]);
       } else {
-        if (e.last_q.dot(q) < 0.0) q = -q;  // stay in the previous key's hemisphere
-        e.min_q = e.min_q.cwiseMin(q);
-        e.max_q = e.max_q.cwiseMax(q);
-        e.min_t = e.min_t.cwiseMin(local_t);
-        e.max_t = e.max_t.cwiseMax(local_t);
+        const BlockWorld& up = world_[static_cast<std::size_t>(parent)];
+        Lanes inverse[4], offset[3];
+        for (std::size_t i = 0; i < kLanes; ++i) {
+          const double ax = -up.q[0][i], ay = -up.q[1][i], az = -up.q[2][i], aw = up.q[3][i];
+          const double bx = w.q[0][i], by = w.q[1][i], bz = w.q[2][i], bw = w.q[3][i];
+          local_q[0][i] = aw * bx + ax * bw + ay * bz - az * by;
+          local_q[1][i] = aw * by + ay * bw + az * bx - ax * bz;
+          local_q[2][i] = aw * bz + az * bw + ax * by - ay * bx;
+          local_q[3][i] = aw * bw - ax * bx - ay * by - az * bz;
+          inverse[0][i] = ax, inverse[1][i] = ay, inverse[2][i] = az, inverse[3][i] = aw;
+          for (int k = 0; k < 3; ++k) offset[k][i] = w.t[k][i] - up.t[k][i];
+        }
+        rotate(inverse, offset, local_t);
       }
-      e.last_q = q;
-      float* t_out = keys_.storage.get() + s * 7 * frames + 3 * f;
-      float* q_out = keys_.storage.get() + s * 7 * frames + 3 * frames + 4 * f;
-      for (int c = 0; c < 3; ++c) t_out[c] = static_cast<float>(local_t[c]);
-      for (int c = 0; c < 4; ++c) q_out[c] = static_cast<float>(q[c]);  // unit to float rounding
+
+      // Hemisphere: each key in the previous key's (the run's first key as it comes).
+      RunEnds& e = ends[s];
+      Lanes dot;
+      for (std::size_t i = 0; i < kLanes; ++i) {
+        double previous[4];
+        for (int k = 0; k < 4; ++k) previous[k] = i > 0 ? local_q[k][i - 1] : e.last_q[k];
+        dot[i] = previous[0] * local_q[0][i] + previous[1] * local_q[1][i] + previous[2] * local_q[2][i] +
+                 previous[3] * local_q[3][i];
+      }
+      double flip = 1.0;  // the sign applied to the previous lane
+      for (std::size_t i = 0; i < n; ++i) {
+        // Lane 0 is compared with the stored key as written, later lanes with their unflipped
+        // predecessor: flip when the dot product with the key as written is negative.
+        const double as_written = i == 0 ? dot[0] : flip * dot[i];
+        flip = (i == 0 && first) || !(as_written < 0.0) ? 1.0 : -1.0;
+        for (int k = 0; k < 4; ++k) local_q[k][i] *= flip;
+      }
+
+      // The run's first key and the range of its keys; the keys as floats.
+      if (first) {
+        for (int k = 0; k < 4; ++k) e.first_q[k] = e.min_q[k] = e.max_q[k] = local_q[k][0];
+        for (int k = 0; k < 3; ++k) e.first_t[k] = e.min_t[k] = e.max_t[k] = local_t[k][0];
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 4; ++k) {
+          e.min_q[k] = std::min(e.min_q[k], local_q[k][i]);
+          e.max_q[k] = std::max(e.max_q[k], local_q[k][i]);
+        }
+        for (int k = 0; k < 3; ++k) {
+          e.min_t[k] = std::min(e.min_t[k], local_t[k][i]);
+          e.max_t[k] = std::max(e.max_t[k], local_t[k][i]);
+        }
+      }
+      for (int k = 0; k < 4; ++k) e.last_q[k] = local_q[k][n - 1];
+      float* t_out = keys_.storage.get() + s * 7 * frames + 3 * f0;
+      float* q_out = keys_.storage.get() + s * 7 * frames + 3 * frames + 4 * f0;
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) t_out[3 * i + k] = static_cast<float>(local_t[k][i]);
+        for (int k = 0; k < 4; ++k) q_out[4 * i + k] = static_cast<float>(local_q[k][i]);  // unit to float rounding
+      }
     }
   }
 
@@ -105,12 +205,12 @@ class RunConverter {
 
   const HandRig& rig_;
   const TakeStream& take_;
-  const Eigen::Matrix3d& axes_;
   std::span<const Eigen::Vector3d> pivots_m_;
   double unit_tolerance_;
   TakeKeys& keys_;
-  std::vector<Eigen::Quaterniond> world_q_;
-  std::vector<Eigen::Vector3d> world_t_;
+  int from_[3] = {0, 1, 2};
+  double sign_[3] = {1, 1, 1};
+  std::vector<BlockWorld> world_;
 };
 
 // Every key of a range [lo, hi] (componentwise) within kConstantTolerance of `first`.
