@@ -83,6 +83,13 @@ struct Context {
   std::vector<Eigen::Vector3d> rest_translation;  // per segment: pivot − parent pivot
   // Key values given by a selection (evaluate_reduction), else the frames' own, as stored.
   std::span<const KeySelection> given;
+  // Frame k's time as the file stores it, float(k / fps): a viewer interpolates between keys
+  // at these times, so the reduction's check does too (the exact ratio (k − a) / (b − a)
+  // differs from it by float rounding, up to 0.1 % of a frame's motion late in a long take).
+  std::vector<double> time_s;
+  double weight(std::size_t a, std::size_t b, std::size_t k) const {
+    return (time_s[k] - time_s[a]) / (time_s[b] - time_s[a]);
+  }
   // When > 0, keys take the mean of their frame and this many neighbours on each side (fewer at
   // the ends) instead of the frame's own value: measure_jitter_mm.
   std::size_t key_mean_radius = 0;
@@ -120,6 +127,10 @@ Context make_context(const PoseTrack& track, const HandRig& rig, std::span<const
   Context c;
   c.segments = rig.segments.size();
   c.frames = track.frame_count();
+  c.time_s.resize(c.frames);
+  for (std::size_t k = 0; k < c.frames; ++k) {
+    c.time_s[k] = track.fps > 0 ? double(static_cast<float>(double(k) / track.fps)) : double(k);
+  }
   assert(track.segment_count == c.segments);
   assert(pivots_mm.size() == c.segments);
   assert(meshes.empty() || meshes.size() == c.segments);
@@ -224,14 +235,14 @@ class Interpolator {
     const std::size_t i = index_[2 * s];
     if (k <= a || a == b) return c_.key_rotation_at(s, i, a);
     if (k >= b) return c_.key_rotation_at(s, i + 1, b);
-    return slerp_[2 * s](double(k - a) / double(b - a));
+    return slerp_[2 * s](c_.weight(a, b, k));
   }
   Eigen::Vector3d translation(std::size_t s, std::size_t k) const {
     const auto [a, b] = interval(2 * s + 1);
     const std::size_t i = index_[2 * s + 1];
     if (k <= a || a == b) return c_.key_translation_at(s, i, a);
     if (k >= b) return c_.key_translation_at(s, i + 1, b);
-    const double u = double(k - a) / double(b - a);
+    const double u = c_.weight(a, b, k);
     const Eigen::Vector3d ta = c_.key_translation_at(s, i, a);
     return ta + u * (c_.key_translation_at(s, i + 1, b) - ta);
   }
@@ -370,13 +381,13 @@ class Reducer {
     if (ch % 2 == 0) {
       const Eigen::Quaterniond q = a == b || k == a ? c_.key_rotation_at(s, 0, a)
                                    : k == b         ? c_.key_rotation_at(s, 0, b)
-                                                    : slerp(double(k - a) / double(b - a));
+                                                    : slerp(c_.weight(a, b, k));
       return chord(q, c_.local_rotation[s * n + k]) * radius_[s * n + k];
     }
     if (!has_points_[s]) return 0.0;
     const Eigen::Vector3d* t = c_.local_translation.data() + s * n;
     const Eigen::Vector3d ta = c_.key_translation_at(s, 0, a);
-    const Eigen::Vector3d v = a == b ? ta : ta + (double(k - a) / double(b - a)) * (c_.key_translation_at(s, 0, b) - ta);
+    const Eigen::Vector3d v = a == b ? ta : ta + c_.weight(a, b, k) * (c_.key_translation_at(s, 0, b) - ta);
     return (v - t[k]).norm();
   }
 

@@ -51,7 +51,8 @@ struct ReductionError {
 /// most 5 % of the tolerance, else floats (KeySelection). Interpolation between kept keys: slerp for
 /// the stored rotations renormalised (the glTF / shortest-arc form; kept neighbours always
 /// have a positive dot product, so the long way round never arises), lerp for translations,
-/// the parameter linear in the frame index (glTF key times k / fps). A single key at the rest
+/// the parameter linear in the key times as the file stores them (float(k / fps) seconds,
+/// the frame index when track.fps is not positive), which is what a viewer interpolates with. A single key at the rest
 /// value is an omitted channel. The reduced world motions are recomposed root to leaf.
 ///
 /// Points checked per segment: its finite reference markers (rig.reference_mm) and, when

@@ -74,15 +74,17 @@ double independent_error(const PoseTrack& track, const HandRig& rig, const std::
       t[s].push_back(local.translation());
     }
   }
-  // The keys around frame k: indices i, j into the channel's frames and the parameter u.
-  const auto bracket = [](const std::vector<std::uint32_t>& keys, std::size_t k, double& u) {
+  // The keys around frame k: indices i, j into the channel's frames and the parameter u, from
+  // the key times as a file stores them (float seconds), as a viewer interpolates.
+  const auto time_s = [&](std::size_t k) { return double(static_cast<float>(double(k) / track.fps)); };
+  const auto bracket = [&](const std::vector<std::uint32_t>& keys, std::size_t k, double& u) {
     std::size_t i = 0;
     while (i + 1 < keys.size() && keys[i + 1] <= k) ++i;
     if (i + 1 == keys.size() || k <= keys[i]) {
       u = 0;
       return std::pair<std::size_t, std::size_t>{i, i};
     }
-    u = double(k - keys[i]) / double(keys[i + 1] - keys[i]);
+    u = (time_s(k) - time_s(keys[i])) / (time_s(keys[i + 1]) - time_s(keys[i]));
     return std::pair<std::size_t, std::size_t>{i, i + 1};
   };
   // A key's value: the selection's (as stored: renormalised, as a viewer does), else the frame's.
@@ -273,6 +275,35 @@ TEST(ReduceKeys, UniformTurnAboutThePivotNeedsOnlyItsEnds) {
   EXPECT_EQ(r.keys_after, 5u);
   EXPECT_LT(r.max_error_mm, 1e-4);  // the float storage of the two keys
   EXPECT_NEAR(independent_error(track, rig, pivots, r.segments, marker_points(rig)), r.max_error_mm, 1e-9);
+}
+
+// Ten minutes at 120 Hz: late in the take a float key time is off by up to 3e-5 s, 0.4 % of a
+// frame, so interpolating with the exact frame ratio would let a fast segment exceed the bound
+// in the file. The check uses the stored times: the bound holds for them.
+TEST(ReduceKeys, TheBoundHoldsAtTheFileKeyTimesLateInALongTake) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  PoseTrack track;
+  track.name = "long";
+  track.fps = 120;
+  track.segment_count = 2;
+  const std::size_t frames = 72000;
+  for (std::size_t k = 0; k < frames; ++k) {
+    track.motions.push_back({});
+    const double t = double(k) / 120.0;
+    const double angle = 1.2 * std::sin(2.0 * std::numbers::pi * t / 0.9) + 0.4 * std::sin(2.0 * std::numbers::pi * t / 0.37);
+    RigidMotion m;
+    m.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
+    m.translation_mm = pivots[1] - m.rotation * pivots[1];
+    track.motions.push_back(m);
+  }
+  const double tolerance_mm = 0.5;
+  const KeyReduction r = reduce_keys(track, rig, pivots, tolerance_mm);
+  EXPECT_LT(r.keys_after, r.keys_before / 3);
+  EXPECT_LE(r.max_error_mm, tolerance_mm);
+  const double exact = independent_error(track, rig, pivots, r.segments, marker_points(rig));
+  EXPECT_LE(exact, tolerance_mm);
+  EXPECT_NEAR(exact, r.max_error_mm, 1e-9);
 }
 
 TEST(ReduceKeys, TurnsBeyondHalfARevolutionKeepKeysLessThanHalfATurnApart) {
