@@ -456,7 +456,7 @@ void pose_block_impl(const Plan& plan, const double* const* columns, BlockMotion
         case Kind::scalar:
           for (int i = 0; i < 7; ++i) c[i] = load(scalar[i] + f);
           break;
-        case Kind::root: break;
+        case Kind::root: __builtin_unreachable();  // skipped above
       }
       compose(world[s.parent], c, s.origin, f, world[n]);
       if (output.out) write_rows(world[n], f, n, output);
