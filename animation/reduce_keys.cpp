@@ -611,6 +611,8 @@ KeySelection to_selection(const Context& c, const Keys& keys, std::size_t s) {
 
 }  // namespace
 
+constexpr double kTargetMargin = 1e-4;
+
 KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
                          double tolerance_mm, std::span<const TriangleMesh> meshes) {
   assert(tolerance_mm <= 0 || tolerance_mm >= 1e-6);
@@ -623,7 +625,10 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   for (std::size_t ch = 0; ch < channels; ++ch) result.keys_before += constant_channel(c, ch) ? 1 : c.frames;
 
   if (tolerance_mm > 0) result.jitter_mm = measure_jitter_mm(c);
-  Reducer reducer(c, tolerance_mm);
+  // The selection aims a little inside the tolerance: its incremental checks and the final one
+  // from scratch below can differ at rounding level (~1e-6 mm), and a result just over the
+  // tolerance would fall back to every frame.
+  Reducer reducer(c, tolerance_mm * (1.0 - kTargetMargin));
   // Rotation keys as normalised shorts where their rounding is small against the tolerance
   // (it is part of every error computed below, so the bound includes it).
   for (std::size_t s = 0; s < c.segments; ++s) {
