@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 #include <span>
 #include <string>
 #include <utility>
@@ -614,7 +615,8 @@ KeySelection to_selection(const Context& c, const Keys& keys, std::size_t s) {
 constexpr double kTargetMargin = 1e-4;
 
 KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
-                         double tolerance_mm, std::span<const TriangleMesh> meshes) {
+                         double tolerance_mm, std::span<const TriangleMesh> meshes,
+                         const std::function<void(std::size_t, std::size_t)>& progress) {
   assert(tolerance_mm <= 0 || tolerance_mm >= 1e-6);
   Context c = make_context(track, rig, pivots_mm, meshes);
   KeyReduction result;
@@ -634,16 +636,25 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   for (std::size_t s = 0; s < c.segments; ++s) {
     c.shorts[s] = tolerance_mm > 0 && kShortAngle * reducer.max_radius(s) <= kShortShare * tolerance_mm;
   }
+  const std::size_t steps = channels + 2;  // the channels, the composed check, the final one
+  const auto tell = [&](std::size_t done) {
+    if (progress) progress(done, steps);
+  };
   if (tolerance_mm <= 0) {
     for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch, constant_channel(c, ch));
   } else {
-    for (std::size_t ch = 0; ch < channels; ++ch) reducer.select_channel(ch);
+    for (std::size_t ch = 0; ch < channels; ++ch) {
+      tell(ch);
+      reducer.select_channel(ch);
+    }
+    tell(channels);
     std::vector<std::pair<std::size_t, std::size_t>> ranges{{0, c.frames - 1}};
     while (!ranges.empty()) {
       ranges = reducer.verify(ranges);
       if (!ranges.empty()) ++result.refinement_passes;
     }
   }
+  tell(channels + 1);
   // The guarantee: a check from scratch over every frame of the keys as they will be stored,
   // independent of the bookkeeping above. Should it ever fail (it would take errors at
   // rounding level), keep every frame, as floats.
@@ -663,6 +674,7 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   for (std::size_t s = 0; s < c.segments; ++s) {
     result.keys_after += reducer.keys()[2 * s].size() + reducer.keys()[2 * s + 1].size();
   }
+  tell(steps);
   return result;
 }
 

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -67,8 +68,11 @@ struct ReductionError {
 /// GltfSummary::pivots_mm or estimate_pivots_mm), tolerance_mm either <= 0 or >= 1e-6.
 /// Throws InputError(track.name, "frame <f>") for a non-finite motion or a rotation that is
 /// not a unit quaternion (within 1e-6).
+/// `progress` (may be empty) is told the steps done of the steps there are (a channel each,
+/// then the checks), for a progress bar.
 KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
-                         double tolerance_mm, std::span<const TriangleMesh> meshes = {});
+                         double tolerance_mm, std::span<const TriangleMesh> meshes = {},
+                         const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
 /// The composed error of `selection` (one per segment; each channel: ascending frames, either
 /// one key or first and last included; its values as stored, or none: then the frames' own

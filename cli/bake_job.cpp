@@ -8,6 +8,7 @@
 
 #include "animation/reduce_keys.h"
 #include "cli/common.h"
+#include "cli/status_line.h"
 #include "core/errors.h"
 #include "exporter/estimate_pivots.h"
 #include "importers/read_mesh.h"
@@ -352,6 +353,11 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
                                    }});
     }
     tell("posing and writing " + out.string());
+    if (progress) {
+      gltf.progress = [&](std::size_t done, std::size_t total) {
+        tell(progress_bar(done, total) + " frames posed and written to " + out.string());
+      };
+    }
     summary = write_gltf_streamed(out, model.rig, meshes, streams, gltf);
     lap(1);
   } else {
@@ -359,7 +365,11 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
     if (gltf.pivots_mm.empty()) gltf.pivots_mm = estimate_pivots_mm(model.rig, tracks);
     for (std::size_t t = 0; t < tracks.size(); ++t) {
       tell("reducing keys of " + tracks[t].name);
-      const KeyReduction reduction = reduce_keys(tracks[t], model.rig, gltf.pivots_mm, settings.tolerance_mm, meshes);
+      const auto reducing = [&](std::size_t done, std::size_t total) {
+        tell(progress_bar(done, total) + " reducing keys of " + tracks[t].name);
+      };
+      const KeyReduction reduction = reduce_keys(tracks[t], model.rig, gltf.pivots_mm, settings.tolerance_mm, meshes,
+                                                 progress ? reducing : std::function<void(std::size_t, std::size_t)>{});
       result.keys_full += reduction.keys_before;
       result.max_reduction_error_mm = std::max(result.max_reduction_error_mm, reduction.max_error_mm);
       if (reduction.jitter_mm > settings.tolerance_mm) {

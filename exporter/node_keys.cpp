@@ -1,9 +1,11 @@
 #include "exporter/node_keys.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <string>
 #include <thread>
 
@@ -16,6 +18,8 @@ constexpr double kMmToM = 0.001;
 // Runs start at multiples of this many frames (whole pose blocks, and no two threads writing
 // the same cache line).
 constexpr std::size_t kRunAlignFrames = 1024;
+// Progress is counted and reported every this many frames of a run.
+constexpr std::size_t kReportFrames = 8192;
 
 // What a run of frames found per node, for joining the runs: the first and last rotation (the
 // hemisphere rule across runs) and the componentwise range of every key (the constant test).
@@ -64,11 +68,14 @@ class RunConverter {
     for (std::size_t s = 0; s < rig.segments.size(); ++s) assert(rig.segments[s].parent < static_cast<int>(s));
   }
 
-  // Frames [begin, end) into keys_.storage; ends: one per segment.
-  void convert(std::size_t begin, std::size_t end, std::vector<RunEnds>& ends) {
+  // Frames [begin, end) into keys_.storage; ends: one per segment. Adds the frames done to
+  // `done` as it goes and, when `report` is set, reports the total now and then.
+  void convert(std::size_t begin, std::size_t end, std::vector<RunEnds>& ends, std::atomic<std::size_t>& done,
+               const std::function<void(std::size_t)>* report) {
     const std::size_t segments = rig_.segments.size();
     ends.resize(segments);
     const std::unique_ptr<MotionReader> reader = take_.open();
+    std::size_t unreported = 0;
     for (std::size_t f = begin; f < end;) {
       const std::span<const RigidMotion> rows = reader->read(f);
       assert(!rows.empty() && rows.size() % segments == 0);
@@ -78,7 +85,14 @@ class RunConverter {
         block(f + i, lanes, rows.subspan(i * segments, lanes * segments), f + i == begin, ends);
       }
       f += n;
+      unreported += n;
+      if (unreported >= kReportFrames) {
+        const std::size_t total = done.fetch_add(unreported, std::memory_order_relaxed) + unreported;
+        unreported = 0;
+        if (report != nullptr) (*report)(total);
+      }
     }
+    done.fetch_add(unreported, std::memory_order_relaxed);
   }
 
  private:
@@ -222,7 +236,8 @@ bool within(const Vec& lo, const Vec& first, const Vec& hi) {
 }  // namespace
 
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads) {
+                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads,
+                   const std::function<void(std::size_t)>& progress) {
   const std::size_t segments = rig.segments.size();
   const std::size_t frames = take.frames;
   assert(frames > 0 && pivots_m.size() == segments);
@@ -237,9 +252,12 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
   for (std::size_t r = 0; r <= runs; ++r) bounds[r] = std::min(frames, blocks * r / runs * kRunAlignFrames);
   std::vector<std::vector<RunEnds>> ends(runs);
   std::vector<std::exception_ptr> errors(runs);
+  std::atomic<std::size_t> done{0};
   auto run = [&](std::size_t r) {
     try {
-      RunConverter(rig, take, axes, pivots_m, unit_tolerance, keys).convert(bounds[r], bounds[r + 1], ends[r]);
+      // The calling thread (run 0) reports for all.
+      const std::function<void(std::size_t)>* report = r == 0 && progress ? &progress : nullptr;
+      RunConverter(rig, take, axes, pivots_m, unit_tolerance, keys).convert(bounds[r], bounds[r + 1], ends[r], done, report);
     } catch (...) {
       errors[r] = std::current_exception();
     }
@@ -252,6 +270,7 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
   for (const std::exception_ptr& error : errors) {
     if (error) std::rethrow_exception(error);
   }
+  if (progress) progress(frames);
 
   // Join the runs: a run whose first key is in the other hemisphere from the previous run's
   // last is negated as a whole (each key's sign only depends on its predecessor's).

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -41,7 +42,9 @@ struct TakeKeys {
 /// Throws InputError("take '<name>'", "frame <f>") for the first non-finite motion or rotation
 /// farther than `unit_tolerance` from unit length, and whatever a reader throws (the first
 /// run's, by frame, when several fail).
+/// `progress` (may be empty) is called from the calling thread with the frames done so far.
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads);
+                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads,
+                   const std::function<void(std::size_t)>& progress = {});
 
 }  // namespace glovebake::detail

@@ -789,6 +789,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   // is written (the buffer references them).
   std::vector<TakeKeys> take_keys;
   take_keys.reserve(takes.size());
+  std::size_t total_frames = 0, frames_before = 0;
+  for (const TakeStream& take : takes) total_frames += take.frames;
   for (std::size_t t = 0; t < takes.size(); ++t) {
     const TakeStream& take = takes[t];
     const std::size_t frames = take.frames;
@@ -870,8 +872,14 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       selection_has_values = selection_has_values && !(*selection)[s].rotations.empty() &&
                              !(*selection)[s].translations_mm.empty();
     }
-    take_keys.push_back(selection_has_values ? TakeKeys{}
-                                             : node_keys(rig, take, axes, pivots_m, kUnitQuaternionTolerance, threads));
+    std::function<void(std::size_t)> progress;
+    if (options.progress) {
+      progress = [&](std::size_t done) { options.progress(frames_before + done, total_frames); };
+    }
+    take_keys.push_back(selection_has_values
+                            ? TakeKeys{}
+                            : node_keys(rig, take, axes, pivots_m, kUnitQuaternionTolerance, threads, progress));
+    frames_before += frames;
     const TakeKeys& keys = take_keys.back();
     for (std::size_t s = 0; s < segments; ++s) {
       const auto node = static_cast<int>(s);

@@ -54,6 +54,9 @@ struct GltfOptions {
   /// Threads that turn a take's motions into node keys (each reads its own run of frames:
   /// with TakeStreams, poses them); the file is the same for any count ≥ 1.
   unsigned threads = 1;
+  /// Told (from the calling thread, now and then) how many frames of all takes have been
+  /// turned into keys so far, and of how many: for a progress bar. May be empty.
+  std::function<void(std::size_t done, std::size_t total)> progress;
 
   /// Base colour of meshes without vertex colours or texture (linear RGBA).
   Eigen::Vector4f skin_color = {0.80f, 0.52f, 0.40f, 1.0f};

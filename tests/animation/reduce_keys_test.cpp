@@ -306,6 +306,18 @@ TEST(ReduceKeys, TheBoundHoldsAtTheFileKeyTimesLateInALongTake) {
   EXPECT_NEAR(exact, r.max_error_mm, 1e-9);
 }
 
+TEST(ReduceKeys, ProgressGoesFromNoStepToAllSteps) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  const PoseTrack track = hinge_track(1.0, 301, pivots[1]);
+  std::vector<std::pair<std::size_t, std::size_t>> calls;
+  reduce_keys(track, rig, pivots, 0.01, {}, [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); });
+  ASSERT_FALSE(calls.empty());
+  EXPECT_EQ(calls.front(), (std::pair<std::size_t, std::size_t>{0, 6}));  // 4 channels, 2 checks
+  EXPECT_EQ(calls.back(), (std::pair<std::size_t, std::size_t>{6, 6}));
+  for (std::size_t i = 1; i < calls.size(); ++i) EXPECT_GT(calls[i].first, calls[i - 1].first);
+}
+
 TEST(ReduceKeys, TurnsBeyondHalfARevolutionKeepKeysLessThanHalfATurnApart) {
   // 300° in one go: slerp between the ends would take the short way (−60°). Kept neighbours
   // stay less than 180° apart, so shortest-arc and plain slerp agree on every interval.

@@ -161,6 +161,32 @@ TEST(WriteGltfStreamed, EqualsTheFileOfTheWholeTrack) {
   }
 }
 
+TEST(WriteGltfStreamed, ProgressCountsEveryFrameOfEveryTakeInOrder) {
+  TempDir dir("exporter-streamed-progress");
+  SyntheticHand hand = make_synthetic_hand(dir.path());
+  hand.takes.push_back(long_take(hand.takes[0], 50000));
+  std::vector<TakeStream> streams;
+  std::size_t total = 0;
+  for (const PoseTrack& take : hand.takes) {
+    streams.push_back(stream_of(take, 16));
+    total += take.frame_count();
+  }
+  GltfOptions options;
+  options.threads = 2;
+  std::vector<std::pair<std::size_t, std::size_t>> calls;
+  options.progress = [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); };
+  write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, streams, options);
+  ASSERT_GE(calls.size(), 4u);  // the long take reports on the way, not only at its end
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].second, total);
+    EXPECT_LE(calls[i].first, total);
+    if (i > 0) {
+      EXPECT_GE(calls[i].first, calls[i - 1].first) << i;
+    }
+  }
+  EXPECT_EQ(calls.back().first, total);
+}
+
 TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   TempDir dir("exporter-streamed-error");
   SyntheticHand hand = make_synthetic_hand(dir.path());
