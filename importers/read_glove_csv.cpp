@@ -38,18 +38,19 @@ std::string read_whole_file(const std::filesystem::path& path, const std::string
   return bytes;
 }
 
-// The lines of [begin, end), '\n'-terminated (the last one need not be), without a trailing
-// '\r' (CRLF files), as text::read_line gives them.
+// The line at `at` < end ('\n'-terminated, except perhaps the last), without a trailing '\r'
+// (CRLF files), as text::read_line gives it; `at` moves to the next line.
+std::string_view next_line(const char*& at, const char* end) {
+  const char* stop = static_cast<const char*>(std::memchr(at, '\n', static_cast<std::size_t>(end - at)));
+  std::string_view line(at, static_cast<std::size_t>((stop ? stop : end) - at));
+  at = stop ? stop + 1 : end;
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
 template <typename Visit>
 void for_each_line(const char* begin, const char* end, Visit&& visit) {
-  while (begin < end) {
-    const char* stop = static_cast<const char*>(std::memchr(begin, '\n', static_cast<std::size_t>(end - begin)));
-    const char* next = stop ? stop + 1 : end;
-    std::string_view line(begin, static_cast<std::size_t>((stop ? stop : end) - begin));
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    visit(line);
-    begin = next;
-  }
+  while (begin < end) visit(next_line(begin, end));
 }
 
 // Blank lines and '#' comments are skipped anywhere.
@@ -157,11 +158,8 @@ GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads) {
   std::size_t line_number = 0;
   std::vector<std::string> header;
   while (body < end && header.empty()) {
-    const char* stop = static_cast<const char*>(std::memchr(body, '\n', static_cast<std::size_t>(end - body)));
-    std::string_view line(body, static_cast<std::size_t>((stop ? stop : end) - body));
-    body = stop ? stop + 1 : end;
+    const std::string_view line = next_line(body, end);
     ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (skipped(line)) continue;
     if (line.find('\0') != std::string_view::npos) {
       throw InputError(source, line_place(line_number), "binary data, not a CSV text file");

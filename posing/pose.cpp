@@ -158,29 +158,26 @@ void set_joint_model(const SegmentModel& m, pose_kernel::Segment& k) {
   const auto copy_q = [](const Eigen::Quaterniond& q, double* out) {
     out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
   };
-  if (m.method == CompletionMethod::kinematic) {
-    const KinematicModel& j = m.kinematic;
+  // The fields both joint models have.
+  const auto joint = [&](const auto& j, const Eigen::Quaterniond& q_fixed) {
     k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
     for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
     for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
     copy3(j.centre_mm, k.centre);
-    copy_q(j.q_mean, k.q_fixed);
-  } else if (m.method == CompletionMethod::coupled) {
-    const CoupledModel& j = m.coupled;
-    k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
-    for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
-    for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
-    copy3(j.centre_mm, k.centre);
-    copy_q(j.q_centre, k.q_fixed);
-    k.inputs = j.inputs;
-    k.outer = j.outer;
-    for (int i = 0; i < j.inputs; ++i) {
-      k.coupled_sensor[i] = j.sensor[std::size_t(i)];
-      k.v_centre[i] = j.v_centre[std::size_t(i)];
-      k.v_scale[i] = j.v_scale[std::size_t(i)];
-      copy3(j.axis_rot[std::size_t(i)], k.axis_rot[i]);
-      copy3(j.coupled_slide_mm[std::size_t(i)], k.coupled_slide[i]);
-    }
+    copy_q(q_fixed, k.q_fixed);
+  };
+  if (m.method == CompletionMethod::kinematic) joint(m.kinematic, m.kinematic.q_mean);
+  if (m.method != CompletionMethod::coupled) return;
+  const CoupledModel& j = m.coupled;
+  joint(j, j.q_centre);
+  k.inputs = j.inputs;
+  k.outer = j.outer;
+  for (int i = 0; i < j.inputs; ++i) {
+    k.coupled_sensor[i] = j.sensor[std::size_t(i)];
+    k.v_centre[i] = j.v_centre[std::size_t(i)];
+    k.v_scale[i] = j.v_scale[std::size_t(i)];
+    copy3(j.axis_rot[std::size_t(i)], k.axis_rot[i]);
+    copy3(j.coupled_slide_mm[std::size_t(i)], k.coupled_slide[i]);
   }
 }
 
