@@ -991,7 +991,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
 }
 
 // Pivots of streamed takes: estimate_pivots_mm over each take's pivot_sample_frames, read
-// through one reader per take.
+// through one reader per take (for a PoseTrack: its rows, so the same as estimate_pivots_mm
+// over the tracks).
 std::vector<Eigen::Vector3d> streamed_pivots_mm(const HandRig& rig, std::span<const TakeStream> takes) {
   std::vector<PoseTrack> samples;
   const std::size_t segments = rig.segments.size();
@@ -1026,17 +1027,13 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
     assert(track.segment_count == rig.segments.size());
     assert(track.motions.size() == track.frame_count() * track.segment_count);
     streams.push_back(stream_of(track));
-    check_take_times(streams.back());
   }
-  const std::vector<Eigen::Vector3d> pivots_mm =
-      !options.pivots_mm.empty() ? options.pivots_mm : estimate_pivots_mm(rig, takes);
-  return write_file(out, rig, meshes, streams, pivots_mm, nullptr, options);
+  return write_gltf_streamed(out, rig, meshes, streams, options);
 }
 
 GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
                                 std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
                                 const GltfOptions& options) {
-  if (!options.key_frames.empty()) throw std::invalid_argument("write_gltf_streamed: key selections need write_gltf");
   for (const TakeStream& take : takes) check_take_times(take);
   const std::vector<Eigen::Vector3d> pivots_mm =
       !options.pivots_mm.empty() ? options.pivots_mm : streamed_pivots_mm(rig, takes);

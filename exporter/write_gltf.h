@@ -125,8 +125,7 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
 /// write_gltf from takes read block by block: the same file for the same motions, but no
 /// PoseTrack is materialised; each thread (options.threads) turns its run of frames into float
 /// keys as it reads them. Without options.pivots_mm the pivots are estimated from each take's
-/// pivot_sample_frames, read first. options.key_frames must be empty (a key selection needs the
-/// whole track).
+/// pivot_sample_frames, read first. (write_gltf is this, reading the tracks' rows.)
 GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
                        const GltfOptions& options = {});
