@@ -187,7 +187,9 @@ inline void joint_motion(const Segment& s, const V* q, const V* slide, V* c) {
 }
 
 // KinematicModel: q = exp(r(u)) q_mean, t = (I − R) centre + s(u) (complete_kinematic).
-inline void complete_kinematic(const Segment& s, V phi, V* c) {
+// The two joint models stay out of line: inlined into pose_block_impl they made the idw and
+// linear paths 15–25 % slower (bench/complete_bench, PoseBlock avx512).
+__attribute__((noinline)) void complete_kinematic(const Segment& s, V phi, V* c) {
   V r[3], slide[3], e[4], fixed[4], q[4];
   joint_polynomials(s, phi, r, slide);
   exp_rotation(r, e);
@@ -197,7 +199,7 @@ inline void complete_kinematic(const Segment& s, V phi, V* c) {
 }
 
 // CoupledModel: the primary a(u) and the coupled sensors' b(v) (complete_coupled).
-inline void complete_coupled(const Segment& s, V phi, const double* const* columns, std::size_t f, V* c) {
+__attribute__((noinline)) void complete_coupled(const Segment& s, V phi, const double* const* columns, std::size_t f, V* c) {
   V a[3], slide[3], b[3] = {};
   joint_polynomials(s, phi, a, slide);
   for (int j = 0; j < s.inputs; ++j) {
