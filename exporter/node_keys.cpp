@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 #include <functional>
 #include <string>
 #include <thread>
@@ -56,8 +57,8 @@ class RunConverter {
  public:
   RunConverter(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
                std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, TakeKeys& keys)
-      : rig_(rig), take_(take), pivots_m_(pivots_m), unit_tolerance_(unit_tolerance), keys_(keys),
-        world_(rig.segments.size()) {
+      : rig_(rig), take_(take), pivots_m_(pivots_m), lo_((1.0 - unit_tolerance) * (1.0 - unit_tolerance)),
+        hi_((1.0 + unit_tolerance) * (1.0 + unit_tolerance)), keys_(keys), world_(rig.segments.size()) {
     // The axes are a signed permutation: (axes · v)[k] = sign[k] · v[from[k]], exactly.
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j < 3; ++j) {
@@ -96,36 +97,28 @@ class RunConverter {
   }
 
  private:
-  // The first non-finite or non-unit motion of the block, frame by frame, is an error.
-  void check(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows) const {
+  // The block has a non-finite or non-unit motion: the first, frame by frame, is the error.
+  [[noreturn]] void throw_first_bad(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows) const {
     const std::size_t segments = rig_.segments.size();
-    const double lo = (1.0 - unit_tolerance_) * (1.0 - unit_tolerance_);
-    const double hi = (1.0 + unit_tolerance_) * (1.0 + unit_tolerance_);
-    bool fine = true;
-    for (const RigidMotion& m : rows) {
-      const double n2 = m.rotation.coeffs().squaredNorm();
-      fine = fine && n2 >= lo && n2 <= hi && m.translation_mm.allFinite();  // NaN fails the range
-    }
-    if (fine) [[likely]] return;
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t s = 0; s < segments; ++s) {
         const RigidMotion& m = rows[i * segments + s];
         const std::string place = "frame " + std::to_string(f0 + i);
         if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-          throw InputError(source(), place, "segment " + std::to_string(s) + " has a non-finite motion");
+          throw InputError(take_source(take_), place, "segment " + std::to_string(s) + " has a non-finite motion");
         }
-        const double norm = m.rotation.norm();
         const double n2 = m.rotation.coeffs().squaredNorm();
-        if (n2 < lo || n2 > hi) {
-          throw InputError(source(), place, "segment " + std::to_string(s) + " rotation is not a unit quaternion (norm " +
-                                                std::to_string(norm) + ")");
+        if (n2 < lo_ || n2 > hi_) {
+          throw InputError(take_source(take_), place, "segment " + std::to_string(s) +
+                                                          " rotation is not a unit quaternion (norm " +
+                                                          std::to_string(std::sqrt(n2)) + ")");
         }
       }
     }
+    throw std::logic_error("node_keys: a bad motion was seen but not found again");
   }
 
   void block(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows, bool first, std::vector<RunEnds>& ends) {
-    check(f0, n, rows);
     const std::size_t segments = rig_.segments.size();
     const std::size_t frames = keys_.frames;
     for (std::size_t s = 0; s < segments; ++s) {
@@ -133,16 +126,20 @@ class RunConverter {
       // exactly and keeps w; the rotation normalised.
       BlockWorld& w = world_[s];
       Lanes t_mm[3];
+      bool fine = true;  // finite, unit within the tolerance (NaN fails the range)
       for (std::size_t i = 0; i < kLanes; ++i) {
         const RigidMotion& m = rows[std::min(i, n - 1) * segments + s];
         const double* q = m.rotation.coeffs().data();  // x y z w
-        const double inv = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+        fine = fine && n2 >= lo_ && n2 <= hi_ && m.translation_mm.allFinite();
+        const double inv = 1.0 / std::sqrt(n2);
         for (int k = 0; k < 3; ++k) {
           w.q[k][i] = sign_[k] * q[from_[k]] * inv;
           t_mm[k][i] = sign_[k] * m.translation_mm[from_[k]];
         }
         w.q[3][i] = q[3] * inv;
       }
+      if (!fine) [[unlikely]] throw_first_bad(f0, n, rows);
       Lanes pivot[3];
       for (int k = 0; k < 3; ++k) std::fill_n(pivot[k], kLanes, pivots_m_[s][k]);
       rotate(w.q, pivot, w.t);
@@ -215,12 +212,10 @@ class RunConverter {
     }
   }
 
-  std::string source() const { return "take '" + take_.name + "'"; }
-
   const HandRig& rig_;
   const TakeStream& take_;
   std::span<const Eigen::Vector3d> pivots_m_;
-  double unit_tolerance_;
+  double lo_, hi_;  // the range of |q|² within the unit tolerance
   TakeKeys& keys_;
   int from_[3] = {0, 1, 2};
   double sign_[3] = {1, 1, 1};
@@ -234,6 +229,8 @@ bool within(const Vec& lo, const Vec& first, const Vec& hi) {
 }
 
 }  // namespace
+
+std::string take_source(const TakeStream& take) { return "take '" + take.name + "'"; }
 
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
                    std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads,

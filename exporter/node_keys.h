@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/hand.h"
@@ -35,6 +36,9 @@ struct TakeKeys {
   std::unique_ptr<float[]> storage;  // what the NodeKeys point into
   std::vector<NodeKeys> nodes;       // one per rig segment
 };
+
+/// "take '<name>'": how errors and warnings about a take name it.
+std::string take_source(const TakeStream& take);
 
 /// Node n's keys: W_k = C M_k C⁻¹ W_rest with W_rest = translate(pivot_n) and C = the rig → glTF
 /// axes (`axes`, a signed permutation, times 0.001), then local = parent W_k⁻¹ · W_k.

@@ -39,6 +39,7 @@ using detail::kConstantTolerance;
 using detail::node_keys;
 using detail::NodeKeys;
 using detail::PrimitiveStreams;
+using detail::take_source;
 using detail::TakeKeys;
 
 constexpr double kMmToM = 0.001;
@@ -177,8 +178,6 @@ class BufferWriter {
   std::vector<Slice> slices_;
   std::size_t size_ = 0;
 };
-
-std::string take_source(const TakeStream& take) { return "take '" + take.name + "'"; }
 
 // A take's rate must be positive and its key times distinct once rounded to float. (Its
 // motions are checked as node_keys reads them.)
