@@ -2,13 +2,13 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # glovebake_test(NAME SOURCES... LIBS ...): one executable per test group, discovered by ctest.
-# Tests run in the build tree; GLOVEBAKE_SHARED_DATA points at ../shared/data of the checkout.
+# Tests run in the build tree; GLOVEBAKE_TEST_DATA is tests/data (public files, tests/data/SOURCES.md).
 function(glovebake_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
-    GLOVEBAKE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    GLOVEBAKE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     GLOVEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GLOVEBAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -114,3 +114,6 @@ glovebake_test(capture_tests
 # devices_cli_test runs the real program (hidapi enumeration, errors before files).
 add_dependencies(capture_tests glovebake)
 target_compile_definitions(capture_tests PRIVATE GLOVEBAKE_CLI="$<TARGET_FILE:glovebake>")
+
+# The repository stands alone: nothing refers outside the checkout; tests/data is catalogued.
+add_test(NAME Repository.StandsAlone COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-standalone.sh)

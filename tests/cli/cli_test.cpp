@@ -12,6 +12,7 @@
 #include "importers/read_markers.h"
 #include "tests/cli/run_glovebake.h"
 #include "tests/temp_dir.h"
+#include "tests/test_data.h"
 
 namespace glovebake {
 namespace {
@@ -71,20 +72,20 @@ TEST_F(CliTest, InspectSummarisesEveryKindOfInput) {
   EXPECT_EQ(t["sensors"], 18);
   EXPECT_NEAR(t["rate_hz"].get<double>(), 120.0, 1e-6);
 
-  Invocation c3d = glovebake("inspect --json " + std::string(GLOVEBAKE_SHARED_DATA) + "/c3d/Eb015pr.c3d");
+  Invocation c3d = glovebake("inspect --json " + testing::test_data("c3d/Eb015pr.c3d").string());
   ASSERT_EQ(c3d.exit_code, 0) << c3d.output;
   auto c = nlohmann::json::parse(c3d.output);
   EXPECT_EQ(c["markers"], 26);
   EXPECT_EQ(c["frames"], 450);
 
-  Invocation stl = glovebake("inspect " + std::string(GLOVEBAKE_SHARED_DATA) + "/meshes/2midph.stl");
+  Invocation stl = glovebake("inspect " + testing::test_data("meshes/2midph.stl").string());
   ASSERT_EQ(stl.exit_code, 0) << stl.output;
   EXPECT_NE(stl.output.find("2000 triangles"), std::string::npos) << stl.output;
 }
 
 TEST_F(CliTest, ConvertC3dToTrcKeepsEveryFrameAndMissingMarkers) {
   TempDir out;
-  const std::string c3d = std::string(GLOVEBAKE_SHARED_DATA) + "/c3d/kinematics_racing_static.c3d";
+  const std::string c3d = testing::test_data("c3d/kinematics_racing_static.c3d").string();
   Invocation run = glovebake("convert " + c3d + " -o " + (out / "k.trc").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("converted from m"), std::string::npos) << run.output;

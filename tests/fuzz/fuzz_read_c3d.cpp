@@ -1,7 +1,7 @@
 // libFuzzer target for read_c3d: any input must either decode or throw InputError.
 // Built only with clang (see tests/CMakeLists.txt); run by hand, e.g.
-//   mkdir corpus && fuzz_read_c3d -max_total_time=600 corpus/ ../shared/data/c3d/
-// libFuzzer writes new inputs into the FIRST directory, so never put ../shared/data first.
+//   mkdir corpus && fuzz_read_c3d -max_total_time=600 corpus/ tests/data/c3d/
+// libFuzzer writes new inputs into the FIRST directory, so never put tests/data first.
 #include <unistd.h>
 
 #include <cstddef>

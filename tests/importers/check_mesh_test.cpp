@@ -9,6 +9,7 @@
 #include <string>
 
 #include "importers/read_mesh.h"
+#include "tests/test_data.h"
 
 namespace glovebake {
 namespace {
@@ -229,13 +230,12 @@ TEST(CheckMesh, EmptyMesh) {
 }
 
 TEST(CheckMesh, RealPhalanxMeshesAreClean) {
-  const std::filesystem::path meshes = std::filesystem::path(GLOVEBAKE_SHARED_DATA) / "meshes";
-  const std::map<std::string, std::pair<double, double>> volume_area = {
+    const std::map<std::string, std::pair<double, double>> volume_area = {
       {"2distph.stl", {200.028, 227.032}},
       {"2midph.stl", {639.705, 520.795}},
       {"2proxph.stl", {2021.41, 1171.48}}};
   for (const auto& [file, expected] : volume_area) {
-    const MeshReport r = check_mesh(read_mesh(meshes / file, 1000.0));
+    const MeshReport r = check_mesh(read_mesh(testing::test_data("meshes/" + file), 1000.0));
     EXPECT_TRUE(r.closed) << file;
     EXPECT_TRUE(r.outward) << file;
     EXPECT_FALSE(r.self_intersecting) << file;

@@ -17,6 +17,7 @@
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "tests/test_data.h"
 
 namespace glovebake {
 namespace {
@@ -24,13 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::uint8_t>;
 
-const fs::path kShared = GLOVEBAKE_SHARED_DATA;
 constexpr std::uint8_t kIntel = 84, kDec = 85, kMips = 86;
-
-Bytes load(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 // ---- Encoding for the three processor types --------------------------------------------------
 
@@ -333,8 +328,8 @@ void expect_identical(const MarkerData& a, const MarkerData& b) {
 // ---- Real files -------------------------------------------------------------------------------
 
 TEST_F(ReadC3dTest, Eb015IntegerAndFloatDecodeTheSameTrial) {
-  const MarkerData ints = read_c3d(kShared / "c3d/Eb015pi.c3d");
-  const MarkerData reals = read_c3d(kShared / "c3d/Eb015pr.c3d");
+  const MarkerData ints = read_c3d(testing::test_data("c3d/Eb015pi.c3d"));
+  const MarkerData reals = read_c3d(testing::test_data("c3d/Eb015pr.c3d"));
   ASSERT_EQ(ints.marker_count(), 26u);
   ASSERT_EQ(ints.frame_count(), 450u);
   EXPECT_EQ(ints.rate_hz, 50.0);
@@ -373,7 +368,7 @@ TEST_F(ReadC3dTest, Eb015IntegerAndFloatDecodeTheSameTrial) {
 }
 
 TEST_F(ReadC3dTest, KinematicsRacingStaticIsMetresWithNaNGaps) {
-  const MarkerData data = read_c3d(kShared / "c3d/kinematics_racing_static.c3d");
+  const MarkerData data = read_c3d(testing::test_data("c3d/kinematics_racing_static.c3d"));
   ASSERT_EQ(data.marker_count(), 41u);
   ASSERT_EQ(data.frame_count(), 700u);
   EXPECT_EQ(data.source_units, "m");
@@ -384,7 +379,7 @@ TEST_F(ReadC3dTest, KinematicsRacingStaticIsMetresWithNaNGaps) {
   }
   // Metres were scaled: raw float × 1000 exactly, and a body in a wheelchair lies within a few
   // metres of the origin, i.e. coordinates of hundreds to thousands of mm.
-  const Bytes raw = load(kShared / "c3d/kinematics_racing_static.c3d");
+  const Bytes raw = testing::test_data_bytes("c3d/kinematics_racing_static.c3d");
   const std::size_t data_start = (raw[16] | raw[17] << 8) - 1;
   double largest_mm = 0;
   std::size_t missing = 0;
@@ -411,7 +406,7 @@ TEST_F(ReadC3dTest, KinematicsRacingStaticIsMetresWithNaNGaps) {
 }
 
 TEST_F(ReadC3dTest, MyCubeIsOneFrame) {
-  const MarkerData data = read_c3d(kShared / "c3d/MyCube.c3d");
+  const MarkerData data = read_c3d(testing::test_data("c3d/MyCube.c3d"));
   EXPECT_EQ(data.marker_count(), 14u);
   ASSERT_EQ(data.frame_count(), 1u);
   EXPECT_EQ(data.times_s[0], 0.0);
@@ -422,7 +417,7 @@ TEST_F(ReadC3dTest, MyCubeIsOneFrame) {
 TEST_F(ReadC3dTest, RealFilesReencodedForDecAndMipsDecodeIdentically) {
   for (const char* name : {"Eb015pi.c3d", "Eb015pr.c3d", "MyCube.c3d"}) {
     SCOPED_TRACE(name);
-    const Bytes intel = load(kShared / "c3d" / name);
+    const Bytes intel = testing::test_data_bytes("c3d/" + std::string(name));
     const MarkerData reference = read(intel);
     for (std::uint8_t cpu : {kDec, kMips}) {
       SCOPED_TRACE(int(cpu));
@@ -434,7 +429,7 @@ TEST_F(ReadC3dTest, RealFilesReencodedForDecAndMipsDecodeIdentically) {
 }
 
 TEST_F(ReadC3dTest, ExtensionDispatch) {
-  fs::copy_file(kShared / "c3d/MyCube.c3d", dir_ / "CUBE.C3D");
+  fs::copy_file(testing::test_data("c3d/MyCube.c3d"), dir_ / "CUBE.C3D");
   EXPECT_EQ(read_markers(dir_ / "CUBE.C3D").marker_count(), 14u);
 }
 
@@ -511,7 +506,7 @@ TEST_F(ReadC3dTest, UnitsAndLabelContinuation) {
 // ---- Malformed files --------------------------------------------------------------------------
 
 TEST_F(ReadC3dTest, TruncatedFiles) {
-  const Bytes good = load(kShared / "c3d/Eb015pi.c3d");
+  const Bytes good = testing::test_data_bytes("c3d/Eb015pi.c3d");
   expect_error(Bytes(good.begin(), good.begin() + 100), "byte 0", "the header block");
   expect_error(Bytes(good.begin(), good.begin() + 514), "byte 512",
                "the parameter section header");
@@ -646,7 +641,7 @@ TEST_F(ReadC3dTest, BinaryGarbageNeverCrashes) {
   garbage[0] = 2;
   EXPECT_THROW(read(garbage), InputError);
   // Random mutations of real and synthetic files: each reads or throws InputError.
-  const std::vector<Bytes> seeds = {load(kShared / "c3d/MyCube.c3d"), build_c3d(default_spec())};
+  const std::vector<Bytes> seeds = {testing::test_data_bytes("c3d/MyCube.c3d"), build_c3d(default_spec())};
   int errors = 0;
   for (int trial = 0; trial < 1200; ++trial) {
     Bytes bytes = seeds[trial % 2];

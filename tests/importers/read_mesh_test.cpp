@@ -9,11 +9,11 @@
 
 #include "core/errors.h"
 #include "importers/write_mesh.h"
+#include "tests/test_data.h"
 
 namespace glovebake {
 namespace {
 
-const std::filesystem::path kMeshes = std::filesystem::path(GLOVEBAKE_SHARED_DATA) / "meshes";
 
 class ReadMeshTest : public ::testing::Test {
  protected:
@@ -75,10 +75,10 @@ TEST_F(ReadMeshTest, RealBinaryStlPhalangesInMetres) {
   for (const PhalanxExpectation& e : {PhalanxExpectation{"2distph.stl", 1105, 2206, 15.64f},
                                       PhalanxExpectation{"2midph.stl", 1002, 2000, 23.738f},
                                       PhalanxExpectation{"2proxph.stl", 2563, 5122, 40.866f}}) {
-    const TriangleMesh mesh = read_mesh(kMeshes / e.file, 1000.0);
+    const TriangleMesh mesh = read_mesh(testing::test_data("meshes/" + std::string(e.file)), 1000.0);
     EXPECT_EQ(mesh.vertex_count(), e.vertices) << e.file;
     EXPECT_EQ(mesh.triangles.size(), e.triangles) << e.file;
-    EXPECT_EQ(mesh.triangles.size(), (std::filesystem::file_size(kMeshes / e.file) - 84) / 50);
+    EXPECT_EQ(mesh.triangles.size(), (std::filesystem::file_size(testing::test_data("meshes/" + std::string(e.file))) - 84) / 50);
     EXPECT_TRUE(mesh.normals.empty() && mesh.uvs.empty() && mesh.colors.empty());
     Eigen::Vector3f lo = mesh.positions_mm[0], hi = lo;
     for (const auto& p : mesh.positions_mm) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -94,8 +94,8 @@ TEST_F(ReadMeshTest, RealBinaryStlPhalangesInMetres) {
     EXPECT_GT(lo.y(), -60.0f);
   }
   // The same file in its own units is a thousand times smaller.
-  const TriangleMesh metres = read_mesh(kMeshes / "2distph.stl");
-  const TriangleMesh mm = read_mesh(kMeshes / "2distph.stl", 1000.0);
+  const TriangleMesh metres = read_mesh(testing::test_data("meshes/2distph.stl"));
+  const TriangleMesh mm = read_mesh(testing::test_data("meshes/2distph.stl"), 1000.0);
   EXPECT_NEAR(metres.positions_mm[7].x() * 1000.0f, mm.positions_mm[7].x(), 1e-4f);
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "tests/test_data.h"
 
 namespace glovebake {
 namespace {
@@ -48,7 +49,6 @@ class ReadTrcTest : public ::testing::Test {
   fs::path dir_;
 };
 
-const fs::path kShared = GLOVEBAKE_SHARED_DATA;
 
 // Two markers, three frames, OpenSim's layout (trailing tabs, blank line before the data).
 std::string header(const std::string& units = "mm", int frames = 3, int markers = 2) {
@@ -69,7 +69,7 @@ const std::string kRows =
 std::string small(const std::string& units = "mm") { return header(units) + kRows; }
 
 TEST_F(ReadTrcTest, UpperLimbStaticCrlf) {
-  const MarkerData data = read_trc(kShared / "trc/UpperLimbStatic.trc");
+  const MarkerData data = read_trc(testing::test_data("trc/UpperLimbStatic.trc"));
   ASSERT_EQ(data.marker_count(), 34u);
   ASSERT_EQ(data.frame_count(), 146u);
   EXPECT_EQ(data.rate_hz, 100.0);
@@ -92,7 +92,7 @@ TEST_F(ReadTrcTest, UpperLimbStaticCrlf) {
 // Line 14 of UpperLimbStatic.trc carries a 35th, unlabelled trajectory: it is dropped and the
 // 34 labelled ones are read in place.
 TEST_F(ReadTrcTest, UnlabelledExtraTrajectoriesAreDropped) {
-  const MarkerData data = read_trc(kShared / "trc/UpperLimbStatic.trc");
+  const MarkerData data = read_trc(testing::test_data("trc/UpperLimbStatic.trc"));
   EXPECT_EQ(data.at(7, 33), Eigen::Vector3d(158.05531, 598.88959, 1063.93286));
   const MarkerData extra = read_trc(write(header() +
                                           "1\t0\t1\t2\t3\t4\t5\t6\t7\t8\t9\n"

@@ -15,6 +15,7 @@
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "tests/test_data.h"
 
 namespace glovebake {
 namespace {
@@ -127,10 +128,9 @@ TEST_F(WriteMarkersTest, TrcHeaderIsOpenSimShaped) {
 // Real data through the writer: TRC (CRLF, extra unlabelled columns) and C3D in metres with
 // NaN gaps both come back identical after TRC and CSV.
 TEST_F(WriteMarkersTest, RealFilesRoundTrip) {
-  const fs::path shared = GLOVEBAKE_SHARED_DATA;
-  for (const fs::path& source : {shared / "trc/UpperLimbStatic.trc",
-                                 shared / "c3d/kinematics_racing_static.c3d",
-                                 shared / "c3d/Eb015pi.c3d"}) {
+  for (const fs::path& source : {testing::test_data("trc/UpperLimbStatic.trc"),
+                                 testing::test_data("c3d/kinematics_racing_static.c3d"),
+                                 testing::test_data("c3d/Eb015pi.c3d")}) {
     SCOPED_TRACE(source.string());
     const MarkerData data = read_markers(source);
     write_markers(dir_ / "copy.trc", data);
