@@ -20,8 +20,11 @@ void check_no_dropouts(const GloveTake& take, const std::optional<TimeWindow>& t
       const bool kept = !trim || (take.times_s[f] >= trim->t0_s && take.times_s[f] <= trim->t1_s);
       if (kept && std::isnan(column[f])) {
         std::ostringstream what;
-        what << "dropout (empty or NaN) at " << take.times_s[f] << " s; repair is off (--no-repair), so it cannot be filled";
-        throw InputError(take.name, "frame " + std::to_string(f) + ", sensor '" + take.sensors[s] + "'", what.str());
+        what << "dropout (empty or NaN) at " << take.times_s[f]
+             << " s; repair is off (--no-repair), so it cannot be filled";
+        throw InputError(take.name,
+                         "frame " + std::to_string(f) + ", sensor '" + take.sensors[s] + "'",
+                         what.str());
       }
     }
   }
@@ -37,35 +40,43 @@ void throw_unfilled(const GloveTake& take, const StreamReport& report, const Rep
       const bool at_start = issue.first_frame == 0;
       const bool at_end = issue.first_frame + issue.count == take.frame_count();
       std::ostringstream what;
-      what << "dropout of " << issue.count << " samples from " << issue.t0_s << " to " << issue.t1_s << " s ";
+      what << "dropout of " << issue.count << " samples from " << issue.t0_s << " to " << issue.t1_s
+           << " s ";
       if (at_start || at_end) {
-        what << "at the " << (at_start ? "start" : "end") << " of the take (nothing to interpolate from); "
+        what << "at the " << (at_start ? "start" : "end")
+             << " of the take (nothing to interpolate from); "
              << "cut it off with --trim";
       } else {
         what << "is longer than the longest gap repair fills (" << options.max_gap_s
              << " s); raise --max-gap or cut it out with --trim";
       }
-      throw InputError(take.name, "frame " + std::to_string(issue.first_frame) + ", sensor '" + sensor.sensor + "'",
-                       what.str());
+      throw InputError(
+          take.name,
+          "frame " + std::to_string(issue.first_frame) + ", sensor '" + sensor.sensor + "'",
+          what.str());
     }
   }
 }
 
 }  // namespace
 
-ProcessedTake process_take(GloveTake take, const StreamOptions& options, std::span<const double> rezero_reference) {
+ProcessedTake process_take(GloveTake take, const StreamOptions& options,
+                           std::span<const double> rezero_reference) {
   ProcessedTake out;
   if (options.repair) {
     out.report = repair(take, options.repair_options);
-    if (out.report.has_errors()) throw_unfilled(take, out.report, options.repair_options, options.trim);
+    if (out.report.has_errors())
+      throw_unfilled(take, out.report, options.repair_options, options.trim);
   } else {
     out.report.take = take.name;
     for (const std::string& s : take.sensors) out.report.sensors.push_back({s, {}});
     for (std::size_t f = 0; f < take.frame_count(); ++f) {
-      if (!std::isfinite(take.times_s[f])) throw InputError(take.name, "frame " + std::to_string(f), "time stamp is not finite");
+      if (!std::isfinite(take.times_s[f]))
+        throw InputError(take.name, "frame " + std::to_string(f), "time stamp is not finite");
       if (f > 0 && take.times_s[f] < take.times_s[f - 1]) {
         std::ostringstream what;
-        what << "time goes back from " << take.times_s[f - 1] << " s to " << take.times_s[f] << " s (time stamps must not decrease)";
+        what << "time goes back from " << take.times_s[f - 1] << " s to " << take.times_s[f]
+             << " s (time stamps must not decrease)";
         throw InputError(take.name, "frame " + std::to_string(f), what.str());
       }
     }
@@ -79,7 +90,8 @@ ProcessedTake process_take(GloveTake take, const StreamOptions& options, std::sp
 
   out.fps = options.fps > 0 ? options.fps : median_rate_hz(take);
   if (!(out.fps > 0)) {
-    throw InputError(take.name, "time", "cannot tell the take's rate (fewer than 2 distinct time stamps); give --fps");
+    throw InputError(take.name, "time",
+                     "cannot tell the take's rate (fewer than 2 distinct time stamps); give --fps");
   }
   out.uniform = resample(take, out.fps);
   out.uniform.name = take.name;

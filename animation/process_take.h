@@ -19,19 +19,19 @@ struct TimeWindow {
 };
 
 struct StreamOptions {
-  bool repair = true;                  // detect and repair (animation/repair.h); off: as read
+  bool repair = true;  // detect and repair (animation/repair.h); off: as read
   RepairOptions repair_options;
-  std::optional<TimeWindow> rezero;    // open-hand interval for per-sensor re-zeroing
-  std::optional<TimeWindow> trim;      // keep only this part of the take
-  double fps = 0.0;                    // key rate; 0 = the (trimmed) take's median rate
+  std::optional<TimeWindow> rezero;  // open-hand interval for per-sensor re-zeroing
+  std::optional<TimeWindow> trim;    // keep only this part of the take
+  double fps = 0.0;                  // key rate; 0 = the (trimmed) take's median rate
   std::optional<OneEuroOptions> smooth;
 };
 
 struct ProcessedTake {
-  GloveTake uniform;                  // times k / fps from 0, no NaN
+  GloveTake uniform;  // times k / fps from 0, no NaN
   double fps = 0.0;
-  StreamReport report;                // what repair found, in the raw take's times
-  std::vector<double> rezero_offsets; // per sensor (raw glove units) when re-zeroed, else empty
+  StreamReport report;                 // what repair found, in the raw take's times
+  std::vector<double> rezero_offsets;  // per sensor (raw glove units) when re-zeroed, else empty
 };
 
 /// repair → re-zero → trim → resample → smooth, in that order: the re-zero window is in the

@@ -16,7 +16,7 @@ namespace glovebake {
 namespace {
 
 constexpr double kUnitQuaternionTolerance = 1e-6;  // as the exporter
-constexpr double kConstantMm = 1e-6;                // the exporter's 1e-9 m
+constexpr double kConstantMm = 1e-6;               // the exporter's 1e-9 m
 constexpr double kConstantQuaternion = 1e-9;
 // First-pass budget of one channel: this share of the tolerance over sqrt(channels on the
 // longest chain through it). Errors of different channels rarely add up in full, so this is
@@ -98,7 +98,8 @@ struct Context {
   Eigen::Quaterniond mean_rotation(std::size_t s, std::size_t k) const {
     const std::size_t r = std::min({key_mean_radius, k, frames - 1 - k});
     Eigen::Vector4d q = Eigen::Vector4d::Zero();
-    for (std::size_t j = k - r; j <= k + r; ++j) q += local_rotation[s * frames + j].coeffs();  // continuous
+    for (std::size_t j = k - r; j <= k + r; ++j)
+      q += local_rotation[s * frames + j].coeffs();  // continuous
     return Eigen::Quaterniond(q.normalized());
   }
   Eigen::Vector3d mean_translation(std::size_t s, std::size_t k) const {
@@ -123,7 +124,8 @@ struct Context {
   }
 };
 
-Context make_context(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
+Context make_context(const PoseTrack& track, const HandRig& rig,
+                     std::span<const Eigen::Vector3d> pivots_mm,
                      std::span<const TriangleMesh> meshes) {
   Context c;
   c.segments = rig.segments.size();
@@ -161,7 +163,8 @@ Context make_context(const PoseTrack& track, const HandRig& rig, std::span<const
   c.at_rest.assign(2 * c.segments, 0);
   for (std::size_t s = 0; s < c.segments; ++s) {
     const int p = c.parent[s];
-    c.rest_translation.push_back(p >= 0 ? Eigen::Vector3d(c.pivot[s] - c.pivot[std::size_t(p)]) : c.pivot[s]);
+    c.rest_translation.push_back(p >= 0 ? Eigen::Vector3d(c.pivot[s] - c.pivot[std::size_t(p)])
+                                        : c.pivot[s]);
   }
   c.world_rotation.resize(c.segments * n);
   c.world_translation.resize(c.segments * n);
@@ -176,8 +179,9 @@ Context make_context(const PoseTrack& track, const HandRig& rig, std::span<const
                          "segment '" + rig.segments[s].name + "': motion is not finite");
       }
       if (std::abs(m.rotation.norm() - 1.0) > kUnitQuaternionTolerance) {
-        throw InputError(track.name, "frame " + std::to_string(k),
-                         "segment '" + rig.segments[s].name + "': rotation is not a unit quaternion");
+        throw InputError(
+            track.name, "frame " + std::to_string(k),
+            "segment '" + rig.segments[s].name + "': rotation is not a unit quaternion");
       }
       const Eigen::Quaterniond r = m.rotation.normalized();
       const std::size_t i = s * n + k;
@@ -206,7 +210,8 @@ using Keys = std::vector<std::vector<std::uint32_t>>;
 // Walks the frames of a range in order, giving each channel's interpolated value.
 class Interpolator {
  public:
-  Interpolator(const Context& c, const Keys& keys) : c_(c), keys_(keys), index_(keys.size()), slerp_(keys.size()) {}
+  Interpolator(const Context& c, const Keys& keys)
+      : c_(c), keys_(keys), index_(keys.size()), slerp_(keys.size()) {}
 
   void seek(std::size_t k) {
     for (std::size_t ch = 0; ch < keys_.size(); ++ch) {
@@ -254,7 +259,8 @@ class Interpolator {
     const auto [a, b] = interval(ch);
     if (a != b) {
       const std::size_t s = ch / 2;
-      slerp_[ch] = Slerp(c_.key_rotation_at(s, index_[ch], a), c_.key_rotation_at(s, index_[ch] + 1, b));
+      slerp_[ch] =
+          Slerp(c_.key_rotation_at(s, index_[ch], a), c_.key_rotation_at(s, index_[ch] + 1, b));
     }
   }
 
@@ -270,7 +276,10 @@ struct Frame {
   std::vector<Eigen::Vector3d> local_translation, world_origin;
   std::vector<double> error_mm;  // per segment
   explicit Frame(std::size_t segments)
-      : local_rotation(segments), world_rotation(segments), local_translation(segments), world_origin(segments),
+      : local_rotation(segments),
+        world_rotation(segments),
+        local_translation(segments),
+        world_origin(segments),
         error_mm(segments) {}
 };
 
@@ -366,7 +375,8 @@ class Reducer {
       if (c.point_begin[s] < c.point_begin[s + 1]) {
         for (std::size_t a : chain_[s]) has_points_[a] = 1;
       }
-      if (const int p = c.parent[s]; p >= 0) height[std::size_t(p)] = std::max(height[std::size_t(p)], height[s] + 1);
+      if (const int p = c.parent[s]; p >= 0)
+        height[std::size_t(p)] = std::max(height[std::size_t(p)], height[s] + 1);
     }
     for (std::size_t s = 0; s < c.segments; ++s) depth[s] = chain_[s].size();
     budget_.resize(2 * c.segments);
@@ -377,7 +387,8 @@ class Reducer {
   }
 
   // Channel ch's error at frame k under the interpolation of interval [a, b] (a == b: hold).
-  double error(std::size_t ch, std::size_t a, std::size_t b, std::size_t k, const Slerp& slerp) const {
+  double error(std::size_t ch, std::size_t a, std::size_t b, std::size_t k,
+               const Slerp& slerp) const {
     const std::size_t s = ch / 2, n = c_.frames;
     if (ch % 2 == 0) {
       const Eigen::Quaterniond q = a == b || k == a ? c_.key_rotation_at(s, 0, a)
@@ -388,7 +399,8 @@ class Reducer {
     if (!has_points_[s]) return 0.0;
     const Eigen::Vector3d* t = c_.local_translation.data() + s * n;
     const Eigen::Vector3d ta = c_.key_translation_at(s, 0, a);
-    const Eigen::Vector3d v = a == b ? ta : ta + c_.weight(a, b, k) * (c_.key_translation_at(s, 0, b) - ta);
+    const Eigen::Vector3d v =
+        a == b ? ta : ta + c_.weight(a, b, k) * (c_.key_translation_at(s, 0, b) - ta);
     return (v - t[k]).norm();
   }
 
@@ -396,7 +408,8 @@ class Reducer {
   std::pair<double, std::size_t> worst(std::size_t ch, std::size_t a, std::size_t b) const {
     const std::size_t s = ch / 2, n = c_.frames;
     Slerp slerp;
-    if (ch % 2 == 0 && a != b) slerp = Slerp(c_.key_rotation_at(s, 0, a), c_.key_rotation_at(s, 0, b));
+    if (ch % 2 == 0 && a != b)
+      slerp = Slerp(c_.key_rotation_at(s, 0, a), c_.key_rotation_at(s, 0, b));
     const std::size_t first = a == b ? 0 : a + 1, last = a == b ? n : b;
     double max_error = 0.0;
     std::size_t at = first;
@@ -418,7 +431,8 @@ class Reducer {
       stack.pop_back();
       if (hi - lo < 2) continue;
       auto [max_error, at] = worst(ch, lo, hi);
-      const bool far_apart = ch % 2 == 0 && c_.key_rotation_at(s, 0, lo).dot(c_.key_rotation_at(s, 0, hi)) <= 0;
+      const bool far_apart =
+          ch % 2 == 0 && c_.key_rotation_at(s, 0, lo).dot(c_.key_rotation_at(s, 0, hi)) <= 0;
       if (max_error <= budget && !far_apart) continue;
       if (max_error == 0.0) at = lo + (hi - lo) / 2;
       flags_[ch][at] = 1;
@@ -456,10 +470,13 @@ class Reducer {
   // Verifies the frames of `ranges` (sorted, disjoint [first, last]) and refines the channel
   // to blame wherever a segment is off by more than the tolerance. Returns the frame ranges
   // whose interpolation changed (to verify again); empty when everything held.
-  std::vector<std::pair<std::size_t, std::size_t>> verify(const std::vector<std::pair<std::size_t, std::size_t>>& ranges) {
+  std::vector<std::pair<std::size_t, std::size_t>> verify(
+      const std::vector<std::pair<std::size_t, std::size_t>>& ranges) {
     struct Blame {
       std::size_t channel, a, b;
-      bool operator<(const Blame& o) const { return channel != o.channel ? channel < o.channel : a < o.a; }
+      bool operator<(const Blame& o) const {
+        return channel != o.channel ? channel < o.channel : a < o.a;
+      }
       bool operator==(const Blame& o) const { return channel == o.channel && a == o.a; }
     };
     std::vector<Blame> blames;
@@ -479,7 +496,8 @@ class Reducer {
           for (std::size_t a : chain_[s]) {
             const double rotation_term =
                 chord(frame.local_rotation[a], c_.local_rotation[a * n + k]) * radius_[a * n + k];
-            const double translation_term = (frame.local_translation[a] - c_.local_translation[a * n + k]).norm();
+            const double translation_term =
+                (frame.local_translation[a] - c_.local_translation[a * n + k]).norm();
             if (rotation_term > max_term) max_term = rotation_term, blamed = 2 * a;
             if (translation_term > max_term) max_term = translation_term, blamed = 2 * a + 1;
           }
@@ -517,7 +535,8 @@ class Reducer {
     return merge(std::move(changed));
   }
 
-  static std::vector<std::pair<std::size_t, std::size_t>> merge(std::vector<std::pair<std::size_t, std::size_t>> ranges) {
+  static std::vector<std::pair<std::size_t, std::size_t>> merge(
+      std::vector<std::pair<std::size_t, std::size_t>> ranges) {
     std::sort(ranges.begin(), ranges.end());
     std::vector<std::pair<std::size_t, std::size_t>> merged;
     for (const auto& r : ranges) {
@@ -532,7 +551,8 @@ class Reducer {
 
   const Keys& keys() const { return keys_; }
   double max_radius(std::size_t s) const {
-    return *std::max_element(radius_.begin() + std::ptrdiff_t(s * c_.frames), radius_.begin() + std::ptrdiff_t((s + 1) * c_.frames));
+    return *std::max_element(radius_.begin() + std::ptrdiff_t(s * c_.frames),
+                             radius_.begin() + std::ptrdiff_t((s + 1) * c_.frames));
   }
 
  private:
@@ -550,15 +570,16 @@ bool constant_channel(const Context& c, std::size_t ch) {
   const std::size_t s = ch / 2, n = c.frames;
   for (std::size_t k = 1; k < n; ++k) {
     if (ch % 2 == 0) {
-      const Eigen::Vector4d d = c.local_rotation[s * n + k].coeffs() - c.local_rotation[s * n].coeffs();
+      const Eigen::Vector4d d =
+          c.local_rotation[s * n + k].coeffs() - c.local_rotation[s * n].coeffs();
       if (d.lpNorm<Eigen::Infinity>() > kConstantQuaternion) return false;
-    } else if ((c.local_translation[s * n + k] - c.local_translation[s * n]).lpNorm<Eigen::Infinity>() > kConstantMm) {
+    } else if ((c.local_translation[s * n + k] - c.local_translation[s * n])
+                   .lpNorm<Eigen::Infinity>() > kConstantMm) {
       return false;
     }
   }
   return true;
 }
-
 
 // Constant channels at their rest value are written as no channel (the exporter omits them):
 // their key is the rest value itself.
@@ -567,9 +588,12 @@ void mark_at_rest(Context& c) {
     const Eigen::Vector4d q = c.local_rotation[s * c.frames].coeffs();
     c.at_rest[2 * s] = constant_channel(c, 2 * s) &&
                        std::min((q - Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>(),
-                                (q + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>()) <= kConstantQuaternion;
-    c.at_rest[2 * s + 1] = constant_channel(c, 2 * s + 1) &&
-                           (c.local_translation[s * c.frames] - c.rest_translation[s]).lpNorm<Eigen::Infinity>() <= kConstantMm;
+                                (q + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>()) <=
+                           kConstantQuaternion;
+    c.at_rest[2 * s + 1] =
+        constant_channel(c, 2 * s + 1) &&
+        (c.local_translation[s * c.frames] - c.rest_translation[s]).lpNorm<Eigen::Infinity>() <=
+            kConstantMm;
   }
 }
 
@@ -603,10 +627,12 @@ KeySelection to_selection(const Context& c, const Keys& keys, std::size_t s) {
   out.translation_frames = keys[2 * s + 1];
   out.rotation_shorts = c.shorts[s] != 0;
   for (std::uint32_t k : out.rotation_frames) {
-    out.rotations.push_back(c.at_rest[2 * s] ? Eigen::Quaterniond::Identity()
-                                             : key_rotation(c.local_rotation[s * c.frames + k], out.rotation_shorts));
+    out.rotations.push_back(
+        c.at_rest[2 * s] ? Eigen::Quaterniond::Identity()
+                         : key_rotation(c.local_rotation[s * c.frames + k], out.rotation_shorts));
   }
-  for (std::uint32_t k : out.translation_frames) out.translations_mm.push_back(c.key_translation_at(s, 0, k));
+  for (std::uint32_t k : out.translation_frames)
+    out.translations_mm.push_back(c.key_translation_at(s, 0, k));
   return out;
 }
 
@@ -614,8 +640,9 @@ KeySelection to_selection(const Context& c, const Keys& keys, std::size_t s) {
 
 constexpr double kTargetMargin = 1e-4;
 
-KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
-                         double tolerance_mm, std::span<const TriangleMesh> meshes,
+KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig,
+                         std::span<const Eigen::Vector3d> pivots_mm, double tolerance_mm,
+                         std::span<const TriangleMesh> meshes,
                          const std::function<void(std::size_t, std::size_t)>& progress) {
   assert(tolerance_mm <= 0 || tolerance_mm >= 1e-6);
   Context c = make_context(track, rig, pivots_mm, meshes);
@@ -624,7 +651,8 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   if (c.frames == 0) return result;
   mark_at_rest(c);
   const std::size_t channels = 2 * c.segments;
-  for (std::size_t ch = 0; ch < channels; ++ch) result.keys_before += constant_channel(c, ch) ? 1 : c.frames;
+  for (std::size_t ch = 0; ch < channels; ++ch)
+    result.keys_before += constant_channel(c, ch) ? 1 : c.frames;
 
   if (tolerance_mm > 0) result.jitter_mm = measure_jitter_mm(c);
   // The selection aims a little inside the tolerance: its incremental checks and the final one
@@ -634,7 +662,8 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   // Rotation keys as normalised shorts where their rounding is small against the tolerance
   // (it is part of every error computed below, so the bound includes it).
   for (std::size_t s = 0; s < c.segments; ++s) {
-    c.shorts[s] = tolerance_mm > 0 && kShortAngle * reducer.max_radius(s) <= kShortShare * tolerance_mm;
+    c.shorts[s] =
+        tolerance_mm > 0 && kShortAngle * reducer.max_radius(s) <= kShortShare * tolerance_mm;
   }
   const std::size_t steps = channels + 2;  // the channels, the composed check, the final one
   const auto tell = [&](std::size_t done) {
@@ -659,7 +688,8 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   // independent of the bookkeeping above. Should it ever fail (it would take errors at
   // rounding level), keep every frame, as floats.
   const auto check = [&] {
-    for (std::size_t s = 0; s < c.segments; ++s) result.segments[s] = to_selection(c, reducer.keys(), s);
+    for (std::size_t s = 0; s < c.segments; ++s)
+      result.segments[s] = to_selection(c, reducer.keys(), s);
     c.given = result.segments;  // (not a copy of the context: it holds the whole track, twice)
     const double max_error_mm = evaluate(c, reducer.keys()).max_error_mm;
     c.given = {};
@@ -678,8 +708,10 @@ KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<c
   return result;
 }
 
-ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
-                                  std::span<const KeySelection> selection, std::span<const TriangleMesh> meshes) {
+ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig,
+                                  std::span<const Eigen::Vector3d> pivots_mm,
+                                  std::span<const KeySelection> selection,
+                                  std::span<const TriangleMesh> meshes) {
   assert(selection.size() == rig.segments.size());
   Context c = make_context(track, rig, pivots_mm, meshes);
   if (c.frames > 0) mark_at_rest(c);

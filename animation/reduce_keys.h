@@ -1,7 +1,7 @@
 #pragma once
 // Keyframe reduction with a guaranteed bound: which keys (frames and stored values) the
-// exporter has to write so that, interpolated the way glTF does (LINEAR: slerp / lerp), every segment's
-// points stay within a tolerance of the full animation at every frame.
+// exporter has to write so that, interpolated the way glTF does (LINEAR: slerp / lerp), every
+// segment's points stay within a tolerance of the full animation at every frame.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -49,12 +49,12 @@ struct ReductionError {
 /// rotations kept hemisphere-continuous from frame to frame (as the exporter does).
 /// Key values are the kept frames' own, rounded to their storage: translations float metres,
 /// rotations normalised shorts where their rounding moves the segment's subtree points by at
-/// most 5 % of the tolerance, else floats (KeySelection). Interpolation between kept keys: slerp for
-/// the stored rotations renormalised (the glTF / shortest-arc form; kept neighbours always
-/// have a positive dot product, so the long way round never arises), lerp for translations,
-/// the parameter linear in the key times as the file stores them (float(k / fps) seconds,
-/// the frame index when track.fps is not positive), which is what a viewer interpolates with. A single key at the rest
-/// value is an omitted channel. The reduced world motions are recomposed root to leaf.
+/// most 5 % of the tolerance, else floats (KeySelection). Interpolation between kept keys: slerp
+/// for the stored rotations renormalised (the glTF / shortest-arc form; kept neighbours always have
+/// a positive dot product, so the long way round never arises), lerp for translations, the
+/// parameter linear in the key times as the file stores them (float(k / fps) seconds, the frame
+/// index when track.fps is not positive), which is what a viewer interpolates with. A single key at
+/// the rest value is an omitted channel. The reduced world motions are recomposed root to leaf.
 ///
 /// Points checked per segment: its finite reference markers (rig.reference_mm) and, when
 /// `meshes` is given (empty, or one per segment), the 8 corners of each non-empty mesh's
@@ -70,9 +70,10 @@ struct ReductionError {
 /// not a unit quaternion (within 1e-6).
 /// `progress` (may be empty) is told the steps done of the steps there are (a channel each,
 /// then the checks), for a progress bar.
-KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
-                         double tolerance_mm, std::span<const TriangleMesh> meshes = {},
-                         const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+KeyReduction reduce_keys(
+    const PoseTrack& track, const HandRig& rig, std::span<const Eigen::Vector3d> pivots_mm,
+    double tolerance_mm, std::span<const TriangleMesh> meshes = {},
+    const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
 /// The composed error of `selection` (one per segment; each channel: ascending frames, either
 /// one key or first and last included; its values as stored, or none: then the frames' own

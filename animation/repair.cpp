@@ -10,7 +10,9 @@
 namespace glovebake {
 namespace {
 
-double median_of_3(double a, double b, double c) { return std::max(std::min(a, b), std::min(std::max(a, b), c)); }
+double median_of_3(double a, double b, double c) {
+  return std::max(std::min(a, b), std::min(std::max(a, b), c));
+}
 
 // Appends runs of frames where `hit(f)` holds as issues of `kind`.
 template <typename Hit>
@@ -24,7 +26,8 @@ void add_runs(const GloveTake& take, StreamIssueKind kind, std::size_t min_count
     }
     std::size_t end = f + 1;
     while (end < n && hit(end)) ++end;
-    if (end - f >= min_count) issues.push_back({kind, take.times_s[f], take.times_s[end - 1], f, end - f});
+    if (end - f >= min_count)
+      issues.push_back({kind, take.times_s[f], take.times_s[end - 1], f, end - f});
     f = end;
   }
 }
@@ -32,11 +35,12 @@ void add_runs(const GloveTake& take, StreamIssueKind kind, std::size_t min_count
 void check_times(const GloveTake& take) {
   for (std::size_t f = 0; f < take.frame_count(); ++f) {
     const double t = take.times_s[f];
-    if (!std::isfinite(t)) throw InputError(take.name, "frame " + std::to_string(f), "time stamp is not finite");
+    if (!std::isfinite(t))
+      throw InputError(take.name, "frame " + std::to_string(f), "time stamp is not finite");
     if (f > 0 && t < take.times_s[f - 1]) {
       throw InputError(take.name, "frame " + std::to_string(f),
-                       "time goes back from " + std::to_string(take.times_s[f - 1]) + " s to " + std::to_string(t) +
-                           " s (time stamps must not decrease)");
+                       "time goes back from " + std::to_string(take.times_s[f - 1]) + " s to " +
+                           std::to_string(t) + " s (time stamps must not decrease)");
     }
   }
 }
@@ -70,7 +74,8 @@ void remove_spikes(const GloveTake& take, std::span<double> column, const Repair
       spike[f] = 1;
     }
   }
-  add_runs(take, StreamIssueKind::spike, 1, [&](std::size_t f) { return spike[f] != 0; }, issues);
+  add_runs(
+      take, StreamIssueKind::spike, 1, [&](std::size_t f) { return spike[f] != 0; }, issues);
 }
 
 void fill_dropouts(const GloveTake& take, std::span<double> column, const RepairOptions& options,
@@ -83,14 +88,17 @@ void fill_dropouts(const GloveTake& take, std::span<double> column, const Repair
     }
     std::size_t end = f + 1;
     while (end < n && std::isnan(column[end])) ++end;
-    const StreamIssue run{StreamIssueKind::dropout, take.times_s[f], take.times_s[end - 1], f, end - f};
+    const StreamIssue run{StreamIssueKind::dropout, take.times_s[f], take.times_s[end - 1], f,
+                          end - f};
     // max_gap_s > 0 first: a hole between repeated time stamps is 0 s long, and 0 fills nothing.
-    if (options.max_gap_s > 0 && f > 0 && end < n && take.times_s[end] - take.times_s[f - 1] <= options.max_gap_s) {
+    if (options.max_gap_s > 0 && f > 0 && end < n &&
+        take.times_s[end] - take.times_s[f - 1] <= options.max_gap_s) {
       const double ta = take.times_s[f - 1], tb = take.times_s[end];
       const double a = column[f - 1], b = column[end];
       for (std::size_t g = f; g < end; ++g) {
         // Repeated time stamps around the hole: fall back to the sample index.
-        const double u = tb > ta ? (take.times_s[g] - ta) / (tb - ta) : double(g - f + 1) / double(end - f + 1);
+        const double u =
+            tb > ta ? (take.times_s[g] - ta) / (tb - ta) : double(g - f + 1) / double(end - f + 1);
         column[g] = a + (b - a) * u;
       }
       issues.push_back(run);
@@ -111,7 +119,8 @@ void find_stuck(const GloveTake& take, std::span<const double> column, const Rep
     if (std::isfinite(column[f])) {
       while (end < n && column[end] == column[f]) ++end;
       if (take.times_s[end - 1] - take.times_s[f] > options.stuck_s) {
-        issues.push_back({StreamIssueKind::stuck, take.times_s[f], take.times_s[end - 1], f, end - f});
+        issues.push_back(
+            {StreamIssueKind::stuck, take.times_s[f], take.times_s[end - 1], f, end - f});
       }
     }
     f = end;
@@ -122,12 +131,18 @@ void find_stuck(const GloveTake& take, std::span<const double> column, const Rep
 
 const char* issue_name(StreamIssueKind kind) {
   switch (kind) {
-    case StreamIssueKind::dropout_filled: return "dropout (filled)";
-    case StreamIssueKind::dropout: return "dropout";
-    case StreamIssueKind::spike: return "spike";
-    case StreamIssueKind::stuck: return "stuck";
-    case StreamIssueKind::saturated_low: return "saturated (min)";
-    case StreamIssueKind::saturated_high: return "saturated (max)";
+    case StreamIssueKind::dropout_filled:
+      return "dropout (filled)";
+    case StreamIssueKind::dropout:
+      return "dropout";
+    case StreamIssueKind::spike:
+      return "spike";
+    case StreamIssueKind::stuck:
+      return "stuck";
+    case StreamIssueKind::saturated_low:
+      return "saturated (min)";
+    case StreamIssueKind::saturated_high:
+      return "saturated (max)";
   }
   return "?";
 }
@@ -135,7 +150,8 @@ const char* issue_name(StreamIssueKind kind) {
 std::size_t StreamReport::count(StreamIssueKind kind) const {
   std::size_t total = 0;
   for (const SensorReport& s : sensors) {
-    total += std::size_t(std::count_if(s.issues.begin(), s.issues.end(), [&](const StreamIssue& i) { return i.kind == kind; }));
+    total += std::size_t(std::count_if(s.issues.begin(), s.issues.end(),
+                                       [&](const StreamIssue& i) { return i.kind == kind; }));
   }
   return total;
 }
@@ -159,16 +175,19 @@ StreamReport repair(GloveTake& take, const RepairOptions& options) {
     fill_dropouts(take, column, options, sensor.issues);
     find_stuck(take, column, options, sensor.issues);
     if (!std::isnan(options.adc_min)) {
-      add_runs(take, StreamIssueKind::saturated_low, 1, [&](std::size_t f) { return column[f] <= options.adc_min; },
-               sensor.issues);
+      add_runs(
+          take, StreamIssueKind::saturated_low, 1,
+          [&](std::size_t f) { return column[f] <= options.adc_min; }, sensor.issues);
     }
     if (!std::isnan(options.adc_max)) {
-      add_runs(take, StreamIssueKind::saturated_high, 1, [&](std::size_t f) { return column[f] >= options.adc_max; },
-               sensor.issues);
+      add_runs(
+          take, StreamIssueKind::saturated_high, 1,
+          [&](std::size_t f) { return column[f] >= options.adc_max; }, sensor.issues);
     }
-    std::stable_sort(sensor.issues.begin(), sensor.issues.end(), [](const StreamIssue& a, const StreamIssue& b) {
-      return a.kind != b.kind ? a.kind < b.kind : a.first_frame < b.first_frame;
-    });
+    std::stable_sort(sensor.issues.begin(), sensor.issues.end(),
+                     [](const StreamIssue& a, const StreamIssue& b) {
+                       return a.kind != b.kind ? a.kind < b.kind : a.first_frame < b.first_frame;
+                     });
     report.sensors.push_back(std::move(sensor));
   }
   return report;

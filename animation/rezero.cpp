@@ -10,7 +10,8 @@
 
 namespace glovebake {
 
-std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s, std::span<const double> reference_phi) {
+std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s,
+                           std::span<const double> reference_phi) {
   assert(t0_s <= t1_s);
   assert(reference_phi.size() == take.sensor_count());
   const auto [begin, count] = frames_in_window(take, t0_s, t1_s, "re-zero window");
@@ -32,7 +33,8 @@ std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s, std::span<
     const std::size_t mid = window.size() / 2;
     std::nth_element(window.begin(), window.begin() + mid, window.end());
     double median = window[mid];
-    if (window.size() % 2 == 0) median = 0.5 * (median + *std::max_element(window.begin(), window.begin() + mid));
+    if (window.size() % 2 == 0)
+      median = 0.5 * (median + *std::max_element(window.begin(), window.begin() + mid));
     offsets[s] = reference_phi[s] - median;
     for (double& v : take.channel(s)) v += offsets[s];
   }

@@ -17,6 +17,7 @@ namespace glovebake {
 /// one value per take sensor, in the take's column order.
 /// Throws InputError(take.name, "time") when the window holds no frame, and
 /// InputError(take.name, "sensor '<name>'") when a sensor has no finite sample in it.
-std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s, std::span<const double> reference_phi);
+std::vector<double> rezero(GloveTake& take, double t0_s, double t1_s,
+                           std::span<const double> reference_phi);
 
 }  // namespace glovebake

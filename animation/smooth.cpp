@@ -7,7 +7,9 @@
 namespace glovebake {
 namespace {
 
-double alpha(double cutoff_hz, double rate_hz) { return 1.0 / (1.0 + rate_hz / (2.0 * std::numbers::pi * cutoff_hz)); }
+double alpha(double cutoff_hz, double rate_hz) {
+  return 1.0 / (1.0 + rate_hz / (2.0 * std::numbers::pi * cutoff_hz));
+}
 
 }  // namespace
 

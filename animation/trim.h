@@ -14,7 +14,8 @@ struct FrameRange {
   std::size_t first = 0;
   std::size_t count = 0;
 };
-FrameRange frames_in_window(const GloveTake& take, double t0_s, double t1_s, const char* window_name);
+FrameRange frames_in_window(const GloveTake& take, double t0_s, double t1_s,
+                            const char* window_name);
 
 /// The frames with t0_s <= time <= t1_s (the take's own time stamps, kept as they are;
 /// resample restarts the times at 0). Precondition: t0_s <= t1_s (the CLI checks its --trim).

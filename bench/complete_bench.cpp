@@ -82,8 +82,10 @@ std::vector<PostureExample> synthetic_examples(const HandRig& rig, std::mt19937&
         Eigen::Vector3d origin = Eigen::Vector3d::Zero();
         for (int m : rig.segments[s.parent].markers) origin += rig.reference_mm[m];
         origin /= double(rig.segments[s.parent].markers.size());
-        const Eigen::Quaterniond q(Eigen::AngleAxisd(angle(rng), Eigen::Vector3d(0.1, 0.3, 1).normalized()));
-        world[n] = world[s.parent] * about(q, Eigen::Vector3d(shift(rng), shift(rng), shift(rng)), origin);
+        const Eigen::Quaterniond q(
+            Eigen::AngleAxisd(angle(rng), Eigen::Vector3d(0.1, 0.3, 1).normalized()));
+        world[n] =
+            world[s.parent] * about(q, Eigen::Vector3d(shift(rng), shift(rng), shift(rng)), origin);
       }
       for (int m : s.markers) e.markers_mm[m] = world[n] * rig.reference_mm[m];
     }
@@ -204,25 +206,25 @@ BENCHMARK_CAPTURE(BM_PoseFrame, idw2, CompletionMethod::idw2);
 BENCHMARK_CAPTURE(BM_PoseFrame, linear, CompletionMethod::linear);
 BENCHMARK_CAPTURE(BM_PoseFrame, kinematic, CompletionMethod::kinematic);
 BENCHMARK_CAPTURE(BM_PoseFrame, auto, CompletionMethod::automatic);
-BENCHMARK_CAPTURE(BM_PoseBlock, idw1/avx512, CompletionMethod::idw1, "avx512");
-BENCHMARK_CAPTURE(BM_PoseBlock, idw2/avx512, CompletionMethod::idw2, "avx512");
-BENCHMARK_CAPTURE(BM_PoseBlock, linear/avx512, CompletionMethod::linear, "avx512");
-BENCHMARK_CAPTURE(BM_PoseBlock, kinematic/avx512, CompletionMethod::kinematic, "avx512");
-BENCHMARK_CAPTURE(BM_PoseBlock, auto/avx512, CompletionMethod::automatic, "avx512");
-BENCHMARK_CAPTURE(BM_PoseBlock, idw1/avx2, CompletionMethod::idw1, "avx2");
-BENCHMARK_CAPTURE(BM_PoseBlock, kinematic/avx2, CompletionMethod::kinematic, "avx2");
-BENCHMARK_CAPTURE(BM_PoseBlock, linear/avx2, CompletionMethod::linear, "avx2");
-BENCHMARK_CAPTURE(BM_PoseBlock, idw1/generic, CompletionMethod::idw1, "generic");
-BENCHMARK_CAPTURE(BM_PoseBlock, linear/generic, CompletionMethod::linear, "generic");
-BENCHMARK_CAPTURE(BM_PoseBlock, kinematic/generic, CompletionMethod::kinematic, "generic");
-BENCHMARK_CAPTURE(BM_TakePoser, idw1/avx512, CompletionMethod::idw1, "avx512");
-BENCHMARK_CAPTURE(BM_TakePoser, idw2/avx512, CompletionMethod::idw2, "avx512");
-BENCHMARK_CAPTURE(BM_TakePoser, linear/avx512, CompletionMethod::linear, "avx512");
-BENCHMARK_CAPTURE(BM_TakePoser, auto/avx512, CompletionMethod::automatic, "avx512");
-BENCHMARK_CAPTURE(BM_TakePoser, idw1/avx2, CompletionMethod::idw1, "avx2");
-BENCHMARK_CAPTURE(BM_TakePoser, linear/avx2, CompletionMethod::linear, "avx2");
-BENCHMARK_CAPTURE(BM_TakePoser, idw1/generic, CompletionMethod::idw1, "generic");
-BENCHMARK_CAPTURE(BM_TakePoser, linear/generic, CompletionMethod::linear, "generic");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw1 / avx512, CompletionMethod::idw1, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw2 / avx512, CompletionMethod::idw2, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, linear / avx512, CompletionMethod::linear, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, kinematic / avx512, CompletionMethod::kinematic, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, auto / avx512, CompletionMethod::automatic, "avx512");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw1 / avx2, CompletionMethod::idw1, "avx2");
+BENCHMARK_CAPTURE(BM_PoseBlock, kinematic / avx2, CompletionMethod::kinematic, "avx2");
+BENCHMARK_CAPTURE(BM_PoseBlock, linear / avx2, CompletionMethod::linear, "avx2");
+BENCHMARK_CAPTURE(BM_PoseBlock, idw1 / generic, CompletionMethod::idw1, "generic");
+BENCHMARK_CAPTURE(BM_PoseBlock, linear / generic, CompletionMethod::linear, "generic");
+BENCHMARK_CAPTURE(BM_PoseBlock, kinematic / generic, CompletionMethod::kinematic, "generic");
+BENCHMARK_CAPTURE(BM_TakePoser, idw1 / avx512, CompletionMethod::idw1, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, idw2 / avx512, CompletionMethod::idw2, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, linear / avx512, CompletionMethod::linear, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, auto / avx512, CompletionMethod::automatic, "avx512");
+BENCHMARK_CAPTURE(BM_TakePoser, idw1 / avx2, CompletionMethod::idw1, "avx2");
+BENCHMARK_CAPTURE(BM_TakePoser, linear / avx2, CompletionMethod::linear, "avx2");
+BENCHMARK_CAPTURE(BM_TakePoser, idw1 / generic, CompletionMethod::idw1, "generic");
+BENCHMARK_CAPTURE(BM_TakePoser, linear / generic, CompletionMethod::linear, "generic");
 BENCHMARK_CAPTURE(BM_PoseTake, idw1, CompletionMethod::idw1);
 BENCHMARK_CAPTURE(BM_PoseTake, idw2, CompletionMethod::idw2);
 BENCHMARK_CAPTURE(BM_PoseTake, linear, CompletionMethod::linear);

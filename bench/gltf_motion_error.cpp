@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
         return 1;
       }
       std::vector<Eigen::Vector4d> rest;
-      for (const Eigen::Vector3f& p : node.positions) rest.push_back(node.rest_world * p.cast<double>().homogeneous());
+      for (const Eigen::Vector3f& p : node.positions)
+        rest.push_back(node.rest_world * p.cast<double>().homogeneous());
       const Eigen::Matrix4d rest_a = node.rest_world.inverse();
       const Eigen::Matrix4d rest_b = b.nodes[std::size_t(other)].rest_world.inverse();
       for (std::size_t k = 0; k < frames; ++k) {
@@ -62,8 +63,8 @@ int main(int argc, char** argv) {
         }
       }
     }
-    std::cout << "max_mm " << max_mm << " mean_mm " << (count ? sum_mm / double(count) : 0.0) << " frames " << frames
-              << "\n";
+    std::cout << "max_mm " << max_mm << " mean_mm " << (count ? sum_mm / double(count) : 0.0)
+              << " frames " << frames << "\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "gltf_motion_error: " << e.what() << "\n";

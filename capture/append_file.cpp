@@ -41,24 +41,28 @@ void AppendFile::append(std::string_view bytes) {
 
 void AppendFile::sync() {
   assert(fd_ >= 0);
-  if (::fsync(fd_) != 0) throw OutputError(path_.string(), std::string("cannot sync: ") + std::strerror(errno));
+  if (::fsync(fd_) != 0)
+    throw OutputError(path_.string(), std::string("cannot sync: ") + std::strerror(errno));
 }
 
 void AppendFile::sync_directory() {
   const auto dir = path_.parent_path().empty() ? std::filesystem::path(".") : path_.parent_path();
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) throw OutputError(dir.string(), std::string("cannot open folder: ") + std::strerror(errno));
+  if (fd < 0)
+    throw OutputError(dir.string(), std::string("cannot open folder: ") + std::strerror(errno));
   const int status = ::fsync(fd);
   const int saved = errno;
   ::close(fd);
-  if (status != 0) throw OutputError(dir.string(), std::string("cannot sync folder: ") + std::strerror(saved));
+  if (status != 0)
+    throw OutputError(dir.string(), std::string("cannot sync folder: ") + std::strerror(saved));
 }
 
 void AppendFile::close() {
   if (fd_ < 0) return;
   const int fd = fd_;
   fd_ = -1;
-  if (::close(fd) != 0) throw OutputError(path_.string(), std::string("cannot close: ") + std::strerror(errno));
+  if (::close(fd) != 0)
+    throw OutputError(path_.string(), std::string("cannot close: ") + std::strerror(errno));
 }
 
 }  // namespace glovebake

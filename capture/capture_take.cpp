@@ -36,8 +36,9 @@ struct Handover {
   std::string error;
 };
 
-void read_reports(HidDevice& device, Clock::time_point start, std::optional<std::chrono::nanoseconds> duration,
-                  const std::atomic<bool>& quit, Handover& handover) {
+void read_reports(HidDevice& device, Clock::time_point start,
+                  std::optional<std::chrono::nanoseconds> duration, const std::atomic<bool>& quit,
+                  Handover& handover) {
   std::vector<std::uint8_t> report;
   std::string error;
   CaptureEnd end = CaptureEnd::kStopped;
@@ -53,7 +54,8 @@ void read_reports(HidDevice& device, Clock::time_point start, std::optional<std:
       break;
     }
     if (status == ReadStatus::kTimeout) continue;
-    const auto time_ns = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(elapsed).count());
+    const auto time_ns = static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(elapsed).count());
     std::lock_guard lock(handover.mutex);
     append_hid_log_record(handover.records, time_ns, report);
   }
@@ -76,7 +78,8 @@ struct ReaderThread {
 
 }  // namespace
 
-CaptureResult capture_take(HidDevice& device, const GloveProfile& profile, const CaptureOptions& options) {
+CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
+                           const CaptureOptions& options) {
   CaptureResult result;
   TakeFiles files;
   create_take_files(options.csv_path, true, files);
@@ -89,10 +92,12 @@ CaptureResult capture_take(HidDevice& device, const GloveProfile& profile, const
 
   const auto start = Clock::now();
   std::optional<std::chrono::nanoseconds> duration;
-  if (options.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*options.duration_s * 1e9));
+  if (options.duration_s)
+    duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*options.duration_s * 1e9));
   Handover handover;
   ReaderThread reader;
-  reader.thread = std::thread(read_reports, std::ref(device), start, duration, std::cref(reader.quit), std::ref(handover));
+  reader.thread = std::thread(read_reports, std::ref(device), start, duration,
+                              std::cref(reader.quit), std::ref(handover));
 
   std::string batch;
   std::string csv;
@@ -115,9 +120,10 @@ CaptureResult capture_take(HidDevice& device, const GloveProfile& profile, const
       // Log first: after a crash the log holds at least what the CSV holds.
       files.hidlog.append(batch);
       csv.clear();
-      for_each_hid_log_record(batch, [&](std::uint64_t time_ns, std::span<const std::uint8_t> report) {
-        encoder.add(time_ns, report, csv);
-      });
+      for_each_hid_log_record(batch,
+                              [&](std::uint64_t time_ns, std::span<const std::uint8_t> report) {
+                                encoder.add(time_ns, report, csv);
+                              });
       if (!csv.empty()) files.csv.append(csv);
       batch.clear();
     }
@@ -125,11 +131,14 @@ CaptureResult capture_take(HidDevice& device, const GloveProfile& profile, const
     if (options.on_progress && (now >= next_progress || finished)) {
       next_progress = now + kProgressInterval;
       recent.emplace_back(now, encoder.stats().reports);
-      while (recent.size() > 2 && now - recent[1].first >= std::chrono::seconds(1)) recent.pop_front();
+      while (recent.size() > 2 && now - recent[1].first >= std::chrono::seconds(1))
+        recent.pop_front();
       const double span_s = std::chrono::duration<double>(now - recent.front().first).count();
       CaptureProgress progress;
       progress.elapsed_s = std::chrono::duration<double>(now - start).count();
-      progress.rate_hz = span_s > 0 ? static_cast<double>(recent.back().second - recent.front().second) / span_s : 0.0;
+      progress.rate_hz =
+          span_s > 0 ? static_cast<double>(recent.back().second - recent.front().second) / span_s
+                     : 0.0;
       progress.stats = &encoder.stats();
       options.on_progress(progress);
     }

@@ -26,10 +26,10 @@ struct CaptureProgress {
 };
 
 struct CaptureOptions {
-  std::filesystem::path csv_path;          // requested name, ends in ".csv" (see take_paths)
-  std::optional<double> duration_s;        // reports from this time on are not recorded
+  std::filesystem::path csv_path;           // requested name, ends in ".csv" (see take_paths)
+  std::optional<double> duration_s;         // reports from this time on are not recorded
   const std::atomic<bool>* stop = nullptr;  // polled; a signal handler may set it
-  std::string profile_name;                // for the log header
+  std::string profile_name;                 // for the log header
   std::function<void(const CaptureProgress&)> on_progress;  // about 4 times a second
 };
 
@@ -45,6 +45,7 @@ struct CaptureResult {
 
 /// Records until `stop`, the duration or a disconnect, then syncs and closes both files.
 /// Throws OutputError when a file cannot be written (the reader thread is stopped first).
-CaptureResult capture_take(HidDevice& device, const GloveProfile& profile, const CaptureOptions& options);
+CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
+                           const CaptureOptions& options);
 
 }  // namespace glovebake

@@ -24,7 +24,8 @@ std::int64_t extract_field(std::span<const std::uint8_t> report, const ReportFie
   return static_cast<std::int64_t>(raw);
 }
 
-ReportDecoder::ReportDecoder(const GloveProfile& profile) : profile_(&profile), report_size_(profile.report_size()) {}
+ReportDecoder::ReportDecoder(const GloveProfile& profile)
+    : profile_(&profile), report_size_(profile.report_size()) {}
 
 ReportKind ReportDecoder::decode(std::span<const std::uint8_t> report, std::span<double> values) {
   assert(values.size() == profile_->channels.size());
@@ -54,7 +55,8 @@ ReportKind ReportDecoder::decode(std::span<const std::uint8_t> report, std::span
   }
   for (std::size_t c = 0; c < values.size(); ++c) {
     const ProfileChannel& channel = profile_->channels[c];
-    values[c] = static_cast<double>(extract_field(report, channel.field)) * channel.scale + channel.offset;
+    values[c] =
+        static_cast<double>(extract_field(report, channel.field)) * channel.scale + channel.offset;
   }
   ++stats_.decoded;
   return ReportKind::kDecoded;

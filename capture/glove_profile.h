@@ -34,7 +34,7 @@ struct ReportField {
 struct ProfileChannel {
   std::string name;  // the glove CSV column (a HandRig sensor name)
   ReportField field;
-  double scale = 1.0;   // value = raw * scale + offset, in raw glove units
+  double scale = 1.0;  // value = raw * scale + offset, in raw glove units
   double offset = 0.0;
 };
 

@@ -6,7 +6,8 @@
 namespace glovebake {
 
 std::optional<std::uint16_t> parse_hex_id(std::string_view text) {
-  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) text.remove_prefix(2);
+  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X'))
+    text.remove_prefix(2);
   if (text.empty() || text.size() > 4) return std::nullopt;
   unsigned value = 0;
   auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value, 16);

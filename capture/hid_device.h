@@ -34,15 +34,16 @@ class HidDevice {
   /// first when the device numbers its reports. kDisconnected: the device is gone (unplugged
   /// or failing) and `error` says how; no later call will return a report. Never throws.
   /// Called by one thread at a time.
-  virtual ReadStatus read(std::vector<std::uint8_t>& report, int timeout_ms, std::string& error) = 0;
+  virtual ReadStatus read(std::vector<std::uint8_t>& report, int timeout_ms,
+                          std::string& error) = 0;
 };
 
 /// Which device to open: a path, or vendor/product id with an optional USB interface.
 struct DeviceSelector {
-  std::string path;                // when set, the ids are ignored
+  std::string path;  // when set, the ids are ignored
   std::uint16_t vendor_id = 0;
   std::uint16_t product_id = 0;
-  int interface_number = -1;       // -1: any; several matches without one are an error
+  int interface_number = -1;  // -1: any; several matches without one are an error
 };
 
 /// Every HID device hidapi can see, in hidapi's order. InputError when hidapi fails.

@@ -101,16 +101,19 @@ std::vector<HidDeviceInfo> list_hid_devices() {
 }
 
 std::unique_ptr<HidDevice> open_hid_device(const DeviceSelector& selector) {
-  const std::string name = selector.path.empty() ? format_vid_pid(selector.vendor_id, selector.product_id) +
-                                                        (selector.interface_number >= 0
-                                                             ? " interface " + std::to_string(selector.interface_number)
-                                                             : "")
-                                                  : selector.path;
+  const std::string name =
+      selector.path.empty() ? format_vid_pid(selector.vendor_id, selector.product_id) +
+                                  (selector.interface_number >= 0
+                                       ? " interface " + std::to_string(selector.interface_number)
+                                       : "")
+                            : selector.path;
   std::vector<HidDeviceInfo> matches;
   for (auto& info : list_hid_devices()) {
     const bool match = selector.path.empty()
-                           ? info.vendor_id == selector.vendor_id && info.product_id == selector.product_id &&
-                                 (selector.interface_number < 0 || info.interface_number == selector.interface_number)
+                           ? info.vendor_id == selector.vendor_id &&
+                                 info.product_id == selector.product_id &&
+                                 (selector.interface_number < 0 ||
+                                  info.interface_number == selector.interface_number)
                            : info.path == selector.path;
     if (match) matches.push_back(std::move(info));
   }
@@ -120,16 +123,19 @@ std::unique_ptr<HidDevice> open_hid_device(const DeviceSelector& selector) {
   if (matches.size() > 1) {
     std::string paths;
     for (const auto& m : matches) {
-      paths += (paths.empty() ? "" : ", ") + m.path + " (interface " + std::to_string(m.interface_number) + ")";
+      paths += (paths.empty() ? "" : ", ") + m.path + " (interface " +
+               std::to_string(m.interface_number) + ")";
     }
-    throw InputError(name, "", std::to_string(matches.size()) + " HID devices match: " + paths +
-                                   "; choose one with --path or the profile's device.interface");
+    throw InputError(name, "",
+                     std::to_string(matches.size()) + " HID devices match: " + paths +
+                         "; choose one with --path or the profile's device.interface");
   }
   hid_device* handle = hid_open_path(matches[0].path.c_str());
   if (!handle) {
     std::string why = utf8(hid_error(nullptr));
-    throw InputError(name, "", "cannot open HID device " + matches[0].path + (why.empty() ? "" : ": " + why) +
-                                   " (no read permission? a udev rule can grant access to /dev/hidraw*)");
+    throw InputError(name, "",
+                     "cannot open HID device " + matches[0].path + (why.empty() ? "" : ": " + why) +
+                         " (no read permission? a udev rule can grant access to /dev/hidraw*)");
   }
   return std::make_unique<HidapiDevice>(handle, std::move(matches[0]));
 }

@@ -37,7 +37,8 @@ std::uint64_t get(const std::uint8_t* p, int bytes) {
 }
 
 std::string one_line(std::string text) {
-  std::replace_if(text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  std::replace_if(
+      text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
   return text;
 }
 
@@ -53,26 +54,39 @@ void parse_header_text(const std::string& text, HidLogHeader& header, const std:
     const std::string entry = text.substr(start, end - start);
     start = end + 1;
     const auto colon = entry.find(": ");
-    if (colon == std::string::npos) throw InputError(source, "header line " + std::to_string(line), "expected 'key: value'");
+    if (colon == std::string::npos)
+      throw InputError(source, "header line " + std::to_string(line), "expected 'key: value'");
     const std::string key = entry.substr(0, colon);
     const std::string value = entry.substr(colon + 2);
     auto id = [&] {
       auto parsed = parse_hex_id(value);
-      if (!parsed) throw InputError(source, "header line " + std::to_string(line), key + " is not a hex id");
+      if (!parsed)
+        throw InputError(source, "header line " + std::to_string(line), key + " is not a hex id");
       return *parsed;
     };
     // Unknown keys are kept for later versions' sake: the header is information only.
-    if (key == "path") header.device.path = value;
-    else if (key == "vendor_id") header.device.vendor_id = id();
-    else if (key == "product_id") header.device.product_id = id();
-    else if (key == "manufacturer") header.device.manufacturer = value;
-    else if (key == "product") header.device.product = value;
-    else if (key == "serial") header.device.serial = value;
-    else if (key == "usage_page") header.device.usage_page = id();
-    else if (key == "usage") header.device.usage = id();
-    else if (key == "interface") std::from_chars(value.data(), value.data() + value.size(), header.device.interface_number);
-    else if (key == "profile") header.profile = value;
-    else if (key == "started_utc") header.started_utc = value;
+    if (key == "path")
+      header.device.path = value;
+    else if (key == "vendor_id")
+      header.device.vendor_id = id();
+    else if (key == "product_id")
+      header.device.product_id = id();
+    else if (key == "manufacturer")
+      header.device.manufacturer = value;
+    else if (key == "product")
+      header.device.product = value;
+    else if (key == "serial")
+      header.device.serial = value;
+    else if (key == "usage_page")
+      header.device.usage_page = id();
+    else if (key == "usage")
+      header.device.usage = id();
+    else if (key == "interface")
+      std::from_chars(value.data(), value.data() + value.size(), header.device.interface_number);
+    else if (key == "profile")
+      header.profile = value;
+    else if (key == "started_utc")
+      header.started_utc = value;
   }
 }
 
@@ -107,7 +121,8 @@ std::string encode_hid_log_header(const HidLogHeader& header) {
   return out + text;
 }
 
-void append_hid_log_record(std::string& out, std::uint64_t time_ns, std::span<const std::uint8_t> report) {
+void append_hid_log_record(std::string& out, std::uint64_t time_ns,
+                           std::span<const std::uint8_t> report) {
   assert(report.size() <= 0xFFFF);
   const std::size_t start = out.size();
   put(out, time_ns, 8);
@@ -130,11 +145,13 @@ HidLog read_hid_log(const std::filesystem::path& path) {
   }
   const auto version = static_cast<std::uint32_t>(get(data + 8, 4));
   if (version != kVersion) {
-    throw InputError(source, "byte 8", "HID log version " + std::to_string(version) + " (this glovebake reads 1)");
+    throw InputError(source, "byte 8",
+                     "HID log version " + std::to_string(version) + " (this glovebake reads 1)");
   }
   const auto header_bytes = static_cast<std::uint32_t>(get(data + 12, 4));
   if (header_bytes > kMaxHeaderBytes || 16 + header_bytes > size) {
-    throw InputError(source, "byte 12", "header length " + std::to_string(header_bytes) + " runs past the file");
+    throw InputError(source, "byte 12",
+                     "header length " + std::to_string(header_bytes) + " runs past the file");
   }
   HidLog log;
   parse_header_text(file.substr(16, header_bytes), log.header, source);
@@ -149,7 +166,8 @@ HidLog read_hid_log(const std::filesystem::path& path) {
       report_bytes = static_cast<std::uint16_t>(get(data + at + 8, 2));
       record_bytes = kHidLogRecordOverhead + report_bytes;
       good = record_bytes <= left &&
-             crc32({data + at, record_bytes - 4}) == static_cast<std::uint32_t>(get(data + at + record_bytes - 4, 4));
+             crc32({data + at, record_bytes - 4}) ==
+                 static_cast<std::uint32_t>(get(data + at + record_bytes - 4, 4));
     }
     if (!good) {
       const bool incomplete = left < kHidLogRecordOverhead || record_bytes > left;

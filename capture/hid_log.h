@@ -39,7 +39,8 @@ inline constexpr std::size_t kHidLogRecordOverhead = 8 + 2 + 4;
 /// Everything before the first record.
 std::string encode_hid_log_header(const HidLogHeader& header);
 /// Appends one record to `out`. Precondition: report.size() <= 65535.
-void append_hid_log_record(std::string& out, std::uint64_t time_ns, std::span<const std::uint8_t> report);
+void append_hid_log_record(std::string& out, std::uint64_t time_ns,
+                           std::span<const std::uint8_t> report);
 
 /// Reads a whole log. A bad last record (incomplete, or failing its checksum with nothing or
 /// only zero bytes after it) is a torn tail; any other damage is an InputError naming the byte.

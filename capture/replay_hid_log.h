@@ -11,7 +11,7 @@
 namespace glovebake {
 
 struct ReplayResult {
-  std::filesystem::path csv;       // the file written (numbered when `csv` existed)
+  std::filesystem::path csv;  // the file written (numbered when `csv` existed)
   HidLogHeader header;
   std::size_t torn_tail_bytes = 0;  // a torn last record of the log, ignored
   TakeStats stats;

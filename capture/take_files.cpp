@@ -12,7 +12,8 @@ namespace glovebake {
 namespace {
 
 bool ends_with(const std::string& text, const std::string& suffix) {
-  return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 void truncate_to(const std::filesystem::path& path, std::uintmax_t size) {
@@ -29,7 +30,8 @@ TakePaths take_paths(const std::filesystem::path& requested, int number) {
   const std::string suffix = ends_with(name, ".glove.csv") ? ".glove" : "";
   std::string base = name.substr(0, name.size() - 4 - suffix.size());
   if (number > 1) base += "-" + std::to_string(number);
-  return {requested.parent_path() / (base + suffix + ".csv"), requested.parent_path() / (base + suffix + ".hidlog")};
+  return {requested.parent_path() / (base + suffix + ".csv"),
+          requested.parent_path() / (base + suffix + ".hidlog")};
 }
 
 void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files) {
@@ -37,7 +39,8 @@ void create_take_files(const std::filesystem::path& requested, bool with_log, Ta
   for (int number = 1; number <= kMaxNumber; ++number) {
     const TakePaths paths = take_paths(requested, number);
     std::error_code error;
-    if (std::filesystem::exists(paths.csv, error) || (with_log && std::filesystem::exists(paths.hidlog, error))) {
+    if (std::filesystem::exists(paths.csv, error) ||
+        (with_log && std::filesystem::exists(paths.hidlog, error))) {
       continue;
     }
     if (!files.csv.create_new(paths.csv)) continue;
@@ -50,7 +53,8 @@ void create_take_files(const std::filesystem::path& requested, bool with_log, Ta
     files.paths = paths;
     return;
   }
-  throw OutputError(requested.string(), "takes 1 to " + std::to_string(kMaxNumber) + " of this name all exist");
+  throw OutputError(requested.string(),
+                    "takes 1 to " + std::to_string(kMaxNumber) + " of this name all exist");
 }
 
 TakeEncoder::TakeEncoder(const GloveProfile& profile)
@@ -64,7 +68,8 @@ std::string TakeEncoder::csv_header() const {
   return header + "\n";
 }
 
-ReportKind TakeEncoder::add(std::uint64_t time_ns, std::span<const std::uint8_t> report, std::string& csv) {
+ReportKind TakeEncoder::add(std::uint64_t time_ns, std::span<const std::uint8_t> report,
+                            std::string& csv) {
   ++stats_.reports;
   const ReportKind kind = decoder_.decode(report, values_);
   stats_.decode = decoder_.stats();

@@ -17,7 +17,8 @@ class UsageError : public std::runtime_error {
 
 class Args {
  public:
-  explicit Args(std::vector<std::string> tokens) : tokens_(std::move(tokens)), used_(tokens_.size(), false) {}
+  explicit Args(std::vector<std::string> tokens)
+      : tokens_(std::move(tokens)), used_(tokens_.size(), false) {}
 
   /// --name VALUE, --name=VALUE or the short form; the last one wins. Throws without a value.
   std::optional<std::string> option(const std::string& name, const std::string& short_name = "");

@@ -29,9 +29,8 @@ int run_bake(Args& args) {
   status.show("reading meshes");
   const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
   const std::vector<std::string> takes(files.begin() + 1, files.end());
-  const BakeResult result = bake_takes(model, meshes, takes, *out, settings, [&](const std::string& what) {
-    status.show(what);
-  });
+  const BakeResult result = bake_takes(model, meshes, takes, *out, settings,
+                                       [&](const std::string& what) { status.show(what); });
   status.clear();
 
   std::cout << "wrote " << *out << ": " << summary_line(result) << "\n";
@@ -40,7 +39,8 @@ int run_bake(Args& args) {
   if (timings) {
     std::cout << "timings:" << std::setprecision(3);
     for (std::size_t i = 0; i < result.stage_seconds.size(); ++i) {
-      std::cout << (i ? ", " : " ") << result.stage_seconds[i].first << " " << result.stage_seconds[i].second << " s";
+      std::cout << (i ? ", " : " ") << result.stage_seconds[i].first << " "
+                << result.stage_seconds[i].second << " s";
     }
     std::cout << "\n";
   }
@@ -52,11 +52,15 @@ int run_bake(Args& args) {
 const Command kBakeCommand = {
     "bake", "bake glove takes into an animated glTF of the measured hand",
     std::string(
-    "usage: glovebake bake MODEL.json TAKE.csv [TAKE2.csv ...] -o OUT.glb|OUT.gltf [options]\n\n"
-    "One node per segment (the rig tree) with its measured mesh, in metres, +Y up; one animation\n"
-    "per take, named after it, keys at k / fps. The rest pose is reference pose 0. A status line\n"
-    "on a terminal; at the end one summary line, then notes (repairs) and warnings.\n\n") +
-        kStreamOptionsUsage + kBakeOptionsUsage + "  --timings         print the wall time of each stage\n",
+        "usage: glovebake bake MODEL.json TAKE.csv [TAKE2.csv ...] -o OUT.glb|OUT.gltf "
+        "[options]\n\n"
+        "One node per segment (the rig tree) with its measured mesh, in metres, +Y up; one "
+        "animation\n"
+        "per take, named after it, keys at k / fps. The rest pose is reference pose 0. A status "
+        "line\n"
+        "on a terminal; at the end one summary line, then notes (repairs) and warnings.\n\n") +
+        kStreamOptionsUsage + kBakeOptionsUsage +
+        "  --timings         print the wall time of each stage\n",
     run_bake};
 
 }  // namespace glovebake::cli

@@ -25,7 +25,8 @@ double parse_number(const std::string& option, const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size() || !std::isfinite(v)) throw UsageError(option + ": '" + text + "' is not a number");
+  if (used != text.size() || !std::isfinite(v))
+    throw UsageError(option + ": '" + text + "' is not a number");
   return v;
 }
 
@@ -33,12 +34,14 @@ double parse_number(const std::string& option, const std::string& text) {
 std::pair<double, double> parse_pair(const std::string& option, const std::string& text, char sep) {
   const std::size_t at = text.find(sep);
   if (at == std::string::npos) {
-    throw UsageError(option + " expects two numbers separated by '" + std::string(1, sep) + "', got '" + text + "'");
+    throw UsageError(option + " expects two numbers separated by '" + std::string(1, sep) +
+                     "', got '" + text + "'");
   }
   return {parse_number(option, text.substr(0, at)), parse_number(option, text.substr(at + 1))};
 }
 
-std::optional<TimeWindow> read_window(Args& args, const std::string& name, std::ostringstream& signature) {
+std::optional<TimeWindow> read_window(Args& args, const std::string& name,
+                                      std::ostringstream& signature) {
   const auto text = args.option(name);
   if (!text) return std::nullopt;
   const auto [t0, t1] = parse_pair(name, *text, ':');
@@ -73,7 +76,8 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
   if (options.draco) signature << " --draco";
   const auto bits = [&](const char* name, int& target) {
     if (auto v = args.number(name)) {
-      if (*v < 1 || *v > 30 || *v != std::floor(*v)) throw UsageError(std::string(name) + " expects 1..30");
+      if (*v < 1 || *v > 30 || *v != std::floor(*v))
+        throw UsageError(std::string(name) + " expects 1..30");
       target = int(*v);
       signature << " " << name << " " << target;
     }
@@ -94,13 +98,15 @@ std::vector<double> rezero_reference(const HandModel& model, const std::optional
     for (std::size_t k = 0; k < first.size(); ++k) {
       if (first[k].name == *name) pick = k;
     }
-    if (pick == first.size()) throw UsageError("--rezero-example: the model has no example '" + *name + "'");
+    if (pick == first.size())
+      throw UsageError("--rezero-example: the model has no example '" + *name + "'");
   } else {
     // Closest to pose 0: the least total rotation of the segments relative to their parents.
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < first.size(); ++k) {
       double total = 0.0;
-      for (const SegmentExamples& table : model.tables) total += Eigen::AngleAxisd(table.examples[k].q).angle();
+      for (const SegmentExamples& table : model.tables)
+        total += Eigen::AngleAxisd(table.examples[k].q).angle();
       if (total < best) best = total, pick = k;
     }
   }
@@ -126,10 +132,11 @@ void describe(const StreamReport& report, const std::string& take, std::vector<s
       const StreamIssueKind kind = sensor.issues[i].kind;
       std::size_t end = i;
       std::size_t samples = 0;
-      while (end < sensor.issues.size() && sensor.issues[end].kind == kind) samples += sensor.issues[end++].count;
+      while (end < sensor.issues.size() && sensor.issues[end].kind == kind)
+        samples += sensor.issues[end++].count;
       std::ostringstream line;
-      line << take << ": sensor '" << sensor.sensor << "': " << issue_name(kind) << " ×" << (end - i) << " ("
-           << samples << (samples == 1 ? " sample" : " samples") << ") at ";
+      line << take << ": sensor '" << sensor.sensor << "': " << issue_name(kind) << " ×"
+           << (end - i) << " (" << samples << (samples == 1 ? " sample" : " samples") << ") at ";
       for (std::size_t j = i; j < end && j < i + 3; ++j) {
         const StreamIssue& issue = sensor.issues[j];
         line << (j > i ? ", " : "") << seconds_text(issue.t0_s);
@@ -137,7 +144,8 @@ void describe(const StreamReport& report, const std::string& take, std::vector<s
         line << " s";
       }
       if (end - i > 3) line << ", …";
-      const bool repaired = kind == StreamIssueKind::dropout_filled || kind == StreamIssueKind::spike;
+      const bool repaired =
+          kind == StreamIssueKind::dropout_filled || kind == StreamIssueKind::spike;
       (repaired ? notes : warnings).push_back(line.str());
       i = end;
     }
@@ -156,7 +164,8 @@ const char* const kBakeOptionsUsage =
 
 const char* const kStreamOptionsUsage =
     "  --fps HZ          key rate (default: each take's own median rate; takes are resampled)\n"
-    "  --method M        completion: auto, coupled, kinematic, linear, idw1, idw2 (default: the model's)\n"
+    "  --method M        completion: auto, coupled, kinematic, linear, idw1, idw2 (default: the "
+    "model's)\n"
     "stream stage (docs/animation.md), in this order:\n"
     "  repair            on by default: fills dropouts up to --max-gap S (0.1), removes one-\n"
     "                    sample spikes, reports stuck (--stuck S, 2.0) and saturated sensors\n"
@@ -205,7 +214,8 @@ BakeSettings read_stream_settings(Args& args) {
   settings.stream.trim = read_window(args, "--trim", signature);
   if (auto smooth = args.option("--smooth")) {
     const auto [min_cutoff, beta] = parse_pair("--smooth", *smooth, ',');
-    if (!(min_cutoff > 0) || !(beta >= 0)) throw UsageError("--smooth expects MIN_CUTOFF > 0 (Hz) and BETA >= 0");
+    if (!(min_cutoff > 0) || !(beta >= 0))
+      throw UsageError("--smooth expects MIN_CUTOFF > 0 (Hz) and BETA >= 0");
     settings.stream.smooth = OneEuroOptions{min_cutoff, beta, 1.0};
     signature << " --smooth " << *smooth;
   }
@@ -238,16 +248,19 @@ HandModel model_for(HandModel model, const BakeSettings& settings) {
 std::vector<TriangleMesh> read_meshes(const HandRig& rig) {
   std::vector<TriangleMesh> meshes(rig.segments.size());
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
-    if (!rig.segments[n].mesh_path.empty()) meshes[n] = read_mesh(rig.segments[n].mesh_path, rig.mesh_units_to_mm);
+    if (!rig.segments[n].mesh_path.empty())
+      meshes[n] = read_mesh(rig.segments[n].mesh_path, rig.mesh_units_to_mm);
   }
   return meshes;
 }
 
-PreparedTake prepare_take(const HandModel& model, const std::string& path, const BakeSettings& settings) {
+PreparedTake prepare_take(const HandModel& model, const std::string& path,
+                          const BakeSettings& settings) {
   PreparedTake out;
   std::vector<double> reference;
   std::string reference_name;
-  if (settings.stream.rezero) reference = rezero_reference(model, settings.rezero_example, reference_name);
+  if (settings.stream.rezero)
+    reference = rezero_reference(model, settings.rezero_example, reference_name);
   GloveTake take = read_take_for(model, path, settings.pose_threads);
   out.name = take.name;
   take.name = path;  // errors name the file
@@ -258,17 +271,19 @@ PreparedTake prepare_take(const HandModel& model, const std::string& path, const
     line << out.name << ": re-zeroed to example '" << reference_name << "', offsets (counts)";
     for (std::size_t s = 0; s < out.take.rezero_offsets.size(); ++s) {
       if (out.take.rezero_offsets[s] != 0.0) {
-        line << " " << model.rig.sensors[s] << " " << std::showpos << std::setprecision(3) << out.take.rezero_offsets[s]
-             << std::noshowpos;
+        line << " " << model.rig.sensors[s] << " " << std::showpos << std::setprecision(3)
+             << out.take.rezero_offsets[s] << std::noshowpos;
       }
     }
     out.notes.push_back(line.str());
   }
   if (const std::size_t outside = count_out_of_range(model, out.take.uniform)) {
-    out.warnings.push_back(out.name + ": " + std::to_string(outside) + " of " +
-                           std::to_string(out.take.uniform.frame_count()) +
-                           " frames have sensor values outside the examples' range (" +
-                           std::string(model.extrapolation == Extrapolation::clamp ? "clamped" : "extrapolated") + ")");
+    out.warnings.push_back(
+        out.name + ": " + std::to_string(outside) + " of " +
+        std::to_string(out.take.uniform.frame_count()) +
+        " frames have sensor values outside the examples' range (" +
+        std::string(model.extrapolation == Extrapolation::clamp ? "clamped" : "extrapolated") +
+        ")");
   }
   return out;
 }
@@ -279,7 +294,8 @@ namespace {
 class PosingReader final : public MotionReader {
  public:
   PosingReader(const HandModel& model, const GloveTake& take)
-      : poser_(model.rig, model.completion), take_(take),
+      : poser_(model.rig, model.completion),
+        take_(take),
         rows_(TakePoser::kBlockFrames * model.rig.segments.size()) {}
   std::span<const RigidMotion> read(std::size_t begin) override {
     const std::size_t n = poser_.pose(take_, begin, rows_);
@@ -296,7 +312,8 @@ class PosingReader final : public MotionReader {
 
 BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& meshes,
                       const std::vector<std::string>& takes, const std::filesystem::path& out,
-                      const BakeSettings& settings, const std::function<void(const std::string&)>& progress) {
+                      const BakeSettings& settings,
+                      const std::function<void(const std::string&)>& progress) {
   const auto start = std::chrono::steady_clock::now();
   auto lap_start = start;
   // A plain bake poses each block as the exporter writes it (no track in memory); a reduced
@@ -322,17 +339,19 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
   std::vector<PoseTrack> tracks;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     const std::string& path = takes[i];
-    const std::string counter = "take " + std::to_string(i + 1) + "/" + std::to_string(takes.size()) + ": ";
+    const std::string counter =
+        "take " + std::to_string(i + 1) + "/" + std::to_string(takes.size()) + ": ";
     tell(counter + "reading and cleaning " + path);
     prepared[i] = prepare_take(model, path, settings);
     result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
-    result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(), prepared[i].warnings.end());
+    result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(),
+                           prepared[i].warnings.end());
     result.frames += prepared[i].take.uniform.frame_count();
     lap(0);
     if (streamed) continue;
     tell(counter + "posing " + std::to_string(prepared[i].take.uniform.frame_count()) + " frames");
-    PoseTrack track = pose_take(model.rig, model.completion, prepared[i].take.uniform, prepared[i].take.fps, {},
-                                settings.pose_threads);
+    PoseTrack track = pose_take(model.rig, model.completion, prepared[i].take.uniform,
+                                prepared[i].take.fps, {}, settings.pose_threads);
     track.name = prepared[i].name;
     lap(1);
     tracks.push_back(std::move(track));
@@ -368,15 +387,19 @@ BakeResult bake_takes(const HandModel& model, const std::vector<TriangleMesh>& m
       const auto reducing = [&](std::size_t done, std::size_t total) {
         tell(progress_bar(done, total) + " reducing keys of " + tracks[t].name);
       };
-      const KeyReduction reduction = reduce_keys(tracks[t], model.rig, gltf.pivots_mm, settings.tolerance_mm, meshes,
-                                                 progress ? reducing : std::function<void(std::size_t, std::size_t)>{});
+      const KeyReduction reduction =
+          reduce_keys(tracks[t], model.rig, gltf.pivots_mm, settings.tolerance_mm, meshes,
+                      progress ? reducing : std::function<void(std::size_t, std::size_t)>{});
       result.keys_full += reduction.keys_before;
-      result.max_reduction_error_mm = std::max(result.max_reduction_error_mm, reduction.max_error_mm);
+      result.max_reduction_error_mm =
+          std::max(result.max_reduction_error_mm, reduction.max_error_mm);
       if (reduction.jitter_mm > settings.tolerance_mm) {
         std::ostringstream note;
-        note << std::setprecision(2) << tracks[t].name << ": the animation jitters by " << reduction.jitter_mm
-             << " mm from frame to frame (median), more than --tolerance-mm " << settings.tolerance_mm
-             << ", so the keys follow the noise; smoothing first (e.g. --smooth 4,0.01) makes the file much smaller";
+        note << std::setprecision(2) << tracks[t].name << ": the animation jitters by "
+             << reduction.jitter_mm << " mm from frame to frame (median), more than --tolerance-mm "
+             << settings.tolerance_mm
+             << ", so the keys follow the noise; smoothing first (e.g. --smooth 4,0.01) makes the "
+                "file much smaller";
         result.notes.push_back(note.str());
       }
       gltf.key_frames.push_back(reduction.segments);
@@ -409,14 +432,16 @@ std::string human_bytes(std::uintmax_t bytes) {
 
 std::string summary_line(const BakeResult& r) {
   std::ostringstream s;
-  s << r.takes << (r.takes == 1 ? " take, " : " takes, ") << r.frames << " frames, " << r.keys << " keys";
+  s << r.takes << (r.takes == 1 ? " take, " : " takes, ") << r.frames << " frames, " << r.keys
+    << " keys";
   if (r.keys != r.keys_full) {
-    s << " (of " << r.keys_full << ", max " << std::fixed << std::setprecision(3) << r.max_reduction_error_mm
-      << " mm off)";
+    s << " (of " << r.keys_full << ", max " << std::fixed << std::setprecision(3)
+      << r.max_reduction_error_mm << " mm off)";
   }
-  s << " in " << r.channels << " channels, " << human_bytes(r.bytes) << ", " << std::fixed << std::setprecision(2)
-    << r.seconds << " s";
-  if (!r.warnings.empty()) s << ", " << r.warnings.size() << (r.warnings.size() == 1 ? " warning" : " warnings");
+  s << " in " << r.channels << " channels, " << human_bytes(r.bytes) << ", " << std::fixed
+    << std::setprecision(2) << r.seconds << " s";
+  if (!r.warnings.empty())
+    s << ", " << r.warnings.size() << (r.warnings.size() == 1 ? " warning" : " warnings");
   return s.str();
 }
 

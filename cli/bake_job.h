@@ -52,7 +52,8 @@ struct PreparedTake {
 };
 
 /// Reads `path` for `model` and runs the stream stage of `settings` on it.
-PreparedTake prepare_take(const HandModel& model, const std::string& path, const BakeSettings& settings);
+PreparedTake prepare_take(const HandModel& model, const std::string& path,
+                          const BakeSettings& settings);
 
 struct BakeResult {
   std::size_t takes = 0;

@@ -43,7 +43,8 @@ std::vector<std::string> find_takes(const std::string& where) {
     ::globfree(&found);
   }
   std::sort(takes.begin(), takes.end());
-  if (takes.empty()) throw InputError(where, "takes", "names no take (a folder of .csv files or a glob pattern)");
+  if (takes.empty())
+    throw InputError(where, "takes", "names no take (a folder of .csv files or a glob pattern)");
   return takes;
 }
 
@@ -63,14 +64,16 @@ nlohmann::json to_json(const Entry& e) {
 }
 
 nlohmann::json stats_of(const BakeResult& r) {
-  return {{"frames", r.frames},     {"keys", r.keys},         {"keys_full", r.keys_full},
-          {"bytes", r.bytes},       {"seconds", r.seconds},   {"max_reduction_error_mm", r.max_reduction_error_mm},
-          {"notes", r.notes},       {"warnings", r.warnings}};
+  return {{"frames", r.frames},       {"keys", r.keys},
+          {"keys_full", r.keys_full}, {"bytes", r.bytes},
+          {"seconds", r.seconds},     {"max_reduction_error_mm", r.max_reduction_error_mm},
+          {"notes", r.notes},         {"warnings", r.warnings}};
 }
 
 // The previous report's entries by take path: what may be up to date. A report that cannot be
 // read is ignored (everything is baked again), with a warning.
-std::map<std::string, nlohmann::json> previous_entries(const fs::path& report, const std::string& signature,
+std::map<std::string, nlohmann::json> previous_entries(const fs::path& report,
+                                                       const std::string& signature,
                                                        const std::string& model) {
   std::map<std::string, nlohmann::json> entries;
   std::error_code ec;
@@ -78,16 +81,19 @@ std::map<std::string, nlohmann::json> previous_entries(const fs::path& report, c
   try {
     std::ifstream in(report);
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.at("format") != kReportFormat || j.at("settings") != signature || j.at("model") != model) return entries;
+    if (j.at("format") != kReportFormat || j.at("settings") != signature || j.at("model") != model)
+      return entries;
     for (const nlohmann::json& e : j.at("takes")) entries[e.at("take").get<std::string>()] = e;
   } catch (const std::exception& e) {
-    std::cerr << "glovebake batch: warning: ignoring " << report.string() << " (" << e.what() << "); baking every take\n";
+    std::cerr << "glovebake batch: warning: ignoring " << report.string() << " (" << e.what()
+              << "); baking every take\n";
     entries.clear();
   }
   return entries;
 }
 
-bool up_to_date(const nlohmann::json* previous, const std::string& take, const fs::path& output, const std::string& model) {
+bool up_to_date(const nlohmann::json* previous, const std::string& take, const fs::path& output,
+                const std::string& model) {
   if (previous == nullptr || previous->value("status", "") == "failed") return false;
   std::error_code ec;
   const auto out_time = fs::last_write_time(output, ec);
@@ -102,8 +108,10 @@ bool up_to_date(const nlohmann::json* previous, const std::string& take, const f
 std::string clock_text(double seconds) {
   const auto s = static_cast<long long>(std::max(0.0, seconds) + 0.5);
   std::ostringstream out;
-  if (s >= 3600) out << s / 3600 << ":" << std::setw(2) << std::setfill('0') << (s / 60) % 60;
-  else out << s / 60;
+  if (s >= 3600)
+    out << s / 3600 << ":" << std::setw(2) << std::setfill('0') << (s / 60) % 60;
+  else
+    out << s / 60;
   out << ":" << std::setw(2) << std::setfill('0') << s % 60;
   return out.str();
 }
@@ -123,7 +131,8 @@ int run_batch(Args& args) {
   if (ext != ".glb" && ext != ".gltf") throw UsageError("--format expects glb or gltf");
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
   if (jobs_option) {
-    if (*jobs_option < 1 || *jobs_option != std::floor(*jobs_option)) throw UsageError("-j expects a whole number >= 1");
+    if (*jobs_option < 1 || *jobs_option != std::floor(*jobs_option))
+      throw UsageError("-j expects a whole number >= 1");
     jobs = unsigned(*jobs_option);
   }
 
@@ -141,7 +150,9 @@ int run_batch(Args& args) {
     entries[i].take = takes[i];
     entries[i].output = (fs::path(*out_dir) / (fs::path(takes[i]).stem().string() + ext)).string();
     if (!outputs.insert(entries[i].output).second) {
-      throw InputError(takes[i], "name", "another take has the same name; both would be baked to " + entries[i].output);
+      throw InputError(
+          takes[i], "name",
+          "another take has the same name; both would be baked to " + entries[i].output);
     }
   }
   const fs::path report_path = fs::path(*out_dir) / "batch-report.json";
@@ -156,7 +167,8 @@ int run_batch(Args& args) {
     const nlohmann::json* before = it == previous.end() ? nullptr : &it->second;
     if (up_to_date(before, takes[i], entries[i].output, model_path)) {
       entries[i].status = "up to date";
-      for (const char* key : {"frames", "keys", "keys_full", "bytes", "seconds", "max_reduction_error_mm", "notes", "warnings"}) {
+      for (const char* key : {"frames", "keys", "keys_full", "bytes", "seconds",
+                              "max_reduction_error_mm", "notes", "warnings"}) {
         if (before->contains(key)) entries[i].stats[key] = (*before)[key];
       }
     } else {
@@ -170,7 +182,8 @@ int run_batch(Args& args) {
   std::uintmax_t bytes_done = 0;
   StatusLine status;
   const auto write_report = [&] {
-    nlohmann::json j = {{"format", kReportFormat}, {"model", model_path}, {"settings", settings.signature}};
+    nlohmann::json j = {
+        {"format", kReportFormat}, {"model", model_path}, {"settings", settings.signature}};
     j["takes"] = nlohmann::json::array();
     for (const Entry& e : entries) j["takes"].push_back(to_json(e));
     AtomicFile file(report_path);
@@ -178,7 +191,8 @@ int run_batch(Args& args) {
     file.commit();
   };
   const auto show_status = [&] {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::string line = "batch " + progress_bar(finished, todo.size()) + " takes";
     if (failed) line += ", " + std::to_string(failed) + " failed";
     if (bytes_done > 0 && finished < todo.size()) {
@@ -187,8 +201,11 @@ int run_batch(Args& args) {
     status.show(line);
   };
   std::cout << "batch: " << takes.size() << " takes, " << todo.size() << " to bake, "
-            << takes.size() - todo.size() << " up to date, " << std::min<std::size_t>(jobs, std::max<std::size_t>(todo.size(), 1))
-            << (std::min<std::size_t>(jobs, std::max<std::size_t>(todo.size(), 1)) == 1 ? " worker\n" : " workers\n");
+            << takes.size() - todo.size() << " up to date, "
+            << std::min<std::size_t>(jobs, std::max<std::size_t>(todo.size(), 1))
+            << (std::min<std::size_t>(jobs, std::max<std::size_t>(todo.size(), 1)) == 1
+                    ? " worker\n"
+                    : " workers\n");
   write_report();
   show_status();
 
@@ -212,9 +229,11 @@ int run_batch(Args& args) {
       status.clear();
       if (result.status == "ok") {
         std::cout << "batch: ok " << result.take << " -> " << result.output << " ("
-                  << result.stats["frames"].get<std::size_t>() << " frames, " << result.stats["keys"].get<std::size_t>()
-                  << " keys, " << human_bytes(result.stats["bytes"].get<std::uintmax_t>()) << ", "
-                  << result.stats["warnings"].size() << (result.stats["warnings"].size() == 1 ? " warning)\n" : " warnings)\n");
+                  << result.stats["frames"].get<std::size_t>() << " frames, "
+                  << result.stats["keys"].get<std::size_t>() << " keys, "
+                  << human_bytes(result.stats["bytes"].get<std::uintmax_t>()) << ", "
+                  << result.stats["warnings"].size()
+                  << (result.stats["warnings"].size() == 1 ? " warning)\n" : " warnings)\n");
       } else {
         std::cout << "batch: FAILED " << result.take << ": " << result.error << "\n";
       }
@@ -228,16 +247,18 @@ int run_batch(Args& args) {
     }
   };
   std::vector<std::thread> threads;
-  for (unsigned t = 1; t < std::min<std::size_t>(jobs, todo.size()); ++t) threads.emplace_back(worker);
+  for (unsigned t = 1; t < std::min<std::size_t>(jobs, todo.size()); ++t)
+    threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
   status.clear();
   write_report();  // throws OutputError when the report cannot be written at all
 
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "batch: " << finished - failed << " baked, " << takes.size() - todo.size() << " up to date, " << failed
-            << " failed in " << std::fixed << std::setprecision(1) << seconds << " s; report " << report_path.string()
-            << "\n";
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "batch: " << finished - failed << " baked, " << takes.size() - todo.size()
+            << " up to date, " << failed << " failed in " << std::fixed << std::setprecision(1)
+            << seconds << " s; report " << report_path.string() << "\n";
   return failed ? 3 : 0;
 }
 
@@ -246,11 +267,14 @@ int run_batch(Args& args) {
 const Command kBatchCommand = {
     "batch", "bake every take of a folder or glob, in parallel, resumably",
     std::string(
-        "usage: glovebake batch MODEL.json TAKES_DIR_OR_GLOB -o OUT_DIR [-j N] [--format glb|gltf]\n"
+        "usage: glovebake batch MODEL.json TAKES_DIR_OR_GLOB -o OUT_DIR [-j N] [--format "
+        "glb|gltf]\n"
         "                       [--force] [bake options]\n\n"
-        "Bakes each take (a folder's *.csv, or the files a quoted glob matches) to OUT_DIR/<take>.glb\n"
+        "Bakes each take (a folder's *.csv, or the files a quoted glob matches) to "
+        "OUT_DIR/<take>.glb\n"
         "with N workers (default: all cores). A take whose output is newer than the take and the\n"
-        "model, baked with the same options (OUT_DIR/batch-report.json), is skipped: re-running after\n"
+        "model, baked with the same options (OUT_DIR/batch-report.json), is skipped: re-running "
+        "after\n"
         "an interruption only bakes what is left (--force bakes everything). A take that fails is\n"
         "reported and the others go on; the exit code is 3 when any failed. The report lists per\n"
         "take: status, error, frames, keys, bytes, seconds, notes and warnings.\n\n"

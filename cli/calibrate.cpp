@@ -18,12 +18,15 @@ int run_calibrate(Args& args) {
   // the paper's mean and max error on the sample; without rejection the max is not halved).
   options.reject = RejectMode::automatic;
   if (auto reject = args.option("--reject")) {
-    if (*reject == "none") options.reject = RejectMode::none;
-    else if (*reject != "auto") throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
+    if (*reject == "none")
+      options.reject = RejectMode::none;
+    else if (*reject != "auto")
+      throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
   }
   if (auto extrapolation = args.option("--extrapolation")) {
     auto parsed = parse_extrapolation(*extrapolation);
-    if (!parsed) throw UsageError("unknown --extrapolation '" + *extrapolation + "' (extend, clamp)");
+    if (!parsed)
+      throw UsageError("unknown --extrapolation '" + *extrapolation + "' (extend, clamp)");
     options.extrapolation = *parsed;
   }
   options.use = args.options("--use");
@@ -38,21 +41,24 @@ int run_calibrate(Args& args) {
   const HandModel model = calibrate(rig, set.examples, options);
   write_model(*out, model);
 
-  std::cout << "wrote " << *out << ": " << rig.segments.size() << " segments, " << model.residuals.size()
-            << " examples, method " << method_name(model.method) << "\n"
-            << "rigid-fit residual per example (how well a rigid motion explains each segment's markers):\n";
+  std::cout << "wrote " << *out << ": " << rig.segments.size() << " segments, "
+            << model.residuals.size() << " examples, method " << method_name(model.method) << "\n"
+            << "rigid-fit residual per example (how well a rigid motion explains each segment's "
+               "markers):\n";
   for (const auto& r : model.residuals) {
-    std::cout << "  " << std::left << std::setw(26) << r.name << " mean " << std::fixed << std::setprecision(2)
-              << r.mean_mm << " mm, worst segment " << r.max_mm << " mm\n";
+    std::cout << "  " << std::left << std::setw(26) << r.name << " mean " << std::fixed
+              << std::setprecision(2) << r.mean_mm << " mm, worst segment " << r.max_mm << " mm\n";
   }
   if (options.reject == RejectMode::automatic) {
     std::cout << "rejected (example, segment) pairs: " << model.rejected.size()
-              << (model.rejected.empty() ? "\n" : " (leave-one-out error of the robust fit > threshold)\n");
+              << (model.rejected.empty()
+                      ? "\n"
+                      : " (leave-one-out error of the robust fit > threshold)\n");
     for (const NegativeFinding& f : model.rejected) {
       std::cout << "  " << std::left << std::setw(26) << f.example_name << std::setw(16)
                 << rig.segments[f.segment].name << std::right << std::fixed << std::setprecision(1)
-                << f.loo_error_mm << " mm, " << f.rotation_deg << " deg (threshold " << f.threshold_mm
-                << " mm)\n";
+                << f.loo_error_mm << " mm, " << f.rotation_deg << " deg (threshold "
+                << f.threshold_mm << " mm)\n";
     }
   }
   return 0;
@@ -63,8 +69,10 @@ int run_calibrate(Args& args) {
 const Command kCalibrateCommand = {
     "calibrate", "fit a hand model from the rig and its posture examples",
     "usage: glovebake calibrate HAND.json EXAMPLES.json -o MODEL.json\n"
-    "                           [--method auto|coupled|kinematic|idw1|idw2|linear] [--reject auto|none]\n"
-    "                           [--extrapolation extend|clamp] [--use NAME...] [--exclude NAME...]\n\n"
+    "                           [--method auto|coupled|kinematic|idw1|idw2|linear] [--reject "
+    "auto|none]\n"
+    "                           [--extrapolation extend|clamp] [--use NAME...] [--exclude "
+    "NAME...]\n\n"
     "Computes every example's per-segment transform relative to its parent (paper eq. 1-5) and\n"
     "writes a self-contained model: rig, reference markers, example tables (phi, q, t), method,\n"
     "sensor ranges and each example's rigid-fit residual.\n"

@@ -73,7 +73,9 @@ std::vector<fs::path> profile_dirs() {
   std::vector<fs::path> dirs;
   std::error_code error;
   const fs::path exe = fs::read_symlink("/proc/self/exe", error);
-  if (!error) dirs.push_back(exe.parent_path().parent_path() / "share/glovebake/profiles");  // relocated install
+  if (!error)
+    dirs.push_back(exe.parent_path().parent_path() /
+                   "share/glovebake/profiles");  // relocated install
   dirs.emplace_back(GLOVEBAKE_INSTALLED_PROFILES_DIR);
   dirs.emplace_back(GLOVEBAKE_SOURCE_PROFILES_DIR);
   std::vector<fs::path> unique;
@@ -98,19 +100,21 @@ std::string short_number(double value) {
 std::string counts_line(const TakeStats& stats) {
   const DecodeStats& d = stats.decode;
   return std::to_string(stats.reports) + " reports: " + std::to_string(d.decoded) + " decoded, " +
-         std::to_string(d.dropped) + " dropped, " + std::to_string(d.out_of_sequence) + " out of sequence, " +
-         std::to_string(d.malformed) + " malformed (too short), " + std::to_string(d.other_reports) +
-         " with another report id";
+         std::to_string(d.dropped) + " dropped, " + std::to_string(d.out_of_sequence) +
+         " out of sequence, " + std::to_string(d.malformed) + " malformed (too short), " +
+         std::to_string(d.other_reports) + " with another report id";
 }
 
-std::vector<std::string> range_lines(const GloveProfile& profile, const TakeStats& stats, int per_line) {
+std::vector<std::string> range_lines(const GloveProfile& profile, const TakeStats& stats,
+                                     int per_line) {
   std::vector<std::string> lines;
   std::string line;
   for (std::size_t c = 0; c < profile.channels.size(); ++c) {
     const ChannelRange& r = stats.ranges[c];
     char cell[96];
     std::snprintf(cell, sizeof cell, "  %-18s %9s .. %-9s", profile.channels[c].name.c_str(),
-                  std::isnan(r.min) ? "-" : short_number(r.min).c_str(), std::isnan(r.max) ? "-" : short_number(r.max).c_str());
+                  std::isnan(r.min) ? "-" : short_number(r.min).c_str(),
+                  std::isnan(r.max) ? "-" : short_number(r.max).c_str());
     line += cell;
     if ((c + 1) % per_line == 0 || c + 1 == profile.channels.size()) {
       line.erase(line.find_last_not_of(' ') + 1);
@@ -124,15 +128,19 @@ std::vector<std::string> range_lines(const GloveProfile& profile, const TakeStat
 // Live status on stderr: a block redrawn in place on a terminal, a plain line every 5 s else.
 class ProgressDisplay {
  public:
-  ProgressDisplay(const GloveProfile& profile, std::string take) : profile_(profile), take_(std::move(take)) {
+  ProgressDisplay(const GloveProfile& profile, std::string take)
+      : profile_(profile), take_(std::move(take)) {
     tty_ = ::isatty(STDERR_FILENO) == 1;
   }
 
   void operator()(const CaptureProgress& p) {
     const DecodeStats& d = p.stats->decode;
     char head[256];
-    std::snprintf(head, sizeof head, "%s %7.1f s  %7.1f reports/s  %zu reports  dropped %zu  out of sequence %zu  malformed %zu",
-                  take_.c_str(), p.elapsed_s, p.rate_hz, p.stats->reports, d.dropped, d.out_of_sequence, d.malformed);
+    std::snprintf(
+        head, sizeof head,
+        "%s %7.1f s  %7.1f reports/s  %zu reports  dropped %zu  out of sequence %zu  malformed %zu",
+        take_.c_str(), p.elapsed_s, p.rate_hz, p.stats->reports, d.dropped, d.out_of_sequence,
+        d.malformed);
     if (!tty_) {
       if (p.elapsed_s >= next_plain_s_) {
         std::cerr << "capture: " << head << "\n";
@@ -170,8 +178,10 @@ void print_summary(std::ostream& out, const GloveProfile& profile, const TakeSta
 
 void print_hold_snippet(const fs::path& csv, const std::optional<std::string>& examples,
                         const std::optional<std::string>& name) {
-  const fs::path base = examples ? fs::absolute(fs::path(*examples)).parent_path() : fs::current_path();
-  const fs::path relative = fs::absolute(csv).lexically_normal().lexically_relative(base.lexically_normal());
+  const fs::path base =
+      examples ? fs::absolute(fs::path(*examples)).parent_path() : fs::current_path();
+  const fs::path relative =
+      fs::absolute(csv).lexically_normal().lexically_relative(base.lexically_normal());
   std::string stem = csv.filename().string();
   stem = stem.substr(0, stem.size() - 4);
   if (stem.ends_with(".glove")) stem.resize(stem.size() - 6);
@@ -179,17 +189,27 @@ void print_hold_snippet(const fs::path& csv, const std::optional<std::string>& e
   entry["name"] = name.value_or(stem);
   entry["glove"] = relative.generic_string();
   entry["markers"] = "<static marker capture of the same grasp>.trc";
-  std::cout << "add to the \"examples\" array of " << (examples ? *examples : std::string("examples.json"))
-            << (examples ? "" : " (the path is relative to the current folder; pass --examples to make it relative to the manifest)")
+  std::cout << "add to the \"examples\" array of "
+            << (examples ? *examples : std::string("examples.json"))
+            << (examples ? ""
+                         : " (the path is relative to the current folder; pass --examples to make "
+                           "it relative to the manifest)")
             << ":\n  " << entry.dump() << "\n";
 }
 
 int run_recover(const std::string& csv) {
   const RecoverResult r = recover_take(csv);
-  std::cout << "recover " << csv << ": " << (r.csv_bytes_cut ? "cut a torn last line (" + std::to_string(r.csv_bytes_cut) + " bytes)" : "CSV complete");
+  std::cout << "recover " << csv << ": "
+            << (r.csv_bytes_cut
+                    ? "cut a torn last line (" + std::to_string(r.csv_bytes_cut) + " bytes)"
+                    : "CSV complete");
   if (r.has_hidlog) {
-    std::cout << "; log " << (r.hidlog_bytes_cut ? "cut a torn last record (" + std::to_string(r.hidlog_bytes_cut) + " bytes)" : "complete");
-    std::cout << "\n  the log may hold the last moments the CSV misses: `glovebake capture --replay` rebuilds the CSV from it";
+    std::cout << "; log "
+              << (r.hidlog_bytes_cut
+                      ? "cut a torn last record (" + std::to_string(r.hidlog_bytes_cut) + " bytes)"
+                      : "complete");
+    std::cout << "\n  the log may hold the last moments the CSV misses: `glovebake capture "
+                 "--replay` rebuilds the CSV from it";
   }
   std::cout << "\n";
   return 0;
@@ -211,31 +231,38 @@ int run_capture(Args& args) {
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
 
   if (recover_arg) {
-    if (profile_arg || device_arg || path_arg || out || duration_arg || hold_arg || replay_arg || examples_arg || name_arg) {
+    if (profile_arg || device_arg || path_arg || out || duration_arg || hold_arg || replay_arg ||
+        examples_arg || name_arg) {
       throw UsageError("--recover takes no other option");
     }
     return run_recover(*recover_arg);
   }
-  if (!profile_arg) throw UsageError("missing --profile (a profile file, or the name of a shipped one such as 'generic')");
+  if (!profile_arg)
+    throw UsageError(
+        "missing --profile (a profile file, or the name of a shipped one such as 'generic')");
   if (!out) throw UsageError("missing -o TAKE.csv");
   require_csv(*out);
 
   if (replay_arg) {
     if (device_arg || path_arg || duration_arg || hold_arg || examples_arg || name_arg) {
-      throw UsageError("--replay decodes a log: --device, --path, --duration and --hold do not apply");
+      throw UsageError(
+          "--replay decodes a log: --device, --path, --duration and --hold do not apply");
     }
     const GloveProfile profile = load_profile(*profile_arg);
     const ReplayResult r = replay_hid_log(*replay_arg, profile, *out);
-    std::cout << "replayed " << *replay_arg << " with profile '" << profile.name << "' into " << r.csv.string()
-              << (r.csv != fs::path(*out) ? " (" + *out + " exists)" : "") << "\n";
-    if (r.torn_tail_bytes) std::cout << "  ignored a torn last record (" << r.torn_tail_bytes << " bytes)\n";
+    std::cout << "replayed " << *replay_arg << " with profile '" << profile.name << "' into "
+              << r.csv.string() << (r.csv != fs::path(*out) ? " (" + *out + " exists)" : "")
+              << "\n";
+    if (r.torn_tail_bytes)
+      std::cout << "  ignored a torn last record (" << r.torn_tail_bytes << " bytes)\n";
     print_summary(std::cout, profile, r.stats);
     return 0;
   }
 
   if (device_arg && path_arg) throw UsageError("give --device or --path, not both");
   if (duration_arg && hold_arg) throw UsageError("give --duration or --hold, not both");
-  if ((examples_arg || name_arg) && !hold_arg) throw UsageError("--examples and --name go with --hold");
+  if ((examples_arg || name_arg) && !hold_arg)
+    throw UsageError("--examples and --name go with --hold");
   std::optional<double> duration_s;
   if (duration_arg) duration_s = parse_seconds("--duration", *duration_arg);
   if (hold_arg) duration_s = parse_seconds("--hold", *hold_arg);
@@ -247,10 +274,13 @@ int run_capture(Args& args) {
     selector.path = *path_arg;
   } else if (device_arg) {
     auto ids = parse_vid_pid(*device_arg);
-    if (!ids) throw UsageError("--device expects VENDOR:PRODUCT in hex, e.g. 16c0:0486, not '" + *device_arg + "'");
+    if (!ids)
+      throw UsageError("--device expects VENDOR:PRODUCT in hex, e.g. 16c0:0486, not '" +
+                       *device_arg + "'");
     selector.vendor_id = ids->first;
     selector.product_id = ids->second;
-    if (profile.device && profile.device->vendor_id == ids->first && profile.device->product_id == ids->second) {
+    if (profile.device && profile.device->vendor_id == ids->first &&
+        profile.device->product_id == ids->second) {
       selector.interface_number = profile.device->interface_number;
     }
   } else if (profile.device) {
@@ -258,7 +288,8 @@ int run_capture(Args& args) {
     selector.product_id = profile.device->product_id;
     selector.interface_number = profile.device->interface_number;
   } else {
-    throw UsageError("no device: give --device VID:PID or --path PATH (profile '" + profile.name + "' names none)");
+    throw UsageError("no device: give --device VID:PID or --path PATH (profile '" + profile.name +
+                     "' names none)");
   }
   const auto device = open_hid_device(selector);
 
@@ -270,30 +301,37 @@ int run_capture(Args& args) {
   ProgressDisplay display(profile, *out);
   options.on_progress = [&display](const CaptureProgress& p) { display(p); };
 
-  std::cerr << "capture: " << format_vid_pid(device->info().vendor_id, device->info().product_id) << " "
-            << device->info().path << " with profile '" << profile.name << "'; "
-            << (duration_s ? "for " + short_number(*duration_s) + " s" : std::string("until Ctrl-C")) << "\n";
+  std::cerr << "capture: " << format_vid_pid(device->info().vendor_id, device->info().product_id)
+            << " " << device->info().path << " with profile '" << profile.name << "'; "
+            << (duration_s ? "for " + short_number(*duration_s) + " s"
+                           : std::string("until Ctrl-C"))
+            << "\n";
   CaptureResult result;
   {
     StopSignals signals;
     result = capture_take(*device, profile, options);
   }
-  std::cout << "take " << result.paths.csv.string() << " (raw reports: " << result.paths.hidlog.string() << "), "
+  std::cout << "take " << result.paths.csv.string()
+            << " (raw reports: " << result.paths.hidlog.string() << "), "
             << short_number(result.elapsed_s) << " s"
-            << (result.paths.csv != fs::path(*out) ? "; " + *out + " exists, so this take got the next number" : "")
+            << (result.paths.csv != fs::path(*out)
+                    ? "; " + *out + " exists, so this take got the next number"
+                    : "")
             << "\n";
   print_summary(std::cout, profile, result.stats);
   if (result.stats.decode.decoded == 0) {
-    std::cout << "  warning: no report was decoded: the CSV has no samples (wrong profile? replay the log with a fixed one)\n";
+    std::cout << "  warning: no report was decoded: the CSV has no samples (wrong profile? replay "
+                 "the log with a fixed one)\n";
   }
   if (result.end == CaptureEnd::kDisconnected) {
     throw InputError(device->info().path, "after " + short_number(result.elapsed_s) + " s",
-                     "device disconnected (" + result.disconnect_error + "); the take up to then is saved in " +
-                         result.paths.csv.string());
+                     "device disconnected (" + result.disconnect_error +
+                         "); the take up to then is saved in " + result.paths.csv.string());
   }
   if (hold_arg) {
     if (result.end != CaptureEnd::kDuration) {
-      std::cout << "  the hold was stopped before " << *hold_arg << ": record it again for a posture example\n";
+      std::cout << "  the hold was stopped before " << *hold_arg
+                << ": record it again for a posture example\n";
     } else if (result.stats.decode.decoded == 0) {
       throw InputError(result.paths.csv.string(), "", "the hold has no decoded sample");
     } else {
@@ -307,8 +345,10 @@ int run_capture(Args& args) {
 
 const Command kCaptureCommand = {
     "capture", "record a glove take from a HID device (or decode a raw report log)",
-    "usage: glovebake capture --profile P [--device VID:PID | --path PATH] -o TAKE.csv [--duration S]\n"
-    "       glovebake capture --profile P [--device VID:PID | --path PATH] --hold S -o NAME.glove.csv\n"
+    "usage: glovebake capture --profile P [--device VID:PID | --path PATH] -o TAKE.csv [--duration "
+    "S]\n"
+    "       glovebake capture --profile P [--device VID:PID | --path PATH] --hold S -o "
+    "NAME.glove.csv\n"
     "                         [--examples examples.json] [--name NAME]\n"
     "       glovebake capture --replay TAKE.hidlog --profile P -o TAKE.csv\n"
     "       glovebake capture --recover TAKE.csv\n\n"
@@ -317,7 +357,8 @@ const Command kCaptureCommand = {
     "the raw reports with their times (docs/formats.md). Both are written as the take goes, at\n"
     "least every 100 ms, so a crash loses at most the last moments. An existing take is never\n"
     "overwritten: the take becomes TAKE-2.csv, TAKE-3.csv, ... (printed).\n"
-    "  --profile   a device profile file, or the name of one in the profile folders (generic, ...)\n"
+    "  --profile   a device profile file, or the name of one in the profile folders (generic, "
+    "...)\n"
     "  --device    vendor:product id in hex as `glovebake devices` shows; default: the profile's\n"
     "  --path      the device path from `glovebake devices`, e.g. /dev/hidraw3\n"
     "  --duration  stop after this long (2, 2s, 500ms)\n"

@@ -11,7 +11,7 @@ namespace glovebake::cli {
 struct Command {
   const char* name;
   const char* summary;  // one line for `glovebake --help`
-  std::string usage;   // full text for `glovebake NAME --help`
+  std::string usage;    // full text for `glovebake NAME --help`
   int (*run)(Args& args);
 };
 

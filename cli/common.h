@@ -11,7 +11,8 @@
 namespace glovebake::cli {
 
 /// --method value, or `fallback` when absent; UsageError for an unknown name.
-CompletionMethod parse_method_option(const std::optional<std::string>& text, CompletionMethod fallback);
+CompletionMethod parse_method_option(const std::optional<std::string>& text,
+                                     CompletionMethod fallback);
 
 /// The take's columns in the model's sensor order, named after its file for error messages.
 GloveTake read_take_for(const HandModel& model, const std::string& path, unsigned threads = 1);

@@ -20,14 +20,15 @@ int convert(Args& args) {
     throw UsageError("output must end in .trc or .csv, got '" + out_path.string() + "'");
   }
   std::error_code ec;
-  if (std::filesystem::equivalent(in_path, out_path, ec)) throw UsageError("output would overwrite the input");
+  if (std::filesystem::equivalent(in_path, out_path, ec))
+    throw UsageError("output would overwrite the input");
 
   const MarkerData data = read_markers(in_path);
   write_markers(out_path, data);
   std::size_t missing = 0;
   for (const auto& p : data.positions_mm) missing += is_missing(p);
-  std::cout << "wrote " << out_path.string() << ": " << data.frame_count() << " frames, " << data.marker_count()
-            << " markers, " << missing << " missing samples, millimetres";
+  std::cout << "wrote " << out_path.string() << ": " << data.frame_count() << " frames, "
+            << data.marker_count() << " markers, " << missing << " missing samples, millimetres";
   if (data.source_units != "mm") std::cout << " (converted from " << data.source_units << ")";
   std::cout << "\n";
   return 0;

@@ -29,27 +29,30 @@ int run_demo(Args& args) {
   const HandModel model = calibrate(rig, examples.examples, options);
   const auto model_path = out / "model.json";
   write_model(model_path, model);
-  std::cout << "2. calibrated model     -> " << model_path.string() << " (" << examples.examples.size()
-            << " examples, method " << method_name(model.method) << ")\n";
+  std::cout << "2. calibrated model     -> " << model_path.string() << " ("
+            << examples.examples.size() << " examples, method " << method_name(model.method)
+            << ")\n";
 
   const auto results = evaluate(rig, examples.examples, eval.examples);
   std::cout << "3. evaluation posture   marker error (mm):";
   for (const auto& r : results) {
-    std::cout << "  " << method_name(r.method) << " mean " << std::fixed << std::setprecision(2) << r.mean_mm
-              << " max " << r.max_mm;
+    std::cout << "  " << method_name(r.method) << " mean " << std::fixed << std::setprecision(2)
+              << r.mean_mm << " max " << r.max_mm;
   }
   std::cout << "\n";
 
   // 4. The main job: bake the take, exactly as `glovebake bake` does.
   const auto glb = out / "fist_to_open.glb";
-  Args bake_args({(out / "model.json").string(), (sample_dir / "takes" / "fist_to_open.csv").string(), "-o", glb.string()});
+  Args bake_args({(out / "model.json").string(),
+                  (sample_dir / "takes" / "fist_to_open.csv").string(), "-o", glb.string()});
   std::cout << "4. baked animation      -> ";
   std::cout.flush();
   const int status = kBakeCommand.run(bake_args);
   if (status != 0) return status;
   std::cout << "\nopen " << std::filesystem::absolute(glb).lexically_normal().string()
             << " in Blender (File > Import > glTF 2.0) or any glTF viewer.\n"
-            << "demo output is in " << std::filesystem::absolute(out).lexically_normal().string() << "\n";
+            << "demo output is in " << std::filesystem::absolute(out).lexically_normal().string()
+            << "\n";
   return 0;
 }
 

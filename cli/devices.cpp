@@ -26,10 +26,11 @@ int run_devices(Args& args) {
   }
   std::cout << devices.size() << " HID device" << (devices.size() == 1 ? "" : "s") << ":\n";
   for (const auto& d : devices) {
-    std::cout << "  " << format_vid_pid(d.vendor_id, d.product_id) << "  manufacturer " << or_none(d.manufacturer)
-              << "  product " << or_none(d.product) << "  serial " << or_none(d.serial) << "\n"
-              << "             usage page " << hex4(d.usage_page) << "  usage " << hex4(d.usage) << "  interface "
-              << d.interface_number << "  path " << d.path << "\n";
+    std::cout << "  " << format_vid_pid(d.vendor_id, d.product_id) << "  manufacturer "
+              << or_none(d.manufacturer) << "  product " << or_none(d.product) << "  serial "
+              << or_none(d.serial) << "\n"
+              << "             usage page " << hex4(d.usage_page) << "  usage " << hex4(d.usage)
+              << "  interface " << d.interface_number << "  path " << d.path << "\n";
   }
   return 0;
 }

@@ -1,3 +1,5 @@
+#include "posing/evaluate.h"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -17,16 +19,18 @@
 #include "core/errors.h"
 #include "exporter/write_plot.h"
 #include "importers/read_hand.h"
-#include "posing/evaluate.h"
 
 namespace glovebake::cli {
 namespace {
 
 using nlohmann::ordered_json;
 
-ordered_json number_or_null(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(); }
+ordered_json number_or_null(double v) {
+  return std::isfinite(v) ? ordered_json(v) : ordered_json();
+}
 
-void print_table(const HandRig& rig, const std::vector<MethodEvaluation>& results, std::ostream& out) {
+void print_table(const HandRig& rig, const std::vector<MethodEvaluation>& results,
+                 std::ostream& out) {
   out << std::fixed << std::setprecision(2);
   out << "error (mm)        ";
   for (const auto& r : results) out << std::setw(10) << method_name(r.method);
@@ -47,18 +51,23 @@ void print_table(const HandRig& rig, const std::vector<MethodEvaluation>& result
   }
 }
 
-
 // ---- --plots: the paper's Fig. 12 per segment, and the per-segment errors -----------------
 
 // Okabe-Ito colours (distinguishable with the common colour-vision deficiencies).
 PlotColor method_color(CompletionMethod method) {
   switch (method) {
-    case CompletionMethod::idw1: return {0.902f, 0.624f, 0.0f};       // orange
-    case CompletionMethod::idw2: return {0.337f, 0.706f, 0.914f};     // sky blue
-    case CompletionMethod::linear: return {0.0f, 0.620f, 0.451f};     // bluish green
-    case CompletionMethod::kinematic: return {0.835f, 0.369f, 0.0f};  // vermillion
-    case CompletionMethod::automatic: return {0.0f, 0.447f, 0.698f};  // blue
-    default: return {0.55f, 0.40f, 0.75f};                            // any later method: violet
+    case CompletionMethod::idw1:
+      return {0.902f, 0.624f, 0.0f};  // orange
+    case CompletionMethod::idw2:
+      return {0.337f, 0.706f, 0.914f};  // sky blue
+    case CompletionMethod::linear:
+      return {0.0f, 0.620f, 0.451f};  // bluish green
+    case CompletionMethod::kinematic:
+      return {0.835f, 0.369f, 0.0f};  // vermillion
+    case CompletionMethod::automatic:
+      return {0.0f, 0.447f, 0.698f};  // blue
+    default:
+      return {0.55f, 0.40f, 0.75f};  // any later method: violet
   }
 }
 constexpr PlotColor kExampleColor{0.1f, 0.1f, 0.1f};
@@ -68,8 +77,8 @@ constexpr int kCurveSamples = 481;
 
 std::string hex(PlotColor c) {
   char text[8];
-  std::snprintf(text, sizeof text, "#%02x%02x%02x", int(std::lround(c.r * 255)), int(std::lround(c.g * 255)),
-                int(std::lround(c.b * 255)));
+  std::snprintf(text, sizeof text, "#%02x%02x%02x", int(std::lround(c.r * 255)),
+                int(std::lround(c.g * 255)), int(std::lround(c.b * 255)));
   return text;
 }
 
@@ -123,8 +132,9 @@ Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
   Plot plot;
   plot.width_px = 1200;
   plot.height_px = 720;
-  plot.title = segment.name + ": completion on " + sensor + "  (" + std::to_string(table.examples.size()) +
-               " examples" + (rejected ? ", " + std::to_string(rejected) + " rejected" : std::string()) + ")";
+  plot.title = segment.name + ": completion on " + sensor + "  (" +
+               std::to_string(table.examples.size()) + " examples" +
+               (rejected ? ", " + std::to_string(rejected) + " rejected" : std::string()) + ")";
   const std::array<std::string, 4> names{"q0 (w)", "q1 (x)", "q2 (y)", "q3 (z)"};
   for (int c = 0; c < 4; ++c) {
     PlotPanel panel;
@@ -134,7 +144,8 @@ Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
       panel.x.label = sensor + " (glove value)";
       panel.legend = PlotLegend::best;
     } else {
-      panel.frame = {0.655, (c - 1) / 3.0, 1.0, c / 3.0};  // the small panels' margins keep them apart
+      panel.frame = {0.655, (c - 1) / 3.0, 1.0,
+                     c / 3.0};  // the small panels' margins keep them apart
       panel.title = names[c];
       panel.font_px = 12;
       if (c == 3) panel.x.label = sensor;
@@ -151,7 +162,8 @@ Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
     const SegmentModel& sm = model.segments[n];
     std::array<PlotSeries, 4> curves;
     std::string label(method_name(model.method));
-    if (model.method == CompletionMethod::automatic) label += " (chose " + std::string(method_name(sm.method)) + ")";
+    if (model.method == CompletionMethod::automatic)
+      label += " (chose " + std::string(method_name(sm.method)) + ")";
     for (int c = 0; c < 4; ++c) {
       curves[c].label = c == 0 ? label : "";
       curves[c].color = method_color(model.method);
@@ -189,7 +201,9 @@ Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
       PlotSeries& s = e.weight == 0.0 ? dropped : used;
       s.x.push_back(e.phi);
       s.y.push_back(wxyz[c]);
-      if (c == 0) examples.push_back({{"name", e.name}, {"phi", e.phi}, {"q0", wxyz[0]}, {"rejected", e.weight == 0.0}});
+      if (c == 0)
+        examples.push_back(
+            {{"name", e.name}, {"phi", e.phi}, {"q0", wxyz[0]}, {"rejected", e.weight == 0.0}});
     }
     plot.panels[c].series.push_back(std::move(used));
     if (!dropped.x.empty()) plot.panels[c].series.push_back(std::move(dropped));
@@ -208,7 +222,8 @@ Plot error_plot(const PlotJob& job, ordered_json& info) {
   for (const MethodEvaluation& r : job.results) {
     char mean[64];
     std::snprintf(mean, sizeof mean, " (mean %.2f mm)", r.mean_mm);
-    panel.bars.push_back({std::string(method_name(r.method)) + mean, method_color(r.method), r.segment_mean_mm});
+    panel.bars.push_back(
+        {std::string(method_name(r.method)) + mean, method_color(r.method), r.segment_mean_mm});
   }
   panel.x.label = "mean marker error per segment (mm)";
   panel.legend = PlotLegend::best;
@@ -225,7 +240,8 @@ Plot error_plot(const PlotJob& job, ordered_json& info) {
 void write_plots(const std::filesystem::path& dir, const PlotJob& job) {
   ordered_json index = ordered_json::object();
   ordered_json colours = ordered_json::object();
-  for (const CompletionModel& m : job.models) colours[std::string(method_name(m.method))] = hex(method_color(m.method));
+  for (const CompletionModel& m : job.models)
+    colours[std::string(method_name(m.method))] = hex(method_color(m.method));
   colours["example"] = hex(kExampleColor);
   colours["rejected"] = hex(kRejectedColor);
   index["colors"] = colours;
@@ -235,7 +251,8 @@ void write_plots(const std::filesystem::path& dir, const PlotJob& job) {
   for (std::size_t n = 0; n < job.rig.segments.size(); ++n) {
     if (job.rig.segments[n].sensor < 0) continue;
     std::string stem = "completion_" + file_stem(job.rig.segments[n].name);
-    for (int k = 2; taken.count(stem); ++k) stem = "completion_" + file_stem(job.rig.segments[n].name) + "_" + std::to_string(k);
+    for (int k = 2; taken.count(stem); ++k)
+      stem = "completion_" + file_stem(job.rig.segments[n].name) + "_" + std::to_string(k);
     taken.insert(stem);
     ordered_json info = ordered_json::object();
     const Plot plot = completion_plot(job, int(n), info);
@@ -272,8 +289,10 @@ int run_evaluate(Args& args) {
   RejectMode reject_mode = RejectMode::none;
   if (reject) {
     if (!plots_dir) throw UsageError("--reject applies to --plots only");
-    if (*reject == "auto") reject_mode = RejectMode::automatic;
-    else if (*reject != "none") throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
+    if (*reject == "auto")
+      reject_mode = RejectMode::automatic;
+    else if (*reject != "none")
+      throw UsageError("unknown --reject '" + *reject + "' (none, auto)");
   }
   // Before any work: the folder must exist (it is not created, so a typo writes nothing).
   if (plots_dir && !std::filesystem::is_directory(*plots_dir)) {
@@ -283,7 +302,8 @@ int run_evaluate(Args& args) {
   EvaluateOptions options;
   if (!method_names.empty()) {
     options.methods.clear();
-    for (const auto& name : method_names) options.methods.push_back(parse_method_option(name, CompletionMethod::linear));
+    for (const auto& name : method_names)
+      options.methods.push_back(parse_method_option(name, CompletionMethod::linear));
   }
   const HandRig rig = read_hand(files[0]);
   const ExampleSet set = read_examples(files[1], rig);
@@ -293,11 +313,13 @@ int run_evaluate(Args& args) {
   std::vector<PostureExample> used, held;
   for (std::size_t i : select_examples(set.examples, use, exclude)) used.push_back(set.examples[i]);
   for (const auto& name : holdout) {
-    auto it = std::find_if(set.examples.begin(), set.examples.end(), [&](const auto& e) { return e.name == name; });
+    auto it = std::find_if(set.examples.begin(), set.examples.end(),
+                           [&](const auto& e) { return e.name == name; });
     if (it == set.examples.end()) throw UsageError("--holdout: no example named '" + name + "'");
     held.push_back(*it);
   }
-  const auto results = loo ? evaluate_leave_one_out(rig, used, options) : evaluate(rig, used, held, options);
+  const auto results =
+      loo ? evaluate_leave_one_out(rig, used, options) : evaluate(rig, used, held, options);
 
   std::cout << (loo ? "leave-one-out over " : "held out: ");
   if (loo) {
@@ -312,15 +334,21 @@ int run_evaluate(Args& args) {
     ordered_json methods = ordered_json::object();
     for (const auto& r : results) {
       ordered_json per_segment = ordered_json::object();
-      for (std::size_t n = 0; n < rig.segments.size(); ++n) per_segment[rig.segments[n].name] = number_or_null(r.segment_mean_mm[n]);
-      methods[std::string(method_name(r.method))] = {{"mean_mm", r.mean_mm}, {"median_mm", r.median_mm},
-                                                      {"max_mm", r.max_mm},  {"markers", r.marker_count},
-                                                      {"per_segment_mm", per_segment}};
+      for (std::size_t n = 0; n < rig.segments.size(); ++n)
+        per_segment[rig.segments[n].name] = number_or_null(r.segment_mean_mm[n]);
+      methods[std::string(method_name(r.method))] = {{"mean_mm", r.mean_mm},
+                                                     {"median_mm", r.median_mm},
+                                                     {"max_mm", r.max_mm},
+                                                     {"markers", r.marker_count},
+                                                     {"per_segment_mm", per_segment}};
     }
     ordered_json used_names = ordered_json::array(), held_names = ordered_json::array();
     for (const auto& e : used) used_names.push_back(e.name);
     for (const auto& e : held) held_names.push_back(e.name);
-    ordered_json root = {{"methods", methods}, {"used", used_names}, {"holdout", held_names}, {"leave_one_out", loo}};
+    ordered_json root = {{"methods", methods},
+                         {"used", used_names},
+                         {"holdout", held_names},
+                         {"leave_one_out", loo}};
     AtomicFile file(*json_path);
     file.stream() << root.dump(2) << "\n";
     file.commit();
@@ -335,10 +363,12 @@ int run_evaluate(Args& args) {
     calibrate_options.registration = options.registration;
     const HandModel fitted = calibrate(rig, used, calibrate_options);
     std::vector<CompletionModel> models;
-    for (CompletionMethod method : options.methods) models.push_back(build_completion_model(rig, fitted.tables, method));
+    for (CompletionMethod method : options.methods)
+      models.push_back(build_completion_model(rig, fitted.tables, method));
     std::string title;
     if (loo) {
-      title = "Leave-one-out marker error per segment (" + std::to_string(used.size()) + " examples)";
+      title =
+          "Leave-one-out marker error per segment (" + std::to_string(used.size()) + " examples)";
     } else {
       title = "Held-out marker error per segment (";
       for (std::size_t h = 0; h < held.size(); ++h) title += (h ? ", " : "") + held[h].name;

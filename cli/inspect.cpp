@@ -22,7 +22,8 @@ using nlohmann::ordered_json;
 
 std::string lower_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -88,7 +89,9 @@ ordered_json inspect_markers(const std::filesystem::path& path) {
       hi = hi.cwiseMax(p);
     }
     missing_total += missing;
-    ordered_json entry = {{"label", data.labels[m]}, {"missing_frames", missing}, {"longest_gap_frames", longest_gap}};
+    ordered_json entry = {{"label", data.labels[m]},
+                          {"missing_frames", missing},
+                          {"longest_gap_frames", longest_gap}};
     if (missing < data.frame_count()) {
       entry["min_mm"] = {lo.x(), lo.y(), lo.z()};
       entry["max_mm"] = {hi.x(), hi.y(), hi.z()};
@@ -127,7 +130,8 @@ ordered_json inspect_glove(const std::filesystem::path& path) {
     sensors.push_back(entry);
   }
   std::size_t repeats = 0;
-  for (std::size_t f = 1; f < take.frame_count(); ++f) repeats += take.times_s[f] == take.times_s[f - 1];
+  for (std::size_t f = 1; f < take.frame_count(); ++f)
+    repeats += take.times_s[f] == take.times_s[f - 1];
   const double step = median_step_s(take.times_s);
   return {{"kind", "glove take"},
           {"file", path.string()},
@@ -143,18 +147,23 @@ ordered_json inspect_hand(const std::filesystem::path& path) {
   const HandRig rig = read_hand(path);
   ordered_json segments = ordered_json::array();
   for (const Segment& s : rig.segments) {
-    ordered_json entry = {{"name", s.name},
-                          {"parent", s.parent < 0 ? ordered_json() : ordered_json(rig.segments[s.parent].name)},
-                          {"sensor", s.sensor < 0 ? ordered_json() : ordered_json(rig.sensors[s.sensor])},
-                          {"markers", s.markers.size()}};
+    ordered_json entry = {
+        {"name", s.name},
+        {"parent", s.parent < 0 ? ordered_json() : ordered_json(rig.segments[s.parent].name)},
+        {"sensor", s.sensor < 0 ? ordered_json() : ordered_json(rig.sensors[s.sensor])},
+        {"markers", s.markers.size()}};
     if (!s.mesh_path.empty()) {
       entry["mesh"] = s.mesh_path;
       entry["mesh_check"] = mesh_summary(read_mesh(s.mesh_path, rig.mesh_units_to_mm));
     }
     segments.push_back(entry);
   }
-  return {{"kind", "hand rig"},     {"file", path.string()},          {"name", rig.name},
-          {"sensors", rig.sensors}, {"markers", rig.marker_names.size()}, {"segments", segments}};
+  return {{"kind", "hand rig"},
+          {"file", path.string()},
+          {"name", rig.name},
+          {"sensors", rig.sensors},
+          {"markers", rig.marker_names.size()},
+          {"segments", segments}};
 }
 
 ordered_json inspect_examples(const std::filesystem::path& path) {
@@ -176,7 +185,9 @@ ordered_json inspect_examples(const std::filesystem::path& path) {
     for (const auto& p : e.markers_mm) missing += is_missing(p);
     examples.push_back({{"name", e.name}, {"phi", e.phi}, {"missing_markers", missing}});
   }
-  return {{"kind", "posture examples"}, {"file", path.string()}, {"hand", set.hand_path.string()},
+  return {{"kind", "posture examples"},
+          {"file", path.string()},
+          {"hand", set.hand_path.string()},
           {"examples", examples}};
 }
 
@@ -198,8 +209,9 @@ ordered_json inspect(const std::filesystem::path& path) {
   if (ext == ".trc" || ext == ".c3d") return inspect_markers(path);
   if (ext == ".csv") return is_marker_csv(path) ? inspect_markers(path) : inspect_glove(path);
   if (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") return inspect_mesh(path);
-  throw InputError(path.string(), "", "unknown file type '" + ext +
-                                          "' (expected .json, .trc, .c3d, .csv, .ply, .obj, .stl, .off)");
+  throw InputError(
+      path.string(), "",
+      "unknown file type '" + ext + "' (expected .json, .trc, .c3d, .csv, .ply, .obj, .stl, .off)");
 }
 
 std::string number(double v) {
@@ -212,23 +224,27 @@ void print_text(const ordered_json& j, std::ostream& out) {
   const std::string kind = j["kind"];
   out << j["file"].get<std::string>() << ": " << kind << "\n";
   if (kind == "markers") {
-    out << "  " << j["markers"] << " markers, " << j["frames"] << " frames at " << number(j["rate_hz"]) << " Hz ("
-        << number(j["duration_s"]) << " s), units " << j["source_units"].get<std::string>()
-        << " (shown in mm), " << j["missing_samples"] << " missing samples\n";
+    out << "  " << j["markers"] << " markers, " << j["frames"] << " frames at "
+        << number(j["rate_hz"]) << " Hz (" << number(j["duration_s"]) << " s), units "
+        << j["source_units"].get<std::string>() << " (shown in mm), " << j["missing_samples"]
+        << " missing samples\n";
     for (const auto& m : j["per_marker"]) {
       out << "  " << std::left << std::setw(24) << m["label"].get<std::string>();
       if (m.contains("min_mm")) {
-        out << " x " << number(m["min_mm"][0]) << ".." << number(m["max_mm"][0]) << "  y " << number(m["min_mm"][1])
-            << ".." << number(m["max_mm"][1]) << "  z " << number(m["min_mm"][2]) << ".." << number(m["max_mm"][2]);
+        out << " x " << number(m["min_mm"][0]) << ".." << number(m["max_mm"][0]) << "  y "
+            << number(m["min_mm"][1]) << ".." << number(m["max_mm"][1]) << "  z "
+            << number(m["min_mm"][2]) << ".." << number(m["max_mm"][2]);
       }
       if (m["missing_frames"].get<std::size_t>()) {
-        out << "  missing " << m["missing_frames"] << " (longest gap " << m["longest_gap_frames"] << ")";
+        out << "  missing " << m["missing_frames"] << " (longest gap " << m["longest_gap_frames"]
+            << ")";
       }
       out << "\n";
     }
   } else if (kind == "glove take") {
-    out << "  " << j["sensors"] << " sensors, " << j["frames"] << " frames at " << number(j["rate_hz"]) << " Hz ("
-        << number(j["duration_s"]) << " s), " << j["repeated_timestamps"] << " repeated timestamps\n";
+    out << "  " << j["sensors"] << " sensors, " << j["frames"] << " frames at "
+        << number(j["rate_hz"]) << " Hz (" << number(j["duration_s"]) << " s), "
+        << j["repeated_timestamps"] << " repeated timestamps\n";
     for (const auto& s : j["per_sensor"]) {
       out << "  " << std::left << std::setw(20) << s["name"].get<std::string>();
       if (s.contains("min")) out << " " << number(s["min"]) << ".." << number(s["max"]);
@@ -236,15 +252,17 @@ void print_text(const ordered_json& j, std::ostream& out) {
       out << "\n";
     }
   } else if (kind == "hand rig") {
-    out << "  \"" << j["name"].get<std::string>() << "\": " << j["segments"].size() << " segments, " << j["markers"]
-        << " markers, " << j["sensors"].size() << " sensors\n";
+    out << "  \"" << j["name"].get<std::string>() << "\": " << j["segments"].size() << " segments, "
+        << j["markers"] << " markers, " << j["sensors"].size() << " sensors\n";
     for (const auto& s : j["segments"]) {
       out << "  " << std::left << std::setw(14) << s["name"].get<std::string>() << " parent "
-          << std::setw(12) << (s["parent"].is_null() ? "-" : s["parent"].get<std::string>()) << " sensor "
-          << std::setw(18) << (s["sensor"].is_null() ? "-" : s["sensor"].get<std::string>());
+          << std::setw(12) << (s["parent"].is_null() ? "-" : s["parent"].get<std::string>())
+          << " sensor " << std::setw(18)
+          << (s["sensor"].is_null() ? "-" : s["sensor"].get<std::string>());
       if (s.contains("mesh_check")) {
         const auto& m = s["mesh_check"];
-        out << " mesh " << m["triangles"] << " triangles" << (m["closed"].get<bool>() ? ", closed" : ", OPEN");
+        out << " mesh " << m["triangles"] << " triangles"
+            << (m["closed"].get<bool>() ? ", closed" : ", OPEN");
         for (const auto& f : m["findings"]) out << "; " << f.get<std::string>();
       }
       out << "\n";
@@ -253,7 +271,8 @@ void print_text(const ordered_json& j, std::ostream& out) {
     out << "  " << j["examples"].size() << " examples for " << j["hand"].get<std::string>() << "\n";
     for (const auto& e : j["examples"]) {
       out << "  " << std::left << std::setw(24) << e["name"].get<std::string>();
-      if (e["missing_markers"].get<std::size_t>()) out << " missing markers " << e["missing_markers"];
+      if (e["missing_markers"].get<std::size_t>())
+        out << " missing markers " << e["missing_markers"];
       out << "\n";
     }
   } else if (kind == "mesh") {
@@ -262,8 +281,8 @@ void print_text(const ordered_json& j, std::ostream& out) {
         << number(j["bounds_min_mm"][2]) << "] .. [" << number(j["bounds_max_mm"][0]) << ", "
         << number(j["bounds_max_mm"][1]) << ", " << number(j["bounds_max_mm"][2]) << "]\n"
         << "  " << (j["closed"].get<bool>() ? "closed" : "open") << ", "
-        << (j["outward"].get<bool>() ? "outward" : "not outward") << ", volume " << number(j["volume_mm3"])
-        << ", area " << number(j["area_mm2"]) << "\n";
+        << (j["outward"].get<bool>() ? "outward" : "not outward") << ", volume "
+        << number(j["volume_mm3"]) << ", area " << number(j["area_mm2"]) << "\n";
     for (const auto& f : j["findings"]) out << "  finding: " << f.get<std::string>() << "\n";
   }
 }

@@ -23,18 +23,9 @@ constexpr int kExitOutput = 4;
 constexpr int kExitInternal = 70;
 
 const Command* const kCommands[] = {
-    &kInspectCommand,
-    &kConvertCommand,
-    &kCalibrateCommand,
-    &kPredictCommand,
-    &kEvaluateCommand,
-    &kBakeCommand,
-    &kPoseCommand,
-    &kSampleCommand,
-    &kDemoCommand,
-    &kDevicesCommand,
-    &kCaptureCommand,
-    &kBatchCommand,
+    &kInspectCommand,  &kConvertCommand, &kCalibrateCommand, &kPredictCommand,
+    &kEvaluateCommand, &kBakeCommand,    &kPoseCommand,      &kSampleCommand,
+    &kDemoCommand,     &kDevicesCommand, &kCaptureCommand,   &kBatchCommand,
 };
 
 void print_overview(std::ostream& out) {
@@ -44,8 +35,8 @@ void print_overview(std::ostream& out) {
   for (const Command* c : kCommands) {
     out << "  " << c->name << std::string(12 - std::strlen(c->name), ' ') << c->summary << "\n";
   }
-  out << "\nexit codes: 0 ok, " << kExitUsage << " usage, " << kExitInput << " bad input, " << kExitOutput
-      << " cannot write output, " << kExitInternal << " internal error\n";
+  out << "\nexit codes: 0 ok, " << kExitUsage << " usage, " << kExitInput << " bad input, "
+      << kExitOutput << " cannot write output, " << kExitInternal << " internal error\n";
 }
 
 int run(std::span<char*> argv) {
@@ -91,7 +82,9 @@ void use_huge_pages(char** argv) {
   std::string value = tunables ? std::string(tunables) : std::string();
   if (value.find("glibc.malloc.hugetlb") != std::string::npos) return;  // the user's own choice
   value = (value.empty() ? "" : value + ":") + "glibc.malloc.hugetlb=1";
-  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0 || ::setenv("GLOVEBAKE_HUGEPAGES", "1", 1) != 0) return;
+  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0 ||
+      ::setenv("GLOVEBAKE_HUGEPAGES", "1", 1) != 0)
+    return;
   ::execv("/proc/self/exe", argv);
   // exec failed (no /proc, say): carry on without; restore what the caller had.
   if (tunables) {

@@ -1,3 +1,5 @@
+#include "posing/pose.h"
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -15,7 +17,6 @@
 #include "importers/model_file.h"
 #include "importers/read_mesh.h"
 #include "importers/write_mesh.h"
-#include "posing/pose.h"
 
 namespace glovebake::cli {
 namespace {
@@ -48,8 +49,8 @@ std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
   if (phi.size() != rig.sensors.size()) {
     std::string names;
     for (const auto& s : rig.sensors) names += (names.empty() ? "" : ",") + s;
-    throw UsageError("--glove expects " + std::to_string(rig.sensors.size()) + " values (" + names + "), got " +
-                     std::to_string(phi.size()));
+    throw UsageError("--glove expects " + std::to_string(rig.sensors.size()) + " values (" + names +
+                     "), got " + std::to_string(phi.size()));
   }
   return phi;
 }
@@ -65,23 +66,24 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model) 
   const std::string path = spec.substr(0, colon);
   const std::string index_text = spec.substr(colon + 1);
   std::size_t index = 0;
-  auto [end, error] = std::from_chars(index_text.data(), index_text.data() + index_text.size(), index);
+  auto [end, error] =
+      std::from_chars(index_text.data(), index_text.data() + index_text.size(), index);
   if (error != std::errc() || end != index_text.data() + index_text.size()) {
     throw UsageError("--frame index must be a whole number >= 0, got '" + index_text + "'");
   }
   const GloveTake take = read_take_for(model, path);
   if (index >= take.frame_count()) {
-    throw UsageError("--frame index " + std::to_string(index) + " is out of range: " + path + " has " +
-                     std::to_string(take.frame_count()) + " frames (0.." + std::to_string(take.frame_count() - 1) +
-                     ")");
+    throw UsageError("--frame index " + std::to_string(index) + " is out of range: " + path +
+                     " has " + std::to_string(take.frame_count()) + " frames (0.." +
+                     std::to_string(take.frame_count() - 1) + ")");
   }
   std::vector<double> phi(take.sensor_count());
   for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
   for (const Segment& segment : model.rig.segments) {
     if (segment.sensor >= 0 && !std::isfinite(phi[segment.sensor])) {
       throw InputError(path, "frame " + std::to_string(index),
-                       "sensor '" + model.rig.sensors[segment.sensor] + "' (drives segment '" + segment.name +
-                           "') is a dropout");
+                       "sensor '" + model.rig.sensors[segment.sensor] + "' (drives segment '" +
+                           segment.name + "') is a dropout");
     }
   }
   for (double& v : phi) {
@@ -113,7 +115,8 @@ std::vector<Eigen::Vector3d> pivots_from_examples(const HandModel& model) {
 
 /// Every segment mesh moved by its world motion and merged into one, millimetres. An attribute
 /// (normals, UVs, colours) is kept only when every segment mesh with vertices has it.
-TriangleMesh posed_mesh(const std::vector<TriangleMesh>& meshes, std::span<const RigidMotion> world) {
+TriangleMesh posed_mesh(const std::vector<TriangleMesh>& meshes,
+                        std::span<const RigidMotion> world) {
   bool normals = true, uvs = true, colors = true, any = false;
   for (const TriangleMesh& m : meshes) {
     if (m.vertex_count() == 0) continue;
@@ -127,13 +130,16 @@ TriangleMesh posed_mesh(const std::vector<TriangleMesh>& meshes, std::span<const
   for (std::size_t n = 0; n < meshes.size(); ++n) {
     const TriangleMesh& m = meshes[n];
     const auto offset = static_cast<std::uint32_t>(out.positions_mm.size());
-    for (const Eigen::Vector3f& p : m.positions_mm) out.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
+    for (const Eigen::Vector3f& p : m.positions_mm)
+      out.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
     if (normals) {
-      for (const Eigen::Vector3f& v : m.normals) out.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
+      for (const Eigen::Vector3f& v : m.normals)
+        out.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
     }
     if (uvs) out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
     if (colors) out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
-    for (const auto& t : m.triangles) out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    for (const auto& t : m.triangles)
+      out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   }
   return out;
 }
@@ -149,33 +155,39 @@ int run_pose(Args& args) {
   auto files = args.positionals();
   args.finish();
   if (files.size() != 1) throw UsageError("expected one MODEL.json");
-  if (glove.has_value() == frame.has_value()) throw UsageError("give exactly one of --glove V1,...,VN or --frame TAKE.csv:INDEX");
+  if (glove.has_value() == frame.has_value())
+    throw UsageError("give exactly one of --glove V1,...,VN or --frame TAKE.csv:INDEX");
   if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply");
   const std::string ext = lower_extension(*out);
   const bool gltf = ext == ".glb" || ext == ".gltf";
-  if (!gltf && ext != ".obj" && ext != ".ply") throw UsageError("output must end in .glb, .gltf, .obj or .ply");
+  if (!gltf && ext != ".obj" && ext != ".ply")
+    throw UsageError("output must end in .glb, .gltf, .obj or .ply");
   GltfOptions options;
   if (rig_option && *rig_option != "nodes" && *rig_option != "skin") {
     throw UsageError("--rig expects nodes or skin, got '" + *rig_option + "'");
   }
   if (rig_option && *rig_option == "skin") options.rig = GltfOptions::Rig::skin;
-  if (up && *up != "z" && *up != "y") throw UsageError("--up expects z or y (the rig's up axis), got '" + *up + "'");
+  if (up && *up != "z" && *up != "y")
+    throw UsageError("--up expects z or y (the rig's up axis), got '" + *up + "'");
   if (up && *up == "y") options.rig_up = GltfOptions::UpAxis::y_up;
   options.draco = draco;
-  if (!gltf && (rig_option || up || draco)) throw UsageError("--rig, --up and --draco apply to glTF output only");
+  if (!gltf && (rig_option || up || draco))
+    throw UsageError("--rig, --up and --draco apply to glTF output only");
 
   HandModel model = read_model(files[0]);
   if (method) {
     model.method = parse_method_option(method, model.method);
     model.completion = build_completion_model(model.rig, model.tables, model.method);
   }
-  const std::vector<double> phi = glove ? parse_glove(*glove, model.rig) : read_frame(*frame, model);
+  const std::vector<double> phi =
+      glove ? parse_glove(*glove, model.rig) : read_frame(*frame, model);
 
   std::vector<RigidMotion> world(model.rig.segments.size());
   pose_frame(model.completion, phi, world);
   std::vector<TriangleMesh> meshes(model.rig.segments.size());
   for (std::size_t n = 0; n < meshes.size(); ++n) {
-    if (!model.rig.segments[n].mesh_path.empty()) meshes[n] = read_mesh(model.rig.segments[n].mesh_path, model.rig.mesh_units_to_mm);
+    if (!model.rig.segments[n].mesh_path.empty())
+      meshes[n] = read_mesh(model.rig.segments[n].mesh_path, model.rig.mesh_units_to_mm);
   }
 
   std::vector<std::string> warnings;
@@ -187,8 +199,8 @@ int run_pose(Args& args) {
     const SensorRange& r = model.sensor_ranges[i];
     if (driving[i] && (phi[i] < r.min || phi[i] > r.max)) {
       std::ostringstream text;
-      text << "sensor '" << model.rig.sensors[i] << "' = " << phi[i] << " is outside the examples' range " << r.min
-           << ".." << r.max << " (extrapolated)";
+      text << "sensor '" << model.rig.sensors[i] << "' = " << phi[i]
+           << " is outside the examples' range " << r.min << ".." << r.max << " (extrapolated)";
       warnings.push_back(text.str());
     }
   }
@@ -200,10 +212,11 @@ int run_pose(Args& args) {
               << summary.bytes_written << " bytes, no animation\n";
   } else {
     const TriangleMesh mesh = posed_mesh(meshes, world);
-    if (mesh.triangles.empty()) throw InputError(files[0], "/segments", "the rig has no segment meshes to pose");
+    if (mesh.triangles.empty())
+      throw InputError(files[0], "/segments", "the rig has no segment meshes to pose");
     write_mesh(*out, mesh, 1.0 / model.rig.mesh_units_to_mm);
-    std::cout << "wrote " << *out << ": posed hand, " << mesh.vertex_count() << " vertices, " << mesh.triangles.size()
-              << " triangles (rig frame, the rig's mesh units)\n";
+    std::cout << "wrote " << *out << ": posed hand, " << mesh.vertex_count() << " vertices, "
+              << mesh.triangles.size() << " triangles (rig frame, the rig's mesh units)\n";
   }
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
   return 0;
@@ -215,7 +228,8 @@ const Command kPoseCommand = {
     "pose", "write one posed hand (static glTF, or a merged OBJ/PLY mesh)",
     "usage: glovebake pose MODEL.json (--glove V1,...,VN | --frame TAKE.csv:INDEX)\n"
     "                      -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply\n"
-    "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] [--up z|y] [--draco]\n\n"
+    "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] "
+    "[--up z|y] [--draco]\n\n"
     "Poses the measured hand for one glove vector (root at the reference pose).\n"
     "  --glove   one value per model sensor, comma separated, in the model's sensor order\n"
     "  --frame   row INDEX (0-based, over the take's samples) of a glove take\n"

@@ -37,9 +37,10 @@ int run_predict(Args& args) {
     markers.positions_mm.insert(markers.positions_mm.end(), posed.begin(), posed.end());
   }
   write_markers(*out, markers);
-  std::cout << "wrote " << *out << ": " << track.frame_count() << " frames at " << prepared.take.fps << " Hz, "
-            << markers.labels.size() << " markers (mm, root at the reference pose), method "
-            << method_name(model.method) << "\n";
+  std::cout << "wrote " << *out << ": " << track.frame_count() << " frames at " << prepared.take.fps
+            << " Hz, " << markers.labels.size()
+            << " markers (mm, root at the reference pose), method " << method_name(model.method)
+            << "\n";
   for (const auto& n : prepared.notes) std::cout << "note: " << n << "\n";
   for (const auto& w : prepared.warnings) std::cout << "warning: " << w << "\n";
   return 0;
@@ -49,10 +50,11 @@ int run_predict(Args& args) {
 
 const Command kPredictCommand = {
     "predict", "predict marker positions for every frame of a glove take",
-    std::string("usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [options]\n\n"
-                "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
-                "times k / fps from 0), completes each segment's transform from the model's examples\n"
-                "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n") +
+    std::string(
+        "usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [options]\n\n"
+        "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
+        "times k / fps from 0), completes each segment's transform from the model's examples\n"
+        "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n") +
         kStreamOptionsUsage,
     run_predict};
 

@@ -11,7 +11,8 @@ namespace {
 SampleOptions sample_options(Args& args) {
   SampleOptions options;
   if (auto seed = args.number("--seed")) {
-    if (*seed < 0 || *seed != std::floor(*seed)) throw UsageError("--seed expects a whole number >= 0");
+    if (*seed < 0 || *seed != std::floor(*seed))
+      throw UsageError("--seed expects a whole number >= 0");
     options.seed = static_cast<std::uint64_t>(*seed);
   }
   if (auto seconds = args.number("--long-take")) {
@@ -33,8 +34,9 @@ int run_sample(Args& args) {
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
   if (!out) throw UsageError("missing -o DIR");
   const HandRig rig = write_sample_hand(*out, options);
-  std::cout << "wrote the sample hand (seed " << options.seed << ", " << rig.segments.size() << " segments, "
-            << rig.marker_names.size() << " markers, " << rig.sensors.size() << " sensors) to " << *out << "\n"
+  std::cout << "wrote the sample hand (seed " << options.seed << ", " << rig.segments.size()
+            << " segments, " << rig.marker_names.size() << " markers, " << rig.sensors.size()
+            << " sensors) to " << *out << "\n"
             << "  rig " << (std::filesystem::path(*out) / "hand.json").string() << ", examples "
             << (std::filesystem::path(*out) / "examples.json").string() << ", take "
             << (std::filesystem::path(*out) / "takes/fist_to_open.csv").string() << "\n";

@@ -35,8 +35,9 @@ class StatusLine {
 /// "[#########.....] 3/10"
 inline std::string progress_bar(std::size_t done, std::size_t total, int width = 30) {
   const int filled = total ? int(std::size_t(width) * done / total) : width;
-  return "[" + std::string(std::size_t(filled), '#') + std::string(std::size_t(width - filled), '.') + "] " +
-         std::to_string(done) + "/" + std::to_string(total);
+  return "[" + std::string(std::size_t(filled), '#') +
+         std::string(std::size_t(width - filled), '.') + "] " + std::to_string(done) + "/" +
+         std::to_string(total);
 }
 
 }  // namespace glovebake::cli

@@ -16,7 +16,8 @@ AtomicFile::AtomicFile(std::filesystem::path path, bool binary) : path_(std::mov
   temp_ += ".tmp-" + std::to_string(::getpid());
   out_.open(temp_, binary ? std::ios::out | std::ios::binary | std::ios::trunc
                           : std::ios::out | std::ios::trunc);
-  if (!out_) throw OutputError(path_.string(), std::string("cannot create: ") + std::strerror(errno));
+  if (!out_)
+    throw OutputError(path_.string(), std::string("cannot create: ") + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {

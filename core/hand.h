@@ -20,11 +20,11 @@ struct Segment {
 /// parent precedes its children (so a forward loop poses root to leaf). Names are unique.
 struct HandRig {
   std::string name;
-  std::vector<std::string> sensors;      // glove channel names, in the glove's order
+  std::vector<std::string> sensors;  // glove channel names, in the glove's order
   std::vector<Segment> segments;
   std::vector<std::string> marker_names;
   std::vector<Eigen::Vector3d> reference_mm;  // pose 0, one per marker_names entry, millimetres
-  double mesh_units_to_mm = 1.0;         // the rig's "units": 1 for "mm", 1000 for "m"
+  double mesh_units_to_mm = 1.0;              // the rig's "units": 1 for "mm", 1000 for "m"
 
   int find_segment(std::string_view name) const;
   int find_sensor(std::string_view name) const;

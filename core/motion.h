@@ -47,7 +47,8 @@ struct PoseTrack {
 struct KeySelection {
   std::vector<std::uint32_t> rotation_frames;
   std::vector<std::uint32_t> translation_frames;
-  std::vector<Eigen::Quaterniond> rotations;  // one per rotation frame, as stored (not renormalised)
+  std::vector<Eigen::Quaterniond>
+      rotations;  // one per rotation frame, as stored (not renormalised)
   std::vector<Eigen::Vector3d> translations_mm;  // one per translation frame
   /// Rotations stored as normalised signed shorts (glTF componentType 5122, normalized: every
   /// component of `rotations` is c / 32767 for an integer c), else as floats.

@@ -20,8 +20,7 @@ namespace {
 // Adds one attribute with identity point mapping; `data` holds count × components values of T.
 template <typename T>
 int add_attribute(draco::Mesh& mesh, draco::GeometryAttribute::Type type, int components,
-                  draco::DataType data_type, bool normalized, const T* data,
-                  std::size_t count) {
+                  draco::DataType data_type, bool normalized, const T* data, std::size_t count) {
   draco::GeometryAttribute attribute;
   attribute.Init(type, nullptr, static_cast<std::uint8_t>(components), data_type, normalized,
                  static_cast<std::int64_t>(sizeof(T) * components), 0);
@@ -46,8 +45,8 @@ DracoPrimitive encode_draco_primitive(const PrimitiveStreams& streams,
   }
 
   DracoPrimitive out;
-  out.position_id = add_attribute(mesh, draco::GeometryAttribute::POSITION, 3,
-                                  draco::DT_FLOAT32, false, streams.positions.data()->data(), n);
+  out.position_id = add_attribute(mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32,
+                                  false, streams.positions.data()->data(), n);
   if (!streams.normals.empty()) {
     out.normal_id = add_attribute(mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32,
                                   false, streams.normals.data()->data(), n);
@@ -57,17 +56,18 @@ DracoPrimitive encode_draco_primitive(const PrimitiveStreams& streams,
                               false, streams.uvs.data()->data(), n);
   }
   if (!streams.colors.empty()) {
-    out.color_id = add_attribute(mesh, draco::GeometryAttribute::COLOR, 4, draco::DT_FLOAT32,
-                                 false, streams.colors.data()->data(), n);
+    out.color_id = add_attribute(mesh, draco::GeometryAttribute::COLOR, 4, draco::DT_FLOAT32, false,
+                                 streams.colors.data()->data(), n);
   }
   if (!streams.joints.empty()) {
     if (settings.joints_16bit) {
-      out.joints_id = add_attribute(mesh, draco::GeometryAttribute::GENERIC, 4,
-                                    draco::DT_UINT16, false, streams.joints.data()->data(), n);
+      out.joints_id = add_attribute(mesh, draco::GeometryAttribute::GENERIC, 4, draco::DT_UINT16,
+                                    false, streams.joints.data()->data(), n);
     } else {
       std::vector<std::uint8_t> narrow(4 * n);
       for (std::size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 4; ++c) narrow[4 * i + c] = static_cast<std::uint8_t>(streams.joints[i][c]);
+        for (int c = 0; c < 4; ++c)
+          narrow[4 * i + c] = static_cast<std::uint8_t>(streams.joints[i][c]);
       }
       out.joints_id = add_attribute(mesh, draco::GeometryAttribute::GENERIC, 4, draco::DT_UINT8,
                                     false, narrow.data(), n);
@@ -75,8 +75,8 @@ DracoPrimitive encode_draco_primitive(const PrimitiveStreams& streams,
   }
   if (!streams.weights.empty()) {
     // GENERIC attributes are not quantised (no bits set for the type): weights stay exact.
-    out.weights_id = add_attribute(mesh, draco::GeometryAttribute::GENERIC, 4,
-                                   draco::DT_FLOAT32, false, streams.weights.data()->data(), n);
+    out.weights_id = add_attribute(mesh, draco::GeometryAttribute::GENERIC, 4, draco::DT_FLOAT32,
+                                   false, streams.weights.data()->data(), n);
   }
 
   draco::Encoder encoder;

@@ -13,8 +13,8 @@ namespace glovebake::detail {
 struct PrimitiveStreams {
   std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3f> normals;
-  std::vector<Eigen::Vector2f> uvs;        // glTF convention (origin top-left)
-  std::vector<Eigen::Vector4f> colors;     // linear RGBA
+  std::vector<Eigen::Vector2f> uvs;     // glTF convention (origin top-left)
+  std::vector<Eigen::Vector4f> colors;  // linear RGBA
   std::vector<std::array<std::uint16_t, 4>> joints;
   std::vector<Eigen::Vector4f> weights;
   std::vector<std::array<std::uint32_t, 3>> triangles;
@@ -37,8 +37,7 @@ struct DracoPrimitive {
   std::uint32_t index_count = 0;
   Eigen::Vector3f position_min = Eigen::Vector3f::Zero();
   Eigen::Vector3f position_max = Eigen::Vector3f::Zero();
-  int position_id = -1, normal_id = -1, uv_id = -1, color_id = -1, joints_id = -1,
-      weights_id = -1;
+  int position_id = -1, normal_id = -1, uv_id = -1, color_id = -1, joints_id = -1, weights_id = -1;
 };
 
 /// Throws std::runtime_error when Draco fails (a bug or an unsupported mesh, not bad input).

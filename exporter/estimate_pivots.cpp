@@ -46,7 +46,8 @@ std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
                                                 double max_offset_mm) {
   std::vector<Eigen::Vector3d> pivots(rig.segments.size());
   std::vector<std::vector<std::size_t>> sample(takes.size());
-  for (std::size_t t = 0; t < takes.size(); ++t) sample[t] = pivot_sample_frames(takes[t].frame_count());
+  for (std::size_t t = 0; t < takes.size(); ++t)
+    sample[t] = pivot_sample_frames(takes[t].frame_count());
   for (std::size_t s = 0; s < rig.segments.size(); ++s) {
     const Segment& segment = rig.segments[s];
     const Eigen::Vector3d c = marker_centroid_mm(rig, segment);
@@ -64,7 +65,8 @@ std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
       for (const std::size_t f : sample[t]) {
         const RigidMotion& child = take.at(f, s);
         const RigidMotion& up = take.at(f, parent);
-        const Eigen::Matrix3d a = child.rotation.toRotationMatrix() - up.rotation.toRotationMatrix();
+        const Eigen::Matrix3d a =
+            child.rotation.toRotationMatrix() - up.rotation.toRotationMatrix();
         const Eigen::Vector3d b = child.translation_mm - up.translation_mm;
         if (!a.allFinite() || !b.allFinite()) continue;
         normal += a.transpose() * a;

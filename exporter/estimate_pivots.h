@@ -23,9 +23,9 @@ std::vector<std::size_t> pivot_sample_frames(std::size_t frame_count);
 /// One point per segment, rig frame, millimetres, in reference pose 0.
 /// Root (and any segment whose markers are all non-finite: the origin): the centroid of its
 /// reference markers. Other segments: the functional joint centre with the parent — the x that
-/// minimises Σ_f |M_child(f)·x − M_parent(f)·x|² over the pivot_sample_frames of every take — regularised
-/// towards the marker centroid c with weight 1e-4 per frame (|x − c|²), so a hinge gets the point
-/// of its axis nearest c and a segment that hardly moves relative to its parent gets c.
+/// minimises Σ_f |M_child(f)·x − M_parent(f)·x|² over the pivot_sample_frames of every take —
+/// regularised towards the marker centroid c with weight 1e-4 per frame (|x − c|²), so a hinge gets
+/// the point of its axis nearest c and a segment that hardly moves relative to its parent gets c.
 /// A result farther than `max_offset_mm` from c is replaced by c.
 std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
                                                 std::span<const PoseTrack> takes,

@@ -5,8 +5,8 @@
 #include <cassert>
 #include <cmath>
 #include <exception>
-#include <stdexcept>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -25,9 +25,11 @@ constexpr std::size_t kReportFrames = 8192;
 // What a run of frames found per node, for joining the runs: the first and last rotation (the
 // hemisphere rule across runs) and the componentwise range of every key (the constant test).
 struct RunEnds {
-  Eigen::Vector4d first_q = Eigen::Vector4d::Zero(), last_q = Eigen::Vector4d::Zero();  // x y z w, the run's own signs
+  Eigen::Vector4d first_q = Eigen::Vector4d::Zero(),
+                  last_q = Eigen::Vector4d::Zero();  // x y z w, the run's own signs
   Eigen::Vector4d min_q = Eigen::Vector4d::Zero(), max_q = Eigen::Vector4d::Zero();
-  Eigen::Vector3d first_t = Eigen::Vector3d::Zero(), min_t = Eigen::Vector3d::Zero(), max_t = Eigen::Vector3d::Zero();
+  Eigen::Vector3d first_t = Eigen::Vector3d::Zero(), min_t = Eigen::Vector3d::Zero(),
+                  max_t = Eigen::Vector3d::Zero();
 };
 
 // Frames are converted kLanes at a time, structure of arrays (component × frame), so that the
@@ -46,7 +48,8 @@ inline void rotate(const Lanes* q, const Lanes* v, Lanes* r) {
   for (std::size_t i = 0; i < kLanes; ++i) {
     const double ux = q[0][i], uy = q[1][i], uz = q[2][i], w = q[3][i];
     const double vx = v[0][i], vy = v[1][i], vz = v[2][i];
-    const double cx = 2.0 * (uy * vz - uz * vy), cy = 2.0 * (uz * vx - ux * vz), cz = 2.0 * (ux * vy - uy * vx);
+    const double cx = 2.0 * (uy * vz - uz * vy), cy = 2.0 * (uz * vx - ux * vz),
+                 cz = 2.0 * (ux * vy - uy * vx);
     r[0][i] = vx + w * cx + (uy * cz - uz * cy);
     r[1][i] = vy + w * cy + (uz * cx - ux * cz);
     r[2][i] = vz + w * cz + (ux * cy - uy * cx);
@@ -57,8 +60,13 @@ class RunConverter {
  public:
   RunConverter(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
                std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, TakeKeys& keys)
-      : rig_(rig), take_(take), pivots_m_(pivots_m), lo_((1.0 - unit_tolerance) * (1.0 - unit_tolerance)),
-        hi_((1.0 + unit_tolerance) * (1.0 + unit_tolerance)), keys_(keys), world_(rig.segments.size()) {
+      : rig_(rig),
+        take_(take),
+        pivots_m_(pivots_m),
+        lo_((1.0 - unit_tolerance) * (1.0 - unit_tolerance)),
+        hi_((1.0 + unit_tolerance) * (1.0 + unit_tolerance)),
+        keys_(keys),
+        world_(rig.segments.size()) {
     // The axes are a signed permutation: (axes · v)[k] = sign[k] · v[from[k]], exactly.
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j < 3; ++j) {
@@ -66,13 +74,14 @@ class RunConverter {
       }
       assert(std::abs(sign_[k]) == 1.0);
     }
-    for (std::size_t s = 0; s < rig.segments.size(); ++s) assert(rig.segments[s].parent < static_cast<int>(s));
+    for (std::size_t s = 0; s < rig.segments.size(); ++s)
+      assert(rig.segments[s].parent < static_cast<int>(s));
   }
 
   // Frames [begin, end) into keys_.storage; ends: one per segment. Adds the frames done to
   // `done` as it goes and, when `report` is set, reports the total now and then.
-  void convert(std::size_t begin, std::size_t end, std::vector<RunEnds>& ends, std::atomic<std::size_t>& done,
-               const std::function<void(std::size_t)>* report) {
+  void convert(std::size_t begin, std::size_t end, std::vector<RunEnds>& ends,
+               std::atomic<std::size_t>& done, const std::function<void(std::size_t)>* report) {
     const std::size_t segments = rig_.segments.size();
     ends.resize(segments);
     const std::unique_ptr<MotionReader> reader = take_.open();
@@ -88,7 +97,8 @@ class RunConverter {
       f += n;
       unreported += n;
       if (unreported >= kReportFrames) {
-        const std::size_t total = done.fetch_add(unreported, std::memory_order_relaxed) + unreported;
+        const std::size_t total =
+            done.fetch_add(unreported, std::memory_order_relaxed) + unreported;
         unreported = 0;
         if (report != nullptr) (*report)(total);
       }
@@ -98,27 +108,31 @@ class RunConverter {
 
  private:
   // The block has a non-finite or non-unit motion: the first, frame by frame, is the error.
-  [[noreturn]] void throw_first_bad(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows) const {
+  [[noreturn]] void throw_first_bad(std::size_t f0, std::size_t n,
+                                    std::span<const RigidMotion> rows) const {
     const std::size_t segments = rig_.segments.size();
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t s = 0; s < segments; ++s) {
         const RigidMotion& m = rows[i * segments + s];
         const std::string place = "frame " + std::to_string(f0 + i);
         if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-          throw InputError(take_source(take_), place, "segment " + std::to_string(s) + " has a non-finite motion");
+          throw InputError(take_source(take_), place,
+                           "segment " + std::to_string(s) + " has a non-finite motion");
         }
         const double n2 = m.rotation.coeffs().squaredNorm();
         if (n2 < lo_ || n2 > hi_) {
-          throw InputError(take_source(take_), place, "segment " + std::to_string(s) +
-                                                          " rotation is not a unit quaternion (norm " +
-                                                          std::to_string(std::sqrt(n2)) + ")");
+          throw InputError(take_source(take_), place,
+                           "segment " + std::to_string(s) +
+                               " rotation is not a unit quaternion (norm " +
+                               std::to_string(std::sqrt(n2)) + ")");
         }
       }
     }
     throw std::logic_error("node_keys: a bad motion was seen but not found again");
   }
 
-  void block(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows, bool first, std::vector<RunEnds>& ends) {
+  void block(std::size_t f0, std::size_t n, std::span<const RigidMotion> rows, bool first,
+             std::vector<RunEnds>& ends) {
     const std::size_t segments = rig_.segments.size();
     const std::size_t frames = keys_.frames;
     for (std::size_t s = 0; s < segments; ++s) {
@@ -139,7 +153,8 @@ class RunConverter {
         }
         w.q[3][i] = q[3] * inv;
       }
-      if (!fine) [[unlikely]] throw_first_bad(f0, n, rows);
+      if (!fine) [[unlikely]]
+        throw_first_bad(f0, n, rows);
       Lanes pivot[3];
       for (int k = 0; k < 3; ++k) std::fill_n(pivot[k], kLanes, pivots_m_[s][k]);
       rotate(w.q, pivot, w.t);
@@ -175,8 +190,8 @@ class RunConverter {
       for (std::size_t i = 0; i < kLanes; ++i) {
         double previous[4];
         for (int k = 0; k < 4; ++k) previous[k] = i > 0 ? local_q[k][i - 1] : e.last_q[k];
-        dot[i] = previous[0] * local_q[0][i] + previous[1] * local_q[1][i] + previous[2] * local_q[2][i] +
-                 previous[3] * local_q[3][i];
+        dot[i] = previous[0] * local_q[0][i] + previous[1] * local_q[1][i] +
+                 previous[2] * local_q[2][i] + previous[3] * local_q[3][i];
       }
       double flip = 1.0;  // the sign applied to the previous lane
       for (std::size_t i = 0; i < n; ++i) {
@@ -207,7 +222,8 @@ class RunConverter {
       float* q_out = keys_.storage.get() + s * 7 * frames + 3 * frames + 4 * f0;
       for (std::size_t i = 0; i < n; ++i) {
         for (int k = 0; k < 3; ++k) t_out[3 * i + k] = static_cast<float>(local_t[k][i]);
-        for (int k = 0; k < 4; ++k) q_out[4 * i + k] = static_cast<float>(local_q[k][i]);  // unit to float rounding
+        for (int k = 0; k < 4; ++k)
+          q_out[4 * i + k] = static_cast<float>(local_q[k][i]);  // unit to float rounding
       }
     }
   }
@@ -225,7 +241,8 @@ class RunConverter {
 // Every key of a range [lo, hi] (componentwise) within kConstantTolerance of `first`.
 template <typename Vec>
 bool within(const Vec& lo, const Vec& first, const Vec& hi) {
-  return (hi - first).maxCoeff() <= kConstantTolerance && (first - lo).maxCoeff() <= kConstantTolerance;
+  return (hi - first).maxCoeff() <= kConstantTolerance &&
+         (first - lo).maxCoeff() <= kConstantTolerance;
 }
 
 }  // namespace
@@ -233,8 +250,8 @@ bool within(const Vec& lo, const Vec& first, const Vec& hi) {
 std::string take_source(const TakeStream& take) { return "take '" + take.name + "'"; }
 
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads,
-                   const std::function<void(std::size_t)>& progress) {
+                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance,
+                   unsigned threads, const std::function<void(std::size_t)>& progress) {
   const std::size_t segments = rig.segments.size();
   const std::size_t frames = take.frames;
   assert(frames > 0 && pivots_m.size() == segments);
@@ -246,7 +263,8 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
   const std::size_t blocks = (frames + kRunAlignFrames - 1) / kRunAlignFrames;
   const std::size_t runs = std::clamp<std::size_t>(threads, 1, blocks);
   std::vector<std::size_t> bounds(runs + 1);
-  for (std::size_t r = 0; r <= runs; ++r) bounds[r] = std::min(frames, blocks * r / runs * kRunAlignFrames);
+  for (std::size_t r = 0; r <= runs; ++r)
+    bounds[r] = std::min(frames, blocks * r / runs * kRunAlignFrames);
   std::vector<std::vector<RunEnds>> ends(runs);
   std::vector<std::exception_ptr> errors(runs);
   std::atomic<std::size_t> done{0};
@@ -254,7 +272,8 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
     try {
       // The calling thread (run 0) reports for all.
       const std::function<void(std::size_t)>* report = r == 0 && progress ? &progress : nullptr;
-      RunConverter(rig, take, axes, pivots_m, unit_tolerance, keys).convert(bounds[r], bounds[r + 1], ends[r], done, report);
+      RunConverter(rig, take, axes, pivots_m, unit_tolerance, keys)
+          .convert(bounds[r], bounds[r + 1], ends[r], done, report);
     } catch (...) {
       errors[r] = std::current_exception();
     }
@@ -287,8 +306,8 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
     for (std::size_t r = 1; r < runs; ++r) {
       RunEnds e = ends[r][s];
       if (last.dot(e.first_q) < 0.0) {
-        std::transform(rotation + 4 * bounds[r], rotation + 4 * bounds[r + 1], rotation + 4 * bounds[r],
-                       [](float c) { return -c; });
+        std::transform(rotation + 4 * bounds[r], rotation + 4 * bounds[r + 1],
+                       rotation + 4 * bounds[r], [](float c) { return -c; });
         e.first_q = -e.first_q;
         e.last_q = -e.last_q;
         const Eigen::Vector4d lo = -e.max_q;

@@ -48,7 +48,7 @@ std::string take_source(const TakeStream& take);
 /// run's, by frame, when several fail).
 /// `progress` (may be empty) is called from the calling thread with the frames done so far.
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, unsigned threads,
-                   const std::function<void(std::size_t)>& progress = {});
+                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance,
+                   unsigned threads, const std::function<void(std::size_t)>& progress = {});
 
 }  // namespace glovebake::detail

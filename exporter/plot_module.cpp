@@ -38,7 +38,7 @@ Module load() {
   if (const char* env = std::getenv("GLOVEBAKE_PLOT_MODULE")) candidates.emplace_back(env);
   if (const auto dir = program_dir(); !dir.empty()) {
     candidates.push_back(dir / "../lib/glovebake/libglovebake_plot.so");  // installed
-    candidates.push_back(dir / "../exporter/libglovebake_plot.so");        // build tree, from cli/
+    candidates.push_back(dir / "../exporter/libglovebake_plot.so");       // build tree, from cli/
   }
   candidates.emplace_back(GLOVEBAKE_BUILD_PLOT_MODULE);
   for (const auto& path : candidates) {
@@ -49,13 +49,15 @@ Module load() {
     }
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
-      module.problem += (module.problem.empty() ? "" : ", ") + path.string() + " (" + ::dlerror() + ")";
+      module.problem +=
+          (module.problem.empty() ? "" : ", ") + path.string() + " (" + ::dlerror() + ")";
       continue;
     }
     module.layout = reinterpret_cast<LayoutFn>(::dlsym(handle, "glovebake_plot_layout"));
     module.write_png = reinterpret_cast<WriteFn>(::dlsym(handle, "glovebake_plot_write_png"));
     if (module.layout && module.write_png) return module;
-    module.problem += (module.problem.empty() ? "" : ", ") + path.string() + " (not a glovebake plot module)";
+    module.problem +=
+        (module.problem.empty() ? "" : ", ") + path.string() + " (not a glovebake plot module)";
     ::dlclose(handle);
   }
   module.layout = nullptr;
@@ -72,7 +74,9 @@ const Module& plot_module() {
 
 std::vector<PanelLayout> plot_layout(const Plot& plot) {
   const Module& m = plot_module();
-  if (!m.layout) throw OutputError("libglovebake_plot.so", "cannot load the plotting module: tried " + m.problem);
+  if (!m.layout)
+    throw OutputError("libglovebake_plot.so",
+                      "cannot load the plotting module: tried " + m.problem);
   std::vector<PanelLayout> out;
   std::string error;
   if (m.layout(&plot, &out, &error) != 0) throw std::runtime_error("plot layout: " + error);
@@ -81,13 +85,15 @@ std::vector<PanelLayout> plot_layout(const Plot& plot) {
 
 void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
   const Module& m = plot_module();
-  if (!m.write_png) throw OutputError(path.string(), "cannot load the plotting module: tried " + m.problem);
+  if (!m.write_png)
+    throw OutputError(path.string(), "cannot load the plotting module: tried " + m.problem);
   std::string error;
   const int status = m.write_png(&plot, path.c_str(), &error);
   if (status == 0) return;
   if (status == 4) {
     const std::string prefix = path.string() + ": ";
-    throw OutputError(path.string(), error.rfind(prefix, 0) == 0 ? error.substr(prefix.size()) : error);
+    throw OutputError(path.string(),
+                      error.rfind(prefix, 0) == 0 ? error.substr(prefix.size()) : error);
   }
   throw std::runtime_error("plotting " + path.string() + ": " + error);
 }

@@ -62,7 +62,8 @@ class Reader {
     if (v.buffer < 0 || static_cast<std::size_t>(v.buffer) >= model_.buffers.size()) {
       fail("/bufferViews/" + std::to_string(a.bufferView), "buffer does not exist");
     }
-    const std::vector<unsigned char>& data = model_.buffers[static_cast<std::size_t>(v.buffer)].data;
+    const std::vector<unsigned char>& data =
+        model_.buffers[static_cast<std::size_t>(v.buffer)].data;
     const std::size_t element = static_cast<std::size_t>(size * components);
     const std::size_t stride = v.byteStride ? v.byteStride : element;
     const std::size_t start = v.byteOffset + a.byteOffset;
@@ -91,8 +92,10 @@ class Reader {
       return v;
     };
     switch (type) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return get(0.0f);
-      case TINYGLTF_COMPONENT_TYPE_DOUBLE: return get(0.0);
+      case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return get(0.0f);
+      case TINYGLTF_COMPONENT_TYPE_DOUBLE:
+        return get(0.0);
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
         const double v = get(std::uint8_t{});
         return normalized ? v / 255.0 : v;
@@ -109,9 +112,12 @@ class Reader {
         const double v = get(std::int16_t{});
         return normalized ? std::max(v / 32767.0, -1.0) : v;
       }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return get(std::uint32_t{});
-      case TINYGLTF_COMPONENT_TYPE_INT: return get(std::int32_t{});
-      default: return 0.0;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        return get(std::uint32_t{});
+      case TINYGLTF_COMPONENT_TYPE_INT:
+        return get(std::int32_t{});
+      default:
+        return 0.0;
     }
   }
 
@@ -131,7 +137,8 @@ Eigen::VectorXd sample(const Sampler& s, double t) {
   const int w = s.width;
   const bool cubic = s.interpolation == "CUBICSPLINE";
   auto value = [&](std::size_t k) {
-    return Eigen::Map<const Eigen::VectorXd>(s.values.data() + (cubic ? (3 * k + 1) * w : k * w), w);
+    return Eigen::Map<const Eigen::VectorXd>(s.values.data() + (cubic ? (3 * k + 1) * w : k * w),
+                                             w);
   };
   const std::size_t n = s.times.size();
   if (t <= s.times.front() || n == 1) return value(0);
@@ -166,9 +173,10 @@ std::vector<Eigen::Matrix4d> world_matrices(const std::vector<Trs>& local,
   std::vector<Eigen::Matrix4d> world(local.size(), Eigen::Matrix4d::Identity());
   for (int n : order) {
     const auto i = static_cast<std::size_t>(n);
-    world[i] = parents[i] >= 0 ? Eigen::Matrix4d(world[static_cast<std::size_t>(parents[i])] *
-                                                 local[i].to_matrix())
-                               : local[i].to_matrix();
+    world[i] =
+        parents[i] >= 0
+            ? Eigen::Matrix4d(world[static_cast<std::size_t>(parents[i])] * local[i].to_matrix())
+            : local[i].to_matrix();
   }
   return world;
 }
@@ -213,7 +221,8 @@ GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rat
       trs.has_matrix = true;
       trs.matrix = Eigen::Map<const Eigen::Matrix4d>(node.matrix.data());  // column-major
     }
-    if (node.translation.size() == 3) trs.translation = Eigen::Map<const Eigen::Vector3d>(node.translation.data());
+    if (node.translation.size() == 3)
+      trs.translation = Eigen::Map<const Eigen::Vector3d>(node.translation.data());
     if (node.rotation.size() == 4) {
       trs.rotation = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1],
                                         node.rotation[2]);
@@ -226,7 +235,8 @@ GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rat
     if (parents[i] < 0) order.push_back(static_cast<int>(i));
   }
   for (std::size_t k = 0; k < order.size(); ++k) {
-    for (int child : model.nodes[static_cast<std::size_t>(order[k])].children) order.push_back(child);
+    for (int child : model.nodes[static_cast<std::size_t>(order[k])].children)
+      order.push_back(child);
   }
   if (order.size() != count) reader.fail("/nodes", "the node hierarchy has a cycle");
 

@@ -12,34 +12,34 @@ namespace glovebake {
 
 struct GltfNodeInfo {
   std::string name;
-  int parent = -1;                // node index, -1 for a scene root
-  Eigen::Matrix4d rest_world;     // without animation, glTF frame, metres
-  int skin = -1;                  // skin index when the node has a skinned mesh
-  std::size_t vertex_count = 0;   // summed over the primitives of its mesh (after Draco decoding)
+  int parent = -1;               // node index, -1 for a scene root
+  Eigen::Matrix4d rest_world;    // without animation, glTF frame, metres
+  int skin = -1;                 // skin index when the node has a skinned mesh
+  std::size_t vertex_count = 0;  // summed over the primitives of its mesh (after Draco decoding)
   std::size_t triangle_count = 0;
   std::vector<Eigen::Vector3f> positions;  // mesh POSITION values, node-local, all primitives
 };
 
 struct GltfSkinInfo {
-  std::vector<int> joints;                        // node indices
-  std::vector<Eigen::Matrix4d> inverse_bind;      // one per joint (identity when absent)
+  std::vector<int> joints;                    // node indices
+  std::vector<Eigen::Matrix4d> inverse_bind;  // one per joint (identity when absent)
   int skeleton = -1;
 };
 
 struct GltfChannel {
   int node = -1;
-  std::string path;                // "translation", "rotation", "scale" or "weights"
+  std::string path;  // "translation", "rotation", "scale" or "weights"
   std::string interpolation;
   std::vector<double> times_s;
-  std::vector<double> values;      // as stored: per key `width` values (x y z w for rotation)
+  std::vector<double> values;  // as stored: per key `width` values (x y z w for rotation)
   int width = 0;
 };
 
 struct GltfAnimationSamples {
   std::string name;
   std::vector<GltfChannel> channels;
-  std::vector<double> times_s;        // sorted union of every sampler's key times
-  std::vector<Eigen::Matrix4d> world; // [key * node_count + node], sampled at times_s
+  std::vector<double> times_s;         // sorted union of every sampler's key times
+  std::vector<Eigen::Matrix4d> world;  // [key * node_count + node], sampled at times_s
 };
 
 struct GltfMotion {

@@ -35,8 +35,8 @@ bool reencode_as_png(const std::vector<std::uint8_t>& image, std::vector<std::ui
                                           &height, &channels, 0);
   if (pixels == nullptr) return false;
   png.clear();
-  const int ok = stbi_write_png_to_func(append_bytes, &png, width, height, channels, pixels,
-                                        width * channels);
+  const int ok =
+      stbi_write_png_to_func(append_bytes, &png, width, height, channels, pixels, width * channels);
   stbi_image_free(pixels);
   return ok != 0;
 }

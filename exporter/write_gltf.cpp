@@ -12,8 +12,8 @@
 #include <limits>
 #include <map>
 #include <set>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <type_traits>
@@ -21,8 +21,9 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
 #pragma GCC diagnostic pop
 
 #include "core/atomic_file.h"
@@ -52,9 +53,9 @@ constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
 Eigen::Matrix3d axis_rotation(GltfOptions::UpAxis rig_up) {
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   if (rig_up == GltfOptions::UpAxis::z_up) {
-    r << 1, 0, 0,   // glTF x =  X
-        0, 0, 1,    // glTF y =  Z
-        0, -1, 0;   // glTF z = -Y
+    r << 1, 0, 0,  // glTF x =  X
+        0, 0, 1,   // glTF y =  Z
+        0, -1, 0;  // glTF z = -Y
   }
   return r;
 }
@@ -70,9 +71,7 @@ std::string mesh_source(const HandRig& rig, std::size_t segment) {
 // out view by view.
 class BufferWriter {
  public:
-  explicit BufferWriter(tinygltf::Model& model) : model_(model) {
-    model_.buffers.emplace_back();
-  }
+  explicit BufferWriter(tinygltf::Model& model) : model_(model) { model_.buffers.emplace_back(); }
 
   /// Copies `size` bytes; returns the bufferView index.
   int add_view(const void* data, std::size_t size, int target) {
@@ -111,7 +110,8 @@ class BufferWriter {
   std::vector<unsigned char> bytes() const {
     std::vector<unsigned char> out(size_, 0);
     for (std::size_t v = 0; v < slices_.size(); ++v) {
-      std::copy_n(view_data(static_cast<int>(v)), slices_[v].size, out.begin() + model_.bufferViews[v].byteOffset);
+      std::copy_n(view_data(static_cast<int>(v)), slices_[v].size,
+                  out.begin() + model_.bufferViews[v].byteOffset);
     }
     return out;
   }
@@ -183,7 +183,8 @@ class BufferWriter {
 // motions are checked as node_keys reads them.)
 void check_take_times(const TakeStream& take) {
   if (!std::isfinite(take.fps) || take.fps <= 0.0) {
-    throw InputError(take_source(take), "fps", "frame rate must be positive, is " + std::to_string(take.fps));
+    throw InputError(take_source(take), "fps",
+                     "frame rate must be positive, is " + std::to_string(take.fps));
   }
   float previous = -std::numeric_limits<float>::infinity();
   for (std::size_t f = 0; f < take.frames; ++f) {
@@ -191,7 +192,8 @@ void check_take_times(const TakeStream& take) {
     if (!(t > previous) || !std::isfinite(t)) {
       throw InputError(take_source(take), "frame " + std::to_string(f),
                        "key time is not distinct from the previous one in float seconds "
-                       "(fps " + std::to_string(take.fps) + " too high for the take length)");
+                       "(fps " +
+                           std::to_string(take.fps) + " too high for the take length)");
     }
     previous = t;
   }
@@ -204,7 +206,8 @@ class TrackReader final : public MotionReader {
   std::span<const RigidMotion> read(std::size_t begin) override {
     constexpr std::size_t kFrames = 256;
     const std::size_t n = std::min(kFrames, track_.frame_count() - begin);
-    return std::span(track_.motions).subspan(begin * track_.segment_count, n * track_.segment_count);
+    return std::span(track_.motions)
+        .subspan(begin * track_.segment_count, n * track_.segment_count);
   }
 
  private:
@@ -229,8 +232,8 @@ std::vector<Eigen::Vector3f> area_weighted_normals(const TriangleMesh& mesh) {
   for (std::size_t i = 0; i < sum.size(); ++i) {
     const double len = sum[i].norm();
     // A vertex on no non-degenerate triangle still needs a unit normal; any will do.
-    normals[i] = len > 0.0 ? Eigen::Vector3f((sum[i] / len).cast<float>())
-                           : Eigen::Vector3f::UnitZ();
+    normals[i] =
+        len > 0.0 ? Eigen::Vector3f((sum[i] / len).cast<float>()) : Eigen::Vector3f::UnitZ();
   }
   return normals;
 }
@@ -243,9 +246,9 @@ PrimitiveStreams convert_mesh(const HandRig& rig, std::size_t segment, const Tri
   const std::size_t n = mesh.vertex_count();
   auto check_count = [&](std::size_t count, const char* what) {
     if (count != 0 && count != n) {
-      throw InputError(source, "vertex 0", std::string(what) + " count " +
-                                               std::to_string(count) + " differs from the " +
-                                               std::to_string(n) + " vertices");
+      throw InputError(source, "vertex 0",
+                       std::string(what) + " count " + std::to_string(count) +
+                           " differs from the " + std::to_string(n) + " vertices");
     }
   };
   check_count(mesh.normals.size(), "normal");
@@ -382,8 +385,8 @@ class Materials {
     auto it = textured_.find(path);
     if (it != textured_.end()) return it->second;
     const int texture = add_texture(model_, writer_, path);
-    const int material = add(std::filesystem::path(path).stem().string(),
-                             Eigen::Vector4f::Ones(), texture);
+    const int material =
+        add(std::filesystem::path(path).stem().string(), Eigen::Vector4f::Ones(), texture);
     textured_.emplace(path, material);
     return material;
   }
@@ -434,10 +437,11 @@ tinygltf::Primitive plain_primitive(BufferWriter& writer, const PrimitiveStreams
       }
       view = writer.add_view(narrow.data(), narrow.size(), kArrayBuffer);
     }
-    primitive.attributes["JOINTS_0"] = writer.add_accessor(
-        view, joints_16bit ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
-                           : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-        TINYGLTF_TYPE_VEC4, s.joints.size());
+    primitive.attributes["JOINTS_0"] =
+        writer.add_accessor(view,
+                            joints_16bit ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                         : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                            TINYGLTF_TYPE_VEC4, s.joints.size());
     primitive.attributes["WEIGHTS_0"] =
         writer.add_floats(s.weights, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
   }
@@ -487,17 +491,17 @@ tinygltf::Primitive draco_primitive(BufferWriter& writer, const PrimitiveStreams
   attribute("NORMAL", d.normal_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
   attribute("TEXCOORD_0", d.uv_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2);
   attribute("COLOR_0", d.color_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
-  attribute("JOINTS_0", d.joints_id,
-            joints_16bit ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
-                         : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-            TINYGLTF_TYPE_VEC4);
+  attribute(
+      "JOINTS_0", d.joints_id,
+      joints_16bit ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+      TINYGLTF_TYPE_VEC4);
   attribute("WEIGHTS_0", d.weights_id, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
   // 16-bit indices whenever they fit: some readers (assimp 5.2) reject 32-bit Draco indices.
-  primitive.indices = writer.add_accessor(
-      -1,
-      d.point_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
-                             : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-      TINYGLTF_TYPE_SCALAR, d.index_count);
+  primitive.indices =
+      writer.add_accessor(-1,
+                          d.point_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                                 : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                          TINYGLTF_TYPE_SCALAR, d.index_count);
 
   tinygltf::Value::Object extension;
   extension["bufferView"] = tinygltf::Value(writer.add_view(d.bytes.data(), d.bytes.size(), 0));
@@ -514,15 +518,20 @@ bool is_identity(const Eigen::Quaterniond& q) {
 
 // A key selection must fit its take: one entry per segment, each channel ascending frames,
 // one key {0} or the first and the last frame. A violation is the caller's bug.
-void check_selection(const std::vector<KeySelection>& selection, std::size_t segments, std::size_t frames) {
-  if (selection.size() != segments) throw std::invalid_argument("key selection: one entry per segment expected");
+void check_selection(const std::vector<KeySelection>& selection, std::size_t segments,
+                     std::size_t frames) {
+  if (selection.size() != segments)
+    throw std::invalid_argument("key selection: one entry per segment expected");
   for (const KeySelection& s : selection) {
     for (const std::vector<std::uint32_t>* list : {&s.rotation_frames, &s.translation_frames}) {
-      const bool ok = list->size() == 1 ? list->front() == 0
-                      : list->size() > 1 && list->front() == 0 && list->back() == frames - 1 &&
-                            std::is_sorted(list->begin(), list->end()) &&
-                            std::adjacent_find(list->begin(), list->end()) == list->end();
-      if (!ok) throw std::invalid_argument("key selection: a channel's frames are not {0} or 0 .. last ascending");
+      const bool ok = list->size() == 1
+                          ? list->front() == 0
+                          : list->size() > 1 && list->front() == 0 && list->back() == frames - 1 &&
+                                std::is_sorted(list->begin(), list->end()) &&
+                                std::adjacent_find(list->begin(), list->end()) == list->end();
+      if (!ok)
+        throw std::invalid_argument(
+            "key selection: a channel's frames are not {0} or 0 .. last ascending");
     }
     if ((!s.rotations.empty() && s.rotations.size() != s.rotation_frames.size()) ||
         (!s.translations_mm.empty() && s.translations_mm.size() != s.translation_frames.size())) {
@@ -538,10 +547,12 @@ class AnimationValues {
   AnimationValues(const tinygltf::Model& model, const BufferWriter& writer, int accessor_index) {
     const tinygltf::Accessor& a = model.accessors.at(static_cast<std::size_t>(accessor_index));
     const tinygltf::BufferView& v = model.bufferViews.at(static_cast<std::size_t>(a.bufferView));
-    width_ = static_cast<std::size_t>(tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type)));
+    width_ = static_cast<std::size_t>(
+        tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type)));
     count_ = a.count;
     shorts_ = a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT;
-    if (!shorts_ && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) throw std::logic_error("animation accessor type");
+    if (!shorts_ && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      throw std::logic_error("animation accessor type");
     if (shorts_ && !a.normalized) throw std::logic_error("animation shorts not normalized");
     if (a.byteOffset + count_ * width_ * (shorts_ ? 2 : 4) > v.byteLength) {
       throw std::logic_error("animation accessor outside its view");
@@ -624,11 +635,13 @@ void write_glb(tinygltf::Model& model, const BufferWriter& writer, const std::fi
   while (json_chunk.size() % 4 != 0) json_chunk.push_back(' ');
   const std::size_t bin_padded = (writer.size() + 3) / 4 * 4;
   const std::uint64_t total = 12 + 8 + json_chunk.size() + 8 + bin_padded;
-  if (total > 0xFFFFFFFFu) throw OutputError(out.string(), "larger than the 4 GiB a GLB file can hold; use .gltf");
+  if (total > 0xFFFFFFFFu)
+    throw OutputError(out.string(), "larger than the 4 GiB a GLB file can hold; use .gltf");
   const auto u32 = [&](std::uint64_t v) {
     const std::uint32_t x = static_cast<std::uint32_t>(v);
     const unsigned char le[4] = {static_cast<unsigned char>(x), static_cast<unsigned char>(x >> 8),
-                                 static_cast<unsigned char>(x >> 16), static_cast<unsigned char>(x >> 24)};
+                                 static_cast<unsigned char>(x >> 16),
+                                 static_cast<unsigned char>(x >> 24)};
     stream.write(reinterpret_cast<const char*>(le), 4);
   };
   stream.write("glTF", 4);
@@ -664,10 +677,10 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   assert(segments > 0);
   assert(meshes.size() == segments);
   assert(pivots_mm.size() == segments);
-  assert(!options.draco || (options.position_bits >= 1 && options.position_bits <= 30 &&
-                            options.normal_bits >= 1 && options.normal_bits <= 30 &&
-                            options.uv_bits >= 1 && options.uv_bits <= 30 &&
-                            options.color_bits >= 1 && options.color_bits <= 30));
+  assert(!options.draco ||
+         (options.position_bits >= 1 && options.position_bits <= 30 && options.normal_bits >= 1 &&
+          options.normal_bits <= 30 && options.uv_bits >= 1 && options.uv_bits <= 30 &&
+          options.color_bits >= 1 && options.color_bits <= 30));
 
   const std::string extension = out.extension().string();
   const bool binary = extension == ".glb" || extension == ".GLB";
@@ -731,8 +744,7 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     const Eigen::Vector3d origin = skin ? Eigen::Vector3d::Zero() : pivots_m[s];
     PrimitiveStreams streams = convert_mesh(rig, s, mesh, axes, origin, summary.warnings);
     if (skin) {
-      streams.joints.assign(streams.positions.size(),
-                            {static_cast<std::uint16_t>(s), 0, 0, 0});
+      streams.joints.assign(streams.positions.size(), {static_cast<std::uint16_t>(s), 0, 0, 0});
       streams.weights.assign(streams.positions.size(), Eigen::Vector4f(1, 0, 0, 0));
     }
     tinygltf::Primitive primitive = options.draco
@@ -798,7 +810,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       continue;
     }
     const std::vector<KeySelection>* selection =
-        t < options.key_frames.size() && !options.key_frames[t].empty() ? &options.key_frames[t] : nullptr;
+        t < options.key_frames.size() && !options.key_frames[t].empty() ? &options.key_frames[t]
+                                                                        : nullptr;
     if (selection != nullptr) check_selection(*selection, segments, frames);
     tinygltf::Animation animation;
     animation.name = take.name;
@@ -813,9 +826,10 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       if (inserted) {
         std::vector<float> kept(list.size());
         for (std::size_t i = 0; i < list.size(); ++i) kept[i] = times[list[i]];
-        it->second = writer.add_accessor(writer.add_view(kept.data(), kept.size() * sizeof(float), 0),
-                                         TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, kept.size(),
-                                         {kept.front()}, {kept.back()});
+        it->second =
+            writer.add_accessor(writer.add_view(kept.data(), kept.size() * sizeof(float), 0),
+                                TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, kept.size(),
+                                {kept.front()}, {kept.back()});
       }
       return it->second;
     };
@@ -828,8 +842,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       const std::size_t keys = key_frames.size();
       tinygltf::AnimationSampler sampler;
       sampler.input = input(key_frames);
-      sampler.output = writer.add_accessor(view, shorts ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                           type, keys);
+      sampler.output = writer.add_accessor(
+          view, shorts ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT, type, keys);
       model.accessors.back().normalized = shorts;
       summary.quantised_rotation_channels += shorts ? 1 : 0;
       sampler.interpolation = "LINEAR";
@@ -844,22 +858,24 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     };
     // Keys of a node's channel from node_keys: `width` floats per frame at `values`. Every frame
     // (or the first, constant) are referenced in place; a selection's frames are copied out.
-    auto add_computed = [&](int node, const char* path, const float* values, std::size_t width, int type,
-                            const std::vector<std::uint32_t>& key_frames) {
+    auto add_computed = [&](int node, const char* path, const float* values, std::size_t width,
+                            int type, const std::vector<std::uint32_t>& key_frames) {
       int view = -1;
       if (&key_frames == &every_frame || &key_frames == &first_frame) {
         view = writer.add_external_view(values, key_frames.size() * width * sizeof(float), 0);
       } else {
         std::vector<float> kept(width * key_frames.size());
         for (std::size_t i = 0; i < key_frames.size(); ++i) {
-          std::copy_n(values + width * key_frames[i], width, kept.begin() + static_cast<std::ptrdiff_t>(width * i));
+          std::copy_n(values + width * key_frames[i], width,
+                      kept.begin() + static_cast<std::ptrdiff_t>(width * i));
         }
         view = writer.add_view(kept.data(), kept.size() * sizeof(float), 0);
       }
       add_channel(node, path, view, false, type, key_frames);
     };
     // The frames of one channel to write: the selection's, else all (one when constant).
-    auto chosen = [&](const std::vector<std::uint32_t>* selected, bool constant) -> const std::vector<std::uint32_t>& {
+    auto chosen = [&](const std::vector<std::uint32_t>* selected,
+                      bool constant) -> const std::vector<std::uint32_t>& {
       if (selected != nullptr) return *selected;
       return constant ? first_frame : every_frame;
     };
@@ -875,9 +891,10 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     if (options.progress) {
       progress = [&](std::size_t done) { options.progress(frames_before + done, total_frames); };
     }
-    take_keys.push_back(selection_has_values
-                            ? TakeKeys{}
-                            : node_keys(rig, take, axes, pivots_m, kUnitQuaternionTolerance, threads, progress));
+    take_keys.push_back(
+        selection_has_values
+            ? TakeKeys{}
+            : node_keys(rig, take, axes, pivots_m, kUnitQuaternionTolerance, threads, progress));
     frames_before += frames;
     const TakeKeys& keys = take_keys.back();
     for (std::size_t s = 0; s < segments; ++s) {
@@ -891,20 +908,25 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
         std::vector<float> values;
         values.reserve(3 * t_frames.size());
         for (const Eigen::Vector3d& t_mm : selected->translations_mm) {
-          const Eigen::Vector3d t = kMmToM * (axes * t_mm);  // exact: the keys are float metres already
+          const Eigen::Vector3d t =
+              kMmToM * (axes * t_mm);  // exact: the keys are float metres already
           for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(t[c]));
         }
-        if (t_frames.size() == 1 && (kMmToM * (axes * selected->translations_mm[0]) - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+        if (t_frames.size() == 1 &&
+            (kMmToM * (axes * selected->translations_mm[0]) - rest_t).lpNorm<Eigen::Infinity>() <=
+                kConstantTolerance) {
           ++summary.channels_omitted;
         } else {
-          add_channel(node, "translation", writer.add_view(values.data(), values.size() * sizeof(float), 0), false,
+          add_channel(node, "translation",
+                      writer.add_view(values.data(), values.size() * sizeof(float), 0), false,
                       TINYGLTF_TYPE_VEC3, t_frames);
         }
       } else {
         const NodeKeys& k = keys.nodes[s];
         const std::vector<std::uint32_t>& t_frames =
             chosen(selected ? &selected->translation_frames : nullptr, k.translation_constant);
-        if (t_frames.size() == 1 && (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
+        if (t_frames.size() == 1 &&
+            (k.first_translation - rest_t).lpNorm<Eigen::Infinity>() <= kConstantTolerance) {
           ++summary.channels_omitted;
         } else {
           add_computed(node, "translation", k.translation, 3, TINYGLTF_TYPE_VEC3, t_frames);
@@ -925,9 +947,11 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
           values.reserve(4 * r_frames.size());
           for (const Eigen::Quaterniond& q : selected->rotations) {
             const Eigen::Vector4d g = gltf_rotation(q);
-            for (int c = 0; c < 4; ++c) values.push_back(static_cast<std::int16_t>(std::lround(g[c] * 32767.0)));
+            for (int c = 0; c < 4; ++c)
+              values.push_back(static_cast<std::int16_t>(std::lround(g[c] * 32767.0)));
           }
-          add_channel(node, "rotation", writer.add_view(values.data(), values.size() * sizeof(std::int16_t), 0), true,
+          add_channel(node, "rotation",
+                      writer.add_view(values.data(), values.size() * sizeof(std::int16_t), 0), true,
                       TINYGLTF_TYPE_VEC4, r_frames);
         } else {
           std::vector<float> values;
@@ -936,7 +960,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
             const Eigen::Vector4d g = gltf_rotation(q);
             for (int c = 0; c < 4; ++c) values.push_back(static_cast<float>(g[c]));
           }
-          add_channel(node, "rotation", writer.add_view(values.data(), values.size() * sizeof(float), 0), false,
+          add_channel(node, "rotation",
+                      writer.add_view(values.data(), values.size() * sizeof(float), 0), false,
                       TINYGLTF_TYPE_VEC4, r_frames);
         }
       } else {
@@ -952,11 +977,13 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     }
     if (animation.channels.empty()) {
       // glTF needs at least one channel: keep the take, with the root at rest.
-      summary.warnings.push_back(take_source(take) + ": no segment moves; written as one rest key of the root");
+      summary.warnings.push_back(take_source(take) +
+                                 ": no segment moves; written as one rest key of the root");
       const std::vector<double>& rest = model.nodes[0].translation;
-      const std::vector<float> value{static_cast<float>(rest[0]), static_cast<float>(rest[1]), static_cast<float>(rest[2])};
-      add_channel(0, "translation", writer.add_view(value.data(), value.size() * sizeof(float), 0), false,
-                  TINYGLTF_TYPE_VEC3, first_frame);
+      const std::vector<float> value{static_cast<float>(rest[0]), static_cast<float>(rest[1]),
+                                     static_cast<float>(rest[2])};
+      add_channel(0, "translation", writer.add_view(value.data(), value.size() * sizeof(float), 0),
+                  false, TINYGLTF_TYPE_VEC3, first_frame);
       --summary.channels_omitted;
     }
     model.animations.push_back(std::move(animation));
@@ -992,7 +1019,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
 // Pivots of streamed takes: estimate_pivots_mm over each take's pivot_sample_frames, read
 // through one reader per take (for a PoseTrack: its rows, so the same as estimate_pivots_mm
 // over the tracks).
-std::vector<Eigen::Vector3d> streamed_pivots_mm(const HandRig& rig, std::span<const TakeStream> takes) {
+std::vector<Eigen::Vector3d> streamed_pivots_mm(const HandRig& rig,
+                                                std::span<const TakeStream> takes) {
   std::vector<PoseTrack> samples;
   const std::size_t segments = rig.segments.size();
   for (const TakeStream& take : takes) {
@@ -1031,8 +1059,8 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
 }
 
 GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
-                                std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
-                                const GltfOptions& options) {
+                                std::span<const TriangleMesh> meshes,
+                                std::span<const TakeStream> takes, const GltfOptions& options) {
   for (const TakeStream& take : takes) check_take_times(take);
   const std::vector<Eigen::Vector3d> pivots_mm =
       !options.pivots_mm.empty() ? options.pivots_mm : streamed_pivots_mm(rig, takes);
@@ -1040,8 +1068,8 @@ GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig&
 }
 
 GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig,
-                            std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world,
-                            const GltfOptions& options) {
+                            std::span<const TriangleMesh> meshes,
+                            std::span<const RigidMotion> world, const GltfOptions& options) {
   assert(world.size() == rig.segments.size());
   PoseTrack pose;
   pose.name = "pose";

@@ -90,10 +90,10 @@ struct GltfSummary {
   std::size_t meshes = 0;
   std::size_t animations = 0;
   std::size_t channels_written = 0;
-  std::size_t channels_omitted = 0;  // constant over a take and equal to the rest value
-  std::size_t keys_written = 0;      // sum over all written samplers of their key count
+  std::size_t channels_omitted = 0;             // constant over a take and equal to the rest value
+  std::size_t keys_written = 0;                 // sum over all written samplers of their key count
   std::size_t quantised_rotation_channels = 0;  // rotation keys written as normalised shorts
-  std::vector<Eigen::Vector3d> pivots_mm;  // the node origins used, rig frame, per segment
+  std::vector<Eigen::Vector3d> pivots_mm;       // the node origins used, rig frame, per segment
   std::vector<std::string> warnings;
 };
 
@@ -127,8 +127,8 @@ GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
 /// keys as it reads them. Without options.pivots_mm the pivots are estimated from each take's
 /// pivot_sample_frames, read first. (write_gltf is this, reading the tracks' rows.)
 GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
-                       std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
-                       const GltfOptions& options = {});
+                                std::span<const TriangleMesh> meshes,
+                                std::span<const TakeStream> takes, const GltfOptions& options = {});
 
 /// A static posed hand: what write_gltf writes without takes (no animation), except that every
 /// node's own TRS is the pose, so a viewer shows the hand posed (in Blender: posed objects, or

@@ -19,9 +19,9 @@
 namespace glovebake {
 namespace {
 
-constexpr double kPad = 0.04;          // auto ranges: 4 % of the span each side
-constexpr double kCharEm = 0.62;       // DejaVu Sans: digits 0.636 em, lowercase ~0.6 em
-constexpr double kTickGap = 6.0;       // px between the axes box and tick labels
+constexpr double kPad = 0.04;     // auto ranges: 4 % of the span each side
+constexpr double kCharEm = 0.62;  // DejaVu Sans: digits 0.636 em, lowercase ~0.6 em
+constexpr double kTickGap = 6.0;  // px between the axes box and tick labels
 constexpr PlotColor kAxisColor{0.25f, 0.25f, 0.25f};
 constexpr PlotColor kGridColor{0.89f, 0.89f, 0.89f};
 constexpr PlotColor kTextColor{0.1f, 0.1f, 0.1f};
@@ -81,7 +81,9 @@ Ticks nice_ticks(double lo, double hi, int target) {
   return ticks;
 }
 
-double estimate_width(const std::string& text, double font_px) { return kCharEm * font_px * double(text.size()); }
+double estimate_width(const std::string& text, double font_px) {
+  return kCharEm * font_px * double(text.size());
+}
 
 bool is_bar_panel(const PlotPanel& p) { return !p.categories.empty(); }
 
@@ -89,16 +91,21 @@ Range x_data(const PlotPanel& p) {
   Range r;
   if (is_bar_panel(p)) {
     r.add(0.0);
-    for (const PlotBars& b : p.bars) for (double v : b.values) r.add(v);
+    for (const PlotBars& b : p.bars)
+      for (double v : b.values) r.add(v);
   } else {
-    for (const PlotSeries& s : p.series) for (std::size_t i = 0; i < s.x.size(); ++i) if (finite(s.y[i])) r.add(s.x[i]);
+    for (const PlotSeries& s : p.series)
+      for (std::size_t i = 0; i < s.x.size(); ++i)
+        if (finite(s.y[i])) r.add(s.x[i]);
   }
   return r;
 }
 
 Range y_data(const PlotPanel& p) {
   Range r;
-  for (const PlotSeries& s : p.series) for (std::size_t i = 0; i < s.y.size(); ++i) if (finite(s.x[i])) r.add(s.y[i]);
+  for (const PlotSeries& s : p.series)
+    for (std::size_t i = 0; i < s.y.size(); ++i)
+      if (finite(s.x[i])) r.add(s.y[i]);
   return r;
 }
 
@@ -136,7 +143,8 @@ ResolvedPanel resolve_panel(const Plot& plot, const PlotPanel& p) {
   }
 
   const double top = ft + (p.title.empty() ? 10.0 : 12.0 + 1.2 * title_font(p));
-  const double bottom = fb - (kTickGap + 1.2 * f + (p.x.label.empty() ? 0.0 : 6.0 + 1.2 * label_font(p)) + 6.0);
+  const double bottom =
+      fb - (kTickGap + 1.2 * f + (p.x.label.empty() ? 0.0 : 6.0 + 1.2 * label_font(p)) + 6.0);
   out.y_ticks = bars ? Ticks{} : nice_ticks(L.y_min, L.y_max, tick_target(bottom - top));
   double left_text = 0.0;
   for (const auto& s : out.y_ticks.labels) left_text = std::max(left_text, estimate_width(s, f));
@@ -145,7 +153,8 @@ ResolvedPanel resolve_panel(const Plot& plot, const PlotPanel& p) {
 
   // Room on the right for half of the last x tick label.
   const Ticks probe = nice_ticks(L.x_min, L.x_max, tick_target(fr - left));
-  const double right_text = probe.labels.empty() ? 0.0 : 0.5 * estimate_width(probe.labels.back(), f);
+  const double right_text =
+      probe.labels.empty() ? 0.0 : 0.5 * estimate_width(probe.labels.back(), f);
   const double right = fr - std::max(14.0, right_text + 4.0);
   out.x_ticks = nice_ticks(L.x_min, L.x_max, tick_target(right - left));
 
@@ -166,7 +175,8 @@ struct Clip {
 // overlapping strokes of one polyline do not darken their anti-aliased edges), then blended.
 class Canvas {
  public:
-  Canvas(int w, int h, PlotColor background) : w_(w), h_(h), rgb_(std::size_t(w) * h * 3), mask_(std::size_t(w) * h, 0.0f) {
+  Canvas(int w, int h, PlotColor background)
+      : w_(w), h_(h), rgb_(std::size_t(w) * h * 3), mask_(std::size_t(w) * h, 0.0f) {
     for (std::size_t i = 0; i < std::size_t(w) * h; ++i) {
       rgb_[3 * i] = background.r;
       rgb_[3 * i + 1] = background.g;
@@ -197,9 +207,8 @@ class Canvas {
           });
   }
   void disc(double cx, double cy, double r) {
-    visit(cx - r - 1, cy - r - 1, cx + r + 1, cy + r + 1, [&](double px, double py) {
-      return r + 0.5 - std::hypot(px - cx, py - cy);
-    });
+    visit(cx - r - 1, cy - r - 1, cx + r + 1, cy + r + 1,
+          [&](double px, double py) { return r + 0.5 - std::hypot(px - cx, py - cy); });
   }
   void ring(double cx, double cy, double r, double w) {
     const double R = r + w;
@@ -247,7 +256,8 @@ class Canvas {
         const double px = i + 0.5;
         const double cx = std::min(px + 0.5, clip_.x1) - std::max(px - 0.5, clip_.x0);
         if (cx <= 0) continue;
-        const double a = std::clamp(coverage(px, py), 0.0, 1.0) * std::min(cx, 1.0) * std::min(cy, 1.0);
+        const double a =
+            std::clamp(coverage(px, py), 0.0, 1.0) * std::min(cx, 1.0) * std::min(cy, 1.0);
         if (a <= 0) continue;
         float& m = mask_[std::size_t(j) * w_ + i];
         m = std::max(m, float(a));
@@ -266,31 +276,42 @@ class Canvas {
   int bx0_ = 0, by0_ = 0, bx1_ = -1, by1_ = -1;
 };
 
-void draw_marker(Canvas& c, const Clip& clip, PlotMarker marker, double x, double y, double r, PlotColor color) {
+void draw_marker(Canvas& c, const Clip& clip, PlotMarker marker, double x, double y, double r,
+                 PlotColor color) {
   if (marker == PlotMarker::none) return;
   const double w = std::max(1.5, 0.5 * r);
   const double d = r / std::sqrt(2.0);
   // A white halo first keeps markers readable on top of curves.
   c.begin(clip);
   switch (marker) {
-    case PlotMarker::dot: c.disc(x, y, r + 1.2); break;
-    case PlotMarker::ring: c.ring(x, y, r, w + 2.4); break;
+    case PlotMarker::dot:
+      c.disc(x, y, r + 1.2);
+      break;
+    case PlotMarker::ring:
+      c.ring(x, y, r, w + 2.4);
+      break;
     case PlotMarker::cross:
       c.segment(x - d, y - d, x + d, y + d, w + 2.4);
       c.segment(x - d, y + d, x + d, y - d, w + 2.4);
       break;
-    case PlotMarker::none: break;
+    case PlotMarker::none:
+      break;
   }
   c.end(kWhite);
   c.begin(clip);
   switch (marker) {
-    case PlotMarker::dot: c.disc(x, y, r); break;
-    case PlotMarker::ring: c.ring(x, y, r, w); break;
+    case PlotMarker::dot:
+      c.disc(x, y, r);
+      break;
+    case PlotMarker::ring:
+      c.ring(x, y, r, w);
+      break;
     case PlotMarker::cross:
       c.segment(x - d, y - d, x + d, y + d, w);
       c.segment(x - d, y + d, x + d, y - d, w);
       break;
-    case PlotMarker::none: break;
+    case PlotMarker::none:
+      break;
   }
   c.end(color);
 }
@@ -324,7 +345,8 @@ class Renderer {
   void render() {
     for (const PlotPanel& p : plot_.panels) draw_panel(p, resolve_panel(plot_, p));
     if (!plot_.title.empty()) {
-      texts_.push_back({0.5 * plot_.width_px, plot_.title_px * 1.0, plot_.title, plot_.title_px, AX::Center, AY::Center});
+      texts_.push_back({0.5 * plot_.width_px, plot_.title_px * 1.0, plot_.title, plot_.title_px,
+                        AX::Center, AY::Center});
     }
     draw_texts();
   }
@@ -366,7 +388,8 @@ class Renderer {
     for (std::size_t k = 0; k < rp.x_ticks.values.size(); ++k) {
       const double x = L.to_pixel(rp.x_ticks.values[k], 0)[0];
       canvas_.rect(x - 0.5, L.bottom, x + 0.5, L.bottom + 5);
-      texts_.push_back({x, L.bottom + kTickGap + 0.6 * p.font_px, rp.x_ticks.labels[k], p.font_px, AX::Center, AY::Center});
+      texts_.push_back({x, L.bottom + kTickGap + 0.6 * p.font_px, rp.x_ticks.labels[k], p.font_px,
+                        AX::Center, AY::Center});
     }
     for (std::size_t k = 0; k < rp.y_ticks.values.size(); ++k) {
       const double y = L.to_pixel(0, rp.y_ticks.values[k])[1];
@@ -384,7 +407,8 @@ class Renderer {
         for (int k = 0; k < cats; ++k) {
           if (!finite(b.values[k])) continue;
           const auto rows = L.bar_rows(k, g, cats, groups);
-          const double x0 = L.to_pixel(std::max(L.x_min, 0.0), 0)[0], x1 = L.to_pixel(b.values[k], 0)[0];
+          const double x0 = L.to_pixel(std::max(L.x_min, 0.0), 0)[0],
+                       x1 = L.to_pixel(b.values[k], 0)[0];
           canvas_.rect(std::min(x0, x1), rows[0], std::max(x0, x1), rows[1]);
         }
         canvas_.end(b.color);
@@ -400,7 +424,8 @@ class Renderer {
       if (s.line_width_px > 0) {
         canvas_.begin(area);
         for (std::size_t i = 1; i < s.x.size(); ++i) {
-          if (!finite(s.x[i - 1]) || !finite(s.y[i - 1]) || !finite(s.x[i]) || !finite(s.y[i])) continue;
+          if (!finite(s.x[i - 1]) || !finite(s.y[i - 1]) || !finite(s.x[i]) || !finite(s.y[i]))
+            continue;
           const auto a = L.to_pixel(s.x[i - 1], s.y[i - 1]), b = L.to_pixel(s.x[i], s.y[i]);
           canvas_.segment(a[0], a[1], b[0], b[1], s.line_width_px);
         }
@@ -424,14 +449,17 @@ class Renderer {
     const double fl = p.frame[0] * plot_.width_px;
     // Text is placed by its centre only: OIIO 2.4's TextAlignY::Top / Bottom are off by a line.
     if (!p.title.empty()) {
-      texts_.push_back({0.5 * (L.left + L.right), L.top - 6 - 0.6 * title_font(p), p.title, title_font(p), AX::Center, AY::Center});
+      texts_.push_back({0.5 * (L.left + L.right), L.top - 6 - 0.6 * title_font(p), p.title,
+                        title_font(p), AX::Center, AY::Center});
     }
     if (!p.x.label.empty()) {
-      texts_.push_back({0.5 * (L.left + L.right), L.bottom + kTickGap + 1.2 * p.font_px + 6 + 0.6 * label_font(p),
-                        p.x.label, label_font(p), AX::Center, AY::Center});
+      texts_.push_back({0.5 * (L.left + L.right),
+                        L.bottom + kTickGap + 1.2 * p.font_px + 6 + 0.6 * label_font(p), p.x.label,
+                        label_font(p), AX::Center, AY::Center});
     }
     if (!p.y.label.empty()) {
-      texts_.push_back({fl + label_font(p) * 0.9, 0.5 * (L.top + L.bottom), p.y.label, label_font(p), AX::Center, AY::Center, true});
+      texts_.push_back({fl + label_font(p) * 0.9, 0.5 * (L.top + L.bottom), p.y.label,
+                        label_font(p), AX::Center, AY::Center, true});
     }
     if (p.legend != PlotLegend::none) draw_legend(p, L);
   }
@@ -447,7 +475,8 @@ class Renderer {
     };
     std::vector<Entry> entries;
     for (const PlotSeries& s : p.series) {
-      if (!s.label.empty()) entries.push_back({s.label, s.color, s.line_width_px, s.marker, s.marker_radius_px, false});
+      if (!s.label.empty())
+        entries.push_back({s.label, s.color, s.line_width_px, s.marker, s.marker_radius_px, false});
     }
     for (const PlotBars& b : p.bars) {
       if (!b.label.empty()) entries.push_back({b.label, b.color, 0.0, PlotMarker::none, 0.0, true});
@@ -457,12 +486,13 @@ class Renderer {
     const double row = size * 1.55, sample = 30.0, pad = 8.0;
     double text_w = 0.0;
     for (const Entry& e : entries) text_w = std::max(text_w, text_width(e.label, size));
-    const double bw = pad + sample + 8.0 + text_w + pad, bh = pad + row * double(entries.size()) + pad * 0.5;
+    const double bw = pad + sample + 8.0 + text_w + pad,
+                 bh = pad + row * double(entries.size()) + pad * 0.5;
     const double margin = 8.0;
 
     // Corners in preference order; `best` takes the one covering the fewest data points.
-    const std::array<PlotLegend, 4> corners{PlotLegend::top_right, PlotLegend::top_left, PlotLegend::bottom_right,
-                                            PlotLegend::bottom_left};
+    const std::array<PlotLegend, 4> corners{PlotLegend::top_right, PlotLegend::top_left,
+                                            PlotLegend::bottom_right, PlotLegend::bottom_left};
     const auto box_at = [&](PlotLegend c) {
       const bool right = c == PlotLegend::top_right || c == PlotLegend::bottom_right;
       const bool top = c == PlotLegend::top_right || c == PlotLegend::top_left;
@@ -480,7 +510,8 @@ class Renderer {
           for (std::size_t i = 0; i < s.x.size(); ++i) {
             const auto a = L.to_pixel(s.x[i], s.y[i]);
             // Markers (examples) count more than curve samples: hiding one is worse.
-            if (a[0] >= b[0] - 6 && a[0] <= b[2] + 6 && a[1] >= b[1] - 6 && a[1] <= b[3] + 6) covered += s.marker == PlotMarker::none ? 1.0 : 50.0;
+            if (a[0] >= b[0] - 6 && a[0] <= b[2] + 6 && a[1] >= b[1] - 6 && a[1] <= b[3] + 6)
+              covered += s.marker == PlotMarker::none ? 1.0 : 50.0;
           }
         }
         const int cats = int(p.categories.size()), groups = int(p.bars.size());
@@ -538,21 +569,26 @@ class Renderer {
     for (const TextItem& t : texts_) {
       bool ok = true;
       if (!t.vertical) {
-        ok = OIIO::ImageBufAlgo::render_text(image, int(std::lround(t.x)), int(std::lround(t.y)), t.text, t.size, font_,
-                                             colour, t.align_x, t.align_y);
+        ok = OIIO::ImageBufAlgo::render_text(image, int(std::lround(t.x)), int(std::lround(t.y)),
+                                             t.text, t.size, font_, colour, t.align_x, t.align_y);
       } else {
         // Render horizontally on a strip of background, rotate it a quarter turn
         // counter-clockwise and paste it centred on (x, y).
         const OIIO::ROI size = OIIO::ImageBufAlgo::text_size(t.text, t.size, font_);
-        if (!size.defined()) throw OutputError(target_.string(), "cannot measure text with font " + font_);
+        if (!size.defined())
+          throw OutputError(target_.string(), "cannot measure text with font " + font_);
         const int w = size.width() + 8, h = int(t.size * 1.6);
         OIIO::ImageBuf strip(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT));
         OIIO::ImageBufAlgo::fill(strip, back);
-        ok = OIIO::ImageBufAlgo::render_text(strip, w / 2, h / 2, t.text, t.size, font_, colour, AX::Center, AY::Center);
+        ok = OIIO::ImageBufAlgo::render_text(strip, w / 2, h / 2, t.text, t.size, font_, colour,
+                                             AX::Center, AY::Center);
         OIIO::ImageBuf turned = OIIO::ImageBufAlgo::rotate270(strip);
-        ok = ok && OIIO::ImageBufAlgo::paste(image, int(std::lround(t.x)) - h / 2, int(std::lround(t.y)) - w / 2, 0, 0, turned);
+        ok = ok && OIIO::ImageBufAlgo::paste(image, int(std::lround(t.x)) - h / 2,
+                                             int(std::lround(t.y)) - w / 2, 0, 0, turned);
       }
-      if (!ok) throw OutputError(target_.string(), "cannot draw text '" + t.text + "': " + image.geterror());
+      if (!ok)
+        throw OutputError(target_.string(),
+                          "cannot draw text '" + t.text + "': " + image.geterror());
     }
   }
 
@@ -590,9 +626,10 @@ void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
   spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
   spec.attribute("png:compressionLevel", 9);
   auto out = OIIO::ImageOutput::create("png");
-  if (!out || !out->supports("ioproxy")) throw OutputError(path.string(), "OpenImageIO cannot encode PNG in memory");
-  if (!out->open(path.filename().string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) ||
-      !out->close()) {
+  if (!out || !out->supports("ioproxy"))
+    throw OutputError(path.string(), "OpenImageIO cannot encode PNG in memory");
+  if (!out->open(path.filename().string(), spec) ||
+      !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close()) {
     throw OutputError(path.string(), "PNG encoding failed: " + out->geterror());
   }
   AtomicFile file(path, true);
@@ -606,9 +643,8 @@ void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
 // module boundary: errors come back as text.
 extern "C" {
 
-__attribute__((visibility("default"))) int glovebake_plot_layout(const glovebake::Plot* plot,
-                                                                 std::vector<glovebake::PanelLayout>* out,
-                                                                 std::string* error) {
+__attribute__((visibility("default"))) int glovebake_plot_layout(
+    const glovebake::Plot* plot, std::vector<glovebake::PanelLayout>* out, std::string* error) {
   try {
     *out = glovebake::plot_layout(*plot);
     return 0;
@@ -618,7 +654,8 @@ __attribute__((visibility("default"))) int glovebake_plot_layout(const glovebake
   }
 }
 
-__attribute__((visibility("default"))) int glovebake_plot_write_png(const glovebake::Plot* plot, const char* path,
+__attribute__((visibility("default"))) int glovebake_plot_write_png(const glovebake::Plot* plot,
+                                                                    const char* path,
                                                                     std::string* error) {
   try {
     glovebake::write_plot_png(path, *plot);

@@ -27,7 +27,7 @@ enum class PlotMarker {
 /// Points in data units, drawn in order: a polyline when line_width_px > 0 (a non-finite
 /// coordinate breaks the line), a marker on every finite point when marker != none.
 struct PlotSeries {
-  std::string label;  // legend entry; empty: not listed
+  std::string label;         // legend entry; empty: not listed
   std::vector<double> x, y;  // same size
   PlotColor color;
   double line_width_px = 0.0;
@@ -86,7 +86,7 @@ struct Plot {
 
 /// Where things land, in pixels (x right, y down; pixel (i, j) covers [i, i+1) × [j, j+1)).
 struct PanelLayout {
-  double left = 0, top = 0, right = 0, bottom = 0;  // the plot area (inside the axes box)
+  double left = 0, top = 0, right = 0, bottom = 0;    // the plot area (inside the axes box)
   double x_min = 0, x_max = 1, y_min = 0, y_max = 1;  // resolved axis ranges (data units)
   /// Pixel position of data point (x, y).
   std::array<double, 2> to_pixel(double x, double y) const {
@@ -94,7 +94,8 @@ struct PanelLayout {
             bottom - (y - y_min) / (y_max - y_min) * (bottom - top)};
   }
   /// Bars: the pixel rows [top, bottom) of bar `group` in category `category`.
-  std::array<double, 2> bar_rows(int category, int group, int category_count, int group_count) const {
+  std::array<double, 2> bar_rows(int category, int group, int category_count,
+                                 int group_count) const {
     const double band = (bottom - top) / (category_count > 1 ? category_count : 1);
     const double bar = band * 0.8 / (group_count > 1 ? group_count : 1);
     const double y0 = top + category * band + band * 0.1 + group * bar;

@@ -8,8 +8,8 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
-#include <Eigen/Geometry>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -36,7 +36,8 @@ std::vector<std::size_t> weld(const TriangleMesh& mesh, std::vector<Point>& poin
   std::vector<std::size_t> index(mesh.vertex_count());
   for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
     const Eigen::Vector3f& p = mesh.positions_mm[i];
-    auto [it, inserted] = seen.try_emplace({double(p.x()), double(p.y()), double(p.z())}, points.size());
+    auto [it, inserted] =
+        seen.try_emplace({double(p.x()), double(p.y()), double(p.z())}, points.size());
     if (inserted) points.emplace_back(p.x(), p.y(), p.z());
     index[i] = it->second;
   }
@@ -126,12 +127,17 @@ MeshReport check_mesh(const TriangleMesh& mesh) {
     for (const auto& [f, g] : pairs) {
       std::vector<std::size_t> a, b;
       std::vector<Point> pa, pb;
-      for (auto v : CGAL::vertices_around_face(cgal.halfedge(f), cgal)) a.push_back(id(v)), pa.push_back(cgal.point(v));
-      for (auto v : CGAL::vertices_around_face(cgal.halfedge(g), cgal)) b.push_back(id(v)), pb.push_back(cgal.point(v));
+      for (auto v : CGAL::vertices_around_face(cgal.halfedge(f), cgal))
+        a.push_back(id(v)), pa.push_back(cgal.point(v));
+      for (auto v : CGAL::vertices_around_face(cgal.halfedge(g), cgal))
+        b.push_back(id(v)), pb.push_back(cgal.point(v));
       std::size_t shared = 0;
       int b_only = -1;
       for (int k = 0; k < 3; ++k) {
-        if (std::find(a.begin(), a.end(), b[k]) != a.end()) ++shared; else b_only = k;
+        if (std::find(a.begin(), a.end(), b[k]) != a.end())
+          ++shared;
+        else
+          b_only = k;
       }
       if (shared == 2) {
         int a_only = 0;
@@ -177,9 +183,9 @@ MeshReport check_mesh(const TriangleMesh& mesh) {
         " triangles of opposite orientation (inconsistently oriented; flipped triangles?)");
   }
   if (report.self_intersecting) {
-    report.findings.push_back("self-intersecting (" +
-                              plural(report.self_intersection_pairs, "triangle pair", "triangle pairs") +
-                              ")");
+    report.findings.push_back(
+        "self-intersecting (" +
+        plural(report.self_intersection_pairs, "triangle pair", "triangle pairs") + ")");
   }
   if (report.closed && misoriented_edges == 0 && !report.outward) {
     report.findings.push_back("inward oriented (normals point into the solid)");

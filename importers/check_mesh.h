@@ -21,10 +21,10 @@ struct MeshReport {
   bool closed = false;                   // no border and no non-manifold edges
   bool self_intersecting = false;
   std::size_t self_intersection_pairs = 0;  // pairs of triangles that intersect
-  bool outward = false;                  // closed, consistently oriented, positive volume
-  double volume_mm3 = 0.0;               // signed (negative when inward); meaningful when closed
-  double area_mm2 = 0.0;                 // all triangles
-  std::vector<std::string> findings;     // one human-readable line per problem, empty when fine
+  bool outward = false;                     // closed, consistently oriented, positive volume
+  double volume_mm3 = 0.0;                  // signed (negative when inward); meaningful when closed
+  double area_mm2 = 0.0;                    // all triangles
+  std::vector<std::string> findings;        // one human-readable line per problem, empty when fine
 };
 
 /// Pure analysis, never throws for any geometry (indices must be < vertex_count(), asserted).

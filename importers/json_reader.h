@@ -28,7 +28,8 @@ class JsonReader {
     try {
       return json::parse(in);
     } catch (const json::parse_error& e) {
-      throw InputError(path_.string(), "byte " + std::to_string(e.byte), "invalid JSON: " + strip(e.what()));
+      throw InputError(path_.string(), "byte " + std::to_string(e.byte),
+                       "invalid JSON: " + strip(e.what()));
     }
   }
 
@@ -43,23 +44,27 @@ class JsonReader {
   }
 
   std::string string(const json& value, const std::string& pointer) const {
-    if (!value.is_string()) fail(pointer, "expected a string, found " + std::string(value.type_name()));
+    if (!value.is_string())
+      fail(pointer, "expected a string, found " + std::string(value.type_name()));
     std::string s = value.get<std::string>();
     if (s.empty()) fail(pointer, "empty string");
     return s;
   }
 
   const json& array(const json& value, const std::string& pointer) const {
-    if (!value.is_array()) fail(pointer, "expected an array, found " + std::string(value.type_name()));
+    if (!value.is_array())
+      fail(pointer, "expected an array, found " + std::string(value.type_name()));
     return value;
   }
 
   const json& object(const json& value, const std::string& pointer) const {
-    if (!value.is_object()) fail(pointer, "expected an object, found " + std::string(value.type_name()));
+    if (!value.is_object())
+      fail(pointer, "expected an object, found " + std::string(value.type_name()));
     return value;
   }
 
-  void only_keys(const json& object, const std::string& pointer, std::initializer_list<const char*> keys) const {
+  void only_keys(const json& object, const std::string& pointer,
+                 std::initializer_list<const char*> keys) const {
     for (auto it = object.begin(); it != object.end(); ++it) {
       if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; })) {
         fail(pointer + "/" + it.key(), "unknown key \"" + it.key() + "\"");
@@ -69,7 +74,8 @@ class JsonReader {
 
   void format(const json& root, const char* expected) const {
     const std::string found = string(member(object(root, ""), "", "format"), "/format");
-    if (found != expected) fail("/format", "expected \"" + std::string(expected) + "\", found \"" + found + "\"");
+    if (found != expected)
+      fail("/format", "expected \"" + std::string(expected) + "\", found \"" + found + "\"");
   }
 
   std::filesystem::path resolve(const std::string& relative) const {
@@ -87,16 +93,19 @@ class JsonReader {
   }
 
   double number(const json& value, const std::string& pointer) const {
-    if (!value.is_number()) fail(pointer, "expected a number, found " + std::string(value.type_name()));
+    if (!value.is_number())
+      fail(pointer, "expected a number, found " + std::string(value.type_name()));
     return value.get<double>();
   }
 
   /// A fixed-size array of numbers, e.g. [x, y, z].
   template <std::size_t N>
   std::array<double, N> numbers(const json& value, const std::string& pointer) const {
-    if (!value.is_array() || value.size() != N) fail(pointer, "expected an array of " + std::to_string(N) + " numbers");
+    if (!value.is_array() || value.size() != N)
+      fail(pointer, "expected an array of " + std::to_string(N) + " numbers");
     std::array<double, N> out{};
-    for (std::size_t i = 0; i < N; ++i) out[i] = number(value[i], pointer + "/" + std::to_string(i));
+    for (std::size_t i = 0; i < N; ++i)
+      out[i] = number(value[i], pointer + "/" + std::to_string(i));
     return out;
   }
 
@@ -110,6 +119,5 @@ class JsonReader {
   }
   std::filesystem::path path_;
 };
-
 
 }  // namespace glovebake::importers

@@ -27,11 +27,13 @@ json rig_json(const HandRig& rig) {
                     {"parent", s.parent < 0 ? json() : json(rig.segments[s.parent].name)},
                     {"markers", markers}};
     if (s.sensor >= 0) segment["sensor"] = rig.sensors[s.sensor];
-    if (!s.mesh_path.empty()) segment["mesh"] = std::filesystem::absolute(s.mesh_path).lexically_normal().string();
+    if (!s.mesh_path.empty())
+      segment["mesh"] = std::filesystem::absolute(s.mesh_path).lexically_normal().string();
     segments.push_back(segment);
   }
   json reference = json::object();
-  for (std::size_t m = 0; m < rig.marker_names.size(); ++m) reference[rig.marker_names[m]] = vec3(rig.reference_mm[m]);
+  for (std::size_t m = 0; m < rig.marker_names.size(); ++m)
+    reference[rig.marker_names[m]] = vec3(rig.reference_mm[m]);
   return {{"name", rig.name},
           {"mesh_units_to_mm", rig.mesh_units_to_mm},
           {"sensors", rig.sensors},
@@ -43,7 +45,8 @@ json rig_json(const HandRig& rig) {
 // segment's choice, so reading it refits that one model instead of repeating the selection
 // (which takes most of a second on the sample hand, on every predict and bake).
 bool chooses_per_segment(CompletionMethod m) {
-  return m == CompletionMethod::kinematic || m == CompletionMethod::automatic || m == CompletionMethod::coupled;
+  return m == CompletionMethod::kinematic || m == CompletionMethod::automatic ||
+         m == CompletionMethod::coupled;
 }
 
 json choice_json(const SegmentModel& m) {
@@ -63,7 +66,8 @@ json choice_json(const SegmentModel& m) {
 CompletionCandidate read_choice(JsonReader& reader, const json& object, const std::string& pointer,
                                 const SegmentExamples& table) {
   CompletionCandidate c;
-  const std::string method = reader.string(reader.member(object, pointer, "method"), pointer + "/method");
+  const std::string method =
+      reader.string(reader.member(object, pointer, "method"), pointer + "/method");
   const auto parsed = parse_completion_method(method);
   if (!parsed || *parsed == CompletionMethod::automatic) {
     reader.fail(pointer + "/method", "not a segment's completion method: \"" + method + "\"");
@@ -71,13 +75,15 @@ CompletionCandidate read_choice(JsonReader& reader, const json& object, const st
   c.method = *parsed;
   const auto variant = [&](std::size_t count) {
     const double v = reader.number(reader.member(object, pointer, "variant"), pointer + "/variant");
-    if (!(v >= 0 && v < double(count) && v == std::floor(v))) reader.fail(pointer + "/variant", "no such variant");
+    if (!(v >= 0 && v < double(count) && v == std::floor(v)))
+      reader.fail(pointer + "/variant", "no such variant");
     return int(v);
   };
   if (c.method == CompletionMethod::kinematic) c.variant = variant(kinematic_variants().size());
   if (c.method == CompletionMethod::coupled) {
     c.variant = variant(coupled_variants().size());
-    const json& slots = reader.array(reader.member(object, pointer, "coupled_slots"), pointer + "/coupled_slots");
+    const json& slots =
+        reader.array(reader.member(object, pointer, "coupled_slots"), pointer + "/coupled_slots");
     if (slots.empty() || slots.size() > std::size_t(CoupledModel::kMaxInputs)) {
       reader.fail(pointer + "/coupled_slots", "expected 1 or 2 coupled sensors");
     }
@@ -114,7 +120,9 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
       if (!table.coupled_sensors.empty()) example["coupled_phi"] = e.coupled_phi;
       examples.push_back(example);
     }
-    json t = {{"segment", rig.segments[n].name}, {"origin_mm", vec3(table.origin_mm)}, {"examples", examples}};
+    json t = {{"segment", rig.segments[n].name},
+              {"origin_mm", vec3(table.origin_mm)},
+              {"examples", examples}};
     if (n > 0 && chooses_per_segment(model.method) && n < model.completion.segments.size()) {
       t["choice"] = choice_json(model.completion.segments[n]);
     }
@@ -127,10 +135,12 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
   }
   json ranges = json::object();
   for (std::size_t s = 0; s < rig.sensors.size() && s < model.sensor_ranges.size(); ++s) {
-    ranges[rig.sensors[s]] = {optional_number(model.sensor_ranges[s].min), optional_number(model.sensor_ranges[s].max)};
+    ranges[rig.sensors[s]] = {optional_number(model.sensor_ranges[s].min),
+                              optional_number(model.sensor_ranges[s].max)};
   }
   json residuals = json::array();
-  for (const auto& r : model.residuals) residuals.push_back({{"name", r.name}, {"mean_mm", r.mean_mm}, {"max_mm", r.max_mm}});
+  for (const auto& r : model.residuals)
+    residuals.push_back({{"name", r.name}, {"mean_mm", r.mean_mm}, {"max_mm", r.max_mm}});
 
   const json root = {{"format", "glovebake-model/1"},
                      {"method", std::string(method_name(model.method))},
@@ -156,7 +166,8 @@ HandModel read_model(const std::filesystem::path& path) {
   if (root.contains("extrapolation")) {  // absent in files from before it existed: extend
     const std::string text = reader.string(root["extrapolation"], "/extrapolation");
     auto extrapolation = parse_extrapolation(text);
-    if (!extrapolation) reader.fail("/extrapolation", "unknown extrapolation \"" + text + "\" (extend, clamp)");
+    if (!extrapolation)
+      reader.fail("/extrapolation", "unknown extrapolation \"" + text + "\" (extend, clamp)");
     model.extrapolation = *extrapolation;
   }
 
@@ -164,10 +175,13 @@ HandModel read_model(const std::filesystem::path& path) {
   const json& hand = reader.object(reader.member(root, "", "hand"), "/hand");
   HandRig& rig = model.rig;
   rig.name = reader.string(reader.member(hand, "/hand", "name"), "/hand/name");
-  rig.mesh_units_to_mm = reader.number(reader.member(hand, "/hand", "mesh_units_to_mm"), "/hand/mesh_units_to_mm");
+  rig.mesh_units_to_mm =
+      reader.number(reader.member(hand, "/hand", "mesh_units_to_mm"), "/hand/mesh_units_to_mm");
   const json& sensors = reader.array(reader.member(hand, "/hand", "sensors"), "/hand/sensors");
-  for (std::size_t i = 0; i < sensors.size(); ++i) rig.sensors.push_back(reader.string(sensors[i], "/hand/sensors/" + std::to_string(i)));
-  const json& reference = reader.object(reader.member(hand, "/hand", "reference_mm"), "/hand/reference_mm");
+  for (std::size_t i = 0; i < sensors.size(); ++i)
+    rig.sensors.push_back(reader.string(sensors[i], "/hand/sensors/" + std::to_string(i)));
+  const json& reference =
+      reader.object(reader.member(hand, "/hand", "reference_mm"), "/hand/reference_mm");
   const json& segments = reader.array(reader.member(hand, "/hand", "segments"), "/hand/segments");
   if (segments.empty()) reader.fail("/hand/segments", "no segments");
   for (std::size_t i = 0; i < segments.size(); ++i) {
@@ -181,20 +195,28 @@ HandModel read_model(const std::filesystem::path& path) {
     } else {
       const std::string parent_name = reader.string(parent, pointer + "/parent");
       segment.parent = rig.find_segment(parent_name);  // earlier segments only: parents first
-      if (segment.parent < 0) reader.fail(pointer + "/parent", "parent \"" + parent_name + "\" is not an earlier segment");
-      const std::string sensor = reader.string(reader.member(object, pointer, "sensor"), pointer + "/sensor");
+      if (segment.parent < 0)
+        reader.fail(pointer + "/parent",
+                    "parent \"" + parent_name + "\" is not an earlier segment");
+      const std::string sensor =
+          reader.string(reader.member(object, pointer, "sensor"), pointer + "/sensor");
       segment.sensor = rig.find_sensor(sensor);
       if (segment.sensor < 0) reader.fail(pointer + "/sensor", "unknown sensor \"" + sensor + "\"");
     }
-    if (object.contains("mesh")) segment.mesh_path = reader.string(object["mesh"], pointer + "/mesh");
-    const json& markers = reader.array(reader.member(object, pointer, "markers"), pointer + "/markers");
-    if (markers.size() < 3) reader.fail(pointer + "/markers", "a rigid segment needs at least 3 markers");
+    if (object.contains("mesh"))
+      segment.mesh_path = reader.string(object["mesh"], pointer + "/mesh");
+    const json& markers =
+        reader.array(reader.member(object, pointer, "markers"), pointer + "/markers");
+    if (markers.size() < 3)
+      reader.fail(pointer + "/markers", "a rigid segment needs at least 3 markers");
     for (std::size_t m = 0; m < markers.size(); ++m) {
       const std::string marker_pointer = pointer + "/markers/" + std::to_string(m);
       const std::string name = reader.string(markers[m], marker_pointer);
-      if (rig.find_marker(name) >= 0) reader.fail(marker_pointer, "marker \"" + name + "\" is listed twice");
+      if (rig.find_marker(name) >= 0)
+        reader.fail(marker_pointer, "marker \"" + name + "\" is listed twice");
       auto it = reference.find(name);
-      if (it == reference.end()) reader.fail("/hand/reference_mm", "no position for marker \"" + name + "\"");
+      if (it == reference.end())
+        reader.fail("/hand/reference_mm", "no position for marker \"" + name + "\"");
       const auto p = reader.numbers<3>(*it, "/hand/reference_mm/" + name);
       segment.markers.push_back(static_cast<int>(rig.marker_names.size()));
       rig.marker_names.push_back(name);
@@ -206,13 +228,15 @@ HandModel read_model(const std::filesystem::path& path) {
   const json& tables = reader.array(reader.member(root, "", "tables"), "/tables");
   std::vector<CompletionCandidate> choices;  // per driven segment, when the file has them
   std::vector<double> loo_errors;
-  if (tables.size() != rig.segments.size()) reader.fail("/tables", "expected one table per segment");
+  if (tables.size() != rig.segments.size())
+    reader.fail("/tables", "expected one table per segment");
   for (std::size_t n = 0; n < tables.size(); ++n) {
     const std::string pointer = "/tables/" + std::to_string(n);
     const json& object = reader.object(tables[n], pointer);
     SegmentExamples table;
     table.sensor = rig.segments[n].sensor;
-    const auto origin = reader.numbers<3>(reader.member(object, pointer, "origin_mm"), pointer + "/origin_mm");
+    const auto origin =
+        reader.numbers<3>(reader.member(object, pointer, "origin_mm"), pointer + "/origin_mm");
     table.origin_mm = {origin[0], origin[1], origin[2]};
     if (object.contains("coupled_sensors")) {  // absent in files from before coupled models
       const json& names = reader.array(object["coupled_sensors"], pointer + "/coupled_sensors");
@@ -221,15 +245,19 @@ HandModel read_model(const std::filesystem::path& path) {
         const std::string name = reader.string(names[c], cp);
         const int sensor = rig.find_sensor(name);
         if (sensor < 0) reader.fail(cp, "unknown sensor \"" + name + "\"");
-        if (std::find(table.coupled_sensors.begin(), table.coupled_sensors.end(), sensor) != table.coupled_sensors.end()) {
+        if (std::find(table.coupled_sensors.begin(), table.coupled_sensors.end(), sensor) !=
+            table.coupled_sensors.end()) {
           reader.fail(cp, "sensor \"" + name + "\" is listed twice");
         }
-        if (n == 0 || sensor == table.sensor) reader.fail(cp, "a coupled sensor needs a driven segment and another sensor");
+        if (n == 0 || sensor == table.sensor)
+          reader.fail(cp, "a coupled sensor needs a driven segment and another sensor");
         table.coupled_sensors.push_back(sensor);
       }
     }
-    const json& examples = reader.array(reader.member(object, pointer, "examples"), pointer + "/examples");
-    if (n > 0 && examples.empty()) reader.fail(pointer + "/examples", "no examples for a driven segment");
+    const json& examples =
+        reader.array(reader.member(object, pointer, "examples"), pointer + "/examples");
+    if (n > 0 && examples.empty())
+      reader.fail(pointer + "/examples", "no examples for a driven segment");
     for (std::size_t k = 0; k < examples.size(); ++k) {
       const std::string ep = pointer + "/examples/" + std::to_string(k);
       const json& e = reader.object(examples[k], ep);
@@ -245,7 +273,8 @@ HandModel read_model(const std::filesystem::path& path) {
       t.residual_mm = reader.number(reader.member(e, ep, "residual_mm"), ep + "/residual_mm");
       if (e.contains("weight")) {
         t.weight = reader.number(e["weight"], ep + "/weight");
-        if (!(t.weight >= 0.0 && t.weight <= 1.0)) reader.fail(ep + "/weight", "weight must be in 0..1");
+        if (!(t.weight >= 0.0 && t.weight <= 1.0))
+          reader.fail(ep + "/weight", "weight must be in 0..1");
       }
       if (!table.coupled_sensors.empty()) {
         const json& values = reader.array(reader.member(e, ep, "coupled_phi"), ep + "/coupled_phi");
@@ -254,7 +283,8 @@ HandModel read_model(const std::filesystem::path& path) {
         }
         for (std::size_t c = 0; c < values.size(); ++c) {
           const double v = reader.number(values[c], ep + "/coupled_phi/" + std::to_string(c));
-          if (!std::isfinite(v)) reader.fail(ep + "/coupled_phi/" + std::to_string(c), "not a finite number");
+          if (!std::isfinite(v))
+            reader.fail(ep + "/coupled_phi/" + std::to_string(c), "not a finite number");
           t.coupled_phi.push_back(v);
         }
       }
@@ -265,9 +295,11 @@ HandModel read_model(const std::filesystem::path& path) {
       reader.fail(pointer + "/examples", "every example of a driven segment has weight 0");
     }
     if (n > 0 && chooses_per_segment(model.method) && object.contains("choice")) {
-      choices.push_back(read_choice(reader, reader.object(object["choice"], pointer + "/choice"), pointer + "/choice", table));
+      choices.push_back(read_choice(reader, reader.object(object["choice"], pointer + "/choice"),
+                                    pointer + "/choice", table));
       const json& loo = reader.member(object["choice"], pointer + "/choice", "loo_error_mm");
-      loo_errors.push_back(loo.is_null() ? NAN : reader.number(loo, pointer + "/choice/loo_error_mm"));
+      loo_errors.push_back(loo.is_null() ? NAN
+                                         : reader.number(loo, pointer + "/choice/loo_error_mm"));
     }
     model.tables.push_back(std::move(table));
   }
@@ -284,9 +316,10 @@ HandModel read_model(const std::filesystem::path& path) {
     const json& residuals = reader.array(root["residuals"], "/residuals");
     for (std::size_t i = 0; i < residuals.size(); ++i) {
       const std::string rp = "/residuals/" + std::to_string(i);
-      model.residuals.push_back({reader.string(reader.member(residuals[i], rp, "name"), rp + "/name"),
-                                 reader.number(reader.member(residuals[i], rp, "mean_mm"), rp + "/mean_mm"),
-                                 reader.number(reader.member(residuals[i], rp, "max_mm"), rp + "/max_mm")});
+      model.residuals.push_back(
+          {reader.string(reader.member(residuals[i], rp, "name"), rp + "/name"),
+           reader.number(reader.member(residuals[i], rp, "mean_mm"), rp + "/mean_mm"),
+           reader.number(reader.member(residuals[i], rp, "max_mm"), rp + "/max_mm")});
     }
   }
   if (!choices.empty() && choices.size() == rig.segments.size() - 1) {
@@ -294,9 +327,11 @@ HandModel read_model(const std::filesystem::path& path) {
     completion.method = model.method;
     completion.extrapolation = model.extrapolation;
     completion.sensor_count = rig.sensors.size();
-    completion.segments.push_back(build_candidate_model(model.tables[0], -1, {model.method, -1}, model.extrapolation));
+    completion.segments.push_back(
+        build_candidate_model(model.tables[0], -1, {model.method, -1}, model.extrapolation));
     for (std::size_t n = 1; n < rig.segments.size(); ++n) {
-      SegmentModel m = build_candidate_model(model.tables[n], rig.segments[n].parent, choices[n - 1], model.extrapolation);
+      SegmentModel m = build_candidate_model(model.tables[n], rig.segments[n].parent,
+                                             choices[n - 1], model.extrapolation);
       m.loo_error_mm = loo_errors[n - 1];
       completion.segments.push_back(std::move(m));
     }

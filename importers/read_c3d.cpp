@@ -58,10 +58,10 @@ class Bytes {
   // Throws unless [offset, offset + count) lies in the file; `what` names what was being read.
   void require(std::size_t offset, std::size_t count, const std::string& what) const {
     if (offset > data_.size() || count > data_.size() - offset) {
-      fail(std::min(offset, data_.size()),
-           "file is truncated: " + what + " needs bytes " + std::to_string(offset) + ".." +
-               std::to_string(offset + count) + " but the file has " +
-               std::to_string(data_.size()));
+      fail(std::min(offset, data_.size()), "file is truncated: " + what + " needs bytes " +
+                                               std::to_string(offset) + ".." +
+                                               std::to_string(offset + count) +
+                                               " but the file has " + std::to_string(data_.size()));
     }
   }
 
@@ -220,8 +220,9 @@ class Parameters {
       if (id == 0) bytes_.fail(pos + 1, "record " + name + " has group id 0");
       if (id < 0) {
         for (const auto& g : groups) {
-          if (g.first == -id) bytes_.fail(pos + 1, "group id " + std::to_string(-id) + " of " + name +
-                                                       " is already used by group " + g.second);
+          if (g.first == -id)
+            bytes_.fail(pos + 1, "group id " + std::to_string(-id) + " of " + name +
+                                     " is already used by group " + g.second);
         }
         groups.emplace_back(-id, name);
       } else {
@@ -239,7 +240,8 @@ class Parameters {
                       std::to_string(rank) + " dimensions (at most 7)");
         }
         p.data_offset = offset_at + 4 + rank;
-        if (p.data_offset > end) bytes_.fail(pos, "parameter record runs past the parameter section");
+        if (p.data_offset > end)
+          bytes_.fail(pos, "parameter record runs past the parameter section");
         const std::size_t element = static_cast<std::size_t>(std::abs(p.type));
         const std::size_t room = p.data_offset <= end ? end - p.data_offset : 0;
         for (std::size_t d = 0; d < rank; ++d) {
@@ -258,8 +260,9 @@ class Parameters {
         pending.emplace_back(id, std::move(p));
       }
       if (next == 0) break;  // last record
-      if (next < 0) bytes_.fail(offset_at, "record " + name + " points backwards (offset " +
-                                               std::to_string(next) + ")");
+      if (next < 0)
+        bytes_.fail(offset_at,
+                    "record " + name + " points backwards (offset " + std::to_string(next) + ")");
       pos = offset_at + static_cast<std::size_t>(next);
     }
     for (auto& [group_id, p] : pending) {
@@ -302,8 +305,8 @@ MarkerData read_c3d(const std::filesystem::path& path) {
   bytes.require(0, kBlock, "the header block");
   const std::uint8_t parameter_block = bytes.u8(0, "header");
   if (bytes.u8(1, "header") != kKey) {
-    bytes.fail(1, "not a C3D file: second byte is " + hex_byte(bytes.u8(1, "header")) +
-                      ", expected 0x50");
+    bytes.fail(
+        1, "not a C3D file: second byte is " + hex_byte(bytes.u8(1, "header")) + ", expected 0x50");
   }
   if (parameter_block < 2) {
     bytes.fail(0, "parameter section starts at block " + std::to_string(parameter_block) +
@@ -334,7 +337,8 @@ MarkerData read_c3d(const std::filesystem::path& path) {
   const double scale = scale_param ? params.number(*scale_param) : bytes.real(12, "header");
   if (!std::isfinite(scale) || scale == 0.0) {
     const std::size_t at = scale_param ? scale_param->record_offset : 12;
-    bytes.fail(at, "POINT:SCALE", "scale " + std::to_string(scale) + " must be finite and non-zero");
+    bytes.fail(at, "POINT:SCALE",
+               "scale " + std::to_string(scale) + " must be finite and non-zero");
   }
   const bool floats = scale < 0.0;
   const std::size_t element = floats ? 4 : 2;
@@ -369,8 +373,9 @@ MarkerData read_c3d(const std::filesystem::path& path) {
 
   const std::size_t data_block = count_param("POINT:DATA_START", 16);
   if (data_block < 2) {
-    bytes.fail(16, "POINT:DATA_START", "data section starts at block " +
-                                           std::to_string(data_block) + " (must be 2 or later)");
+    bytes.fail(
+        16, "POINT:DATA_START",
+        "data section starts at block " + std::to_string(data_block) + " (must be 2 or later)");
   }
   const std::size_t data_start = (data_block - 1) * kBlock;
 
@@ -410,8 +415,8 @@ MarkerData read_c3d(const std::filesystem::path& path) {
                      "file is truncated: " + std::to_string(frames) + " frames of " +
                          std::to_string(frame_bytes) + " bytes from byte " +
                          std::to_string(data_start) + " need " +
-                         std::to_string(data_start + frames * frame_bytes) + " bytes, the file has " +
-                         std::to_string(bytes.size()));
+                         std::to_string(data_start + frames * frame_bytes) +
+                         " bytes, the file has " + std::to_string(bytes.size()));
   }
 
   MarkerData data;
@@ -435,9 +440,9 @@ MarkerData read_c3d(const std::filesystem::path& path) {
       p = params.find("POINT:LABELS" + std::to_string(part));
     }
     if (data.labels.size() < points) {
-      bytes.fail(parameter_start, "POINT:LABELS", "only " + std::to_string(data.labels.size()) +
-                                                      " labels for " + std::to_string(points) +
-                                                      " points");
+      bytes.fail(parameter_start, "POINT:LABELS",
+                 "only " + std::to_string(data.labels.size()) + " labels for " +
+                     std::to_string(points) + " points");
     }
   }
 

@@ -41,7 +41,8 @@ std::string read_whole_file(const std::filesystem::path& path, const std::string
 // The line at `at` < end ('\n'-terminated, except perhaps the last), without a trailing '\r'
 // (CRLF files), as text::read_line gives it; `at` moves to the next line.
 std::string_view next_line(const char*& at, const char* end) {
-  const char* stop = static_cast<const char*>(std::memchr(at, '\n', static_cast<std::size_t>(end - at)));
+  const char* stop =
+      static_cast<const char*>(std::memchr(at, '\n', static_cast<std::size_t>(end - at)));
   std::string_view line(at, static_cast<std::size_t>((stop ? stop : end) - at));
   at = stop ? stop + 1 : end;
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
@@ -72,8 +73,8 @@ struct Chunk {
 
 class BodyParser {
  public:
-  BodyParser(const std::string& source, const std::vector<std::string>& header, std::size_t time_column,
-             GloveTake& take)
+  BodyParser(const std::string& source, const std::vector<std::string>& header,
+             std::size_t time_column, GloveTake& take)
       : source_(source), header_(header), time_column_(time_column), take_(take) {}
 
   void count(Chunk& chunk) const {
@@ -93,10 +94,12 @@ class BodyParser {
       const std::size_t number = line_number++;
       if (skipped(line)) return;
       chunk.error_line = number;
-      const std::size_t cells = 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+      const std::size_t cells =
+          1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
       if (cells != header_.size()) {
         throw InputError(source_, line_place(number),
-                         "expected " + std::to_string(header_.size()) + " cells, found " + std::to_string(cells));
+                         "expected " + std::to_string(header_.size()) + " cells, found " +
+                             std::to_string(cells));
       }
       std::size_t sensor = 0;
       std::size_t start = 0;
@@ -112,10 +115,12 @@ class BodyParser {
         } else if (auto parsed = text::parse_finite(cell)) {
           value = *parsed;
         } else {
-          throw InputError(source_, line_place(number, header_[c]), text::number_problem(cell, is_time ? "time" : "value"));
+          throw InputError(source_, line_place(number, header_[c]),
+                           text::number_problem(cell, is_time ? "time" : "value"));
         }
         if (is_time) {
-          if (frame > chunk.first_frame && value < take_.times_s[frame - 1]) throw_goes_back(number, value, take_.times_s[frame - 1]);
+          if (frame > chunk.first_frame && value < take_.times_s[frame - 1])
+            throw_goes_back(number, value, take_.times_s[frame - 1]);
           take_.times_s[frame] = value;
           chunk.first_time_read = chunk.first_time_read || frame == chunk.first_frame;
         } else {
@@ -128,7 +133,8 @@ class BodyParser {
 
   [[noreturn]] void throw_goes_back(std::size_t line, double value, double previous) const {
     throw InputError(source_, line_place(line, "time"),
-                     "time " + text::format_exact(value) + " s goes back (previous " + text::format_exact(previous) + " s)");
+                     "time " + text::format_exact(value) + " s goes back (previous " +
+                         text::format_exact(previous) + " s)");
   }
 
  private:
@@ -166,12 +172,14 @@ GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads) {
     }
     for (std::string_view cell : text::split(line, ',')) header.emplace_back(cell);
   }
-  if (header.empty()) throw InputError(source, "line 1", "empty file: expected a header 'time,<sensor>,...'");
+  if (header.empty())
+    throw InputError(source, "line 1", "empty file: expected a header 'time,<sensor>,...'");
 
   std::size_t time_column = header.size();
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (header[c].empty()) {
-      throw InputError(source, line_place(line_number), "column " + std::to_string(c + 1) + " has no name");
+      throw InputError(source, line_place(line_number),
+                       "column " + std::to_string(c + 1) + " has no name");
     }
     if (std::find(header.begin(), header.begin() + c, header[c]) != header.begin() + c) {
       throw InputError(source, line_place(line_number), "column '" + header[c] + "' appears twice");
@@ -191,7 +199,8 @@ GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads) {
   // The body in runs of whole lines, one per thread: count the data lines of each (so every
   // run knows where its frames go), then parse them into the columns.
   const std::size_t body_bytes = static_cast<std::size_t>(end - body);
-  const std::size_t runs = std::clamp<std::size_t>(std::min<std::size_t>(threads, body_bytes / kBytesPerThread), 1, 64);
+  const std::size_t runs =
+      std::clamp<std::size_t>(std::min<std::size_t>(threads, body_bytes / kBytesPerThread), 1, 64);
   std::vector<Chunk> chunks(runs);
   const char* at = body;
   for (std::size_t r = 0; r < runs; ++r) {
@@ -216,7 +225,8 @@ GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads) {
     next_line += chunk.lines;
     frames += chunk.frames;
   }
-  if (frames == 0) throw InputError(source, line_place(next_line - 1), "no samples after the header");
+  if (frames == 0)
+    throw InputError(source, line_place(next_line - 1), "no samples after the header");
   take.times_s.resize(frames);
   take.values.resize(frames * take.sensors.size());
   run_each(runs, [&](std::size_t r) {
@@ -233,15 +243,18 @@ GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads) {
     const bool own_error_later = !chunk.error || chunk.error_line > chunk.first_data_line;
     if (chunk.first_frame > 0 && chunk.first_time_read && own_error_later &&
         take.times_s[chunk.first_frame] < take.times_s[chunk.first_frame - 1]) {
-      parser.throw_goes_back(chunk.first_data_line, take.times_s[chunk.first_frame], take.times_s[chunk.first_frame - 1]);
+      parser.throw_goes_back(chunk.first_data_line, take.times_s[chunk.first_frame],
+                             take.times_s[chunk.first_frame - 1]);
     }
     if (chunk.error) std::rethrow_exception(chunk.error);
   }
   return take;
 }
 
-GloveTake select_sensors(GloveTake take, std::span<const std::string> sensors, const std::string& source) {
-  if (std::equal(take.sensors.begin(), take.sensors.end(), sensors.begin(), sensors.end())) return take;
+GloveTake select_sensors(GloveTake take, std::span<const std::string> sensors,
+                         const std::string& source) {
+  if (std::equal(take.sensors.begin(), take.sensors.end(), sensors.begin(), sensors.end()))
+    return take;
   GloveTake out;
   out.name = take.name;
   out.times_s = take.times_s;
@@ -260,12 +273,14 @@ GloveTake select_sensors(GloveTake take, std::span<const std::string> sensors, c
   if (!missing.empty()) {
     std::string list;
     for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-    throw InputError(source, "header", "missing sensor column" + std::string(missing.size() > 1 ? "s " : " ") + list);
+    throw InputError(source, "header",
+                     "missing sensor column" + std::string(missing.size() > 1 ? "s " : " ") + list);
   }
   return out;
 }
 
-std::vector<double> hold_vector(const GloveTake& take, std::optional<std::pair<double, double>> window,
+std::vector<double> hold_vector(const GloveTake& take,
+                                std::optional<std::pair<double, double>> window,
                                 const std::string& source) {
   std::vector<double> result(take.sensor_count());
   std::vector<double> samples;

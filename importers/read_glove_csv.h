@@ -19,11 +19,13 @@ GloveTake read_glove_csv(const std::filesystem::path& path, unsigned threads = 1
 
 /// Reorders/selects the columns of `take` to exactly `sensors` (moving them when they are
 /// already those); a missing sensor is an InputError naming `source` (the take's file).
-GloveTake select_sensors(GloveTake take, std::span<const std::string> sensors, const std::string& source);
+GloveTake select_sensors(GloveTake take, std::span<const std::string> sensors,
+                         const std::string& source);
 
 /// A static hold reduced to one value per sensor: the median over [t0, t1] (whole take if no
 /// window), ignoring dropouts. A sensor with no sample in the window is an InputError.
-std::vector<double> hold_vector(const GloveTake& take, std::optional<std::pair<double, double>> window,
+std::vector<double> hold_vector(const GloveTake& take,
+                                std::optional<std::pair<double, double>> window,
                                 const std::string& source);
 
 }  // namespace glovebake

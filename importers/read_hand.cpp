@@ -13,8 +13,8 @@
 namespace glovebake {
 namespace {
 
-using nlohmann::json;
 using importers::JsonReader;
+using nlohmann::json;
 
 /// Second singular value of the centred points: ~0 for coincident or collinear markers.
 double planar_spread_mm(const std::vector<Eigen::Vector3d>& points) {
@@ -29,7 +29,8 @@ double planar_spread_mm(const std::vector<Eigen::Vector3d>& points) {
 
 constexpr double kMinMarkerSpreadMm = 0.5;  // below this the segment's rotation is ill-defined
 
-void sort_parents_first(HandRig& rig, const std::vector<int>& file_index, const JsonReader& reader) {
+void sort_parents_first(HandRig& rig, const std::vector<int>& file_index,
+                        const JsonReader& reader) {
   std::vector<Segment> sorted;
   std::vector<int> new_index(rig.segments.size(), -1);
   std::vector<bool> placed(rig.segments.size(), false);
@@ -68,7 +69,8 @@ HandRig read_hand(const std::filesystem::path& path) {
   JsonReader reader(path);
   const json root = reader.parse();
   reader.format(root, "glovebake-hand/1");
-  reader.only_keys(root, "", {"format", "name", "units", "sensors", "reference_markers", "segments"});
+  reader.only_keys(root, "",
+                   {"format", "name", "units", "sensors", "reference_markers", "segments"});
 
   HandRig rig;
   rig.name = reader.string(reader.member(root, "", "name"), "/name");
@@ -86,7 +88,8 @@ HandRig read_hand(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     const std::string pointer = "/sensors/" + std::to_string(i);
     std::string name = reader.string(sensors[i], pointer);
-    if (name == "time") reader.fail(pointer, "\"time\" is reserved for the glove CSV's time column");
+    if (name == "time")
+      reader.fail(pointer, "\"time\" is reserved for the glove CSV's time column");
     if (rig.find_sensor(name) >= 0) reader.fail(pointer, "sensor \"" + name + "\" appears twice");
     rig.sensors.push_back(std::move(name));
   }
@@ -117,21 +120,27 @@ HandRig read_hand(const std::filesystem::path& path) {
     const json& parent = reader.member(object, pointer, "parent");
     if (parent.is_null()) {
       if (root_index >= 0) {
-        reader.fail(pointer + "/parent", "second root: \"" + rig.segments[root_index].name + "\" and \"" +
-                                             segment.name + "\" both have parent null");
+        reader.fail(pointer + "/parent", "second root: \"" + rig.segments[root_index].name +
+                                             "\" and \"" + segment.name +
+                                             "\" both have parent null");
       }
       root_index = static_cast<int>(i);
       if (object.contains("sensor")) {
-        reader.fail(pointer + "/sensor", "the root segment is not driven by a sensor (its motion is given)");
+        reader.fail(pointer + "/sensor",
+                    "the root segment is not driven by a sensor (its motion is given)");
       }
     } else {
       const std::string parent_name = reader.string(parent, pointer + "/parent");
       segment.parent = rig.find_segment(parent_name);
-      if (segment.parent < 0) reader.fail(pointer + "/parent", "unknown parent \"" + parent_name + "\"");
-      if (segment.parent == static_cast<int>(i)) reader.fail(pointer + "/parent", "segment is its own parent");
-      const std::string sensor = reader.string(reader.member(object, pointer, "sensor"), pointer + "/sensor");
+      if (segment.parent < 0)
+        reader.fail(pointer + "/parent", "unknown parent \"" + parent_name + "\"");
+      if (segment.parent == static_cast<int>(i))
+        reader.fail(pointer + "/parent", "segment is its own parent");
+      const std::string sensor =
+          reader.string(reader.member(object, pointer, "sensor"), pointer + "/sensor");
       segment.sensor = rig.find_sensor(sensor);
-      if (segment.sensor < 0) reader.fail(pointer + "/sensor", "unknown sensor \"" + sensor + "\" (not in /sensors)");
+      if (segment.sensor < 0)
+        reader.fail(pointer + "/sensor", "unknown sensor \"" + sensor + "\" (not in /sensors)");
     }
 
     if (object.contains("mesh") && !object["mesh"].is_null()) {
@@ -142,33 +151,40 @@ HandRig read_hand(const std::filesystem::path& path) {
       segment.mesh_path = mesh.string();
     }
 
-    const json& markers = reader.array(reader.member(object, pointer, "markers"), pointer + "/markers");
+    const json& markers =
+        reader.array(reader.member(object, pointer, "markers"), pointer + "/markers");
     if (markers.size() < 3) {
-      reader.fail(pointer + "/markers", "a rigid segment needs at least 3 markers, found " + std::to_string(markers.size()));
+      reader.fail(pointer + "/markers", "a rigid segment needs at least 3 markers, found " +
+                                            std::to_string(markers.size()));
     }
     for (std::size_t m = 0; m < markers.size(); ++m) {
       const std::string marker_pointer = pointer + "/markers/" + std::to_string(m);
       std::string name = reader.string(markers[m], marker_pointer);
-      if (rig.find_marker(name) >= 0) reader.fail(marker_pointer, "marker \"" + name + "\" is listed twice");
+      if (rig.find_marker(name) >= 0)
+        reader.fail(marker_pointer, "marker \"" + name + "\" is listed twice");
       segment.markers.push_back(static_cast<int>(rig.marker_names.size()));
       rig.marker_names.push_back(std::move(name));
     }
   }
-  if (root_index < 0) reader.fail("/segments", "no root segment (one segment needs \"parent\": null)");
+  if (root_index < 0)
+    reader.fail("/segments", "no root segment (one segment needs \"parent\": null)");
 
   // Reference pose 0 markers.
-  const auto reference_path =
-      reader.resolve(reader.string(reader.member(root, "", "reference_markers"), "/reference_markers"));
+  const auto reference_path = reader.resolve(
+      reader.string(reader.member(root, "", "reference_markers"), "/reference_markers"));
   const MarkerData reference = read_markers(reference_path);
   const auto mean = mean_positions(reference);
   rig.reference_mm.resize(rig.marker_names.size());
   for (std::size_t m = 0; m < rig.marker_names.size(); ++m) {
     const int label = reference.find(rig.marker_names[m]);
     if (label < 0) {
-      throw InputError(reference_path.string(), "labels", "no marker \"" + rig.marker_names[m] + "\" (named by " + path.string() + ")");
+      throw InputError(
+          reference_path.string(), "labels",
+          "no marker \"" + rig.marker_names[m] + "\" (named by " + path.string() + ")");
     }
     if (is_missing(mean[label])) {
-      throw InputError(reference_path.string(), "marker \"" + rig.marker_names[m] + "\"", "missing in every frame");
+      throw InputError(reference_path.string(), "marker \"" + rig.marker_names[m] + "\"",
+                       "missing in every frame");
     }
     rig.reference_mm[m] = mean[label];
   }
@@ -178,7 +194,8 @@ HandRig read_hand(const std::filesystem::path& path) {
     const double spread = planar_spread_mm(points);
     if (spread < kMinMarkerSpreadMm) {
       reader.fail("/segments/" + std::to_string(i) + "/markers",
-                  "markers of \"" + rig.segments[i].name + "\" are collinear or coincident in the reference pose (" +
+                  "markers of \"" + rig.segments[i].name +
+                      "\" are collinear or coincident in the reference pose (" +
                       reference_path.string() + "): spread " + std::to_string(spread) + " mm");
     }
   }
@@ -201,37 +218,44 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
   for (std::size_t i = 0; i < examples.size(); ++i) {
     const std::string pointer = "/examples/" + std::to_string(i);
     const json& object = reader.object(examples[i], pointer);
-    reader.only_keys(object, pointer, {"name", "glove", "markers", "glove_window", "marker_frames"});
+    reader.only_keys(object, pointer,
+                     {"name", "glove", "markers", "glove_window", "marker_frames"});
     PostureExample example;
     example.name = reader.string(reader.member(object, pointer, "name"), pointer + "/name");
     for (const auto& other : set.examples) {
-      if (other.name == example.name) reader.fail(pointer + "/name", "example \"" + example.name + "\" appears twice");
+      if (other.name == example.name)
+        reader.fail(pointer + "/name", "example \"" + example.name + "\" appears twice");
     }
 
     std::optional<std::pair<double, double>> window;
-    if (object.contains("glove_window")) window = reader.interval(object["glove_window"], pointer + "/glove_window");
-    const auto glove_path = reader.resolve(reader.string(reader.member(object, pointer, "glove"), pointer + "/glove"));
-    const GloveTake glove = select_sensors(read_glove_csv(glove_path), hand.sensors, glove_path.string());
+    if (object.contains("glove_window"))
+      window = reader.interval(object["glove_window"], pointer + "/glove_window");
+    const auto glove_path =
+        reader.resolve(reader.string(reader.member(object, pointer, "glove"), pointer + "/glove"));
+    const GloveTake glove =
+        select_sensors(read_glove_csv(glove_path), hand.sensors, glove_path.string());
     example.phi = hold_vector(glove, window, glove_path.string());
 
-    const auto markers_path =
-        reader.resolve(reader.string(reader.member(object, pointer, "markers"), pointer + "/markers"));
+    const auto markers_path = reader.resolve(
+        reader.string(reader.member(object, pointer, "markers"), pointer + "/markers"));
     MarkerData markers = read_markers(markers_path);
     if (object.contains("marker_frames")) {
       const auto frames = reader.interval(object["marker_frames"], pointer + "/marker_frames");
       const double first = markers.first_frame;
       const double last = first + double(markers.frame_count()) - 1;
-      if (frames.first < first || frames.second > last || frames.first != std::floor(frames.first) ||
-          frames.second != std::floor(frames.second)) {
-        reader.fail(pointer + "/marker_frames", "frames must be whole numbers within " +
-                                                    std::to_string(int(first)) + ".." + std::to_string(int(last)) +
-                                                    " of " + markers_path.string());
+      if (frames.first < first || frames.second > last ||
+          frames.first != std::floor(frames.first) || frames.second != std::floor(frames.second)) {
+        reader.fail(pointer + "/marker_frames",
+                    "frames must be whole numbers within " + std::to_string(int(first)) + ".." +
+                        std::to_string(int(last)) + " of " + markers_path.string());
       }
-      const std::size_t f0 = std::size_t(frames.first - first), f1 = std::size_t(frames.second - first);
+      const std::size_t f0 = std::size_t(frames.first - first),
+                        f1 = std::size_t(frames.second - first);
       MarkerData window_data = markers;
       window_data.times_s.assign(markers.times_s.begin() + f0, markers.times_s.begin() + f1 + 1);
-      window_data.positions_mm.assign(markers.positions_mm.begin() + f0 * markers.marker_count(),
-                                      markers.positions_mm.begin() + (f1 + 1) * markers.marker_count());
+      window_data.positions_mm.assign(
+          markers.positions_mm.begin() + f0 * markers.marker_count(),
+          markers.positions_mm.begin() + (f1 + 1) * markers.marker_count());
       markers = std::move(window_data);
     }
     const auto mean = mean_positions(markers);
@@ -239,7 +263,9 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
     for (std::size_t m = 0; m < hand.marker_names.size(); ++m) {
       const int label = markers.find(hand.marker_names[m]);
       if (label < 0) {
-        throw InputError(markers_path.string(), "labels", "no marker \"" + hand.marker_names[m] + "\" (example \"" + example.name + "\")");
+        throw InputError(
+            markers_path.string(), "labels",
+            "no marker \"" + hand.marker_names[m] + "\" (example \"" + example.name + "\")");
       }
       example.markers_mm[m] = mean[label];  // NaN when never seen; posing needs 3 per segment
     }

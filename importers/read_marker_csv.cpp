@@ -31,9 +31,6 @@ struct Reader {
   }
 };
 
-
-
-
 std::string lowercase(std::string_view s) {
   std::string lower(s);
   for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -112,12 +109,13 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
       if (name.size() <= suffix.size() || !name.ends_with(suffix) ||
           (k > 0 && name.substr(0, name.size() - 2) != label)) {
         reader.fail(line, col + k + 1,
-                    "expected " + (k == 0 ? std::string("<marker>") : std::string(label)) +
-                        suffix + ", found " + text::shown(name));
+                    "expected " + (k == 0 ? std::string("<marker>") : std::string(label)) + suffix +
+                        ", found " + text::shown(name));
       }
       if (k == 0) label = name.substr(0, name.size() - 2);
     }
-    if (!seen.insert(label).second) reader.fail(line, col + 1, "duplicate marker " + text::shown(label));
+    if (!seen.insert(label).second)
+      reader.fail(line, col + 1, "duplicate marker " + text::shown(label));
     data.labels.emplace_back(label);
   }
   const std::size_t markers = data.labels.size();
@@ -147,8 +145,9 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
           p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");
         }
       } else if (empty != 3) {
-        reader.fail(line, col + 1, "marker " + text::shown(data.labels[m]) +
-                                       " has some coordinates empty and some present");
+        reader.fail(line, col + 1,
+                    "marker " + text::shown(data.labels[m]) +
+                        " has some coordinates empty and some present");
       }
       data.positions_mm.push_back(p);
     }

@@ -2,7 +2,6 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -250,8 +249,7 @@ PlyHeader parse_ply_header(const std::string& source, const std::string& bytes) 
   throw InputError(source, "", "PLY header has no end_header line (file truncated?)");
 }
 
-void check_ply_text(const std::string& source, const std::string& bytes,
-                    const PlyHeader& header) {
+void check_ply_text(const std::string& source, const std::string& bytes, const PlyHeader& header) {
   if (!header.ascii || header.xyz_columns.empty() || header.vertex_count <= 0) return;
   Lines lines(bytes);
   std::string_view line;
@@ -287,8 +285,8 @@ void check_stl_bytes(const std::string& source, const std::string& bytes) {
       std::uint32_t count = 0;
       std::memcpy(&count, bytes.data() + 80, 4);
       detail += ": the header declares " + std::to_string(count) + " triangles, i.e. " +
-                std::to_string(84 + 50 * static_cast<std::uint64_t>(count)) + " bytes, but the file has " +
-                std::to_string(bytes.size()) + " (truncated?)";
+                std::to_string(84 + 50 * static_cast<std::uint64_t>(count)) +
+                " bytes, but the file has " + std::to_string(bytes.size()) + " (truncated?)";
     }
     throw InputError(source, "", detail);
   }
@@ -331,8 +329,8 @@ Eigen::Vector3f unit_normal(const std::string& source, std::size_t vertex,
   Eigen::Vector3f v(n[0], n[1], n[2]);
   const float length = v.norm();
   if (!std::isfinite(length) || length == 0.0f) {
-    throw InputError(source, "", "vertex " + std::to_string(vertex) +
-                                     " has a zero-length or non-finite normal");
+    throw InputError(
+        source, "", "vertex " + std::to_string(vertex) + " has a zero-length or non-finite normal");
   }
   if (std::abs(length - 1.0f) > 1e-5f) v /= length;  // unit normals pass through bit-exact
   return v;
@@ -340,10 +338,14 @@ Eigen::Vector3f unit_normal(const std::string& source, std::size_t vertex,
 
 std::string format_name(Format format) {
   switch (format) {
-    case Format::kPly: return "PLY";
-    case Format::kObj: return "OBJ";
-    case Format::kStl: return "STL";
-    case Format::kOff: return "OFF";
+    case Format::kPly:
+      return "PLY";
+    case Format::kObj:
+      return "OBJ";
+    case Format::kStl:
+      return "STL";
+    case Format::kOff:
+      return "OFF";
   }
   return "";
 }
@@ -363,15 +365,15 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
   } else if (ext == ".off") {
     format = Format::kOff;
   } else {
-    throw InputError(source, "", "unknown mesh extension '" + ext +
-                                     "' (expected .ply, .obj, .stl or .off)");
+    throw InputError(source, "",
+                     "unknown mesh extension '" + ext + "' (expected .ply, .obj, .stl or .off)");
   }
   const std::string name = format_name(format);
 
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
-    throw InputError(source, "", std::filesystem::exists(path, error) ? "not a regular file"
-                                                                       : "no such file");
+    throw InputError(source, "",
+                     std::filesystem::exists(path, error) ? "not a regular file" : "no such file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(source, "", std::string("cannot open: ") + std::strerror(errno));
@@ -385,9 +387,15 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
       ply = parse_ply_header(source, bytes);
       check_ply_text(source, bytes, ply);
       break;
-    case Format::kObj: check_obj_text(source, bytes); break;
-    case Format::kStl: check_stl_bytes(source, bytes); break;
-    case Format::kOff: check_off_text(source, bytes); break;
+    case Format::kObj:
+      check_obj_text(source, bytes);
+      break;
+    case Format::kStl:
+      check_stl_bytes(source, bytes);
+      break;
+    case Format::kOff:
+      check_off_text(source, bytes);
+      break;
   }
 
   OmMesh om;
@@ -413,17 +421,19 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
     ok = OpenMesh::IO::read_mesh(om, source, options);
     messages = captured.text();
   }
-  const std::string said = first_line(messages).empty() ? "" : " (OpenMesh: " + first_line(messages) + ")";
+  const std::string said =
+      first_line(messages).empty() ? "" : " (OpenMesh: " + first_line(messages) + ")";
   if (!ok) throw InputError(source, "", "malformed " + name + " file" + said);
   if (messages.find("invalid vertex index") != std::string::npos) {
-    throw InputError(source, "", "malformed " + name +
-                                     " file: a face refers to a vertex index that does not exist");
+    throw InputError(
+        source, "",
+        "malformed " + name + " file: a face refers to a vertex index that does not exist");
   }
   if (format == Format::kPly && ply.vertex_count >= 0 &&
       om.n_vertices() < static_cast<std::size_t>(ply.vertex_count)) {
-    throw InputError(source, "", "malformed PLY file: the header declares " +
-                                     std::to_string(ply.vertex_count) + " vertices, " +
-                                     std::to_string(om.n_vertices()) + " could be read" + said);
+    throw InputError(source, "",
+                     "malformed PLY file: the header declares " + std::to_string(ply.vertex_count) +
+                         " vertices, " + std::to_string(om.n_vertices()) + " could be read" + said);
   }
   if (om.n_vertices() == 0) throw InputError(source, "", name + " file has no vertices");
   if (om.n_faces() == 0) throw InputError(source, "", name + " file has no faces" + said);
@@ -444,8 +454,9 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
     const OmMesh::Point& p = om.point(vh);
     const Eigen::Vector3f mm = (Eigen::Vector3d(p[0], p[1], p[2]) * units_to_mm).cast<float>();
     if (!mm.allFinite()) {
-      throw InputError(source, "", "vertex " + std::to_string(vh.idx()) +
-                                       " has a non-finite coordinate (or overflows a float in mm)");
+      throw InputError(source, "",
+                       "vertex " + std::to_string(vh.idx()) +
+                           " has a non-finite coordinate (or overflows a float in mm)");
     }
     mesh.positions_mm.push_back(mm);
     if (has_normals) {
@@ -455,8 +466,9 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
     if (has_uvs) {
       const OpenMesh::Vec2f& t = corner_uvs ? om.texcoord2D(corner) : om.texcoord2D(vh);
       if (!std::isfinite(t[0]) || !std::isfinite(t[1])) {
-        throw InputError(source, "", "vertex " + std::to_string(vh.idx()) +
-                                         " has a non-finite texture coordinate");
+        throw InputError(
+            source, "",
+            "vertex " + std::to_string(vh.idx()) + " has a non-finite texture coordinate");
       }
       mesh.uvs.emplace_back(t[0], t[1]);
     }
@@ -511,15 +523,17 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
         if (it != om.property(mapping).end()) used.insert(it->second);
       }
       if (used.size() > 1) {
-        throw InputError(source, "", "faces use " + std::to_string(used.size()) +
-                                         " textures (map_Kd); a segment mesh may have one");
+        throw InputError(source, "",
+                         "faces use " + std::to_string(used.size()) +
+                             " textures (map_Kd); a segment mesh may have one");
       }
       if (used.size() == 1) {
         const std::filesystem::path texture =
             (path.parent_path() / *used.begin()).lexically_normal();
         if (!std::filesystem::is_regular_file(texture, error)) {
-          throw InputError(source, "", "texture '" + *used.begin() + "' (map_Kd) not found at " +
-                                           texture.string());
+          throw InputError(
+              source, "",
+              "texture '" + *used.begin() + "' (map_Kd) not found at " + texture.string());
         }
         mesh.texture_path = texture.string();
       }

@@ -38,10 +38,6 @@ struct Reader {
   }
 };
 
-
-
-
-
 // The whole cell must be a finite decimal number.
 double parse_number(const Reader& reader, std::size_t line, std::size_t column,
                     std::string_view cell, const char* what) {
@@ -141,8 +137,8 @@ MarkerData read_trc(const std::filesystem::path& path) {
   data.source_units = std::string(values[units_col]);
   const double scale = units_to_mm(data.source_units);
   if (scale == 0.0) {
-    reader.fail(3, units_col + 1, "unknown Units " + text::shown(data.source_units) +
-                                      " (expected mm, cm or m)");
+    reader.fail(3, units_col + 1,
+                "unknown Units " + text::shown(data.source_units) + " (expected mm, cm or m)");
   }
 
   // Line 4: Frame#, Time, then each label followed by two empty cells.
@@ -154,13 +150,15 @@ MarkerData read_trc(const std::filesystem::path& path) {
   for (std::size_t m = 0; m < markers; ++m) {
     const std::size_t col = 2 + 3 * m;
     if (col >= cells.size() || cells[col].empty()) {
-      reader.fail(4, col + 1, "NumMarkers is " + std::to_string(markers) + " but only " +
-                                  std::to_string(m) + " marker labels are present");
+      reader.fail(4, col + 1,
+                  "NumMarkers is " + std::to_string(markers) + " but only " + std::to_string(m) +
+                      " marker labels are present");
     }
     for (std::size_t k = 1; k <= 2; ++k) {
       if (col + k < cells.size() && !cells[col + k].empty()) {
-        reader.fail(4, col + k + 1, "expected an empty cell after label " + text::shown(cells[col]) +
-                                        ", found " + text::shown(cells[col + k]));
+        reader.fail(4, col + k + 1,
+                    "expected an empty cell after label " + text::shown(cells[col]) + ", found " +
+                        text::shown(cells[col + k]));
       }
     }
     if (!seen.insert(cells[col]).second) {
@@ -170,8 +168,9 @@ MarkerData read_trc(const std::filesystem::path& path) {
   }
   for (std::size_t col = 2 + 3 * markers; col < cells.size(); ++col) {
     if (!cells[col].empty()) {
-      reader.fail(4, col + 1, "label " + text::shown(cells[col]) + " beyond NumMarkers " +
-                                  std::to_string(markers));
+      reader.fail(
+          4, col + 1,
+          "label " + text::shown(cells[col]) + " beyond NumMarkers " + std::to_string(markers));
     }
   }
 
@@ -182,8 +181,9 @@ MarkerData read_trc(const std::filesystem::path& path) {
       const std::size_t col = 2 + 3 * m + k;
       const std::string expected = std::string(1, "XYZ"[k]) + std::to_string(m + 1);
       if (col >= cells.size() || cells[col] != expected) {
-        reader.fail(5, col + 1, "expected column name " + expected + ", found " +
-                                    (col < cells.size() ? text::shown(cells[col]) : "end of line"));
+        reader.fail(5, col + 1,
+                    "expected column name " + expected + ", found " +
+                        (col < cells.size() ? text::shown(cells[col]) : "end of line"));
       }
     }
   }
@@ -245,8 +245,9 @@ MarkerData read_trc(const std::filesystem::path& path) {
       if (empty == 3 || nan == 3) {
         p = Eigen::Vector3d::Constant(kMissing);
       } else if (empty + nan > 0) {
-        reader.fail(line, col + 1, "marker " + std::to_string(m + 1) +
-                                       " has some coordinates missing and some present");
+        reader.fail(
+            line, col + 1,
+            "marker " + std::to_string(m + 1) + " has some coordinates missing and some present");
       } else {
         for (int k = 0; k < 3; ++k) {
           p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");

@@ -63,7 +63,8 @@ inline bool is_nan_text(std::string_view cell) {
 inline std::string shown(std::string_view cell) {
   constexpr std::size_t kMaxShown = 40;
   std::string text;
-  for (char c : cell.substr(0, kMaxShown)) text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  for (char c : cell.substr(0, kMaxShown))
+    text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
   if (cell.size() > kMaxShown) text += "...";
   return "\"" + text + "\"";
 }
@@ -76,7 +77,8 @@ inline std::string number_problem(std::string_view cell, std::string_view what) 
   auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
   const std::string prefix = std::string(what) + " " + shown(cell);
   if (error == std::errc::result_out_of_range) return prefix + " is out of range";
-  if (error != std::errc() || end != digits.data() + digits.size()) return prefix + " is not a number";
+  if (error != std::errc() || end != digits.data() + digits.size())
+    return prefix + " is not a number";
   return prefix + " is not finite";
 }
 

@@ -127,8 +127,8 @@ void write_markers(const std::filesystem::path& path, const MarkerData& data) {
   const std::string ext = lowercase_extension(path);
   if (ext == ".trc") return write_trc(path, data);
   if (ext == ".csv") return write_marker_csv(path, data);
-  throw OutputError(path.string(), "unknown marker file extension \"" + ext +
-                                       "\" (expected .trc or .csv)");
+  throw OutputError(path.string(),
+                    "unknown marker file extension \"" + ext + "\" (expected .trc or .csv)");
 }
 
 }  // namespace glovebake

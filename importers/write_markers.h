@@ -12,7 +12,8 @@ namespace glovebake {
 /// (empty, or containing its separator or a line break) is an OutputError.
 
 /// OpenSim TRC in millimetres, every frame, labels kept, missing markers as empty cells.
-/// Frame# counts from data.first_frame. Written atomically (temp file + rename). Throws OutputError.
+/// Frame# counts from data.first_frame. Written atomically (temp file + rename). Throws
+/// OutputError.
 void write_trc(const std::filesystem::path& path, const MarkerData& data);
 
 /// CSV `time,<M>_x,<M>_y,<M>_z,...` in millimetres with a `# units: mm` first line.

@@ -2,7 +2,6 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <algorithm>
 #include <cassert>
 #include <cctype>
@@ -19,7 +18,7 @@ struct WriteTraits : OpenMesh::DefaultTraits {
   using Point = OpenMesh::Vec3f;
   using Normal = OpenMesh::Vec3f;
   using Color = OpenMesh::Vec4f;  // written as bytes (k / 255 here): OpenMesh's PLY reader
-                                 // reads colours as bytes anyway
+                                  // reads colours as bytes anyway
 };
 using OmMesh = OpenMesh::TriMesh_ArrayKernelT<WriteTraits>;
 
@@ -54,8 +53,9 @@ OmMesh::VertexHandle add_vertex(OmMesh& om, const TriangleMesh& mesh, std::uint3
   if (!mesh.colors.empty()) {
     const Eigen::Vector4f& c = mesh.colors[i];
     auto unit = [](std::uint8_t k) { return static_cast<float>(k) / 255.0f; };
-    om.set_color(vh, OmMesh::Color(unit(linear_to_srgb_byte(c.x())), unit(linear_to_srgb_byte(c.y())),
-                                   unit(linear_to_srgb_byte(c.z())), unit(unit_to_byte(c.w()))));
+    om.set_color(vh,
+                 OmMesh::Color(unit(linear_to_srgb_byte(c.x())), unit(linear_to_srgb_byte(c.y())),
+                               unit(linear_to_srgb_byte(c.z())), unit(unit_to_byte(c.w()))));
   }
   if (!mesh.uvs.empty()) {
     const Eigen::Vector2f& t = mesh.uvs[i];
@@ -133,8 +133,8 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh, dou
     binary = true;
     options += OpenMesh::IO::Options::Binary;
   } else if (ext != ".obj" && ext != ".off") {
-    throw OutputError(path.string(), "unknown mesh extension '" + ext +
-                                         "' (expected .ply, .obj, .stl or .off)");
+    throw OutputError(path.string(),
+                      "unknown mesh extension '" + ext + "' (expected .ply, .obj, .stl or .off)");
   }
   if (ext != ".stl") {
     if (!mesh.normals.empty()) options += OpenMesh::IO::Options::VertexNormal;

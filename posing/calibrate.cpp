@@ -55,9 +55,11 @@ HandModel calibrate(const HandRig& rig, std::span<const PostureExample> examples
   model.tables = example_transforms(rig, used, options.registration);
   if (options.reject == RejectMode::automatic) {
     model.rejected = detect_negatives(rig, model.tables, options.detect);
-    for (const NegativeFinding& f : model.rejected) model.tables[f.segment].examples[f.example].weight = 0.0;
+    for (const NegativeFinding& f : model.rejected)
+      model.tables[f.segment].examples[f.example].weight = 0.0;
   }
-  model.completion = build_completion_model(rig, model.tables, options.method, options.extrapolation);
+  model.completion =
+      build_completion_model(rig, model.tables, options.method, options.extrapolation);
 
   model.sensor_ranges.resize(rig.sensors.size());
   for (const PostureExample& e : used) {

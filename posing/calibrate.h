@@ -18,7 +18,7 @@ namespace glovebake {
 
 /// What calibrate does about negative examples (docs/method.md, "Beyond the paper").
 enum class RejectMode {
-  none,  // use every selected example (the paper's procedure)
+  none,       // use every selected example (the paper's procedure)
   automatic,  // detect_negatives, and give the flagged (example, segment) pairs weight 0
 };
 
@@ -49,13 +49,13 @@ struct HandModel {
   HandRig rig;
   CompletionMethod method = CompletionMethod::linear;
   Extrapolation extrapolation = Extrapolation::extend;
-  std::vector<SegmentExamples> tables;    // per rig segment, over the used examples; rejected
-                                          // (example, segment) pairs have weight 0
-  CompletionModel completion;             // precomputed from `tables` for `method`
-  std::vector<SensorRange> sensor_ranges; // per rig sensor
-  std::vector<ExampleResidual> residuals; // per used example, in input order
-  std::vector<NegativeFinding> rejected;  // calibrate's findings (RejectMode::automatic);
-                                          // not stored in the model file (the weights are)
+  std::vector<SegmentExamples> tables;     // per rig segment, over the used examples; rejected
+                                           // (example, segment) pairs have weight 0
+  CompletionModel completion;              // precomputed from `tables` for `method`
+  std::vector<SensorRange> sensor_ranges;  // per rig sensor
+  std::vector<ExampleResidual> residuals;  // per used example, in input order
+  std::vector<NegativeFinding> rejected;   // calibrate's findings (RejectMode::automatic);
+                                           // not stored in the model file (the weights are)
 };
 
 /// Indices (input order) of the examples to use: all, or those named in `use`, minus those in

@@ -1,15 +1,15 @@
 #include "posing/complete.h"
 
-#include "posing/fit_coupled.h"
-#include "posing/fit_kinematic.h"
-#include "posing/select_completion.h"
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <limits>
 #include <numeric>
+
+#include "posing/fit_coupled.h"
+#include "posing/fit_kinematic.h"
+#include "posing/select_completion.h"
 
 namespace glovebake {
 namespace {
@@ -131,23 +131,31 @@ LocalMotion complete_linear(const SegmentModel& model, double phi_s) {
 
 std::string_view method_name(CompletionMethod method) {
   switch (method) {
-    case CompletionMethod::idw1: return "idw1";
-    case CompletionMethod::idw2: return "idw2";
-    case CompletionMethod::linear: return "linear";
-    case CompletionMethod::kinematic: return "kinematic";
-    case CompletionMethod::automatic: return "auto";
-    case CompletionMethod::coupled: return "coupled";
-    case CompletionMethod::markley1: return "markley1";
-    case CompletionMethod::markley2: return "markley2";
+    case CompletionMethod::idw1:
+      return "idw1";
+    case CompletionMethod::idw2:
+      return "idw2";
+    case CompletionMethod::linear:
+      return "linear";
+    case CompletionMethod::kinematic:
+      return "kinematic";
+    case CompletionMethod::automatic:
+      return "auto";
+    case CompletionMethod::coupled:
+      return "coupled";
+    case CompletionMethod::markley1:
+      return "markley1";
+    case CompletionMethod::markley2:
+      return "markley2";
   }
   return "?";
 }
 
 std::optional<CompletionMethod> parse_completion_method(std::string_view text) {
-  for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
-                             CompletionMethod::kinematic, CompletionMethod::automatic,
-                             CompletionMethod::coupled, CompletionMethod::markley1,
-                             CompletionMethod::markley2}) {
+  for (CompletionMethod m :
+       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
+        CompletionMethod::kinematic, CompletionMethod::automatic, CompletionMethod::coupled,
+        CompletionMethod::markley1, CompletionMethod::markley2}) {
     if (text == method_name(m)) return m;
   }
   return std::nullopt;
@@ -242,7 +250,8 @@ SegmentModel build_paper_model(const SegmentExamples& table, int parent, Complet
 std::vector<Eigen::Vector3d> default_probes(const Eigen::Vector3d& origin) {
   std::vector<Eigen::Vector3d> probes;
   for (int axis = 0; axis < 3; ++axis) {
-    for (double sign : {-1.0, 1.0}) probes.push_back(origin + sign * 30.0 * Eigen::Vector3d::Unit(axis));
+    for (double sign : {-1.0, 1.0})
+      probes.push_back(origin + sign * 30.0 * Eigen::Vector3d::Unit(axis));
   }
   return probes;
 }
@@ -281,7 +290,8 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
       if (s >= 0) slots[inputs++] = s;
     }
     assert(inputs > 0);
-    model.coupled = fit_coupled(aligned, weights, std::span<const int>(slots, std::size_t(inputs)), candidate.variant);
+    model.coupled = fit_coupled(aligned, weights, std::span<const int>(slots, std::size_t(inputs)),
+                                candidate.variant);
     model.fallback_q = Eigen::Quaterniond::Identity();
   } else if (candidate.method == CompletionMethod::kinematic) {
     model.method = CompletionMethod::kinematic;
@@ -329,13 +339,14 @@ SegmentModel build_segment_model(const SegmentExamples& table, int parent, Compl
     return build_candidate_model(table, parent, {method, -1}, extrapolation);
   }
   if (table.sensor < 0) return build_candidate_model(table, parent, {method, -1}, extrapolation);
-  const std::vector<Eigen::Vector3d> fallback = probe_mm.empty() ? default_probes(table.origin_mm)
-                                                                 : std::vector<Eigen::Vector3d>();
+  const std::vector<Eigen::Vector3d> fallback =
+      probe_mm.empty() ? default_probes(table.origin_mm) : std::vector<Eigen::Vector3d>();
   const std::span<const Eigen::Vector3d> probes = probe_mm.empty() ? std::span(fallback) : probe_mm;
   SelectedCandidate best;
   if (method == CompletionMethod::coupled) {
     best = select_coupled(table, probes);  // falls back to kinematic without coupled candidates
-    if (!std::isfinite(best.loo_error_mm)) best = select_candidate(table, completion_candidates(method), probes);
+    if (!std::isfinite(best.loo_error_mm))
+      best = select_candidate(table, completion_candidates(method), probes);
   } else {
     best = select_candidate(table, completion_candidates(method), probes);
     if (method == CompletionMethod::automatic && std::isfinite(best.loo_error_mm)) {
@@ -370,19 +381,27 @@ CompletionModel build_completion_model(const HandRig& rig, std::span<const Segme
 
 LocalMotion complete_segment(const SegmentModel& model, double phi) {
   if (model.sensor < 0) return {};
-  if (model.extrapolation == Extrapolation::clamp) phi = std::clamp(phi, model.phi_min, model.phi_max);
+  if (model.extrapolation == Extrapolation::clamp)
+    phi = std::clamp(phi, model.phi_min, model.phi_max);
   switch (model.method) {
-    case CompletionMethod::idw1: return complete_idw<false>(model, phi);
-    case CompletionMethod::idw2: return complete_idw<true>(model, phi);
-    case CompletionMethod::linear: return complete_linear(model, phi);
-    case CompletionMethod::kinematic: return complete_kinematic(model.kinematic, phi, model.extrapolation);
+    case CompletionMethod::idw1:
+      return complete_idw<false>(model, phi);
+    case CompletionMethod::idw2:
+      return complete_idw<true>(model, phi);
+    case CompletionMethod::linear:
+      return complete_linear(model, phi);
+    case CompletionMethod::kinematic:
+      return complete_kinematic(model.kinematic, phi, model.extrapolation);
     case CompletionMethod::coupled: {
       const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
       return complete_coupled(model.coupled, phi, centre, model.extrapolation);
     }
-    case CompletionMethod::markley1: return complete_markley<false>(model, phi);
-    case CompletionMethod::markley2: return complete_markley<true>(model, phi);
-    case CompletionMethod::automatic: break;  // never a segment's own method
+    case CompletionMethod::markley1:
+      return complete_markley<false>(model, phi);
+    case CompletionMethod::markley2:
+      return complete_markley<true>(model, phi);
+    case CompletionMethod::automatic:
+      break;  // never a segment's own method
   }
   return {};
 }
@@ -392,9 +411,11 @@ LocalMotion complete_segment(const SegmentModel& model, std::span<const double> 
   const double phi = glove[std::size_t(model.sensor)];
   if (model.method != CompletionMethod::coupled) return complete_segment(model, phi);
   double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-  for (int j = 0; j < model.coupled.inputs; ++j) psi[j] = glove[std::size_t(model.coupled.sensor[j])];
-  const double clamped =
-      model.extrapolation == Extrapolation::clamp ? std::clamp(phi, model.phi_min, model.phi_max) : phi;
+  for (int j = 0; j < model.coupled.inputs; ++j)
+    psi[j] = glove[std::size_t(model.coupled.sensor[j])];
+  const double clamped = model.extrapolation == Extrapolation::clamp
+                             ? std::clamp(phi, model.phi_min, model.phi_max)
+                             : phi;
   return complete_coupled(model.coupled, clamped, psi, model.extrapolation);
 }
 

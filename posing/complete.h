@@ -44,7 +44,16 @@ namespace glovebake {
 ///              instead of the normalised component sum: blind to the signs of the examples'
 ///              quaternions (q and −q are the same rotation), so it needs no hemisphere rule;
 ///              about one axis it is the circular mean of the angles. Translation as idw.
-enum class CompletionMethod { idw1, idw2, linear, kinematic, automatic, coupled, markley1, markley2 };
+enum class CompletionMethod {
+  idw1,
+  idw2,
+  linear,
+  kinematic,
+  automatic,
+  coupled,
+  markley1,
+  markley2
+};
 
 /// What completion does with a glove value outside the range of the examples' φ (per segment,
 /// the used examples): `extend` lets each method continue as it does (linear its line, idw
@@ -87,23 +96,25 @@ struct CoupledModel {
   static constexpr int kMaxInputs = 2;
   double phi_centre = 0.0, phi_scale = 1.0;
   double u_min = 0.0, u_max = 0.0;
-  int inputs = 0;                                   // coupled sensors used, 1..kMaxInputs
-  std::array<int, kMaxInputs> sensor{-1, -1};       // HandRig::sensors index of each
-  std::array<int, kMaxInputs> slot{-1, -1};         // index into ExampleTransform::coupled_phi
+  int inputs = 0;                              // coupled sensors used, 1..kMaxInputs
+  std::array<int, kMaxInputs> sensor{-1, -1};  // HandRig::sensors index of each
+  std::array<int, kMaxInputs> slot{-1, -1};    // index into ExampleTransform::coupled_phi
   std::array<double, kMaxInputs> v_centre{}, v_scale{1.0, 1.0}, v_min{}, v_max{};
   bool outer = true;
   Eigen::Quaterniond q_centre = Eigen::Quaterniond::Identity();  // the motion at u = v = 0
   std::array<Eigen::Vector3d, 4> rot{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                      Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  std::array<Eigen::Vector3d, kMaxInputs> axis_rot{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, kMaxInputs> axis_rot{Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d::Zero()};
   Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
   std::array<Eigen::Vector3d, 3> slide_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                           Eigen::Vector3d::Zero()};
-  std::array<Eigen::Vector3d, kMaxInputs> coupled_slide_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, kMaxInputs> coupled_slide_mm{Eigen::Vector3d::Zero(),
+                                                           Eigen::Vector3d::Zero()};
   int variant = -1;  // index into coupled_variants()
 };
 
-std::string_view method_name(CompletionMethod method);                     // "idw1", ...
+std::string_view method_name(CompletionMethod method);  // "idw1", ...
 std::optional<CompletionMethod> parse_completion_method(std::string_view text);
 
 /// Relative motion of a segment about its origin O_n (mm):  x ↦ q·(x − O_n) + t_mm + O_n.
@@ -128,10 +139,10 @@ struct SegmentModel {
   // into one row holding their mean, with `count` = how many (that keeps eq. 9 exact, since
   // equal φ get equal weights, and makes an exact hit on a tie return the mean of the ties).
   // Padding rows after the first `distinct` have φ = +∞ and count 0, so their weight is 0.
-  int distinct = 0;          // K', the number of distinct example φ
-  std::vector<double> phi;   // size K' rounded up to kChunk
-  std::vector<double> count; // same size
-  std::vector<double> rows;  // [k * kRow + c]; the trailing 1 makes Σ w fall out of the sum
+  int distinct = 0;           // K', the number of distinct example φ
+  std::vector<double> phi;    // size K' rounded up to kChunk
+  std::vector<double> count;  // same size
+  std::vector<double> rows;   // [k * kRow + c]; the trailing 1 makes Σ w fall out of the sum
 
   // linear: component c (row order, c < 7) = slope[c] · φ + intercept[c]. All examples at one φ
   // (or a single example) give slope 0 and the mean.
@@ -148,9 +159,9 @@ struct SegmentModel {
   double phi_min = 0.0, phi_max = 0.0;
   Extrapolation extrapolation = Extrapolation::extend;
   KinematicModel kinematic;
-  CoupledModel coupled;  // when method == coupled
+  CoupledModel coupled;                                            // when method == coupled
   double loo_error_mm = std::numeric_limits<double>::quiet_NaN();  // auto/kinematic: the chosen
-                                                                    // candidate's LOO error
+                                                                   // candidate's LOO error
 };
 
 /// All segments (HandRig::segments order: parents precede children).

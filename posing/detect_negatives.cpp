@@ -11,7 +11,7 @@
 namespace glovebake {
 namespace {
 
-constexpr double kHuber = 1.345;  // Huber's constant: 95 % efficiency for normal residuals
+constexpr double kHuber = 1.345;   // Huber's constant: 95 % efficiency for normal residuals
 constexpr int kRobustVariant = 1;  // kinematic_variants()[1]: one axis, quadratic, linear slide
 
 double median(std::vector<double> v) {

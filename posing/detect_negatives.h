@@ -22,13 +22,13 @@ struct DetectOptions {
 
 /// One flagged (example, segment) pair and why.
 struct NegativeFinding {
-  std::size_t example = 0;       // index into the tables' examples (input order)
+  std::size_t example = 0;  // index into the tables' examples (input order)
   std::string example_name;
-  int segment = 0;               // HandRig::segments index
-  double loo_error_mm = 0.0;     // motion distance on the segment's markers, predicted from the
-                                 // robust fit of the other examples
-  double rotation_deg = 0.0;     // rotation between that prediction and the example
-  double threshold_mm = 0.0;     // what it exceeded
+  int segment = 0;            // HandRig::segments index
+  double loo_error_mm = 0.0;  // motion distance on the segment's markers, predicted from the
+                              // robust fit of the other examples
+  double rotation_deg = 0.0;  // rotation between that prediction and the example
+  double threshold_mm = 0.0;  // what it exceeded
 };
 
 /// Robust fit per segment: a kinematic model (one axis, quadratic angle, linear slide) fitted

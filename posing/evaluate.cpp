@@ -116,11 +116,11 @@ Accumulator make_accumulator(const HandRig& rig) {
 
 }  // namespace
 
-std::vector<MethodEvaluation> evaluate(const HandRig& rig,
-                                       std::span<const PostureExample> examples,
+std::vector<MethodEvaluation> evaluate(const HandRig& rig, std::span<const PostureExample> examples,
                                        std::span<const PostureExample> held_out,
                                        const EvaluateOptions& options) {
-  const std::vector<SegmentExamples> tables = example_transforms(rig, examples, options.registration);
+  const std::vector<SegmentExamples> tables =
+      example_transforms(rig, examples, options.registration);
   std::vector<RigidMotion> roots;
   for (const PostureExample& posture : held_out) {
     check_posture(rig, posture);
@@ -130,7 +130,8 @@ std::vector<MethodEvaluation> evaluate(const HandRig& rig,
   for (CompletionMethod method : options.methods) {
     const CompletionModel model = build_completion_model(rig, tables, method);
     Accumulator acc = make_accumulator(rig);
-    for (std::size_t h = 0; h < held_out.size(); ++h) predict(rig, model, held_out[h], roots[h], acc);
+    for (std::size_t h = 0; h < held_out.size(); ++h)
+      predict(rig, model, held_out[h], roots[h], acc);
     out.push_back(summarise(method, acc));
   }
   return out;
@@ -144,7 +145,8 @@ std::vector<MethodEvaluation> evaluate_leave_one_out(const HandRig& rig,
   }
   // Transforms once over all examples; each round drops one column (build_segment_model
   // re-applies the hemisphere rule to what is left).
-  const std::vector<SegmentExamples> tables = example_transforms(rig, examples, options.registration);
+  const std::vector<SegmentExamples> tables =
+      example_transforms(rig, examples, options.registration);
   std::vector<RigidMotion> roots;
   for (const PostureExample& posture : examples) {
     roots.push_back(root_motion(rig, posture, options.registration));

@@ -36,8 +36,7 @@ struct MethodEvaluation {
 /// posture of `held_out`. One result per options.methods entry, in that order.
 /// Throws InputError as example_transforms, and for a held-out posture of the wrong size, a
 /// non-finite driving sensor value ("sensor <name>") or unusable root markers.
-std::vector<MethodEvaluation> evaluate(const HandRig& rig,
-                                       std::span<const PostureExample> examples,
+std::vector<MethodEvaluation> evaluate(const HandRig& rig, std::span<const PostureExample> examples,
                                        std::span<const PostureExample> held_out,
                                        const EvaluateOptions& options = {});
 

@@ -43,8 +43,7 @@ void check_example(const HandRig& rig, const PostureExample& example) {
 
 }  // namespace
 
-ExampleTransform example_transform(const HandRig& rig, int segment,
-                                   const PostureExample& example,
+ExampleTransform example_transform(const HandRig& rig, int segment, const PostureExample& example,
                                    const RegisterOptions& options) {
   assert(segment >= 0 && segment < int(rig.segments.size()));
   assert(rig.reference_mm.size() == rig.marker_names.size());
@@ -68,8 +67,7 @@ ExampleTransform example_transform(const HandRig& rig, int segment,
   gather(parent.markers, example.markers_mm, from);
   gather(parent.markers, rig.reference_mm, to);
   const std::string parent_place = "segment " + parent.name;
-  const RigidFit align =
-      register_points(from, to, {example.name, rig_name, parent_place}, options);
+  const RigidFit align = register_points(from, to, {example.name, rig_name, parent_place}, options);
 
   // Step (b): p'_k,j = align(p_k,j); fit p' ≈ R p_0 + c over segment n's markers.
   gather(seg.markers, rig.reference_mm, from);
@@ -130,13 +128,14 @@ std::vector<SegmentExamples> example_transforms(const HandRig& rig,
     }
     if (seg.sensor >= 0) {  // coupled candidates: finite in every example (sizes checked above)
       for (int c : coupled_sensors(rig)) {
-        const bool finite = std::all_of(examples.begin(), examples.end(), [&](const PostureExample& e) {
-          return std::isfinite(e.phi[std::size_t(c)]);
-        });
+        const bool finite = std::all_of(
+            examples.begin(), examples.end(),
+            [&](const PostureExample& e) { return std::isfinite(e.phi[std::size_t(c)]); });
         if (finite) table.coupled_sensors.push_back(c);
       }
       for (std::size_t k = 0; k < examples.size(); ++k) {
-        for (int c : table.coupled_sensors) table.examples[k].coupled_phi.push_back(examples[k].phi[std::size_t(c)]);
+        for (int c : table.coupled_sensors)
+          table.examples[k].coupled_phi.push_back(examples[k].phi[std::size_t(c)]);
       }
     }
     for (std::size_t k = 0; k < examples.size(); ++k) q[k] = table.examples[k].q;
@@ -152,7 +151,8 @@ void align_hemisphere(std::span<Eigen::Quaterniond> q) {
   for (const Eigen::Quaterniond& r : q) scatter += r.coeffs() * r.coeffs().transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(scatter);
   const Eigen::Vector4d top = solver.eigenvectors().col(3);  // coeffs order (x, y, z, w)
-  const Eigen::Quaterniond mean = canonical_sign(Eigen::Quaterniond(top[3], top[0], top[1], top[2]));
+  const Eigen::Quaterniond mean =
+      canonical_sign(Eigen::Quaterniond(top[3], top[0], top[1], top[2]));
   for (Eigen::Quaterniond& r : q) {
     const double dot = r.coeffs().dot(mean.coeffs());
     if (dot < 0.0) {

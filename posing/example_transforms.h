@@ -19,12 +19,12 @@ namespace glovebake {
 /// (eq. 5 with T̃_n the shift of the origin to O_n), where p'_k,j are posture k's markers of n
 /// after registering posture k's parent markers onto the parent's reference markers.
 struct ExampleTransform {
-  std::string name;  // posture name
+  std::string name;                                       // posture name
   double phi = std::numeric_limits<double>::quiet_NaN();  // Φ_k[sensor]; NaN for the root
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // R_kn, unit, (w, x, y, z)
   Eigen::Vector3d t_mm = Eigen::Vector3d::Zero();         // t_kn, mm, parent reference frame
-  double residual_mm = 0.0;  // rms of the rigid fit of n's markers (0 for the root)
-  double weight = 1.0;       // completion weight: 1 used, 0 rejected (calibrate --reject)
+  double residual_mm = 0.0;         // rms of the rigid fit of n's markers (0 for the root)
+  double weight = 1.0;              // completion weight: 1 used, 0 rejected (calibrate --reject)
   std::vector<double> coupled_phi;  // Φ_k at SegmentExamples::coupled_sensors, same order
 };
 
@@ -52,8 +52,7 @@ std::vector<int> coupled_sensors(const HandRig& rig);
 /// Throws InputError (source = posture name, or the rig name for reference markers; place
 /// "segment <name>") for missing/coincident/collinear markers, a glove vector or marker list of
 /// the wrong size, or a non-finite driving sensor value.
-ExampleTransform example_transform(const HandRig& rig, int segment,
-                                   const PostureExample& example,
+ExampleTransform example_transform(const HandRig& rig, int segment, const PostureExample& example,
                                    const RegisterOptions& options = {});
 
 /// Tables for every segment (index = HandRig::segments index) over `examples`; the quaternions

@@ -31,8 +31,8 @@ using rotation_vector::power;
 
 // Polynomial Σ c[i] uⁱ (first `terms` coefficients) and its derivative.
 template <std::size_t N>
-void polynomial(const std::array<Eigen::Vector3d, N>& c, int terms, double u, Eigen::Vector3d& value,
-                Eigen::Vector3d& slope) {
+void polynomial(const std::array<Eigen::Vector3d, N>& c, int terms, double u,
+                Eigen::Vector3d& value, Eigen::Vector3d& slope) {
   value.setZero();
   slope.setZero();
   for (int i = terms - 1; i >= 0; --i) {
@@ -55,7 +55,8 @@ Eigen::Quaterniond rotation_at(const Eigen::VectorXd& x, const Layout& l, bool o
   for (int i = l.rot_terms - 1; i >= 1; --i) a = (a + x.segment<3>(3 * i)) * u;
   for (int j = 0; j < l.inputs; ++j) b += v[j] * x.segment<3>(l.axis(j));
   const Eigen::Quaterniond centre = exp_rotation(x.head<3>()) * q_mean;
-  return outer ? exp_rotation(b) * centre * exp_rotation(a) : exp_rotation(a) * centre * exp_rotation(b);
+  return outer ? exp_rotation(b) * centre * exp_rotation(a)
+               : exp_rotation(a) * centre * exp_rotation(b);
 }
 
 }  // namespace
@@ -116,7 +117,8 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
     if (!(weights[k] > 0.0)) continue;
     u[k] = (examples[k].phi - model.phi_centre) / model.phi_scale;
     for (int j = 0; j < model.inputs; ++j) {
-      v[k * kMaxInputs + j] = (examples[k].coupled_phi[std::size_t(slots[j])] - model.v_centre[j]) / model.v_scale[j];
+      v[k * kMaxInputs + j] =
+          (examples[k].coupled_phi[std::size_t(slots[j])] - model.v_centre[j]) / model.v_scale[j];
     }
     r[k] = log_rotation(q_mean.conjugate() * examples[k].q);  // body side of the mean
   }
@@ -139,7 +141,8 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
     if (parameter < 3 * layout.rot_terms) return parameter / 3 >= 2 ? kRidgeCurve : kRidgeLow;
     return kRidgeLow;
   };
-  for (int i = 0; i < nb; ++i) normal(i, i) += w_sum * (i >= 2 && i < layout.rot_terms ? kRidgeCurve : kRidgeLow);
+  for (int i = 0; i < nb; ++i)
+    normal(i, i) += w_sum * (i >= 2 && i < layout.rot_terms ? kRidgeCurve : kRidgeLow);
   const Eigen::MatrixXd start = normal.ldlt().solve(rhs);
   const Eigen::Matrix3d mean_rotation = q_mean.toRotationMatrix();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(layout.size());
@@ -150,7 +153,8 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
   }
   for (int j = 0; j < layout.inputs; ++j) {
     const Eigen::Vector3d body = start.row(layout.rot_terms + j).transpose();
-    if (varies[j]) x.segment<3>(layout.axis(j)) = model.outer ? Eigen::Vector3d(mean_rotation * body) : body;
+    if (varies[j])
+      x.segment<3>(layout.axis(j)) = model.outer ? Eigen::Vector3d(mean_rotation * body) : body;
   }
 
   // Damped Gauss-Newton (Levenberg-Marquardt) with a forward-difference Jacobian; the ridge
@@ -165,8 +169,10 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
     out.resize(m);
     for (std::size_t i = 0; i < used.size(); ++i) {
       const std::size_t k = used[i];
-      const Eigen::Quaterniond q = rotation_at(params, layout, model.outer, q_mean, u[k], &v[k * kMaxInputs]);
-      out.segment<3>(3 * int(i)) = std::sqrt(weights[k]) * log_rotation(q.conjugate() * examples[k].q);
+      const Eigen::Quaterniond q =
+          rotation_at(params, layout, model.outer, q_mean, u[k], &v[k * kMaxInputs]);
+      out.segment<3>(3 * int(i)) =
+          std::sqrt(weights[k]) * log_rotation(q.conjugate() * examples[k].q);
     }
     for (int i = 0; i < p; ++i) {
       const bool frozen = i >= layout.axis(0) && !varies[std::size_t((i - layout.axis(0)) / 3)];
@@ -228,9 +234,11 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
   for (std::size_t k : used) {
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3, nt);
     a.leftCols<3>() = Eigen::Matrix3d::Identity() - examples[k].q.toRotationMatrix();
-    for (int i = 0; i <= slide_degree; ++i) a.block<3, 3>(0, 3 + 3 * i) = power(u[k], i) * Eigen::Matrix3d::Identity();
+    for (int i = 0; i <= slide_degree; ++i)
+      a.block<3, 3>(0, 3 + 3 * i) = power(u[k], i) * Eigen::Matrix3d::Identity();
     for (int j = 0; j < layout.inputs; ++j) {
-      a.block<3, 3>(0, 3 + 3 * (slide_degree + 1) + 3 * j) = v[k * kMaxInputs + j] * Eigen::Matrix3d::Identity();
+      a.block<3, 3>(0, 3 + 3 * (slide_degree + 1) + 3 * j) =
+          v[k * kMaxInputs + j] * Eigen::Matrix3d::Identity();
     }
     tn += weights[k] * a.transpose() * a;
     tr += weights[k] * a.transpose() * examples[k].t_mm;
@@ -259,7 +267,8 @@ LocalMotion complete_coupled(const CoupledModel& model, double phi, std::span<co
     const double value = psi[std::size_t(j)];
     if (!std::isfinite(value)) continue;  // missing: the examples' centre
     v[j] = (value - model.v_centre[j]) / model.v_scale[j];
-    if (extrapolation == Extrapolation::clamp) v[j] = std::clamp(v[j], model.v_min[j], model.v_max[j]);
+    if (extrapolation == Extrapolation::clamp)
+      v[j] = std::clamp(v[j], model.v_min[j], model.v_max[j]);
   }
   // The polynomials beyond the examples' range continue along their tangent (as kinematic).
   const double u_end = std::clamp(u, model.u_min, model.u_max);

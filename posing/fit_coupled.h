@@ -13,9 +13,9 @@ namespace glovebake {
 
 /// One member of the family the coupled method chooses from by leave-one-out error.
 struct CoupledVariant {
-  int rot_degree = 2;     // degree of the primary rotation-vector polynomial in u, 1..3
-  int slide_degree = 2;   // degree of the slide polynomial in u, 0..2
-  bool outer = true;      // q = exp(b) ⊗ exp(a) (true) or exp(a) ⊗ exp(b)
+  int rot_degree = 2;    // degree of the primary rotation-vector polynomial in u, 1..3
+  int slide_degree = 2;  // degree of the slide polynomial in u, 0..2
+  bool outer = true;     // q = exp(b) ⊗ exp(a) (true) or exp(a) ⊗ exp(b)
 };
 
 /// The variants, simplest first (ties in leave-one-out error go to the earlier one). Variant 0
@@ -28,8 +28,8 @@ std::span<const CoupledVariant> coupled_variants();
 /// Gauss-Newton on the rotation residuals log(q_model⁻¹ q_k) (radians), started from the
 /// linear least-squares fit of the examples' rotation vectors, with a small ridge; the
 /// translation by linear least squares given the measured rotations. Exact (up to the ridge)
-/// for two hinges through one centre at angles polynomial in u and linear in v. Degrees are capped at
-/// (distinct φ of weight > 0) − 1; a coupled sensor that does not vary over the used examples
+/// for two hinges through one centre at angles polynomial in u and linear in v. Degrees are capped
+/// at (distinct φ of weight > 0) − 1; a coupled sensor that does not vary over the used examples
 /// gets no axis (its terms stay 0). Preconditions: some weight > 0, finite φ, the table's
 /// quaternions in one hemisphere (align_hemisphere).
 CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> weights,

@@ -21,8 +21,8 @@ constexpr double kRidgeLow = 1e-8;
 constexpr double kRidgeCurve = 1e-6;
 
 constexpr KinematicVariant kVariants[] = {
-    {1, 1, true},  {2, 1, true},  {1, 2, true},  {2, 2, true},  {3, 2, true},  {2, 0, true},
-    {1, 1, false}, {2, 1, false}, {2, 2, false}, {3, 2, false},
+    {1, 1, true}, {2, 1, true},  {1, 2, true},  {2, 2, true},  {3, 2, true},
+    {2, 0, true}, {1, 1, false}, {2, 1, false}, {2, 2, false}, {3, 2, false},
 };
 
 using rotation_vector::exp_rotation;
@@ -109,7 +109,8 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
     if (!(weights[k] > 0.0)) continue;
     Eigen::MatrixXd a(3, nt);
     a.leftCols<3>() = Eigen::Matrix3d::Identity() - examples[k].q.toRotationMatrix();
-    for (int i = 0; i <= slide_degree; ++i) a.block<3, 3>(0, 3 + 3 * i) = power(u[k], i) * Eigen::Matrix3d::Identity();
+    for (int i = 0; i <= slide_degree; ++i)
+      a.block<3, 3>(0, 3 + 3 * i) = power(u[k], i) * Eigen::Matrix3d::Identity();
     tn += weights[k] * a.transpose() * a;
     tr += weights[k] * a.transpose() * examples[k].t_mm;
   }
@@ -123,7 +124,8 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
   return model;
 }
 
-LocalMotion complete_kinematic(const KinematicModel& model, double phi, Extrapolation extrapolation) {
+LocalMotion complete_kinematic(const KinematicModel& model, double phi,
+                               Extrapolation extrapolation) {
   double u = (phi - model.phi_centre) / model.phi_scale;
   const double u_end = std::clamp(u, model.u_min, model.u_max);
   if (extrapolation == Extrapolation::clamp) u = u_end;

@@ -11,9 +11,9 @@ namespace glovebake {
 
 /// One member of the family the kinematic method chooses from by leave-one-out error.
 struct KinematicVariant {
-  int rot_degree = 2;     // degree of the rotation-vector polynomial in u, 1..3
-  int slide_degree = 2;   // degree of the slide polynomial, 0..2
-  bool one_axis = true;   // rot[i] all along one fitted axis (a hinge) or free 3-vectors
+  int rot_degree = 2;    // degree of the rotation-vector polynomial in u, 1..3
+  int slide_degree = 2;  // degree of the slide polynomial, 0..2
+  bool one_axis = true;  // rot[i] all along one fitted axis (a hinge) or free 3-vectors
 };
 
 /// The variants, simplest first (ties in leave-one-out error go to the earlier one).
@@ -27,6 +27,7 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
                              std::span<const double> weights, int variant);
 
 /// The fitted motion at glove value phi (see Extrapolation for φ outside the examples' range).
-LocalMotion complete_kinematic(const KinematicModel& model, double phi, Extrapolation extrapolation);
+LocalMotion complete_kinematic(const KinematicModel& model, double phi,
+                               Extrapolation extrapolation);
 
 }  // namespace glovebake

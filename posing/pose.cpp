@@ -43,12 +43,12 @@ inline void compose(const RigidMotion& parent, const LocalMotion& local,
   const Eigen::Quaterniond& a = parent.rotation;
   const Eigen::Quaterniond& b = local.q;
   const Eigen::Quaterniond product(a.w() * b.w() - a.x() * b.x() - a.y() * b.y() - a.z() * b.z(),
-                                    a.w() * b.x() + a.x() * b.w() + a.y() * b.z() - a.z() * b.y(),
-                                    a.w() * b.y() - a.x() * b.z() + a.y() * b.w() + a.z() * b.x(),
-                                    a.w() * b.z() + a.x() * b.y() - a.y() * b.x() + a.z() * b.w());
-  out.translation_mm = Eigen::Vector3d(moved[0] + parent.translation_mm.x(),
-                                       moved[1] + parent.translation_mm.y(),
-                                       moved[2] + parent.translation_mm.z());
+                                   a.w() * b.x() + a.x() * b.w() + a.y() * b.z() - a.z() * b.y(),
+                                   a.w() * b.y() - a.x() * b.z() + a.y() * b.w() + a.z() * b.x(),
+                                   a.w() * b.z() + a.x() * b.y() - a.y() * b.x() + a.z() * b.w());
+  out.translation_mm =
+      Eigen::Vector3d(moved[0] + parent.translation_mm.x(), moved[1] + parent.translation_mm.y(),
+                      moved[2] + parent.translation_mm.z());
   out.rotation = product;  // written last: `out` may alias `parent`
 }
 
@@ -111,8 +111,10 @@ std::vector<Kernel> available_kernels() {  // widest first
   std::vector<Kernel> kernels;
 #if GLOVEBAKE_X86_POSE_KERNELS
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("x86-64-v4")) kernels.push_back({"avx512", pose_kernel::pose_block_avx512});
-  if (__builtin_cpu_supports("x86-64-v3")) kernels.push_back({"avx2", pose_kernel::pose_block_avx2});
+  if (__builtin_cpu_supports("x86-64-v4"))
+    kernels.push_back({"avx512", pose_kernel::pose_block_avx512});
+  if (__builtin_cpu_supports("x86-64-v3"))
+    kernels.push_back({"avx2", pose_kernel::pose_block_avx2});
 #endif
   kernels.push_back({"generic", pose_kernel::pose_block_generic});
   return kernels;
@@ -139,19 +141,27 @@ pose_kernel::Kind vector_kind(const SegmentModel& m) {
   if (m.parent < 0) return pose_kernel::Kind::root;
   if (m.extrapolation != Extrapolation::extend) return pose_kernel::Kind::scalar;
   switch (m.method) {
-    case CompletionMethod::linear: return pose_kernel::Kind::linear;
-    case CompletionMethod::idw1: return pose_kernel::Kind::idw1;
-    case CompletionMethod::idw2: return pose_kernel::Kind::idw2;
-    case CompletionMethod::kinematic: return pose_kernel::Kind::kinematic;
-    case CompletionMethod::coupled: return pose_kernel::Kind::coupled;
-    default: return pose_kernel::Kind::scalar;
+    case CompletionMethod::linear:
+      return pose_kernel::Kind::linear;
+    case CompletionMethod::idw1:
+      return pose_kernel::Kind::idw1;
+    case CompletionMethod::idw2:
+      return pose_kernel::Kind::idw2;
+    case CompletionMethod::kinematic:
+      return pose_kernel::Kind::kinematic;
+    case CompletionMethod::coupled:
+      return pose_kernel::Kind::coupled;
+    default:
+      return pose_kernel::Kind::scalar;
   }
 }
 
 // pose_kernel::Segment's joint fields from the kinematic or coupled model.
 void set_joint_model(const SegmentModel& m, pose_kernel::Segment& k) {
-  static_assert(CoupledModel::kMaxInputs == 2 && std::tuple_size_v<decltype(m.kinematic.rot)> == 4 &&
-                std::tuple_size_v<decltype(m.kinematic.slide_mm)> == 3 && std::tuple_size_v<decltype(m.coupled.rot)> == 4);
+  static_assert(CoupledModel::kMaxInputs == 2 &&
+                std::tuple_size_v<decltype(m.kinematic.rot)> == 4 &&
+                std::tuple_size_v<decltype(m.kinematic.slide_mm)> == 3 &&
+                std::tuple_size_v<decltype(m.coupled.rot)> == 4);
   const auto copy3 = [](const Eigen::Vector3d& v, double* out) {
     for (int i = 0; i < 3; ++i) out[i] = v[i];
   };
@@ -182,8 +192,8 @@ void set_joint_model(const SegmentModel& m, pose_kernel::Segment& k) {
 }
 
 // pose_kernel::Segment::n2 and p from the linear model: q O q* is the quadratic form
-// B(q, q) with B(x, y) = (x_w y_w − x_u·y_u) O + (x_u·O) y_u + (y_u·O) x_u + x_w (y_u × O) + y_w (x_u × O),
-// so at q = aφ + b it is B(a,a) φ² + 2 B(a,b) φ + B(b,b).
+// B(q, q) with B(x, y) = (x_w y_w − x_u·y_u) O + (x_u·O) y_u + (y_u·O) x_u + x_w (y_u × O) + y_w
+// (x_u × O), so at q = aφ + b it is B(a,a) φ² + 2 B(a,b) φ + B(b,b).
 void set_linear_quadratics(const SegmentModel& m, pose_kernel::Segment& k) {
   const Eigen::Vector4d a(m.slope[0], m.slope[1], m.slope[2], m.slope[3]);
   const Eigen::Vector4d b(m.intercept[0], m.intercept[1], m.intercept[2], m.intercept[3]);
@@ -230,15 +240,20 @@ struct TakePoser::State {
   std::vector<pose_kernel::Segment> segments;
   std::vector<std::vector<double>> weighted_rows;  // per segment, see pose_kernel::Segment
   pose_kernel::Plan plan;
-  std::vector<char> driving;    // must be finite
-  std::vector<char> read;       // driving or coupled (a NaN there poses the examples' centre)
+  std::vector<char> driving;  // must be finite
+  std::vector<char> read;     // driving or coupled (a NaN there poses the examples' centre)
   std::vector<const double*> columns;
-  std::vector<double> tail;     // padded copy of the columns for the last, partial block
+  std::vector<double> tail;  // padded copy of the columns for the last, partial block
   std::vector<BlockMotion> world;
 
   State(const HandRig& r, const CompletionModel& m)
-      : rig(r), model(m), kernel(current_kernel().load()->run), driving(m.sensor_count, 0),
-        read(m.sensor_count, 0), columns(m.sensor_count, nullptr), tail(m.sensor_count * kFrames, 0.0),
+      : rig(r),
+        model(m),
+        kernel(current_kernel().load()->run),
+        driving(m.sensor_count, 0),
+        read(m.sensor_count, 0),
+        columns(m.sensor_count, nullptr),
+        tail(m.sensor_count * kFrames, 0.0),
         world(m.segments.size()) {
     for (const SegmentModel& s : m.segments) {
       pose_kernel::Segment k;
@@ -258,10 +273,12 @@ struct TakePoser::State {
       k.rows = s.rows.data();
       std::vector<double>& weighted = weighted_rows.emplace_back(s.rows);
       for (std::size_t row = 0; row < s.count.size(); ++row) {
-        for (int i = 0; i < SegmentModel::kRow; ++i) weighted[row * SegmentModel::kRow + i] *= s.count[row];
+        for (int i = 0; i < SegmentModel::kRow; ++i)
+          weighted[row * SegmentModel::kRow + i] *= s.count[row];
       }
       k.weighted_rows = weighted.data();
-      const double fallback[4] = {s.fallback_q.w(), s.fallback_q.x(), s.fallback_q.y(), s.fallback_q.z()};
+      const double fallback[4] = {s.fallback_q.w(), s.fallback_q.x(), s.fallback_q.y(),
+                                  s.fallback_q.z()};
       for (int i = 0; i < 4; ++i) k.fallback_q[i] = fallback[i];
       segments.push_back(k);
       if (s.sensor >= 0) driving[std::size_t(s.sensor)] = read[std::size_t(s.sensor)] = 1;
@@ -272,7 +289,8 @@ struct TakePoser::State {
   }
 
   // Checks and pads the block's columns, fills the roots; returns the block's frame count.
-  std::size_t prepare(const GloveTake& take, std::size_t begin, std::span<const RigidMotion> root_motions);
+  std::size_t prepare(const GloveTake& take, std::size_t begin,
+                      std::span<const RigidMotion> root_motions);
 
   // Kind::scalar segments: complete_segment frame by frame (q already unit).
   static void complete_scalar(const void* context, std::size_t n, const double* const* cols,
@@ -284,7 +302,9 @@ struct TakePoser::State {
       if (m.method == CompletionMethod::coupled) {
         double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
         for (int j = 0; j < m.coupled.inputs; ++j) psi[j] = cols[m.coupled.sensor[j]][f];
-        const double p = m.extrapolation == Extrapolation::clamp ? std::clamp(phi[f], m.phi_min, m.phi_max) : phi[f];
+        const double p = m.extrapolation == Extrapolation::clamp
+                             ? std::clamp(phi[f], m.phi_min, m.phi_max)
+                             : phi[f];
         local = complete_coupled(m.coupled, p, psi, m.extrapolation);
       } else {
         local = complete_segment(m, phi[f]);
@@ -308,8 +328,8 @@ TakePoser::~TakePoser() = default;
 namespace {
 
 // Root motions into the block (lanes ≥ n repeat frame n − 1).
-void fill_roots(const CompletionModel& model, std::span<const RigidMotion> root_motions, std::size_t begin,
-                std::size_t n, std::vector<BlockMotion>& world) {
+void fill_roots(const CompletionModel& model, std::span<const RigidMotion> root_motions,
+                std::size_t begin, std::size_t n, std::vector<BlockMotion>& world) {
   for (std::size_t si = 0; si < model.segments.size(); ++si) {
     if (model.segments[si].parent >= 0) continue;
     BlockMotion& out = world[si];
@@ -342,7 +362,8 @@ std::size_t TakePoser::State::prepare(const GloveTake& take, std::size_t begin,
     const double* column = take.values.data() + s * frames + begin;
     if (driving[s]) {
       bool finite = true;  // no early exit: the loop vectorises
-      for (std::size_t f = 0; f < n; ++f) finite &= std::fabs(column[f]) <= std::numeric_limits<double>::max();
+      for (std::size_t f = 0; f < n; ++f)
+        finite &= std::fabs(column[f]) <= std::numeric_limits<double>::max();
       if (!finite) [[unlikely]] {
         std::size_t f = 0;
         while (std::isfinite(column[f])) ++f;
@@ -412,7 +433,8 @@ PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const Glov
     try {
       TakePoser poser(rig, model);
       for (std::size_t b = blocks * run / runs; b < blocks * (run + 1) / runs; ++b) {
-        poser.pose(take, b * block, std::span(track.motions).subspan(b * block * segments), root_motions);
+        poser.pose(take, b * block, std::span(track.motions).subspan(b * block * segments),
+                   root_motions);
       }
     } catch (...) {
       errors[run] = std::current_exception();

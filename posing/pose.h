@@ -42,7 +42,8 @@ std::vector<Eigen::Vector3d> posed_markers(const HandRig& rig, std::span<const R
 /// same for any `threads` (≥ 1: the take is split into that many runs of whole blocks, each
 /// posed on its own thread; a dropout error names the first bad frame either way).
 PoseTrack pose_take(const HandRig& rig, const CompletionModel& model, const GloveTake& take,
-                    double fps, std::span<const RigidMotion> root_motions = {}, unsigned threads = 1);
+                    double fps, std::span<const RigidMotion> root_motions = {},
+                    unsigned threads = 1);
 
 /// Poses a take a block of frames at a time into the caller's buffer, for consumers that stream
 /// (and pose_take). Works on kBlockFrames frames in structure-of-arrays form, vectorised across

@@ -37,16 +37,18 @@ struct Segment {
   const double* count = nullptr;
   const double* rows = nullptr;
   const double* weighted_rows = nullptr;  // count_k · rows (the trailing 1 becomes count_k)
-  double fallback_q[4] = {1, 0, 0, 0};  // w x y z, for a combined q of zero length
+  double fallback_q[4] = {1, 0, 0, 0};    // w x y z, for a combined q of zero length
   // kinematic and coupled (KinematicModel, CoupledModel; `extend` only): u = (φ − phi_centre) /
   // phi_scale, polynomials continued along their tangent outside [u_min, u_max].
   double phi_centre = 0.0, phi_scale = 1.0, u_min = 0.0, u_max = 0.0;
   double rot[4][3] = {};    // rotation-vector polynomial (coupled: the primary a(u))
   double slide[3][3] = {};  // slide polynomial, mm
   double centre[3] = {};    // mm
-  double q_fixed[4] = {1, 0, 0, 0};  // w x y z: kinematic q_mean (q = exp(r) q_mean), coupled q_centre
+  double q_fixed[4] = {1, 0, 0,
+                       0};  // w x y z: kinematic q_mean (q = exp(r) q_mean), coupled q_centre
   // coupled only: v_j = (ψ_j − v_centre[j]) / v_scale[j] on sensor coupled_sensor[j] (0 when ψ_j
-  // is not finite), b = Σ_j axis_rot[j] v_j, q = exp(b) q_centre exp(a) (outer) or exp(a) q_centre exp(b).
+  // is not finite), b = Σ_j axis_rot[j] v_j, q = exp(b) q_centre exp(a) (outer) or exp(a) q_centre
+  // exp(b).
   int inputs = 0;
   int coupled_sensor[2] = {-1, -1};
   double v_centre[2] = {}, v_scale[2] = {1.0, 1.0};
@@ -59,8 +61,8 @@ using glovebake::BlockMotion;
 
 /// Local components (q.w q.x q.y q.z t.x t.y t.z, q unit) of a Kind::scalar segment for one
 /// block, by the caller's own completion (kinematic, coupled, clamped, ...).
-using ScalarComplete = void (*)(const void* context, std::size_t segment, const double* const* columns,
-                                Lanes* components);
+using ScalarComplete = void (*)(const void* context, std::size_t segment,
+                                const double* const* columns, Lanes* components);
 
 struct Plan {
   const Segment* segments = nullptr;  // parents precede children; the root(s) first
@@ -79,12 +81,15 @@ struct Output {
   std::size_t out_frame_stride = 0;  // doubles
   std::size_t out_frames = 0;
 };
-void pose_block_generic(const Plan& plan, const double* const* columns, BlockMotion* world, const Output& output);
+void pose_block_generic(const Plan& plan, const double* const* columns, BlockMotion* world,
+                        const Output& output);
 /// sin and cos of n values x ≥ 0 as the kernels compute them (for tests).
 void sincos_generic(const double* x, double* sin, double* cos, std::size_t n);
 void sincos_avx2(const double* x, double* sin, double* cos, std::size_t n);
 void sincos_avx512(const double* x, double* sin, double* cos, std::size_t n);
-void pose_block_avx2(const Plan& plan, const double* const* columns, BlockMotion* world, const Output& output);
-void pose_block_avx512(const Plan& plan, const double* const* columns, BlockMotion* world, const Output& output);
+void pose_block_avx2(const Plan& plan, const double* const* columns, BlockMotion* world,
+                     const Output& output);
+void pose_block_avx512(const Plan& plan, const double* const* columns, BlockMotion* world,
+                       const Output& output);
 
 }  // namespace glovebake::pose_kernel

@@ -72,7 +72,8 @@ inline V reciprocal_square_root(V x) {
   return y;
 #else
   V r;
-  for (std::size_t i = 0; i < kWidth; ++i) r[i] = 1.0 / __builtin_sqrt(x[i]);  // one vector sqrt, divide
+  for (std::size_t i = 0; i < kWidth; ++i)
+    r[i] = 1.0 / __builtin_sqrt(x[i]);  // one vector sqrt, divide
   return r;
 #endif
 }
@@ -99,10 +100,22 @@ inline void sincos(V x, V& sin_x, V& cos_x) {
   const V y = ((x - jd * kPiOver2Part1) - jd * kPiOver2Part2) - jd * kPiOver2Part3;
   const V z = y * y;
   // 1/n! (n = 3 .. 16), alternating signs, in Horner form.
-  const V sin_y = y + y * z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800 +
-                  z * (1.0 / 6227020800 + z * (-1.0 / 1307674368000.0)))))));
-  const V cos_y = 1.0 - 0.5 * z + z * z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 +
-                  z * (1.0 / 479001600 + z * (-1.0 / 87178291200.0 + z * (1.0 / 20922789888000.0)))))));
+  const V sin_y =
+      y +
+      y * z *
+          (-1.0 / 6 +
+           z * (1.0 / 120 +
+                z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800 +
+                                                            z * (1.0 / 6227020800 +
+                                                                 z * (-1.0 / 1307674368000.0)))))));
+  const V cos_y =
+      1.0 - 0.5 * z +
+      z * z *
+          (1.0 / 24 + z * (-1.0 / 720 +
+                           z * (1.0 / 40320 +
+                                z * (-1.0 / 3628800 +
+                                     z * (1.0 / 479001600 + z * (-1.0 / 87178291200.0 +
+                                                                 z * (1.0 / 20922789888000.0)))))));
   const Bits quadrant = j & 3;
   const Bits swap = (quadrant & 1) != 0;  // odd quadrants: sin x = ±cos y, cos x = ∓sin y
   const V s = swap ? cos_y : sin_y, c = swap ? sin_y : cos_y;
@@ -180,7 +193,8 @@ inline void joint_motion(const Segment& s, const V* q, const V* slide, V* c) {
   for (int i = 0; i < 4; ++i) c[i] = q[i] * inv;
   const double ox = s.centre[0], oy = s.centre[1], oz = s.centre[2];
   const V bw = c[0], bx = c[1], by = c[2], bz = c[3];
-  const V sx = 2.0 * (by * oz - bz * oy), sy = 2.0 * (bz * ox - bx * oz), sz = 2.0 * (bx * oy - by * ox);
+  const V sx = 2.0 * (by * oz - bz * oy), sy = 2.0 * (bz * ox - bx * oz),
+          sz = 2.0 * (bx * oy - by * ox);
   c[4] = slide[0] - (bw * sx + (by * sz - bz * sy));  // centre − (centre + w s + u × s)
   c[5] = slide[1] - (bw * sy + (bz * sx - bx * sz));
   c[6] = slide[2] - (bw * sz + (bx * sy - by * sx));
@@ -199,12 +213,14 @@ __attribute__((noinline)) void complete_kinematic(const Segment& s, V phi, V* c)
 }
 
 // CoupledModel: the primary a(u) and the coupled sensors' b(v) (complete_coupled).
-__attribute__((noinline)) void complete_coupled(const Segment& s, V phi, const double* const* columns, std::size_t f, V* c) {
+__attribute__((noinline)) void complete_coupled(const Segment& s, V phi,
+                                                const double* const* columns, std::size_t f, V* c) {
   V a[3], slide[3], b[3] = {};
   joint_polynomials(s, phi, a, slide);
   for (int j = 0; j < s.inputs; ++j) {
     const V psi = load(columns[s.coupled_sensor[j]] + f);
-    const V v = magnitude(psi) <= __DBL_MAX__ ? (psi - s.v_centre[j]) / s.v_scale[j] : V{};  // NaN, ±inf → 0
+    const V v = magnitude(psi) <= __DBL_MAX__ ? (psi - s.v_centre[j]) / s.v_scale[j]
+                                              : V{};  // NaN, ±inf → 0
     for (int k = 0; k < 3; ++k) {
       b[k] += v * s.axis_rot[j][k];
       slide[k] += v * s.coupled_slide[j][k];
@@ -237,7 +253,8 @@ inline void complete_linear(const Segment& s, V phi, V* c) {
 // by frame, exactly as complete.cpp does them.
 void complete_idw_frame(const Segment& s, double phi, bool squared, double* c) {
   double d_min = __builtin_inf();
-  for (std::size_t k = 0; k < s.k_count; ++k) d_min = __builtin_fmin(d_min, __builtin_fabs(phi - s.phi[k]));
+  for (std::size_t k = 0; k < s.k_count; ++k)
+    d_min = __builtin_fmin(d_min, __builtin_fabs(phi - s.phi[k]));
   std::size_t hit = 0;
   while (hit < s.k_count && s.phi[hit] != phi) ++hit;
   if (hit < s.k_count) {
@@ -270,7 +287,8 @@ inline void complete_idw(const Segment& s, V phi, const double* phi_lanes, V* c)
   const V inv_sum = reciprocal(acc[7]);  // also for q: keeps |q|² far from underflow
   for (int i = 0; i < 7; ++i) c[i] = acc[i] * inv_sum;
   for (std::size_t f = 0; f < kWidth; ++f) {
-    if (d_min[f] >= 1e-150 && d_min[f] <= 1e150) [[likely]] continue;
+    if (d_min[f] >= 1e-150 && d_min[f] <= 1e150) [[likely]]
+      continue;
     double lane[7];
     complete_idw_frame(s, phi_lanes[f], kSquared, lane);
     for (int i = 0; i < 7; ++i) c[i][f] = lane[i];
@@ -285,7 +303,8 @@ void normalise_frame(const double* fallback_q, double* q) {
     return;
   }
   if (n2 > kMaxSquaredNorm) {  // far outside the examples: scale first, |q|² would overflow
-    const double m = __builtin_fmax(__builtin_fmax(__builtin_fabs(q[0]), __builtin_fabs(q[1])), __builtin_fmax(__builtin_fabs(q[2]), __builtin_fabs(q[3])));
+    const double m = __builtin_fmax(__builtin_fmax(__builtin_fabs(q[0]), __builtin_fabs(q[1])),
+                                    __builtin_fmax(__builtin_fabs(q[2]), __builtin_fabs(q[3])));
     for (int i = 0; i < 4; ++i) q[i] /= m;
     n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
   }
@@ -300,14 +319,16 @@ inline void normalise(const Segment& s, V* c) {
   double rare[kWidth][4];
   bool any_rare = false;
   for (std::size_t f = 0; f < kWidth; ++f) {
-    if (n2[f] > kMinSquaredNorm && n2[f] <= kMaxSquaredNorm) [[likely]] continue;
+    if (n2[f] > kMinSquaredNorm && n2[f] <= kMaxSquaredNorm) [[likely]]
+      continue;
     any_rare = true;
     for (int i = 0; i < 4; ++i) rare[f][i] = c[i][f];
     normalise_frame(s.fallback_q, rare[f]);
   }
   const V inv = reciprocal_square_root(n2);
   for (int i = 0; i < 4; ++i) c[i] *= inv;
-  if (!any_rare) [[likely]] return;
+  if (!any_rare) [[likely]]
+    return;
   for (std::size_t f = 0; f < kWidth; ++f) {
     if (n2[f] > kMinSquaredNorm && n2[f] <= kMaxSquaredNorm) continue;
     for (int i = 0; i < 4; ++i) c[i][f] = rare[f][i];
@@ -359,9 +380,9 @@ inline void transpose_rows(const V* r, V* out) {
       b[p] = shuffle<1, 9, 3, 11, 5, 13, 7, 15>(r[2 * p], r[2 * p + 1]);  // frames 1 3 5 7
     }
     for (int h = 0; h < 2; ++h) {  // h: rows 0-3, rows 4-7
-      c[2 * h] = shuffle<0, 1, 8, 9, 4, 5, 12, 13>(a[2 * h], a[2 * h + 1]);      // frames 0 4
+      c[2 * h] = shuffle<0, 1, 8, 9, 4, 5, 12, 13>(a[2 * h], a[2 * h + 1]);        // frames 0 4
       c[2 * h + 1] = shuffle<2, 3, 10, 11, 6, 7, 14, 15>(a[2 * h], a[2 * h + 1]);  // frames 2 6
-      d[2 * h] = shuffle<0, 1, 8, 9, 4, 5, 12, 13>(b[2 * h], b[2 * h + 1]);      // frames 1 5
+      d[2 * h] = shuffle<0, 1, 8, 9, 4, 5, 12, 13>(b[2 * h], b[2 * h + 1]);        // frames 1 5
       d[2 * h + 1] = shuffle<2, 3, 10, 11, 6, 7, 14, 15>(b[2 * h], b[2 * h + 1]);  // frames 3 7
     }
     out[0] = shuffle<0, 1, 2, 3, 8, 9, 10, 11>(c[0], c[2]);
@@ -410,11 +431,14 @@ inline bool compose_linear(const Segment& s, V phi, const BlockMotion& parent, s
                            BlockMotion& out) {
   const V n2 = (s.n2[0] * phi + s.n2[1]) * phi + s.n2[2];
   for (std::size_t i = 0; i < kWidth; ++i) {
-    if (!(n2[i] > kMinSquaredNorm && n2[i] <= kMaxSquaredNorm)) [[unlikely]] return false;
+    if (!(n2[i] > kMinSquaredNorm && n2[i] <= kMaxSquaredNorm)) [[unlikely]]
+      return false;
   }
   const V inv = reciprocal_square_root(n2), inv2 = inv * inv;
-  const V bw = (s.slope[0] * phi + s.intercept[0]) * inv, bx = (s.slope[1] * phi + s.intercept[1]) * inv,
-          by = (s.slope[2] * phi + s.intercept[2]) * inv, bz = (s.slope[3] * phi + s.intercept[3]) * inv;
+  const V bw = (s.slope[0] * phi + s.intercept[0]) * inv,
+          bx = (s.slope[1] * phi + s.intercept[1]) * inv,
+          by = (s.slope[2] * phi + s.intercept[2]) * inv,
+          bz = (s.slope[3] * phi + s.intercept[3]) * inv;
   V v[3];  // t + O − q̂ O q̂*
   for (int i = 0; i < 3; ++i) {
     const V rotated_origin = (s.p[i][0] * phi + s.p[i][1]) * phi + s.p[i][2];
@@ -423,7 +447,8 @@ inline bool compose_linear(const Segment& s, V phi, const BlockMotion& parent, s
   const V vx = v[0], vy = v[1], vz = v[2];
   const V aw = load(parent.q[0] + f), ax = load(parent.q[1] + f), ay = load(parent.q[2] + f),
           az = load(parent.q[3] + f);
-  const V sx = 2.0 * (ay * vz - az * vy), sy = 2.0 * (az * vx - ax * vz), sz = 2.0 * (ax * vy - ay * vx);
+  const V sx = 2.0 * (ay * vz - az * vy), sy = 2.0 * (az * vx - ax * vz),
+          sz = 2.0 * (ax * vy - ay * vx);
   store(out.t[0] + f, vx + aw * sx + (ay * sz - az * sy) + load(parent.t[0] + f));
   store(out.t[1] + f, vy + aw * sy + (az * sx - ax * sz) + load(parent.t[1] + f));
   store(out.t[2] + f, vz + aw * sz + (ax * sy - ay * sx) + load(parent.t[2] + f));
@@ -450,15 +475,29 @@ void pose_block_impl(const Plan& plan, const double* const* columns, BlockMotion
       }
       V c[7] = {};
       switch (s.kind) {
-        case Kind::linear: complete_linear(s, phi, c); normalise(s, c); break;
-        case Kind::idw1: complete_idw<false>(s, phi, phi_lanes + f, c); normalise(s, c); break;
-        case Kind::idw2: complete_idw<true>(s, phi, phi_lanes + f, c); normalise(s, c); break;
-        case Kind::kinematic: complete_kinematic(s, phi, c); break;
-        case Kind::coupled: complete_coupled(s, phi, columns, f, c); break;
+        case Kind::linear:
+          complete_linear(s, phi, c);
+          normalise(s, c);
+          break;
+        case Kind::idw1:
+          complete_idw<false>(s, phi, phi_lanes + f, c);
+          normalise(s, c);
+          break;
+        case Kind::idw2:
+          complete_idw<true>(s, phi, phi_lanes + f, c);
+          normalise(s, c);
+          break;
+        case Kind::kinematic:
+          complete_kinematic(s, phi, c);
+          break;
+        case Kind::coupled:
+          complete_coupled(s, phi, columns, f, c);
+          break;
         case Kind::scalar:
           for (int i = 0; i < 7; ++i) c[i] = load(scalar[i] + f);
           break;
-        case Kind::root: __builtin_unreachable();  // skipped above
+        case Kind::root:
+          __builtin_unreachable();  // skipped above
       }
       compose(world[s.parent], c, s.origin, f, world[n]);
       if (output.out) write_rows(world[n], f, n, output);

@@ -4,10 +4,13 @@
 
 namespace glovebake::pose_kernel {
 
-void pose_block_avx2(const Plan& plan, const double* const* columns, BlockMotion* world, const Output& output) {
+void pose_block_avx2(const Plan& plan, const double* const* columns, BlockMotion* world,
+                     const Output& output) {
   pose_block_impl(plan, columns, world, output);
 }
 
-void sincos_avx2(const double* x, double* sin, double* cos, std::size_t n) { sincos_impl(x, sin, cos, n); }
+void sincos_avx2(const double* x, double* sin, double* cos, std::size_t n) {
+  sincos_impl(x, sin, cos, n);
+}
 
 }  // namespace glovebake::pose_kernel

@@ -11,8 +11,8 @@ namespace glovebake {
 struct RigidFit {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // proper: det = +1
   Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
-  double rms_mm = 0.0;   // sqrt(mean |rotation·from + translation − to|²) over the used pairs
-  int point_count = 0;   // pairs used (both points present)
+  double rms_mm = 0.0;  // sqrt(mean |rotation·from + translation − to|²) over the used pairs
+  int point_count = 0;  // pairs used (both points present)
 };
 
 /// Degeneracy limits. A set is rejected when

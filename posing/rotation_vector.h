@@ -11,7 +11,8 @@ namespace glovebake::rotation_vector {
 /// The rotation by |r| about r / |r| (first order near 0).
 inline Eigen::Quaterniond exp_rotation(const Eigen::Vector3d& r) {
   const double angle = r.norm();
-  if (angle < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
+  if (angle < 1e-12)
+    return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
   const Eigen::Vector3d v = std::sin(0.5 * angle) / angle * r;
   return Eigen::Quaterniond(std::cos(0.5 * angle), v.x(), v.y(), v.z());
 }

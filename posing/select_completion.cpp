@@ -17,14 +17,16 @@ std::vector<CompletionCandidate> completion_candidates(CompletionMethod method) 
   }
   if (method == CompletionMethod::automatic || method == CompletionMethod::kinematic ||
       method == CompletionMethod::coupled) {
-    for (int v = 0; v < int(kinematic_variants().size()); ++v) out.push_back({CompletionMethod::kinematic, v});
+    for (int v = 0; v < int(kinematic_variants().size()); ++v)
+      out.push_back({CompletionMethod::kinematic, v});
     return out;
   }
   out.push_back({method, -1});
   return out;
 }
 
-double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eigen::Vector3d& origin_mm,
+double motion_distance_mm(const LocalMotion& a, const LocalMotion& b,
+                          const Eigen::Vector3d& origin_mm,
                           std::span<const Eigen::Vector3d> probe_mm) {
   if (probe_mm.empty()) return 0.0;
   const Eigen::Matrix3d ra = a.q.normalized().toRotationMatrix();
@@ -39,10 +41,12 @@ double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eige
 
 LocalMotion complete_at_example(const SegmentModel& model, const ExampleTransform& e) {
   if (model.method != CompletionMethod::coupled) return complete_segment(model, e.phi);
-  const double phi =
-      model.extrapolation == Extrapolation::clamp ? std::clamp(e.phi, model.phi_min, model.phi_max) : e.phi;
+  const double phi = model.extrapolation == Extrapolation::clamp
+                         ? std::clamp(e.phi, model.phi_min, model.phi_max)
+                         : e.phi;
   double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-  for (int j = 0; j < model.coupled.inputs; ++j) psi[j] = e.coupled_phi[std::size_t(model.coupled.slot[j])];
+  for (int j = 0; j < model.coupled.inputs; ++j)
+    psi[j] = e.coupled_phi[std::size_t(model.coupled.slot[j])];
   return complete_coupled(model.coupled, phi, psi, model.extrapolation);
 }
 
@@ -82,7 +86,8 @@ double mean_loo_error(const SegmentExamples& table, const CompletionCandidate& c
 
 }  // namespace
 
-SelectedCandidate select_coupled(const SegmentExamples& table, std::span<const Eigen::Vector3d> probe_mm) {
+SelectedCandidate select_coupled(const SegmentExamples& table,
+                                 std::span<const Eigen::Vector3d> probe_mm) {
   constexpr double kNone = std::numeric_limits<double>::infinity();
   SelectedCandidate best{{CompletionMethod::coupled, 0, {-1, -1}}, kNone};
   int used = 0;
@@ -112,7 +117,8 @@ SelectedCandidate select_coupled(const SegmentExamples& table, std::span<const E
   }
   if (best.loo_error_mm >= (1.0 - kCoupledMargin) * single.loo_error_mm) best = single;
   const std::array<int, CoupledModel::kMaxInputs> chosen = best.candidate.coupled_slots;
-  for (int v = 1; v < int(coupled_variants().size()); ++v) consider({CompletionMethod::coupled, v, chosen});
+  for (int v = 1; v < int(coupled_variants().size()); ++v)
+    consider({CompletionMethod::coupled, v, chosen});
   return best;
 }
 

@@ -35,7 +35,8 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
                                    Extrapolation extrapolation = Extrapolation::extend);
 
 /// RMS over the probe points p of |a(p) − b(p)|, a(p) = q_a (p − O) + t_a + O (mm).
-double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eigen::Vector3d& origin_mm,
+double motion_distance_mm(const LocalMotion& a, const LocalMotion& b,
+                          const Eigen::Vector3d& origin_mm,
                           std::span<const Eigen::Vector3d> probe_mm);
 
 /// The completed motion of a segment model at example e's glove values (φ and, for a coupled
@@ -43,8 +44,8 @@ double motion_distance_mm(const LocalMotion& a, const LocalMotion& b, const Eige
 LocalMotion complete_at_example(const SegmentModel& model, const ExampleTransform& e);
 
 /// Per example k: the motion distance between example k and the candidate fitted to the other
-/// examples (their weights as given), at φ_k (and its coupled values). NaN for examples of weight 0 and when no other
-/// example has weight > 0.
+/// examples (their weights as given), at φ_k (and its coupled values). NaN for examples of weight 0
+/// and when no other example has weight > 0.
 std::vector<double> leave_one_out_errors(const SegmentExamples& table,
                                          const CompletionCandidate& candidate,
                                          std::span<const Eigen::Vector3d> probe_mm);
@@ -62,11 +63,12 @@ SelectedCandidate select_candidate(const SegmentExamples& table,
 
 /// Coupled sensors of one segment, chosen greedily by mean leave-one-out error: the best single
 /// coupled sensor (with coupled_variants()[0]), then the best second one if it lowers the error
-/// by the margin kCoupledMargin, then the best variant for that set. loo_error_mm = +∞ (and the candidate
-/// meaningless) when the table has no coupled sensor that varies, or fewer than
+/// by the margin kCoupledMargin, then the best variant for that set. loo_error_mm = +∞ (and the
+/// candidate meaningless) when the table has no coupled sensor that varies, or fewer than
 /// kMinCoupledExamples used examples.
 inline constexpr int kMinCoupledExamples = 6;
-SelectedCandidate select_coupled(const SegmentExamples& table, std::span<const Eigen::Vector3d> probe_mm);
+SelectedCandidate select_coupled(const SegmentExamples& table,
+                                 std::span<const Eigen::Vector3d> probe_mm);
 
 /// automatic takes the coupled candidate only if its leave-one-out error is below
 /// (1 − kCoupledMargin) × the best single-sensor candidate's (and select_coupled adds a second

@@ -19,14 +19,16 @@ struct UsedPhi {
   std::vector<double> distinct;  // the distinct φ values, in example order
 };
 
-inline UsedPhi used_phi(std::span<const ExampleTransform> examples, std::span<const double> weights) {
+inline UsedPhi used_phi(std::span<const ExampleTransform> examples,
+                        std::span<const double> weights) {
   UsedPhi out;
   for (std::size_t k = 0; k < examples.size(); ++k) {
     if (!(weights[k] > 0.0)) continue;
     out.lo = std::min(out.lo, examples[k].phi);
     out.hi = std::max(out.hi, examples[k].phi);
     out.weight_sum += weights[k];
-    if (std::find(out.distinct.begin(), out.distinct.end(), examples[k].phi) == out.distinct.end()) {
+    if (std::find(out.distinct.begin(), out.distinct.end(), examples[k].phi) ==
+        out.distinct.end()) {
       out.distinct.push_back(examples[k].phi);
     }
   }
@@ -39,7 +41,8 @@ inline Eigen::Quaterniond weighted_mean_rotation(std::span<const ExampleTransfor
                                                  std::span<const double> weights) {
   Eigen::Matrix4d scatter = Eigen::Matrix4d::Zero();
   for (std::size_t k = 0; k < examples.size(); ++k) {
-    if (weights[k] > 0.0) scatter += weights[k] * examples[k].q.coeffs() * examples[k].q.coeffs().transpose();
+    if (weights[k] > 0.0)
+      scatter += weights[k] * examples[k].q.coeffs() * examples[k].q.coeffs().transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(scatter);
   Eigen::Vector4d top = solver.eigenvectors().col(3);

@@ -111,7 +111,8 @@ Summary dense_error(const HandRig& rig, const CompletionModel& model, const Dens
       }
     }
   }
-  for (std::size_t n = 0; n < segments.size(); ++n) segments[n].mean /= double(std::max<std::size_t>(counts[n], 1));
+  for (std::size_t n = 0; n < segments.size(); ++n)
+    segments[n].mean /= double(std::max<std::size_t>(counts[n], 1));
   if (per_segment) *per_segment = segments;
   return summarise(errors);
 }
@@ -144,7 +145,8 @@ CompletionModel point_joint_model(const HandRig& rig, const std::vector<SegmentE
       lo = std::min(lo, e.phi);
       hi = std::max(hi, e.phi);
     }
-    const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(moment).eigenvectors().col(2);
+    const Eigen::Vector3d axis =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(moment).eigenvectors().col(2);
     k.phi_centre = 0.5 * (lo + hi);
     k.phi_scale = hi > lo ? 0.5 * (hi - lo) : 1.0;
     k.u_min = (lo - k.phi_centre) / k.phi_scale;
@@ -177,9 +179,9 @@ struct SeedReport {
   SampleOptions sample;
   std::vector<Row> rows;
   std::size_t true_pairs = 0, flagged = 0, hits = 0;
-  std::vector<std::string> negatives;   // "name (finger)"
-  std::vector<std::string> findings;    // "name segment err mm / deg"
-  std::vector<std::string> auto_choice; // per segment the chosen candidate
+  std::vector<std::string> negatives;    // "name (finger)"
+  std::vector<std::string> findings;     // "name segment err mm / deg"
+  std::vector<std::string> auto_choice;  // per segment the chosen candidate
   std::vector<std::string> segment_names;
   std::vector<SegmentError> linear_segments, auto_segments;  // per segment, all 16 examples
 };
@@ -209,10 +211,10 @@ SeedReport run_seed(const SampleOptions& sample, int postures) {
   };
   for (const Segment& s : rig.segments) report.segment_names.push_back(s.name);
   CalibrateOptions options;
-  for (CompletionMethod m : {CompletionMethod::linear, CompletionMethod::idw1, CompletionMethod::idw2,
-                             CompletionMethod::markley1, CompletionMethod::markley2,
-                             CompletionMethod::kinematic, CompletionMethod::coupled,
-                             CompletionMethod::automatic}) {
+  for (CompletionMethod m :
+       {CompletionMethod::linear, CompletionMethod::idw1, CompletionMethod::idw2,
+        CompletionMethod::markley1, CompletionMethod::markley2, CompletionMethod::kinematic,
+        CompletionMethod::coupled, CompletionMethod::automatic}) {
     options.method = m;
     options.reject = RejectMode::none;
     const HandModel model = calibrate(rig, examples, options);
@@ -227,7 +229,8 @@ SeedReport run_seed(const SampleOptions& sample, int postures) {
         if (s.method == CompletionMethod::kinematic) c += "#" + std::to_string(s.kinematic.variant);
         if (s.method == CompletionMethod::coupled) {
           c += "#" + std::to_string(s.coupled.variant) + "(";
-          for (int j = 0; j < s.coupled.inputs; ++j) c += (j ? "+" : "") + rig.sensors[std::size_t(s.coupled.sensor[j])];
+          for (int j = 0; j < s.coupled.inputs; ++j)
+            c += (j ? "+" : "") + rig.sensors[std::size_t(s.coupled.sensor[j])];
           c += ")";
         }
         report.auto_choice.push_back(rig.segments[n].name + " " + c);
@@ -253,11 +256,13 @@ SeedReport run_seed(const SampleOptions& sample, int postures) {
     report.true_pairs = truth.size();
     report.flagged = model.rejected.size();
     for (const NegativeFinding& f : model.rejected) {
-      const bool hit = std::find(truth.begin(), truth.end(), std::pair(f.example, f.segment)) != truth.end();
+      const bool hit =
+          std::find(truth.begin(), truth.end(), std::pair(f.example, f.segment)) != truth.end();
       report.hits += hit;
       report.findings.push_back("`" + f.example_name + "` " + rig.segments[f.segment].name + " " +
                                 fixed(f.loo_error_mm, 1) + " mm / " + fixed(f.rotation_deg, 1) +
-                                "° (> " + fixed(f.threshold_mm, 1) + ")" + (hit ? "" : " **false**"));
+                                "° (> " + fixed(f.threshold_mm, 1) + ")" +
+                                (hit ? "" : " **false**"));
     }
   }
   {
@@ -265,20 +270,22 @@ SeedReport run_seed(const SampleOptions& sample, int postures) {
     options.reject = RejectMode::none;
     add("linear, negatives removed by hand", calibrate(rig, positives, options).completion);
   }
-  add("point joint (Kirk et al. 2005)",
-      point_joint_model(rig, example_transforms(rig, examples)));
+  add("point joint (Kirk et al. 2005)", point_joint_model(rig, example_transforms(rig, examples)));
   return report;
 }
 
-std::string markdown(const std::vector<SeedReport>& seeds, int postures, const std::string& command) {
+std::string markdown(const std::vector<SeedReport>& seeds, int postures,
+                     const std::string& command) {
   std::ostringstream out;
   out << "# Completion fidelity on the sample hand\n\n"
       << "Generated by `glovebake-fidelity` (samples/fidelity_report.cpp); do not edit by hand. "
          "Regenerate from the repository root with\n\n```sh\n"
       << command << "\n```\n\n"
       << "Per sample setting: the 16 examples calibrated with each method (no manual curation "
-         "unless the row says so), then " << postures
-      << " random postures (`SampleHand::random_posture`, own random stream), each read once by the "
+         "unless the row says so), then "
+      << postures
+      << " random postures (`SampleHand::random_posture`, own random stream), each read once by "
+         "the "
          "simulated glove (`glove_counts`), posed with `pose_frame` with the forearm at the "
          "identity, and every posed marker compared with the noise-free `true_markers_mm`. "
          "Errors in mm over all markers of all postures; p95 nearest-rank. Baseline = the "
@@ -297,15 +304,18 @@ std::string markdown(const std::vector<SeedReport>& seeds, int postures, const s
     out << "| " << labels[i] << " | " << fixed(worst_mean) << " | " << fixed(worst_max) << " |\n";
   }
   out << "\n`glovebake calibrate` uses `auto --reject auto` unless told otherwise (`--method`, "
-         "`--reject none`): the issue's goal — mean and max at most 0.5 x the paper's `linear`, with "
-         "no manual curation — holds for that row in every setting; `auto` without rejection halves "
+         "`--reject none`): the issue's goal — mean and max at most 0.5 x the paper's `linear`, "
+         "with "
+         "no manual curation — holds for that row in every setting; `auto` without rejection "
+         "halves "
          "the mean but not the max, which comes from the negative examples.\n";
   // Where the error is: per segment, linear vs auto, mean over settings and worst max.
   out << "\n## Where the error is\n\n"
       << "Per segment (world error of its markers, so a segment inherits its parents' errors), "
          "`linear` and `auto` on all 16 examples: the mean over settings of the per-setting mean, "
          "and the largest max of any setting.\n\n"
-      << "| segment | linear mean | linear max | auto mean | auto max |\n|---|---:|---:|---:|---:|\n";
+      << "| segment | linear mean | linear max | auto mean | auto max "
+         "|\n|---|---:|---:|---:|---:|\n";
   for (std::size_t n = 1; n < seeds[0].segment_names.size(); ++n) {
     double lm = 0, lx = 0, am = 0, ax = 0;
     for (const SeedReport& s : seeds) {
@@ -314,42 +324,47 @@ std::string markdown(const std::vector<SeedReport>& seeds, int postures, const s
       lx = std::max(lx, s.linear_segments[n].max);
       ax = std::max(ax, s.auto_segments[n].max);
     }
-    out << "| " << seeds[0].segment_names[n] << " | " << fixed(lm) << " | " << fixed(lx) << " | " << fixed(am)
-        << " | " << fixed(ax) << " |\n";
+    out << "| " << seeds[0].segment_names[n] << " | " << fixed(lm) << " | " << fixed(lx) << " | "
+        << fixed(am) << " | " << fixed(ax) << " |\n";
   }
   out << "\n";
   std::size_t pairs = 0, flagged = 0, hits = 0;
   for (const SeedReport& s : seeds) pairs += s.true_pairs, flagged += s.flagged, hits += s.hits;
-  out << "\nNegative-example detection (`calibrate --reject auto`), all settings: " << hits << " of "
-      << flagged << " flagged (example, segment) pairs are true negatives (precision "
+  out << "\nNegative-example detection (`calibrate --reject auto`), all settings: " << hits
+      << " of " << flagged << " flagged (example, segment) pairs are true negatives (precision "
       << (flagged ? fixed(double(hits) / double(flagged)) : std::string("–")) << "), " << hits
       << " of " << pairs << " true negative pairs found (recall "
-      << (pairs ? fixed(double(hits) / double(pairs)) : std::string("–")) << "). A true pair is "
+      << (pairs ? fixed(double(hits) / double(pairs)) : std::string("–"))
+      << "). A true pair is "
          "a negative example with one of the three segments of the finger it grasped "
          "differently.\n\n";
   for (const SeedReport& s : seeds) {
-    out << "## Seed " << s.sample.seed << ": reproduction error " << fixed(s.sample.reproduction_error_deg, 1)
-        << "°, glove noise " << fixed(s.sample.glove_noise_counts, 1) << " counts, "
-        << s.sample.negative_examples << " negatives\n\n";
+    out << "## Seed " << s.sample.seed << ": reproduction error "
+        << fixed(s.sample.reproduction_error_deg, 1) << "°, glove noise "
+        << fixed(s.sample.glove_noise_counts, 1) << " counts, " << s.sample.negative_examples
+        << " negatives\n\n";
     out << "Negatives (truth): ";
-    for (std::size_t i = 0; i < s.negatives.size(); ++i) out << (i ? ", " : "") << "`" << s.negatives[i] << "`";
+    for (std::size_t i = 0; i < s.negatives.size(); ++i)
+      out << (i ? ", " : "") << "`" << s.negatives[i] << "`";
     if (s.negatives.empty()) out << "none";
     out << ".\n\n| method | mean | median | p95 | max | mean ratio | max ratio |\n"
         << "|---|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : s.rows) {
-      out << "| " << r.label << " | " << fixed(r.dense.mean) << " | " << fixed(r.dense.median) << " | "
-          << fixed(r.dense.p95) << " | " << fixed(r.dense.max) << " | "
-          << fixed(r.dense.mean / s.rows[0].dense.mean) << " | " << fixed(r.dense.max / s.rows[0].dense.max)
-          << " |\n";
+      out << "| " << r.label << " | " << fixed(r.dense.mean) << " | " << fixed(r.dense.median)
+          << " | " << fixed(r.dense.p95) << " | " << fixed(r.dense.max) << " | "
+          << fixed(r.dense.mean / s.rows[0].dense.mean) << " | "
+          << fixed(r.dense.max / s.rows[0].dense.max) << " |\n";
     }
-    out << "\nDetection: " << s.hits << " of " << s.flagged << " flagged pairs true, " << s.hits << " of "
-        << s.true_pairs << " true pairs found.";
+    out << "\nDetection: " << s.hits << " of " << s.flagged << " flagged pairs true, " << s.hits
+        << " of " << s.true_pairs << " true pairs found.";
     if (!s.findings.empty()) out << " Flagged (leave-one-out error / rotation, threshold):";
     out << "\n";
     for (const std::string& f : s.findings) out << "- " << f << "\n";
     out << "\n`auto` chose per segment: ";
-    for (std::size_t i = 0; i < s.auto_choice.size(); ++i) out << (i ? ", " : "") << s.auto_choice[i];
-    out << " (`kinematic#v` = kinematic_variants()[v], `coupled#v(sensors)` = coupled_variants()[v] with "
+    for (std::size_t i = 0; i < s.auto_choice.size(); ++i)
+      out << (i ? ", " : "") << s.auto_choice[i];
+    out << " (`kinematic#v` = kinematic_variants()[v], `coupled#v(sensors)` = "
+           "coupled_variants()[v] with "
            "those coupled sensors).\n\n";
   }
   return out.str();
@@ -373,8 +388,9 @@ int main(int argc, char** argv) {
     }
     const bool known = arg == "--postures" || arg == "-o";
     if (!known || i + 1 >= argc) {
-      std::cerr << "glovebake-fidelity: " << (known ? "missing value for " : "unknown argument ") << arg
-                << "\n" << kUsage;
+      std::cerr << "glovebake-fidelity: " << (known ? "missing value for " : "unknown argument ")
+                << arg << "\n"
+                << kUsage;
       return kExitUsage;
     }
     const std::string_view value = argv[++i];
@@ -388,7 +404,8 @@ int main(int argc, char** argv) {
   try {
     std::vector<SeedReport> seeds;
     for (const SampleOptions& s : settings()) seeds.push_back(run_seed(s, postures));
-    const std::string command = "glovebake-fidelity --postures " + std::to_string(postures) + " -o " + output;
+    const std::string command =
+        "glovebake-fidelity --postures " + std::to_string(postures) + " -o " + output;
     const std::string text = markdown(seeds, postures, command);
     if (output == "-") {
       std::cout << text;

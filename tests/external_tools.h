@@ -26,7 +26,8 @@
 namespace glovebake::testing {
 
 /// tests/external: validate.mjs, blender_check.py and the validator's node_modules.
-inline const std::filesystem::path kExternal = std::filesystem::path(GLOVEBAKE_SOURCE_DIR) / "tests/external";
+inline const std::filesystem::path kExternal =
+    std::filesystem::path(GLOVEBAKE_SOURCE_DIR) / "tests/external";
 
 inline bool in_ci() {
   const char* ci = std::getenv("CI");
@@ -54,20 +55,23 @@ inline bool have_command(const std::string& name) {
 }
 
 inline bool have_validator() {
-  return have_command("node") && std::filesystem::exists(kExternal / "node_modules/gltf-validator/package.json");
+  return have_command("node") &&
+         std::filesystem::exists(kExternal / "node_modules/gltf-validator/package.json");
 }
 
 /// Skips the test when a tool is missing; fails it instead under CI=true.
-#define REQUIRE_TOOL(available, what)                                         \
-  do {                                                                        \
-    if (!(available)) {                                                       \
+#define REQUIRE_TOOL(available, what)                                                              \
+  do {                                                                                             \
+    if (!(available)) {                                                                            \
       if (::glovebake::testing::in_ci()) FAIL() << what << " is missing, and CI=true requires it"; \
-      GTEST_SKIP() << what << " is missing (scripts/install-deps.sh --test)"; \
-    }                                                                         \
+      GTEST_SKIP() << what << " is missing (scripts/install-deps.sh --test)";                      \
+    }                                                                                              \
   } while (false)
 
 /// Blender's frame is Z-up: blender (x, y, z) = glTF (x, −z, y).
-inline Eigen::Vector3d to_blender(const Eigen::Vector3d& gltf) { return {gltf.x(), -gltf.z(), gltf.y()}; }
+inline Eigen::Vector3d to_blender(const Eigen::Vector3d& gltf) {
+  return {gltf.x(), -gltf.z(), gltf.y()};
+}
 
 inline nlohmann::json json_vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -86,7 +90,8 @@ inline ExpectedTake expected_take(const HandRig& rig, const PoseTrack& take) {
   ExpectedTake out{take.name, take.fps, take.frame_count(), {}};
   out.markers_mm = [&rig, &take](std::size_t key, std::size_t segment) {
     std::vector<Eigen::Vector3d> markers;
-    for (int m : rig.segments[segment].markers) markers.push_back(take.at(key, segment).apply(rig.reference_mm[m]));
+    for (int m : rig.segments[segment].markers)
+      markers.push_back(take.at(key, segment).apply(rig.reference_mm[m]));
     return markers;
   };
   return out;
@@ -97,11 +102,15 @@ inline ExpectedTake expected_take(const HandRig& rig, const PoseTrack& take) {
 /// entry of `takes`, in order. vertex_counts: per segment. `motion` is the file as read back;
 /// it gives each segment's key count per take (Blender must show the same). Checked keys: the
 /// first, the middle and the last of each take; tolerance 0.01 mm.
-inline nlohmann::json blender_expectations(const HandRig& rig, std::span<const std::size_t> vertex_counts,
-                                           std::span<const ExpectedTake> takes, const GltfMotion& motion,
+inline nlohmann::json blender_expectations(const HandRig& rig,
+                                           std::span<const std::size_t> vertex_counts,
+                                           std::span<const ExpectedTake> takes,
+                                           const GltfMotion& motion,
                                            std::span<const Eigen::Vector3d> pivots_mm, bool skin) {
   const Eigen::Matrix4d c = rig_to_gltf(GltfOptions::UpAxis::z_up);
-  auto blender = [&](const Eigen::Vector3d& p_mm) { return to_blender(c.topLeftCorner<3, 3>() * p_mm); };
+  auto blender = [&](const Eigen::Vector3d& p_mm) {
+    return to_blender(c.topLeftCorner<3, 3>() * p_mm);
+  };
   nlohmann::json out;
   out["mode"] = skin ? "skin" : "nodes";
   out["scene_fps"] = 30;
@@ -110,8 +119,10 @@ inline nlohmann::json blender_expectations(const HandRig& rig, std::span<const s
     const Segment& segment = rig.segments[s];
     nlohmann::json j;
     j["name"] = segment.name;
-    j["parent"] = segment.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(rig.segments[segment.parent].name);
-    const Eigen::Vector3d parent_pivot = segment.parent < 0 ? Eigen::Vector3d::Zero() : pivots_mm[segment.parent];
+    j["parent"] = segment.parent < 0 ? nlohmann::json(nullptr)
+                                     : nlohmann::json(rig.segments[segment.parent].name);
+    const Eigen::Vector3d parent_pivot =
+        segment.parent < 0 ? Eigen::Vector3d::Zero() : pivots_mm[segment.parent];
     j["rest_location"] = json_vector(blender(pivots_mm[s] - parent_pivot));
     for (int m : segment.markers) {
       const Eigen::Vector3d p = rig.reference_mm[m];
@@ -151,11 +162,13 @@ inline nlohmann::json blender_expectations(const HandRig& rig, std::span<const s
 }
 
 /// The blender command line for one file and its expectations (Draco through `draco_library`).
-inline std::string blender_check_command(const std::filesystem::path& file, const std::filesystem::path& expected,
+inline std::string blender_check_command(const std::filesystem::path& file,
+                                         const std::filesystem::path& expected,
                                          const std::filesystem::path& draco_library) {
   return "BLENDER_EXTERN_DRACO_LIBRARY_PATH=" + shell_quoted(draco_library) +
-         " blender -b --factory-startup --python-exit-code 1 --python " + shell_quoted(kExternal / "blender_check.py") +
-         " -- " + shell_quoted(file) + " " + shell_quoted(expected);
+         " blender -b --factory-startup --python-exit-code 1 --python " +
+         shell_quoted(kExternal / "blender_check.py") + " -- " + shell_quoted(file) + " " +
+         shell_quoted(expected);
 }
 
 }  // namespace glovebake::testing

@@ -14,7 +14,8 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "glovebake";
+    std::string name =
+        info ? std::string(info->test_suite_name()) + "." + info->name() : "glovebake";
     std::random_device random;
     path_ = std::filesystem::temp_directory_path() /
             ("glovebake-" + name + "-" + std::to_string(random()));
@@ -47,17 +48,17 @@ inline std::string read_text(const std::filesystem::path& path) {
 }
 
 /// Runs `statement`, expects an InputError whose message contains every fragment.
-#define EXPECT_INPUT_ERROR(statement, ...)                                          \
-  do {                                                                              \
-    try {                                                                           \
-      statement;                                                                    \
-      ADD_FAILURE() << "expected InputError from " #statement;                      \
-    } catch (const ::glovebake::InputError& error) {                                \
-      for (const char* fragment : {__VA_ARGS__}) {                                  \
-        EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos)      \
-            << "message: " << error.what() << "\nmissing: " << fragment;           \
-      }                                                                             \
-    }                                                                               \
+#define EXPECT_INPUT_ERROR(statement, ...)                                     \
+  do {                                                                         \
+    try {                                                                      \
+      statement;                                                               \
+      ADD_FAILURE() << "expected InputError from " #statement;                 \
+    } catch (const ::glovebake::InputError& error) {                           \
+      for (const char* fragment : {__VA_ARGS__}) {                             \
+        EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) \
+            << "message: " << error.what() << "\nmissing: " << fragment;       \
+      }                                                                        \
+    }                                                                          \
   } while (0)
 
 }  // namespace glovebake::testing

@@ -28,7 +28,8 @@ inline std::vector<std::uint8_t> test_data_bytes(const std::string& relative) {
   std::ifstream in(path, std::ios::binary);
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                   std::istreambuf_iterator<char>());
-  if (!in.eof() || bytes.empty()) throw std::runtime_error("cannot read test data " + path.string());
+  if (!in.eof() || bytes.empty())
+    throw std::runtime_error("cannot read test data " + path.string());
   return bytes;
 }
 

@@ -117,18 +117,25 @@ __attribute__((visibility("default"))) bool decoderReadAttribute(void* decoder, 
   if (a == nullptr || components == 0) return false;
   std::vector<std::uint8_t>& out = d->attributes[id];
   switch (component_type) {
-    case kByte: return read_values<std::int8_t>(*d->mesh, *a, components, out);
-    case kUnsignedByte: return read_values<std::uint8_t>(*d->mesh, *a, components, out);
-    case kShort: return read_values<std::int16_t>(*d->mesh, *a, components, out);
-    case kUnsignedShort: return read_values<std::uint16_t>(*d->mesh, *a, components, out);
-    case kUnsignedInt: return read_values<std::uint32_t>(*d->mesh, *a, components, out);
-    case kFloat: return read_values<float>(*d->mesh, *a, components, out);
-    default: return false;
+    case kByte:
+      return read_values<std::int8_t>(*d->mesh, *a, components, out);
+    case kUnsignedByte:
+      return read_values<std::uint8_t>(*d->mesh, *a, components, out);
+    case kShort:
+      return read_values<std::int16_t>(*d->mesh, *a, components, out);
+    case kUnsignedShort:
+      return read_values<std::uint16_t>(*d->mesh, *a, components, out);
+    case kUnsignedInt:
+      return read_values<std::uint32_t>(*d->mesh, *a, components, out);
+    case kFloat:
+      return read_values<float>(*d->mesh, *a, components, out);
+    default:
+      return false;
   }
 }
 
-__attribute__((visibility("default"))) std::size_t decoderGetAttributeByteLength(
-    void* decoder, std::uint32_t id) {
+__attribute__((visibility("default"))) std::size_t decoderGetAttributeByteLength(void* decoder,
+                                                                                 std::uint32_t id) {
   auto* d = static_cast<Decoder*>(decoder);
   auto it = d->attributes.find(id);
   return it == d->attributes.end() ? 0 : it->second.size();
@@ -157,7 +164,8 @@ __attribute__((visibility("default"))) bool decoderReadIndices(void* decoder,
     case kUnsignedInt:
       write_indices<std::uint32_t>(*d->mesh, d->indices);
       return true;
-    default: return false;
+    default:
+      return false;
   }
 }
 

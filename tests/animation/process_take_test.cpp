@@ -137,7 +137,8 @@ TEST(ProcessTake, RezeroSeesTheRepairedValues) {
 
 TEST(ProcessTake, SmoothingRunsOnTheUniformTakeAfterTrimAndResample) {
   GloveTake take = make_take();
-  for (std::size_t k = 0; k < take.frame_count(); ++k) at(take, k, 0) += double((k * 7) % 3);  // jitter
+  for (std::size_t k = 0; k < take.frame_count(); ++k)
+    at(take, k, 0) += double((k * 7) % 3);  // jitter
   StreamOptions options;
   options.trim = TimeWindow{0.25, 1.75};
   options.fps = 48.0;
@@ -152,26 +153,30 @@ TEST(ProcessTake, SmoothingRunsOnTheUniformTakeAfterTrimAndResample) {
 TEST(ProcessTake, UnfillableDropoutIsAnInputErrorNamingTakeFrameAndSensor) {
   GloveTake take = make_take();
   for (std::size_t k = 40; k < 60; ++k) at(take, k, 1) = kNaN;  // 21 / 64 s hole
-  EXPECT_INPUT_ERROR(process_take(take, {}), "fist.glove.csv:frame 40, sensor 'b':", "dropout of 20 samples",
+  EXPECT_INPUT_ERROR(process_take(take, {}),
+                     "fist.glove.csv:frame 40, sensor 'b':", "dropout of 20 samples",
                      "from 0.625 to 0.921875 s", "--max-gap");
   StreamOptions wider;
   wider.repair_options.max_gap_s = 0.5;
   const ProcessedTake out = process_take(take, wider);
   EXPECT_EQ(out.report.count(StreamIssueKind::dropout_filled), 1u);
-  for (std::size_t k = 40; k < 60; ++k) EXPECT_NEAR(out.uniform.at(k, 1), 200.0 - double(k), 1e-9) << k;  // a line
+  for (std::size_t k = 40; k < 60; ++k)
+    EXPECT_NEAR(out.uniform.at(k, 1), 200.0 - double(k), 1e-9) << k;  // a line
 
   GloveTake start = make_take();
   at(start, 0, 0) = at(start, 1, 0) = kNaN;
-  EXPECT_INPUT_ERROR(process_take(start, {}), "fist.glove.csv:frame 0, sensor 'a':", "at the start", "--trim");
+  EXPECT_INPUT_ERROR(process_take(start, {}), "fist.glove.csv:frame 0, sensor 'a':", "at the start",
+                     "--trim");
   GloveTake end = make_take();
   at(end, 128, 1) = kNaN;
-  EXPECT_INPUT_ERROR(process_take(end, {}), "fist.glove.csv:frame 128, sensor 'b':", "at the end", "--trim");
+  EXPECT_INPUT_ERROR(process_take(end, {}), "fist.glove.csv:frame 128, sensor 'b':", "at the end",
+                     "--trim");
 }
 
 TEST(ProcessTake, TrimmingOffAnUnfillableDropoutLetsTheTakeThrough) {
   // The error's own advice ("cut it off with --trim") has to work.
   GloveTake take = make_take();
-  at(take, 0, 0) = at(take, 1, 0) = kNaN;            // at the start
+  at(take, 0, 0) = at(take, 1, 0) = kNaN;                         // at the start
   for (std::size_t k = 100; k < 129; ++k) at(take, k, 1) = kNaN;  // at the end
   StreamOptions options;
   options.trim = TimeWindow{0.25, 1.5};  // frames 16 .. 96
@@ -223,8 +228,8 @@ TEST(ProcessTake, NoRateOrEmptyWindowsAreInputErrors) {
   EXPECT_INPUT_ERROR(process_take(make_take(), late), "fist.glove.csv:time:", "trim window");
   StreamOptions nowhere;
   nowhere.rezero = TimeWindow{5.0, 6.0};
-  EXPECT_INPUT_ERROR(process_take(make_take(), nowhere, std::vector<double>{0.0, 0.0}), "fist.glove.csv:time:",
-                     "re-zero window");
+  EXPECT_INPUT_ERROR(process_take(make_take(), nowhere, std::vector<double>{0.0, 0.0}),
+                     "fist.glove.csv:time:", "re-zero window");
 }
 
 }  // namespace

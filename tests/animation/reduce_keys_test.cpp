@@ -35,7 +35,8 @@ struct Sample {
   HandModel model;
   PoseTrack track;  // fist_to_open at 120 Hz
   Sample() : hand(), model(calibrate(hand.rig(), examples(hand))) {
-    track = pose_take(model.rig, model.completion, hand.fist_to_open().glove, SampleHand::kTakeRateHz);
+    track =
+        pose_take(model.rig, model.completion, hand.fist_to_open().glove, SampleHand::kTakeRateHz);
   }
   static std::vector<PostureExample> examples(const SampleHand& hand) {
     std::vector<PostureExample> out;
@@ -51,7 +52,8 @@ const Sample& sample() {
 
 // An independent reconstruction (4x4 matrices, Eigen's slerp, its own key lookup) of the
 // reduced animation: the max distance over every frame of every given point per segment.
-double independent_error(const PoseTrack& track, const HandRig& rig, const std::vector<Eigen::Vector3d>& pivots,
+double independent_error(const PoseTrack& track, const HandRig& rig,
+                         const std::vector<Eigen::Vector3d>& pivots,
                          const std::vector<KeySelection>& selection,
                          const std::vector<std::vector<Eigen::Vector3d>>& points) {
   const std::size_t n = track.frame_count(), segments = rig.segments.size();
@@ -67,7 +69,8 @@ double independent_error(const PoseTrack& track, const HandRig& rig, const std::
   for (std::size_t k = 0; k < n; ++k) {
     for (std::size_t s = 0; s < segments; ++s) {
       const int p = rig.segments[s].parent;
-      const Eigen::Isometry3d local = p < 0 ? world(k, s) : world(k, std::size_t(p)).inverse() * world(k, s);
+      const Eigen::Isometry3d local =
+          p < 0 ? world(k, s) : world(k, std::size_t(p)).inverse() * world(k, s);
       Eigen::Quaterniond r(local.rotation());
       if (k > 0 && r.dot(q[s].back()) < 0) r.coeffs() *= -1;
       q[s].push_back(r);
@@ -76,7 +79,9 @@ double independent_error(const PoseTrack& track, const HandRig& rig, const std::
   }
   // The keys around frame k: indices i, j into the channel's frames and the parameter u, from
   // the key times as a file stores them (float seconds), as a viewer interpolates.
-  const auto time_s = [&](std::size_t k) { return double(static_cast<float>(double(k) / track.fps)); };
+  const auto time_s = [&](std::size_t k) {
+    return double(static_cast<float>(double(k) / track.fps));
+  };
   const auto bracket = [&](const std::vector<std::uint32_t>& keys, std::size_t k, double& u) {
     std::size_t i = 0;
     while (i + 1 < keys.size() && keys[i + 1] <= k) ++i;
@@ -94,7 +99,8 @@ double independent_error(const PoseTrack& track, const HandRig& rig, const std::
   };
   const auto translation = [&](std::size_t s, std::size_t i) {
     const KeySelection& keys = selection[s];
-    return keys.translations_mm.empty() ? t[s][keys.translation_frames[i]] : keys.translations_mm[i];
+    return keys.translations_mm.empty() ? t[s][keys.translation_frames[i]]
+                                        : keys.translations_mm[i];
   };
   double worst = 0;
   std::vector<Eigen::Isometry3d> reduced(segments);
@@ -155,12 +161,13 @@ TEST(ReduceKeys, RawFistToOpenAtHalfMillimetreStaysWithinTheBound) {
   const KeyReduction r = reduce_keys(s.track, rig, pivots, tolerance_mm);
   expect_well_formed(r, s.track.frame_count());
   ASSERT_EQ(s.track.frame_count(), 480u);  // 4 s at 120 Hz
-  EXPECT_GE(r.keys_before, 30u * 480u);  // almost every channel moves
+  EXPECT_GE(r.keys_before, 30u * 480u);    // almost every channel moves
   EXPECT_GE(r.keys_before, 3 * r.keys_after) << r.keys_before << " -> " << r.keys_after;
   EXPECT_LE(r.max_error_mm, tolerance_mm);
   const ReductionError check = evaluate_reduction(s.track, rig, pivots, r.segments);
   EXPECT_EQ(check.max_error_mm, r.max_error_mm);
-  EXPECT_LE(independent_error(s.track, rig, pivots, r.segments, marker_points(rig)), tolerance_mm + 1e-9);
+  EXPECT_LE(independent_error(s.track, rig, pivots, r.segments, marker_points(rig)),
+            tolerance_mm + 1e-9);
   // Rotation keys as normalised shorts (components c / 32767), their rounding inside the bound.
   std::size_t shorts = 0;
   for (const KeySelection& keys : r.segments) {
@@ -169,7 +176,8 @@ TEST(ReduceKeys, RawFistToOpenAtHalfMillimetreStaysWithinTheBound) {
     if (!keys.rotation_shorts) continue;
     ++shorts;
     for (const Eigen::Quaterniond& q : keys.rotations) {
-      for (int i = 0; i < 4; ++i) EXPECT_EQ(q.coeffs()[i], std::round(q.coeffs()[i] * 32767) / 32767);
+      for (int i = 0; i < 4; ++i)
+        EXPECT_EQ(q.coeffs()[i], std::round(q.coeffs()[i] * 32767) / 32767);
     }
   }
   EXPECT_GE(shorts, rig.segments.size() - 1);
@@ -180,8 +188,9 @@ TEST(ReduceKeys, RawFistToOpenAtHalfMillimetreStaysWithinTheBound) {
   // noise) is larger than the tolerance, so the bound has to follow the noise.
   EXPECT_GT(r.jitter_mm, 2 * tolerance_mm);
   std::cout << "fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after << " keys ("
-            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm << " mm, "
-            << r.refinement_passes << " refinement passes, jitter " << r.jitter_mm << " mm\n";
+            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm
+            << " mm, " << r.refinement_passes << " refinement passes, jitter " << r.jitter_mm
+            << " mm\n";
 }
 
 TEST(ReduceKeys, MeshBoxCornersBoundEveryMeshVertex) {
@@ -199,7 +208,8 @@ TEST(ReduceKeys, MeshBoxCornersBoundEveryMeshVertex) {
   for (std::size_t n = 0; n < meshes.size(); ++n) {
     for (const Eigen::Vector3f& v : meshes[n].positions_mm) vertices[n].push_back(v.cast<double>());
   }
-  EXPECT_LE(independent_error(s.track, rig, pivots, with_meshes.segments, vertices), tolerance_mm + 1e-9);
+  EXPECT_LE(independent_error(s.track, rig, pivots, with_meshes.segments, vertices),
+            tolerance_mm + 1e-9);
   EXPECT_GT(evaluate_reduction(s.track, rig, pivots, markers_only.segments, meshes).max_error_mm,
             markers_only.max_error_mm);
   EXPECT_GE(with_meshes.keys_after, markers_only.keys_after);
@@ -234,7 +244,8 @@ TEST(ReduceKeys, EvaluateReductionSeesADroppedKey) {
   EXPECT_GT(e.frame, 0u);
   EXPECT_LT(e.frame, last);
   // Without values the check sees the frames' values as floats; the independent one in double.
-  EXPECT_NEAR(e.max_error_mm, independent_error(s.track, rig, pivots, ends, marker_points(rig)), 1e-4);
+  EXPECT_NEAR(e.max_error_mm, independent_error(s.track, rig, pivots, ends, marker_points(rig)),
+              1e-4);
 }
 
 // A two-segment rig: root at rest, a child turning about the z axis through its pivot.
@@ -274,7 +285,8 @@ TEST(ReduceKeys, UniformTurnAboutThePivotNeedsOnlyItsEnds) {
   EXPECT_EQ(r.segments[0].rotation_frames, (std::vector<std::uint32_t>{0}));
   EXPECT_EQ(r.keys_after, 5u);
   EXPECT_LT(r.max_error_mm, 1e-4);  // the float storage of the two keys
-  EXPECT_NEAR(independent_error(track, rig, pivots, r.segments, marker_points(rig)), r.max_error_mm, 1e-9);
+  EXPECT_NEAR(independent_error(track, rig, pivots, r.segments, marker_points(rig)), r.max_error_mm,
+              1e-9);
 }
 
 // Ten minutes at 120 Hz: late in the take a float key time is off by up to 3e-5 s, 0.4 % of a
@@ -291,7 +303,8 @@ TEST(ReduceKeys, TheBoundHoldsAtTheFileKeyTimesLateInALongTake) {
   for (std::size_t k = 0; k < frames; ++k) {
     track.motions.push_back({});
     const double t = double(k) / 120.0;
-    const double angle = 1.2 * std::sin(2.0 * std::numbers::pi * t / 0.9) + 0.4 * std::sin(2.0 * std::numbers::pi * t / 0.37);
+    const double angle = 1.2 * std::sin(2.0 * std::numbers::pi * t / 0.9) +
+                         0.4 * std::sin(2.0 * std::numbers::pi * t / 0.37);
     RigidMotion m;
     m.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
     m.translation_mm = pivots[1] - m.rotation * pivots[1];
@@ -311,7 +324,8 @@ TEST(ReduceKeys, ProgressGoesFromNoStepToAllSteps) {
   const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
   const PoseTrack track = hinge_track(1.0, 301, pivots[1]);
   std::vector<std::pair<std::size_t, std::size_t>> calls;
-  reduce_keys(track, rig, pivots, 0.01, {}, [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); });
+  reduce_keys(track, rig, pivots, 0.01, {},
+              [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); });
   ASSERT_FALSE(calls.empty());
   EXPECT_EQ(calls.front(), (std::pair<std::size_t, std::size_t>{0, 6}));  // 4 channels, 2 checks
   EXPECT_EQ(calls.back(), (std::pair<std::size_t, std::size_t>{6, 6}));
@@ -364,19 +378,21 @@ TEST(ReduceKeys, NonFiniteOrNonUnitMotionIsAnInputError) {
   const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
   PoseTrack track = hinge_track(1.0, 10, pivots[1]);
   track.motions[2 * 7 + 1].translation_mm.x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 7", "child", "not finite");
+  EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 7", "child",
+                     "not finite");
   track = hinge_track(1.0, 10, pivots[1]);
   track.motions[2 * 3].rotation.coeffs() *= 1.01;
-  EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 3", "root", "unit quaternion");
+  EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 3", "root",
+                     "unit quaternion");
 }
-
 
 // What `bake --smooth 4,0.01 --tolerance-mm 0.5` does to the take: a light One Euro filter
 // (4 Hz at rest) before posing, then the reduction. The target: >= 5x fewer keys.
 TEST(ReduceKeys, SmoothedFistToOpenAtHalfMillimetreHasFiveTimesFewerKeysWithinTheBound) {
   const Sample& s = sample();
   const HandRig& rig = s.model.rig;
-  const GloveTake glove = smooth(s.hand.fist_to_open().glove, SampleHand::kTakeRateHz, {4.0, 0.01, 1.0});
+  const GloveTake glove =
+      smooth(s.hand.fist_to_open().glove, SampleHand::kTakeRateHz, {4.0, 0.01, 1.0});
   const PoseTrack track = pose_take(rig, s.model.completion, glove, SampleHand::kTakeRateHz);
   const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
   const double tolerance_mm = 0.5;
@@ -385,11 +401,12 @@ TEST(ReduceKeys, SmoothedFistToOpenAtHalfMillimetreHasFiveTimesFewerKeysWithinTh
   EXPECT_GE(r.keys_before, 30u * 480u);
   EXPECT_GE(r.keys_before, 5 * r.keys_after) << r.keys_before << " -> " << r.keys_after;
   EXPECT_LE(r.max_error_mm, tolerance_mm);
-  EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)), tolerance_mm + 1e-9);
+  EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)),
+            tolerance_mm + 1e-9);
   EXPECT_LT(r.jitter_mm, tolerance_mm);  // smoothed: the jitter is inside the tolerance
-  std::cout << "smoothed fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after << " keys ("
-            << double(r.keys_before) / double(r.keys_after) << "x), max error " << r.max_error_mm
-            << " mm, jitter " << r.jitter_mm << " mm\n";
+  std::cout << "smoothed fist_to_open 0.5 mm: " << r.keys_before << " -> " << r.keys_after
+            << " keys (" << double(r.keys_before) / double(r.keys_after) << "x), max error "
+            << r.max_error_mm << " mm, jitter " << r.jitter_mm << " mm\n";
 }
 
 }  // namespace

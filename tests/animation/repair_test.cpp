@@ -20,7 +20,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kRateHz = 64.0;
 
 // One sensor per column, times k / kRateHz.
-GloveTake make_take(std::vector<std::vector<double>> columns, std::vector<std::string> sensors = {}) {
+GloveTake make_take(std::vector<std::vector<double>> columns,
+                    std::vector<std::string> sensors = {}) {
   GloveTake take;
   take.name = "take";
   const std::size_t n = columns.front().size();
@@ -38,7 +39,8 @@ std::vector<double> ramp(std::size_t n, double start = 5.0, double step = 2.0) {
   return v;
 }
 
-void expect_issue(const StreamIssue& issue, StreamIssueKind kind, std::size_t first_frame, std::size_t count) {
+void expect_issue(const StreamIssue& issue, StreamIssueKind kind, std::size_t first_frame,
+                  std::size_t count) {
   EXPECT_EQ(issue.kind, kind) << issue_name(issue.kind);
   EXPECT_EQ(issue.first_frame, first_frame);
   EXPECT_EQ(issue.count, count);
@@ -70,8 +72,8 @@ TEST(Repair, HoleOfExactlyMaxGapIsFilledOneSampleLongerIsNot) {
   RepairOptions options;
   options.max_gap_s = 4.0 / kRateHz;  // the hole of a 3-sample run
   std::vector<double> v = ramp(30);
-  v[5] = v[6] = v[7] = kNaN;              // hole t4 .. t8: exactly max_gap_s
-  v[15] = v[16] = v[17] = v[18] = kNaN;   // hole t14 .. t19: 5 / 64 s
+  v[5] = v[6] = v[7] = kNaN;             // hole t4 .. t8: exactly max_gap_s
+  v[15] = v[16] = v[17] = v[18] = kNaN;  // hole t14 .. t19: 5 / 64 s
   GloveTake take = make_take({v});
   const StreamReport report = repair(take, options);
   EXPECT_EQ(take.at(6, 0), ramp(30)[6]);
@@ -133,7 +135,8 @@ TEST(Repair, MaxGapZeroFillsNothingEvenBetweenRepeatedTimeStamps) {
 std::vector<double> sine(std::size_t n) {
   // 1 Hz, 100 counts around 128: up to ~10 counts per sample at 64 Hz.
   std::vector<double> v;
-  for (std::size_t k = 0; k < n; ++k) v.push_back(128.0 + 100.0 * std::sin(2.0 * std::numbers::pi * double(k) / kRateHz));
+  for (std::size_t k = 0; k < n; ++k)
+    v.push_back(128.0 + 100.0 * std::sin(2.0 * std::numbers::pi * double(k) / kRateHz));
   return v;
 }
 
@@ -238,9 +241,9 @@ TEST(Repair, StuckRunLongerThanStuckSIsReportedShorterIsNot) {
 
 TEST(Repair, SaturationAtTheAdcLimitsIsReportedPerRun) {
   std::vector<double> v = ramp(20, 40.0, 10.0);
-  v[0] = v[1] = 0.0;                // at adc_min
-  v[10] = v[11] = v[12] = 255.0;    // at adc_max
-  v[19] = 300.0;                    // beyond it
+  v[0] = v[1] = 0.0;              // at adc_min
+  v[10] = v[11] = v[12] = 255.0;  // at adc_max
+  v[19] = 300.0;                  // beyond it
   GloveTake take = make_take({v});
   RepairOptions options;
   options.adc_min = 0.0;
@@ -262,9 +265,9 @@ TEST(Repair, SaturationAtTheAdcLimitsIsReportedPerRun) {
 
 TEST(Repair, IssuesAreSortedByKindThenFrameAndCountedOverSensors) {
   std::vector<double> a = ramp(64, 10.0, 1.0);
-  a[50] = 255.0;   // a spike: replaced by the median before the saturation check
-  a[30] = kNaN;    // filled
-  a[5] = 0.0;      // spike, replaced: not saturated any more
+  a[50] = 255.0;  // a spike: replaced by the median before the saturation check
+  a[30] = kNaN;   // filled
+  a[5] = 0.0;     // spike, replaced: not saturated any more
   std::vector<double> b = ramp(64, 10.0, 1.0);
   b[60] = b[61] = b[62] = b[63] = kNaN;  // at the end: unfilled
   b[2] = kNaN;

@@ -18,7 +18,8 @@ GloveTake make_take(std::vector<double> times, std::vector<double> values) {
 
 TEST(Resample, UniformTakeAtItsOwnRateIsUnchanged) {
   std::vector<double> times, values;
-  for (int k = 0; k < 50; ++k) times.push_back(k / 120.0), values.push_back(std::sin(k * 0.1) * 100);
+  for (int k = 0; k < 50; ++k)
+    times.push_back(k / 120.0), values.push_back(std::sin(k * 0.1) * 100);
   const GloveTake take = make_take(times, values);
   EXPECT_NEAR(median_rate_hz(take), 120.0, 1e-9);
   const GloveTake out = resample(take, 120.0);

@@ -29,7 +29,8 @@ std::vector<double> noisy_bend(std::size_t n, double fps) {
   std::vector<double> v;
   for (std::size_t k = 0; k < n; ++k) {
     const double t = double(k) / fps;
-    v.push_back(std::round(120.0 + 60.0 * std::sin(2.0 * std::numbers::pi * 0.7 * t) + double((k * 13) % 5) - 2.0));
+    v.push_back(std::round(120.0 + 60.0 * std::sin(2.0 * std::numbers::pi * 0.7 * t) +
+                           double((k * 13) % 5) - 2.0));
   }
   return v;
 }
@@ -125,7 +126,9 @@ TEST(Smooth, DeterministicAndSensorsIndependent) {
   const GloveTake first = smooth(take, fps, options);
   const GloveTake second = smooth(take, fps, options);
   ASSERT_EQ(first.values.size(), second.values.size());
-  EXPECT_EQ(std::memcmp(first.values.data(), second.values.data(), first.values.size() * sizeof(double)), 0);
+  EXPECT_EQ(
+      std::memcmp(first.values.data(), second.values.data(), first.values.size() * sizeof(double)),
+      0);
   const GloveTake only_b = smooth(make_take({b}, fps), fps, options);
   for (std::size_t k = 0; k < b.size(); ++k) EXPECT_EQ(first.at(k, 1), only_b.at(k, 0)) << k;
   // And it does smooth: the sample-to-sample jitter drops.

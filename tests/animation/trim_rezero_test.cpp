@@ -37,7 +37,8 @@ TEST(Trim, KeepsTheFramesInsideTheWindowInclusive) {
   const GloveTake out = trim(take, 0.5, 1.5);
   EXPECT_EQ(out.name, "take");
   EXPECT_EQ(out.sensors, take.sensors);
-  EXPECT_EQ(out.times_s, (std::vector<double>{0.5, 0.75, 1.0, 1.25, 1.5}));  // times kept as they are
+  EXPECT_EQ(out.times_s,
+            (std::vector<double>{0.5, 0.75, 1.0, 1.25, 1.5}));  // times kept as they are
   ASSERT_EQ(out.values.size(), 10u);
   for (std::size_t k = 0; k < 5; ++k) {
     EXPECT_EQ(out.at(k, 0), 10.0 * double(k + 2));
@@ -88,8 +89,9 @@ TEST(Rezero, OffsetsMakeTheWindowMedianEqualTheReference) {
   const std::vector<double> reference = {131.0, 42.5};
   const std::vector<double> offsets = rezero(take, 0.5, 1.5, reference);
   ASSERT_EQ(offsets.size(), 2u);
-  EXPECT_EQ(offsets[0], 131.0 - 0.5 * (30.0 + 50.0));  // median of 20 30 50 60: mean of the middle two
-  EXPECT_EQ(offsets[1], 42.5 - 96.0);                  // median of 98 10 96 95 200
+  EXPECT_EQ(offsets[0],
+            131.0 - 0.5 * (30.0 + 50.0));  // median of 20 30 50 60: mean of the middle two
+  EXPECT_EQ(offsets[1], 42.5 - 96.0);      // median of 98 10 96 95 200
   for (std::size_t s = 0; s < 2; ++s) {
     std::vector<double> window;
     for (std::size_t k = 2; k <= 6; ++k) {
@@ -132,11 +134,12 @@ TEST(Rezero, NaNReferenceLeavesItsSensorAsItIs) {
 TEST(Rezero, EmptyWindowOrSensorWithoutAFiniteSampleIsAnInputError) {
   GloveTake take = quarter_take(11);
   const std::vector<double> reference = {0.0, 0.0};
-  EXPECT_INPUT_ERROR(rezero(take, 5.0, 6.0, reference), "take:time:", "re-zero window 5 .. 6 s holds no frame",
+  EXPECT_INPUT_ERROR(rezero(take, 5.0, 6.0, reference),
+                     "take:time:", "re-zero window 5 .. 6 s holds no frame",
                      "the take spans 0 .. 2.5 s");
   for (std::size_t k = 2; k <= 4; ++k) take.values[11 + k] = kNaN;  // b over 0.5 .. 1 s
-  EXPECT_INPUT_ERROR(rezero(take, 0.5, 1.0, reference), "take:sensor 'b':",
-                     "no finite sample in the re-zero window 0.5 .. 1 s");
+  EXPECT_INPUT_ERROR(rezero(take, 0.5, 1.0, reference),
+                     "take:sensor 'b':", "no finite sample in the re-zero window 0.5 .. 1 s");
 }
 
 }  // namespace

@@ -29,13 +29,15 @@ GloveProfile generic_profile() {
   return read_glove_profile(std::string(GLOVEBAKE_SOURCE_DIR) + "/profiles/generic.json");
 }
 
-std::size_t count_lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t count_lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 // Report i of the unplug script: mostly glove data, with a short one, another report id and a
 // counter jump mixed in, as a flaky device sends them.
 std::vector<std::uint8_t> scripted_report(std::size_t i) {
   if (i % 50 == 49) return {1, static_cast<std::uint8_t>(i), 0x10};  // too short: malformed
-  if (i % 70 == 69) return {2, 0, 0, 0};                               // another report id
+  if (i % 70 == 69) return {2, 0, 0, 0};                             // another report id
   auto report = generic_report(i);
   if (i >= 100) report[1] = static_cast<std::uint8_t>(i + 3);  // 3 reports "lost" before 100
   return report;
@@ -74,7 +76,8 @@ TEST(CaptureTake, UnplugKeepsEveryReportInCsvAndLog) {
     if (!is_glove_data(i)) continue;
     ASSERT_LT(frame, take.frame_count());
     EXPECT_EQ(take.times_s[frame], static_cast<double>(log.records[i].time_ns) / 1e9);
-    for (std::size_t c = 0; c < 18; ++c) ASSERT_EQ(take.at(frame, c), generic_value(i, c)) << "report " << i;
+    for (std::size_t c = 0; c < 18; ++c)
+      ASSERT_EQ(take.at(frame, c), generic_value(i, c)) << "report " << i;
     ++frame;
   }
   EXPECT_EQ(take.frame_count(), frame);
@@ -113,7 +116,8 @@ TEST(CaptureTake, StopFlagEndsTheTakeWithEverythingOnDisk) {
   TempDir dir;
   const GloveProfile profile = generic_profile();
   std::atomic<bool> stop{false};
-  FakeHidDevice device([](std::size_t i) { return generic_report(i); }, 40, FakeHidDevice::End::kQuiet);
+  FakeHidDevice device([](std::size_t i) { return generic_report(i); }, 40,
+                       FakeHidDevice::End::kQuiet);
   device.on_quiet = [&] { stop = true; };  // as a Ctrl-C right after the 40th report
   CaptureOptions options;
   options.csv_path = dir / "t.csv";
@@ -133,7 +137,8 @@ TEST(CaptureTake, StopFlagEndsTheTakeWithEverythingOnDisk) {
 TEST(CaptureTake, DurationEndsTheTake) {
   TempDir dir;
   const GloveProfile profile = generic_profile();
-  FakeHidDevice device([](std::size_t i) { return generic_report(i); }, 10, FakeHidDevice::End::kQuiet);
+  FakeHidDevice device([](std::size_t i) { return generic_report(i); }, 10,
+                       FakeHidDevice::End::kQuiet);
   CaptureOptions options;
   options.csv_path = dir / "hold.glove.csv";
   options.duration_s = 0.2;
@@ -150,7 +155,8 @@ TEST(CaptureTake, NeverOverwritesATake) {
   const GloveProfile profile = generic_profile();
   dir.write("t.csv", "time,a\n0,1\n");
   dir.write("t-2.hidlog", "a log without its CSV");
-  FakeHidDevice device([](std::size_t i) { return generic_report(i); }, 3, FakeHidDevice::End::kUnplug);
+  FakeHidDevice device([](std::size_t i) { return generic_report(i); }, 3,
+                       FakeHidDevice::End::kUnplug);
   CaptureOptions options;
   options.csv_path = dir / "t.csv";
   const CaptureResult result = capture_take(device, profile, options);
@@ -209,10 +215,12 @@ class Child {
 };
 
 // In the child: capture from a paced fake device until killed. Never returns.
-[[noreturn]] void capture_in_child(const std::filesystem::path& csv, std::size_t count, int notify_fd) {
+[[noreturn]] void capture_in_child(const std::filesystem::path& csv, std::size_t count,
+                                   int notify_fd) {
   try {
     const GloveProfile profile = generic_profile();
-    FakeHidDevice device([](std::size_t i) { return generic_report(i); }, count, FakeHidDevice::End::kQuiet);
+    FakeHidDevice device([](std::size_t i) { return generic_report(i); }, count,
+                         FakeHidDevice::End::kQuiet);
     device.interval = std::chrono::microseconds(500);
     device.on_quiet = [notify_fd] {
       const char byte = 'q';
@@ -259,7 +267,8 @@ TEST(CaptureKilled, FilesHoldEveryReportWithoutAStop) {
   const auto quiet = std::chrono::steady_clock::now();
   ASSERT_TRUE(wait_until([&] { return count_lines(read_text(csv)) == kCount + 1; }))
       << "the CSV did not get every report while the take ran";
-  const double flush_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - quiet).count();
+  const double flush_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - quiet).count();
   RecordProperty("flush_after_quiet_ms", std::to_string(flush_ms));  // information, not asserted
   const int status = child.kill_and_wait();
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
@@ -272,7 +281,8 @@ TEST(CaptureKilled, FilesHoldEveryReportWithoutAStop) {
   const HidLog log = read_hid_log(dir / "k.hidlog");
   EXPECT_EQ(log.records.size(), kCount);
   EXPECT_EQ(log.torn_tail_bytes, 0u);
-  const ReplayResult replay = replay_hid_log(dir / "k.hidlog", generic_profile(), dir / "replayed.csv");
+  const ReplayResult replay =
+      replay_hid_log(dir / "k.hidlog", generic_profile(), dir / "replayed.csv");
   EXPECT_EQ(read_text(replay.csv), read_text(csv));
 }
 
@@ -305,7 +315,8 @@ TEST(CaptureKilled, MidStreamLeavesReadableConsistentFiles) {
     ASSERT_EQ(take.times_s[i], static_cast<double>(log.records[i].time_ns) / 1e9);
     for (std::size_t c = 0; c < 18; ++c) ASSERT_EQ(take.at(i, c), generic_value(i, c));
   }
-  const ReplayResult replay = replay_hid_log(dir / "m.hidlog", generic_profile(), dir / "replayed.csv");
+  const ReplayResult replay =
+      replay_hid_log(dir / "m.hidlog", generic_profile(), dir / "replayed.csv");
   const std::string replayed = read_text(replay.csv);
   const std::string recorded = read_text(csv);
   EXPECT_EQ(replayed.substr(0, recorded.size()), recorded);

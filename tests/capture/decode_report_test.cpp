@@ -8,7 +8,8 @@ namespace glovebake {
 namespace {
 
 // Known answers, worked out by hand and checked against Python's int.from_bytes.
-const std::vector<std::uint8_t> kReport = {0x01, 0x34, 0x12, 0xF0, 0xFF, 0xAB, 0xCD, 0x80, 0x00, 0x00, 0x00};
+const std::vector<std::uint8_t> kReport = {0x01, 0x34, 0x12, 0xF0, 0xFF, 0xAB,
+                                           0xCD, 0x80, 0x00, 0x00, 0x00};
 
 std::int64_t field(int byte, int bit, int bits, bool is_signed, bool big_endian) {
   ReportField f;
@@ -30,15 +31,15 @@ TEST(ExtractField, EightBit) {
 TEST(ExtractField, SixteenBit) {
   EXPECT_EQ(field(1, 0, 16, false, false), 0x1234);
   EXPECT_EQ(field(1, 0, 16, false, true), 0x3412);
-  EXPECT_EQ(field(3, 0, 16, true, false), -16);     // 0xFFF0
-  EXPECT_EQ(field(3, 0, 16, true, true), -3841);    // 0xF0FF
+  EXPECT_EQ(field(3, 0, 16, true, false), -16);   // 0xFFF0
+  EXPECT_EQ(field(3, 0, 16, true, true), -3841);  // 0xF0FF
   EXPECT_EQ(field(3, 0, 16, false, true), 0xF0FF);
 }
 
 TEST(ExtractField, ThirtyTwoBit) {
   EXPECT_EQ(field(1, 0, 32, false, false), 4293923380LL);  // 0xFFF01234
   EXPECT_EQ(field(1, 0, 32, true, false), -1043916);
-  EXPECT_EQ(field(5, 0, 32, false, true), 2882371584LL);   // 0xABCD8000
+  EXPECT_EQ(field(5, 0, 32, false, true), 2882371584LL);  // 0xABCD8000
   EXPECT_EQ(field(5, 0, 32, true, true), -1412595712);
 }
 
@@ -54,10 +55,10 @@ TEST(ExtractField, TwelveBitPacked) {
 }
 
 TEST(ExtractField, OddWidthsAndOffsets) {
-  EXPECT_EQ(field(1, 3, 3, false, false), 6);   // 0x34 = 0b0011'0100, bits 3..5
-  EXPECT_EQ(field(1, 1, 3, false, true), 3);    // MSB-first bits 1..3 of 0b0011'0100
+  EXPECT_EQ(field(1, 3, 3, false, false), 6);              // 0x34 = 0b0011'0100, bits 3..5
+  EXPECT_EQ(field(1, 1, 3, false, true), 3);               // MSB-first bits 1..3 of 0b0011'0100
   EXPECT_EQ(field(1, 4, 32, false, false), 3221160227LL);  // 32 bits spanning five bytes
-  EXPECT_EQ(field(7, 0, 1, true, true), -1);    // a set 1-bit signed field
+  EXPECT_EQ(field(7, 0, 1, true, true), -1);               // a set 1-bit signed field
   EXPECT_EQ(field(7, 1, 1, false, true), 0);
 }
 
@@ -102,7 +103,8 @@ TEST(ReportDecoder, ScaleOffsetAndReportId) {
   ASSERT_EQ(decoder.decode(report, values), ReportKind::kDecoded);
   EXPECT_EQ(values[0], 0x1234 * 0.5 - 10);
   EXPECT_EQ(values[1], -2);
-  EXPECT_EQ(decoder.decode(std::vector<std::uint8_t>{8, 1, 0, 0, 0}, values), ReportKind::kOtherReport);
+  EXPECT_EQ(decoder.decode(std::vector<std::uint8_t>{8, 1, 0, 0, 0}, values),
+            ReportKind::kOtherReport);
   EXPECT_EQ(decoder.decode(std::vector<std::uint8_t>{}, values), ReportKind::kOtherReport);
   EXPECT_EQ(decoder.decode(std::vector<std::uint8_t>{7, 1, 0, 0}, values), ReportKind::kMalformed);
   EXPECT_EQ(values[0], 0x1234 * 0.5 - 10) << "a malformed report leaves the values alone";

@@ -18,7 +18,8 @@ struct ProgramRun {
 };
 
 ProgramRun run_program(const std::string& arguments) {
-  const std::string command = std::string("'") + GLOVEBAKE_CLI + "' " + arguments + " 2>&1 </dev/null";
+  const std::string command =
+      std::string("'") + GLOVEBAKE_CLI + "' " + arguments + " 2>&1 </dev/null";
   ProgramRun result;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return result;
@@ -37,7 +38,9 @@ TEST(DevicesCommand, ListsOrSaysNone) {
   const std::regex first_line(R"(^(no HID devices found \(.*\)|[0-9]+ HID devices?:)\n)");
   EXPECT_TRUE(std::regex_search(r.output, first_line)) << r.output;
   if (r.output.rfind("no HID devices", 0) != 0) {
-    EXPECT_TRUE(std::regex_search(r.output, std::regex(R"(\n  [0-9a-f]{4}:[0-9a-f]{4}  manufacturer )"))) << r.output;
+    EXPECT_TRUE(
+        std::regex_search(r.output, std::regex(R"(\n  [0-9a-f]{4}:[0-9a-f]{4}  manufacturer )")))
+        << r.output;
   }
 }
 
@@ -45,7 +48,8 @@ TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
   testing::TempDir dir;
   const auto out = dir / "take.csv";
   // ffff:fffe is no real device; the shipped profile is found by its bare name.
-  const ProgramRun r = run_program("capture --profile generic --device ffff:fffe -o '" + out.string() + "'");
+  const ProgramRun r =
+      run_program("capture --profile generic --device ffff:fffe -o '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("ffff:fffe: no such HID device"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
@@ -53,8 +57,11 @@ TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
 
 TEST(CaptureCommand, BadProfileIsAnInputErrorWithPointer) {
   testing::TempDir dir;
-  const auto profile = dir.write("p.json", R"({"format": "glovebake-glove-profile/1", "name": "x", "channels": [{"name": "a", "byte": 1}]})");
-  const ProgramRun r = run_program("capture --profile '" + profile.string() + "' --device ffff:fffe -o '" + (dir / "t.csv").string() + "'");
+  const auto profile = dir.write(
+      "p.json",
+      R"({"format": "glovebake-glove-profile/1", "name": "x", "channels": [{"name": "a", "byte": 1}]})");
+  const ProgramRun r = run_program("capture --profile '" + profile.string() +
+                                   "' --device ffff:fffe -o '" + (dir / "t.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("p.json:/channels/0: missing \"bits\""), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "t.csv"));

@@ -16,7 +16,8 @@ class FakeHidDevice final : public HidDevice {
  public:
   enum class End { kUnplug, kQuiet };
 
-  FakeHidDevice(std::function<std::vector<std::uint8_t>(std::size_t)> make_report, std::size_t count, End end)
+  FakeHidDevice(std::function<std::vector<std::uint8_t>(std::size_t)> make_report,
+                std::size_t count, End end)
       : make_report_(std::move(make_report)), count_(count), end_(end) {
     info_.vendor_id = 0x1209;
     info_.product_id = 0x0001;
@@ -59,7 +60,8 @@ class FakeHidDevice final : public HidDevice {
 };
 
 /// A report for profiles/generic.json: id 1, 8-bit counter, 18 little-endian u16 channels.
-inline std::vector<std::uint8_t> generic_report(std::uint8_t counter, const std::vector<std::uint16_t>& values) {
+inline std::vector<std::uint8_t> generic_report(std::uint8_t counter,
+                                                const std::vector<std::uint16_t>& values) {
   std::vector<std::uint8_t> report = {1, counter};
   for (std::uint16_t v : values) {
     report.push_back(static_cast<std::uint8_t>(v & 0xFF));

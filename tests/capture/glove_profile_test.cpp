@@ -13,15 +13,18 @@ using testing::TempDir;
 const std::string kSourceProfiles = std::string(GLOVEBAKE_SOURCE_DIR) + "/profiles";
 
 std::string profile_json(const std::string& channels, const std::string& extra = "") {
-  return R"({"format": "glovebake-glove-profile/1", "name": "t", )" + extra + R"("channels": [)" + channels + "]}";
+  return R"({"format": "glovebake-glove-profile/1", "name": "t", )" + extra + R"("channels": [)" +
+         channels + "]}";
 }
 
 TEST(ReadGloveProfile, ReadsEveryKey) {
   TempDir dir;
-  const auto path = dir.write("p.json", profile_json(
-      R"({"name": "a", "byte": 2, "bits": 12, "bit": 4, "signed": true, "endian": "big", "scale": 0.5, "offset": 3},
+  const auto path = dir.write(
+      "p.json",
+      profile_json(
+          R"({"name": "a", "byte": 2, "bits": 12, "bit": 4, "signed": true, "endian": "big", "scale": 0.5, "offset": 3},
          {"name": "b", "byte": 5})",
-      R"("device": {"vendor_id": "0x16C0", "product_id": "0486", "interface": 1}, "report_id": 3,
+          R"("device": {"vendor_id": "0x16C0", "product_id": "0486", "interface": 1}, "report_id": 3,
          "sequence": {"byte": 1, "bits": 8}, "defaults": {"bits": 16, "endian": "little", "scale": 2}, )"));
   const GloveProfile p = read_glove_profile(path);
   EXPECT_EQ(p.name, "t");
@@ -59,22 +62,39 @@ TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
   };
   const std::vector<Case> cases = {
       {profile_json(R"({"name": "a", "byte": 1, "bitz": 8})"), "/channels/0/bitz", "unknown key"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "b", "byte": 2, "bits": 33})"), "/channels/1/bits", "out of range"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "b", "byte": 2, "bits": 33})"),
+       "/channels/1/bits", "out of range"},
       {profile_json(R"({"name": "a", "byte": 1})"), "/channels/0", "missing \"bits\""},
-      {profile_json(R"({"name": "a", "byte": 1.5, "bits": 8})"), "/channels/0/byte", "whole number"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "bit": 8})"), "/channels/0/bit", "out of range"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "endian": "middle"})"), "/channels/0/endian", "little"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "scale": 0})"), "/channels/0/scale", "not 0"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "a", "byte": 2, "bits": 8})"), "/channels/1/name", "twice"},
-      {profile_json(R"({"name": "time", "byte": 1, "bits": 8})"), "/channels/0/name", "column name"},
+      {profile_json(R"({"name": "a", "byte": 1.5, "bits": 8})"), "/channels/0/byte",
+       "whole number"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "bit": 8})"), "/channels/0/bit",
+       "out of range"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "endian": "middle"})"),
+       "/channels/0/endian", "little"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8, "scale": 0})"), "/channels/0/scale",
+       "not 0"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "a", "byte": 2, "bits": 8})"),
+       "/channels/1/name", "twice"},
+      {profile_json(R"({"name": "time", "byte": 1, "bits": 8})"), "/channels/0/name",
+       "column name"},
       {profile_json(R"({"name": "a,b", "byte": 1, "bits": 8})"), "/channels/0/name", "column name"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 16}, {"name": "b", "byte": 2, "bits": 8})"), "/channels/1", "overlaps channel \"a\""},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 4}, {"name": "b", "byte": 1, "bit": 3, "bits": 2})"), "/channels/1", "overlaps"},
-      {profile_json(R"({"name": "a", "byte": 0, "bits": 8})", R"("report_id": 1, )"), "/channels/0/byte", "report id"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("sequence": {"byte": 1, "bits": 8}, )"), "/channels/0", "sequence"},
-      {profile_json(R"({"name": "a", "byte": 4095, "bits": 16})"), "/channels/0", "largest HID report"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("report_id": 0, )"), "/report_id", "out of range"},
-      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("device": {"vendor_id": 5824, "product_id": "1"}, )"), "/device/vendor_id", "hexadecimal"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 16}, {"name": "b", "byte": 2, "bits": 8})"),
+       "/channels/1", "overlaps channel \"a\""},
+      {profile_json(
+           R"({"name": "a", "byte": 1, "bits": 4}, {"name": "b", "byte": 1, "bit": 3, "bits": 2})"),
+       "/channels/1", "overlaps"},
+      {profile_json(R"({"name": "a", "byte": 0, "bits": 8})", R"("report_id": 1, )"),
+       "/channels/0/byte", "report id"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})",
+                    R"("sequence": {"byte": 1, "bits": 8}, )"),
+       "/channels/0", "sequence"},
+      {profile_json(R"({"name": "a", "byte": 4095, "bits": 16})"), "/channels/0",
+       "largest HID report"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("report_id": 0, )"), "/report_id",
+       "out of range"},
+      {profile_json(R"({"name": "a", "byte": 1, "bits": 8})",
+                    R"("device": {"vendor_id": 5824, "product_id": "1"}, )"),
+       "/device/vendor_id", "hexadecimal"},
       {profile_json(""), "/channels", "at least one channel"},
       {R"({"format": "glovebake-hand/1"})", "/format", "expected \"glovebake-glove-profile/1\""},
   };
@@ -84,7 +104,8 @@ TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
     // Named strings: the macro keeps only their c_str() pointers.
     const std::string file = path.string();
     const std::string pointer = ":" + cases[i].pointer + ":";
-    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(), cases[i].what.c_str());
+    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(),
+                       cases[i].what.c_str());
   }
 }
 

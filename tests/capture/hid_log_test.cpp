@@ -26,12 +26,14 @@ HidLogHeader sample_header() {
   return header;
 }
 
-const std::vector<std::vector<std::uint8_t>> kReports = {{1, 2, 3}, {}, {0xFF}, std::vector<std::uint8_t>(300, 0xA5)};
+const std::vector<std::vector<std::uint8_t>> kReports = {
+    {1, 2, 3}, {}, {0xFF}, std::vector<std::uint8_t>(300, 0xA5)};
 const std::vector<std::uint64_t> kTimes = {0, 5, 5, 123456789012ULL};
 
 std::string sample_log() {
   std::string log = encode_hid_log_header(sample_header());
-  for (std::size_t i = 0; i < kReports.size(); ++i) append_hid_log_record(log, kTimes[i], kReports[i]);
+  for (std::size_t i = 0; i < kReports.size(); ++i)
+    append_hid_log_record(log, kTimes[i], kReports[i]);
   return log;
 }
 
@@ -70,7 +72,8 @@ TEST(HidLog, EveryTruncationKeepsTheWholeRecordsBeforeIt) {
   const std::string full = sample_log();
   const std::size_t header_size = encode_hid_log_header(sample_header()).size();
   std::vector<std::size_t> record_ends = {header_size};
-  for (const auto& r : kReports) record_ends.push_back(record_ends.back() + kHidLogRecordOverhead + r.size());
+  for (const auto& r : kReports)
+    record_ends.push_back(record_ends.back() + kHidLogRecordOverhead + r.size());
   ASSERT_EQ(record_ends.back(), full.size());
   for (std::size_t size = header_size; size <= full.size(); ++size) {
     const auto path = dir.write("cut.hidlog", full.substr(0, size));
@@ -121,9 +124,11 @@ TEST(HidLog, TimeGoingBackIsAnError) {
 
 TEST(HidLog, BadHeadersAreErrors) {
   TempDir dir;
-  EXPECT_INPUT_ERROR(read_hid_log(dir.write("a.hidlog", "time,a\n0,1\n")), "a.hidlog:byte 0", "not a glovebake HID log");
+  EXPECT_INPUT_ERROR(read_hid_log(dir.write("a.hidlog", "time,a\n0,1\n")), "a.hidlog:byte 0",
+                     "not a glovebake HID log");
   std::string log = sample_log();
-  EXPECT_INPUT_ERROR(read_hid_log(dir.write("h.hidlog", log.substr(0, 40))), "h.hidlog:byte 12", "runs past");
+  EXPECT_INPUT_ERROR(read_hid_log(dir.write("h.hidlog", log.substr(0, 40))), "h.hidlog:byte 12",
+                     "runs past");
   log[8] = 2;
   EXPECT_INPUT_ERROR(read_hid_log(dir.write("v.hidlog", log)), "v.hidlog:byte 8", "version 2");
   EXPECT_INPUT_ERROR(read_hid_log(dir / "missing.hidlog"), "cannot open");

@@ -23,8 +23,8 @@
 #include "importers/read_markers.h"
 #include "importers/read_mesh.h"
 #include "posing/pose.h"
-#include "tests/external_tools.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/external_tools.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -36,8 +36,8 @@ using testing::ExpectedTake;
 using testing::have_command;
 using testing::have_validator;
 using testing::kExternal;
-using testing::shell_quoted;
 using testing::run_command;
+using testing::shell_quoted;
 using testing::TempDir;
 
 using testing::glovebake;
@@ -50,7 +50,8 @@ Eigen::Vector3d transform(const Eigen::Matrix4d& m, const Eigen::Vector3d& p) {
 // Every file in `dir` (names only): what a failed command must not add to.
 std::vector<std::string> listing(const std::filesystem::path& dir) {
   std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -63,8 +64,9 @@ std::vector<Eigen::Vector3d> pivots_mm(const GltfMotion& motion, const HandRig& 
   for (const Segment& s : rig.segments) {
     const int n = motion.find_node(s.name);
     EXPECT_GE(n, 0) << s.name;
-    pivots.push_back(n < 0 ? Eigen::Vector3d::Zero()
-                           : transform(c_inverse, motion.nodes[n].rest_world.topRightCorner<3, 1>()));
+    pivots.push_back(n < 0
+                         ? Eigen::Vector3d::Zero()
+                         : transform(c_inverse, motion.nodes[n].rest_world.topRightCorner<3, 1>()));
   }
   return pivots;
 }
@@ -96,8 +98,8 @@ class BakeTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     ASSERT_EQ(glovebake("sample -o " + shell_quoted(sample(""))).exit_code, 0);
-    const Invocation calibrate =
-        glovebake("calibrate " + sample("hand.json") + " " + sample("examples.json") + " -o " + path("model.json"));
+    const Invocation calibrate = glovebake("calibrate " + sample("hand.json") + " " +
+                                           sample("examples.json") + " -o " + path("model.json"));
     ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
     model_ = new HandModel(read_model(path("model.json")));
 
@@ -112,7 +114,8 @@ class BakeTest : public ::testing::Test {
     for (std::size_t t = 0; t < takes_->size(); ++t) {
       Take& take = (*takes_)[t];
       const std::string trc = path("predicted_" + std::to_string(t) + ".trc");
-      const Invocation predict = glovebake("predict " + path("model.json") + " " + take.csv + " -o " + trc);
+      const Invocation predict =
+          glovebake("predict " + path("model.json") + " " + take.csv + " -o " + trc);
       ASSERT_EQ(predict.exit_code, 0) << predict.output;
       take.predicted = read_markers(trc);
     }
@@ -124,7 +127,8 @@ class BakeTest : public ::testing::Test {
     for (const Output& o : *outputs_) {
       std::string command = "bake " + path("model.json");
       for (std::size_t t : o.takes) command += " " + (*takes_)[t].csv;
-      command += std::string(o.skin ? " --rig skin" : "") + (o.draco ? " --draco" : "") + " -o " + path(o.file);
+      command += std::string(o.skin ? " --rig skin" : "") + (o.draco ? " --draco" : "") + " -o " +
+                 path(o.file);
       const Invocation bake = glovebake(command);
       ASSERT_EQ(bake.exit_code, 0) << bake.output;
       ASSERT_NE(bake.output.find("wrote " + path(o.file)), std::string::npos) << bake.output;
@@ -136,13 +140,16 @@ class BakeTest : public ::testing::Test {
     delete model_;
     delete dir_;
   }
-  static std::string sample(const std::string& name) { return (dir_->path() / "s" / name).string(); }
+  static std::string sample(const std::string& name) {
+    return (dir_->path() / "s" / name).string();
+  }
   static std::string path(const std::string& name) { return (dir_->path() / name).string(); }
   static const HandRig& rig() { return model_->rig; }
 
   static std::vector<TriangleMesh> meshes() {
     std::vector<TriangleMesh> out;
-    for (const Segment& s : rig().segments) out.push_back(read_mesh(s.mesh_path, rig().mesh_units_to_mm));
+    for (const Segment& s : rig().segments)
+      out.push_back(read_mesh(s.mesh_path, rig().mesh_units_to_mm));
     return out;
   }
 
@@ -162,7 +169,8 @@ TEST_F(BakeTest, SampleTakesAreUniformSoPredictFramesAreBakeKeys) {
     ASSERT_GT(glove.frame_count(), 100u);
     ASSERT_EQ(take.predicted.frame_count(), glove.frame_count());
     for (std::size_t f = 0; f < glove.frame_count(); ++f) {
-      ASSERT_NEAR(glove.times_s[f] - glove.times_s[0], double(f) / take.fps, 1e-9) << take.csv << " row " << f;
+      ASSERT_NEAR(glove.times_s[f] - glove.times_s[0], double(f) / take.fps, 1e-9)
+          << take.csv << " row " << f;
     }
   }
 }
@@ -184,7 +192,8 @@ TEST_F(BakeTest, BakedMotionReadBackIsPredictsMarkersWithinAMicrometre) {
       EXPECT_EQ(animation.name, take.name);
       ASSERT_EQ(animation.times_s.size(), take.predicted.frame_count());
       std::size_t full_channels = 0;
-      for (const GltfChannel& channel : animation.channels) full_channels += channel.times_s.size() == animation.times_s.size();
+      for (const GltfChannel& channel : animation.channels)
+        full_channels += channel.times_s.size() == animation.times_s.size();
       EXPECT_GE(full_channels, rig().segments.size() - 1);  // every segment but the forearm moves
       double worst_mm = 0.0;
       const std::size_t nodes = motion.nodes.size();
@@ -193,9 +202,11 @@ TEST_F(BakeTest, BakedMotionReadBackIsPredictsMarkersWithinAMicrometre) {
         for (const Segment& segment : rig().segments) {
           const int n = motion.find_node(segment.name);
           ASSERT_GE(n, 0) << segment.name;
-          const Eigen::Matrix4d moved = animation.world[k * nodes + n] * motion.nodes[n].rest_world.inverse();
+          const Eigen::Matrix4d moved =
+              animation.world[k * nodes + n] * motion.nodes[n].rest_world.inverse();
           for (int m : segment.markers) {
-            const Eigen::Vector3d got = transform(c_inverse, transform(moved, transform(c, rig().reference_mm[m])));
+            const Eigen::Vector3d got =
+                transform(c_inverse, transform(moved, transform(c, rig().reference_mm[m])));
             worst_mm = std::max(worst_mm, (got - take.predicted.at(k, m)).norm());
           }
         }
@@ -216,7 +227,10 @@ TEST_F(BakeTest, KhronosValidatorReportsNoErrorsOrWarnings) {
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
   for (const Output& o : *outputs_) {
     std::string report;
-    EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(path(o.file)), report), 0)
+    EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " +
+                              shell_quoted(path(o.file)),
+                          report),
+              0)
         << o.file << ":\n"
         << report;
     EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
@@ -232,11 +246,18 @@ TEST_F(BakeTest, AssimpLoadsEveryOutputWithAllItsGeometry) {
   }
   for (const Output& o : *outputs_) {
     std::string report;
-    EXPECT_EQ(run_command("assimp info " + shell_quoted(path(o.file)), report), 0) << o.file << ":\n" << report;
+    EXPECT_EQ(run_command("assimp info " + shell_quoted(path(o.file)), report), 0)
+        << o.file << ":\n"
+        << report;
     EXPECT_EQ(report.find("ERROR"), std::string::npos) << o.file << ":\n" << report;
-    EXPECT_TRUE(std::regex_search(report, std::regex("Vertices: +" + std::to_string(vertices) + "\n"))) << o.file << report;
-    EXPECT_TRUE(std::regex_search(report, std::regex("Faces: +" + std::to_string(triangles) + "\n"))) << o.file << report;
-    EXPECT_TRUE(std::regex_search(report, std::regex("Animations: +" + std::to_string(o.takes.size()) + "\n")))
+    EXPECT_TRUE(
+        std::regex_search(report, std::regex("Vertices: +" + std::to_string(vertices) + "\n")))
+        << o.file << report;
+    EXPECT_TRUE(
+        std::regex_search(report, std::regex("Faces: +" + std::to_string(triangles) + "\n")))
+        << o.file << report;
+    EXPECT_TRUE(std::regex_search(
+        report, std::regex("Animations: +" + std::to_string(o.takes.size()) + "\n")))
         << o.file << report;
   }
 }
@@ -260,18 +281,20 @@ TEST_F(BakeTest, BlenderShowsTheHierarchyActionAndPredictsMarkers) {
       return markers;
     };
     const nlohmann::json expectations = blender_expectations(
-        rig(), vertex_counts, std::span(&expected, 1), motion,
-        pivots_mm(motion, rig()), o.skin);
+        rig(), vertex_counts, std::span(&expected, 1), motion, pivots_mm(motion, rig()), o.skin);
     std::size_t full = 0;
-    for (const auto& [segment, keys] : expectations["takes"][0]["max_keys"].items()) full += keys == expected.frame_count;
+    for (const auto& [segment, keys] : expectations["takes"][0]["max_keys"].items())
+      full += keys == expected.frame_count;
     EXPECT_EQ(full, rig().segments.size() - 1);
     const std::string file = path(o.file + ".expected.json");
     std::ofstream(file) << expectations.dump(1);
     std::string report;
-    const int status = run_command(blender_check_command(path(o.file), file, GLOVEBAKE_BLENDER_DRACO), report);
+    const int status =
+        run_command(blender_check_command(path(o.file), file, GLOVEBAKE_BLENDER_DRACO), report);
     EXPECT_EQ(status, 0) << o.file << ":\n" << report;
     // 3 checked keys × 54 markers.
-    EXPECT_NE(report.find("blender_check: " + path(o.file) + ": 162 marker checks, 0 failures"), std::string::npos)
+    EXPECT_NE(report.find("blender_check: " + path(o.file) + ": 162 marker checks, 0 failures"),
+              std::string::npos)
         << report;
     if (o.draco) {
       EXPECT_NE(report.find("INFO: Draco Decoder: Decode primitive"), std::string::npos) << report;
@@ -312,7 +335,8 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
   // than repair fills (0.1 s by default).
   std::vector<std::string> dropout = rows;
   for (std::size_t r = 3; r < 43; ++r) {
-    dropout[r] = dropout[r].substr(0, dropout[r].find(',') + 1) + dropout[r].substr(dropout[r].find(',', dropout[r].find(',') + 1));
+    dropout[r] = dropout[r].substr(0, dropout[r].find(',') + 1) +
+                 dropout[r].substr(dropout[r].find(',', dropout[r].find(',') + 1));
   }
 
   struct Case {
@@ -323,9 +347,13 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
       {"missing.csv", join(drop_last(header), short_rows), {"missing.csv:header", last_sensor}},
       {"back.csv", join(header, back), {"back.csv:line 7, column 'time'", "goes back"}},
       {"empty.csv", header + "\n", {"empty.csv:line 1", "no samples"}},
-      {"other_glove.csv", join(other, rows), {"other_glove.csv:header", "missing sensor columns", rig().sensors[0]}},
-      {"dropout.csv", join(header, dropout),
-       {"dropout.csv:frame 3, sensor '" + rig().sensors[0] + "'", "dropout of 40 samples", "--max-gap"}},
+      {"other_glove.csv",
+       join(other, rows),
+       {"other_glove.csv:header", "missing sensor columns", rig().sensors[0]}},
+      {"dropout.csv",
+       join(header, dropout),
+       {"dropout.csv:frame 3, sensor '" + rig().sensors[0] + "'", "dropout of 40 samples",
+        "--max-gap"}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.file);
@@ -335,18 +363,19 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
     const Invocation bake = glovebake("bake " + path("model.json") + " " + csv.string() + " -o " +
                                       (out / "baked/out.glb").string());
     EXPECT_EQ(bake.exit_code, 3) << bake.output;
-    for (const auto& fragment : c.fragments) EXPECT_NE(bake.output.find(fragment), std::string::npos) << bake.output;
+    for (const auto& fragment : c.fragments)
+      EXPECT_NE(bake.output.find(fragment), std::string::npos) << bake.output;
     EXPECT_EQ(bake.output.find("internal error"), std::string::npos) << bake.output;
     EXPECT_EQ(listing(out / "baked"), before);
     // A bad second take fails the whole bake too.
-    const Invocation two = glovebake("bake " + path("model.json") + " " + (*takes_)[0].csv + " " + csv.string() +
-                                     " -o " + (out / "baked/out.glb").string());
+    const Invocation two = glovebake("bake " + path("model.json") + " " + (*takes_)[0].csv + " " +
+                                     csv.string() + " -o " + (out / "baked/out.glb").string());
     EXPECT_EQ(two.exit_code, 3) << two.output;
     EXPECT_EQ(listing(out / "baked"), before);
   }
   // An output that cannot be written: exit 4, nothing left.
-  const Invocation unwritable =
-      glovebake("bake " + path("model.json") + " " + (*takes_)[0].csv + " -o " + (out / "nowhere/x.glb").string());
+  const Invocation unwritable = glovebake("bake " + path("model.json") + " " + (*takes_)[0].csv +
+                                          " -o " + (out / "nowhere/x.glb").string());
   EXPECT_EQ(unwritable.exit_code, 4) << unwritable.output;
   EXPECT_FALSE(std::filesystem::exists(out / "nowhere"));
 }
@@ -380,11 +409,12 @@ TEST_F(BakeTest, PosedMeshIsEverySegmentMovedByItsCompletedMotion) {
   std::string glove_text;
   for (double v : phi) glove_text += (glove_text.empty() ? "" : ",") + shortest(v);
 
-  const Invocation obj = glovebake("pose " + path("model.json") + " --frame " + (*takes_)[0].csv + ":" +
-                                   std::to_string(row) + " -o " + (out / "posed.obj").string());
+  const Invocation obj =
+      glovebake("pose " + path("model.json") + " --frame " + (*takes_)[0].csv + ":" +
+                std::to_string(row) + " -o " + (out / "posed.obj").string());
   ASSERT_EQ(obj.exit_code, 0) << obj.output;
-  const Invocation ply =
-      glovebake("pose " + path("model.json") + " --glove " + glove_text + " -o " + (out / "posed.ply").string());
+  const Invocation ply = glovebake("pose " + path("model.json") + " --glove " + glove_text +
+                                   " -o " + (out / "posed.ply").string());
   ASSERT_EQ(ply.exit_code, 0) << ply.output;
 
   const std::vector<TriangleMesh> segment_meshes = meshes();
@@ -417,14 +447,16 @@ TEST_F(BakeTest, PosedMeshIsEverySegmentMovedByItsCompletedMotion) {
 TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
   TempDir out;
   const std::size_t row = 40;
-  const std::vector<RigidMotion> world = completed(*model_, take_row(*model_, (*takes_)[0].csv, row));
+  const std::vector<RigidMotion> world =
+      completed(*model_, take_row(*model_, (*takes_)[0].csv, row));
   const std::string frame = " --frame " + (*takes_)[0].csv + ":" + std::to_string(row);
   const std::vector<TriangleMesh> segment_meshes = meshes();
   const Eigen::Matrix4d c = rig_to_gltf(GltfOptions::UpAxis::z_up);
   for (const std::string options : {"", " --rig skin", " --draco"}) {
     SCOPED_TRACE(options);
     const std::string file = (out / "posed.glb").string();
-    const Invocation run = glovebake("pose " + path("model.json") + frame + options + " -o " + file);
+    const Invocation run =
+        glovebake("pose " + path("model.json") + frame + options + " -o " + file);
     ASSERT_EQ(run.exit_code, 0) << run.output;
     const GltfMotion motion = read_gltf_motion(file);
     EXPECT_TRUE(motion.animations.empty());
@@ -440,7 +472,8 @@ TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
         const GltfNodeInfo& info = motion.nodes[node];
         ASSERT_EQ(info.positions.size(), segment_meshes[n].vertex_count());
         std::vector<Eigen::Vector3d> want;
-        for (const Eigen::Vector3f& v : segment_meshes[n].positions_mm) want.push_back(transform(c, world[n].apply(v.cast<double>())));
+        for (const Eigen::Vector3f& v : segment_meshes[n].positions_mm)
+          want.push_back(transform(c, world[n].apply(v.cast<double>())));
         for (std::size_t i = 0; i < info.positions.size(); ++i) {
           const Eigen::Vector3d got = transform(info.rest_world, info.positions[i].cast<double>());
           double error_m = (got - want[i]).norm();
@@ -460,14 +493,21 @@ TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
         const Eigen::Matrix4d moved = motion.nodes[node].rest_world * skin_info.inverse_bind[n];
         for (int m : rig().segments[n].markers) {
           const Eigen::Vector3d p = rig().reference_mm[m];
-          worst_mm = std::max(worst_mm, 1000.0 * (transform(moved, transform(c, p)) - transform(c, world[n].apply(p))).norm());
+          worst_mm = std::max(
+              worst_mm,
+              1000.0 *
+                  (transform(moved, transform(c, p)) - transform(c, world[n].apply(p))).norm());
         }
       }
       EXPECT_LT(worst_mm, 1e-3);
     }
     if (have_validator()) {
       std::string report;
-      EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file), report), 0) << report;
+      EXPECT_EQ(
+          run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file),
+                      report),
+          0)
+          << report;
       EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
     }
     if (have_command("blender") && !draco) {
@@ -484,18 +524,23 @@ TEST_F(BakeTest, PosedGltfHasNoAnimationAndItsNodesAreThePose) {
         pivots.push_back(transform(c.inverse(), origin_m));
         vertex_counts.push_back(segment_meshes[n].vertex_count());
       }
-      nlohmann::json expectations = blender_expectations(rig(), vertex_counts, {}, motion, pivots, skin);
+      nlohmann::json expectations =
+          blender_expectations(rig(), vertex_counts, {}, motion, pivots, skin);
       for (std::size_t n = 0; n < rig().segments.size(); ++n) {
         for (int m : rig().segments[n].markers) {
-          expectations["pose"]["markers"][rig().segments[n].name].push_back(
-              testing::json_vector(testing::to_blender(transform(c, world[n].apply(rig().reference_mm[m])))));
+          expectations["pose"]["markers"][rig().segments[n].name].push_back(testing::json_vector(
+              testing::to_blender(transform(c, world[n].apply(rig().reference_mm[m])))));
         }
       }
       const std::string expected = (out / "posed.expected.json").string();
       std::ofstream(expected) << expectations.dump(1);
       std::string report;
-      EXPECT_EQ(run_command(blender_check_command(file, expected, GLOVEBAKE_BLENDER_DRACO), report), 0) << report;
-      EXPECT_NE(report.find("blender_check: " + file + ": 54 marker checks, 0 failures"), std::string::npos) << report;
+      EXPECT_EQ(run_command(blender_check_command(file, expected, GLOVEBAKE_BLENDER_DRACO), report),
+                0)
+          << report;
+      EXPECT_NE(report.find("blender_check: " + file + ": 54 marker checks, 0 failures"),
+                std::string::npos)
+          << report;
     }
   }
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
@@ -518,10 +563,11 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
       {"--glove " + seventeen, 2, "--glove expects 18 values"},
       {"--glove " + seventeen + ",x", 2, "--glove expects a finite number, got 'x'"},
       {"", 2, "give exactly one of --glove"},
-      {"--glove " + seventeen + ",1 --frame " + (*takes_)[0].csv + ":0", 2, "give exactly one of --glove"},
+      {"--glove " + seventeen + ",1 --frame " + (*takes_)[0].csv + ":0", 2,
+       "give exactly one of --glove"},
       {"--frame " + (*takes_)[0].csv + ":" + std::to_string(frames), 2,
-       "--frame index " + std::to_string(frames) + " is out of range: " + (*takes_)[0].csv + " has " +
-           std::to_string(frames) + " frames (0.." + std::to_string(frames - 1) + ")"},
+       "--frame index " + std::to_string(frames) + " is out of range: " + (*takes_)[0].csv +
+           " has " + std::to_string(frames) + " frames (0.." + std::to_string(frames - 1) + ")"},
       {"--frame " + (*takes_)[0].csv + ":-1", 2, "whole number"},
       {"--frame " + (*takes_)[0].csv, 2, "TAKE.csv:INDEX"},
       {"--frame " + path("nothing.csv") + ":0", 3, "nothing.csv"},
@@ -533,7 +579,8 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
     EXPECT_NE(run.output.find(c.fragment), std::string::npos) << run.output;
     EXPECT_TRUE(listing(out.path()).empty());
   }
-  const Invocation wrong = glovebake("pose " + model + " --glove " + seventeen + ",1 -o " + (out / "p.stl").string());
+  const Invocation wrong =
+      glovebake("pose " + model + " --glove " + seventeen + ",1 -o " + (out / "p.stl").string());
   EXPECT_EQ(wrong.exit_code, 2) << wrong.output;
 }
 

@@ -18,8 +18,8 @@
 #include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
 #include "importers/model_file.h"
-#include "tests/external_tools.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/external_tools.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -78,8 +78,8 @@ class StreamAndBatchTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     ASSERT_EQ(glovebake("sample -o " + shell_quoted(*dir_ / "s")).exit_code, 0);
-    const Invocation calibrate = glovebake("calibrate " + path("s/hand.json") + " " + path("s/examples.json") +
-                                           " -o " + path("model.json"));
+    const Invocation calibrate = glovebake("calibrate " + path("s/hand.json") + " " +
+                                           path("s/examples.json") + " -o " + path("model.json"));
     ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
   }
   static void TearDownTestSuite() {
@@ -117,10 +117,11 @@ struct Resampled {
 Resampled bake_and_resample(const fs::path& out, const std::string& model, const std::string& take,
                             const std::string& options) {
   Resampled r;
-  const Invocation full = glovebake("bake " + model + " " + take + options + " -o " + (out / "full.glb").string());
+  const Invocation full =
+      glovebake("bake " + model + " " + take + options + " -o " + (out / "full.glb").string());
   EXPECT_EQ(full.exit_code, 0) << full.output;
-  const Invocation reduced = glovebake("bake " + model + " " + take + options + " --tolerance-mm 0.5 -o " +
-                                       (out / "reduced.glb").string());
+  const Invocation reduced = glovebake("bake " + model + " " + take + options +
+                                       " --tolerance-mm 0.5 -o " + (out / "reduced.glb").string());
   EXPECT_EQ(reduced.exit_code, 0) << reduced.output;
   EXPECT_NE(reduced.output.find(" mm off)"), std::string::npos) << reduced.output;
   if (full.exit_code != 0 || reduced.exit_code != 0) return r;
@@ -132,7 +133,8 @@ Resampled bake_and_resample(const fs::path& out, const std::string& model, const
   if (a.animations.size() != 1 || b.animations.size() != 1) return r;
   EXPECT_EQ(a.animations[0].times_s.size(), 480u);
   EXPECT_EQ(b.animations[0].times_s, a.animations[0].times_s);  // same frames, every one checked
-  if (b.animations[0].times_s != a.animations[0].times_s || a.animations[0].times_s.size() != 480u) return r;
+  if (b.animations[0].times_s != a.animations[0].times_s || a.animations[0].times_s.size() != 480u)
+    return r;
 
   for (const GltfChannel& c : a.animations[0].channels) r.keys_full += c.times_s.size();
   for (const GltfChannel& c : b.animations[0].channels) r.keys_reduced += c.times_s.size();
@@ -147,23 +149,30 @@ Resampled bake_and_resample(const fs::path& out, const std::string& model, const
     EXPECT_EQ(b.find_node(hand.rig.segments[n].name), node);
     if (node < 0) continue;
     std::vector<Eigen::Vector3d> points;  // glTF rest world, metres
-    for (int m : hand.rig.segments[n].markers) points.push_back(transform(c, hand.rig.reference_mm[std::size_t(m)]));
+    for (int m : hand.rig.segments[n].markers)
+      points.push_back(transform(c, hand.rig.reference_mm[std::size_t(m)]));
     for (const Eigen::Vector3f& v : a.nodes[std::size_t(node)].positions) {
       points.push_back(transform(a.nodes[std::size_t(node)].rest_world, v.cast<double>()));
     }
     const Eigen::Matrix4d rest_inverse = a.nodes[std::size_t(node)].rest_world.inverse();
     for (std::size_t k = 0; k < 480; ++k) {
-      const Eigen::Matrix4d ma = a.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
-      const Eigen::Matrix4d mb = b.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
+      const Eigen::Matrix4d ma =
+          a.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
+      const Eigen::Matrix4d mb =
+          b.animations[0].world[k * nodes + std::size_t(node)] * rest_inverse;
       for (const Eigen::Vector3d& p : points) {
-        r.max_error_mm = std::max(r.max_error_mm, 1000.0 * (transform(ma, p) - transform(mb, p)).norm());
+        r.max_error_mm =
+            std::max(r.max_error_mm, 1000.0 * (transform(ma, p) - transform(mb, p)).norm());
       }
     }
   }
 
   if (have_validator()) {
     std::string report;
-    EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(out / "reduced.glb"), report), 0)
+    EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " +
+                              shell_quoted(out / "reduced.glb"),
+                          report),
+              0)
         << report;
     EXPECT_NE(report.find(": 0 errors, 0 warnings"), std::string::npos) << report;
   }
@@ -173,7 +182,8 @@ Resampled bake_and_resample(const fs::path& out, const std::string& model, const
 // Blender imports a reduced file (its own key frames per channel, normalised-short rotations)
 // and moves every segment's markers, at the first, middle and last frame, where our reading of
 // the same file puts them (0.01 mm): both decode the keys and interpolate the same way.
-void blender_shows_what_the_file_says(const fs::path& file, const HandRig& rig, std::size_t frames, double fps) {
+void blender_shows_what_the_file_says(const fs::path& file, const HandRig& rig, std::size_t frames,
+                                      double fps) {
   if (!have_command("blender")) return;  // REQUIRE_TOOL in the caller's test reports it
   const GltfMotion motion = read_gltf_motion(file, fps);
   ASSERT_EQ(motion.animations.size(), 1u);
@@ -184,16 +194,19 @@ void blender_shows_what_the_file_says(const fs::path& file, const HandRig& rig, 
   for (const Segment& s : rig.segments) {
     const int node = motion.find_node(s.name);
     ASSERT_GE(node, 0) << s.name;
-    pivots.push_back(transform(c_inverse, motion.nodes[std::size_t(node)].rest_world.topRightCorner<3, 1>()));
+    pivots.push_back(
+        transform(c_inverse, motion.nodes[std::size_t(node)].rest_world.topRightCorner<3, 1>()));
     vertex_counts.push_back(motion.nodes[std::size_t(node)].positions.size());
   }
   ExpectedTake expected{motion.animations[0].name, fps, frames, {}};
   expected.markers_mm = [&](std::size_t key, std::size_t segment) {
     const std::size_t node = std::size_t(motion.find_node(rig.segments[segment].name));
-    const Eigen::Matrix4d m = c_inverse * motion.animations[0].world[key * motion.nodes.size() + node] *
+    const Eigen::Matrix4d m = c_inverse *
+                              motion.animations[0].world[key * motion.nodes.size() + node] *
                               motion.nodes[node].rest_world.inverse() * c;
     std::vector<Eigen::Vector3d> markers;
-    for (int i : rig.segments[segment].markers) markers.push_back(transform(m, rig.reference_mm[std::size_t(i)]));
+    for (int i : rig.segments[segment].markers)
+      markers.push_back(transform(m, rig.reference_mm[std::size_t(i)]));
     return markers;
   };
   const nlohmann::json expectations =
@@ -201,10 +214,15 @@ void blender_shows_what_the_file_says(const fs::path& file, const HandRig& rig, 
   const fs::path expected_file = file.string() + ".expected.json";
   std::ofstream(expected_file) << expectations.dump(1);
   std::string report;
-  EXPECT_EQ(run_command(blender_check_command(file.string(), expected_file.string(), GLOVEBAKE_BLENDER_DRACO), report), 0)
+  EXPECT_EQ(run_command(blender_check_command(file.string(), expected_file.string(),
+                                              GLOVEBAKE_BLENDER_DRACO),
+                        report),
+            0)
       << report;
   const std::size_t markers = 3 * rig.marker_names.size();
-  EXPECT_NE(report.find(": " + std::to_string(markers) + " marker checks, 0 failures"), std::string::npos) << report;
+  EXPECT_NE(report.find(": " + std::to_string(markers) + " marker checks, 0 failures"),
+            std::string::npos)
+      << report;
 }
 
 TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheTolerance) {
@@ -214,15 +232,17 @@ TEST_F(StreamAndBatchTest, ReducedFileResampledAtEveryFrameStaysWithinTheToleran
   // The bound; the reference file's own keys are floats of the full animation (1e-5 mm).
   EXPECT_LE(r.max_error_mm, 0.5 + 1e-4);
   EXPECT_GT(r.max_error_mm, 0.05);  // and the reduction did use it
-  std::cout << "reduced smoothed fist_to_open: " << r.keys_full << " -> " << r.keys_reduced << " keys ("
-            << double(r.keys_full) / double(r.keys_reduced) << "x), max " << r.max_error_mm << " mm\n";
+  std::cout << "reduced smoothed fist_to_open: " << r.keys_full << " -> " << r.keys_reduced
+            << " keys (" << double(r.keys_full) / double(r.keys_reduced) << "x), max "
+            << r.max_error_mm << " mm\n";
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
 }
 
 // The raw take (8-bit glove counts with noise, no smoothing) at 0.5 mm, with normalised-short
 // rotation keys, checked on the file as a viewer reads it, and in Blender. (3x, not the issue's
 // 5x: the take's own jitter is above the tolerance; docs/animation.md.)
-TEST_F(StreamAndBatchTest, RawTakeReducedWithShortRotationKeysStaysWithinTheToleranceResampledFromTheFile) {
+TEST_F(StreamAndBatchTest,
+       RawTakeReducedWithShortRotationKeysStaysWithinTheToleranceResampledFromTheFile) {
   TempDir out;
   const Resampled r = bake_and_resample(out.path(), path("model.json"), take(), "");
   EXPECT_GE(r.keys_full, 3 * r.keys_reduced) << r.keys_full << " -> " << r.keys_reduced;
@@ -241,11 +261,13 @@ TEST_F(StreamAndBatchTest, RawTakeReducedWithShortRotationKeysStaysWithinTheTole
   }
   EXPECT_GT(rotations, 10u);
   EXPECT_EQ(shorts, rotations);
-  blender_shows_what_the_file_says(out / "reduced.glb", read_model(path("model.json")).rig, 480, 120.0);
+  blender_shows_what_the_file_says(out / "reduced.glb", read_model(path("model.json")).rig, 480,
+                                   120.0);
   std::cout << "reduced raw fist_to_open: " << r.keys_full << " -> " << r.keys_reduced << " keys ("
-            << double(r.keys_full) / double(r.keys_reduced) << "x), max " << r.max_error_mm << " mm, " << shorts
-            << " of " << rotations << " rotation channels as shorts, " << fs::file_size(out / "full.glb") << " -> "
-            << fs::file_size(out / "reduced.glb") << " bytes\n";
+            << double(r.keys_full) / double(r.keys_reduced) << "x), max " << r.max_error_mm
+            << " mm, " << shorts << " of " << rotations << " rotation channels as shorts, "
+            << fs::file_size(out / "full.glb") << " -> " << fs::file_size(out / "reduced.glb")
+            << " bytes\n";
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
   REQUIRE_TOOL(have_command("blender"), "blender (Debian blender)");
 }
@@ -253,51 +275,62 @@ TEST_F(StreamAndBatchTest, RawTakeReducedWithShortRotationKeysStaysWithinTheTole
 TEST_F(StreamAndBatchTest, ShortDropoutIsFilledAndNotedLongOneIsAnErrorUnlessTrimmedOff) {
   TempDir out;
   Csv csv = read_csv(take());
-  const std::string first_sensor = csv.header.substr(csv.header.find(',') + 1, csv.header.find(',', 5) - csv.header.find(',') - 1);
+  const std::string first_sensor = csv.header.substr(
+      csv.header.find(',') + 1, csv.header.find(',', 5) - csv.header.find(',') - 1);
   csv.rows[10] = without_cell(csv.rows[10], 1);  // one sample: filled
   const fs::path one = out.write("one.csv", csv.text());
-  const Invocation filled = glovebake("bake " + path("model.json") + " " + one.string() + " -o " + (out / "one.glb").string());
+  const Invocation filled = glovebake("bake " + path("model.json") + " " + one.string() + " -o " +
+                                      (out / "one.glb").string());
   EXPECT_EQ(filled.exit_code, 0) << filled.output;
-  EXPECT_NE(filled.output.find("note: one: sensor '" + first_sensor + "': dropout (filled) ×1 (1 sample) at"),
+  EXPECT_NE(filled.output.find("note: one: sensor '" + first_sensor +
+                               "': dropout (filled) ×1 (1 sample) at"),
             std::string::npos)
       << filled.output;
   // Without repair the same hole is an error that names file, frame and sensor.
-  const Invocation raw = glovebake("bake " + path("model.json") + " " + one.string() + " --no-repair -o " +
-                                   (out / "raw.glb").string());
+  const Invocation raw = glovebake("bake " + path("model.json") + " " + one.string() +
+                                   " --no-repair -o " + (out / "raw.glb").string());
   EXPECT_EQ(raw.exit_code, 3) << raw.output;
-  EXPECT_NE(raw.output.find("one.csv:frame 10, sensor '" + first_sensor + "'"), std::string::npos) << raw.output;
+  EXPECT_NE(raw.output.find("one.csv:frame 10, sensor '" + first_sensor + "'"), std::string::npos)
+      << raw.output;
   EXPECT_FALSE(fs::exists(out / "raw.glb"));
 
   // A hole at the start (frames 0..59, 0.5 s): an error ...
   for (std::size_t r = 0; r < 60; ++r) csv.rows[r] = without_cell(csv.rows[r], 1);
   const fs::path start = out.write("start.csv", csv.text());
-  const Invocation hole = glovebake("bake " + path("model.json") + " " + start.string() + " -o " + (out / "start.glb").string());
+  const Invocation hole = glovebake("bake " + path("model.json") + " " + start.string() + " -o " +
+                                    (out / "start.glb").string());
   EXPECT_EQ(hole.exit_code, 3) << hole.output;
-  EXPECT_NE(hole.output.find("start.csv:frame 0, sensor '" + first_sensor + "'"), std::string::npos) << hole.output;
+  EXPECT_NE(hole.output.find("start.csv:frame 0, sensor '" + first_sensor + "'"), std::string::npos)
+      << hole.output;
   EXPECT_NE(hole.output.find("--trim"), std::string::npos) << hole.output;
   EXPECT_FALSE(fs::exists(out / "start.glb"));
   // ... that --trim cuts off: 1 .. 3.5 s at 120 Hz is 301 frames.
-  const Invocation trimmed = glovebake("bake " + path("model.json") + " " + start.string() + " --trim 1:3.5 -o " +
-                                       (out / "start.glb").string());
+  const Invocation trimmed = glovebake("bake " + path("model.json") + " " + start.string() +
+                                       " --trim 1:3.5 -o " + (out / "start.glb").string());
   EXPECT_EQ(trimmed.exit_code, 0) << trimmed.output;
   EXPECT_NE(trimmed.output.find("1 take, 301 frames"), std::string::npos) << trimmed.output;
 }
 
 TEST_F(StreamAndBatchTest, RezeroAndSmoothAreReportedAndBadValuesAreUsageErrors) {
   TempDir out;
-  const Invocation rezero = glovebake("bake " + path("model.json") + " " + take() +
-                                      " --rezero 3.5:4 --rezero-example flat_hand -o " + (out / "r.glb").string());
+  const Invocation rezero =
+      glovebake("bake " + path("model.json") + " " + take() +
+                " --rezero 3.5:4 --rezero-example flat_hand -o " + (out / "r.glb").string());
   EXPECT_EQ(rezero.exit_code, 0) << rezero.output;
-  EXPECT_NE(rezero.output.find("re-zeroed to example 'flat_hand'"), std::string::npos) << rezero.output;
-  for (const char* bad : {"--smooth 0,1", "--smooth 1", "--trim 3:1", "--rezero 1:0", "--tolerance-mm 0",
-                                 "--rezero-example flat_hand", "--adc 5:1", "--fps -1", "--method nope"}) {
+  EXPECT_NE(rezero.output.find("re-zeroed to example 'flat_hand'"), std::string::npos)
+      << rezero.output;
+  for (const char* bad :
+       {"--smooth 0,1", "--smooth 1", "--trim 3:1", "--rezero 1:0", "--tolerance-mm 0",
+        "--rezero-example flat_hand", "--adc 5:1", "--fps -1", "--method nope"}) {
     SCOPED_TRACE(bad);
-    const Invocation r = glovebake("bake " + path("model.json") + " " + take() + " " + std::string(bad) + " -o " + (out / "x.glb").string());
+    const Invocation r = glovebake("bake " + path("model.json") + " " + take() + " " +
+                                   std::string(bad) + " -o " + (out / "x.glb").string());
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_FALSE(fs::exists(out / "x.glb"));
   }
-  const Invocation unknown = glovebake("bake " + path("model.json") + " " + take() +
-                                       " --rezero 3.5:4 --rezero-example nope -o " + (out / "x.glb").string());
+  const Invocation unknown =
+      glovebake("bake " + path("model.json") + " " + take() +
+                " --rezero 3.5:4 --rezero-example nope -o " + (out / "x.glb").string());
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("no example 'nope'"), std::string::npos) << unknown.output;
 }
@@ -324,16 +357,21 @@ TEST_F(StreamAndBatchTest, BatchIsolatesFailuresResumesAndReports) {
   out.write("takes/c.csv", text);
   out.write("takes/broken.csv", "time,nothing\n0,1\n");
   out.write("takes/notes.txt", "not a take");
-  const std::string batch = "batch " + path("model.json") + " " + (out / "takes").string() + " -o " +
-                            (out / "baked").string() + " -j 2 --tolerance-mm 0.5";
+  const std::string batch = "batch " + path("model.json") + " " + (out / "takes").string() +
+                            " -o " + (out / "baked").string() + " -j 2 --tolerance-mm 0.5";
 
   const Invocation first = glovebake(batch);
   EXPECT_EQ(first.exit_code, 3) << first.output;  // one failed
-  EXPECT_NE(first.output.find("batch: 4 takes, 4 to bake, 0 up to date, 2 workers"), std::string::npos) << first.output;
-  EXPECT_NE(first.output.find("batch: FAILED " + (out / "takes/broken.csv").string() + ": "), std::string::npos)
+  EXPECT_NE(first.output.find("batch: 4 takes, 4 to bake, 0 up to date, 2 workers"),
+            std::string::npos)
       << first.output;
-  EXPECT_NE(first.output.find("batch: 3 baked, 0 up to date, 1 failed"), std::string::npos) << first.output;
-  for (const char* stem : {"a", "b", "c"}) EXPECT_TRUE(fs::exists(out / "baked" / (std::string(stem) + ".glb"))) << stem;
+  EXPECT_NE(first.output.find("batch: FAILED " + (out / "takes/broken.csv").string() + ": "),
+            std::string::npos)
+      << first.output;
+  EXPECT_NE(first.output.find("batch: 3 baked, 0 up to date, 1 failed"), std::string::npos)
+      << first.output;
+  for (const char* stem : {"a", "b", "c"})
+    EXPECT_TRUE(fs::exists(out / "baked" / (std::string(stem) + ".glb"))) << stem;
   EXPECT_FALSE(fs::exists(out / "baked/broken.glb"));
   nlohmann::json report = read_report(out / "baked");
   EXPECT_EQ(report.at("format"), "glovebake-batch-report/1");
@@ -341,16 +379,20 @@ TEST_F(StreamAndBatchTest, BatchIsolatesFailuresResumesAndReports) {
   EXPECT_EQ(report.at("takes").size(), 4u);
   EXPECT_EQ(entry(report, "a").at("status"), "ok");
   EXPECT_EQ(entry(report, "a").at("frames"), 480);
-  EXPECT_LT(entry(report, "a").at("keys").get<int>(), entry(report, "a").at("keys_full").get<int>());
-  EXPECT_EQ(entry(report, "a").at("bytes").get<std::uintmax_t>(), fs::file_size(out / "baked/a.glb"));
+  EXPECT_LT(entry(report, "a").at("keys").get<int>(),
+            entry(report, "a").at("keys_full").get<int>());
+  EXPECT_EQ(entry(report, "a").at("bytes").get<std::uintmax_t>(),
+            fs::file_size(out / "baked/a.glb"));
   EXPECT_EQ(entry(report, "broken").at("status"), "failed");
-  EXPECT_NE(entry(report, "broken").at("error").get<std::string>().find("broken.csv:header"), std::string::npos);
+  EXPECT_NE(entry(report, "broken").at("error").get<std::string>().find("broken.csv:header"),
+            std::string::npos);
 
   // Run again: only the failed take is tried; the outputs are not rewritten.
   const auto a_time = fs::last_write_time(out / "baked/a.glb");
   const Invocation second = glovebake(batch);
   EXPECT_EQ(second.exit_code, 3) << second.output;
-  EXPECT_NE(second.output.find("batch: 4 takes, 1 to bake, 3 up to date"), std::string::npos) << second.output;
+  EXPECT_NE(second.output.find("batch: 4 takes, 1 to bake, 3 up to date"), std::string::npos)
+      << second.output;
   EXPECT_EQ(fs::last_write_time(out / "baked/a.glb"), a_time);
   report = read_report(out / "baked");
   EXPECT_EQ(entry(report, "a").at("status"), "up to date");
@@ -359,21 +401,28 @@ TEST_F(StreamAndBatchTest, BatchIsolatesFailuresResumesAndReports) {
   // The broken take fixed and one take edited (newer than its output): those two are baked.
   fs::remove(out / "takes/broken.csv");
   out.write("takes/b.csv", text);
-  fs::last_write_time(out / "takes/b.csv", fs::last_write_time(out / "baked/b.glb") + std::chrono::seconds(2));
+  fs::last_write_time(out / "takes/b.csv",
+                      fs::last_write_time(out / "baked/b.glb") + std::chrono::seconds(2));
   const Invocation third = glovebake(batch);
   EXPECT_EQ(third.exit_code, 0) << third.output;
-  EXPECT_NE(third.output.find("batch: 3 takes, 1 to bake, 2 up to date"), std::string::npos) << third.output;
-  EXPECT_NE(third.output.find("batch: ok " + (out / "takes/b.csv").string()), std::string::npos) << third.output;
+  EXPECT_NE(third.output.find("batch: 3 takes, 1 to bake, 2 up to date"), std::string::npos)
+      << third.output;
+  EXPECT_NE(third.output.find("batch: ok " + (out / "takes/b.csv").string()), std::string::npos)
+      << third.output;
 
   // Other options: nothing is up to date.
-  const Invocation other = glovebake("batch " + path("model.json") + " '" + (out / "takes").string() + "/[ab].csv' -o " +
-                                     (out / "baked").string() + " -j 1");
+  const Invocation other =
+      glovebake("batch " + path("model.json") + " '" + (out / "takes").string() + "/[ab].csv' -o " +
+                (out / "baked").string() + " -j 1");
   EXPECT_EQ(other.exit_code, 0) << other.output;
-  EXPECT_NE(other.output.find("batch: 2 takes, 2 to bake, 0 up to date, 1 worker"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("batch: 2 takes, 2 to bake, 0 up to date, 1 worker"),
+            std::string::npos)
+      << other.output;
 
   // Nothing to bake is an input error.
-  const Invocation none = glovebake("batch " + path("model.json") + " '" + (out / "takes").string() + "/*.nope' -o " +
-                                    (out / "baked").string());
+  const Invocation none =
+      glovebake("batch " + path("model.json") + " '" + (out / "takes").string() + "/*.nope' -o " +
+                (out / "baked").string());
   EXPECT_EQ(none.exit_code, 3) << none.output;
   EXPECT_NE(none.output.find("names no take"), std::string::npos) << none.output;
 }

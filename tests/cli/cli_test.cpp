@@ -1,13 +1,13 @@
 // End-to-end: the glovebake program as a user runs it, on the sample hand.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "importers/read_markers.h"
 #include "tests/cli/run_glovebake.h"
@@ -31,7 +31,9 @@ class CliTest : public ::testing::Test {
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   static void TearDownTestSuite() { delete dir_; }
-  static std::string sample(const std::string& name) { return (dir_->path() / "s" / name).string(); }
+  static std::string sample(const std::string& name) {
+    return (dir_->path() / "s" / name).string();
+  }
   static TempDir* dir_;
 };
 TempDir* CliTest::dir_ = nullptr;
@@ -39,7 +41,8 @@ TempDir* CliTest::dir_ = nullptr;
 TEST_F(CliTest, HelpListsCommandsAndUsageIsExitTwo) {
   Invocation help = glovebake("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command : {"inspect", "convert", "calibrate", "predict", "evaluate", "sample", "demo"}) {
+  for (const char* command :
+       {"inspect", "convert", "calibrate", "predict", "evaluate", "sample", "demo"}) {
     EXPECT_NE(help.output.find(command), std::string::npos) << command;
   }
   EXPECT_EQ(glovebake("").exit_code, 2);
@@ -59,7 +62,8 @@ TEST_F(CliTest, InspectSummarisesEveryKindOfInput) {
   EXPECT_EQ(j["kind"], "hand rig");
   EXPECT_EQ(j["segments"].size(), 18u);
   EXPECT_EQ(j["markers"], 54);
-  for (const auto& s : j["segments"]) EXPECT_TRUE(s["mesh_check"]["closed"].get<bool>()) << s["name"];
+  for (const auto& s : j["segments"])
+    EXPECT_TRUE(s["mesh_check"]["closed"].get<bool>()) << s["name"];
 
   Invocation examples = glovebake("inspect --json " + sample("examples.json"));
   ASSERT_EQ(examples.exit_code, 0) << examples.output;
@@ -103,26 +107,30 @@ TEST_F(CliTest, ConvertC3dToTrcKeepsEveryFrameAndMissingMarkers) {
 TEST_F(CliTest, CalibratePredictEvaluateOnTheSample) {
   TempDir out;
   const std::string model = (out / "model.json").string();
-  Invocation calibrate = glovebake("calibrate " + sample("hand.json") + " " + sample("examples.json") + " -o " + model);
+  Invocation calibrate = glovebake("calibrate " + sample("hand.json") + " " +
+                                   sample("examples.json") + " -o " + model);
   ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
   EXPECT_NE(calibrate.output.find("16 examples"), std::string::npos) << calibrate.output;
 
   const std::string predicted = (out / "pred.trc").string();
-  Invocation predict = glovebake("predict " + model + " " + sample("takes/fist_to_open.csv") + " -o " + predicted);
+  Invocation predict =
+      glovebake("predict " + model + " " + sample("takes/fist_to_open.csv") + " -o " + predicted);
   ASSERT_EQ(predict.exit_code, 0) << predict.output;
   const MarkerData truth = read_markers(sample("truth/fist_to_open.trc"));
   const MarkerData pred = read_markers(predicted);
   ASSERT_EQ(pred.frame_count(), truth.frame_count());
   ASSERT_EQ(pred.labels, truth.labels);
   double sum = 0.0;
-  for (std::size_t i = 0; i < pred.positions_mm.size(); ++i) sum += (pred.positions_mm[i] - truth.positions_mm[i]).norm();
+  for (std::size_t i = 0; i < pred.positions_mm.size(); ++i)
+    sum += (pred.positions_mm[i] - truth.positions_mm[i]).norm();
   const double mean_mm = sum / double(pred.positions_mm.size());
   EXPECT_LT(mean_mm, 25.0);  // a broken pose is off by centimetres; the figure is in docs
   EXPECT_GT(mean_mm, 0.0);
 
   const std::string report = (out / "eval.json").string();
-  Invocation evaluate = glovebake("evaluate " + sample("hand.json") + " " + sample("examples.json") +
-                           " --loo --methods idw2,linear --json " + report);
+  Invocation evaluate =
+      glovebake("evaluate " + sample("hand.json") + " " + sample("examples.json") +
+                " --loo --methods idw2,linear --json " + report);
   ASSERT_EQ(evaluate.exit_code, 0) << evaluate.output;
   auto j = nlohmann::json::parse(testing::read_text(report));
   EXPECT_EQ(j["used"].size(), 16u);
@@ -134,7 +142,10 @@ TEST_F(CliTest, CalibratePredictEvaluateOnTheSample) {
 TEST_F(CliTest, BadInputIsExitThreeWithFileAndPlaceAndNoOutput) {
   TempDir out;
   const std::string model = (out / "model.json").string();
-  ASSERT_EQ(glovebake("calibrate " + sample("hand.json") + " " + sample("examples.json") + " -o " + model).exit_code, 0);
+  ASSERT_EQ(
+      glovebake("calibrate " + sample("hand.json") + " " + sample("examples.json") + " -o " + model)
+          .exit_code,
+      0);
 
   // A take without one sensor column.
   const std::string take = testing::read_text(sample("takes/fist_to_open.csv"));
@@ -143,7 +154,8 @@ TEST_F(CliTest, BadInputIsExitThreeWithFileAndPlaceAndNoOutput) {
   // Drop the thumb_ip cell in every row.
   std::string rebuilt;
   std::size_t start = 0;
-  const std::size_t drop = std::count(header.begin(), header.begin() + header.find(",thumb_ip") + 1, ',');
+  const std::size_t drop =
+      std::count(header.begin(), header.begin() + header.find(",thumb_ip") + 1, ',');
   while (start < take.size()) {
     std::size_t end = take.find('\n', start);
     std::string line = take.substr(start, end - start);
@@ -156,7 +168,8 @@ TEST_F(CliTest, BadInputIsExitThreeWithFileAndPlaceAndNoOutput) {
     start = end + 1;
   }
   const auto missing = out.write("missing.csv", rebuilt);
-  Invocation run = glovebake("predict " + model + " " + missing.string() + " -o " + (out / "p.trc").string());
+  Invocation run =
+      glovebake("predict " + model + " " + missing.string() + " -o " + (out / "p.trc").string());
   EXPECT_EQ(run.exit_code, 3) << run.output;
   EXPECT_NE(run.output.find("missing.csv"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("thumb_ip"), std::string::npos) << run.output;
@@ -164,16 +177,19 @@ TEST_F(CliTest, BadInputIsExitThreeWithFileAndPlaceAndNoOutput) {
 
   // A frame where every sensor dropped out: predict names the take and the frame.
   const auto dropout = out.write("dropout.csv", header + "\n0.5" + std::string(18, ',') + "\n");
-  Invocation empty_cells = glovebake("predict " + model + " " + dropout.string() + " -o " + (out / "p.trc").string());
+  Invocation empty_cells =
+      glovebake("predict " + model + " " + dropout.string() + " -o " + (out / "p.trc").string());
   EXPECT_EQ(empty_cells.exit_code, 3) << empty_cells.output;
-  EXPECT_NE(empty_cells.output.find("dropout.csv:frame 0"), std::string::npos) << empty_cells.output;
+  EXPECT_NE(empty_cells.output.find("dropout.csv:frame 0"), std::string::npos)
+      << empty_cells.output;
   EXPECT_FALSE(std::filesystem::exists(out / "p.trc"));
 
   // Time going back.
   std::string row;
   for (int c = 0; c < 18; ++c) row += ",100";
   const auto back = out.write("back.csv", header + "\n0.5" + row + "\n0.25" + row + "\n");
-  Invocation backwards = glovebake("predict " + model + " " + back.string() + " -o " + (out / "p.trc").string());
+  Invocation backwards =
+      glovebake("predict " + model + " " + back.string() + " -o " + (out / "p.trc").string());
   EXPECT_EQ(backwards.exit_code, 3) << backwards.output;
   EXPECT_NE(backwards.output.find("back.csv:line 3"), std::string::npos) << backwards.output;
   EXPECT_FALSE(std::filesystem::exists(out / "p.trc"));
@@ -189,7 +205,8 @@ TEST_F(CliTest, BadInputIsExitThreeWithFileAndPlaceAndNoOutput) {
   EXPECT_EQ(inspect.output.find("terminate"), std::string::npos) << inspect.output;
 
   // Unwritable output is exit 4.
-  Invocation unwritable = glovebake("predict " + model + " " + sample("takes/fist_to_open.csv") + " -o /nonexistent/dir/p.trc");
+  Invocation unwritable = glovebake("predict " + model + " " + sample("takes/fist_to_open.csv") +
+                                    " -o /nonexistent/dir/p.trc");
   EXPECT_EQ(unwritable.exit_code, 4) << unwritable.output;
 }
 

@@ -1,9 +1,9 @@
 // evaluate --plots end to end on the sample hand: one PNG per non-root segment plus the error
 // bars, the examples' dots where their (phi, q0) map, rejected examples as the rejected colour.
 
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cmath>
@@ -13,7 +13,6 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 #include "importers/read_hand.h"
@@ -33,7 +32,8 @@ struct Image {
   int width = 0, height = 0, channels = 0;
   std::vector<unsigned char> pixels;
   std::array<int, 3> at(double x, double y) const {
-    const std::size_t k = (std::size_t(std::floor(y)) * width + std::size_t(std::floor(x))) * channels;
+    const std::size_t k =
+        (std::size_t(std::floor(y)) * width + std::size_t(std::floor(x))) * channels;
     return {pixels[k], pixels[k + 1], pixels[k + 2]};
   }
 };
@@ -76,9 +76,9 @@ class PlotsTest : public ::testing::Test {
     const Invocation sample = glovebake("sample -o " + (dir_->path() / "s").string());
     ASSERT_EQ(sample.exit_code, 0) << sample.output;
     std::filesystem::create_directories(dir_->path() / "plots");
-    run_ = new Invocation(glovebake("evaluate " + path("s/hand.json") + " " + path("s/examples.json") +
-                                    " --loo --methods " + kMethods + " --reject auto --plots " + path("plots") +
-                                    " --json " + path("errors.json")));
+    run_ = new Invocation(glovebake(
+        "evaluate " + path("s/hand.json") + " " + path("s/examples.json") + " --loo --methods " +
+        kMethods + " --reject auto --plots " + path("plots") + " --json " + path("errors.json")));
   }
   static void TearDownTestSuite() {
     delete run_;
@@ -99,7 +99,8 @@ TEST_F(PlotsTest, OnePlotPerNonRootSegmentAndTheErrorBars) {
     if (s.sensor >= 0) expected.insert("completion_" + s.name + ".png");
   }
   EXPECT_EQ(expected.size(), rig.segments.size() - 1 + 2);
-  for (const auto& entry : std::filesystem::directory_iterator(path("plots"))) found.insert(entry.path().filename().string());
+  for (const auto& entry : std::filesystem::directory_iterator(path("plots")))
+    found.insert(entry.path().filename().string());
   EXPECT_EQ(found, expected);  // and no temporaries
   for (const std::string& name : expected) {
     if (name == "plots.json") continue;
@@ -142,7 +143,8 @@ TEST_F(PlotsTest, ExamplesAreDotsAtTheirPhiAndQ0AndRejectedOnesCrosses) {
       EXPECT_EQ(examples[k]["name"], e.name);
       EXPECT_DOUBLE_EQ(examples[k]["phi"].get<double>(), e.phi);
       EXPECT_NEAR(std::abs(examples[k]["q0"].get<double>()), std::abs(e.q.w()), 1e-12);
-      EXPECT_EQ(examples[k]["rejected"].get<bool>(), e.weight == 0.0) << e.name << " " << plot["segment"];
+      EXPECT_EQ(examples[k]["rejected"].get<bool>(), e.weight == 0.0)
+          << e.name << " " << plot["segment"];
       rejected_total += e.weight == 0.0;
       at.push_back(to_pixel(panel, e.phi, examples[k]["q0"].get<double>()));
     }
@@ -152,8 +154,9 @@ TEST_F(PlotsTest, ExamplesAreDotsAtTheirPhiAndQ0AndRejectedOnesCrosses) {
       for (std::size_t m = 0; m < at.size(); ++m) {
         if (m != k && std::hypot(at[m][0] - at[k][0], at[m][1] - at[k][1]) < 16.0) alone = false;
       }
-      const bool inside = at[k][0] > panel["left"].get<double>() && at[k][0] < panel["right"].get<double>() &&
-                          at[k][1] > panel["top"].get<double>() && at[k][1] < panel["bottom"].get<double>();
+      const bool inside =
+          at[k][0] > panel["left"].get<double>() && at[k][0] < panel["right"].get<double>() &&
+          at[k][1] > panel["top"].get<double>() && at[k][1] < panel["bottom"].get<double>();
       if (!alone || !inside) continue;
       const bool rejected = examples[k]["rejected"].get<bool>();
       EXPECT_EQ(image.at(at[k][0], at[k][1]), rejected ? rejected_color : example_color)
@@ -177,17 +180,21 @@ TEST_F(PlotsTest, ErrorBarsHaveTheEvaluatedLengths) {
   const Image image = read_png(path("plots/errors.png"));
   const std::vector<std::string> methods{"idw1", "idw2", "linear", "kinematic", "auto"};
   const double top = panel["top"], bottom = panel["bottom"];
-  const double band = (bottom - top) / double(categories.size()), bar = band * 0.8 / double(methods.size());
+  const double band = (bottom - top) / double(categories.size()),
+               bar = band * 0.8 / double(methods.size());
   std::size_t checked = 0;
   for (std::size_t g = 0; g < methods.size(); ++g) {
     const auto colour = parse_hex(index["colors"][methods[g]]);
     for (std::size_t c = 0; c < categories.size(); ++c) {
-      const double value = errors["methods"][methods[g]]["per_segment_mm"][categories[c].get<std::string>()];
+      const double value =
+          errors["methods"][methods[g]]["per_segment_mm"][categories[c].get<std::string>()];
       const double y = top + c * band + 0.1 * band + (g + 0.5) * bar;
       const double x_end = to_pixel(panel, value, 0)[0];
       if (x_end - panel["left"].get<double>() < 8) continue;  // too short to probe
-      EXPECT_EQ(image.at(to_pixel(panel, 0.25 * value, 0)[0], y), colour) << methods[g] << " " << categories[c];
-      EXPECT_NE(image.at(x_end + 3.0, y), colour) << methods[g] << " " << categories[c];  // ends there
+      EXPECT_EQ(image.at(to_pixel(panel, 0.25 * value, 0)[0], y), colour)
+          << methods[g] << " " << categories[c];
+      EXPECT_NE(image.at(x_end + 3.0, y), colour)
+          << methods[g] << " " << categories[c];  // ends there
       ++checked;
     }
   }
@@ -196,13 +203,14 @@ TEST_F(PlotsTest, ErrorBarsHaveTheEvaluatedLengths) {
 
 TEST_F(PlotsTest, MissingFolderIsExitFourAndWritesNothing) {
   TempDir out;
-  const Invocation run = glovebake("evaluate " + path("s/hand.json") + " " + path("s/examples.json") +
-                                   " --loo --plots " + (out / "missing").string() + " --json " +
-                                   (out / "e.json").string());
+  const Invocation run = glovebake(
+      "evaluate " + path("s/hand.json") + " " + path("s/examples.json") + " --loo --plots " +
+      (out / "missing").string() + " --json " + (out / "e.json").string());
   EXPECT_EQ(run.exit_code, 4) << run.output;
   EXPECT_NE(run.output.find("no such directory"), std::string::npos) << run.output;
   EXPECT_TRUE(std::filesystem::is_empty(out.path()));
-  EXPECT_EQ(glovebake("evaluate " + path("s/hand.json") + " " + path("s/examples.json") + " --loo --reject auto")
+  EXPECT_EQ(glovebake("evaluate " + path("s/hand.json") + " " + path("s/examples.json") +
+                      " --loo --reject auto")
                 .exit_code,
             2);
 }

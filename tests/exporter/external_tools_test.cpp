@@ -3,23 +3,23 @@
 // (tests/external/blender_check.py, Draco through our libextern_draco.so).
 // A missing tool skips the test, except under CI=true, where it fails.
 
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
+#include "tests/external_tools.h"
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
-#include <iostream>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
 
 #include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
 #include "tests/exporter/synthetic_hand.h"
-#include "tests/external_tools.h"
 
 namespace glovebake {
 namespace {
@@ -32,8 +32,8 @@ using testing::have_command;
 using testing::have_validator;
 using testing::kExternal;
 using testing::make_synthetic_hand;
-using testing::shell_quoted;
 using testing::run_command;
+using testing::shell_quoted;
 using testing::SyntheticHand;
 using testing::TempDir;
 
@@ -81,8 +81,9 @@ TEST_F(ExternalTools, KhronosValidatorReportsNoErrorsOrWarnings) {
   REQUIRE_TOOL(have_validator(), "node with tests/external/node_modules/gltf-validator (npm ci)");
   for (const Output& o : kOutputs) {
     std::string report;
-    const int status =
-        run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file(o.name)), report);
+    const int status = run_command(
+        "node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file(o.name)),
+        report);
     EXPECT_EQ(status, 0) << o.name << ":\n" << report;
     EXPECT_NE(report.find("0 errors, 0 warnings"), std::string::npos) << report;
     std::cout << report;  // the infos, for the log
@@ -98,8 +99,9 @@ TEST_F(ExternalTools, ValidatorCatchesABrokenFile) {
   for (auto& accessor : gltf["accessors"]) accessor.erase("min");
   std::ofstream(file("broken.gltf")) << gltf.dump();
   std::string report;
-  EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " + shell_quoted(file("broken.gltf")),
-                report),
+  EXPECT_EQ(run_command("node " + shell_quoted(kExternal / "validate.mjs") + " " +
+                            shell_quoted(file("broken.gltf")),
+                        report),
             1)
       << report;
 }
@@ -108,7 +110,9 @@ TEST_F(ExternalTools, AssimpLoadsEveryOutput) {
   REQUIRE_TOOL(have_command("assimp"), "assimp (Debian assimp-utils)");
   for (const Output& o : kOutputs) {
     std::string report;
-    EXPECT_EQ(run_command("assimp info " + shell_quoted(file(o.name)), report), 0) << o.name << ":\n" << report;
+    EXPECT_EQ(run_command("assimp info " + shell_quoted(file(o.name)), report), 0)
+        << o.name << ":\n"
+        << report;
     EXPECT_EQ(report.find("ERROR"), std::string::npos) << o.name << ":\n" << report;
     // Every mesh decoded (Draco too): 5 segments × 42 vertices / 80 triangles, both takes.
     EXPECT_TRUE(std::regex_search(report, std::regex("Vertices: +210\n"))) << o.name << report;
@@ -135,9 +139,9 @@ TEST_F(ExternalTools, BlenderImportsHierarchyActionsAndMotions) {
         run_command(blender_check_command(file(o.name), expected, GLOVEBAKE_BLENDER_DRACO), report);
     EXPECT_EQ(status, 0) << o.name << ":\n" << report;
     // 2 takes × 3 checked keys × 5 segments × 3 markers.
-    EXPECT_NE(report.find("blender_check: " + file(o.name).string() +
-                          ": 90 marker checks, 0 failures"),
-              std::string::npos)
+    EXPECT_NE(
+        report.find("blender_check: " + file(o.name).string() + ": 90 marker checks, 0 failures"),
+        std::string::npos)
         << report;
     if (o.draco) {  // decoded by our libextern_draco.so, without complaint
       EXPECT_NE(report.find("INFO: Draco Decoder: Decode primitive"), std::string::npos) << report;

@@ -53,13 +53,13 @@ struct SyntheticHand {
 
 inline TriangleMesh icosphere(const Eigen::Vector3f& centre, const Eigen::Vector3f& radii) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-  std::vector<Eigen::Vector3f> v = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t},  {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3f> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
   std::vector<std::array<std::uint32_t, 3>> f = {
-      {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (auto& p : v) p.normalize();
   // One subdivision: 42 vertices, 80 triangles.
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> middle;
@@ -105,8 +105,8 @@ inline void write_bmp(const std::filesystem::path& path) {
   b[28] = 24;
   put32(34, 16);
   for (const auto& row : pixels) b.insert(b.end(), row, row + 8);
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()),
-                                              static_cast<std::streamsize>(b.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
 inline RigidMotion about(const Eigen::Vector3d& joint, const Eigen::Quaterniond& r) {
@@ -169,8 +169,8 @@ inline SyntheticHand make_synthetic_hand(const std::filesystem::path& texture_di
   // thumb_1: UVs and a BMP texture.
   TriangleMesh& index_1 = hand.meshes[1];
   for (const auto& p : index_1.positions_mm) {
-    const Eigen::Vector3f q = (p - specs[1].centre.cast<float>())
-                                  .cwiseQuotient(specs[1].radii.cast<float>().cwiseAbs2());
+    const Eigen::Vector3f q =
+        (p - specs[1].centre.cast<float>()).cwiseQuotient(specs[1].radii.cast<float>().cwiseAbs2());
     index_1.normals.push_back(q.normalized());
   }
   TriangleMesh& index_3 = hand.meshes[3];
@@ -197,8 +197,9 @@ inline SyntheticHand make_synthetic_hand(const std::filesystem::path& texture_di
       std::vector<RigidMotion> world(n);
       for (std::size_t s = 0; s < n; ++s) {
         const RigidMotion local = local_motion(s, u);
-        world[s] = specs[s].parent < 0 ? local
-                                       : compose(world[static_cast<std::size_t>(specs[s].parent)], local);
+        world[s] = specs[s].parent < 0
+                       ? local
+                       : compose(world[static_cast<std::size_t>(specs[s].parent)], local);
         take.motions.push_back(world[s]);
       }
     }
@@ -210,23 +211,31 @@ inline SyntheticHand make_synthetic_hand(const std::filesystem::path& texture_di
   add_take("grip", 30.0, 31, [&](std::size_t s, double u) {
     switch (s) {
       case 0: {
-        RigidMotion m = about(Eigen::Vector3d::Zero(), turn(0.4 * std::sin(2 * pi * u), {0.3, 0.2, 1}));
+        RigidMotion m =
+            about(Eigen::Vector3d::Zero(), turn(0.4 * std::sin(2 * pi * u), {0.3, 0.2, 1}));
         m.translation_mm += Eigen::Vector3d(5 * std::sin(pi * u), 30 * u, -4 * u);
         return m;
       }
-      case 1: return about(specs[1].joint, turn(1.2 * u + 0.3 * std::sin(3 * pi * u),
-                                                {1, 0.6 * std::sin(2 * pi * u), 0.2 + 0.5 * u}));
-      case 2: return about(specs[2].joint, turn(1.5 * u, {1, 0, 0}));
-      case 3: return about(specs[3].joint, turn(6.5 * u, {1, 0.1, 0}));
-      default: return about(specs[4].joint, turn(0.8 * std::sin(pi * u), {0, 1, 1}));
+      case 1:
+        return about(specs[1].joint, turn(1.2 * u + 0.3 * std::sin(3 * pi * u),
+                                          {1, 0.6 * std::sin(2 * pi * u), 0.2 + 0.5 * u}));
+      case 2:
+        return about(specs[2].joint, turn(1.5 * u, {1, 0, 0}));
+      case 3:
+        return about(specs[3].joint, turn(6.5 * u, {1, 0.1, 0}));
+      default:
+        return about(specs[4].joint, turn(0.8 * std::sin(pi * u), {0, 1, 1}));
     }
   });
   // "point": the palm, the thumb and index_3 stay at rest, index_2 holds a fixed bend.
   add_take("point", 25.0, 11, [&](std::size_t s, double u) {
     switch (s) {
-      case 1: return about(specs[1].joint, turn(-0.6 * u, {1, 0, 0}));
-      case 2: return about(specs[2].joint, turn(0.5, {1, 0, 0}));
-      default: return RigidMotion{};
+      case 1:
+        return about(specs[1].joint, turn(-0.6 * u, {1, 0, 0}));
+      case 2:
+        return about(specs[2].joint, turn(0.5, {1, 0, 0}));
+      default:
+        return RigidMotion{};
     }
   });
   return hand;

@@ -38,7 +38,8 @@ PoseTrack long_take(const PoseTrack& grip, std::size_t frames) {
   take.segment_count = grip.segment_count;
   const std::size_t last = grip.frame_count() - 1;
   for (std::size_t f = 0; f < frames; ++f) {
-    const double u = static_cast<double>(f) * static_cast<double>(last) / static_cast<double>(frames - 1);
+    const double u =
+        static_cast<double>(f) * static_cast<double>(last) / static_cast<double>(frames - 1);
     const std::size_t k = std::min(static_cast<std::size_t>(u), last - 1);
     const double w = u - static_cast<double>(k);
     for (std::size_t s = 0; s < take.segment_count; ++s) {
@@ -63,10 +64,12 @@ class BlockReader final : public MotionReader {
     if (begin < last_end_) throw std::logic_error("read out of order");
     const std::size_t n = std::min(block_, track_.frame_count() - begin);
     if (bad_frame_ >= begin && bad_frame_ < begin + n) {
-      throw InputError("glove.csv", "frame " + std::to_string(bad_frame_), "sensor 'index_mcp' is a dropout");
+      throw InputError("glove.csv", "frame " + std::to_string(bad_frame_),
+                       "sensor 'index_mcp' is a dropout");
     }
     last_end_ = begin + n;
-    return std::span(track_.motions).subspan(begin * track_.segment_count, n * track_.segment_count);
+    return std::span(track_.motions)
+        .subspan(begin * track_.segment_count, n * track_.segment_count);
   }
 
  private:
@@ -77,8 +80,9 @@ class BlockReader final : public MotionReader {
 };
 
 TakeStream stream_of(const PoseTrack& track, std::size_t block, std::size_t bad_frame = SIZE_MAX) {
-  return TakeStream{track.name, track.fps, track.frame_count(),
-                    [&track, block, bad_frame] { return std::make_unique<BlockReader>(track, block, bad_frame); }};
+  return TakeStream{track.name, track.fps, track.frame_count(), [&track, block, bad_frame] {
+                      return std::make_unique<BlockReader>(track, block, bad_frame);
+                    }};
 }
 
 TEST(WriteGltfThreads, TheFileIsTheSameForAnyThreadCount) {
@@ -147,17 +151,21 @@ TEST(WriteGltfThreads, ConstantChannelsAreFoundAcrossRuns) {
 TEST(WriteGltfStreamed, EqualsTheFileOfTheWholeTrack) {
   TempDir dir("exporter-streamed");
   SyntheticHand hand = make_synthetic_hand(dir.path());
-  hand.takes.push_back(long_take(hand.takes[0], 2 * kPivotSampleFrames + 7));  // pivots from a sample
+  hand.takes.push_back(
+      long_take(hand.takes[0], 2 * kPivotSampleFrames + 7));  // pivots from a sample
   GltfOptions options;
-  const GltfSummary whole = write_gltf(dir / "whole.gltf", hand.rig, hand.meshes, hand.takes, options);
+  const GltfSummary whole =
+      write_gltf(dir / "whole.gltf", hand.rig, hand.meshes, hand.takes, options);
   std::vector<TakeStream> streams;
   for (const PoseTrack& take : hand.takes) streams.push_back(stream_of(take, 7));
   for (unsigned threads : {1u, 3u}) {
     options.threads = threads;
-    const GltfSummary streamed = write_gltf_streamed(dir / "streamed.gltf", hand.rig, hand.meshes, streams, options);
+    const GltfSummary streamed =
+        write_gltf_streamed(dir / "streamed.gltf", hand.rig, hand.meshes, streams, options);
     EXPECT_TRUE(bytes_of(dir / "streamed.gltf") == bytes_of(dir / "whole.gltf")) << threads;
     ASSERT_EQ(streamed.pivots_mm.size(), whole.pivots_mm.size());
-    for (std::size_t s = 0; s < whole.pivots_mm.size(); ++s) EXPECT_EQ(streamed.pivots_mm[s], whole.pivots_mm[s]);
+    for (std::size_t s = 0; s < whole.pivots_mm.size(); ++s)
+      EXPECT_EQ(streamed.pivots_mm[s], whole.pivots_mm[s]);
   }
 }
 
@@ -221,14 +229,17 @@ TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   bad.motions[4321 * 5 + 2].rotation.w() = std::nan("");
   const TakeStream bad_stream = stream_of(bad, 16);
   try {
-    write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, std::span(&bad_stream, 1), options);
+    write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, std::span(&bad_stream, 1),
+                        options);
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "take 'long_grip'");
     EXPECT_EQ(e.place(), "frame 4321");
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "hand.glb"));
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), std::filesystem::directory_iterator()), 1);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                          std::filesystem::directory_iterator()),
+            1);
 }
 
 }  // namespace

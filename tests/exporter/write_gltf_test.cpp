@@ -4,10 +4,10 @@
 #include "exporter/write_gltf.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/errors.h"
@@ -125,8 +125,8 @@ TEST_P(RoundTrip, SegmentMotionsSurviveToOneMicrometre) {
       EXPECT_NE(skin.joints[j], mesh_node) << "the mesh node must not be a joint";
       EXPECT_EQ(motion.nodes[skin.joints[j]].name, hand.rig.segments[j].name);
       // Bind pose = rest pose: world × inverse bind = identity.
-      EXPECT_TRUE((motion.nodes[skin.joints[j]].rest_world * skin.inverse_bind[j])
-                      .isIdentity(1e-7));
+      EXPECT_TRUE(
+          (motion.nodes[skin.joints[j]].rest_world * skin.inverse_bind[j]).isIdentity(1e-7));
     }
     EXPECT_EQ(motion.nodes[mesh_node].vertex_count, 5u * 42u);
     EXPECT_EQ(motion.nodes[mesh_node].triangle_count, 5u * 80u);
@@ -297,8 +297,9 @@ TEST(WriteGltf, DracoPrimitivesAreDeclaredWithShortIndicesAndBounds) {
     ASSERT_TRUE(extension.contains("bufferView"));
     for (const char* name : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"}) {
       EXPECT_TRUE(extension["attributes"].contains(name)) << name;
-      EXPECT_FALSE(gltf["accessors"][primitive["attributes"][name].get<int>()].contains(
-          "bufferView")) << name;
+      EXPECT_FALSE(
+          gltf["accessors"][primitive["attributes"][name].get<int>()].contains("bufferView"))
+          << name;
     }
     const auto& indices = gltf["accessors"][primitive["indices"].get<int>()];
     EXPECT_EQ(indices["componentType"], 5123);  // UNSIGNED_SHORT
@@ -325,8 +326,8 @@ TEST(WriteGltf, OneFrameTakeAndNoTakes) {
   SyntheticHand hand = make_synthetic_hand(dir.path());
   hand.takes[0].motions.resize(hand.rig.segments.size());  // first frame only
   const auto file = dir / "hand.glb";
-  const GltfSummary one = write_gltf(file, hand.rig, hand.meshes,
-                                     std::span(hand.takes).first(1), {});
+  const GltfSummary one =
+      write_gltf(file, hand.rig, hand.meshes, std::span(hand.takes).first(1), {});
   EXPECT_EQ(one.animations, 1u);
   EXPECT_EQ(one.keys_written, one.channels_written);  // every channel a single key
   const GltfSummary none = write_gltf(file, hand.rig, hand.meshes, {}, {});

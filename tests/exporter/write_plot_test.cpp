@@ -2,9 +2,8 @@
 
 #include "exporter/write_plot.h"
 
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
@@ -118,8 +117,8 @@ TEST(WritePlot, SeriesLandWhereTheLayoutMapsThem) {
     const auto p = L.to_pixel(x, y);
     return image.at(p[0], p[1]);
   };
-  EXPECT_EQ(at(5.0, 0.5), rgb8(kRed));     // dot centre
-  EXPECT_EQ(at(1.5, 0.25), rgb8(kBlue));   // on the line, between grid lines
+  EXPECT_EQ(at(5.0, 0.5), rgb8(kRed));    // dot centre
+  EXPECT_EQ(at(1.5, 0.25), rgb8(kBlue));  // on the line, between grid lines
   EXPECT_EQ(at(8.5, 0.25), rgb8(kBlue));
   EXPECT_EQ(at(7.0, 0.75), rgb8(kGreen));  // cross centre
   EXPECT_NE(at(3.0, 0.75), rgb8(kGreen));  // a ring leaves its centre ...
@@ -159,7 +158,9 @@ TEST(WritePlot, TitleAndLabelsAreDrawn) {
   EXPECT_GT(dark_in(labelled, int(with.left), int(with.bottom) + 26, int(with.right), 320), 20);
   EXPECT_EQ(dark_in(bare, int(without.left), int(without.bottom) + 26, int(without.right), 320), 0);
   // Tick labels left of the plot area, the rotated y label at the left edge.
-  EXPECT_GT(dark_in(bare, int(without.left) - 40, int(without.top), int(without.left) - 6, int(without.bottom)), 20);
+  EXPECT_GT(dark_in(bare, int(without.left) - 40, int(without.top), int(without.left) - 6,
+                    int(without.bottom)),
+            20);
   EXPECT_GT(dark_in(bare, 0, int(without.top), 22, int(without.bottom)), 20);
 }
 
@@ -204,8 +205,8 @@ TEST(WritePlot, BarsRunFromZeroPerCategory) {
   EXPECT_EQ(bar_pixel(0, 1, 1.0), rgb8(kBlue));  // inside bar b of "first" (0..2)
   EXPECT_EQ(bar_pixel(0, 1, 3.3), kWhite8);      // beyond its end
   EXPECT_EQ(bar_pixel(1, 0, 7.0), rgb8(kRed));
-  EXPECT_EQ(bar_pixel(1, 1, 0.9), kWhite8);      // NaN: no bar
-  EXPECT_GT(L.left, 100.0);  // room for "second_long_name" left of the plot area
+  EXPECT_EQ(bar_pixel(1, 1, 0.9), kWhite8);  // NaN: no bar
+  EXPECT_GT(L.left, 100.0);                  // room for "second_long_name" left of the plot area
 }
 
 TEST(WritePlot, MissingFolderIsAnOutputErrorAndLeavesNothing) {
@@ -238,7 +239,8 @@ TEST(WritePlot, SamePlotSameBytesAndOverwrite) {
   write_plot_png(dir / "a.png", other);  // replaces the file, no temporary left
   EXPECT_EQ(read_png(dir / "a.png").width, 300);
   std::size_t files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) files += entry.is_regular_file();
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    files += entry.is_regular_file();
   EXPECT_EQ(files, 2u);
 }
 

@@ -41,9 +41,9 @@ TriangleMesh icosphere(float r, int levels) {
                                     {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
                                     {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
   std::vector<std::array<std::uint32_t, 3>> t = {
-      {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (auto& v : p) v = v.normalized() * r;
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
@@ -155,8 +155,8 @@ TEST(CheckMesh, OverlappingSecondShellSelfIntersects) {
   EXPECT_TRUE(r.closed);  // two closed shells
   EXPECT_TRUE(r.self_intersecting);
   EXPECT_GT(r.self_intersection_pairs, 0u);
-  EXPECT_TRUE(has_finding(r, "self-intersecting (" + std::to_string(r.self_intersection_pairs) +
-                                 " triangle pairs)"));
+  EXPECT_TRUE(has_finding(
+      r, "self-intersecting (" + std::to_string(r.self_intersection_pairs) + " triangle pairs)"));
   // Apart: no intersection.
   TriangleMesh apart = cube(2.0f);
   append(apart, cube(2.0f, Eigen::Vector3f(5.0f, 0.0f, 0.0f)));
@@ -230,7 +230,7 @@ TEST(CheckMesh, EmptyMesh) {
 }
 
 TEST(CheckMesh, RealPhalanxMeshesAreClean) {
-    const std::map<std::string, std::pair<double, double>> volume_area = {
+  const std::map<std::string, std::pair<double, double>> volume_area = {
       {"2distph.stl", {200.028, 227.032}},
       {"2midph.stl", {639.705, 520.795}},
       {"2proxph.stl", {2021.41, 1171.48}}};

@@ -23,8 +23,8 @@ HandModel chain_model(CompletionMethod method) {
   std::vector<PostureExample> examples;
   for (int k = 0; k < 5; ++k) {
     const double x = 10.0 + 45.0 * k;
-    examples.push_back(test::truth_example(rig, truth, "e" + std::to_string(k), {x, 0.5 * x + 3, 0.0},
-                                           test::random_placement(rng)));
+    examples.push_back(test::truth_example(rig, truth, "e" + std::to_string(k),
+                                           {x, 0.5 * x + 3, 0.0}, test::random_placement(rng)));
   }
   CalibrateOptions options;
   options.method = method;
@@ -46,11 +46,12 @@ void expect_same_poses(const CompletionModel& a, const CompletionModel& b,
 }
 
 // Glove vectors along the chain models' examples.
-const std::vector<std::vector<double>> kChainGloves = {{0.0, 0.0, 1.0}, {33.3, 0.4 * 33.3, 1.0},
-                                                       {120.0, 0.4 * 120.0, 1.0}, {260.0, 0.4 * 260.0, 1.0}};
+const std::vector<std::vector<double>> kChainGloves = {
+    {0.0, 0.0, 1.0}, {33.3, 0.4 * 33.3, 1.0}, {120.0, 0.4 * 120.0, 1.0}, {260.0, 0.4 * 260.0, 1.0}};
 
 TEST(ModelFile, RoundTripGivesTheSameModelAndPoses) {
-  for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+  for (CompletionMethod method :
+       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
     SCOPED_TRACE(std::string(method_name(method)));
     TempDir dir;
     const HandModel model = chain_model(method);
@@ -102,12 +103,15 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
   std::vector<PostureExample> examples;
   for (int k = 0; k < 10; ++k) {
     const double x = 20.0 * k, spare = 40.0 + 97.0 * std::fmod(0.37 * k, 1.0);
-    std::vector<Eigen::Quaterniond> q = {Eigen::Quaterniond::Identity(),
-                                         Eigen::Quaterniond(Eigen::AngleAxisd((spare - 90.0) / 200.0, Eigen::Vector3d::UnitZ())) *
-                                             Eigen::Quaterniond(Eigen::AngleAxisd(0.008 * x, Eigen::Vector3d::UnitY())),
-                                         Eigen::Quaterniond(Eigen::AngleAxisd(0.004 * x, Eigen::Vector3d::UnitY()))};
+    std::vector<Eigen::Quaterniond> q = {
+        Eigen::Quaterniond::Identity(),
+        Eigen::Quaterniond(Eigen::AngleAxisd((spare - 90.0) / 200.0, Eigen::Vector3d::UnitZ())) *
+            Eigen::Quaterniond(Eigen::AngleAxisd(0.008 * x, Eigen::Vector3d::UnitY())),
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.004 * x, Eigen::Vector3d::UnitY()))};
     std::vector<Eigen::Vector3d> t(3, Eigen::Vector3d::Zero());
-    examples.push_back({"e" + std::to_string(k), {x, x, spare}, test::posed(rig, q, t, test::random_placement(rng))});
+    examples.push_back({"e" + std::to_string(k),
+                        {x, x, spare},
+                        test::posed(rig, q, t, test::random_placement(rng))});
   }
   CalibrateOptions options;
   options.method = CompletionMethod::coupled;
@@ -122,7 +126,8 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
       EXPECT_EQ(back.tables[n].examples[k].coupled_phi, model.tables[n].examples[k].coupled_phi);
     }
   }
-  expect_same_poses(model.completion, back.completion, {{0.0, 0.0, 60.0}, {55.5, 55.5, 76.65}, {170.0, 170.0, 111.0}});
+  expect_same_poses(model.completion, back.completion,
+                    {{0.0, 0.0, 60.0}, {55.5, 55.5, 76.65}, {170.0, 170.0, 111.0}});
   // Old file: strip the coupled data.
   nlohmann::json root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
   for (auto& table : root["tables"]) {
@@ -136,11 +141,12 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
   // Damaged coupled data is an input error with its place.
   root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
   root["tables"][1]["coupled_sensors"][0] = "s_nope";
-  EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/1/coupled_sensors/0", "unknown sensor");
+  EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/1/coupled_sensors/0",
+                     "unknown sensor");
   root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
   root["tables"][1]["examples"][0]["coupled_phi"] = nlohmann::json::array();
-  EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())), "/tables/1/examples/0/coupled_phi",
-                     "one value per coupled sensor");
+  EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())),
+                     "/tables/1/examples/0/coupled_phi", "one value per coupled sensor");
 }
 
 // Methods that choose per segment by leave-one-out error keep each segment's choice in the
@@ -156,12 +162,14 @@ TEST(ModelFile, PerSegmentChoicesAreKeptAndRead) {
     EXPECT_FALSE(root["tables"][0].contains("choice"));  // the root has nothing to choose
     for (std::size_t n = 1; n < 3; ++n) {
       ASSERT_TRUE(root["tables"][n].contains("choice"));
-      EXPECT_EQ(root["tables"][n]["choice"]["method"], method_name(model.completion.segments[n].method));
+      EXPECT_EQ(root["tables"][n]["choice"]["method"],
+                method_name(model.completion.segments[n].method));
     }
     const HandModel back = read_model(dir / "model.json");
     for (std::size_t n = 0; n < 3; ++n) {
       EXPECT_EQ(back.completion.segments[n].method, model.completion.segments[n].method);
-      EXPECT_EQ(back.completion.segments[n].kinematic.variant, model.completion.segments[n].kinematic.variant);
+      EXPECT_EQ(back.completion.segments[n].kinematic.variant,
+                model.completion.segments[n].kinematic.variant);
       const double loo = model.completion.segments[n].loo_error_mm;
       if (std::isnan(loo)) {
         EXPECT_TRUE(std::isnan(back.completion.segments[n].loo_error_mm));
@@ -178,12 +186,15 @@ TEST(ModelFile, PerSegmentChoicesAreKeptAndRead) {
     EXPECT_EQ(chosen.completion.segments[1].method, model.completion.segments[1].method);
 
     root["tables"][2]["choice"] = {{"method", "kinematic"}, {"variant", 99}, {"loo_error_mm", 1.0}};
-    EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/2/choice/variant", "no such variant");
+    EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/2/choice/variant",
+                       "no such variant");
     root["tables"][2]["choice"] = {{"method", "auto"}, {"loo_error_mm", 1.0}};
-    EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())), "/tables/2/choice/method", "auto");
-    root["tables"][2]["choice"] = {{"method", "coupled"}, {"variant", 0}, {"coupled_slots", {5}}, {"loo_error_mm", 1.0}};
-    EXPECT_INPUT_ERROR(read_model(dir.write("bad3.json", root.dump())), "/tables/2/choice/coupled_slots/0",
-                       "coupled_sensors");
+    EXPECT_INPUT_ERROR(read_model(dir.write("bad2.json", root.dump())), "/tables/2/choice/method",
+                       "auto");
+    root["tables"][2]["choice"] = {
+        {"method", "coupled"}, {"variant", 0}, {"coupled_slots", {5}}, {"loo_error_mm", 1.0}};
+    EXPECT_INPUT_ERROR(read_model(dir.write("bad3.json", root.dump())),
+                       "/tables/2/choice/coupled_slots/0", "coupled_sensors");
   }
 }
 
@@ -197,9 +208,15 @@ TEST(ModelFile, RejectsDamagedModels) {
   };
   const std::vector<Case> cases = {
       {"\"glovebake-model/1\"", "\"glovebake-model/9\"", {"/format"}},
-      {"\"method\": \"linear\"", "\"method\": \"spline\"", {"/method", "unknown completion method"}},
-      {"\"parent\": \"palm\"", "\"parent\": \"distal\"", {"/hand/segments/1/parent", "not an earlier segment"}},
-      {"\"sensor\": \"s_prox\"", "\"sensor\": \"s_nope\"", {"/hand/segments/1/sensor", "unknown sensor"}},
+      {"\"method\": \"linear\"",
+       "\"method\": \"spline\"",
+       {"/method", "unknown completion method"}},
+      {"\"parent\": \"palm\"",
+       "\"parent\": \"distal\"",
+       {"/hand/segments/1/parent", "not an earlier segment"}},
+      {"\"sensor\": \"s_prox\"",
+       "\"sensor\": \"s_nope\"",
+       {"/hand/segments/1/sensor", "unknown sensor"}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.to);
@@ -212,10 +229,12 @@ TEST(ModelFile, RejectsDamagedModels) {
       read_model(path);
       ADD_FAILURE() << "accepted";
     } catch (const InputError& error) {
-      for (const char* fragment : c.expected) EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
+      for (const char* fragment : c.expected)
+        EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
     }
   }
-  EXPECT_INPUT_ERROR(read_model(dir.write("cut.json", text.substr(0, text.size() / 2))), "cut.json:byte", "invalid JSON");
+  EXPECT_INPUT_ERROR(read_model(dir.write("cut.json", text.substr(0, text.size() / 2))),
+                     "cut.json:byte", "invalid JSON");
 }
 
 }  // namespace

@@ -50,7 +50,8 @@ TEST(ModelFileWeights, RoundTripKeepsMethodPolicyWeightsAndCompletion) {
           EXPECT_EQ(back.tables[n].examples[k].weight, model.tables[n].examples[k].weight);
         }
         EXPECT_EQ(back.completion.segments[n].method, model.completion.segments[n].method);
-        for (double phi : {-40.0, 0.0, 33.0, 101.0, 199.0, 260.0}) {  // exact: same tables, same fit
+        for (double phi :
+             {-40.0, 0.0, 33.0, 101.0, 199.0, 260.0}) {  // exact: same tables, same fit
           const LocalMotion a = complete_segment(model.completion.segments[n], phi);
           const LocalMotion b = complete_segment(back.completion.segments[n], phi);
           EXPECT_EQ(a.q.coeffs(), b.q.coeffs());

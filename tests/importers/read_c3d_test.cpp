@@ -37,7 +37,8 @@ void put16(Bytes& b, std::size_t at, std::uint16_t v, std::uint8_t cpu) {
   }
 }
 std::uint16_t get16(const Bytes& b, std::size_t at, std::uint8_t cpu) {
-  return cpu == kMips ? std::uint16_t(b[at] << 8 | b[at + 1]) : std::uint16_t(b[at + 1] << 8 | b[at]);
+  return cpu == kMips ? std::uint16_t(b[at] << 8 | b[at + 1])
+                      : std::uint16_t(b[at + 1] << 8 | b[at]);
 }
 
 // IEEE single to VAX F_floating: same fraction, exponent + 2 (VAX has bias 128 and a 0.1f
@@ -105,7 +106,7 @@ struct C3dSpec {
   int analog_samples = 3;  // per point frame
   // [frame][point] = x, y, z, residual (float storage: as stored; int storage: int16 values)
   std::vector<std::vector<std::array<double, 4>>> frames;
-  std::vector<Param> extra;            // appended after the standard parameters
+  std::vector<Param> extra;  // appended after the standard parameters
   bool standard_params = true;
 };
 
@@ -494,8 +495,8 @@ TEST_F(ReadC3dTest, UnitsAndLabelContinuation) {
   // Labels beyond the first parameter continue in POINT:LABELS2.
   spec = default_spec();
   spec.standard_params = false;
-  spec.extra = {ints("POINT", "USED", {3}),      real("POINT", "SCALE", -1),
-                real("POINT", "RATE", 100),      text("POINT", "LABELS", {"Wrist", "Index"}),
+  spec.extra = {ints("POINT", "USED", {3}),          real("POINT", "SCALE", -1),
+                real("POINT", "RATE", 100),          text("POINT", "LABELS", {"Wrist", "Index"}),
                 text("POINT", "LABELS2", {"Thumb"}), ints("ANALOG", "USED", {2}),
                 real("ANALOG", "RATE", 300)};
   const MarkerData split = read(build_c3d(spec));
@@ -508,8 +509,7 @@ TEST_F(ReadC3dTest, UnitsAndLabelContinuation) {
 TEST_F(ReadC3dTest, TruncatedFiles) {
   const Bytes good = testing::test_data_bytes("c3d/Eb015pi.c3d");
   expect_error(Bytes(good.begin(), good.begin() + 100), "byte 0", "the header block");
-  expect_error(Bytes(good.begin(), good.begin() + 514), "byte 512",
-               "the parameter section header");
+  expect_error(Bytes(good.begin(), good.begin() + 514), "byte 512", "the parameter section header");
   expect_error(Bytes(good.begin(), good.begin() + 1500), "byte 512", "the file has 1500");
   // Data: 26 points × 4 + 64 analog = 168 int16 = 336 bytes per frame from byte 5120.
   expect_error(Bytes(good.begin(), good.begin() + 5120 + 336 * 40 + 17), "frame 41, byte 18560",
@@ -599,14 +599,13 @@ TEST_F(ReadC3dTest, BadParameterValues) {
                "POINT:SCALE", "must be finite and non-zero");
   expect_error(with({used, scale, real("POINT", "RATE", NAN), labels, analog_used, analog_rate}),
                "POINT:RATE", "must be finite");
-  expect_error(with({used, scale, rate, labels, analog_used, analog_rate,
-                     text("POINT", "UNITS", {"inch"})}),
-               "parameter POINT:UNITS", "unknown unit \"inch\"");
+  expect_error(
+      with({used, scale, rate, labels, analog_used, analog_rate, text("POINT", "UNITS", {"inch"})}),
+      "parameter POINT:UNITS", "unknown unit \"inch\"");
   expect_error(with({used, scale, rate, text("POINT", "LABELS", {"Wrist", "Index"}), analog_used,
                      analog_rate}),
                "POINT:LABELS", "only 2 labels for 3 points");
-  expect_error(with({used, scale, rate, analog_used, analog_rate}), "byte 512",
-               "no POINT:LABELS");
+  expect_error(with({used, scale, rate, analog_used, analog_rate}), "byte 512", "no POINT:LABELS");
   expect_error(with({used, scale, rate, text("POINT", "LABELS", {"Wrist", "Index", "Wrist"}),
                      analog_used, analog_rate}),
                "parameter POINT:LABELS", "duplicate label \"Wrist\"");
@@ -617,20 +616,20 @@ TEST_F(ReadC3dTest, BadParameterValues) {
                "parameter ANALOG:USED", "the header says 6 analog values per frame");
   expect_error(with({used, scale, rate, labels, analog_used, real("ANALOG", "RATE", 250)}),
                "parameter ANALOG:RATE", "not a whole multiple");
-  expect_error(with({used, scale, rate, labels, analog_used, analog_rate, rate}),
-               "byte", "duplicate parameter POINT:RATE");
+  expect_error(with({used, scale, rate, labels, analog_used, analog_rate, rate}), "byte",
+               "duplicate parameter POINT:RATE");
   expect_error(with({ints("POINT", "USED", {0}), scale, rate, labels, analog_used, analog_rate}),
                "byte 2", "no 3D points");
-  expect_error(with({used, scale, rate, labels, analog_used, analog_rate,
-                     ints("POINT", "DATA_START", {1})}),
-               "byte 16", "data section starts at block 1");
+  expect_error(
+      with({used, scale, rate, labels, analog_used, analog_rate, ints("POINT", "DATA_START", {1})}),
+      "byte 16", "data section starts at block 1");
   expect_error(with({used, scale, rate, labels, analog_used, analog_rate,
                      ints("POINT", "DATA_START", {500})}),
                "frame 1", "truncated");
   expect_error(with({real("POINT", "USED", 2.5), scale, rate, labels, analog_used, analog_rate}),
                "parameter POINT:USED", "not a non-negative whole number");
-  expect_error(with({used, scale, real("POINT", "RATE", 0), labels, analog_used}),
-               "POINT:RATE", "rate is 0 Hz for 4 frames");
+  expect_error(with({used, scale, real("POINT", "RATE", 0), labels, analog_used}), "POINT:RATE",
+               "rate is 0 Hz for 4 frames");
 }
 
 TEST_F(ReadC3dTest, BinaryGarbageNeverCrashes) {
@@ -641,14 +640,16 @@ TEST_F(ReadC3dTest, BinaryGarbageNeverCrashes) {
   garbage[0] = 2;
   EXPECT_THROW(read(garbage), InputError);
   // Random mutations of real and synthetic files: each reads or throws InputError.
-  const std::vector<Bytes> seeds = {testing::test_data_bytes("c3d/MyCube.c3d"), build_c3d(default_spec())};
+  const std::vector<Bytes> seeds = {testing::test_data_bytes("c3d/MyCube.c3d"),
+                                    build_c3d(default_spec())};
   int errors = 0;
   for (int trial = 0; trial < 1200; ++trial) {
     Bytes bytes = seeds[trial % 2];
     const int edits = 1 + trial % 5;
     for (int e = 0; e < edits; ++e) {
       // Bias towards the header and parameter section, where the structure lives.
-      const std::size_t at = random() % std::min<std::size_t>(bytes.size(), trial % 3 ? 1536 : 1u << 20);
+      const std::size_t at =
+          random() % std::min<std::size_t>(bytes.size(), trial % 3 ? 1536 : 1u << 20);
       bytes[at] = std::uint8_t(random());
     }
     if (trial % 7 == 0) bytes.resize(random() % bytes.size());

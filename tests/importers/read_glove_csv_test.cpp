@@ -65,7 +65,8 @@ TEST(ReadGloveCsv, SelectSensorsReordersAndNamesMissingColumns) {
   EXPECT_EQ(selected.at(0, 0), 1.0);
   EXPECT_EQ(selected.at(0, 1), 2.0);
   std::vector<std::string> more{"a", "c", "d"};
-  EXPECT_INPUT_ERROR(select_sensors(take, more, file.string()), "t.csv", "missing sensor columns c, d");
+  EXPECT_INPUT_ERROR(select_sensors(take, more, file.string()), "t.csv",
+                     "missing sensor columns c, d");
 }
 
 TEST(ReadGloveCsv, HoldVectorIsMedianOverWindow) {
@@ -75,28 +76,33 @@ TEST(ReadGloveCsv, HoldVectorIsMedianOverWindow) {
   EXPECT_EQ(hold_vector(take, std::make_pair(1.0, 4.0), "hold.csv")[0], 11.0);
   EXPECT_EQ(hold_vector(take, std::nullopt, "hold.csv")[0], 12.0);  // median of 10 11 12 100 500
   EXPECT_EQ(hold_vector(take, std::make_pair(1.0, 2.0), "hold.csv")[0], 11.0);  // even count
-  EXPECT_INPUT_ERROR(hold_vector(take, std::make_pair(2.5, 3.5), "hold.csv"), "hold.csv", "column 's'",
-                     "no sample in the window");
+  EXPECT_INPUT_ERROR(hold_vector(take, std::make_pair(2.5, 3.5), "hold.csv"), "hold.csv",
+                     "column 's'", "no sample in the window");
 }
 
 TEST(ReadGloveCsv, RejectsMalformedFiles) {
   TempDir dir;
   EXPECT_INPUT_ERROR(read_glove_csv(dir / "absent.csv"), "absent.csv", "cannot open");
   EXPECT_INPUT_ERROR(read_glove_csv(dir.write("empty.csv", "")), "empty.csv", "empty file");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("notime.csv", "a,b\n1,2\n")), "notime.csv", "no 'time' column");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("dup.csv", "time,a,a\n0,1,2\n")), "dup.csv", "'a' appears twice");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("notime.csv", "a,b\n1,2\n")), "notime.csv",
+                     "no 'time' column");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("dup.csv", "time,a,a\n0,1,2\n")), "dup.csv",
+                     "'a' appears twice");
   EXPECT_INPUT_ERROR(read_glove_csv(dir.write("hdr.csv", "time,a\n")), "hdr.csv", "no samples");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("count.csv", "time,a\n0,1\n1,2,3\n")), "count.csv:line 3",
-                     "expected 2 cells, found 3");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("text.csv", "time,a\n0,1\n1,abc\n")), "text.csv:line 3",
-                     "column 'a'", "value \"abc\" is not a number");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("trail.csv", "time,a\n0,1x\n")), "line 2", "\"1x\" is not a number");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("inf.csv", "time,a\n0,inf\n")), "line 2", "\"inf\" is not finite");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("back.csv", "time,a\n0,1\n0.5,1\n0.25,1\n")), "line 4",
-                     "goes back");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("tnan.csv", "time,a\n,1\n")), "line 2", "time is empty");
-  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("bin.csv", std::string("\x89PNG\0\0\x1a", 7))), "bin.csv",
-                     "binary data");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("count.csv", "time,a\n0,1\n1,2,3\n")),
+                     "count.csv:line 3", "expected 2 cells, found 3");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("text.csv", "time,a\n0,1\n1,abc\n")),
+                     "text.csv:line 3", "column 'a'", "value \"abc\" is not a number");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("trail.csv", "time,a\n0,1x\n")), "line 2",
+                     "\"1x\" is not a number");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("inf.csv", "time,a\n0,inf\n")), "line 2",
+                     "\"inf\" is not finite");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("back.csv", "time,a\n0,1\n0.5,1\n0.25,1\n")),
+                     "line 4", "goes back");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("tnan.csv", "time,a\n,1\n")), "line 2",
+                     "time is empty");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir.write("bin.csv", std::string("\x89PNG\0\0\x1a", 7))),
+                     "bin.csv", "binary data");
 }
 
 TEST(ReadGloveCsv, AcceptsRepeatedTimestamps) {
@@ -107,7 +113,7 @@ TEST(ReadGloveCsv, AcceptsRepeatedTimestamps) {
 
 // A long take of fixed-width lines (so where the parallel reader cuts it is known): line i of
 // the body (0-based) is at byte i · kLine after the header.
-constexpr std::size_t kLine = 26;  // "0000.008333,012.50,100.25\n"
+constexpr std::size_t kLine = 26;           // "0000.008333,012.50,100.25\n"
 constexpr std::size_t kBodyLines = 160000;  // 4.2 MB: three runs of lines on three threads
 const std::string kHeader = "time,a,b\n";
 
@@ -115,8 +121,8 @@ std::vector<std::string> long_take_lines() {
   std::vector<std::string> lines(kBodyLines);
   char buffer[64];
   for (std::size_t i = 0; i < kBodyLines; ++i) {
-    std::snprintf(buffer, sizeof buffer, "%011.6f,%06.2f,%06.2f\n", double(i) / 120.0, double(i % 700) / 7.0,
-                  double(i % 300) / 3.0);
+    std::snprintf(buffer, sizeof buffer, "%011.6f,%06.2f,%06.2f\n", double(i) / 120.0,
+                  double(i % 700) / 7.0, double(i % 300) / 3.0);
     lines[i] = buffer;
   }
   return lines;
@@ -130,7 +136,9 @@ std::string joined(const std::vector<std::string>& lines) {
 
 // The body line where run r + 1 of `runs` starts (the reader cuts at the first '\n' at or after
 // an even share of the body's bytes).
-std::size_t run_start(std::size_t r, std::size_t runs) { return kBodyLines * kLine * (r + 1) / runs / kLine + 1; }
+std::size_t run_start(std::size_t r, std::size_t runs) {
+  return kBodyLines * kLine * (r + 1) / runs / kLine + 1;
+}
 
 // read_glove_csv on one and on three threads: the same take, or the same error.
 void expect_same_on_threads(const std::filesystem::path& file, const std::string& what) {
@@ -151,7 +159,8 @@ void expect_same_on_threads(const std::filesystem::path& file, const std::string
   EXPECT_EQ(three.times_s, one.times_s) << what;
   ASSERT_EQ(three.values.size(), one.values.size()) << what;
   for (std::size_t i = 0; i < one.values.size(); ++i) {
-    ASSERT_TRUE(three.values[i] == one.values[i] || (std::isnan(three.values[i]) && std::isnan(one.values[i])))
+    ASSERT_TRUE(three.values[i] == one.values[i] ||
+                (std::isnan(three.values[i]) && std::isnan(one.values[i])))
         << what << ": value " << i;
   }
 }
@@ -167,7 +176,8 @@ TEST(ReadGloveCsv, LongFileOnThreadsIsTheSameTake) {
     lines[at + 1] = std::string(kLine - 1, ' ') + "\n";
     lines[at + 2].replace(19, 6, "      ");  // an empty b cell: a dropout
   }
-  for (std::size_t i = 5; i < kBodyLines; i += 9973) lines[i].replace(kLine - 2, 1, "\r");  // "…100.2\r\n"
+  for (std::size_t i = 5; i < kBodyLines; i += 9973)
+    lines[i].replace(kLine - 2, 1, "\r");  // "…100.2\r\n"
   const auto file = dir.write("long.csv", joined(lines));
   const GloveTake take = read_glove_csv(file, 3);
   EXPECT_EQ(take.frame_count(), kBodyLines - 4);
@@ -198,14 +208,17 @@ TEST(ReadGloveCsv, LongFileOnThreadsReportsTheFirstErrorAsOneThreadDoes) {
          back_in_time(l[cut]);
          l[cut + 50].replace(12, 6, "abcdef");
        }},
-      {"a bad time cell on a run's first line", [&](auto& l) { l[cut].replace(0, 11, "0000.00000x"); }},
-      {"a bad time cell and time going back on one line at a cut", [&](auto& l) { l[cut].replace(0, 11, "-000.00000x"); }},
+      {"a bad time cell on a run's first line",
+       [&](auto& l) { l[cut].replace(0, 11, "0000.00000x"); }},
+      {"a bad time cell and time going back on one line at a cut",
+       [&](auto& l) { l[cut].replace(0, 11, "-000.00000x"); }},
       {"cell count in the third run, a bad value in the second",
        [&](auto& l) {
          l[second_cut + 10].insert(kLine - 1, ",7");
          l[cut + 10].replace(12, 6, "12.5.5");
        }},
-      {"cell count in the third run only", [&](auto& l) { l[second_cut + 10].insert(kLine - 1, ",7"); }},
+      {"cell count in the third run only",
+       [&](auto& l) { l[second_cut + 10].insert(kLine - 1, ",7"); }},
       {"infinity at the very end", [&](auto& l) { l.back().replace(12, 6, "inf   "); }},
   };
   for (const Defect& defect : defects) {

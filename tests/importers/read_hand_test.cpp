@@ -86,20 +86,31 @@ TEST(ReadHand, RejectsBadRigs) {
   const std::vector<Case> cases = {
       {"glovebake-hand/1", "glovebake-hand/2", {"/format", "expected \"glovebake-hand/1\""}},
       {"\"units\": \"mm\"", "\"units\": \"inch\"", {"/units", "\"inch\""}},
-      {"\"parent\": \"palm\"", "\"parent\": \"wrist\"", {"/segments/0/parent", "unknown parent \"wrist\""}},
+      {"\"parent\": \"palm\"",
+       "\"parent\": \"wrist\"",
+       {"/segments/0/parent", "unknown parent \"wrist\""}},
       {"\"parent\": \"arm\"", "\"parent\": \"finger\"", {"/segments", "parent cycle"}},
       {"\"parent\": \"arm\"", "\"parent\": null", {"/segments/2/parent", "second root"}},
       {"\"name\": \"palm\"", "\"name\": \"arm\"", {"/segments/2/name", "\"arm\" appears twice"}},
       {"\"sensor\": \"s2\"", "\"sensor\": \"s9\"", {"/segments/0/sensor", "unknown sensor \"s9\""}},
       {"\"sensor\": \"s2\", ", "", {"/segments/0", "missing \"sensor\""}},
-      {"[\"f1\", \"f2\", \"f3\"]", "[\"f1\", \"f2\"]", {"/segments/0/markers", "at least 3 markers"}},
-      {"[\"f1\", \"f2\", \"f3\"]", "[\"f1\", \"f2\", \"f1\"]", {"/segments/0/markers/2", "listed twice"}},
+      {"[\"f1\", \"f2\", \"f3\"]",
+       "[\"f1\", \"f2\"]",
+       {"/segments/0/markers", "at least 3 markers"}},
+      {"[\"f1\", \"f2\", \"f3\"]",
+       "[\"f1\", \"f2\", \"f1\"]",
+       {"/segments/0/markers/2", "listed twice"}},
       {"[\"f1\", \"f2\", \"f3\"]", "[\"f1\", \"f2\", \"zz\"]", {"ref.trc", "no marker \"zz\""}},
       {"\"arm.ply\"", "\"nothere.ply\"", {"/segments/1/mesh", "does not exist"}},
-      {"\"sensors\": [\"s1\", \"s2\"]", "\"sensors\": [\"s1\", \"s1\"]", {"/sensors/1", "appears twice"}},
+      {"\"sensors\": [\"s1\", \"s2\"]",
+       "\"sensors\": [\"s1\", \"s1\"]",
+       {"/sensors/1", "appears twice"}},
       {"\"name\": \"test hand\"", "\"name\": 5", {"/name", "expected a string"}},
-      {"\"mesh\": \"arm.ply\"", "\"mesh\": \"arm.ply\", \"colour\": 1", {"/segments/1/colour", "unknown key"}},
-      {"\"markers\": [\"a1\", \"a2\", \"a3\"]", "\"markers\": [\"a1\", \"a2\", \"a3\"], \"sensor\": \"s1\"",
+      {"\"mesh\": \"arm.ply\"",
+       "\"mesh\": \"arm.ply\", \"colour\": 1",
+       {"/segments/1/colour", "unknown key"}},
+      {"\"markers\": [\"a1\", \"a2\", \"a3\"]",
+       "\"markers\": [\"a1\", \"a2\", \"a3\"], \"sensor\": \"s1\"",
        {"/segments/1/sensor", "root segment is not driven"}},
       {"\"reference_markers\": \"ref.trc\"", "\"reference_markers\": \"ref.xyz\"", {"ref.xyz"}},
       {"}\n  ]}", "}\n  ]", {"hand.json:byte", "invalid JSON"}},
@@ -184,7 +195,9 @@ TEST(ReadExamples, RejectsBadManifests) {
       {"\"glove\": \"g1.csv\"", "\"glove\": \"nope.csv\"", {"nope.csv", "cannot open"}},
       {"[0, 1]", "[1, 0]", {"/examples/0/glove_window", "start is after end"}},
       {"[0, 1]", "[5, 6]", {"g1.csv", "column 's1'", "no sample in the window"}},
-      {"\"glove_window\": [0, 1]", "\"marker_frames\": [0, 1]", {"/examples/0/marker_frames", "within 1..2"}},
+      {"\"glove_window\": [0, 1]",
+       "\"marker_frames\": [0, 1]",
+       {"/examples/0/marker_frames", "within 1..2"}},
       {"\"name\": \"grip\"", "\"nom\": \"grip\"", {"/examples/0/nom", "unknown key"}},
       {"\"examples\": [\n", "\"examples\": [], \"x\": [\n", {"/x", "unknown key"}},
   };
@@ -212,7 +225,8 @@ TEST(ReadExamples, NamesMissingSensorAndMarker) {
   MarkerData markers = reference_markers();
   markers.labels[9] = "renamed";
   write_trc(files.dir / "m1.trc", markers);
-  EXPECT_INPUT_ERROR(read_examples(files.examples, rig), "m1.trc", "no marker \"f3\"", "example \"grip\"");
+  EXPECT_INPUT_ERROR(read_examples(files.examples, rig), "m1.trc", "no marker \"f3\"",
+                     "example \"grip\"");
 }
 
 }  // namespace

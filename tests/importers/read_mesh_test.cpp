@@ -14,7 +14,6 @@
 namespace glovebake {
 namespace {
 
-
 class ReadMeshTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -75,10 +74,14 @@ TEST_F(ReadMeshTest, RealBinaryStlPhalangesInMetres) {
   for (const PhalanxExpectation& e : {PhalanxExpectation{"2distph.stl", 1105, 2206, 15.64f},
                                       PhalanxExpectation{"2midph.stl", 1002, 2000, 23.738f},
                                       PhalanxExpectation{"2proxph.stl", 2563, 5122, 40.866f}}) {
-    const TriangleMesh mesh = read_mesh(testing::test_data("meshes/" + std::string(e.file)), 1000.0);
+    const TriangleMesh mesh =
+        read_mesh(testing::test_data("meshes/" + std::string(e.file)), 1000.0);
     EXPECT_EQ(mesh.vertex_count(), e.vertices) << e.file;
     EXPECT_EQ(mesh.triangles.size(), e.triangles) << e.file;
-    EXPECT_EQ(mesh.triangles.size(), (std::filesystem::file_size(testing::test_data("meshes/" + std::string(e.file))) - 84) / 50);
+    EXPECT_EQ(
+        mesh.triangles.size(),
+        (std::filesystem::file_size(testing::test_data("meshes/" + std::string(e.file))) - 84) /
+            50);
     EXPECT_TRUE(mesh.normals.empty() && mesh.uvs.empty() && mesh.colors.empty());
     Eigen::Vector3f lo = mesh.positions_mm[0], hi = lo;
     for (const auto& p : mesh.positions_mm) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -117,8 +120,8 @@ TEST_F(ReadMeshTest, AsciiPlyWithColoursAndStTexcoordsAndAQuad) {
   EXPECT_EQ(mesh.uvs[1], Eigen::Vector2f(1, 0));
   ASSERT_EQ(mesh.colors.size(), 4u);
   EXPECT_EQ(mesh.colors[0], Eigen::Vector4f(1, 0, 0, 1));  // no alpha in the file: opaque
-  EXPECT_NEAR(mesh.colors[1].y(), 0.2158605f, 1e-6f);       // sRGB 128 decoded to linear
-  EXPECT_NEAR(mesh.colors[3].x(), 0.5028865f, 1e-6f);       // sRGB 188
+  EXPECT_NEAR(mesh.colors[1].y(), 0.2158605f, 1e-6f);      // sRGB 128 decoded to linear
+  EXPECT_NEAR(mesh.colors[3].x(), 0.5028865f, 1e-6f);      // sRGB 188
   for (const auto& t : mesh.triangles) {
     for (std::uint32_t v : t) EXPECT_LT(v, 4u);
   }
@@ -215,8 +218,9 @@ TEST_F(ReadMeshTest, NonFiniteCoordinates) {
                      "vertex 2 has a non-finite coordinate '-inf'", "line 3");
   expect_input_error(write("big.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"),
                      "vertex 1 has a non-finite coordinate '1e39'", "line 4");
-  expect_input_error(write("nan.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
-                                      "vertex 1 0 0\nvertex 0 NaN 0\nendloop\nendfacet\nendsolid x\n"),
+  expect_input_error(write("nan.stl",
+                           "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                           "vertex 1 0 0\nvertex 0 NaN 0\nendloop\nendfacet\nendsolid x\n"),
                      "facet 0 vertex 2 has a non-finite coordinate", "line 6");
 
   // Binary files carry NaN as bits: caught after reading, naming the vertex.

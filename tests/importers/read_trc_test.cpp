@@ -49,13 +49,13 @@ class ReadTrcTest : public ::testing::Test {
   fs::path dir_;
 };
 
-
 // Two markers, three frames, OpenSim's layout (trailing tabs, blank line before the data).
 std::string header(const std::string& units = "mm", int frames = 3, int markers = 2) {
   return "PathFileType\t4\t(X/Y/Z)\tsmall.trc\n"
          "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\t"
          "OrigNumFrames\n"
-         "50.00\t50.00\t" + std::to_string(frames) + "\t" + std::to_string(markers) + "\t" + units +
+         "50.00\t50.00\t" +
+         std::to_string(frames) + "\t" + std::to_string(markers) + "\t" + units +
          "\t50.00\t1\t3\n"
          "Frame#\tTime\tWrist\t\t\tThumbTip\t\t\t\n"
          "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\t\n"
@@ -94,10 +94,10 @@ TEST_F(ReadTrcTest, UpperLimbStaticCrlf) {
 TEST_F(ReadTrcTest, UnlabelledExtraTrajectoriesAreDropped) {
   const MarkerData data = read_trc(testing::test_data("trc/UpperLimbStatic.trc"));
   EXPECT_EQ(data.at(7, 33), Eigen::Vector3d(158.05531, 598.88959, 1063.93286));
-  const MarkerData extra = read_trc(write(header() +
-                                          "1\t0\t1\t2\t3\t4\t5\t6\t7\t8\t9\n"
-                                          "2\t1\t1\t2\t3\t4\t5\t6\n"
-                                          "3\t2\t1\t2\t3\t4\t5\t6\t\t\t\t10\t11\t12\t\n"));
+  const MarkerData extra =
+      read_trc(write(header() + "1\t0\t1\t2\t3\t4\t5\t6\t7\t8\t9\n"
+                                "2\t1\t1\t2\t3\t4\t5\t6\n"
+                                "3\t2\t1\t2\t3\t4\t5\t6\t\t\t\t10\t11\t12\t\n"));
   EXPECT_EQ(extra.marker_count(), 2u);
   EXPECT_EQ(extra.at(0, 1), Eigen::Vector3d(4, 5, 6));
   EXPECT_EQ(extra.at(2, 1), Eigen::Vector3d(4, 5, 6));
@@ -155,14 +155,16 @@ TEST_F(ReadTrcTest, MalformedHeaders) {
   expect_error("", "line 1", "file ends inside the TRC header");
   expect_error("PathFileType\t4\n", "line 2", "file ends inside the TRC header");
   expect_error("Frame#\tTime\n" + kRows, "line 1, column 1", "expected \"PathFileType\"");
-  expect_error("PathFileType 4 (X/Y/Z) a.trc\n"
-               "DataRate CameraRate NumFrames NumMarkers Units\n"
-               "50 50 3 2 mm\n",
-               "line 1, column 1", "expected \"PathFileType\"");
-  expect_error("PathFileType\t4\n"
-               "DataRate CameraRate NumFrames NumMarkers Units\n"
-               "50 50 3 2 mm\n",
-               "line 2", "not tab separated");
+  expect_error(
+      "PathFileType 4 (X/Y/Z) a.trc\n"
+      "DataRate CameraRate NumFrames NumMarkers Units\n"
+      "50 50 3 2 mm\n",
+      "line 1, column 1", "expected \"PathFileType\"");
+  expect_error(
+      "PathFileType\t4\n"
+      "DataRate CameraRate NumFrames NumMarkers Units\n"
+      "50 50 3 2 mm\n",
+      "line 2", "not tab separated");
   std::string no_markers = small();
   no_markers.replace(no_markers.find("NumMarkers"), 10, "NumMarkerz");
   expect_error(no_markers, "line 2", "no NumMarkers");
@@ -204,8 +206,7 @@ TEST_F(ReadTrcTest, MalformedRows) {
   expect_error(header() + "10\t0\t1\t2\t3.5mm\t4\t5\t6\n", "line 7, column 5",
                "coordinate \"3.5mm\" is not a number");
   expect_error(header() + "10\t0\t1\t2\t3\t4\t5\tinf\n", "line 7, column 8", "is not finite");
-  expect_error(header() + "10\t0\t1\t2\t3\t-Infinity\t5\t6\n", "line 7, column 6",
-               "is not finite");
+  expect_error(header() + "10\t0\t1\t2\t3\t-Infinity\t5\t6\n", "line 7, column 6", "is not finite");
   expect_error(header() + "10\t0\t1\t2\t3\t4\t1e999\t6\n", "line 7, column 7", "out of range");
   expect_error(header() + "10\t0\t1\t\t3\t4\t5\t6\n", "line 7, column 3",
                "some coordinates missing and some present");
@@ -216,8 +217,7 @@ TEST_F(ReadTrcTest, MalformedRows) {
   expect_error(header() + "1.5\t0\t1\t2\t3\t4\t5\t6\n", "line 7, column 1", "not an integer");
   expect_error(header() + "10\t0.1\t1\t2\t3\t4\t5\t6\n11\t0.1\t1\t2\t3\t4\t5\t6\n",
                "line 8, column 2", "Time does not increase");
-  expect_error(header() + "10\t0\t1\t2\t3\t4\t5\t6\n", "line 8",
-               "NumFrames is 3 but 1 data rows");
+  expect_error(header() + "10\t0\t1\t2\t3\t4\t5\t6\n", "line 8", "NumFrames is 3 but 1 data rows");
   expect_error(header("mm", 2) + kRows, "line 9", "more data rows than NumFrames 2");
 }
 
@@ -234,9 +234,15 @@ TEST_F(ReadTrcTest, BinaryGarbageIsAnInputError) {
     for (int e = 0; e < edits; ++e) {
       const std::size_t at = random() % text.size();
       switch (random() % 3) {
-        case 0: text[at] = static_cast<char>(random()); break;
-        case 1: text.erase(at, 1 + random() % 8); break;
-        default: text.insert(at, 1, "\t\n\r0.-e "[random() % 8]); break;
+        case 0:
+          text[at] = static_cast<char>(random());
+          break;
+        case 1:
+          text.erase(at, 1 + random() % 8);
+          break;
+        default:
+          text.insert(at, 1, "\t\n\r0.-e "[random() % 8]);
+          break;
       }
       if (text.empty()) text = "x";
     }

@@ -48,8 +48,8 @@ MarkerData awkward_data() {
   data.labels = {"A", "B.second", "C 3"};
   data.rate_hz = 119.88011988011988;
   data.first_frame = 37;
-  const double values[] = {1.0 / 3.0, -0.0,   1e-300, 123456789.12345678, -2.5e-7,
-                           0.1,       1e15,   -1e-5,  std::nextafter(1.0, 2.0)};
+  const double values[] = {1.0 / 3.0, -0.0, 1e-300, 123456789.12345678,      -2.5e-7,
+                           0.1,       1e15, -1e-5,  std::nextafter(1.0, 2.0)};
   for (int f = 0; f < 4; ++f) {
     data.times_s.push_back(f / data.rate_hz + 0.1);
     for (int m = 0; m < 3; ++m) {
@@ -70,7 +70,8 @@ void expect_same_samples(const MarkerData& a, const MarkerData& b) {
   ASSERT_EQ(a.frame_count(), b.frame_count());
   ASSERT_EQ(a.positions_mm.size(), b.positions_mm.size());
   for (std::size_t f = 0; f < a.frame_count(); ++f) {
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.times_s[f]), std::bit_cast<std::uint64_t>(b.times_s[f]))
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.times_s[f]),
+              std::bit_cast<std::uint64_t>(b.times_s[f]))
         << "frame " << f;
   }
   for (std::size_t i = 0; i < a.positions_mm.size(); ++i) {

@@ -39,8 +39,10 @@ float srgb_byte(int k) {
 // A tetrahedron with awkward float coordinates and every attribute.
 TriangleMesh tetrahedron() {
   TriangleMesh mesh;
-  mesh.positions_mm = {{0.1f, -12.345f, 3.3e-3f}, {101.7f, 0.0f, -0.2f},
-                       {1.0f / 3.0f, 77.77f, 5.5f}, {-8.125f, 4.0f, 63.0001f}};
+  mesh.positions_mm = {{0.1f, -12.345f, 3.3e-3f},
+                       {101.7f, 0.0f, -0.2f},
+                       {1.0f / 3.0f, 77.77f, 5.5f},
+                       {-8.125f, 4.0f, 63.0001f}};
   mesh.triangles = {{{0, 2, 1}}, {{0, 1, 3}}, {{1, 2, 3}}, {{0, 3, 2}}};
   mesh.normals = {{0.0f, 0.0f, 1.0f}, {1.0f, 0.0f, 0.0f}, {0.0f, -1.0f, 0.0f}, {0.6f, 0.8f, 0.0f}};
   mesh.uvs = {{0.0f, 0.0f}, {0.125f, 0.9f}, {1.0f / 7.0f, 0.5f}, {1.0f, 1.0f}};

@@ -96,8 +96,8 @@ TEST(Calibrate, ModelHoldsTheUsedExamplesRangesAndResiduals) {
   const double distal = model.tables[2].examples[2].residual_mm;
   EXPECT_GT(distal, 1e-3);
   EXPECT_DOUBLE_EQ(model.residuals[2].max_mm, distal);
-  EXPECT_NEAR(model.residuals[2].mean_mm,
-              0.5 * (model.tables[1].examples[2].residual_mm + distal), 1e-15);
+  EXPECT_NEAR(model.residuals[2].mean_mm, 0.5 * (model.tables[1].examples[2].residual_mm + distal),
+              1e-15);
 }
 
 TEST(Calibrate, CalibratedModelPosesAnExampleBackAtItsGloveVector) {

@@ -50,7 +50,8 @@ TEST(Complete, LinearReproducesExactlyLinearComponents) {
   const Eigen::Vector4d a(0.1, -0.2, 0.05, 0.3), b(0.9, 0.1, -0.2, 0.05);
   const Eigen::Vector3d c(2.0, -1.0, 0.5), d(-3.0, 4.0, 1.0);
   std::vector<Row> rows;
-  for (double phi : {0.1, 0.35, 0.4, 0.8, 1.3}) rows.push_back({phi, from_vector(a * phi + b), c * phi + d});
+  for (double phi : {0.1, 0.35, 0.4, 0.8, 1.3})
+    rows.push_back({phi, from_vector(a * phi + b), c * phi + d});
   const SegmentModel model = build_segment_model(make_table(rows), 0, CompletionMethod::linear);
   for (int i = 0; i < 4; ++i) {
     EXPECT_NEAR(model.slope[i], a[i], 1e-12);
@@ -65,17 +66,20 @@ TEST(Complete, LinearReproducesExactlyLinearComponents) {
 }
 
 TEST(Complete, LinearDegenerateCasesGiveTheMean) {
-  const Eigen::Quaterniond q1 = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
-  const Eigen::Quaterniond q2 = Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond q1 =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond q2 =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()));
   const SegmentModel same_phi = build_segment_model(
       make_table({{0.5, q1, {1, 0, 0}}, {0.5, q2, {3, 0, 0}}}), 0, CompletionMethod::linear);
   for (double phi : {-10.0, 0.5, 7.0}) {
     const LocalMotion m = complete_segment(same_phi, phi);
-    expect_same_rotation(m.q, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())), 1e-15);
+    expect_same_rotation(m.q, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())),
+                         1e-15);
     EXPECT_LT((m.t_mm - Eigen::Vector3d(2, 0, 0)).norm(), 1e-15);
   }
-  const SegmentModel single = build_segment_model(make_table({{0.5, q2, {3, 1, 2}}}), 0,
-                                                  CompletionMethod::linear);
+  const SegmentModel single =
+      build_segment_model(make_table({{0.5, q2, {3, 1, 2}}}), 0, CompletionMethod::linear);
   for (double phi : {-10.0, 0.5, 7.0}) {
     const LocalMotion m = complete_segment(single, phi);
     expect_same_rotation(m.q, q2, 1e-15);
@@ -111,8 +115,8 @@ TEST(Complete, IdwNearHitDoesNotOverflow) {
     ASSERT_TRUE(m.t_mm.allFinite());
     expect_same_rotation(m.q, rows[1].q, 1e-12);
     EXPECT_LT((m.t_mm - rows[1].t).norm(), 1e-12);
-    const SegmentModel tiny = build_segment_model(make_table({{0.0, rows[0].q, rows[0].t},
-                                                              {1e-300, rows[1].q, rows[1].t}}), 0, method);
+    const SegmentModel tiny = build_segment_model(
+        make_table({{0.0, rows[0].q, rows[0].t}, {1e-300, rows[1].q, rows[1].t}}), 0, method);
     EXPECT_TRUE(complete_segment(tiny, 5e-301).t_mm.allFinite());  // 1/d² alone would be inf
   }
 }
@@ -127,12 +131,14 @@ TEST(Complete, TiesReturnTheirMeanAndWeighAsTheirCount) {
     ASSERT_EQ(model.distinct, 2);  // the two at 0.5 merged
     EXPECT_EQ(model.phi.size() % SegmentModel::kChunk, 0u);
     const LocalMotion hit = complete_segment(model, 0.5);
-    expect_same_rotation(hit.q, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), 1e-15);
+    expect_same_rotation(
+        hit.q, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), 1e-15);
     EXPECT_LT((hit.t_mm - Eigen::Vector3d(0.5, 1.5, 0)).norm(), 1e-15);
     // At 0.75 all three are 0.25 away: equal weights 1/3 each, for either power.
     const LocalMotion mid = complete_segment(model, 0.75);
     EXPECT_LT((mid.t_mm - Eigen::Vector3d(1.0 / 3, 1.0, 3.0)).norm(), 1e-14);
-    expect_same_rotation(mid.q, Eigen::Quaterniond((q1.coeffs() + q2.coeffs() + q3.coeffs()).normalized()), 1e-15);
+    expect_same_rotation(
+        mid.q, Eigen::Quaterniond((q1.coeffs() + q2.coeffs() + q3.coeffs()).normalized()), 1e-15);
   }
 }
 
@@ -202,7 +208,8 @@ TEST(Complete, WholeModelUsesEachSegmentsSensorAndRootIdentity) {
 }
 
 TEST(Complete, MethodNamesRoundTrip) {
-  for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+  for (CompletionMethod m :
+       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
     EXPECT_EQ(parse_completion_method(method_name(m)), m);
   }
   EXPECT_FALSE(parse_completion_method("idw3").has_value());

@@ -17,11 +17,11 @@ namespace glovebake::test {
 struct TwoAxisTruth {
   bool outer = true;  // R = R_b(β) R_a(θ) (outer) or R_a(θ) R_b(β)
   Eigen::Vector3d axis_a = Eigen::Vector3d::UnitY(), axis_b = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d centre_mm = {45.0, 0.0, 0.0};       // rig frame, pose 0
-  double a0 = -0.2, a1 = 0.008;                       // θ = a0 + a1 φ_prox (radians)
-  double b0 = -0.3, b1 = 0.005;                       // β = b0 + b1 φ_spare
+  Eigen::Vector3d centre_mm = {45.0, 0.0, 0.0};  // rig frame, pose 0
+  double a0 = -0.2, a1 = 0.008;                  // θ = a0 + a1 φ_prox (radians)
+  double b0 = -0.3, b1 = 0.005;                  // β = b0 + b1 φ_spare
   Eigen::Vector3d dist_axis = Eigen::Vector3d::UnitY(), dist_centre_mm = {75.0, 0.0, 0.0};
-  double d1 = 0.006;                                  // distal angle = d1 φ_dist
+  double d1 = 0.006;  // distal angle = d1 φ_dist
 
   Eigen::Quaterniond q_prox(const std::vector<double>& phi) const {
     const Eigen::Quaterniond a(Eigen::AngleAxisd(a0 + a1 * phi[0], axis_a.normalized()));
@@ -32,8 +32,8 @@ struct TwoAxisTruth {
     return Eigen::Quaterniond(Eigen::AngleAxisd(d1 * phi[1], dist_axis.normalized()));
   }
   /// Relative motions about each segment's origin O (x ↦ q (x − O) + t + O), index 0 unused.
-  void motions(const HandRig& rig, const std::vector<double>& phi, std::vector<Eigen::Quaterniond>& q,
-               std::vector<Eigen::Vector3d>& t) const {
+  void motions(const HandRig& rig, const std::vector<double>& phi,
+               std::vector<Eigen::Quaterniond>& q, std::vector<Eigen::Vector3d>& t) const {
     q = {Eigen::Quaterniond::Identity(), q_prox(phi), q_dist(phi)};
     const Eigen::Vector3d cs[3] = {Eigen::Vector3d::Zero(), centre_mm, dist_centre_mm};
     t.assign(3, Eigen::Vector3d::Zero());
@@ -42,8 +42,8 @@ struct TwoAxisTruth {
       t[n] = c - q[n] * c;
     }
   }
-  PostureExample example(const HandRig& rig, const std::string& name, const std::vector<double>& phi,
-                         const Eigen::Isometry3d& root) const {
+  PostureExample example(const HandRig& rig, const std::string& name,
+                         const std::vector<double>& phi, const Eigen::Isometry3d& root) const {
     std::vector<Eigen::Quaterniond> q;
     std::vector<Eigen::Vector3d> t;
     motions(rig, phi, q, t);

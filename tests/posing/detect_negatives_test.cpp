@@ -12,7 +12,8 @@ namespace glovebake {
 namespace {
 
 std::vector<PostureExample> examples_with_outlier(const HandRig& rig, const test::HingeTruth& h,
-                                                  std::mt19937& rng, int outlier, double extra_rad) {
+                                                  std::mt19937& rng, int outlier,
+                                                  double extra_rad) {
   std::normal_distribution<double> noise(0.0, 0.3), reproduction(0.0, 0.035);
   std::vector<PostureExample> out;
   for (int k = 0; k < 14; ++k) {
@@ -20,7 +21,8 @@ std::vector<PostureExample> examples_with_outlier(const HandRig& rig, const test
     const double extra = k == outlier ? extra_rad : reproduction(rng);
     PostureExample e = test::hinge_example(rig, h, "e" + std::to_string(k), {phi, 200.0 - phi, 0.0},
                                            test::random_placement(rng), 1, extra);
-    for (Eigen::Vector3d& p : e.markers_mm) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    for (Eigen::Vector3d& p : e.markers_mm)
+      p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     out.push_back(e);
   }
   return out;
@@ -31,7 +33,8 @@ TEST(DetectNegatives, AnInjectedOutlierIsFlaggedOnItsSegmentOnly) {
   std::mt19937 rng(23);
   const test::HingeTruth h = test::hinge_truth(rig, rng, true);
   const std::vector<PostureExample> examples = examples_with_outlier(rig, h, rng, 6, 0.45);  // 26°
-  const std::vector<NegativeFinding> found = detect_negatives(rig, example_transforms(rig, examples));
+  const std::vector<NegativeFinding> found =
+      detect_negatives(rig, example_transforms(rig, examples));
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].example, 6u);
   EXPECT_EQ(found[0].example_name, "e6");

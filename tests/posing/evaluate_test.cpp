@@ -64,7 +64,8 @@ TEST(Evaluate, StatisticsAreOverAllComparedMarkers) {
   const std::vector<PostureExample> examples = {
       test::truth_example(rig, truth, "e1", {0.0, 0.0, 0.0}, Eigen::Isometry3d::Identity()),
       test::truth_example(rig, truth, "e2", {1.0, 1.0, 0.0}, Eigen::Isometry3d::Identity())};
-  PostureExample h = test::truth_example(rig, truth, "h", {0.25, 0.75, 0.0}, test::random_placement(rng));
+  PostureExample h =
+      test::truth_example(rig, truth, "h", {0.25, 0.75, 0.0}, test::random_placement(rng));
   h.markers_mm[7] += Eigen::Vector3d(3, 0, 0);
   h.markers_mm[8] += Eigen::Vector3d(0, 0, -1);
   h.markers_mm[9] = Eigen::Vector3d::Constant(std::nan(""));  // skipped
@@ -144,7 +145,8 @@ TEST(Evaluate, PerturbedExampleStandsOutAndOrdersTheMethods) {
   // ≈ 0.97), idw1 less (≈ 0.75), the regression least (leverage ≈ 0.18).
   const PostureExample near = test::truth_example(data.rig, data.truth, "near", {0.42, 0.58, 0.0},
                                                   test::random_placement(data.rng));
-  const std::vector<MethodEvaluation> r = evaluate(data.rig, data.examples, std::vector{near}, kAll);
+  const std::vector<MethodEvaluation> r =
+      evaluate(data.rig, data.examples, std::vector{near}, kAll);
   EXPECT_GT(r[1].mean_mm, r[0].mean_mm);
   EXPECT_GT(r[0].mean_mm, r[2].mean_mm);
   EXPECT_GT(r[2].mean_mm, 1e-3);

@@ -43,8 +43,8 @@ Eigen::Isometry3d placement(double angle, const Eigen::Vector3d& shift) {
 TEST(ExampleTransforms, RecoversKnownSlideAboutParentCentroid) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
-  const PostureExample example{"grip", {0.25, 0.75, 9.0},
-                               posed(rig, truth.q, truth.t, placement(1.1, {100, -40, 250}))};
+  const PostureExample example{
+      "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(1.1, {100, -40, 250}))};
   for (int n = 1; n < 3; ++n) {
     const ExampleTransform e = example_transform(rig, n, example);
     EXPECT_EQ(e.name, "grip");
@@ -68,8 +68,8 @@ TEST(ExampleTransforms, RecoversKnownSlideAboutParentCentroid) {
 TEST(ExampleTransforms, RootIsIdentity) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
-  const PostureExample example{"grip", {0.25, 0.75, 9.0},
-                               posed(rig, truth.q, truth.t, placement(2.0, {5, 5, 5}))};
+  const PostureExample example{
+      "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(2.0, {5, 5, 5}))};
   const ExampleTransform root = example_transform(rig, 0, example);
   EXPECT_EQ(root.q.coeffs(), Eigen::Quaterniond::Identity().coeffs());
   EXPECT_EQ(root.t_mm, Eigen::Vector3d::Zero());
@@ -80,8 +80,10 @@ TEST(ExampleTransforms, RootIsIdentity) {
 TEST(ExampleTransforms, IndependentOfWherePostureWasCaptured) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
-  const PostureExample a{"a", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.3, {0, 0, 0}))};
-  const PostureExample b{"b", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(-2.5, {300, 1, -7}))};
+  const PostureExample a{
+      "a", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.3, {0, 0, 0}))};
+  const PostureExample b{
+      "b", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(-2.5, {300, 1, -7}))};
   for (int n = 1; n < 3; ++n) {
     const ExampleTransform ea = example_transform(rig, n, a), eb = example_transform(rig, n, b);
     EXPECT_LT(angle_between(ea.q, eb.q), 1e-9);
@@ -92,8 +94,8 @@ TEST(ExampleTransforms, IndependentOfWherePostureWasCaptured) {
 TEST(ExampleTransforms, ResidualReportsNoiseOnSegmentMarkers) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
-  PostureExample example{"noisy", {0.1, 0.2, 0.0},
-                         posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity())};
+  PostureExample example{
+      "noisy", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity())};
   // Distal markers d0..d2 moved: the distal fit has a residual, the proximal one none.
   example.markers_mm[7] += Eigen::Vector3d(0, 0, 0.5);
   example.markers_mm[8] += Eigen::Vector3d(0, 0, -0.5);
@@ -104,8 +106,8 @@ TEST(ExampleTransforms, ResidualReportsNoiseOnSegmentMarkers) {
 TEST(ExampleTransforms, MissingMarkerOfAFourMarkerParentIsSkipped) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
-  PostureExample example{"gap", {0.1, 0.2, 0.0},
-                         posed(rig, truth.q, truth.t, placement(0.7, {1, 2, 3}))};
+  PostureExample example{
+      "gap", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.7, {1, 2, 3}))};
   example.markers_mm[3] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   const ExampleTransform e = example_transform(rig, 1, example);
   EXPECT_LT(angle_between(e.q, truth.q[1]), 1e-9);
@@ -128,11 +130,13 @@ void expect_input_error(F f, const std::string& source, const std::string& place
 TEST(ExampleTransforms, RejectsBadPostures) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
-  const PostureExample good{"p7", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity())};
+  const PostureExample good{
+      "p7", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity())};
 
   PostureExample collinear = good;  // distal markers squashed onto a line
   collinear.markers_mm[8] = 0.5 * (collinear.markers_mm[7] + collinear.markers_mm[9]);
-  expect_input_error([&] { example_transform(rig, 2, collinear); }, "p7", "segment distal", "collinear");
+  expect_input_error([&] { example_transform(rig, 2, collinear); }, "p7", "segment distal",
+                     "collinear");
 
   PostureExample coincident = good;  // proximal markers all at one spot: fails as distal's parent
   for (int m : {4, 5, 6}) coincident.markers_mm[m] = Eigen::Vector3d(1, 2, 3);
@@ -145,7 +149,8 @@ TEST(ExampleTransforms, RejectsBadPostures) {
 
   PostureExample dropout = good;
   dropout.phi[1] = std::numeric_limits<double>::quiet_NaN();
-  expect_input_error([&] { example_transform(rig, 2, dropout); }, "p7", "sensor s_dist", "not finite");
+  expect_input_error([&] { example_transform(rig, 2, dropout); }, "p7", "sensor s_dist",
+                     "not finite");
   EXPECT_NO_THROW(example_transform(rig, 1, dropout));  // s_dist does not drive the proximal
 
   PostureExample short_phi = good;
@@ -183,7 +188,8 @@ TEST(AlignHemisphere, StaysConsistentAcrossTheHalfTurn) {
   align_hemisphere(q);
   EXPECT_GT(q[0].coeffs().dot(q[1].coeffs()), 0.98);
   // Small rotations keep w ≥ 0.
-  std::vector<Eigen::Quaterniond> small = {about_z(0.3), Eigen::Quaterniond(-about_z(-0.2).coeffs())};
+  std::vector<Eigen::Quaterniond> small = {about_z(0.3),
+                                           Eigen::Quaterniond(-about_z(-0.2).coeffs())};
   align_hemisphere(small);
   EXPECT_GT(small[0].w(), 0.0);
   EXPECT_GT(small[1].w(), 0.0);
@@ -200,7 +206,8 @@ TEST(ExampleTransforms, TableQuaternionsShareAHemisphere) {
       q[n] = test::random_rotation(rng, 1.2);
       t[n] = test::random_vector(rng, 2.0);
     }
-    examples.push_back({"k" + std::to_string(k), {0.1 * k, 0.2 * k, 0.0},
+    examples.push_back({"k" + std::to_string(k),
+                        {0.1 * k, 0.2 * k, 0.0},
                         posed(rig, q, t, test::random_placement(rng))});
   }
   const std::vector<SegmentExamples> tables = example_transforms(rig, examples);

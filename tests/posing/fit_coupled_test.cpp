@@ -15,25 +15,27 @@
 namespace glovebake {
 namespace {
 
-std::vector<PostureExample> two_axis_examples(const HandRig& rig, const test::TwoAxisTruth& truth, int count,
-                                              std::mt19937& rng) {
+std::vector<PostureExample> two_axis_examples(const HandRig& rig, const test::TwoAxisTruth& truth,
+                                              int count, std::mt19937& rng) {
   std::vector<PostureExample> out;
   for (int k = 0; k < count; ++k) {
-    out.push_back(truth.example(rig, "e" + std::to_string(k), test::random_glove(rng), test::random_placement(rng)));
+    out.push_back(truth.example(rig, "e" + std::to_string(k), test::random_glove(rng),
+                                test::random_placement(rng)));
   }
   return out;
 }
 
 // Max over all markers of |posed − truth| (mm), root at the identity.
-double pose_error_mm(const HandRig& rig, const CompletionModel& model, const test::TwoAxisTruth& truth,
-                     const std::vector<double>& phi) {
+double pose_error_mm(const HandRig& rig, const CompletionModel& model,
+                     const test::TwoAxisTruth& truth, const std::vector<double>& phi) {
   std::vector<RigidMotion> world(rig.segments.size());
   pose_frame(model, phi, world);
   const PostureExample expected = truth.example(rig, "x", phi, Eigen::Isometry3d::Identity());
   double worst = 0.0;
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
     for (int m : rig.segments[n].markers) {
-      worst = std::max(worst, (world[n].apply(rig.reference_mm[m]) - expected.markers_mm[m]).norm());
+      worst =
+          std::max(worst, (world[n].apply(rig.reference_mm[m]) - expected.markers_mm[m]).norm());
     }
   }
   return worst;
@@ -66,7 +68,8 @@ TEST(FitCoupled, ExactTwoAxisRotationIsRecoveredFromTwelveExamples) {
     // The variant of the right order, fitted directly: exact.
     const int variant = outer ? 0 : 1;
     ASSERT_EQ(coupled_variants()[variant].outer, outer);
-    const SegmentModel fitted = build_candidate_model(tables[1], 0, {CompletionMethod::coupled, variant, {0, -1}});
+    const SegmentModel fitted =
+        build_candidate_model(tables[1], 0, {CompletionMethod::coupled, variant, {0, -1}});
     ASSERT_EQ(fitted.method, CompletionMethod::coupled);
     EXPECT_EQ(fitted.coupled.sensor[0], 2);
     // The coupled method (choice by leave-one-out) and auto both find it and pose within 0.01 mm
@@ -96,7 +99,8 @@ TEST(FitCoupled, WithoutAVaryingCoupledSensorAutoStaysSingleSensor) {
   for (int k = 0; k < 10; ++k) {
     std::vector<double> phi = test::random_glove(rng);
     phi[2] = 77.0;  // constant: no information
-    examples.push_back(truth.example(rig, "e" + std::to_string(k), phi, test::random_placement(rng)));
+    examples.push_back(
+        truth.example(rig, "e" + std::to_string(k), phi, test::random_placement(rng)));
   }
   const auto tables = example_transforms(rig, examples);
   const std::vector<Eigen::Vector3d> probes = {{50, 0, 0}, {60, 5, 0}, {55, 0, 6}};
@@ -142,12 +146,14 @@ TEST(FitCoupled, PoseTakeMatchesPoseFrame) {
     for (std::size_t f = 0; f < frames; ++f) {
       take.values[0 * frames + f] = -20.0 + 6.5 * double(f);
       take.values[1 * frames + f] = 5.0 * double(f);
-      take.values[2 * frames + f] = f == 20 ? NAN : 30.0 + 4.0 * double(f);  // one missing coupled value
+      take.values[2 * frames + f] =
+          f == 20 ? NAN : 30.0 + 4.0 * double(f);  // one missing coupled value
     }
     const PoseTrack track = pose_take(rig, model.completion, take, 100.0);
     std::vector<RigidMotion> world(3);
     for (std::size_t f = 0; f < frames; ++f) {
-      const std::vector<double> phi = {take.values[f], take.values[frames + f], take.values[2 * frames + f]};
+      const std::vector<double> phi = {take.values[f], take.values[frames + f],
+                                       take.values[2 * frames + f]};
       pose_frame(model.completion, phi, world);
       for (std::size_t n = 0; n < 3; ++n) {
         const RigidMotion& m = track.motions[f * 3 + n];
@@ -172,8 +178,10 @@ TEST(FitCoupled, AutoIsNeverWorseThanTheBestSingleMethodOnAHeldOutFold) {
     test::TwoAxisTruth captured = truth;  // the marker session is off by about a degree
     captured.a0 += noise(rng) * M_PI / 180.0;
     captured.b0 += noise(rng) * M_PI / 180.0;
-    PostureExample e = captured.example(rig, "e" + std::to_string(k), phi, test::random_placement(rng));
-    for (Eigen::Vector3d& p : e.markers_mm) p += 0.3 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    PostureExample e =
+        captured.example(rig, "e" + std::to_string(k), phi, test::random_placement(rng));
+    for (Eigen::Vector3d& p : e.markers_mm)
+      p += 0.3 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     examples.push_back(e);
   }
   std::vector<std::vector<double>> held_out;
@@ -188,8 +196,9 @@ TEST(FitCoupled, AutoIsNeverWorseThanTheBestSingleMethodOnAHeldOutFold) {
   };
   const double automatic = fold_error(CompletionMethod::automatic);
   double best_single = INFINITY;
-  for (CompletionMethod m : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
-                             CompletionMethod::kinematic, CompletionMethod::coupled}) {
+  for (CompletionMethod m :
+       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
+        CompletionMethod::kinematic, CompletionMethod::coupled}) {
     best_single = std::min(best_single, fold_error(m));
   }
   EXPECT_LE(automatic, best_single * (1.0 + 1e-9)) << automatic << " vs " << best_single;

@@ -29,7 +29,8 @@ std::vector<PostureExample> hinge_examples(const HandRig& rig, const test::Hinge
                                            const std::vector<double>& phis, std::mt19937& rng) {
   std::vector<PostureExample> out;
   for (std::size_t k = 0; k < phis.size(); ++k) {
-    out.push_back(test::hinge_example(rig, h, "e" + std::to_string(k), {phis[k], 200.0 - phis[k], 0.0},
+    out.push_back(test::hinge_example(rig, h, "e" + std::to_string(k),
+                                      {phis[k], 200.0 - phis[k], 0.0},
                                       test::random_placement(rng)));
   }
   return out;
@@ -54,8 +55,9 @@ TEST(FitKinematic, ExactHingeWithSlideIsRecoveredFromEightExamples) {
       double worst = 0.0;
       for (double phi = 1.5; phi < 200.0; phi += 3.9) {  // unseen values across the range
         const double x = n == 1 ? phi : 200.0 - phi;
-        worst = std::max(worst, marker_error_mm(rig, n, complete_segment(model.completion.segments[n], x),
-                                                h.q(n, x), h.t(rig, n, x)));
+        worst = std::max(worst,
+                         marker_error_mm(rig, n, complete_segment(model.completion.segments[n], x),
+                                         h.q(n, x), h.t(rig, n, x)));
       }
       EXPECT_LT(worst, 0.01) << "segment " << n;
     }
@@ -66,7 +68,8 @@ TEST(FitKinematic, NegatedQuaternionsGiveTheSameCompletion) {
   const HandRig rig = test::chain_rig();
   std::mt19937 rng(11);
   const test::HingeTruth h = test::hinge_truth(rig, rng, true);
-  std::vector<PostureExample> examples = hinge_examples(rig, h, {0, 30, 55, 90, 120, 160, 200}, rng);
+  std::vector<PostureExample> examples =
+      hinge_examples(rig, h, {0, 30, 55, 90, 120, 160, 200}, rng);
   const std::vector<SegmentExamples> tables = example_transforms(rig, examples);
   std::vector<SegmentExamples> flipped = tables;
   for (SegmentExamples& t : flipped) {
@@ -77,8 +80,11 @@ TEST(FitKinematic, NegatedQuaternionsGiveTheSameCompletion) {
     const CompletionModel b = build_completion_model(rig, flipped, method);
     for (int n = 1; n < 3; ++n) {
       for (double phi : {-20.0, 0.0, 42.0, 130.0, 250.0}) {
-        const LocalMotion ma = complete_segment(a.segments[n], phi), mb = complete_segment(b.segments[n], phi);
-        EXPECT_LT(std::min((ma.q.coeffs() - mb.q.coeffs()).norm(), (ma.q.coeffs() + mb.q.coeffs()).norm()), 1e-12)
+        const LocalMotion ma = complete_segment(a.segments[n], phi),
+                          mb = complete_segment(b.segments[n], phi);
+        EXPECT_LT(std::min((ma.q.coeffs() - mb.q.coeffs()).norm(),
+                           (ma.q.coeffs() + mb.q.coeffs()).norm()),
+                  1e-12)
             << method_name(method) << " segment " << n << " at " << phi;
         EXPECT_LT((ma.t_mm - mb.t_mm).norm(), 1e-9);
       }
@@ -99,12 +105,16 @@ TEST(FitKinematic, ExtrapolationClampHoldsAndExtendContinuesAlongTheTangent) {
   EXPECT_EQ(clamp.phi_min, 10.0);
   EXPECT_EQ(clamp.phi_max, 190.0);
   for (double beyond : {191.0, 260.0}) {
-    EXPECT_LT((complete_segment(clamp, beyond).t_mm - complete_segment(clamp, 190.0).t_mm).norm(), 1e-12);
+    EXPECT_LT((complete_segment(clamp, beyond).t_mm - complete_segment(clamp, 190.0).t_mm).norm(),
+              1e-12);
   }
-  EXPECT_LT((complete_segment(clamp, -50.0).t_mm - complete_segment(clamp, 10.0).t_mm).norm(), 1e-12);
+  EXPECT_LT((complete_segment(clamp, -50.0).t_mm - complete_segment(clamp, 10.0).t_mm).norm(),
+            1e-12);
   // Inside the range both agree; outside, extend turns at a constant rate about one axis.
-  EXPECT_LT((complete_segment(clamp, 77.0).t_mm - complete_segment(extend, 77.0).t_mm).norm(), 1e-12);
-  const Eigen::Quaterniond q0 = complete_segment(extend, 190.0).q, q1 = complete_segment(extend, 220.0).q,
+  EXPECT_LT((complete_segment(clamp, 77.0).t_mm - complete_segment(extend, 77.0).t_mm).norm(),
+            1e-12);
+  const Eigen::Quaterniond q0 = complete_segment(extend, 190.0).q,
+                           q1 = complete_segment(extend, 220.0).q,
                            q2 = complete_segment(extend, 250.0).q;
   const Eigen::Quaterniond step1 = q1 * q0.conjugate(), step2 = q2 * q1.conjugate();
   EXPECT_LT(step1.angularDistance(step2), 1e-9);
@@ -115,7 +125,8 @@ TEST(FitKinematic, PoseTakeEqualsPoseFrameForTheNewMethods) {
   const HandRig rig = test::chain_rig();
   std::mt19937 rng(8);
   const test::HingeTruth h = test::hinge_truth(rig, rng, false);
-  const std::vector<PostureExample> examples = hinge_examples(rig, h, {0, 40, 80, 120, 160, 200}, rng);
+  const std::vector<PostureExample> examples =
+      hinge_examples(rig, h, {0, 40, 80, 120, 160, 200}, rng);
   GloveTake take;
   take.name = "take";
   take.sensors = rig.sensors;

@@ -22,8 +22,8 @@ inline HandRig chain_rig() {
   rig.name = "chain";
   rig.sensors = {"s_prox", "s_dist", "s_spare"};
   rig.marker_names = {"p0", "p1", "p2", "p3", "x0", "x1", "x2", "d0", "d1", "d2"};
-  rig.reference_mm = {{0, 0, 0},   {30, 0, 0},  {0, 40, 0},  {10, 10, 8}, {50, 0, 0},
-                      {60, 5, 0},  {55, 0, 6},  {80, 0, 0},  {90, 4, 1},  {85, -2, 6}};
+  rig.reference_mm = {{0, 0, 0},  {30, 0, 0}, {0, 40, 0}, {10, 10, 8}, {50, 0, 0},
+                      {60, 5, 0}, {55, 0, 6}, {80, 0, 0}, {90, 4, 1},  {85, -2, 6}};
   rig.segments = {
       {"palm", -1, {0, 1, 2, 3}, -1, ""},
       {"proximal", 0, {4, 5, 6}, 0, ""},
@@ -60,8 +60,8 @@ inline std::vector<Eigen::Vector3d> posed(const HandRig& rig,
   std::vector<Eigen::Vector3d> markers(rig.marker_names.size());
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
     const Segment& s = rig.segments[n];
-    world[n] = s.parent < 0 ? root
-                            : world[s.parent] * about(q[n], t[n], parent_centroid(rig, int(n)));
+    world[n] =
+        s.parent < 0 ? root : world[s.parent] * about(q[n], t[n], parent_centroid(rig, int(n)));
     for (int m : s.markers) markers[m] = world[n] * rig.reference_mm[m];
   }
   return markers;

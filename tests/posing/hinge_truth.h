@@ -20,7 +20,9 @@ struct HingeTruth {
   std::vector<Eigen::Vector3d> axis, centre, v1, v2;
   std::vector<double> angle0, angle1, angle2;
 
-  double angle(int n, double phi) const { return angle0[n] + angle1[n] * phi + angle2[n] * phi * phi; }
+  double angle(int n, double phi) const {
+    return angle0[n] + angle1[n] * phi + angle2[n] * phi * phi;
+  }
   Eigen::Quaterniond q(int n, double phi) const {
     return Eigen::Quaterniond(Eigen::AngleAxisd(angle(n, phi), axis[n]));
   }
@@ -38,8 +40,8 @@ inline HingeTruth hinge_truth(const HandRig& rig, std::mt19937& rng, bool curved
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
     h.axis.push_back(Eigen::Vector3d(0.2 * uniform(rng), 1.0, 0.3 * uniform(rng)).normalized());
     // 20-25 mm proximal of the segment's first marker: a finger-like lever arm.
-    h.centre.push_back(rig.reference_mm[rig.segments[n].markers[0]] - Eigen::Vector3d(22.0, 0.0, 0.0) +
-                       random_vector(rng, 3.0));
+    h.centre.push_back(rig.reference_mm[rig.segments[n].markers[0]] -
+                       Eigen::Vector3d(22.0, 0.0, 0.0) + random_vector(rng, 3.0));
     h.v1.push_back(random_vector(rng, 2.0));
     h.v2.push_back(random_vector(rng, 2.0));
     h.angle0.push_back(-0.3);
@@ -51,9 +53,10 @@ inline HingeTruth hinge_truth(const HandRig& rig, std::mt19937& rng, bool curved
 
 /// A posture of the hinge truth at glove vector phi, placed by root; `extra` (radians, about
 /// the segment's axis) is added to segment `bad_segment`'s angle (an injected negative).
-inline PostureExample hinge_example(const HandRig& rig, const HingeTruth& h, const std::string& name,
-                                    const std::vector<double>& phi, const Eigen::Isometry3d& root,
-                                    int bad_segment = -1, double extra = 0.0) {
+inline PostureExample hinge_example(const HandRig& rig, const HingeTruth& h,
+                                    const std::string& name, const std::vector<double>& phi,
+                                    const Eigen::Isometry3d& root, int bad_segment = -1,
+                                    double extra = 0.0) {
   std::vector<Eigen::Quaterniond> q(rig.segments.size(), Eigen::Quaterniond::Identity());
   std::vector<Eigen::Vector3d> t(rig.segments.size(), Eigen::Vector3d::Zero());
   for (std::size_t n = 1; n < rig.segments.size(); ++n) {

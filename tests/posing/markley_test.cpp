@@ -51,7 +51,8 @@ TEST(Markley, AboutOneAxisItIsTheCircularMeanOfTheAngles) {
         wt += w;
       }
       const LocalMotion got = complete_segment(model, phi_s);
-      EXPECT_NEAR(angle_about_z(got.q), std::atan2(s, c), 1e-9) << method_name(method) << " at " << phi_s;
+      EXPECT_NEAR(angle_about_z(got.q), std::atan2(s, c), 1e-9)
+          << method_name(method) << " at " << phi_s;
       EXPECT_NEAR((got.q.vec() - got.q.vec().z() * Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
       EXPECT_LT((got.t_mm - t / wt).norm(), 1e-9);
     }

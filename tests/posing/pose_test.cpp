@@ -29,7 +29,8 @@ RigidMotion to_motion(const Eigen::Isometry3d& m) {
 }
 
 // A model whose tables hold one example: completing anywhere returns that example.
-CompletionModel single_example_model(const HandRig& rig, const std::vector<SegmentExamples>& tables) {
+CompletionModel single_example_model(const HandRig& rig,
+                                     const std::vector<SegmentExamples>& tables) {
   return build_completion_model(rig, tables, CompletionMethod::linear);
 }
 
@@ -78,10 +79,13 @@ TEST(Pose, ExampleTransformsPoseTheExampleMarkersBack) {
     std::vector<RigidMotion> world(3), world_frame(3);
     pose(model, local, world, to_motion(placement));
     pose_frame(model, example.phi, world_frame, to_motion(placement));
-    const std::vector<Eigen::Vector3d> a = posed_markers(rig, world), b = posed_markers(rig, world_frame);
+    const std::vector<Eigen::Vector3d> a = posed_markers(rig, world),
+                                       b = posed_markers(rig, world_frame);
     for (std::size_t m = 0; m < a.size(); ++m) {
-      EXPECT_LT((a[m] - example.markers_mm[m]).norm(), 1e-9) << "trial " << trial << " marker " << m;
-      EXPECT_LT((b[m] - example.markers_mm[m]).norm(), 1e-9) << "trial " << trial << " marker " << m;
+      EXPECT_LT((a[m] - example.markers_mm[m]).norm(), 1e-9)
+          << "trial " << trial << " marker " << m;
+      EXPECT_LT((b[m] - example.markers_mm[m]).norm(), 1e-9)
+          << "trial " << trial << " marker " << m;
     }
   }
 }
@@ -112,7 +116,8 @@ struct TakeFixture {
         q[n] = test::random_rotation(rng, 1.0);
         t[n] = test::random_vector(rng, 2.0);
       }
-      examples.push_back({"k" + std::to_string(k), {0.3 * k, 1.0 - 0.2 * k, 0.0},
+      examples.push_back({"k" + std::to_string(k),
+                          {0.3 * k, 1.0 - 0.2 * k, 0.0},
                           test::posed(rig, q, t, test::random_placement(rng))});
     }
     take.name = "take7";
@@ -156,36 +161,40 @@ TEST(Pose, TakeMatchesFrameByFramePosing) {
   for (RigidMotion& r : roots) r = to_motion(test::random_placement(rng));
   EachKernel kernels;
   for (std::string_view kernel : kernels.names) {
-  ASSERT_TRUE(use_pose_kernel(kernel));
-  SCOPED_TRACE(std::string(kernel));
-  for (CompletionMethod method :
-       {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
-    const CompletionModel model = fx.model(method);
-    const PoseTrack track = pose_take(fx.rig, model, fx.take, 30.0, roots);
-    EXPECT_EQ(track.name, "take7");
-    EXPECT_EQ(track.fps, 30.0);
-    ASSERT_EQ(track.segment_count, 3u);
-    ASSERT_EQ(track.frame_count(), std::size_t(TakeFixture::kFrames));
-    std::vector<RigidMotion> world(3);
-    for (std::size_t f = 0; f < track.frame_count(); ++f) {
-      const std::vector<double> phi = {fx.take.at(f, 0), fx.take.at(f, 1), 0.0};
-      pose_frame(model, phi, world, roots[f]);
-      for (std::size_t n = 0; n < 3; ++n) {
-        EXPECT_LT((track.at(f, n).rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-14)
-            << method_name(method) << " frame " << f << " segment " << n;
-        EXPECT_LT((track.at(f, n).translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(), 1e-11)
-            << method_name(method) << " frame " << f << " segment " << n;
+    ASSERT_TRUE(use_pose_kernel(kernel));
+    SCOPED_TRACE(std::string(kernel));
+    for (CompletionMethod method :
+         {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+      const CompletionModel model = fx.model(method);
+      const PoseTrack track = pose_take(fx.rig, model, fx.take, 30.0, roots);
+      EXPECT_EQ(track.name, "take7");
+      EXPECT_EQ(track.fps, 30.0);
+      ASSERT_EQ(track.segment_count, 3u);
+      ASSERT_EQ(track.frame_count(), std::size_t(TakeFixture::kFrames));
+      std::vector<RigidMotion> world(3);
+      for (std::size_t f = 0; f < track.frame_count(); ++f) {
+        const std::vector<double> phi = {fx.take.at(f, 0), fx.take.at(f, 1), 0.0};
+        pose_frame(model, phi, world, roots[f]);
+        for (std::size_t n = 0; n < 3; ++n) {
+          EXPECT_LT(
+              (track.at(f, n).rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(),
+              1e-14)
+              << method_name(method) << " frame " << f << " segment " << n;
+          EXPECT_LT((track.at(f, n).translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(),
+                    1e-11)
+              << method_name(method) << " frame " << f << " segment " << n;
+        }
+      }
+      // Frame 5 hits examples 1 (proximal) and 2 (distal) exactly.
+      const std::vector<SegmentExamples> tables = example_transforms(fx.rig, fx.examples);
+      std::vector<LocalMotion> local = {{},
+                                        {tables[1].examples[1].q, tables[1].examples[1].t_mm},
+                                        {tables[2].examples[2].q, tables[2].examples[2].t_mm}};
+      pose(model, local, world, roots[5]);
+      if (method != CompletionMethod::linear) {
+        EXPECT_LT((track.at(5, 2).translation_mm - world[2].translation_mm).norm(), 1e-11);
       }
     }
-    // Frame 5 hits examples 1 (proximal) and 2 (distal) exactly.
-    const std::vector<SegmentExamples> tables = example_transforms(fx.rig, fx.examples);
-    std::vector<LocalMotion> local = {{}, {tables[1].examples[1].q, tables[1].examples[1].t_mm},
-                                      {tables[2].examples[2].q, tables[2].examples[2].t_mm}};
-    pose(model, local, world, roots[5]);
-    if (method != CompletionMethod::linear) {
-      EXPECT_LT((track.at(5, 2).translation_mm - world[2].translation_mm).norm(), 1e-11);
-    }
-  }
   }
   // Without root motions the root stays put.
   const PoseTrack still = pose_take(fx.rig, fx.model(CompletionMethod::linear), fx.take, 30.0);
@@ -199,8 +208,9 @@ TEST(Pose, TakeMatchesFrameByFramePosing) {
 TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
   TakeFixture fx;
   const double hit = fx.examples[2].phi[0];
-  const double edge_phi[] = {hit, std::nextafter(hit, 2.0), hit + 1e-160, hit - 1e-149, 1e151, -1e200,
-                             3e149, 0.5, 0.25, -0.75};
+  const double edge_phi[] = {
+      hit,  std::nextafter(hit, 2.0), hit + 1e-160, hit - 1e-149, 1e151, -1e200, 3e149, 0.5, 0.25,
+      -0.75};
   for (std::size_t i = 0; i < std::size(edge_phi); ++i) {
     fx.take.values[0 * TakeFixture::kFrames + 17 + i] = edge_phi[i];  // the second block
     fx.take.values[1 * TakeFixture::kFrames + 30 - i] = edge_phi[i];
@@ -208,7 +218,8 @@ TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
   EachKernel kernels;
   for (std::string_view kernel : kernels.names) {
     ASSERT_TRUE(use_pose_kernel(kernel));
-    for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
+    for (CompletionMethod method :
+         {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
       CompletionModel model = fx.model(method);
       if (method == CompletionMethod::linear) {  // q = (φ − 0.5, 0, 0, 0): zero length at φ = 0.5
         SegmentModel& s = model.segments[1];
@@ -226,9 +237,11 @@ TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
           ASSERT_TRUE(got.rotation.coeffs().allFinite() && got.translation_mm.allFinite())
               << kernel << " " << method_name(method) << " frame " << f << " segment " << n;
           const double scale = std::max(1.0, world[n].translation_mm.norm());
-          EXPECT_LT((got.rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-14)
+          EXPECT_LT((got.rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(),
+                    1e-14)
               << kernel << " " << method_name(method) << " frame " << f << " segment " << n;
-          EXPECT_LT((got.translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(), 1e-11 * scale)
+          EXPECT_LT((got.translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(),
+                    1e-11 * scale)
               << kernel << " " << method_name(method) << " frame " << f << " segment " << n;
         }
       }
@@ -266,8 +279,9 @@ TEST(Pose, JointModelKernelsMatchFrameByFramePosing) {
   take.values[2 * frames + 8] = INFINITY;
   take.values[2 * frames + 50] = -INFINITY;
   EachKernel kernels;
-  for (const Case c : {Case{CompletionMethod::kinematic, true}, Case{CompletionMethod::coupled, true},
-                       Case{CompletionMethod::coupled, false}}) {
+  for (const Case c :
+       {Case{CompletionMethod::kinematic, true}, Case{CompletionMethod::coupled, true},
+        Case{CompletionMethod::coupled, false}}) {
     test::TwoAxisTruth truth;
     truth.outer = c.outer;
     truth.axis_a = Eigen::Vector3d(0.1, 1.0, 0.2);
@@ -275,31 +289,39 @@ TEST(Pose, JointModelKernelsMatchFrameByFramePosing) {
     std::mt19937 rng(11);
     std::vector<PostureExample> examples;
     for (int k = 0; k < 12; ++k) {
-      examples.push_back(truth.example(rig, "e" + std::to_string(k), test::random_glove(rng), test::random_placement(rng)));
+      examples.push_back(truth.example(rig, "e" + std::to_string(k), test::random_glove(rng),
+                                       test::random_placement(rng)));
     }
-    const CompletionModel model = build_completion_model(rig, example_transforms(rig, examples), c.method);
+    const CompletionModel model =
+        build_completion_model(rig, example_transforms(rig, examples), c.method);
     ASSERT_EQ(model.segments[1].method, c.method);
-    ASSERT_EQ(model.segments[2].method, c.method == CompletionMethod::coupled ? CompletionMethod::coupled : c.method);
+    ASSERT_EQ(model.segments[2].method,
+              c.method == CompletionMethod::coupled ? CompletionMethod::coupled : c.method);
     if (c.method == CompletionMethod::coupled) {
       ASSERT_EQ(model.segments[1].coupled.outer, c.outer);
     }
     for (std::string_view kernel : kernels.names) {
       ASSERT_TRUE(use_pose_kernel(kernel));
-      const std::string what = std::string(kernel) + " " + std::string(method_name(c.method)) + (c.outer ? " outer" : " inner");
+      const std::string what = std::string(kernel) + " " + std::string(method_name(c.method)) +
+                               (c.outer ? " outer" : " inner");
       const PoseTrack track = pose_take(rig, model, take, 100.0);
       std::vector<RigidMotion> world(3);
       for (std::size_t f = 0; f < frames; ++f) {
         const std::vector<double> phi = {take.at(f, 0), take.at(f, 1), take.at(f, 2)};
         pose_frame(model, phi, world);
-        // Far outside, the angles are many turns: rounding grows with them (∝ φ / the examples' span).
+        // Far outside, the angles are many turns: rounding grows with them (∝ φ / the examples'
+        // span).
         double turns = 1.0;
-        for (double p : phi) turns = std::isfinite(p) ? std::max(turns, std::abs(p) / 200.0) : turns;
+        for (double p : phi)
+          turns = std::isfinite(p) ? std::max(turns, std::abs(p) / 200.0) : turns;
         for (std::size_t n = 0; n < 3; ++n) {
           const RigidMotion& got = track.at(f, n);
           const double scale = std::max(1.0, world[n].translation_mm.norm());
-          ASSERT_LT((got.rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-14 * turns)
+          ASSERT_LT((got.rotation.coeffs() - world[n].rotation.coeffs()).cwiseAbs().maxCoeff(),
+                    1e-14 * turns)
               << what << " frame " << f << " segment " << n;
-          ASSERT_LT((got.translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(), 1e-11 * scale * turns)
+          ASSERT_LT((got.translation_mm - world[n].translation_mm).cwiseAbs().maxCoeff(),
+                    1e-11 * scale * turns)
               << what << " frame " << f << " segment " << n;
         }
       }
@@ -320,9 +342,11 @@ TEST(Pose, KernelSinCosMatchTheLibrary) {
   for (double big : {1e3, 12345.678, 9.9e5, 1e6, 1.0000001e6, 3e9, 1e300}) x.push_back(big);
   x.push_back(std::numeric_limits<double>::denorm_min());
   using SinCos = void (*)(const double*, double*, double*, std::size_t);
-  std::vector<std::pair<std::string_view, SinCos>> kernels = {{"generic", pose_kernel::sincos_generic}};
+  std::vector<std::pair<std::string_view, SinCos>> kernels = {
+      {"generic", pose_kernel::sincos_generic}};
   if (__builtin_cpu_supports("x86-64-v3")) kernels.push_back({"avx2", pose_kernel::sincos_avx2});
-  if (__builtin_cpu_supports("x86-64-v4")) kernels.push_back({"avx512", pose_kernel::sincos_avx512});
+  if (__builtin_cpu_supports("x86-64-v4"))
+    kernels.push_back({"avx512", pose_kernel::sincos_avx512});
   for (const auto& [name, sincos] : kernels) {
     std::vector<double> s(x.size()), c(x.size());
     sincos(x.data(), s.data(), c.data(), x.size());
@@ -366,12 +390,16 @@ TEST(Pose, ThreadsPoseTheSameTrackAndReportTheFirstBadFrame) {
     const PoseTrack many = pose_take(fx.rig, model, fx.take, 30.0, {}, threads);
     ASSERT_EQ(many.motions.size(), one.motions.size());
     for (std::size_t i = 0; i < one.motions.size(); ++i) {
-      EXPECT_EQ(many.motions[i].rotation.coeffs(), one.motions[i].rotation.coeffs()) << threads << " threads, " << i;
-      EXPECT_EQ(many.motions[i].translation_mm, one.motions[i].translation_mm) << threads << " threads, " << i;
+      EXPECT_EQ(many.motions[i].rotation.coeffs(), one.motions[i].rotation.coeffs())
+          << threads << " threads, " << i;
+      EXPECT_EQ(many.motions[i].translation_mm, one.motions[i].translation_mm)
+          << threads << " threads, " << i;
     }
   }
-  fx.take.values[1 * TakeFixture::kFrames + 38] = std::numeric_limits<double>::quiet_NaN();  // third block
-  fx.take.values[1 * TakeFixture::kFrames + 20] = std::numeric_limits<double>::quiet_NaN();  // second
+  fx.take.values[1 * TakeFixture::kFrames + 38] =
+      std::numeric_limits<double>::quiet_NaN();  // third block
+  fx.take.values[1 * TakeFixture::kFrames + 20] =
+      std::numeric_limits<double>::quiet_NaN();  // second
   try {
     pose_take(fx.rig, model, fx.take, 30.0, {}, 3);
     FAIL() << "dropout accepted";

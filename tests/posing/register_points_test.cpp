@@ -49,7 +49,8 @@ TEST(RegisterPoints, SaddleOffsetsGiveExactResidualAndIdentity) {
   // ±δ out of plane on alternate corners of a square cancels in the cross-covariance, so the
   // best motion stays the identity and the rms is exactly δ.
   const double delta = 0.37;
-  const std::vector<Eigen::Vector3d> from = {{10, 10, 0}, {-10, 10, 0}, {-10, -10, 0}, {10, -10, 0}};
+  const std::vector<Eigen::Vector3d> from = {
+      {10, 10, 0}, {-10, 10, 0}, {-10, -10, 0}, {10, -10, 0}};
   std::vector<Eigen::Vector3d> to = from;
   for (int i = 0; i < 4; ++i) to[i].z() = (i % 2 ? -delta : delta);
   const RigidFit fit = register_points(from, to, kLabels);
@@ -92,7 +93,8 @@ TEST(RegisterPoints, PlanarMirrorImageIsAHalfTurn) {
 }
 
 TEST(RegisterPoints, SolidMirrorImageGivesBestProperRotation) {
-  const std::vector<Eigen::Vector3d> from = {{0, 0, 0}, {30, 0, 0}, {0, 20, 0}, {0, 0, 10}, {8, 9, 7}};
+  const std::vector<Eigen::Vector3d> from = {
+      {0, 0, 0}, {30, 0, 0}, {0, 20, 0}, {0, 0, 10}, {8, 9, 7}};
   std::vector<Eigen::Vector3d> to = from;
   for (Eigen::Vector3d& p : to) p.x() = -p.x();
   const RigidFit fit = register_points(from, to, kLabels);
@@ -114,7 +116,8 @@ TEST(RegisterPoints, SolidMirrorImageGivesBestProperRotation) {
 
 TEST(RegisterPoints, SkipsMissingMarkers) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(4, -5, 6);
   const std::vector<Eigen::Vector3d> from = {{0, 0, 0}, {30, 0, 0}, {0, 20, 0}, {1, 2, 9}};
   std::vector<Eigen::Vector3d> to;
@@ -139,8 +142,9 @@ TEST(RegisterPoints, SkipsMissingMarkers) {
   }
 }
 
-void expect_rejected(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
-                     const std::string& source, const std::string& word) {
+void expect_rejected(const std::vector<Eigen::Vector3d>& from,
+                     const std::vector<Eigen::Vector3d>& to, const std::string& source,
+                     const std::string& word) {
   try {
     register_points(from, to, kLabels);
     FAIL() << "degenerate set accepted (" << word << ")";

@@ -22,9 +22,11 @@ std::vector<PostureExample> noisy_examples(const HandRig& rig, const test::Hinge
   std::vector<PostureExample> out;
   for (int k = 0; k < count; ++k) {
     const double a = phi(rng), b = phi(rng);
-    PostureExample e = test::hinge_example(rig, h, "e" + std::to_string(k), {a, b, 0.0},
-                                           test::random_placement(rng), 1 + k % 2, reproduction(rng));
-    for (Eigen::Vector3d& p : e.markers_mm) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    PostureExample e =
+        test::hinge_example(rig, h, "e" + std::to_string(k), {a, b, 0.0},
+                            test::random_placement(rng), 1 + k % 2, reproduction(rng));
+    for (Eigen::Vector3d& p : e.markers_mm)
+      p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     out.push_back(e);
   }
   return out;
@@ -35,7 +37,8 @@ TEST(SelectCompletion, AutoIsNoWorseThanTheBestSingleMethodOnTheHeldOutFold) {
   std::mt19937 rng(17);
   const test::HingeTruth h = test::hinge_truth(rig, rng, true);
   const std::vector<PostureExample> all = noisy_examples(rig, h, 28, rng);
-  const std::vector<PostureExample> fit(all.begin(), all.begin() + 16), held(all.begin() + 16, all.end());
+  const std::vector<PostureExample> fit(all.begin(), all.begin() + 16),
+      held(all.begin() + 16, all.end());
   EvaluateOptions options;
   options.methods = {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
                      CompletionMethod::kinematic, CompletionMethod::automatic};
@@ -53,13 +56,18 @@ TEST(SelectCompletion, LeaveOneOutErrorsOfExactDataVanishForTheKinematicModel) {
   const test::HingeTruth h = test::hinge_truth(rig, rng, false);
   std::vector<PostureExample> examples;
   for (double phi : {0.0, 35.0, 70.0, 100.0, 150.0, 180.0, 200.0}) {
-    examples.push_back(test::hinge_example(rig, h, "e", {phi, phi, 0.0}, test::random_placement(rng)));
+    examples.push_back(
+        test::hinge_example(rig, h, "e", {phi, phi, 0.0}, test::random_placement(rng)));
   }
   const std::vector<SegmentExamples> tables = example_transforms(rig, examples);
-  const std::vector<Eigen::Vector3d> probes = {rig.reference_mm[4], rig.reference_mm[5], rig.reference_mm[6]};
-  const std::vector<double> kinematic = leave_one_out_errors(tables[1], {CompletionMethod::kinematic, 3}, probes);
-  const std::vector<double> linear = leave_one_out_errors(tables[1], {CompletionMethod::linear, -1}, probes);
-  for (std::size_t k = 1; k + 1 < kinematic.size(); ++k) {  // the ends extrapolate the slide's curve
+  const std::vector<Eigen::Vector3d> probes = {rig.reference_mm[4], rig.reference_mm[5],
+                                               rig.reference_mm[6]};
+  const std::vector<double> kinematic =
+      leave_one_out_errors(tables[1], {CompletionMethod::kinematic, 3}, probes);
+  const std::vector<double> linear =
+      leave_one_out_errors(tables[1], {CompletionMethod::linear, -1}, probes);
+  for (std::size_t k = 1; k + 1 < kinematic.size();
+       ++k) {  // the ends extrapolate the slide's curve
     EXPECT_LT(kinematic[k], 1e-3) << k;
   }
   double linear_sum = 0.0;
@@ -76,7 +84,8 @@ TEST(SelectCompletion, MotionDistanceIsTheRmsOverProbes) {
   b.t_mm = Eigen::Vector3d(3, 4, 0);
   const std::vector<Eigen::Vector3d> probes = {{0, 0, 0}, {10, 0, 0}};
   EXPECT_DOUBLE_EQ(motion_distance_mm(a, b, Eigen::Vector3d::Zero(), probes), 5.0);
-  b = {Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero()};
+  b = {Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),
+       Eigen::Vector3d::Zero()};
   // Probe at the origin does not move, the one 10 mm away moves 20 mm: rms = sqrt(400 / 2).
   EXPECT_NEAR(motion_distance_mm(a, b, Eigen::Vector3d::Zero(), probes), std::sqrt(200.0), 1e-12);
 }
