@@ -2,7 +2,7 @@
 JOBS  ?= $(shell nproc)
 BUILD ?= build
 
-.PHONY: all deps test-deps build demo test test-asan bench clean
+.PHONY: all deps test-deps build demo test test-asan bench format clean
 
 all: build
 
@@ -35,6 +35,10 @@ test-asan: test-deps
 bench: deps
 	@cmake -S . -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF >/dev/null
 	@cmake --build $(BUILD)/bench -j $(JOBS)
+
+# Formats every C++ file with the repository's .clang-format (ctest Repository.Formatted checks it).
+format:
+	@git ls-files '*.cpp' '*.h' '*.inc' | xargs clang-format-14 -i
 
 clean:
 	rm -rf $(BUILD)

@@ -16,6 +16,7 @@ build_packages=(
 test_packages=(
   # exporter: Blender's glTF importer (needs numpy), assimp's `assimp info`
   blender python3-numpy assimp-utils
+  clang-format-14  # ctest Repository.Formatted: the tree stays formatted (make format)
 )
 # exporter: node + npm for the Khronos glTF-Validator (tests/external); Debian's unless a node
 # with npm is already there (a NodeSource nodejs conflicts with Debian's npm package).

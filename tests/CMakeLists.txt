@@ -117,3 +117,5 @@ target_compile_definitions(capture_tests PRIVATE GLOVEBAKE_CLI="$<TARGET_FILE:gl
 
 # The repository stands alone: nothing refers outside the checkout; tests/data is catalogued.
 add_test(NAME Repository.StandsAlone COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-standalone.sh)
+# The tree stays formatted (make format).
+add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)

@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# Refactoring guard (issue 13): builds glovebake at a baseline revision and at the working tree,
+# runs the same jobs with both on the deterministic sample and compares what they write.
+#   bench/compare_baseline.sh [--base REV] [--bound] [--keep]
+# Default: every output byte-identical (a pure refactor), model.json up to its absolute paths.
+# --bound: outputs may differ in floating-point rounding; then predicted markers must stay
+# within 1e-6 mm of the baseline's and baked files within 1e-6 mm at every vertex and frame
+# (bench/gltf_motion_error), as the issue allows for changes that reorder operations.
+# The baseline is the tag arch-baseline (0043160, the tree before the redesign) unless --base.
+# Exit 0 when everything matches, 1 otherwise, 2 on usage errors.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+base=arch-baseline
+base_fallback=0043160
+bound=0
+keep=0
+while (($#)); do
+  case "$1" in
+    --base) base=$2; shift 2 ;;
+    --bound) bound=1; shift ;;
+    --keep) keep=1; shift ;;
+    *) echo "usage: bench/compare_baseline.sh [--base REV] [--bound] [--keep]" >&2; exit 2 ;;
+  esac
+done
+cd "$root"
+if ! rev=$(git rev-parse --verify -q "$base^{commit}"); then
+  if [[ "$base" == arch-baseline ]] && rev=$(git rev-parse --verify -q "$base_fallback^{commit}"); then
+    echo "compare_baseline: no tag arch-baseline here; using its commit $base_fallback"
+  else
+    echo "compare_baseline: unknown revision '$base'" >&2
+    exit 2
+  fi
+fi
+
+work=$root/build/baseline
+mkdir -p "$work"
+src=$work/src-$rev
+if [[ ! -d "$src" ]]; then
+  git worktree add -q --detach "$src" "$rev"
+fi
+echo "compare_baseline: baseline ${rev:0:10} in $src"
+build_one() {  # SOURCE BUILD_DIR TARGETS...
+  local source=$1 dir=$2
+  shift 2
+  cmake -S "$source" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF \
+    -DGLOVEBAKE_BENCH=$([[ $bound == 1 ]] && echo ON || echo OFF) >/dev/null
+  cmake --build "$dir" -j"$(nproc)" --target "$@" >/dev/null
+}
+targets=(glovebake)
+[[ $bound == 1 ]] && targets+=(gltf_motion_error)
+build_one "$src" "$work/build-$rev" glovebake
+build_one "$root" "$work/build-current" "${targets[@]}"
+
+# run SIDE PROGRAM: the same jobs in $work/out/SIDE, paths relative to it.
+run() {
+  local side=$1 g=$2
+  local out=$work/out/$side
+  rm -rf "$out" && mkdir -p "$out" && cd "$out"
+  "$g" sample -o hand --long-take 60 >/dev/null
+  "$g" calibrate hand/hand.json hand/examples.json -o model.json >/dev/null
+  "$g" calibrate hand/hand.json hand/examples.json --method linear --reject none -o linear.json >/dev/null
+  for take in hand/takes/*.csv; do
+    "$g" bake model.json "$take" -o "$(basename "$take" .csv).glb" >/dev/null
+  done
+  "$g" bake linear.json hand/takes/fist_to_open.csv -o linear.glb >/dev/null
+  "$g" bake model.json hand/takes/*.csv --rig skin --draco -o skin_draco.glb >/dev/null
+  "$g" bake model.json hand/takes/*.csv --smooth 4,0.01 --tolerance-mm 0.5 -o reduced.glb >/dev/null
+  "$g" bake model.json hand/takes/fist_to_open.csv --trim 0.5:3 --up y -o trim_up.gltf >/dev/null
+  "$g" predict model.json hand/takes/fist_to_open.csv -o predict.trc >/dev/null
+  "$g" pose model.json --frame hand/takes/fist_to_open.csv:240 -o mid.obj >/dev/null
+  "$g" batch model.json hand/takes -o batch -j 2 >/dev/null
+  rm -f batch/batch-report.json  # holds times
+  cd "$root"
+}
+run baseline "$work/build-$rev/cli/glovebake"
+run current "$work/build-current/cli/glovebake"
+
+# model files name their meshes by absolute path: compare them with the side's folder removed.
+status=0
+compared=0
+cd "$work/out"
+while IFS= read -r file; do
+  rel=${file#baseline/}
+  a=baseline/$rel b=current/$rel
+  compared=$((compared + 1))
+  if [[ ! -f "$b" ]]; then
+    echo "  missing in current: $rel"; status=1; continue
+  fi
+  if [[ "$rel" == *.json ]]; then
+    if cmp -s <(sed "s#$work/out/baseline#@#g" "$a") <(sed "s#$work/out/current#@#g" "$b"); then continue; fi
+  elif cmp -s "$a" "$b"; then
+    continue
+  fi
+  if [[ $bound == 1 && "$rel" == *.glb ]]; then
+    err=$("$work/build-current/bench/gltf_motion_error" "$a" "$b" 120 | sed -n 's/.*max \([0-9.e+-]*\) mm.*/\1/p')
+    if awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 1e-6) }'; then
+      echo "  within bound: $rel (max $err mm)"; continue
+    fi
+  fi
+  if [[ $bound == 1 && "$rel" == *.trc ]]; then
+    if python3 - "$a" "$b" <<'EOF'
+import sys
+rows = [open(p).read().splitlines()[5:] for p in sys.argv[1:3]]
+worst = 0.0
+for ra, rb in zip(*rows):
+    for x, y in zip(ra.split('\t')[2:], rb.split('\t')[2:]):
+        if x != y: worst = max(worst, abs(float(x) - float(y)))
+print(f"  trc max difference {worst:.3g} mm")
+sys.exit(0 if len(rows[0]) == len(rows[1]) and worst <= 1e-6 else 1)
+EOF
+    then continue; fi
+  fi
+  echo "  differs: $rel"
+  status=1
+done < <(find baseline -type f ! -path 'baseline/hand/*' | sort)
+# The sample itself is written by both programs: it must not change either.
+if ! diff -rq baseline/hand current/hand >/dev/null; then
+  echo "  differs: the sample data set (diff -r $work/out/baseline/hand $work/out/current/hand)"
+  status=1
+fi
+cd "$root"
+if ((status == 0)); then
+  echo "compare_baseline: $compared outputs and the sample identical to ${rev:0:10}$([[ $bound == 1 ]] && echo " (or within 1e-6 mm)")"
+  ((keep)) || rm -rf "$work/out"
+else
+  echo "compare_baseline: outputs differ from ${rev:0:10}; both sides are in $work/out"
+fi
+exit $status
