@@ -38,7 +38,7 @@ bench: deps
 
 # Formats every C++ file with the repository's .clang-format (ctest Repository.Formatted checks it).
 format:
-	@git ls-files '*.cpp' '*.h' '*.inc' | xargs clang-format-14 -i
+	@git ls-files --cached --others --exclude-standard '*.cpp' '*.h' '*.inc' | xargs clang-format-14 -i
 
 clean:
 	rm -rf $(BUILD)

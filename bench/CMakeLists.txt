@@ -7,5 +7,5 @@ glovebake_defaults(complete_bench)
 
 # bench/bake_bench.sh: accuracy of reduced / repacked files against the plain bake.
 add_executable(gltf_motion_error gltf_motion_error.cpp)
-target_link_libraries(gltf_motion_error PRIVATE glovebake::exporter)
+target_link_libraries(gltf_motion_error PRIVATE glovebake::importers)
 glovebake_defaults(gltf_motion_error)

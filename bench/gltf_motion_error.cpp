@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "exporter/read_gltf_motion.h"
+#include "importers/read_gltf_motion.h"
 
 int main(int argc, char** argv) {
   using namespace glovebake;

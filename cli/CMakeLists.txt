@@ -2,7 +2,7 @@
 add_executable(glovebake
   args.cpp
   bake.cpp
-  bake_job.cpp
+  bake_options.cpp
   batch.cpp
   calibrate.cpp
   capture.cpp
@@ -17,7 +17,7 @@ add_executable(glovebake
   predict.cpp
   sample.cpp
 )
-target_link_libraries(glovebake PRIVATE glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
+target_link_libraries(glovebake PRIVATE glovebake::bake glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake)
 install(TARGETS glovebake RUNTIME DESTINATION bin)
 # capture: device profiles ship in profiles/; `--profile NAME` looks in the installed folder

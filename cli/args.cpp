@@ -64,15 +64,19 @@ bool Args::flag(const std::string& name, const std::string& short_name) {
   return found;
 }
 
+double parse_number(const std::string& option, std::string_view text) {
+  double value = 0;
+  auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+    throw UsageError(option + " expects a number, got '" + std::string(text) + "'");
+  }
+  return value;
+}
+
 std::optional<double> Args::number(const std::string& name, const std::string& short_name) {
   auto text = option(name, short_name);
   if (!text) return std::nullopt;
-  double value = 0;
-  auto [end, error] = std::from_chars(text->data(), text->data() + text->size(), value);
-  if (error != std::errc() || end != text->data() + text->size() || !std::isfinite(value)) {
-    throw UsageError(name + " expects a number, got '" + *text + "'");
-  }
-  return value;
+  return parse_number(name, *text);
 }
 
 std::vector<std::string> Args::positionals() {

@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace glovebake::cli {
@@ -14,6 +15,9 @@ class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// `text` as a finite number; UsageError "OPTION expects a number, got 'TEXT'" otherwise.
+double parse_number(const std::string& option, std::string_view text);
 
 class Args {
  public:

@@ -4,18 +4,19 @@
 #include <iostream>
 #include <thread>
 
-#include "cli/bake_job.h"
+#include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "cli/status_line.h"
-#include "importers/model_file.h"
+#include "importers/read_model.h"
 
 namespace glovebake::cli {
 namespace {
 
 int run_bake(Args& args) {
   auto out = args.option("--output", "-o");
-  BakeSettings settings = read_bake_settings(args);
-  settings.pose_threads = std::max(1u, std::thread::hardware_concurrency());
+  BakeRequest request;
+  request.settings = read_bake_options(args).settings;
+  request.settings.threads = std::max(1u, std::thread::hardware_concurrency());
   const bool timings = args.flag("--timings");
   auto files = args.positionals();
   args.finish();
@@ -25,12 +26,13 @@ int run_bake(Args& args) {
   if (ext != ".glb" && ext != ".gltf") throw UsageError("output must end in .glb or .gltf");
 
   StatusLine status;
-  const HandModel model = model_for(read_model(files[0]), settings);
+  const HandModel model = apply_method(read_model(files[0]), request.settings);
   status.show("reading meshes");
   const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
-  const std::vector<std::string> takes(files.begin() + 1, files.end());
-  const BakeResult result = bake_takes(model, meshes, takes, *out, settings,
-                                       [&](const std::string& what) { status.show(what); });
+  request.takes.assign(files.begin() + 1, files.end());
+  request.output = *out;
+  const BakeResult result = bake_takes(
+      model, meshes, request, [&](const BakeProgress& p) { status.show(progress_text(p)); });
   status.clear();
 
   std::cout << "wrote " << *out << ": " << summary_line(result) << "\n";

@@ -4,7 +4,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
-#include "importers/model_file.h"
+#include "exporter/write_model.h"
 #include "importers/read_hand.h"
 
 namespace glovebake::cli {

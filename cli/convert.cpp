@@ -2,8 +2,8 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "exporter/write_markers.h"
 #include "importers/read_markers.h"
-#include "importers/write_markers.h"
 
 namespace glovebake::cli {
 namespace {

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "importers/model_file.h"
+#include "exporter/write_model.h"
 #include "importers/read_hand.h"
 #include "posing/evaluate.h"
 #include "samples/sample_hand.h"

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   } catch (const OutputError& e) {
     std::cerr << "glovebake: " << e.what() << "\n";
     return cli::kExitOutput;
-  } catch (const std::invalid_argument& e) {
+  } catch (const SettingsError& e) {
     std::cerr << "glovebake: " << e.what() << "\n";
     return cli::kExitUsage;
   } catch (const std::exception& e) {

@@ -9,14 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "bake/bake_takes.h"
+#include "bake/pose_hand.h"
+#include "bake/prepare_take.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "core/errors.h"
-#include "exporter/estimate_pivots.h"
 #include "exporter/write_gltf.h"
-#include "importers/model_file.h"
-#include "importers/read_mesh.h"
-#include "importers/write_mesh.h"
+#include "exporter/write_mesh.h"
+#include "importers/read_model.h"
 
 namespace glovebake::cli {
 namespace {
@@ -27,22 +28,13 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-double parse_number(std::string_view text, const std::string& what) {
-  double value = 0;
-  auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
-    throw UsageError(what + " expects a finite number, got '" + std::string(text) + "'");
-  }
-  return value;
-}
-
 /// --glove v1,...,vN: exactly one finite value per model sensor, in the model's sensor order.
 std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
   std::vector<double> phi;
   std::size_t start = 0;
   while (true) {
     const std::size_t end = text.find(',', start);
-    phi.push_back(parse_number(std::string_view(text).substr(start, end - start), "--glove"));
+    phi.push_back(parse_number("--glove", std::string_view(text).substr(start, end - start)));
     if (end == std::string::npos) break;
     start = end + 1;
   }
@@ -92,58 +84,6 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model) 
   return phi;
 }
 
-/// Node origins at the joints, from the model's own posture examples (their measured relative
-/// motions, composed root to leaf): a single pose cannot tell where a joint is.
-std::vector<Eigen::Vector3d> pivots_from_examples(const HandModel& model) {
-  const std::size_t segments = model.rig.segments.size();
-  const std::size_t examples = segments ? model.tables[0].examples.size() : 0;
-  PoseTrack track;
-  track.name = "examples";
-  track.fps = 1.0;
-  track.segment_count = segments;
-  track.motions.resize(examples * segments);
-  std::vector<LocalMotion> local(segments);
-  for (std::size_t k = 0; k < examples; ++k) {
-    for (std::size_t n = 0; n < segments; ++n) {
-      const ExampleTransform& e = model.tables[n].examples[k];
-      local[n] = {e.q, e.t_mm};
-    }
-    pose(model.completion, local, std::span(track.motions).subspan(k * segments, segments));
-  }
-  return estimate_pivots_mm(model.rig, std::span(&track, 1));
-}
-
-/// Every segment mesh moved by its world motion and merged into one, millimetres. An attribute
-/// (normals, UVs, colours) is kept only when every segment mesh with vertices has it.
-TriangleMesh posed_mesh(const std::vector<TriangleMesh>& meshes,
-                        std::span<const RigidMotion> world) {
-  bool normals = true, uvs = true, colors = true, any = false;
-  for (const TriangleMesh& m : meshes) {
-    if (m.vertex_count() == 0) continue;
-    any = true;
-    normals = normals && !m.normals.empty();
-    uvs = uvs && !m.uvs.empty();
-    colors = colors && !m.colors.empty();
-  }
-  TriangleMesh out;
-  if (!any) return out;
-  for (std::size_t n = 0; n < meshes.size(); ++n) {
-    const TriangleMesh& m = meshes[n];
-    const auto offset = static_cast<std::uint32_t>(out.positions_mm.size());
-    for (const Eigen::Vector3f& p : m.positions_mm)
-      out.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
-    if (normals) {
-      for (const Eigen::Vector3f& v : m.normals)
-        out.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
-    }
-    if (uvs) out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
-    if (colors) out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
-    for (const auto& t : m.triangles)
-      out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-  }
-  return out;
-}
-
 int run_pose(Args& args) {
   auto out = args.option("--output", "-o");
   auto glove = args.option("--glove");
@@ -184,29 +124,12 @@ int run_pose(Args& args) {
 
   std::vector<RigidMotion> world(model.rig.segments.size());
   pose_frame(model.completion, phi, world);
-  std::vector<TriangleMesh> meshes(model.rig.segments.size());
-  for (std::size_t n = 0; n < meshes.size(); ++n) {
-    if (!model.rig.segments[n].mesh_path.empty())
-      meshes[n] = read_mesh(model.rig.segments[n].mesh_path, model.rig.mesh_units_to_mm);
-  }
+  const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
 
-  std::vector<std::string> warnings;
-  std::vector<bool> driving(model.rig.sensors.size(), false);
-  for (const Segment& s : model.rig.segments) {
-    if (s.sensor >= 0) driving[s.sensor] = true;
-  }
-  for (std::size_t i = 0; i < driving.size(); ++i) {
-    const SensorRange& r = model.sensor_ranges[i];
-    if (driving[i] && (phi[i] < r.min || phi[i] > r.max)) {
-      std::ostringstream text;
-      text << "sensor '" << model.rig.sensors[i] << "' = " << phi[i]
-           << " is outside the examples' range " << r.min << ".." << r.max << " (extrapolated)";
-      warnings.push_back(text.str());
-    }
-  }
+  std::vector<std::string> warnings = out_of_range_warnings(model, phi);
   if (gltf) {
-    options.pivots_mm = pivots_from_examples(model);
-    const GltfSummary summary = write_gltf_pose(*out, model.rig, meshes, world, options);
+    const GltfSummary summary =
+        write_gltf_pose(*out, model.rig, meshes, world, example_pivots_mm(model), options);
     warnings.insert(warnings.end(), summary.warnings.begin(), summary.warnings.end());
     std::cout << "wrote " << *out << ": posed hand, " << model.rig.segments.size() << " segments, "
               << summary.bytes_written << " bytes, no animation\n";

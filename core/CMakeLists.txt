@@ -4,6 +4,7 @@ add_library(glovebake_core STATIC
   errors.cpp
   hand.cpp
   markers.cpp
+  take_stream.cpp
 )
 add_library(glovebake::core ALIAS glovebake_core)
 target_include_directories(glovebake_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -23,6 +23,14 @@ class InputError : public std::runtime_error {
   std::string detail_;
 };
 
+/// Settings that do not fit the data they apply to: an example name the model does not have,
+/// fewer examples than an evaluation needs. The CLI reports it as a usage error (exit 2).
+/// (std::invalid_argument and asserts are caller bugs.)
+class SettingsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A file could not be written (disk full, permissions, missing folder).
 class OutputError : public std::runtime_error {
  public:

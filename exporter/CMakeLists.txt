@@ -1,7 +1,8 @@
-# glTF 2.0 writer (plain or KHR_draco_mesh_compression) and the reader used by round-trip checks.
-# tinygltf is compiled here, in tinygltf_impl.cpp only: Debian's libtinygltf.so is not linked
-# because libdraco.so exports its own, older tinygltf and stb symbols.
+# Writers of every output format: glTF 2.0 (plain or KHR_draco_mesh_compression), markers (TRC,
+# CSV), meshes (PLY/OBJ/STL/OFF through OpenMesh), glove CSV, the model file, plots. tinygltf is
+# compiled once, in importers/ (glovebake_tinygltf).
 find_package(draco REQUIRED)
+find_package(OpenMesh REQUIRED)
 # Images (write_plot.cpp): OpenImageIO, GLOBAL so the tests can read the PNGs back. Debian's
 # OpenImageIOTargets.cmake lists /usr/include/opencv4 (OIIO was built with OpenCV) although no
 # OIIO header needs it; CMake rejects a missing include directory of an imported target, so it is
@@ -19,17 +20,17 @@ add_library(glovebake_exporter STATIC
   encode_draco_primitive.cpp
   estimate_pivots.cpp
   node_keys.cpp
-  read_gltf_motion.cpp
-  tinygltf_impl.cpp
   plot_module.cpp
   write_gltf.cpp
+  write_glove_csv.cpp
+  write_markers.cpp
+  write_mesh.cpp
+  write_model.cpp
 )
 add_library(glovebake::exporter ALIAS glovebake_exporter)
 target_link_libraries(glovebake_exporter
-  PUBLIC glovebake::core
-  PRIVATE draco::draco nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-# tiny_gltf.h includes <stb_image.h> and <stb_image_write.h> (libstb-dev, /usr/include/stb).
-target_include_directories(glovebake_exporter SYSTEM PRIVATE /usr/include/stb)
+  PUBLIC glovebake::core glovebake::posing
+  PRIVATE glovebake_tinygltf draco::draco nlohmann_json::nlohmann_json OpenMeshCore ${CMAKE_DL_LIBS})
 glovebake_defaults(glovebake_exporter)
 
 # Plots (write_plot.cpp) are drawn in a module of their own, loaded by plot_module.cpp when a

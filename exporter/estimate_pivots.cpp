@@ -84,4 +84,30 @@ std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
   return pivots;
 }
 
+std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
+                                                std::span<const TakeStream> takes,
+                                                double max_offset_mm) {
+  std::vector<PoseTrack> samples;
+  const std::size_t segments = rig.segments.size();
+  for (const TakeStream& take : takes) {
+    PoseTrack& sample = samples.emplace_back();
+    sample.segment_count = segments;
+    if (take.frames == 0) continue;
+    const std::unique_ptr<MotionReader> reader = take.open();
+    std::span<const RigidMotion> rows;
+    std::size_t begin = 0;
+    for (const std::size_t f : pivot_sample_frames(take.frames)) {
+      if (rows.empty() || f >= begin + rows.size() / segments) {
+        begin = f;
+        rows = reader->read(f);
+      }
+      const auto row = rows.subspan((f - begin) * segments, segments);
+      sample.motions.insert(sample.motions.end(), row.begin(), row.end());
+    }
+  }
+  // (The sample of a take with at most kPivotSampleFrames frames is the whole take, so
+  // estimate_pivots_mm uses every frame of it.)
+  return estimate_pivots_mm(rig, std::span<const PoseTrack>(samples), max_offset_mm);
+}
+
 }  // namespace glovebake

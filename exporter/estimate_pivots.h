@@ -8,6 +8,7 @@
 
 #include "core/hand.h"
 #include "core/motion.h"
+#include "core/take_stream.h"
 
 namespace glovebake {
 
@@ -29,6 +30,13 @@ std::vector<std::size_t> pivot_sample_frames(std::size_t frame_count);
 /// A result farther than `max_offset_mm` from c is replaced by c.
 std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
                                                 std::span<const PoseTrack> takes,
+                                                double max_offset_mm = 60.0);
+
+/// The same over takes read through their streams: each take's pivot_sample_frames are read
+/// (posed, for a bake's streams) first, so a plain bake knows its node origins before it
+/// writes. For streams of PoseTracks (stream_of) the result equals the overload above.
+std::vector<Eigen::Vector3d> estimate_pivots_mm(const HandRig& rig,
+                                                std::span<const TakeStream> takes,
                                                 double max_offset_mm = 60.0);
 
 }  // namespace glovebake

@@ -29,9 +29,8 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "exporter/encode_draco_primitive.h"
-#include "exporter/estimate_pivots.h"
 #include "exporter/node_keys.h"
-#include "exporter/reencode_as_png.h"
+#include "importers/reencode_as_png.h"
 
 namespace glovebake {
 namespace {
@@ -197,26 +196,6 @@ void check_take_times(const TakeStream& take) {
     }
     previous = t;
   }
-}
-
-// A PoseTrack read in runs of rows (no copy).
-class TrackReader final : public MotionReader {
- public:
-  explicit TrackReader(const PoseTrack& track) : track_(track) {}
-  std::span<const RigidMotion> read(std::size_t begin) override {
-    constexpr std::size_t kFrames = 256;
-    const std::size_t n = std::min(kFrames, track_.frame_count() - begin);
-    return std::span(track_.motions)
-        .subspan(begin * track_.segment_count, n * track_.segment_count);
-  }
-
- private:
-  const PoseTrack& track_;
-};
-
-TakeStream stream_of(const PoseTrack& track) {
-  return TakeStream{track.name, track.fps, track.frame_count(),
-                    [&track] { return std::make_unique<TrackReader>(track); }};
 }
 
 std::vector<Eigen::Vector3f> area_weighted_normals(const TriangleMesh& mesh) {
@@ -671,8 +650,8 @@ namespace {
 // frame, no takes: the nodes' own transforms are that frame). pivots_mm: one per segment.
 GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
-                       const std::vector<Eigen::Vector3d>& pivots_mm, const TakeStream* pose,
-                       const GltfOptions& options) {
+                       std::span<const Eigen::Vector3d> pivots_mm, const TakeStream* pose,
+                       const GltfOptions& options, const KeyProgressFn& key_progress) {
   const std::size_t segments = rig.segments.size();
   assert(segments > 0);
   assert(meshes.size() == segments);
@@ -809,9 +788,7 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
       summary.warnings.push_back(take_source(take) + ": no frames; no animation written");
       continue;
     }
-    const std::vector<KeySelection>* selection =
-        t < options.key_frames.size() && !options.key_frames[t].empty() ? &options.key_frames[t]
-                                                                        : nullptr;
+    const std::vector<KeySelection>* selection = take.keys.empty() ? nullptr : &take.keys;
     if (selection != nullptr) check_selection(*selection, segments, frames);
     tinygltf::Animation animation;
     animation.name = take.name;
@@ -888,8 +865,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
                              !(*selection)[s].translations_mm.empty();
     }
     std::function<void(std::size_t)> progress;
-    if (options.progress) {
-      progress = [&](std::size_t done) { options.progress(frames_before + done, total_frames); };
+    if (key_progress) {
+      progress = [&](std::size_t done) { key_progress(frames_before + done, total_frames); };
     }
     take_keys.push_back(
         selection_has_values
@@ -994,7 +971,6 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
     model.extensionsUsed.push_back(kDracoExtension);
     model.extensionsRequired.push_back(kDracoExtension);
   }
-  summary.pivots_mm = pivots_mm;
   summary.nodes = model.nodes.size();
   summary.meshes = model.meshes.size();
   summary.animations = model.animations.size();
@@ -1016,60 +992,34 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   return summary;
 }
 
-// Pivots of streamed takes: estimate_pivots_mm over each take's pivot_sample_frames, read
-// through one reader per take (for a PoseTrack: its rows, so the same as estimate_pivots_mm
-// over the tracks).
-std::vector<Eigen::Vector3d> streamed_pivots_mm(const HandRig& rig,
-                                                std::span<const TakeStream> takes) {
-  std::vector<PoseTrack> samples;
-  const std::size_t segments = rig.segments.size();
-  for (const TakeStream& take : takes) {
-    PoseTrack& sample = samples.emplace_back();
-    sample.segment_count = segments;
-    if (take.frames == 0) continue;
-    const std::unique_ptr<MotionReader> reader = take.open();
-    std::span<const RigidMotion> rows;
-    std::size_t begin = 0;
-    for (const std::size_t f : pivot_sample_frames(take.frames)) {
-      if (rows.empty() || f >= begin + rows.size() / segments) {
-        begin = f;
-        rows = reader->read(f);
-      }
-      const auto row = rows.subspan((f - begin) * segments, segments);
-      sample.motions.insert(sample.motions.end(), row.begin(), row.end());
-    }
-  }
-  // (The sample of a take with at most kPivotSampleFrames frames is the whole take, so
-  // estimate_pivots_mm uses every frame of it.)
-  return estimate_pivots_mm(rig, samples);
-}
-
 }  // namespace
 
 GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
-                       const GltfOptions& options) {
+                       std::span<const Eigen::Vector3d> pivots_mm, const GltfOptions& options) {
   std::vector<TakeStream> streams;
   for (const PoseTrack& track : takes) {
     assert(track.segment_count == rig.segments.size());
     assert(track.motions.size() == track.frame_count() * track.segment_count);
     streams.push_back(stream_of(track));
   }
-  return write_gltf_streamed(out, rig, meshes, streams, options);
+  return write_gltf_streamed(out, rig, meshes, streams, pivots_mm, options);
 }
 
 GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
                                 std::span<const TriangleMesh> meshes,
-                                std::span<const TakeStream> takes, const GltfOptions& options) {
+                                std::span<const TakeStream> takes,
+                                std::span<const Eigen::Vector3d> pivots_mm,
+                                const GltfOptions& options, const KeyProgressFn& progress) {
   for (const TakeStream& take : takes) check_take_times(take);
-  const std::vector<Eigen::Vector3d> pivots_mm =
-      !options.pivots_mm.empty() ? options.pivots_mm : streamed_pivots_mm(rig, takes);
-  return write_file(out, rig, meshes, takes, pivots_mm, nullptr, options);
+  return write_file(out, rig, meshes, takes, pivots_mm, nullptr, options, progress);
 }
 
 GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig,
                             std::span<const TriangleMesh> meshes,
-                            std::span<const RigidMotion> world, const GltfOptions& options) {
+                            std::span<const RigidMotion> world,
+                            std::span<const Eigen::Vector3d> pivots_mm,
+                            const GltfOptions& options) {
   assert(world.size() == rig.segments.size());
   PoseTrack pose;
   pose.name = "pose";
@@ -1077,9 +1027,7 @@ GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig
   pose.segment_count = rig.segments.size();
   pose.motions.assign(world.begin(), world.end());
   const TakeStream stream = stream_of(pose);
-  const std::vector<Eigen::Vector3d> pivots_mm =
-      !options.pivots_mm.empty() ? options.pivots_mm : estimate_pivots_mm(rig, std::span(&pose, 1));
-  return write_file(out, rig, meshes, {}, pivots_mm, &stream, options);
+  return write_file(out, rig, meshes, {}, pivots_mm, &stream, options, {});
 }
 
 }  // namespace glovebake

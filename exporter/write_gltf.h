@@ -15,6 +15,7 @@
 #include "core/hand.h"
 #include "core/mesh.h"
 #include "core/motion.h"
+#include "core/take_stream.h"
 
 namespace glovebake {
 
@@ -40,49 +41,18 @@ struct GltfOptions {
   int color_bits = 10;
   int draco_compression_level = 7;  // 0 (fast) .. 10 (small), Draco's encoder speed = 10 - level
 
-  /// Keyframe reduction (animation/reduce_keys): per take, one selection per rig segment of
-  /// the keys to write; empty (or an empty entry for a take) = every frame. A selection with
-  /// key values writes those (rig frame, already rounded to their storage: they map to the
-  /// file exactly), rotations as normalised shorts when it says so; without values the take's
-  /// own values at the selected frames are written. A channel whose selection is one key holds
-  /// that value (omitted when it is the rest value).
-  std::vector<std::vector<KeySelection>> key_frames;
-
-  /// Node origins (pivots) in the rig frame, mm, one per segment; empty = estimate_pivots_mm().
-  std::vector<Eigen::Vector3d> pivots_mm;
-
   /// Threads that turn a take's motions into node keys (each reads its own run of frames:
   /// with TakeStreams, poses them); the file is the same for any count ≥ 1.
   unsigned threads = 1;
-  /// Told (from the calling thread, now and then) how many frames of all takes have been
-  /// turned into keys so far, and of how many: for a progress bar. May be empty.
-  std::function<void(std::size_t done, std::size_t total)> progress;
 
   /// Base colour of meshes without vertex colours or texture (linear RGBA).
   Eigen::Vector4f skin_color = {0.80f, 0.52f, 0.40f, 1.0f};
   std::string generator = "glovebake";
 };
 
-/// A take's world motions a block of frames at a time, for a take that is never held whole in
-/// memory (bake poses each block as it is written).
-class MotionReader {
- public:
-  virtual ~MotionReader() = default;
-  /// The motions of frames begin .. begin + n − 1 for some n ≥ 1 (begin + n ≤ the take's
-  /// frames), frame-major as PoseTrack::motions, valid until the next call. May throw
-  /// InputError (e.g. a dropout), which write_gltf passes on.
-  virtual std::span<const RigidMotion> read(std::size_t begin) = 0;
-};
-
-/// A take for write_gltf that is read through MotionReaders.
-struct TakeStream {
-  std::string name;  // the animation's name
-  double fps = 0.0;
-  std::size_t frames = 0;
-  /// A new reader over the take: write_gltf opens one per thread (concurrently) and uses each
-  /// from that thread only, in ascending frames.
-  std::function<std::unique_ptr<MotionReader>()> open;
-};
+/// Told (from the calling thread, now and then) how many frames of all takes have been turned
+/// into keys so far, and of how many: for a progress bar.
+using KeyProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 
 struct GltfSummary {
   std::uintmax_t bytes_written = 0;
@@ -93,7 +63,6 @@ struct GltfSummary {
   std::size_t channels_omitted = 0;             // constant over a take and equal to the rest value
   std::size_t keys_written = 0;                 // sum over all written samplers of their key count
   std::size_t quantised_rotation_channels = 0;  // rotation keys written as normalised shorts
-  std::vector<Eigen::Vector3d> pivots_mm;       // the node origins used, rig frame, per segment
   std::vector<std::string> warnings;
 };
 
@@ -105,6 +74,9 @@ struct GltfSummary {
 /// (area-weighted) when absent; colours become COLOR_0; UVs (origin bottom-left, as OBJ/PLY)
 /// become TEXCOORD_0 with v flipped; `texture_path` (PNG/JPEG embedded as is, anything stb can
 /// read re-encoded to PNG) becomes the base colour texture when the mesh has UVs.
+///
+/// `pivots_mm`: the node origins, one per rig segment, rig frame, mm, finite (the bake
+/// chooses them: exporter/estimate_pivots.h).
 ///
 /// Frames: C = the rig→glTF conversion above (a rotation and a scale of 0.001). Node n's rest
 /// world matrix is a pure translation to C·pivot_n; its mesh vertices are C·v − C·pivot_n.
@@ -120,27 +92,35 @@ struct GltfSummary {
 /// or does not end in .glb/.gltf.
 GltfSummary write_gltf(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const PoseTrack> takes,
-                       const GltfOptions& options = {});
+                       std::span<const Eigen::Vector3d> pivots_mm, const GltfOptions& options = {});
 
 /// write_gltf from takes read block by block: the same file for the same motions, but no
 /// PoseTrack is materialised; each thread (options.threads) turns its run of frames into float
-/// keys as it reads them. Without options.pivots_mm the pivots are estimated from each take's
-/// pivot_sample_frames, read first. (write_gltf is this, reading the tracks' rows.)
+/// keys as it reads them. A take with `keys` (a keyframe reduction, one selection per segment)
+/// writes those: key values given are written as they are (rig frame, already rounded to their
+/// storage: they map to the file exactly), rotations as normalised shorts when the selection
+/// says so; without values the take's own values at the selected frames are written. A channel
+/// whose selection is one key holds that value (omitted when it is the rest value).
+/// (write_gltf is this, reading the tracks' rows.)
 GltfSummary write_gltf_streamed(const std::filesystem::path& out, const HandRig& rig,
                                 std::span<const TriangleMesh> meshes,
-                                std::span<const TakeStream> takes, const GltfOptions& options = {});
+                                std::span<const TakeStream> takes,
+                                std::span<const Eigen::Vector3d> pivots_mm,
+                                const GltfOptions& options = {},
+                                const KeyProgressFn& progress = {});
 
 /// A static posed hand: what write_gltf writes without takes (no animation), except that every
 /// node's own TRS is the pose, so a viewer shows the hand posed (in Blender: posed objects, or
 /// a posed armature with --rig skin, ready to edit). `world`: one motion from pose 0 per rig
 /// segment (rig frame, mm), as pose_frame gives. Node n's world matrix is
 ///   W = C · world[n] · C⁻¹ · W_rest,   W_rest = translate(C·pivot_n)   (as a baked key),
-/// and the mesh vertices and skin bind matrices are those of write_gltf (pose 0). Pivots:
-/// options.pivots_mm, else estimate_pivots_mm over this single pose. Throws as write_gltf
-/// (source "take 'pose'" for a bad motion).
+/// and the mesh vertices and skin bind matrices are those of write_gltf (pose 0). Throws as
+/// write_gltf (source "take 'pose'" for a bad motion).
 GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig,
                             std::span<const TriangleMesh> meshes,
-                            std::span<const RigidMotion> world, const GltfOptions& options = {});
+                            std::span<const RigidMotion> world,
+                            std::span<const Eigen::Vector3d> pivots_mm,
+                            const GltfOptions& options = {});
 
 /// C above as a homogeneous matrix: rig millimetres → glTF metres.
 Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/errors.h"
+
 namespace glovebake {
 namespace {
 
@@ -17,8 +19,8 @@ void check_known(std::span<const PostureExample> examples, std::span<const std::
     const bool known = std::any_of(examples.begin(), examples.end(),
                                    [&](const PostureExample& e) { return e.name == name; });
     if (!known) {
-      throw std::invalid_argument("posture example \"" + name + "\" (" + list +
-                                  ") is not among the examples");
+      throw SettingsError("posture example \"" + name + "\" (" + list +
+                          ") is not among the examples");
     }
   }
 }
@@ -37,7 +39,7 @@ std::vector<std::size_t> select_examples(std::span<const PostureExample> example
     if (contains(exclude, name)) continue;
     chosen.push_back(k);
   }
-  if (chosen.empty()) throw std::invalid_argument("no posture examples left to calibrate with");
+  if (chosen.empty()) throw SettingsError("no posture examples left to calibrate with");
   return chosen;
 }
 

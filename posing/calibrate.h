@@ -59,7 +59,7 @@ struct HandModel {
 };
 
 /// Indices (input order) of the examples to use: all, or those named in `use`, minus those in
-/// `exclude`. Throws std::invalid_argument (a usage error: the names come from the command
+/// `exclude`. Throws SettingsError (a usage error: the names come from the command
 /// line) for a name matching no example, or when no example is left.
 std::vector<std::size_t> select_examples(std::span<const PostureExample> examples,
                                          std::span<const std::string> use,
@@ -67,7 +67,7 @@ std::vector<std::size_t> select_examples(std::span<const PostureExample> example
 
 /// Example transforms of the selected examples, rejection (options.reject) and the completion
 /// model for options.method and options.extrapolation.
-/// Throws std::invalid_argument as select_examples, InputError as example_transforms.
+/// Throws SettingsError as select_examples, InputError as example_transforms.
 HandModel calibrate(const HandRig& rig, std::span<const PostureExample> examples,
                     const CalibrateOptions& options = {});
 

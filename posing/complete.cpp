@@ -129,6 +129,11 @@ LocalMotion complete_linear(const SegmentModel& model, double phi_s) {
 
 }  // namespace
 
+bool selects_per_segment(CompletionMethod method) {
+  return method == CompletionMethod::kinematic || method == CompletionMethod::automatic ||
+         method == CompletionMethod::coupled;
+}
+
 std::string_view method_name(CompletionMethod method) {
   switch (method) {
     case CompletionMethod::idw1:

@@ -115,6 +115,10 @@ struct CoupledModel {
 };
 
 std::string_view method_name(CompletionMethod method);  // "idw1", ...
+/// The methods that choose a model per segment by leave-one-out error (kinematic, coupled,
+/// auto): a model file keeps each segment's choice, so reading it refits that one model instead
+/// of repeating the selection (most of a second on the sample hand, on every predict and bake).
+bool selects_per_segment(CompletionMethod method);
 std::optional<CompletionMethod> parse_completion_method(std::string_view text);
 
 /// Relative motion of a segment about its origin O_n (mm):  x ↦ q·(x − O_n) + t_mm + O_n.

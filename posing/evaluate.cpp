@@ -141,7 +141,7 @@ std::vector<MethodEvaluation> evaluate_leave_one_out(const HandRig& rig,
                                                      std::span<const PostureExample> examples,
                                                      const EvaluateOptions& options) {
   if (examples.size() < 2) {
-    throw std::invalid_argument("leave-one-out needs at least 2 posture examples");
+    throw SettingsError("leave-one-out needs at least 2 posture examples");
   }
   // Transforms once over all examples; each round drops one column (build_segment_model
   // re-applies the hemisphere rule to what is left).

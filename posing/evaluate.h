@@ -41,7 +41,7 @@ std::vector<MethodEvaluation> evaluate(const HandRig& rig, std::span<const Postu
                                        const EvaluateOptions& options = {});
 
 /// Leave-one-out: each example in turn is held out and predicted from all the others;
-/// posture_mean_mm is per example. Throws std::invalid_argument with fewer than 2 examples.
+/// posture_mean_mm is per example. Throws SettingsError with fewer than 2 examples.
 std::vector<MethodEvaluation> evaluate_leave_one_out(const HandRig& rig,
                                                      std::span<const PostureExample> examples,
                                                      const EvaluateOptions& options = {});

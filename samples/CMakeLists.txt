@@ -8,7 +8,7 @@ add_library(glovebake_samples STATIC
   write_sample_hand.cpp
 )
 add_library(glovebake::samples ALIAS glovebake_samples)
-target_link_libraries(glovebake_samples PUBLIC glovebake::importers PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(glovebake_samples PUBLIC glovebake::importers glovebake::exporter PRIVATE nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake_samples)
 
 # Table 1 reproduction: the paper's sec. 5.2 experiment on the sample hand (docs/table1.md).

@@ -5,9 +5,9 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "importers/write_glove_csv.h"
-#include "importers/write_markers.h"
-#include "importers/write_mesh.h"
+#include "exporter/write_glove_csv.h"
+#include "exporter/write_markers.h"
+#include "exporter/write_mesh.h"
 #include "samples/sample_hand.h"
 
 namespace glovebake {

@@ -27,12 +27,10 @@ glovebake_test(importers_tests
     importers/read_c3d_test.cpp
     importers/read_marker_csv_test.cpp
     importers/read_trc_test.cpp
-    importers/write_markers_test.cpp
     # meshes
     importers/check_mesh_test.cpp
     importers/read_mesh_test.cpp
-    importers/write_mesh_test.cpp
-  LIBS glovebake::importers)
+  LIBS glovebake::importers glovebake::exporter)
 
 # posing
 glovebake_test(posing_tests
@@ -56,7 +54,11 @@ glovebake_test(exporter_tests
     exporter/write_gltf_test.cpp
     exporter/write_gltf_streamed_test.cpp
     exporter/write_plot_test.cpp
-  LIBS glovebake::exporter nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+    # markers and meshes: written, read back
+    exporter/write_markers_test.cpp
+    exporter/write_mesh_test.cpp
+  LIBS glovebake::exporter glovebake::importers nlohmann_json::nlohmann_json
+       OpenImageIO::OpenImageIO)
 # Blender's importer decodes Draco through this library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
 add_dependencies(exporter_tests glovebake_blender_draco)
 target_compile_definitions(exporter_tests PRIVATE
@@ -119,3 +121,8 @@ target_compile_definitions(capture_tests PRIVATE GLOVEBAKE_CLI="$<TARGET_FILE:gl
 add_test(NAME Repository.StandsAlone COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-standalone.sh)
 # The tree stays formatted (make format).
 add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+
+# bake: the pipeline as a library
+glovebake_test(bake_tests
+  SOURCES bake/bake_takes_test.cpp
+  LIBS glovebake::bake glovebake::importers glovebake::samples)

@@ -20,8 +20,8 @@
 
 #include "core/hand.h"
 #include "core/motion.h"
-#include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
+#include "importers/read_gltf_motion.h"
 
 namespace glovebake::testing {
 

@@ -26,10 +26,10 @@ inline std::filesystem::path test_data(const std::string& relative) {
 inline std::vector<std::uint8_t> test_data_bytes(const std::string& relative) {
   const std::filesystem::path path = test_data(relative);
   std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open test data " + path.string());
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                   std::istreambuf_iterator<char>());
-  if (!in.eof() || bytes.empty())
-    throw std::runtime_error("cannot read test data " + path.string());
+  if (in.bad() || bytes.empty()) throw std::runtime_error("cannot read test data " + path.string());
   return bytes;
 }
 

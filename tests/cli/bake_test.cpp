@@ -16,12 +16,12 @@
 #include <vector>
 
 #include "core/markers.h"
-#include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
-#include "importers/model_file.h"
 #include "importers/read_glove_csv.h"
+#include "importers/read_gltf_motion.h"
 #include "importers/read_markers.h"
 #include "importers/read_mesh.h"
+#include "importers/read_model.h"
 #include "posing/pose.h"
 #include "tests/cli/run_glovebake.h"
 #include "tests/external_tools.h"
@@ -561,7 +561,7 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
   };
   const std::vector<Case> cases = {
       {"--glove " + seventeen, 2, "--glove expects 18 values"},
-      {"--glove " + seventeen + ",x", 2, "--glove expects a finite number, got 'x'"},
+      {"--glove " + seventeen + ",x", 2, "--glove expects a number, got 'x'"},
       {"", 2, "give exactly one of --glove"},
       {"--glove " + seventeen + ",1 --frame " + (*takes_)[0].csv + ":0", 2,
        "give exactly one of --glove"},

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
-#include "importers/model_file.h"
+#include "importers/read_gltf_motion.h"
+#include "importers/read_model.h"
 #include "tests/cli/run_glovebake.h"
 #include "tests/external_tools.h"
 #include "tests/temp_dir.h"

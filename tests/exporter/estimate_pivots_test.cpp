@@ -36,7 +36,7 @@ TEST(EstimatePivots, FindsABallJointAndTheAxisOfAHinge) {
 TEST(EstimatePivots, WithoutMotionEverySegmentGetsItsMarkerCentroid) {
   TempDir dir("exporter-pivots-still");
   const auto hand = make_synthetic_hand(dir.path());
-  const auto pivots = estimate_pivots_mm(hand.rig, {});
+  const auto pivots = estimate_pivots_mm(hand.rig, std::span<const PoseTrack>{});
   for (std::size_t s = 0; s < pivots.size(); ++s) {
     EXPECT_LE((pivots[s] - marker_centroid(hand.rig, s)).norm(), 1e-12) << s;
   }

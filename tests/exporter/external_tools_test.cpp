@@ -17,8 +17,8 @@
 #include <regex>
 #include <string>
 
-#include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
+#include "importers/read_gltf_motion.h"
 #include "tests/exporter/synthetic_hand.h"
 
 namespace glovebake {
@@ -54,13 +54,13 @@ class ExternalTools : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir("exporter-external");
     hand_ = new SyntheticHand(make_synthetic_hand(dir_->path()));
+    pivots_mm_ = hand_->pivots_mm();
     for (const Output& o : kOutputs) {
       GltfOptions options;
       options.rig = o.rig;
       options.draco = o.draco;
-      const GltfSummary summary =
-          write_gltf(dir_->path() / o.name, hand_->rig, hand_->meshes, hand_->takes, options);
-      pivots_mm_ = summary.pivots_mm;
+      write_gltf(dir_->path() / o.name, hand_->rig, hand_->meshes, hand_->takes, pivots_mm_,
+                 options);
     }
   }
   static void TearDownTestSuite() {

@@ -19,6 +19,7 @@
 #include "core/hand.h"
 #include "core/mesh.h"
 #include "core/motion.h"
+#include "exporter/estimate_pivots.h"
 
 namespace glovebake::testing {
 
@@ -49,6 +50,9 @@ struct SyntheticHand {
   std::vector<TriangleMesh> meshes;
   std::vector<PoseTrack> takes;
   std::vector<Eigen::Vector3d> joints_mm;  // per segment; the root's is its centre
+
+  /// The node origins a bake of `takes` would choose (exporter/estimate_pivots.h).
+  std::vector<Eigen::Vector3d> pivots_mm() const { return estimate_pivots_mm(rig, takes); }
 };
 
 inline TriangleMesh icosphere(const Eigen::Vector3f& centre, const Eigen::Vector3f& radii) {

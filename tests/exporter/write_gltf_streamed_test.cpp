@@ -12,8 +12,8 @@
 
 #include "core/errors.h"
 #include "exporter/estimate_pivots.h"
-#include "exporter/read_gltf_motion.h"
 #include "exporter/write_gltf.h"
+#include "importers/read_gltf_motion.h"
 #include "tests/exporter/synthetic_hand.h"
 
 namespace glovebake {
@@ -80,9 +80,12 @@ class BlockReader final : public MotionReader {
 };
 
 TakeStream stream_of(const PoseTrack& track, std::size_t block, std::size_t bad_frame = SIZE_MAX) {
-  return TakeStream{track.name, track.fps, track.frame_count(), [&track, block, bad_frame] {
-                      return std::make_unique<BlockReader>(track, block, bad_frame);
-                    }};
+  return TakeStream{
+      track.name,
+      track.fps,
+      track.frame_count(),
+      [&track, block, bad_frame] { return std::make_unique<BlockReader>(track, block, bad_frame); },
+      {}};
 }
 
 TEST(WriteGltfThreads, TheFileIsTheSameForAnyThreadCount) {
@@ -90,12 +93,15 @@ TEST(WriteGltfThreads, TheFileIsTheSameForAnyThreadCount) {
   SyntheticHand hand = make_synthetic_hand(dir.path());
   hand.takes.push_back(long_take(hand.takes[0], 5000));  // runs of 1024-frame blocks
   GltfOptions options;
-  const GltfSummary one = write_gltf(dir / "one.glb", hand.rig, hand.meshes, hand.takes, options);
+  const std::vector<Eigen::Vector3d> pivots = hand.pivots_mm();
+  const GltfSummary one =
+      write_gltf(dir / "one.glb", hand.rig, hand.meshes, hand.takes, pivots, options);
   const std::string reference = bytes_of(dir / "one.glb");
   for (unsigned threads : {2u, 3u, 8u}) {
     options.threads = threads;
     const auto file = dir / ("t" + std::to_string(threads) + ".glb");
-    const GltfSummary summary = write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
+    const GltfSummary summary =
+        write_gltf(file, hand.rig, hand.meshes, hand.takes, pivots, options);
     EXPECT_EQ(summary.channels_written, one.channels_written) << threads;
     EXPECT_TRUE(bytes_of(file) == reference) << threads << " threads write a different file";
   }
@@ -130,10 +136,11 @@ TEST(WriteGltfThreads, ConstantChannelsAreFoundAcrossRuns) {
   take.motions[3999 * 5 + 3].translation_mm.x() += 0.01;
   hand.takes = {take};
   GltfOptions options;
-  options.pivots_mm = hand.joints_mm;
-  const GltfSummary one = write_gltf(dir / "one.glb", hand.rig, hand.meshes, hand.takes, options);
+  const GltfSummary one =
+      write_gltf(dir / "one.glb", hand.rig, hand.meshes, hand.takes, hand.joints_mm, options);
   options.threads = 4;
-  const GltfSummary four = write_gltf(dir / "four.glb", hand.rig, hand.meshes, hand.takes, options);
+  const GltfSummary four =
+      write_gltf(dir / "four.glb", hand.rig, hand.meshes, hand.takes, hand.joints_mm, options);
   EXPECT_TRUE(bytes_of(dir / "one.glb") == bytes_of(dir / "four.glb"));
   EXPECT_EQ(four.channels_written, one.channels_written);
   const GltfMotion motion = read_gltf_motion(dir / "four.glb");
@@ -154,18 +161,19 @@ TEST(WriteGltfStreamed, EqualsTheFileOfTheWholeTrack) {
   hand.takes.push_back(
       long_take(hand.takes[0], 2 * kPivotSampleFrames + 7));  // pivots from a sample
   GltfOptions options;
-  const GltfSummary whole =
-      write_gltf(dir / "whole.gltf", hand.rig, hand.meshes, hand.takes, options);
+  const std::vector<Eigen::Vector3d> whole_pivots = hand.pivots_mm();
+  write_gltf(dir / "whole.gltf", hand.rig, hand.meshes, hand.takes, whole_pivots, options);
   std::vector<TakeStream> streams;
   for (const PoseTrack& take : hand.takes) streams.push_back(stream_of(take, 7));
+  // The pivots estimated through the streams (their sample frames read block by block) are
+  // those of the whole tracks.
+  const std::vector<Eigen::Vector3d> pivots = estimate_pivots_mm(hand.rig, streams);
+  ASSERT_EQ(pivots.size(), whole_pivots.size());
+  for (std::size_t s = 0; s < pivots.size(); ++s) EXPECT_EQ(pivots[s], whole_pivots[s]);
   for (unsigned threads : {1u, 3u}) {
     options.threads = threads;
-    const GltfSummary streamed =
-        write_gltf_streamed(dir / "streamed.gltf", hand.rig, hand.meshes, streams, options);
+    write_gltf_streamed(dir / "streamed.gltf", hand.rig, hand.meshes, streams, pivots, options);
     EXPECT_TRUE(bytes_of(dir / "streamed.gltf") == bytes_of(dir / "whole.gltf")) << threads;
-    ASSERT_EQ(streamed.pivots_mm.size(), whole.pivots_mm.size());
-    for (std::size_t s = 0; s < whole.pivots_mm.size(); ++s)
-      EXPECT_EQ(streamed.pivots_mm[s], whole.pivots_mm[s]);
   }
 }
 
@@ -182,8 +190,8 @@ TEST(WriteGltfStreamed, ProgressCountsEveryFrameOfEveryTakeInOrder) {
   GltfOptions options;
   options.threads = 2;
   std::vector<std::pair<std::size_t, std::size_t>> calls;
-  options.progress = [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); };
-  write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, streams, options);
+  write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, streams, hand.pivots_mm(), options,
+                      [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); });
   ASSERT_GE(calls.size(), 4u);  // the long take reports on the way, not only at its end
   for (std::size_t i = 0; i < calls.size(); ++i) {
     EXPECT_EQ(calls[i].second, total);
@@ -200,7 +208,6 @@ TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   SyntheticHand hand = make_synthetic_hand(dir.path());
   const PoseTrack take = long_take(hand.takes[0], 6000);
   GltfOptions options;
-  options.pivots_mm = hand.joints_mm;
   options.threads = 3;
   // Bad frames in the second and third runs: the error is the second run's.
   const std::vector<TakeStream> streams = {stream_of(take, 16, 2500)};
@@ -217,7 +224,8 @@ TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   };
   for (const TakeStream& stream : {streams[0], both}) {
     try {
-      write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, std::span(&stream, 1), options);
+      write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, std::span(&stream, 1),
+                          hand.joints_mm, options);
       FAIL() << "no InputError";
     } catch (const InputError& e) {
       EXPECT_EQ(e.source(), "glove.csv");
@@ -230,7 +238,7 @@ TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   const TakeStream bad_stream = stream_of(bad, 16);
   try {
     write_gltf_streamed(dir / "hand.glb", hand.rig, hand.meshes, std::span(&bad_stream, 1),
-                        options);
+                        hand.joints_mm, options);
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "take 'long_grip'");

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "core/errors.h"
-#include "exporter/read_gltf_motion.h"
+#include "importers/read_gltf_motion.h"
 #include "tests/exporter/synthetic_hand.h"
 
 namespace glovebake {
@@ -87,7 +87,8 @@ TEST_P(RoundTrip, SegmentMotionsSurviveToOneMicrometre) {
   options.draco = c.draco;
   options.rig_up = c.up;
   const auto file = dir / (std::string("hand") + c.extension);
-  const GltfSummary summary = write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
+  const GltfSummary summary =
+      write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
   EXPECT_EQ(summary.bytes_written, std::filesystem::file_size(file));
   EXPECT_EQ(summary.animations, 2u);
   EXPECT_TRUE(summary.warnings.empty()) << summary.warnings.front();
@@ -168,9 +169,9 @@ TEST(WriteGltf, WritesOnlyChannelsThatMove) {
   TempDir dir("exporter-channels");
   const SyntheticHand hand = make_synthetic_hand(dir.path());
   GltfOptions options;
-  options.pivots_mm = hand.joints_mm;
   const auto file = dir / "hand.glb";
-  const GltfSummary summary = write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
+  const GltfSummary summary =
+      write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.joints_mm, options);
   // grip: root T+R, four child rotations; point: index_1 rotation (11 keys), index_2 (1 key).
   EXPECT_EQ(summary.channels_written, 6u + 2u);
   EXPECT_EQ(summary.channels_omitted, 4u + 8u);
@@ -205,7 +206,7 @@ TEST(WriteGltf, QuaternionKeysStayInOneHemisphere) {
   TempDir dir("exporter-hemisphere");
   const SyntheticHand hand = make_synthetic_hand(dir.path());
   const auto file = dir / "hand.glb";
-  write_gltf(file, hand.rig, hand.meshes, hand.takes, {});
+  write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), {});
   const GltfMotion motion = read_gltf_motion(file);
   bool saw_long_turn = false;
   for (const GltfChannel& c : motion.animations[0].channels) {
@@ -229,9 +230,8 @@ TEST(WriteGltf, MeshVerticesAreRelativeToTheNodePivot) {
   TempDir dir("exporter-pivot");
   const SyntheticHand hand = make_synthetic_hand(dir.path());
   GltfOptions options;
-  options.pivots_mm = hand.joints_mm;
   const auto file = dir / "hand.gltf";
-  write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
+  write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.joints_mm, options);
   const GltfMotion motion = read_gltf_motion(file);
   const Eigen::Matrix4d c = rig_to_gltf(options.rig_up);
   for (std::size_t s = 0; s < hand.rig.segments.size(); ++s) {
@@ -254,8 +254,8 @@ TEST(WriteGltf, DracoKeepsGeometryWithinQuantisation) {
   options.draco = true;
   const auto file = dir / "hand.glb";
   const auto plain = dir / "plain.glb";
-  write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
-  write_gltf(plain, hand.rig, hand.meshes, hand.takes, {});
+  write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
+  write_gltf(plain, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), {});
   EXPECT_LT(std::filesystem::file_size(file), std::filesystem::file_size(plain));
   const GltfMotion motion = read_gltf_motion(file);
   const Eigen::Matrix4d c = rig_to_gltf(options.rig_up);
@@ -284,7 +284,7 @@ TEST(WriteGltf, DracoPrimitivesAreDeclaredWithShortIndicesAndBounds) {
   options.draco = true;
   options.rig = GltfOptions::Rig::skin;
   const auto file = dir / "hand.gltf";
-  write_gltf(file, hand.rig, hand.meshes, hand.takes, options);
+  write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
   std::ifstream in(file);
   const nlohmann::json gltf = nlohmann::json::parse(in);
   const std::string draco = "KHR_draco_mesh_compression";
@@ -327,10 +327,10 @@ TEST(WriteGltf, OneFrameTakeAndNoTakes) {
   hand.takes[0].motions.resize(hand.rig.segments.size());  // first frame only
   const auto file = dir / "hand.glb";
   const GltfSummary one =
-      write_gltf(file, hand.rig, hand.meshes, std::span(hand.takes).first(1), {});
+      write_gltf(file, hand.rig, hand.meshes, std::span(hand.takes).first(1), hand.pivots_mm(), {});
   EXPECT_EQ(one.animations, 1u);
   EXPECT_EQ(one.keys_written, one.channels_written);  // every channel a single key
-  const GltfSummary none = write_gltf(file, hand.rig, hand.meshes, {}, {});
+  const GltfSummary none = write_gltf(file, hand.rig, hand.meshes, {}, hand.pivots_mm(), {});
   EXPECT_EQ(none.animations, 0u);
   EXPECT_TRUE(read_gltf_motion(file).animations.empty());
 }
@@ -342,7 +342,7 @@ TEST(WriteGltf, RejectsNonFiniteMotionNamingTheFrame) {
   hand.takes[0].motions[3 * n + 2].translation_mm.x() = std::nan("");
   const auto file = dir / "hand.glb";
   try {
-    write_gltf(file, hand.rig, hand.meshes, hand.takes, {});
+    write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), {});
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "take 'grip'");
@@ -359,14 +359,15 @@ TEST(WriteGltf, RejectsNonUnitRotationAndBadFps) {
   SyntheticHand scaled = hand;
   scaled.takes[1].motions[7].rotation.coeffs() *= 1.1;
   try {
-    write_gltf(file, scaled.rig, scaled.meshes, scaled.takes, {});
+    write_gltf(file, scaled.rig, scaled.meshes, scaled.takes, scaled.pivots_mm(), {});
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "take 'point'");
     EXPECT_EQ(e.place(), "frame 1");
   }
   hand.takes[1].fps = 0.0;
-  EXPECT_THROW(write_gltf(file, hand.rig, hand.meshes, hand.takes, {}), InputError);
+  EXPECT_THROW(write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), {}),
+               InputError);
   EXPECT_FALSE(std::filesystem::exists(file));
 }
 
@@ -377,7 +378,7 @@ TEST(WriteGltf, RejectsBadMeshNamingFileAndPlace) {
   SyntheticHand bad_index = hand;
   bad_index.meshes[2].triangles[5][1] = 42;
   try {
-    write_gltf(file, bad_index.rig, bad_index.meshes, bad_index.takes, {});
+    write_gltf(file, bad_index.rig, bad_index.meshes, bad_index.takes, bad_index.pivots_mm(), {});
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), hand.rig.segments[2].mesh_path);
@@ -386,7 +387,8 @@ TEST(WriteGltf, RejectsBadMeshNamingFileAndPlace) {
   SyntheticHand bad_vertex = hand;
   bad_vertex.meshes[1].positions_mm[9].y() = std::numeric_limits<float>::infinity();
   try {
-    write_gltf(file, bad_vertex.rig, bad_vertex.meshes, bad_vertex.takes, {});
+    write_gltf(file, bad_vertex.rig, bad_vertex.meshes, bad_vertex.takes, bad_vertex.pivots_mm(),
+               {});
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.place(), "vertex 9");
@@ -395,7 +397,8 @@ TEST(WriteGltf, RejectsBadMeshNamingFileAndPlace) {
   std::ofstream(dir / "junk.png") << "not an image";
   bad_texture.meshes[4].texture_path = (dir / "junk.png").string();
   try {
-    write_gltf(file, bad_texture.rig, bad_texture.meshes, bad_texture.takes, {});
+    write_gltf(file, bad_texture.rig, bad_texture.meshes, bad_texture.takes,
+               bad_texture.pivots_mm(), {});
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), (dir / "junk.png").string());
@@ -406,8 +409,11 @@ TEST(WriteGltf, RejectsBadMeshNamingFileAndPlace) {
 TEST(WriteGltf, OutputErrorsLeaveNothingBehind) {
   TempDir dir("exporter-bad-output");
   const SyntheticHand hand = make_synthetic_hand(dir.path());
-  EXPECT_THROW(write_gltf(dir / "hand.obj", hand.rig, hand.meshes, hand.takes, {}), OutputError);
-  EXPECT_THROW(write_gltf(dir / "missing" / "hand.glb", hand.rig, hand.meshes, hand.takes, {}),
+  EXPECT_THROW(
+      write_gltf(dir / "hand.obj", hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), {}),
+      OutputError);
+  EXPECT_THROW(write_gltf(dir / "missing" / "hand.glb", hand.rig, hand.meshes, hand.takes,
+                          hand.pivots_mm(), {}),
                OutputError);
   EXPECT_EQ(files_in(dir.path()), 1u);  // thumb.bmp only
 }
@@ -417,7 +423,8 @@ TEST(WriteGltf, MeshlessSegmentIsANodeWithAWarning) {
   SyntheticHand hand = make_synthetic_hand(dir.path());
   hand.meshes[3] = TriangleMesh{};
   const auto file = dir / "hand.glb";
-  const GltfSummary summary = write_gltf(file, hand.rig, hand.meshes, hand.takes, {});
+  const GltfSummary summary =
+      write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), {});
   ASSERT_EQ(summary.warnings.size(), 1u);
   EXPECT_NE(summary.warnings[0].find("index_3"), std::string::npos);
   EXPECT_EQ(summary.meshes, 4u);

@@ -1,5 +1,3 @@
-#include "importers/model_file.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +5,8 @@
 #include <random>
 
 #include "core/errors.h"
+#include "exporter/write_model.h"
+#include "importers/read_model.h"
 #include "posing/pose.h"
 #include "tests/posing/helpers.h"
 #include "tests/temp_dir.h"

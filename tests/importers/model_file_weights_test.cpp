@@ -6,7 +6,8 @@
 #include <random>
 
 #include "core/errors.h"
-#include "importers/model_file.h"
+#include "exporter/write_model.h"
+#include "importers/read_model.h"
 #include "tests/posing/hinge_truth.h"
 #include "tests/temp_dir.h"
 

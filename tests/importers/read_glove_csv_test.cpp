@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "importers/write_glove_csv.h"
+#include "exporter/write_glove_csv.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {

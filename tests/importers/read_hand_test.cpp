@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/errors.h"
-#include "importers/write_markers.h"
+#include "exporter/write_markers.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "core/errors.h"
-#include "importers/write_mesh.h"
+#include "exporter/write_mesh.h"
 #include "tests/test_data.h"
 
 namespace glovebake {
@@ -37,13 +37,13 @@ class ReadMeshTest : public ::testing::Test {
   // Expects InputError naming `path`, with `needle` in its detail, and nothing on stderr.
   void expect_input_error(const std::filesystem::path& path, const std::string& needle,
                           const std::string& place = "") const {
-    testing::internal::CaptureStderr();
+    ::testing::internal::CaptureStderr();
     try {
       read_mesh(path);
-      testing::internal::GetCapturedStderr();
+      ::testing::internal::GetCapturedStderr();
       ADD_FAILURE() << "no InputError for " << path;
     } catch (const InputError& e) {
-      const std::string err = testing::internal::GetCapturedStderr();
+      const std::string err = ::testing::internal::GetCapturedStderr();
       EXPECT_EQ(e.source(), path.string());
       EXPECT_NE(e.detail().find(needle), std::string::npos) << e.what();
       if (!place.empty()) {

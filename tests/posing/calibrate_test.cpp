@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/errors.h"
 #include "posing/pose.h"
 #include "tests/posing/helpers.h"
 
@@ -51,7 +52,7 @@ TEST(Calibrate, UnknownNamesAndEmptySelectionAreUsageErrors) {
   auto message = [&](std::vector<std::string> use, std::vector<std::string> exclude) {
     try {
       select_examples(fx.examples, use, exclude);
-    } catch (const std::invalid_argument& e) {
+    } catch (const SettingsError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -61,7 +62,7 @@ TEST(Calibrate, UnknownNamesAndEmptySelectionAreUsageErrors) {
   EXPECT_NE(message(names({"pen"}), names({"pen"})).find("no posture examples"), std::string::npos);
   CalibrateOptions options;
   options.use = names({"mug"});
-  EXPECT_THROW(calibrate(fx.rig, fx.examples, options), std::invalid_argument);
+  EXPECT_THROW(calibrate(fx.rig, fx.examples, options), SettingsError);
 }
 
 TEST(Calibrate, ModelHoldsTheUsedExamplesRangesAndResiduals) {

@@ -155,7 +155,7 @@ TEST(Evaluate, PerturbedExampleStandsOutAndOrdersTheMethods) {
 TEST(Evaluate, RejectsTooFewExamplesAndBadHeldOutPostures) {
   SlideData data;
   EXPECT_THROW(evaluate_leave_one_out(data.rig, std::span(data.examples).first(1), kAll),
-               std::invalid_argument);
+               SettingsError);
   PostureExample bad = data.examples[0];
   bad.name = "held";
   bad.phi[0] = std::nan("");

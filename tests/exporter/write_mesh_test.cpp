@@ -1,4 +1,4 @@
-#include "importers/write_mesh.h"
+#include "exporter/write_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -158,9 +158,9 @@ TEST_F(WriteMeshTest, NonManifoldTrianglesAreNotDropped) {
   TriangleMesh mesh;
   mesh.positions_mm = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
   mesh.triangles = {{{0, 1, 2}}, {{1, 0, 3}}, {{0, 1, 4}}};
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   write_mesh(file("nm.ply"), mesh);
-  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
   const TriangleMesh back = read_mesh(file("nm.ply"));
   expect_same_corners(mesh, back, false, false, false);
 }

@@ -1,4 +1,4 @@
-#include "exporter/read_gltf_motion.h"
+#include "importers/read_gltf_motion.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -16,7 +16,7 @@
 #include <tiny_gltf.h>
 #pragma GCC diagnostic pop
 
-#include "exporter/reencode_as_png.h"
+#include "importers/reencode_as_png.h"
 
 namespace glovebake::detail {
 namespace {

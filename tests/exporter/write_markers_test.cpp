@@ -1,4 +1,4 @@
-#include "importers/write_markers.h"
+#include "exporter/write_markers.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

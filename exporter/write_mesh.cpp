@@ -1,4 +1,4 @@
-#include "importers/write_mesh.h"
+#include "exporter/write_mesh.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>

@@ -1,4 +1,4 @@
-#include "importers/write_glove_csv.h"
+#include "exporter/write_glove_csv.h"
 
 #include <cmath>
 

@@ -1,9 +1,8 @@
-#include "importers/model_file.h"
+#include "importers/read_model.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/atomic_file.h"
 #include "importers/json_reader.h"
 #include "posing/fit_coupled.h"
 #include "posing/fit_kinematic.h"
@@ -14,53 +13,6 @@ namespace {
 
 using importers::json;
 using importers::JsonReader;
-
-json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-json optional_number(double v) { return std::isfinite(v) ? json(v) : json(); }
-
-json rig_json(const HandRig& rig) {
-  json segments = json::array();
-  for (const Segment& s : rig.segments) {
-    json markers = json::array();
-    for (int m : s.markers) markers.push_back(rig.marker_names[m]);
-    json segment = {{"name", s.name},
-                    {"parent", s.parent < 0 ? json() : json(rig.segments[s.parent].name)},
-                    {"markers", markers}};
-    if (s.sensor >= 0) segment["sensor"] = rig.sensors[s.sensor];
-    if (!s.mesh_path.empty())
-      segment["mesh"] = std::filesystem::absolute(s.mesh_path).lexically_normal().string();
-    segments.push_back(segment);
-  }
-  json reference = json::object();
-  for (std::size_t m = 0; m < rig.marker_names.size(); ++m)
-    reference[rig.marker_names[m]] = vec3(rig.reference_mm[m]);
-  return {{"name", rig.name},
-          {"mesh_units_to_mm", rig.mesh_units_to_mm},
-          {"sensors", rig.sensors},
-          {"segments", segments},
-          {"reference_mm", reference}};
-}
-
-// The methods that choose a model per segment by leave-one-out error: the file keeps each
-// segment's choice, so reading it refits that one model instead of repeating the selection
-// (which takes most of a second on the sample hand, on every predict and bake).
-bool chooses_per_segment(CompletionMethod m) {
-  return m == CompletionMethod::kinematic || m == CompletionMethod::automatic ||
-         m == CompletionMethod::coupled;
-}
-
-json choice_json(const SegmentModel& m) {
-  json choice = {{"method", std::string(method_name(m.method))}};
-  if (m.method == CompletionMethod::kinematic) choice["variant"] = m.kinematic.variant;
-  if (m.method == CompletionMethod::coupled) {
-    choice["variant"] = m.coupled.variant;
-    json slots = json::array();
-    for (int j = 0; j < m.coupled.inputs; ++j) slots.push_back(m.coupled.slot[std::size_t(j)]);
-    choice["coupled_slots"] = slots;
-  }
-  choice["loo_error_mm"] = optional_number(m.loo_error_mm);
-  return choice;
-}
 
 // The candidate a "choice" object names, checked against the table it applies to.
 CompletionCandidate read_choice(JsonReader& reader, const json& object, const std::string& pointer,
@@ -103,56 +55,6 @@ CompletionCandidate read_choice(JsonReader& reader, const json& object, const st
 }
 
 }  // namespace
-
-void write_model(const std::filesystem::path& path, const HandModel& model) {
-  const HandRig& rig = model.rig;
-  json tables = json::array();
-  for (std::size_t n = 0; n < model.tables.size(); ++n) {
-    const SegmentExamples& table = model.tables[n];
-    json examples = json::array();
-    for (const ExampleTransform& e : table.examples) {
-      json example = {{"name", e.name},
-                      {"phi", optional_number(e.phi)},
-                      {"q", {e.q.w(), e.q.x(), e.q.y(), e.q.z()}},
-                      {"t_mm", vec3(e.t_mm)},
-                      {"residual_mm", e.residual_mm}};
-      if (e.weight != 1.0) example["weight"] = e.weight;  // rejected (calibrate --reject)
-      if (!table.coupled_sensors.empty()) example["coupled_phi"] = e.coupled_phi;
-      examples.push_back(example);
-    }
-    json t = {{"segment", rig.segments[n].name},
-              {"origin_mm", vec3(table.origin_mm)},
-              {"examples", examples}};
-    if (n > 0 && chooses_per_segment(model.method) && n < model.completion.segments.size()) {
-      t["choice"] = choice_json(model.completion.segments[n]);
-    }
-    if (!table.coupled_sensors.empty()) {  // the coupled models' inputs (beyond the paper)
-      json names = json::array();
-      for (int c : table.coupled_sensors) names.push_back(rig.sensors[std::size_t(c)]);
-      t["coupled_sensors"] = names;
-    }
-    tables.push_back(t);
-  }
-  json ranges = json::object();
-  for (std::size_t s = 0; s < rig.sensors.size() && s < model.sensor_ranges.size(); ++s) {
-    ranges[rig.sensors[s]] = {optional_number(model.sensor_ranges[s].min),
-                              optional_number(model.sensor_ranges[s].max)};
-  }
-  json residuals = json::array();
-  for (const auto& r : model.residuals)
-    residuals.push_back({{"name", r.name}, {"mean_mm", r.mean_mm}, {"max_mm", r.max_mm}});
-
-  const json root = {{"format", "glovebake-model/1"},
-                     {"method", std::string(method_name(model.method))},
-                     {"extrapolation", std::string(extrapolation_name(model.extrapolation))},
-                     {"hand", rig_json(rig)},
-                     {"tables", tables},
-                     {"sensor_ranges", ranges},
-                     {"residuals", residuals}};
-  AtomicFile file(path);
-  file.stream() << root.dump(1) << "\n";
-  file.commit();
-}
 
 HandModel read_model(const std::filesystem::path& path) {
   JsonReader reader(path);
@@ -294,7 +196,7 @@ HandModel read_model(const std::filesystem::path& path) {
                               [](const ExampleTransform& t) { return t.weight > 0.0; })) {
       reader.fail(pointer + "/examples", "every example of a driven segment has weight 0");
     }
-    if (n > 0 && chooses_per_segment(model.method) && object.contains("choice")) {
+    if (n > 0 && selects_per_segment(model.method) && object.contains("choice")) {
       choices.push_back(read_choice(reader, reader.object(object["choice"], pointer + "/choice"),
                                     pointer + "/choice", table));
       const json& loo = reader.member(object["choice"], pointer + "/choice", "loo_error_mm");

@@ -1,4 +1,4 @@
-#include "importers/write_markers.h"
+#include "exporter/write_markers.h"
 
 #include <array>
 #include <cassert>

@@ -1,0 +1,14 @@
+# The bake pipeline as a library: request in, result out, progress as a callback. It joins the
+# layers below (importers → posing → animation → exporter); cli/ only parses and prints.
+add_library(glovebake_bake STATIC
+  bake_takes.cpp
+  batch.cpp
+  pose_hand.cpp
+  predict_markers.cpp
+  prepare_take.cpp
+)
+add_library(glovebake::bake ALIAS glovebake_bake)
+target_link_libraries(glovebake_bake
+  PUBLIC glovebake::core glovebake::posing glovebake::animation glovebake::exporter
+  PRIVATE glovebake::importers nlohmann_json::nlohmann_json)
+glovebake_defaults(glovebake_bake)

@@ -1,0 +1,201 @@
+#include "bake/bake_takes.h"
+
+#include <algorithm>
+#include <chrono>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+
+#include "animation/reduce_keys.h"
+#include "bake/prepare_take.h"
+#include "exporter/estimate_pivots.h"
+#include "importers/read_mesh.h"
+#include "posing/pose.h"
+
+namespace glovebake {
+namespace {
+
+// A take posed block by block as the exporter reads it.
+class PosingReader final : public MotionReader {
+ public:
+  PosingReader(const HandModel& model, const GloveTake& take)
+      : poser_(model.rig, model.completion),
+        take_(take),
+        rows_(TakePoser::kBlockFrames * model.rig.segments.size()) {}
+  std::span<const RigidMotion> read(std::size_t begin) override {
+    const std::size_t n = poser_.pose(take_, begin, rows_);
+    return std::span<const RigidMotion>(rows_).first(n * (rows_.size() / TakePoser::kBlockFrames));
+  }
+
+ private:
+  TakePoser poser_;
+  const GloveTake& take_;
+  std::vector<RigidMotion> rows_;
+};
+
+// Wall time per stage, lap by lap.
+class StageClock {
+ public:
+  explicit StageClock(std::vector<std::string> names) : last_(std::chrono::steady_clock::now()) {
+    for (std::string& name : names) seconds_.emplace_back(std::move(name), 0.0);
+  }
+  void lap(std::size_t stage) {
+    const auto now = std::chrono::steady_clock::now();
+    seconds_[stage].second += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  const std::vector<std::pair<std::string, double>>& seconds() const { return seconds_; }
+
+ private:
+  std::chrono::steady_clock::time_point last_;
+  std::vector<std::pair<std::string, double>> seconds_;
+};
+
+std::string jitter_note(const std::string& take, double jitter_mm, double tolerance_mm) {
+  std::ostringstream note;
+  note << std::setprecision(2) << take << ": the animation jitters by " << jitter_mm
+       << " mm from frame to frame (median), more than --tolerance-mm " << tolerance_mm
+       << ", so the keys follow the noise; smoothing first (e.g. --smooth 4,0.01) makes the file "
+          "much smaller";
+  return note.str();
+}
+
+}  // namespace
+
+HandModel apply_method(HandModel model, const BakeSettings& settings) {
+  if (settings.method && *settings.method != model.method) {
+    model.method = *settings.method;
+    model.completion = build_completion_model(model.rig, model.tables, model.method);
+  }
+  return model;
+}
+
+std::vector<TriangleMesh> read_meshes(const HandRig& rig) {
+  std::vector<TriangleMesh> meshes(rig.segments.size());
+  for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+    if (!rig.segments[n].mesh_path.empty())
+      meshes[n] = read_mesh(rig.segments[n].mesh_path, rig.mesh_units_to_mm);
+  }
+  return meshes;
+}
+
+BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> meshes,
+                      const BakeRequest& request, const BakeProgressFn& progress) {
+  using Stage = BakeProgress::Stage;
+  const auto start = std::chrono::steady_clock::now();
+  const BakeSettings& settings = request.settings;
+  const std::vector<std::string>& takes = request.takes;
+  const std::filesystem::path& out = request.output;
+  const bool streamed = settings.tolerance_mm <= 0;
+  StageClock clock(streamed ? std::vector<std::string>{"read + stream", "pose + write"}
+                            : std::vector<std::string>{"read + stream", "pose", "reduce", "write"});
+  const auto tell = [&](BakeProgress p) {
+    if (progress) progress(p);
+  };
+
+  BakeResult result;
+  std::vector<PreparedTake> prepared(takes.size());
+  std::vector<PoseTrack> tracks;
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
+    prepared[i] =
+        prepare_take(model, takes[i], settings.stream, settings.rezero_example, settings.threads);
+    result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
+    result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(),
+                           prepared[i].warnings.end());
+    result.frames += prepared[i].take.uniform.frame_count();
+    clock.lap(0);
+    if (streamed) continue;
+    tell({Stage::posing, prepared[i].name, i + 1, takes.size(), 0,
+          prepared[i].take.uniform.frame_count()});
+    PoseTrack track = pose_take(model.rig, model.completion, prepared[i].take.uniform,
+                                prepared[i].take.fps, {}, settings.threads);
+    track.name = prepared[i].name;
+    clock.lap(1);
+    tracks.push_back(std::move(track));
+    prepared[i].take.uniform = GloveTake{};  // the glove samples are not needed any more
+  }
+  result.takes = takes.size();
+
+  GltfOptions gltf = settings.gltf;
+  gltf.threads = std::max(1u, settings.threads);
+  const KeyProgressFn writing = [&](std::size_t done, std::size_t total) {
+    tell({Stage::writing, out.string(), 0, 0, done, total});
+  };
+  // The node origins: functional joint centres over an even sample of every take's frames
+  // (posed first, for a plain bake). A reduction must see the origins the file will use.
+  std::vector<TakeStream> streams;
+  std::vector<Eigen::Vector3d> pivots_mm;
+  if (streamed) {
+    for (const PreparedTake& take : prepared) {
+      const GloveTake& glove = take.take.uniform;
+      streams.push_back(
+          TakeStream{take.name,
+                     take.take.fps,
+                     glove.frame_count(),
+                     [&model, &glove] { return std::make_unique<PosingReader>(model, glove); },
+                     {}});
+    }
+    tell({Stage::writing, out.string(), 0, 0, 0, 0});
+    pivots_mm = estimate_pivots_mm(model.rig, streams);
+  } else {
+    pivots_mm = estimate_pivots_mm(model.rig, tracks);
+    for (const PoseTrack& track : tracks) {
+      tell({Stage::reducing, track.name, 0, 0, 0, 0});
+      const auto reducing = [&](std::size_t done, std::size_t total) {
+        tell({Stage::reducing, track.name, 0, 0, done, total});
+      };
+      const KeyReduction reduction =
+          reduce_keys(track, model.rig, pivots_mm, settings.tolerance_mm, meshes,
+                      progress ? reducing : std::function<void(std::size_t, std::size_t)>{});
+      result.keys_full += reduction.keys_before;
+      result.max_reduction_error_mm =
+          std::max(result.max_reduction_error_mm, reduction.max_error_mm);
+      if (reduction.jitter_mm > settings.tolerance_mm)
+        result.notes.push_back(jitter_note(track.name, reduction.jitter_mm, settings.tolerance_mm));
+      streams.push_back(stream_of(track));
+      streams.back().keys = reduction.segments;
+    }
+    clock.lap(2);
+    tell({Stage::writing, out.string(), 0, 0, 0, 0});
+  }
+  const GltfSummary summary = write_gltf_streamed(out, model.rig, meshes, streams, pivots_mm, gltf,
+                                                  progress ? writing : KeyProgressFn{});
+  clock.lap(streamed ? 1 : 3);
+  result.keys = summary.keys_written;
+  if (streamed) result.keys_full = summary.keys_written;
+  result.channels = summary.channels_written;
+  result.bytes = summary.bytes_written;
+  result.warnings.insert(result.warnings.end(), summary.warnings.begin(), summary.warnings.end());
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.stage_seconds = clock.seconds();
+  return result;
+}
+
+std::string human_bytes(std::uintmax_t bytes) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1);
+  if (bytes >= 1 << 20) {
+    s << double(bytes) / double(1 << 20) << " MiB";
+  } else {
+    s << double(bytes) / 1024.0 << " KiB";
+  }
+  return s.str();
+}
+
+std::string summary_line(const BakeResult& r) {
+  std::ostringstream s;
+  s << r.takes << (r.takes == 1 ? " take, " : " takes, ") << r.frames << " frames, " << r.keys
+    << " keys";
+  if (r.keys != r.keys_full) {
+    s << " (of " << r.keys_full << ", max " << std::fixed << std::setprecision(3)
+      << r.max_reduction_error_mm << " mm off)";
+  }
+  s << " in " << r.channels << " channels, " << human_bytes(r.bytes) << ", " << std::fixed
+    << std::setprecision(2) << r.seconds << " s";
+  if (!r.warnings.empty())
+    s << ", " << r.warnings.size() << (r.warnings.size() == 1 ? " warning" : " warnings");
+  return s.str();
+}
+
+}  // namespace glovebake

@@ -1,0 +1,227 @@
+#include "bake/batch.h"
+
+#include <glob.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+namespace glovebake {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+json to_json(const BatchEntry& e) {
+  json j = {{"take", e.take}, {"output", e.output}, {"status", e.status}};
+  if (!e.error.empty()) j["error"] = e.error;
+  if (e.status == "ok" || e.status == "up to date") {
+    j["frames"] = e.frames;
+    j["keys"] = e.keys;
+    j["keys_full"] = e.keys_full;
+    j["bytes"] = e.bytes;
+    j["seconds"] = e.seconds;
+    j["max_reduction_error_mm"] = e.max_reduction_error_mm;
+    j["notes"] = e.notes;
+    j["warnings"] = e.warnings;
+  }
+  return j;
+}
+
+// The figures of the bake that made an up-to-date output, from the previous report.
+void read_stats(const json& j, BatchEntry& e) {
+  e.frames = j.value("frames", std::size_t{0});
+  e.keys = j.value("keys", std::size_t{0});
+  e.keys_full = j.value("keys_full", std::size_t{0});
+  e.bytes = j.value("bytes", std::uintmax_t{0});
+  e.seconds = j.value("seconds", 0.0);
+  e.max_reduction_error_mm = j.value("max_reduction_error_mm", 0.0);
+  e.notes = j.value("notes", std::vector<std::string>{});
+  e.warnings = j.value("warnings", std::vector<std::string>{});
+}
+
+void set_stats(const BakeResult& r, BatchEntry& e) {
+  e.frames = r.frames;
+  e.keys = r.keys;
+  e.keys_full = r.keys_full;
+  e.bytes = r.bytes;
+  e.seconds = r.seconds;
+  e.max_reduction_error_mm = r.max_reduction_error_mm;
+  e.notes = r.notes;
+  e.warnings = r.warnings;
+}
+
+// The previous report's entries by take path: what may be up to date. A report that cannot be
+// read is ignored (everything is baked again), with a warning.
+std::map<std::string, json> previous_entries(const fs::path& report, const std::string& signature,
+                                             const std::string& model, const BatchEvents& events) {
+  std::map<std::string, json> entries;
+  std::error_code ec;
+  if (!fs::exists(report, ec)) return entries;
+  try {
+    std::ifstream in(report);
+    const json j = json::parse(in);
+    if (j.at("format") != kBatchReportFormat || j.at("settings") != signature ||
+        j.at("model") != model)
+      return entries;
+    for (const json& e : j.at("takes")) entries[e.at("take").get<std::string>()] = e;
+  } catch (const std::exception& e) {
+    if (events.warning) {
+      events.warning("ignoring " + report.string() + " (" + e.what() + "); baking every take");
+    }
+    entries.clear();
+  }
+  return entries;
+}
+
+bool up_to_date(const json* previous, const std::string& take, const fs::path& output,
+                const std::string& model) {
+  if (previous == nullptr || previous->value("status", "") == "failed") return false;
+  std::error_code ec;
+  const auto out_time = fs::last_write_time(output, ec);
+  if (ec) return false;
+  const auto take_time = fs::last_write_time(take, ec);
+  if (ec) return false;
+  const auto model_time = fs::last_write_time(model, ec);
+  if (ec) return false;
+  return out_time >= take_time && out_time >= model_time;
+}
+
+}  // namespace
+
+std::vector<std::string> find_takes(const std::string& where) {
+  std::vector<std::string> takes;
+  std::error_code ec;
+  if (fs::is_directory(where, ec)) {
+    for (const fs::directory_entry& e : fs::directory_iterator(where)) {
+      if (e.is_regular_file() && e.path().extension() == ".csv") takes.push_back(e.path().string());
+    }
+  } else {
+    glob_t found{};
+    if (::glob(where.c_str(), 0, nullptr, &found) == 0) {
+      for (std::size_t i = 0; i < found.gl_pathc; ++i) takes.emplace_back(found.gl_pathv[i]);
+    }
+    ::globfree(&found);
+  }
+  std::sort(takes.begin(), takes.end());
+  if (takes.empty())
+    throw InputError(where, "takes", "names no take (a folder of .csv files or a glob pattern)");
+  return takes;
+}
+
+BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> meshes,
+                      const BatchRequest& request, const BatchEvents& events) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<std::string>& takes = request.takes;
+  std::error_code ec;
+  fs::create_directories(request.out_dir, ec);
+  if (ec) throw OutputError(request.out_dir, "cannot create the output folder: " + ec.message());
+
+  BatchResult result;
+  std::vector<BatchEntry>& entries = result.entries;
+  entries.resize(takes.size());
+  std::set<std::string> outputs;
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    entries[i].take = takes[i];
+    entries[i].output =
+        (request.out_dir / (fs::path(takes[i]).stem().string() + request.extension)).string();
+    if (!outputs.insert(entries[i].output).second) {
+      throw InputError(
+          takes[i], "name",
+          "another take has the same name; both would be baked to " + entries[i].output);
+    }
+  }
+  result.report = request.out_dir / "batch-report.json";
+  const auto previous = request.force ? std::map<std::string, json>{}
+                                      : previous_entries(result.report, request.signature,
+                                                         request.model_path, events);
+
+  // Work left, weighted by input size for the ETA.
+  std::vector<std::size_t> todo;
+  std::uintmax_t bytes_todo = 0;
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    const auto it = previous.find(takes[i]);
+    const json* before = it == previous.end() ? nullptr : &it->second;
+    if (up_to_date(before, takes[i], entries[i].output, request.model_path)) {
+      entries[i].status = "up to date";
+      read_stats(*before, entries[i]);
+    } else {
+      todo.push_back(i);
+      bytes_todo += fs::file_size(takes[i], ec);
+    }
+  }
+  result.up_to_date = takes.size() - todo.size();
+
+  std::mutex mutex;  // guards entries, the report file, the counters and the events
+  std::size_t finished = 0, failed = 0;
+  std::uintmax_t bytes_done = 0;
+  const auto write_report = [&] {
+    json j = {{"format", kBatchReportFormat},
+              {"model", request.model_path},
+              {"settings", request.signature}};
+    j["takes"] = json::array();
+    for (const BatchEntry& e : entries) j["takes"].push_back(to_json(e));
+    AtomicFile file(result.report);
+    file.stream() << j.dump(1) << "\n";
+    file.commit();
+  };
+  const unsigned workers = unsigned(
+      std::min<std::size_t>(std::max(1u, request.jobs), std::max<std::size_t>(todo.size(), 1)));
+  if (events.started) events.started(entries, todo.size(), workers);
+  write_report();
+
+  std::atomic<std::size_t> next{0};
+  const auto worker = [&] {
+    for (std::size_t n = next++; n < todo.size(); n = next++) {
+      BatchEntry entry = entries[todo[n]];
+      try {
+        set_stats(
+            bake_takes(model, meshes, BakeRequest{{entry.take}, entry.output, request.settings}),
+            entry);
+        entry.status = "ok";
+      } catch (const std::exception& e) {  // InputError, OutputError, or a bug: the others go on
+        entry.status = "failed";
+        entry.error = e.what();
+      }
+      std::lock_guard lock(mutex);
+      entries[todo[n]] = entry;
+      ++finished;
+      failed += entry.status == "failed";
+      bytes_done += fs::file_size(entry.take, ec);
+      try {
+        write_report();
+      } catch (const std::exception& e) {
+        if (events.warning) events.warning(e.what());
+      }
+      if (events.finished) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double eta = bytes_done > 0 && finished < todo.size()
+                               ? elapsed * double(bytes_todo - bytes_done) / double(bytes_done)
+                               : -1.0;
+        events.finished(entry, finished, failed, todo.size(), eta);
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned t = 1; t < workers; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  write_report();  // throws OutputError when the report cannot be written at all
+
+  result.baked = finished - failed;
+  result.failed = failed;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace glovebake

@@ -1,0 +1,76 @@
+#pragma once
+// Batch bakes: every take of a folder or glob into its own file, in parallel and resumably. A
+// take whose output is newer than the take and the model, baked with the same settings (the
+// folder's batch-report.json), is skipped; a take that fails is reported and the others go on.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json_fwd.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bake/bake_takes.h"
+
+namespace glovebake {
+
+inline constexpr const char* kBatchReportFormat = "glovebake-batch-report/1";
+
+/// The takes a folder (its *.csv, not recursive) or a glob pattern names, sorted. InputError
+/// when it names none.
+std::vector<std::string> find_takes(const std::string& where);
+
+struct BatchRequest {
+  std::string model_path;          // recorded in the report; its time stamp decides up to date
+  std::vector<std::string> takes;  // find_takes
+  std::filesystem::path out_dir;   // created if missing; outputs are <out_dir>/<stem><extension>
+  std::string extension = ".glb";  // .glb or .gltf
+  unsigned jobs = 1;               // workers, one take each at a time
+  bool force = false;              // bake every take, up to date or not
+  BakeSettings settings;           // each take's bake (settings.threads per worker)
+  /// The settings as given, compared with the previous report's: other settings → bake again.
+  std::string signature;
+};
+
+/// One take of a batch, as the report lists it.
+struct BatchEntry {
+  std::string take;
+  std::string output;
+  std::string status = "pending";  // pending, ok, up to date, failed
+  std::string error;
+  /// frames, keys, keys_full, bytes, seconds, max_reduction_error_mm, notes, warnings of the
+  /// bake that made the output (kept from the previous report for an up-to-date take).
+  std::vector<std::string> notes, warnings;
+  std::size_t frames = 0, keys = 0, keys_full = 0;
+  std::uintmax_t bytes = 0;
+  double seconds = 0.0, max_reduction_error_mm = 0.0;
+};
+
+/// What a batch tells as it goes, from the worker that finished a take (under a lock: one
+/// call at a time). `started`: once, before any bake, with the entries marked up to date.
+struct BatchEvents {
+  std::function<void(std::span<const BatchEntry> entries, std::size_t to_bake, unsigned workers)>
+      started;
+  std::function<void(const BatchEntry& entry, std::size_t finished, std::size_t failed,
+                     std::size_t to_bake, double eta_s)>
+      finished;                                             // eta_s < 0 when not known yet
+  std::function<void(const std::string& warning)> warning;  // e.g. an unreadable old report
+};
+
+struct BatchResult {
+  std::vector<BatchEntry> entries;  // one per take, in request order
+  std::size_t baked = 0, up_to_date = 0, failed = 0;
+  std::filesystem::path report;
+  double seconds = 0.0;
+};
+
+/// Runs the batch, writing <out_dir>/batch-report.json after every take (so an interrupted
+/// batch resumes where it stopped). InputError for two takes with the same output name;
+/// OutputError when the folder or the final report cannot be written. A take's own errors are
+/// in its entry, never thrown.
+BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> meshes,
+                      const BatchRequest& request, const BatchEvents& events = {});
+
+}  // namespace glovebake

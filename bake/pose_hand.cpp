@@ -1,0 +1,76 @@
+#include "bake/pose_hand.h"
+
+#include <sstream>
+
+#include "exporter/estimate_pivots.h"
+#include "posing/pose.h"
+
+namespace glovebake {
+
+std::vector<Eigen::Vector3d> example_pivots_mm(const HandModel& model) {
+  const std::size_t segments = model.rig.segments.size();
+  const std::size_t examples = segments ? model.tables[0].examples.size() : 0;
+  PoseTrack track;
+  track.name = "examples";
+  track.fps = 1.0;
+  track.segment_count = segments;
+  track.motions.resize(examples * segments);
+  std::vector<LocalMotion> local(segments);
+  for (std::size_t k = 0; k < examples; ++k) {
+    for (std::size_t n = 0; n < segments; ++n) {
+      const ExampleTransform& e = model.tables[n].examples[k];
+      local[n] = {e.q, e.t_mm};
+    }
+    pose(model.completion, local, std::span(track.motions).subspan(k * segments, segments));
+  }
+  return estimate_pivots_mm(model.rig, std::span(&track, 1));
+}
+
+TriangleMesh posed_mesh(std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world) {
+  bool normals = true, uvs = true, colors = true, any = false;
+  for (const TriangleMesh& m : meshes) {
+    if (m.vertex_count() == 0) continue;
+    any = true;
+    normals = normals && !m.normals.empty();
+    uvs = uvs && !m.uvs.empty();
+    colors = colors && !m.colors.empty();
+  }
+  TriangleMesh out;
+  if (!any) return out;
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    const TriangleMesh& m = meshes[n];
+    const auto offset = static_cast<std::uint32_t>(out.positions_mm.size());
+    for (const Eigen::Vector3f& p : m.positions_mm)
+      out.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
+    if (normals) {
+      for (const Eigen::Vector3f& v : m.normals)
+        out.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
+    }
+    if (uvs) out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
+    if (colors) out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
+    for (const auto& t : m.triangles)
+      out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  }
+  return out;
+}
+
+std::vector<std::string> out_of_range_warnings(const HandModel& model,
+                                               std::span<const double> phi) {
+  std::vector<std::string> warnings;
+  std::vector<bool> driving(model.rig.sensors.size(), false);
+  for (const Segment& s : model.rig.segments) {
+    if (s.sensor >= 0) driving[s.sensor] = true;
+  }
+  for (std::size_t i = 0; i < driving.size(); ++i) {
+    const SensorRange& r = model.sensor_ranges[i];
+    if (driving[i] && (phi[i] < r.min || phi[i] > r.max)) {
+      std::ostringstream text;
+      text << "sensor '" << model.rig.sensors[i] << "' = " << phi[i]
+           << " is outside the examples' range " << r.min << ".." << r.max << " (extrapolated)";
+      warnings.push_back(text.str());
+    }
+  }
+  return warnings;
+}
+
+}  // namespace glovebake

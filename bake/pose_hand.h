@@ -1,0 +1,29 @@
+#pragma once
+// One static pose of the measured hand, for `glovebake pose`: the node origins a static glTF
+// uses, the segment meshes posed and merged, and what to warn about the glove vector.
+
+#include <Eigen/Core>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/motion.h"
+#include "posing/calibrate.h"
+
+namespace glovebake {
+
+/// Node origins at the joints (rig frame, mm), estimated from the model's own posture examples
+/// (their measured relative motions, composed root to leaf): a single pose cannot tell where a
+/// joint is.
+std::vector<Eigen::Vector3d> example_pivots_mm(const HandModel& model);
+
+/// Every segment mesh moved by its world motion (`world`: one per mesh) and merged into one, in
+/// the meshes' units. An attribute (normals, UVs, colours) is kept only when every segment mesh
+/// with vertices has it.
+TriangleMesh posed_mesh(std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world);
+
+/// One line per driving sensor of `phi` (model sensor order) outside the examples' range.
+std::vector<std::string> out_of_range_warnings(const HandModel& model, std::span<const double> phi);
+
+}  // namespace glovebake

@@ -1,0 +1,177 @@
+#include "cli/bake_options.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "cli/common.h"
+#include "cli/status_line.h"
+
+namespace glovebake::cli {
+namespace {
+
+// "A<sep>B" → two numbers.
+std::pair<double, double> parse_pair(const std::string& option, const std::string& text, char sep) {
+  const std::size_t at = text.find(sep);
+  if (at == std::string::npos) {
+    throw UsageError(option + " expects two numbers separated by '" + std::string(1, sep) +
+                     "', got '" + text + "'");
+  }
+  return {parse_number(option, std::string_view(text).substr(0, at)),
+          parse_number(option, std::string_view(text).substr(at + 1))};
+}
+
+std::optional<TimeWindow> read_window(Args& args, const std::string& name,
+                                      std::ostringstream& signature) {
+  const auto text = args.option(name);
+  if (!text) return std::nullopt;
+  const auto [t0, t1] = parse_pair(name, *text, ':');
+  if (t0 > t1) throw UsageError(name + " expects T0:T1 with T0 <= T1, got '" + *text + "'");
+  signature << " " << name << " " << *text;
+  return TimeWindow{t0, t1};
+}
+
+GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
+  GltfOptions options;
+  if (auto rig = args.option("--rig")) {
+    if (*rig == "nodes") {
+      options.rig = GltfOptions::Rig::nodes;
+    } else if (*rig == "skin") {
+      options.rig = GltfOptions::Rig::skin;
+    } else {
+      throw UsageError("--rig expects nodes or skin, got '" + *rig + "'");
+    }
+    signature << " --rig " << *rig;
+  }
+  if (auto up = args.option("--up")) {
+    if (*up == "z") {
+      options.rig_up = GltfOptions::UpAxis::z_up;
+    } else if (*up == "y") {
+      options.rig_up = GltfOptions::UpAxis::y_up;
+    } else {
+      throw UsageError("--up expects z or y (the rig's up axis), got '" + *up + "'");
+    }
+    signature << " --up " << *up;
+  }
+  options.draco = args.flag("--draco");
+  if (options.draco) signature << " --draco";
+  const auto bits = [&](const char* name, int& target) {
+    if (auto v = args.number(name)) {
+      if (*v < 1 || *v > 30 || *v != std::floor(*v))
+        throw UsageError(std::string(name) + " expects 1..30");
+      target = int(*v);
+      signature << " " << name << " " << target;
+    }
+  };
+  bits("--position-bits", options.position_bits);
+  bits("--normal-bits", options.normal_bits);
+  bits("--uv-bits", options.uv_bits);
+  return options;
+}
+
+}  // namespace
+
+const char* const kBakeOptionsUsage =
+    "  --rig nodes|skin  one node per segment (default) or one skinned mesh with a joint each\n"
+    "  --up z|y          the rig's up axis (default z; glTF gets +Y up, metres)\n"
+    "  --draco           KHR_draco_mesh_compression [--position-bits 14] [--normal-bits 10]\n"
+    "                    [--uv-bits 12]\n"
+    "  --tolerance-mm X  keyframe reduction: drop keys while every segment's markers and mesh\n"
+    "                    box corners stay within X mm of the full animation at every frame\n";
+
+const char* const kStreamOptionsUsage =
+    "  --fps HZ          key rate (default: each take's own median rate; takes are resampled)\n"
+    "  --method M        completion: auto, coupled, kinematic, linear, idw1, idw2 (default: the "
+    "model's)\n"
+    "stream stage (docs/animation.md), in this order:\n"
+    "  repair            on by default: fills dropouts up to --max-gap S (0.1), removes one-\n"
+    "                    sample spikes, reports stuck (--stuck S, 2.0) and saturated sensors\n"
+    "                    (--adc MIN:MAX, off); --no-repair takes the samples as they are\n"
+    "  --rezero T0:T1    re-zero each sensor so its median over T0..T1 (take time, s) matches\n"
+    "                    the example held there: --rezero-example NAME, default the example\n"
+    "                    closest to pose 0\n"
+    "  --trim T0:T1      keep only T0..T1 (take time, s)\n"
+    "  --smooth MIN_CUTOFF,BETA  One Euro filter per sensor (Hz, s/count), after resampling\n";
+
+GivenBakeOptions read_stream_options(Args& args) {
+  GivenBakeOptions given;
+  BakeSettings& settings = given.settings;
+  std::ostringstream signature;
+  if (auto fps = args.number("--fps")) {
+    if (!(*fps > 0)) throw UsageError("--fps expects a rate > 0");
+    settings.stream.fps = *fps;
+    signature << " --fps " << *fps;
+  }
+  if (auto method = args.option("--method")) {
+    settings.method = parse_method_option(method, CompletionMethod::automatic);
+    signature << " --method " << *method;
+  }
+  settings.stream.repair = !args.flag("--no-repair");
+  if (!settings.stream.repair) signature << " --no-repair";
+  RepairOptions& repair = settings.stream.repair_options;
+  if (auto gap = args.number("--max-gap")) {
+    if (!(*gap >= 0)) throw UsageError("--max-gap expects seconds >= 0");
+    repair.max_gap_s = *gap;
+    signature << " --max-gap " << *gap;
+  }
+  if (auto stuck = args.number("--stuck")) {
+    repair.stuck_s = *stuck;  // <= 0 disables
+    signature << " --stuck " << *stuck;
+  }
+  if (auto adc = args.option("--adc")) {
+    std::tie(repair.adc_min, repair.adc_max) = parse_pair("--adc", *adc, ':');
+    if (repair.adc_min >= repair.adc_max) throw UsageError("--adc expects MIN:MAX with MIN < MAX");
+    signature << " --adc " << *adc;
+  }
+  settings.stream.rezero = read_window(args, "--rezero", signature);
+  settings.rezero_example = args.option("--rezero-example");
+  if (settings.rezero_example) {
+    if (!settings.stream.rezero) throw UsageError("--rezero-example needs --rezero T0:T1");
+    signature << " --rezero-example " << *settings.rezero_example;
+  }
+  settings.stream.trim = read_window(args, "--trim", signature);
+  if (auto smooth = args.option("--smooth")) {
+    const auto [min_cutoff, beta] = parse_pair("--smooth", *smooth, ',');
+    if (!(min_cutoff > 0) || !(beta >= 0))
+      throw UsageError("--smooth expects MIN_CUTOFF > 0 (Hz) and BETA >= 0");
+    settings.stream.smooth = OneEuroOptions{min_cutoff, beta, 1.0};
+    signature << " --smooth " << *smooth;
+  }
+  given.signature = signature.str();
+  return given;
+}
+
+GivenBakeOptions read_bake_options(Args& args) {
+  GivenBakeOptions given = read_stream_options(args);
+  BakeSettings& settings = given.settings;
+  std::ostringstream signature;
+  signature << given.signature;
+  settings.gltf = read_gltf_options(args, signature);
+  if (auto tolerance = args.number("--tolerance-mm")) {
+    if (!(*tolerance >= 1e-6)) throw UsageError("--tolerance-mm expects a tolerance >= 1e-6 mm");
+    settings.tolerance_mm = *tolerance;
+    signature << " --tolerance-mm " << *tolerance;
+  }
+  given.signature = signature.str().empty() ? "" : signature.str().substr(1);
+  return given;
+}
+
+std::string progress_text(const BakeProgress& p) {
+  using Stage = BakeProgress::Stage;
+  const std::string counter =
+      "take " + std::to_string(p.take) + "/" + std::to_string(p.takes) + ": ";
+  switch (p.stage) {
+    case Stage::reading:
+      return counter + "reading and cleaning " + p.subject;
+    case Stage::posing:
+      return counter + "posing " + std::to_string(p.total) + " frames";
+    case Stage::writing:
+      if (p.total == 0) return "writing " + p.subject;
+      return progress_bar(p.done, p.total) + " frames posed and written to " + p.subject;
+    case Stage::reducing:
+      if (p.total == 0) return "reducing keys of " + p.subject;
+      return progress_bar(p.done, p.total) + " reducing keys of " + p.subject;
+  }
+  return {};
+}
+
+}  // namespace glovebake::cli

@@ -1,0 +1,31 @@
+#pragma once
+// The options of the commands that run the bake pipeline (bake, batch, predict), read into
+// bake/bake_takes.h's settings, and the words its progress is shown in.
+
+#include <string>
+
+#include "bake/bake_takes.h"
+#include "cli/args.h"
+
+namespace glovebake::cli {
+
+/// Settings read from the command line, and the options as given in a canonical order: batch
+/// compares that with its report to tell whether an output is up to date.
+struct GivenBakeOptions {
+  BakeSettings settings;
+  std::string signature;
+};
+
+/// Reads the stream and method options (kStreamOptionsUsage): what predict takes.
+GivenBakeOptions read_stream_options(Args& args);
+/// Reads every bake option (kStreamOptionsUsage and kBakeOptionsUsage).
+GivenBakeOptions read_bake_options(Args& args);
+
+/// Option lines of the usage texts: the stream stage (bake, batch, predict) and the output.
+extern const char* const kStreamOptionsUsage;
+extern const char* const kBakeOptionsUsage;
+
+/// A status line for a BakeProgress report.
+std::string progress_text(const BakeProgress& progress);
+
+}  // namespace glovebake::cli

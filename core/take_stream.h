@@ -1,0 +1,41 @@
+#pragma once
+// A take's world motions read a block of frames at a time: how posing hands a take to the
+// exporter without holding it whole in memory (a plain bake poses each block as it is written).
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/motion.h"
+
+namespace glovebake {
+
+class MotionReader {
+ public:
+  virtual ~MotionReader() = default;
+  /// The motions of frames begin .. begin + n − 1 for some n ≥ 1 (begin + n ≤ the take's
+  /// frames), frame-major as PoseTrack::motions, valid until the next call. May throw
+  /// InputError (e.g. a dropout), which the reader's user passes on.
+  virtual std::span<const RigidMotion> read(std::size_t begin) = 0;
+};
+
+/// A take as the exporter reads it. Frame f is at time f / fps.
+struct TakeStream {
+  std::string name;  // the animation's name
+  double fps = 0.0;
+  std::size_t frames = 0;
+  /// A new reader over the take: a user may open one per thread (concurrently) and use each
+  /// from that thread only, in ascending frames.
+  std::function<std::unique_ptr<MotionReader>()> open;
+  /// The keys to write, one selection per rig segment (a keyframe reduction's result, see
+  /// KeySelection); empty = every frame.
+  std::vector<KeySelection> keys;
+};
+
+/// `track` as a TakeStream reading its rows in place (no copy): valid while `track` is.
+TakeStream stream_of(const PoseTrack& track);
+
+}  // namespace glovebake
