@@ -20,6 +20,9 @@ struct MarkerData {
   std::vector<Eigen::Vector3d> positions_mm;  // frame-major: [frame * labels.size() + marker]
                                               // a missing sample has all three coordinates NaN
   std::string source_units = "mm";            // the unit the file stated ("mm", "m", "cm", ...)
+  // What the reader accepted against the rules and how it read it, one text per finding, each
+  // "<file>:<place>: <what>" like an InputError's what() (place "line 7", "byte 1030 (...)").
+  std::vector<std::string> warnings;
 
   std::size_t frame_count() const { return times_s.size(); }
   std::size_t marker_count() const { return labels.size(); }

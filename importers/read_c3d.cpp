@@ -9,11 +9,13 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "importers/text_cells.h"
 
 // C3D as described in c3d.org's "C3D File Format User Guide":
 //   block 1 (512 bytes): header. Byte 0 points to the first parameter block, byte 1 is 0x50.
@@ -47,12 +49,20 @@ class Bytes {
   void set_processor(Processor processor) { processor_ = processor; }
   Processor processor() const { return processor_; }
 
+  static std::string place(std::size_t offset, const std::string& context = {}) {
+    return "byte " + std::to_string(offset) + (context.empty() ? "" : " (" + context + ")");
+  }
   [[noreturn]] void fail(std::size_t offset, const std::string& detail) const {
-    throw InputError(source_, "byte " + std::to_string(offset), detail);
+    throw InputError(source_, place(offset), detail);
   }
   [[noreturn]] void fail(std::size_t offset, const std::string& context,
                          const std::string& detail) const {
-    throw InputError(source_, "byte " + std::to_string(offset) + " (" + context + ")", detail);
+    throw InputError(source_, place(offset, context), detail);
+  }
+  // A warning's text, in the form of InputError::what(): "file:byte N (context): detail".
+  std::string warning(std::size_t offset, const std::string& context,
+                      const std::string& detail) const {
+    return source_ + ":" + place(offset, context) + ": " + detail;
   }
 
   // Throws unless [offset, offset + count) lies in the file; `what` names what was being read.
@@ -148,21 +158,33 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+// The parameter records, read from the section start to the last record whatever the block count
+// in the parameter header says, as other readers (ezc3d, BTK, C3D.jl) do; each record is
+// bounds-checked against the file instead. The last record is the one whose offset word is 0, a
+// name length of 0 or, for a chain that points on, the first record that would start at or after
+// `stop` (the data section). Of a parameter named twice in a group the first is kept, with a
+// warning.
 class Parameters {
  public:
-  Parameters(const Bytes& bytes, std::size_t start, std::size_t end) : bytes_(bytes) {
-    parse(start, end);
+  Parameters(const Bytes& bytes, std::size_t start, std::size_t stop,
+             std::vector<std::string>& warnings)
+      : bytes_(bytes) {
+    parse(start, stop, warnings);
   }
 
   const Parameter* find(std::string_view name) const {
-    for (const Parameter& p : params_) {
-      if (p.name == name) return &p;
-    }
-    return nullptr;
+    auto it = index_.find(std::string(name));
+    return it == index_.end() ? nullptr : &params_[it->second];
   }
+
+  // One past the last byte of the last record's data (the descriptions are not read).
+  std::size_t end() const { return end_; }
 
   [[noreturn]] void fail(const Parameter& p, const std::string& detail) const {
     bytes_.fail(p.record_offset, "parameter " + p.name, detail);
+  }
+  std::string warning(const Parameter& p, const std::string& detail) const {
+    return bytes_.warning(p.record_offset, "parameter " + p.name, detail);
   }
 
   // Element i as a number, whatever the numeric type.
@@ -196,7 +218,7 @@ class Parameters {
     std::vector<std::string> out;
     if (length == 0) return out;
     const std::size_t n = p.count / length;
-    out.reserve(n);
+    out.reserve(n);  // n <= p.count bytes, which parse() found inside the file
     for (std::size_t i = 0; i < n; ++i) {
       out.emplace_back(trim(bytes_.text(p.data_offset + i * length, length, p.name)));
     }
@@ -204,19 +226,22 @@ class Parameters {
   }
 
  private:
-  void parse(std::size_t pos, std::size_t end) {
+  void parse(std::size_t pos, std::size_t stop, std::vector<std::string>& warnings) {
+    const std::size_t end = bytes_.size();
+    end_ = pos;
     std::vector<std::pair<int, std::string>> groups;  // id, name
     std::vector<std::pair<int, Parameter>> pending;   // group id, parameter (name without group)
-    // Each record's offset must point forward, so the walk ends after at most `end` steps.
-    while (pos + 2 <= end) {
+    // Each record's offset must point forward, so the walk ends after at most `end` steps; every
+    // record takes at least 4 bytes, so `pending` stays proportional to the file's real size.
+    while (pos + 2 <= end && pos < stop) {
       const std::int8_t name_chars = bytes_.s8(pos, "parameter record");
       if (name_chars == 0) break;  // no more records
       const int id = bytes_.s8(pos + 1, "parameter record");
       const std::size_t length = static_cast<std::size_t>(std::abs(int(name_chars)));
       const std::size_t offset_at = pos + 2 + length;
-      if (offset_at + 2 > end) bytes_.fail(pos, "parameter record runs past the parameter section");
       const std::string name = upper(bytes_.text(pos + 2, length, "parameter name"));
       const int next = bytes_.s16(offset_at, "parameter " + name);
+      end_ = std::max(end_, offset_at + 2);
       if (id == 0) bytes_.fail(pos + 1, "record " + name + " has group id 0");
       if (id < 0) {
         for (const auto& g : groups) {
@@ -240,23 +265,25 @@ class Parameters {
                       std::to_string(rank) + " dimensions (at most 7)");
         }
         p.data_offset = offset_at + 4 + rank;
-        if (p.data_offset > end)
-          bytes_.fail(pos, "parameter record runs past the parameter section");
+        bytes_.require(offset_at + 4, rank, "the dimensions of parameter " + name);
         const std::size_t element = static_cast<std::size_t>(std::abs(p.type));
-        const std::size_t room = p.data_offset <= end ? end - p.data_offset : 0;
+        const std::size_t room = end - p.data_offset;
+        auto past_the_end = [&] {
+          return "data size exceeds the end of the file (" + std::to_string(p.count * element) +
+                 " bytes from byte " + std::to_string(p.data_offset) + ", the file has " +
+                 std::to_string(end) + "): truncated, or dimensions too large";
+        };
         for (std::size_t d = 0; d < rank; ++d) {
           const std::size_t dim = bytes_.u8(offset_at + 4 + d, "parameter " + name);
           p.dims.push_back(dim);
           p.count *= dim;
           // Stays small: each factor is < 256 and the product is checked against the room left.
-          if (p.count * element > room) {
-            bytes_.fail(offset_at + 4 + d, "parameter " + name,
-                        "data size exceeds the parameter section (dimensions too large)");
-          }
+          if (p.count * element > room)
+            bytes_.fail(offset_at + 4 + d, "parameter " + name, past_the_end());
         }
-        if (p.count * element > room) {
-          bytes_.fail(offset_at + 2, "parameter " + name, "data runs past the parameter section");
-        }
+        if (p.count * element > room)
+          bytes_.fail(offset_at + 2, "parameter " + name, past_the_end());
+        end_ = std::max(end_, p.data_offset + p.count * element);
         pending.emplace_back(id, std::move(p));
       }
       if (next == 0) break;  // last record
@@ -265,6 +292,7 @@ class Parameters {
                     "record " + name + " points backwards (offset " + std::to_string(next) + ")");
       pos = offset_at + static_cast<std::size_t>(next);
     }
+    params_.reserve(pending.size());
     for (auto& [group_id, p] : pending) {
       const std::string* group = nullptr;
       for (const auto& g : groups) {
@@ -272,13 +300,22 @@ class Parameters {
       }
       if (!group) continue;  // orphan parameter: unreachable by name, ignored
       p.name = *group + ":" + p.name;
-      if (find(p.name)) bytes_.fail(p.record_offset, "duplicate parameter " + p.name);
+      if (const Parameter* first = find(p.name)) {
+        warnings.push_back(bytes_.warning(p.record_offset, "parameter " + p.name,
+                                          "duplicate parameter " + p.name +
+                                              " ignored; the first, at byte " +
+                                              std::to_string(first->record_offset) + ", is used"));
+        continue;
+      }
+      index_.emplace(p.name, params_.size());
       params_.push_back(std::move(p));
     }
   }
 
   const Bytes& bytes_;
   std::vector<Parameter> params_;
+  std::unordered_map<std::string, std::size_t> index_;  // name -> params_ index
+  std::size_t end_ = 0;
 };
 
 double units_to_mm(std::string_view units) {
@@ -298,10 +335,18 @@ std::vector<std::uint8_t> read_all(const std::filesystem::path& path) {
   return data;
 }
 
+// start + frames × frame_bytes as text, without overflowing for counts a hostile file claims.
+std::string bytes_needed(std::size_t start, std::size_t frames, std::size_t frame_bytes) {
+  if (frames > (std::numeric_limits<std::size_t>::max() - start) / frame_bytes)
+    return "more than " + std::to_string(std::numeric_limits<std::size_t>::max());
+  return std::to_string(start + frames * frame_bytes);
+}
+
 }  // namespace
 
 MarkerData read_c3d(const std::filesystem::path& path) {
   Bytes bytes(path.string(), read_all(path));
+  std::vector<std::string> warnings;
   bytes.require(0, kBlock, "the header block");
   const std::uint8_t parameter_block = bytes.u8(0, "header");
   if (bytes.u8(1, "header") != kKey) {
@@ -320,21 +365,48 @@ MarkerData read_c3d(const std::filesystem::path& path) {
                                         " (expected 84 Intel, 85 DEC or 86 MIPS)");
   }
   bytes.set_processor(static_cast<Processor>(processor));
+  // The block count is checked after the records are read (below): they decide where the
+  // section ends. A chain still pointing on at the header's data start ends there.
   const std::size_t parameter_blocks = bytes.u8(parameter_start + 2, "parameter header");
-  if (parameter_blocks == 0) bytes.fail(parameter_start + 2, "parameter section has 0 blocks");
-  bytes.require(parameter_start, parameter_blocks * kBlock, "the parameter section");
-  const Parameters params(bytes, parameter_start + 4, parameter_start + parameter_blocks * kBlock);
+  const std::size_t header_data_block = bytes.u16(16, "header");
+  const std::size_t stop =
+      header_data_block >= 2 && (header_data_block - 1) * kBlock > parameter_start
+          ? (header_data_block - 1) * kBlock
+          : bytes.size();
+  const Parameters params(bytes, parameter_start + 4, stop, warnings);
 
-  // Parameters win over the header copies (c3d.org: headers are sometimes stale).
-  auto count_param = [&](std::string_view name, std::size_t header_offset) -> std::size_t {
-    if (const Parameter* p = params.find(name)) return params.unsigned_value(*p);
-    return bytes.u16(header_offset, "header");
+  // Parameters win over their header copies (the C3D standard: the header is a summary for old
+  // readers and is sometimes stale); a disagreement is reported with both values.
+  auto disagree = [&](const Parameter& p, const std::string& value, std::size_t header_offset,
+                      const std::string& header_value) {
+    warnings.push_back(params.warning(p, p.name + " is " + value + " but the header (byte " +
+                                             std::to_string(header_offset) + ") says " +
+                                             header_value + "; the parameter is used"));
   };
+  auto count_param = [&](std::string_view name, std::size_t header_offset) -> std::size_t {
+    const std::size_t header_value = bytes.u16(header_offset, "header");
+    const Parameter* p = params.find(name);
+    if (!p) return header_value;
+    const std::size_t value = params.unsigned_value(*p);
+    if (value != header_value)
+      disagree(*p, std::to_string(value), header_offset, std::to_string(header_value));
+    return value;
+  };
+  auto real_param = [&](const Parameter* p, std::size_t header_offset) -> double {
+    const double header_value = bytes.real(header_offset, "header");
+    if (!p) return header_value;
+    const double value = params.number(*p);
+    // NaN compares unequal to itself: only a real difference is reported.
+    if (value != header_value && !(std::isnan(value) && std::isnan(header_value)))
+      disagree(*p, text::format_exact(value), header_offset, text::format_exact(header_value));
+    return value;
+  };
+
   const std::size_t points = count_param("POINT:USED", 2);
   if (points == 0) bytes.fail(2, "the file has no 3D points (POINT:USED is 0)");
 
   const Parameter* scale_param = params.find("POINT:SCALE");
-  const double scale = scale_param ? params.number(*scale_param) : bytes.real(12, "header");
+  const double scale = real_param(scale_param, 12);
   if (!std::isfinite(scale) || scale == 0.0) {
     const std::size_t at = scale_param ? scale_param->record_offset : 12;
     bytes.fail(at, "POINT:SCALE",
@@ -344,7 +416,7 @@ MarkerData read_c3d(const std::filesystem::path& path) {
   const std::size_t element = floats ? 4 : 2;
 
   const Parameter* rate_param = params.find("POINT:RATE");
-  const double rate_hz = rate_param ? params.number(*rate_param) : bytes.real(20, "header");
+  const double rate_hz = real_param(rate_param, 20);
   if (!std::isfinite(rate_hz) || rate_hz < 0.0) {
     bytes.fail(rate_param ? rate_param->record_offset : 20, "POINT:RATE",
                "rate " + std::to_string(rate_hz) + " Hz must be finite and non-negative");
@@ -379,16 +451,52 @@ MarkerData read_c3d(const std::filesystem::path& path) {
   }
   const std::size_t data_start = (data_block - 1) * kBlock;
 
+  // The records decide where the parameter section ends; the block count only gets a warning
+  // when it disagrees. Records running into the data section contradict the file's own layout.
+  const std::size_t declared_end = parameter_start + parameter_blocks * kBlock;
+  if (params.end() > data_start) {
+    bytes.fail(parameter_start, "parameter section",
+               "the parameter records run to byte " + std::to_string(params.end()) +
+                   ", into the data section, which starts at byte " + std::to_string(data_start));
+  }
+  if (params.end() > declared_end) {
+    warnings.push_back(bytes.warning(
+        parameter_start + 2, "parameter header",
+        "the parameter records run to byte " + std::to_string(params.end()) + ", past the " +
+            std::to_string(parameter_blocks) + " blocks (to byte " + std::to_string(declared_end) +
+            ") the parameter header declares; read to the last record"));
+  } else if (declared_end > data_start) {
+    warnings.push_back(bytes.warning(
+        parameter_start + 2, "parameter header",
+        "the parameter header declares " + std::to_string(parameter_blocks) + " blocks (to byte " +
+            std::to_string(declared_end) + "), past the start of the data section at byte " +
+            std::to_string(data_start) + "; read to the last record, at byte " +
+            std::to_string(params.end())));
+  }
+
   // Frame range: the header's 16-bit words, or TRIAL:ACTUAL_*_FIELD (two 16-bit halves) for
-  // takes longer than 65535 frames.
+  // takes longer than 65535 frames. The parameters win; a header that could have held their
+  // value but says otherwise is reported.
   std::size_t first = bytes.u16(6, "header");
   std::size_t last = bytes.u16(8, "header");
+  std::string frames_from = "header bytes 6-9";
   const Parameter* start_field = params.find("TRIAL:ACTUAL_START_FIELD");
   const Parameter* end_field = params.find("TRIAL:ACTUAL_END_FIELD");
   if (start_field && end_field && start_field->type == 2 && end_field->type == 2 &&
       start_field->count >= 2 && end_field->count >= 2) {
-    first = params.unsigned_value(*start_field, 0) + 65536 * params.unsigned_value(*start_field, 1);
-    last = params.unsigned_value(*end_field, 0) + 65536 * params.unsigned_value(*end_field, 1);
+    const std::size_t first_param =
+        params.unsigned_value(*start_field, 0) + 65536 * params.unsigned_value(*start_field, 1);
+    const std::size_t last_param =
+        params.unsigned_value(*end_field, 0) + 65536 * params.unsigned_value(*end_field, 1);
+    if (first_param != first && first_param <= 65535) {
+      disagree(*start_field, std::to_string(first_param), 6, std::to_string(first));
+    }
+    if (last_param != last && last_param <= 65535) {
+      disagree(*end_field, std::to_string(last_param), 8, std::to_string(last));
+    }
+    first = first_param;
+    last = last_param;
+    frames_from = "TRIAL:ACTUAL_START_FIELD..ACTUAL_END_FIELD";
   }
   if (last < first) {
     bytes.fail(8, "last frame " + std::to_string(last) + " is before first frame " +
@@ -403,8 +511,10 @@ MarkerData read_c3d(const std::filesystem::path& path) {
                "rate is 0 Hz for " + std::to_string(frames) + " frames");
   }
 
-  // frame_bytes < 2^40 (counts are below 2^32), and frames × frame_bytes is only formed once it
-  // is known to fit in the file, so nothing here can overflow or allocate beyond the file size.
+  // The counts above come from the file and may be anything up to 2^32 (frames) and 2^32
+  // (points): they are checked against the bytes the file really has before anything is
+  // allocated from them. frame_bytes < 2^40 and frames × frame_bytes is only formed once it is
+  // known to fit in the file, so nothing here can overflow either.
   const std::size_t frame_bytes = (points * 4 + analog_per_frame) * element;
   const std::size_t available = data_start <= bytes.size() ? bytes.size() - data_start : 0;
   if (frames > available / frame_bytes) {
@@ -412,11 +522,12 @@ MarkerData read_c3d(const std::filesystem::path& path) {
     throw InputError(bytes.source(),
                      "frame " + std::to_string(first + complete) + ", byte " +
                          std::to_string(data_start + complete * frame_bytes),
-                     "file is truncated: " + std::to_string(frames) + " frames of " +
-                         std::to_string(frame_bytes) + " bytes from byte " +
-                         std::to_string(data_start) + " need " +
-                         std::to_string(data_start + frames * frame_bytes) +
-                         " bytes, the file has " + std::to_string(bytes.size()));
+                     "file is truncated: " + std::to_string(frames) + " frames (" + frames_from +
+                         ") of " + std::to_string(frame_bytes) + " bytes (" +
+                         std::to_string(points) + " points, " + std::to_string(analog_per_frame) +
+                         " analog values) from byte " + std::to_string(data_start) + " need " +
+                         bytes_needed(data_start, frames, frame_bytes) + " bytes, the file has " +
+                         std::to_string(bytes.size()));
   }
 
   MarkerData data;
@@ -479,6 +590,7 @@ MarkerData read_c3d(const std::filesystem::path& path) {
       if (missing) p = Eigen::Vector3d::Constant(kMissing);
     }
   }
+  data.warnings = std::move(warnings);
   return data;
 }
 

@@ -11,12 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "tests/importers/marker_address_limit.h"
 #include "tests/test_data.h"
 
 namespace glovebake {
@@ -108,6 +110,8 @@ struct C3dSpec {
   std::vector<std::vector<std::array<double, 4>>> frames;
   std::vector<Param> extra;  // appended after the standard parameters
   bool standard_params = true;
+  // Block count written in the parameter header (byte 514); unset: the blocks the records take.
+  std::optional<int> declared_parameter_blocks;
 };
 
 C3dSpec default_spec() {
@@ -197,7 +201,7 @@ Bytes build_c3d(const C3dSpec& spec) {
   // Parameter section.
   file[512 + 0] = 1;
   file[512 + 1] = 0x50;
-  file[512 + 2] = std::uint8_t(parameter_blocks);
+  file[512 + 2] = std::uint8_t(spec.declared_parameter_blocks.value_or(int(parameter_blocks)));
   file[512 + 3] = spec.cpu;
   std::copy(body.begin(), body.end(), file.begin() + 516);
   // POINT:DATA_START goes in as an extra parameter only when a test asks; the header has it.
@@ -274,6 +278,57 @@ Bytes transcode(const Bytes& intel, std::uint8_t cpu) {
   return out;
 }
 
+// ---- Finding records in a built file ---------------------------------------------------------
+
+// One record of an Intel file's parameter section as the standard describes it (walked
+// independently of the reader under test): where it starts and where its data ends.
+struct Record {
+  std::size_t offset = 0;
+  int id = 0;  // < 0: group
+  std::string name;
+  std::size_t data_end = 0;  // one past its data (group: past its offset word)
+};
+
+std::vector<Record> records(const Bytes& file) {
+  std::vector<Record> out;
+  std::size_t pos = (file[0] - 1) * 512 + 4;
+  while (true) {
+    const int length = std::abs(int(std::int8_t(file[pos])));
+    if (length == 0) break;
+    Record r{pos, std::int8_t(file[pos + 1]),
+             std::string(file.begin() + pos + 2, file.begin() + pos + 2 + length), 0};
+    const std::size_t offset_at = pos + 2 + length;
+    const int next = std::int16_t(get16(file, offset_at, kIntel));
+    r.data_end = offset_at + 2;
+    if (r.id > 0) {
+      const int type = std::int8_t(file[offset_at + 2]);
+      const int rank = file[offset_at + 3];
+      std::size_t count = 1;
+      for (int d = 0; d < rank; ++d) count *= file[offset_at + 4 + d];
+      r.data_end = offset_at + 4 + rank + count * std::size_t(std::abs(type));
+    }
+    out.push_back(r);
+    if (next == 0) break;
+    pos = offset_at + next;
+  }
+  return out;
+}
+
+// Offsets of the records named `name` (group id `group`, 1 = the builder's first group, POINT).
+std::vector<std::size_t> record_offsets(const Bytes& file, const std::string& name, int group = 1) {
+  std::vector<std::size_t> offsets;
+  for (const Record& r : records(file)) {
+    if (r.name == name && r.id == group) offsets.push_back(r.offset);
+  }
+  return offsets;
+}
+
+std::size_t records_end(const Bytes& file) {
+  std::size_t end = 0;
+  for (const Record& r : records(file)) end = std::max(end, r.data_end);
+  return end;
+}
+
 // ---- Fixture ----------------------------------------------------------------------------------
 
 class ReadC3dTest : public ::testing::Test {
@@ -294,6 +349,8 @@ class ReadC3dTest : public ::testing::Test {
     return path;
   }
   MarkerData read(const Bytes& bytes) { return read_c3d(save(bytes)); }
+  // The prefix of every warning about the file save() wrote: "<path>:".
+  std::string in_c3d() const { return (dir_ / "in.c3d").string() + ":"; }
 
   // Asserts an InputError whose place and detail contain the given fragments.
   void expect_error(const Bytes& bytes, const std::string& place, const std::string& detail) {
@@ -342,6 +399,8 @@ TEST_F(ReadC3dTest, Eb015IntegerAndFloatDecodeTheSameTrial) {
   EXPECT_EQ(ints.times_s[449], 449.0 / 50.0);
   EXPECT_EQ(ints.labels, reals.labels);
   EXPECT_EQ(reals.rate_hz, 50.0);
+  EXPECT_TRUE(ints.warnings.empty()) << ints.warnings.front();
+  EXPECT_TRUE(reals.warnings.empty()) << reals.warnings.front();
   ASSERT_EQ(reals.positions_mm.size(), ints.positions_mm.size());
 
   // The float variant was made from the integer one: each stored float is the int16 value times
@@ -374,6 +433,7 @@ TEST_F(ReadC3dTest, KinematicsRacingStaticIsMetresWithNaNGaps) {
   ASSERT_EQ(data.frame_count(), 700u);
   EXPECT_EQ(data.source_units, "m");
   EXPECT_NEAR(data.rate_hz, 69.9, 1e-5);
+  EXPECT_TRUE(data.warnings.empty()) << data.warnings.front();
   for (const char* label : {"GloveL1", "GloveL2", "GloveL3", "GloveR1", "GloveR2", "GloveR3",
                             "ArmR1", "ArmR2", "ArmR3", "ForearmR1", "ForearmR2", "ForearmR3"}) {
     EXPECT_GE(data.find(label), 0) << label;
@@ -412,6 +472,7 @@ TEST_F(ReadC3dTest, MyCubeIsOneFrame) {
   ASSERT_EQ(data.frame_count(), 1u);
   EXPECT_EQ(data.times_s[0], 0.0);
   EXPECT_EQ(data.labels.back(), "CC3");
+  EXPECT_TRUE(data.warnings.empty()) << data.warnings.front();
   for (const Eigen::Vector3d& p : data.positions_mm) EXPECT_FALSE(is_missing(p));
 }
 
@@ -448,6 +509,7 @@ TEST_F(ReadC3dTest, AllProcessorsAndStorageFormatsDecodeTheSameValues) {
   EXPECT_EQ(expected_float.at(3, 2), Eigen::Vector3d(32.125, -199.0, 999.25));
   EXPECT_TRUE(is_missing(expected_float.at(2, 1)));
   EXPECT_FALSE(is_missing(expected_float.at(2, 0)));
+  EXPECT_TRUE(expected_float.warnings.empty()) << expected_float.warnings.front();
 
   // int16 storage with scale 0.125: the same millimetres from integers x / 0.125.
   C3dSpec int_spec = spec;
@@ -510,7 +572,11 @@ TEST_F(ReadC3dTest, TruncatedFiles) {
   const Bytes good = testing::test_data_bytes("c3d/Eb015pi.c3d");
   expect_error(Bytes(good.begin(), good.begin() + 100), "byte 0", "the header block");
   expect_error(Bytes(good.begin(), good.begin() + 514), "byte 512", "the parameter section header");
-  expect_error(Bytes(good.begin(), good.begin() + 1500), "byte 512", "the file has 1500");
+  // Cut inside the parameters: POINT:LABELS (record at 1402, 4 × 32 characters from byte 1416)
+  // crosses the end; named at its last dimension byte.
+  expect_error(
+      Bytes(good.begin(), good.begin() + 1500), "byte 1415 (parameter LABELS)",
+      "data size exceeds the end of the file (128 bytes from byte 1416, the file has 1500)");
   // Data: 26 points × 4 + 64 analog = 168 int16 = 336 bytes per frame from byte 5120.
   expect_error(Bytes(good.begin(), good.begin() + 5120 + 336 * 40 + 17), "frame 41, byte 18560",
                "file is truncated");
@@ -532,20 +598,19 @@ TEST_F(ReadC3dTest, WrongHeaderAndParameterHeader) {
   bad = bytes;
   bad[515] = 87;
   expect_error(bad, "byte 515", "unknown processor type 87");
-  bad = bytes;
-  bad[514] = 0;
-  expect_error(bad, "byte 514", "0 blocks");
-  bad = bytes;
-  bad[514] = 250;
-  expect_error(bad, "byte", "the parameter section");
+  // The parameter header's block count (byte 514) is not needed to read the records: a wrong
+  // one is read past with a warning (ParameterSectionLongerThanItsBlockCount).
 }
 
 TEST_F(ReadC3dTest, AbsurdParameterCountsAndRecords) {
   C3dSpec spec = default_spec();
   Param huge = text("POINT", "DESCRIPTIONS", {"x"});
-  huge.dims = {255, 255, 255};  // claims 16 MB of text inside a one-block section
+  huge.dims = {255, 255, 255};  // claims 16 MB of text in a file of 2 KB
   spec.extra = {huge};
-  expect_error(build_c3d(spec), "parameter DESCRIPTIONS", "data size exceeds");
+  expect_error(build_c3d(spec), "parameter DESCRIPTIONS", "data size exceeds the end of the file");
+  huge.dims = {255, 255};  // 65 KB: caught once the product passes the file's size
+  spec.extra = {huge};
+  expect_error(build_c3d(spec), "parameter DESCRIPTIONS", "data size exceeds the end of the file");
 
   spec = default_spec();
   Param rank = ints("POINT", "ODD", {1});
@@ -616,8 +681,6 @@ TEST_F(ReadC3dTest, BadParameterValues) {
                "parameter ANALOG:USED", "the header says 6 analog values per frame");
   expect_error(with({used, scale, rate, labels, analog_used, real("ANALOG", "RATE", 250)}),
                "parameter ANALOG:RATE", "not a whole multiple");
-  expect_error(with({used, scale, rate, labels, analog_used, analog_rate, rate}), "byte",
-               "duplicate parameter POINT:RATE");
   expect_error(with({ints("POINT", "USED", {0}), scale, rate, labels, analog_used, analog_rate}),
                "byte 2", "no 3D points");
   expect_error(
@@ -630,6 +693,212 @@ TEST_F(ReadC3dTest, BadParameterValues) {
                "parameter POINT:USED", "not a non-negative whole number");
   expect_error(with({used, scale, real("POINT", "RATE", 0), labels, analog_used}), "POINT:RATE",
                "rate is 0 Hz for 4 frames");
+}
+
+// ---- Irregular files other readers accept: read, with a warning --------------------------------
+
+TEST_F(ReadC3dTest, DuplicateParameterKeepsTheFirst) {
+  C3dSpec spec = default_spec();
+  // POINT:RATE, POINT:USED and POINT:LABELS again, with other values, after the standard ones.
+  spec.extra = {real("POINT", "RATE", 50), ints("POINT", "USED", {2}),
+                text("POINT", "LABELS", {"A", "B", "C"})};
+  const Bytes bytes = build_c3d(spec);
+  const MarkerData data = read(bytes);
+  EXPECT_EQ(data.rate_hz, 100.0);
+  EXPECT_EQ(data.times_s, (std::vector<double>{0.0, 0.01, 0.02, 0.03}));
+  EXPECT_EQ(data.labels, (std::vector<std::string>{"Wrist", "Index", "Thumb"}));
+  EXPECT_EQ(data.at(3, 2), Eigen::Vector3d(32.125, -199.0, 999.25));
+  EXPECT_TRUE(is_missing(data.at(2, 1)));
+
+  const auto rate = record_offsets(bytes, "RATE");
+  const auto used = record_offsets(bytes, "USED");
+  const auto labels = record_offsets(bytes, "LABELS");
+  ASSERT_EQ(rate.size(), 2u);
+  ASSERT_EQ(used.size(), 2u);
+  ASSERT_EQ(labels.size(), 2u);
+  auto duplicate = [&](const std::string& name, const std::vector<std::size_t>& at) {
+    return in_c3d() + "byte " + std::to_string(at[1]) + " (parameter POINT:" + name +
+           "): duplicate parameter POINT:" + name + " ignored; the first, at byte " +
+           std::to_string(at[0]) + ", is used";
+  };
+  EXPECT_EQ(data.warnings,
+            (std::vector<std::string>{duplicate("RATE", rate), duplicate("USED", used),
+                                      duplicate("LABELS", labels)}));
+  // The same parameter name in another group is no duplicate.
+  spec = default_spec();
+  spec.extra = {real("FORCE_PLATFORM", "RATE", 1000)};
+  EXPECT_TRUE(read(build_c3d(spec)).warnings.empty());
+}
+
+TEST_F(ReadC3dTest, ParameterSectionLongerThanItsBlockCount) {
+  // 600 bytes of POINT:DESCRIPTIONS take the records into a second block, but the parameter
+  // header says 1: the records are read to the last one, DESCRIPTIONS' data crossing byte 1024
+  // included, and the data section found after them.
+  C3dSpec spec = default_spec();
+  spec.extra = {text("POINT", "DESCRIPTIONS",
+                     {std::string(200, 'a'), std::string(200, 'b'), std::string(200, 'c')}),
+                ints("POINT", "AFTER", {7})};
+  const MarkerData reference = read(build_c3d(spec));
+  ASSERT_EQ(reference.frame_count(), 4u);
+  EXPECT_TRUE(reference.warnings.empty());
+  for (int declared : {1, 0}) {
+    SCOPED_TRACE(declared);
+    spec.declared_parameter_blocks = declared;
+    const Bytes bytes = build_c3d(spec);
+    ASSERT_EQ(bytes[514], declared);
+    const std::size_t end = records_end(bytes);
+    ASSERT_GT(end, 1024u);
+    const MarkerData data = read(bytes);
+    expect_identical(reference, data);
+    EXPECT_EQ(data.at(3, 2), Eigen::Vector3d(32.125, -199.0, 999.25));
+    EXPECT_EQ(data.warnings,
+              (std::vector<std::string>{
+                  in_c3d() + "byte 514 (parameter header): the parameter records run to byte " +
+                  std::to_string(end) + ", past the " + std::to_string(declared) +
+                  " blocks (to byte " + std::to_string(512 + 512 * declared) +
+                  ") the parameter header declares; read to the last record"}));
+  }
+
+  // A block count past the data section (and the file): the records end in time; read.
+  spec = default_spec();
+  spec.declared_parameter_blocks = 250;
+  const Bytes bytes = build_c3d(spec);
+  const MarkerData data = read(bytes);
+  EXPECT_EQ(data.at(3, 2), Eigen::Vector3d(32.125, -199.0, 999.25));
+  EXPECT_EQ(
+      data.warnings,
+      (std::vector<std::string>{in_c3d() +
+                                "byte 514 (parameter header): the parameter header declares 250 "
+                                "blocks (to byte 128512), past the start of the data section at "
+                                "byte 1024; read to the last record, at byte " +
+                                std::to_string(records_end(bytes))}));
+
+  // Records running into the data section contradict the file: POINT:DATA_START = 2 puts the
+  // data where the parameters are.
+  spec = default_spec();
+  spec.extra = {ints("POINT", "DATA_START", {2})};
+  expect_error(build_c3d(spec), "byte 512 (parameter section)",
+               "into the data section, which starts at byte 512");
+  // A last record pointing on to the data section (offset word not 0) ends the records there,
+  // whatever is in the data (0.1 starts with 0xcd: a record of 51 characters if read as one).
+  spec = default_spec();
+  spec.frames[0][0][0] = 0.1;
+  Bytes on = build_c3d(spec);
+  const Record last_record = records(on).back();
+  const std::size_t offset_at = last_record.offset + 2 + last_record.name.size();
+  put16(on, offset_at, std::uint16_t(1024 - offset_at), kIntel);
+  const MarkerData pointing_on = read(on);
+  EXPECT_EQ(pointing_on.at(0, 0).x(), double(0.1f));
+  EXPECT_EQ(pointing_on.at(3, 2), Eigen::Vector3d(32.125, -199.0, 999.25));
+  EXPECT_TRUE(pointing_on.warnings.empty()) << pointing_on.warnings.front();
+  // Reading to the last record never reads past the file: a chain whose last record is cut.
+  Bytes cut = build_c3d(default_spec());
+  cut[514] = 0;
+  const std::size_t last = records(cut).back().offset;
+  cut.resize(last + 6);
+  expect_error(cut, "byte " + std::to_string(last + 6), "file is truncated");
+}
+
+TEST_F(ReadC3dTest, HeaderDisagreeingWithParametersFollowsTheParameters) {
+  C3dSpec spec = default_spec();
+  spec.scale = -0.125;  // float storage: only the sign matters
+  // TRIAL:ACTUAL_START_FIELD / END_FIELD say frames 7..10; the header says 1..4.
+  spec.extra = {ints("TRIAL", "ACTUAL_START_FIELD", {7, 0}),
+                ints("TRIAL", "ACTUAL_END_FIELD", {10, 0}), ints("POINT", "DATA_START", {3})};
+  Bytes bytes = build_c3d(spec);
+  put16(bytes, 2, 5, kIntel);          // points: 5 (POINT:USED 3)
+  put_real(bytes, 12, -0.5f, kIntel);  // scale -0.5 (POINT:SCALE -0.125)
+  put_real(bytes, 20, 50.0f, kIntel);  // rate 50 Hz (POINT:RATE 100)
+  put16(bytes, 16, 9, kIntel);         // data start block 9 (POINT:DATA_START 3)
+  const MarkerData data = read(bytes);
+  EXPECT_EQ(data.marker_count(), 3u);
+  EXPECT_EQ(data.rate_hz, 100.0);
+  EXPECT_EQ(data.first_frame, 7);
+  EXPECT_EQ(data.times_s, (std::vector<double>{0.0, 0.01, 0.02, 0.03}));
+  EXPECT_EQ(data.at(0, 0), Eigen::Vector3d(0.125, -200.0, 1000.0));
+  EXPECT_EQ(data.at(3, 2), Eigen::Vector3d(32.125, -199.0, 999.25));
+  EXPECT_TRUE(is_missing(data.at(2, 1)));
+
+  auto at = [&](const std::string& name, int group) {
+    return "byte " + std::to_string(record_offsets(bytes, name, group).at(0));
+  };
+  EXPECT_EQ(data.warnings,
+            (std::vector<std::string>{
+                in_c3d() + at("USED", 1) +
+                    " (parameter POINT:USED): POINT:USED is 3 but the header (byte 2) says 5; "
+                    "the parameter is used",
+                in_c3d() + at("SCALE", 1) +
+                    " (parameter POINT:SCALE): POINT:SCALE is -0.125 but the header (byte 12) says "
+                    "-0.5; the parameter is used",
+                in_c3d() + at("RATE", 1) +
+                    " (parameter POINT:RATE): POINT:RATE is 100 but the header (byte 20) says 50; "
+                    "the parameter is used",
+                in_c3d() + at("DATA_START", 1) +
+                    " (parameter POINT:DATA_START): POINT:DATA_START is 3 but the header (byte 16) "
+                    "says 9; the parameter is used",
+                in_c3d() + at("ACTUAL_START_FIELD", 3) +
+                    " (parameter TRIAL:ACTUAL_START_FIELD): TRIAL:ACTUAL_START_FIELD is 7 but the "
+                    "header (byte 6) says 1; the parameter is used",
+                in_c3d() + at("ACTUAL_END_FIELD", 3) +
+                    " (parameter TRIAL:ACTUAL_END_FIELD): TRIAL:ACTUAL_END_FIELD is 10 but the "
+                    "header (byte 8) says 4; the parameter is used"}));
+
+  // A take longer than the header's 16 bits can say is no disagreement: frames 65541..65544.
+  spec.extra = {ints("TRIAL", "ACTUAL_START_FIELD", {5, 1}),
+                ints("TRIAL", "ACTUAL_END_FIELD", {8, 1})};
+  const MarkerData longer = read(build_c3d(spec));
+  EXPECT_EQ(longer.first_frame, 65541);
+  EXPECT_EQ(longer.frame_count(), 4u);
+  EXPECT_TRUE(longer.warnings.empty()) << longer.warnings.front();
+}
+
+TEST_F(ReadC3dTest, FollowingTheParametersIsBoundedByTheFile) {
+  // POINT:USED (parameters win) claims more points than the file holds: an error from the file
+  // size, whatever the header says; the same for frames from TRIAL:ACTUAL_END_FIELD.
+  C3dSpec spec = default_spec();
+  spec.standard_params = false;
+  spec.analog_channels = 0;
+  spec.extra = {real("POINT", "USED", 4e9), real("POINT", "SCALE", -1), real("POINT", "RATE", 100),
+                text("POINT", "LABELS", {"a", "b", "c"})};
+  expect_error(
+      build_c3d(spec), "frame 1, byte 1024",
+      "file is truncated: 4 frames (header bytes 6-9) of 64000000000 bytes (4000000000 "
+      "points, 0 analog values) from byte 1024 need 256000001024 bytes, the file has 1216");
+
+  spec = default_spec();
+  spec.extra = {ints("TRIAL", "ACTUAL_START_FIELD", {1, 0}),
+                ints("TRIAL", "ACTUAL_END_FIELD", {65535, 65535})};
+  expect_error(build_c3d(spec), "frame 5, byte 1312",
+               "file is truncated: 4294967295 frames (TRIAL:ACTUAL_START_FIELD..ACTUAL_END_FIELD)"
+               " of 72 bytes (3 points, 6 analog values) from byte 1024 need 309237646264 bytes, "
+               "the file has 1312");
+}
+
+// A crafted file claiming billions of frames or points is refused from the file's real size
+// before anything is allocated: under a 1 GiB address-space limit the reader still ends in its
+// InputError, not std::bad_alloc.
+TEST_F(ReadC3dTest, HugeClaimedCountsAreRefusedUnderAnAddressSpaceLimit) {
+  if (testing::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer needs the address space";
+  ASSERT_TRUE(testing::address_limit_works()) << "2 GiB allocated under the limit";
+  C3dSpec frames = default_spec();
+  frames.extra = {ints("TRIAL", "ACTUAL_START_FIELD", {1, 0}),
+                  ints("TRIAL", "ACTUAL_END_FIELD", {65535, 65535})};
+  C3dSpec points = default_spec();
+  points.standard_params = false;
+  points.analog_channels = 0;
+  points.extra = {real("POINT", "USED", 4e9), real("POINT", "SCALE", -1),
+                  real("POINT", "RATE", 100), text("POINT", "LABELS", {"a", "b", "c"})};
+  for (const C3dSpec& spec : {frames, points}) {
+    const fs::path path = save(build_c3d(spec));
+    const testing::LimitedRun run = testing::run_with_address_limit([&] { read_c3d(path); });
+    EXPECT_EQ(run.outcome, testing::LimitedRun::Outcome::kInputError) << run.message;
+    EXPECT_NE(run.message.find(path.string() + ":frame "), std::string::npos) << run.message;
+    EXPECT_NE(run.message.find("file is truncated"), std::string::npos) << run.message;
+  }
+  // An ordinary file reads under the same limit.
+  const fs::path good = save(build_c3d(default_spec()));
+  EXPECT_EQ(testing::run_with_address_limit([&] { read_c3d(good); }).outcome,
+            testing::LimitedRun::Outcome::kReturned);
 }
 
 TEST_F(ReadC3dTest, BinaryGarbageNeverCrashes) {
