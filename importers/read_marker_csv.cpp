@@ -14,7 +14,8 @@
 #include "importers/text_cells.h"
 
 // CSV `time,<M>_x,<M>_y,<M>_z,...`, one row per frame, optionally preceded by `# units: m|cm|mm`.
-// No quoting: labels are plain names, cells are numbers or empty.
+// No quoting: labels are plain names, cells are numbers or empty. Spaces and tabs around cells
+// (trailing tabs included) are trimmed; "# units:" with no unit is millimetres, with a warning.
 
 namespace glovebake {
 namespace {
@@ -28,6 +29,10 @@ struct Reader {
   [[noreturn]] void fail(std::size_t line, std::size_t column, std::string detail) const {
     throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(column),
                      std::move(detail));
+  }
+  // A warning's text, in the form of InputError::what(): "file:line 1: detail".
+  std::string warning(std::size_t line, const std::string& detail) const {
+    return source + ":line " + std::to_string(line) + ": " + detail;
   }
 };
 
@@ -77,6 +82,10 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
       reader.fail(1, "expected \"# units: m|cm|mm\", found " + text::shown(lines[0]));
     }
     data.source_units = std::string(text::trim(comment.substr(key.size())));
+    if (data.source_units.empty()) {
+      data.source_units = "mm";
+      data.warnings.push_back(reader.warning(1, "no unit after \"# units:\"; millimetres assumed"));
+    }
     const std::string unit = lowercase(data.source_units);
     if (unit == "mm") {
       scale = 1.0;
@@ -122,9 +131,14 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
   ++line;
 
   if (line > lines.size()) reader.fail(line, "no data rows");
+  // A row holds header.size() cells, so at least header.size() bytes (its commas and newline):
+  // the reservation is made only when the rows can be there, so it stays proportional to the
+  // file; a shorter file fails on its rows below.
   const std::size_t frames = lines.size() - line + 1;
-  data.times_s.reserve(frames);
-  data.positions_mm.reserve(frames * markers);
+  if (frames <= text.size() / header.size()) {
+    data.times_s.reserve(frames);
+    data.positions_mm.reserve(frames * markers);
+  }
   for (; line <= lines.size(); ++line) {
     const std::vector<std::string_view> cells = text::split(lines[line - 1], ',');
     if (cells.size() != header.size()) {

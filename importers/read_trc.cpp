@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_set>
@@ -22,6 +23,8 @@
 //   (blank lines) then one row per frame: frame number, time (s), x y z per marker.
 // Tabs only: OpenSim 4 stopped splitting on spaces (opensim-core PR #2187) and pads numbers
 // with spaces ("       146"), so cells are trimmed instead. Trailing tabs are common.
+// Liberal where real files are irregular, with a warning in MarkerData::warnings: no Units
+// (millimetres), two trailing tabs on a row, Frame# with gaps (rows kept at their Time).
 
 namespace glovebake {
 namespace {
@@ -35,6 +38,14 @@ struct Reader {
   [[noreturn]] void fail(std::size_t line, std::size_t column, std::string detail) const {
     throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(column),
                      std::move(detail));
+  }
+  // A warning's text, in the form of InputError::what(): "file:line 7: detail".
+  std::string warning(std::size_t line, const std::string& detail) const {
+    return source + ":line " + std::to_string(line) + ": " + detail;
+  }
+  std::string warning(std::size_t line, std::size_t column, const std::string& detail) const {
+    return source + ":line " + std::to_string(line) + ", column " + std::to_string(column) + ": " +
+           detail;
   }
 };
 
@@ -101,21 +112,23 @@ MarkerData read_trc(const std::filesystem::path& path) {
   if (keys.size() == 1 && keys[0].find(' ') != std::string_view::npos) {
     reader.fail(2, "header is not tab separated (TRC cells are separated by tabs)");
   }
-  auto find_key = [&](std::string_view key) -> std::size_t {
+  auto find_column = [&](std::string_view key) -> std::optional<std::size_t> {
     for (std::size_t i = 0; i < keys.size(); ++i) {
-      if (keys[i] == key) {
-        if (i >= values.size() || values[i].empty()) {
-          reader.fail(3, i + 1, "no value for " + std::string(key));
-        }
-        return i;
-      }
+      if (keys[i] == key) return i;
     }
-    reader.fail(2, "header has no " + std::string(key));
+    return std::nullopt;
+  };
+  auto find_key = [&](std::string_view key) -> std::size_t {
+    const std::optional<std::size_t> i = find_column(key);
+    if (!i) reader.fail(2, "header has no " + std::string(key));
+    if (*i >= values.size() || values[*i].empty()) {
+      reader.fail(3, *i + 1, "no value for " + std::string(key));
+    }
+    return *i;
   };
   const std::size_t rate_col = find_key("DataRate");
   const std::size_t frames_col = find_key("NumFrames");
   const std::size_t markers_col = find_key("NumMarkers");
-  const std::size_t units_col = find_key("Units");
 
   MarkerData data;
   data.rate_hz = parse_number(reader, 3, rate_col + 1, values[rate_col], "DataRate");
@@ -126,18 +139,34 @@ MarkerData read_trc(const std::filesystem::path& path) {
       parse_integer(reader, 3, markers_col + 1, values[markers_col], "NumMarkers");
   if (frame_total < 1) reader.fail(3, frames_col + 1, "NumFrames must be at least 1");
   if (marker_total < 1) reader.fail(3, markers_col + 1, "NumMarkers must be at least 1");
-  // Each frame takes at least one byte per marker cell, which bounds both counts by the file.
+  // Both counts are refused from the file's real size before anything is allocated from them:
+  // each of the NumFrames data rows holds Frame#, Time and 3 cells per marker, so it takes at
+  // least 3 × NumMarkers + 1 bytes (its tabs and newline).
   if (static_cast<unsigned long long>(frame_total) > lines.size() ||
-      static_cast<unsigned long long>(marker_total) > text.size() / 3) {
+      static_cast<unsigned long long>(marker_total) > text.size() / 3 ||
+      static_cast<std::size_t>(frame_total) >
+          text.size() / (3 * static_cast<std::size_t>(marker_total) + 1)) {
     reader.fail(3, "NumFrames " + std::to_string(frame_total) + " / NumMarkers " +
-                       std::to_string(marker_total) + " do not fit in the file");
+                       std::to_string(marker_total) + " do not fit in the file (" +
+                       std::to_string(text.size()) +
+                       " bytes; each row takes at least 3 × NumMarkers + 1)");
   }
   const std::size_t markers = static_cast<std::size_t>(marker_total);
   const std::size_t frames = static_cast<std::size_t>(frame_total);
-  data.source_units = std::string(values[units_col]);
+  // Units may be left out (some exporters drop the column or its value): millimetres, the unit
+  // OpenSim and the other writers use, with a warning.
+  const std::optional<std::size_t> units_col = find_column("Units");
+  if (!units_col) {
+    data.warnings.push_back(reader.warning(2, "header has no Units; millimetres assumed"));
+  } else if (*units_col >= values.size() || values[*units_col].empty()) {
+    data.warnings.push_back(
+        reader.warning(3, *units_col + 1, "no value for Units; millimetres assumed"));
+  } else {
+    data.source_units = std::string(values[*units_col]);
+  }
   const double scale = units_to_mm(data.source_units);
   if (scale == 0.0) {
-    reader.fail(3, units_col + 1,
+    reader.fail(3, *units_col + 1,
                 "unknown Units " + text::shown(data.source_units) + " (expected mm, cm or m)");
   }
 
@@ -192,13 +221,14 @@ MarkerData read_trc(const std::filesystem::path& path) {
   // beyond NumMarkers: they are checked like the rest and dropped, having no name to use.
   std::size_t line = 6;
   while (line <= lines.size() && text::trim(lines[line - 1]).empty()) ++line;
-  // Every cell takes at least one byte, so a well-formed file has frames × markers < its size;
-  // a header claiming more gets no reservation and fails on the row count below.
-  if (markers <= text.size() / frames) {
-    data.times_s.reserve(frames);
-    data.positions_mm.reserve(frames * markers);
-  }
+  // frames × markers < the file size (checked above), so these stay proportional to it.
+  data.times_s.reserve(frames);
+  data.positions_mm.reserve(frames * markers);
   const std::size_t row_cells = 2 + 3 * markers;
+  // Tolerated irregularities, reported once each with the first place and how often.
+  std::size_t trailing_lines = 0, trailing_first = 0;
+  std::size_t gaps = 0, gap_line = 0;
+  long long gap_from = 0, gap_to = 0, previous_frame = 0;
   for (; line <= lines.size(); ++line) {
     if (text::trim(lines[line - 1]).empty()) {
       for (std::size_t rest = line; rest <= lines.size(); ++rest) {
@@ -207,8 +237,14 @@ MarkerData read_trc(const std::filesystem::path& path) {
       break;
     }
     cells = text::split(lines[line - 1], '\t');
-    if (cells.size() > row_cells && (cells.size() - 2) % 3 == 1 && cells.back().empty()) {
-      cells.pop_back();  // trailing tab
+    // Empty cells beyond the last whole triple are tabs at the end of the line: one is the usual
+    // form (BTK, Mokka), two are dropped with a warning. Whole empty triples stay: they are
+    // missing unlabelled trajectories.
+    if (const std::size_t extra = (cells.size() - 2) % 3; cells.size() > row_cells && extra > 0 &&
+                                                          cells.back().empty() &&
+                                                          cells[cells.size() - extra].empty()) {
+      cells.resize(cells.size() - extra);
+      if (extra == 2 && trailing_lines++ == 0) trailing_first = line;
     }
     if (cells.size() < row_cells || (cells.size() - 2) % 3 != 0) {
       reader.fail(line, "expected " + std::to_string(row_cells) + " cells (Frame#, Time, " +
@@ -225,7 +261,12 @@ MarkerData read_trc(const std::filesystem::path& path) {
         reader.fail(line, 1, "Frame# out of range");
       }
       data.first_frame = static_cast<int>(frame_number);
+    } else if ((previous_frame == std::numeric_limits<long long>::max() ||
+                frame_number != previous_frame + 1) &&
+               gaps++ == 0) {
+      gap_line = line, gap_from = previous_frame, gap_to = frame_number;
     }
+    previous_frame = frame_number;
     const double time_s = parse_number(reader, line, 2, cells[1], "Time");
     if (!data.times_s.empty() && !(time_s > data.times_s.back())) {
       reader.fail(line, 2, "Time does not increase");
@@ -259,6 +300,22 @@ MarkerData read_trc(const std::filesystem::path& path) {
   if (data.frame_count() != frames) {
     reader.fail(line, "NumFrames is " + std::to_string(frames) + " but " +
                           std::to_string(data.frame_count()) + " data rows were found");
+  }
+  if (trailing_lines > 0) {
+    data.warnings.push_back(reader.warning(
+        trailing_first,
+        "2 tabs at the end of the line ignored" +
+            (trailing_lines > 1 ? " (and on " + std::to_string(trailing_lines - 1) +
+                                      (trailing_lines > 2 ? " more lines)" : " more line)")
+                                : std::string())));
+  }
+  if (gaps > 0) {
+    data.warnings.push_back(reader.warning(
+        gap_line, 1,
+        "Frame# " + std::to_string(gap_to) + " follows " + std::to_string(gap_from) +
+            (gaps > 1 ? " (Frame# is not consecutive at " + std::to_string(gaps) + " rows)"
+                      : std::string()) +
+            "; every row is kept as a frame at its Time, no frames are inserted"));
   }
   return data;
 }

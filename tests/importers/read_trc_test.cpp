@@ -9,6 +9,7 @@
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "tests/importers/marker_address_limit.h"
 #include "tests/test_data.h"
 
 namespace glovebake {
@@ -45,6 +46,9 @@ class ReadTrcTest : public ::testing::Test {
       EXPECT_NE(e.detail().find(detail), std::string::npos) << e.what();
     }
   }
+
+  // The prefix of every warning about the file write() wrote by default: "<path>:".
+  std::string in_trc() const { return (dir_ / "in.trc").string() + ":"; }
 
   fs::path dir_;
 };
@@ -87,6 +91,7 @@ TEST_F(ReadTrcTest, UpperLimbStaticCrlf) {
   EXPECT_EQ(data.at(145, 33).z(), 1054.88745);
   EXPECT_EQ(data.at(145, 33).y(), 607.65802);
   for (const Eigen::Vector3d& p : data.positions_mm) EXPECT_FALSE(is_missing(p));
+  EXPECT_TRUE(data.warnings.empty()) << data.warnings.front();
 }
 
 // Line 14 of UpperLimbStatic.trc carries a 35th, unlabelled trajectory: it is dropped and the
@@ -118,6 +123,8 @@ TEST_F(ReadTrcTest, SmallFileValuesMissingAndFrames) {
   EXPECT_TRUE(data.at(1, 0).array().isNaN().all()) << "three empty cells are a missing marker";
   EXPECT_EQ(data.at(1, 1), Eigen::Vector3d(7, 8, 9));
   EXPECT_TRUE(data.at(2, 1).array().isNaN().all()) << "three NaN cells (OpenSim) are missing";
+  EXPECT_TRUE(data.warnings.empty())
+      << "one trailing tab is the usual form: " << data.warnings.front();
 }
 
 TEST_F(ReadTrcTest, UnitsAreConvertedToMillimetres) {
@@ -169,14 +176,18 @@ TEST_F(ReadTrcTest, MalformedHeaders) {
   no_markers.replace(no_markers.find("NumMarkers"), 10, "NumMarkerz");
   expect_error(no_markers, "line 2", "no NumMarkers");
   std::string no_value = small();
-  no_value.replace(no_value.find("\tmm\t"), 4, "\t\t");
-  expect_error(no_value, "line 3, column 5", "no value for Units");
+  no_value.replace(no_value.find("\t3\t2\t"), 5, "\t\t2\t");
+  expect_error(no_value, "line 3, column 3", "no value for NumFrames");
   expect_error(header("mm", 3, 3) + kRows, "line 4, column 9",
                "NumMarkers is 3 but only 2 marker labels");
   expect_error(header("mm", 3, 1) + kRows, "line 4, column 6", "beyond NumMarkers 1");
   expect_error(header("mm", 0) + kRows, "line 3, column 3", "NumFrames must be at least 1");
   expect_error(header("mm", 3, -2) + kRows, "line 3, column 4", "NumMarkers must be at least 1");
   expect_error(header("mm", 1000000000) + kRows, "line 3", "do not fit in the file");
+  // 30 rows would fit as lines, but not with 20 markers' cells each (61 bytes at least).
+  expect_error(header("mm", 30, 20) + std::string(60, '\n'), "line 3",
+               "NumFrames 30 / NumMarkers 20 do not fit in the file (271 bytes; each row takes "
+               "at least 3 × NumMarkers + 1)");
   std::string bad_count = small();
   bad_count.replace(bad_count.find("\t3\t2\t"), 5, "\t3x\t2\t");
   expect_error(bad_count, "line 3, column 3", "NumFrames \"3x\" is not an integer");
@@ -219,6 +230,113 @@ TEST_F(ReadTrcTest, MalformedRows) {
                "line 8, column 2", "Time does not increase");
   expect_error(header() + "10\t0\t1\t2\t3\t4\t5\t6\n", "line 8", "NumFrames is 3 but 1 data rows");
   expect_error(header("mm", 2) + kRows, "line 9", "more data rows than NumFrames 2");
+}
+
+// ---- Irregular files real systems write: read, with a warning
+// ------------------------------------
+
+TEST_F(ReadTrcTest, MissingUnitsIsMillimetres) {
+  // The Units value left empty, the column gone from both lines, or the value line ending early.
+  std::string empty_value = small();
+  empty_value.replace(empty_value.find("\tmm\t"), 4, "\t\t");
+  std::string no_column = small();
+  no_column.replace(no_column.find("\tUnits"), 6, "");
+  no_column.replace(no_column.find("\tmm\t"), 4, "\t");
+  const std::string short_values =
+      "PathFileType\t4\t(X/Y/Z)\tsmall.trc\n"
+      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+      "50.00\t50.00\t3\t2\n" +
+      header().substr(header().find("Frame#")) + kRows;
+  const MarkerData reference = read_trc(write(small(), "reference.trc"));
+  for (const auto& [text, warning] :
+       {std::pair{empty_value, "line 3, column 5: no value for Units; millimetres assumed"},
+        std::pair{no_column, "line 2: header has no Units; millimetres assumed"},
+        std::pair{short_values, "line 3, column 5: no value for Units; millimetres assumed"}}) {
+    SCOPED_TRACE(warning);
+    const MarkerData data = read_trc(write(text));
+    EXPECT_EQ(data.source_units, "mm");
+    EXPECT_EQ(data.labels, reference.labels);
+    EXPECT_EQ(data.times_s, reference.times_s);
+    EXPECT_EQ(data.at(0, 0), Eigen::Vector3d(1.5, -2, 300));
+    EXPECT_EQ(data.at(1, 1), Eigen::Vector3d(7, 8, 9));
+    EXPECT_TRUE(is_missing(data.at(1, 0)));
+    EXPECT_EQ(data.warnings, std::vector<std::string>{in_trc() + warning});
+  }
+}
+
+TEST_F(ReadTrcTest, TrailingTabsAreIgnored) {
+  // Rows 7 and 9 end in two tabs (row 8 in the usual one); the header lines carry extra ones.
+  std::string text = header() +
+                     "10\t0.00\t1.5\t-2\t3e2\t4\t5\t6\t\t\n"
+                     "11\t0.02\t\t\t\t7\t8\t9\t\n"
+                     "12\t0.04\t1\t2\t3\t\t\t\t\t\n";
+  text.replace(text.find("small.trc\n"), 10, "small.trc\t\t\n");
+  text.replace(text.find("OrigNumFrames\n"), 14, "OrigNumFrames\t\t\n");
+  text.replace(text.find("\t1\t3\n"), 5, "\t1\t3\t\t\n");
+  const MarkerData data = read_trc(write(text));
+  ASSERT_EQ(data.frame_count(), 3u);
+  EXPECT_EQ(data.times_s, (std::vector<double>{0.0, 0.02, 0.04}));
+  EXPECT_EQ(data.at(0, 0), Eigen::Vector3d(1.5, -2, 300));
+  EXPECT_EQ(data.at(0, 1), Eigen::Vector3d(4, 5, 6));
+  EXPECT_TRUE(is_missing(data.at(1, 0)));
+  EXPECT_EQ(data.at(1, 1), Eigen::Vector3d(7, 8, 9));
+  EXPECT_EQ(data.at(2, 0), Eigen::Vector3d(1, 2, 3));
+  EXPECT_TRUE(is_missing(data.at(2, 1))) << "the row's last three cells before its tabs are empty";
+  EXPECT_EQ(data.warnings, std::vector<std::string>{
+                               in_trc() + "line 7: 2 tabs at the end of the line ignored (and on "
+                                          "1 more line)"});
+  // One row only: no "more lines"; a cell before the tabs that is not empty is still an error.
+  EXPECT_EQ(read_trc(write(header("mm", 1) + "10\t0\t1\t2\t3\t4\t5\t6\t\t\n")).warnings,
+            std::vector<std::string>{in_trc() + "line 7: 2 tabs at the end of the line ignored"});
+  expect_error(header("mm", 1) + "10\t0\t1\t2\t3\t4\t5\t6\t7\t\n", "line 7", "expected 8 cells");
+}
+
+TEST_F(ReadTrcTest, FrameNumberGapsKeepTheRowsAtTheirTimes) {
+  // Frames 10, 11, then 14 (12 and 13 dropped by the exporter), 15, then 20.
+  const std::string rows =
+      "10\t0.00\t1\t2\t3\t4\t5\t6\n"
+      "11\t0.02\t1\t2\t3\t4\t5\t6\n"
+      "14\t0.08\t7\t8\t9\t4\t5\t6\n"
+      "15\t0.10\t1\t2\t3\t4\t5\t6\n"
+      "20\t0.20\t1\t2\t3\t\t\t\n";
+  const MarkerData data = read_trc(write(header("mm", 5) + rows));
+  ASSERT_EQ(data.frame_count(), 5u);
+  EXPECT_EQ(data.first_frame, 10);
+  EXPECT_EQ(data.times_s, (std::vector<double>{0.0, 0.02, 0.08, 0.10, 0.20}));
+  EXPECT_EQ(data.at(2, 0), Eigen::Vector3d(7, 8, 9));
+  EXPECT_TRUE(is_missing(data.at(4, 1)));
+  EXPECT_EQ(data.warnings,
+            std::vector<std::string>{in_trc() +
+                                     "line 9, column 1: Frame# 14 follows 11 (Frame# is not "
+                                     "consecutive at 2 rows); every row is kept as a frame at its "
+                                     "Time, no frames are inserted"});
+  // A single gap names no count.
+  const MarkerData one = read_trc(write(header("mm", 2) + "1\t0\t1\t2\t3\t4\t5\t6\n"
+                                                          "3\t0.02\t1\t2\t3\t4\t5\t6\n"));
+  EXPECT_EQ(one.warnings, std::vector<std::string>{
+                              in_trc() + "line 8, column 1: Frame# 3 follows 1; every row is kept "
+                                         "as a frame at its Time, no frames are inserted"});
+}
+
+// A header claiming billions of frames and markers is refused from the file's real size before
+// anything is allocated: under a 1 GiB address-space limit the reader ends in its InputError.
+TEST_F(ReadTrcTest, HugeClaimedCountsAreRefusedUnderAnAddressSpaceLimit) {
+  if (testing::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer needs the address space";
+  ASSERT_TRUE(testing::address_limit_works()) << "2 GiB allocated under the limit";
+  for (const auto& [frames, markers] :
+       {std::pair{2000000000, 2}, std::pair{3, 2000000000}, std::pair{2000000000, 2000000000}}) {
+    const fs::path path = write(header("mm", frames, markers) + kRows);
+    const testing::LimitedRun run = testing::run_with_address_limit([&] { read_trc(path); });
+    EXPECT_EQ(run.outcome, testing::LimitedRun::Outcome::kInputError) << run.message;
+    EXPECT_EQ(run.message.rfind(path.string() + ":line 3: NumFrames " + std::to_string(frames) +
+                                    " / NumMarkers " + std::to_string(markers) +
+                                    " do not fit in the file",
+                                0),
+              0u)
+        << run.message;
+  }
+  EXPECT_EQ(testing::run_with_address_limit([&] { read_trc(write(small())); }).outcome,
+            testing::LimitedRun::Outcome::kReturned);
 }
 
 TEST_F(ReadTrcTest, BinaryGarbageIsAnInputError) {
