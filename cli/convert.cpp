@@ -24,6 +24,7 @@ int convert(Args& args) {
     throw UsageError("output would overwrite the input");
 
   const MarkerData data = read_markers(in_path);
+  for (const std::string& w : data.warnings) std::cerr << "glovebake: warning: " << w << "\n";
   write_markers(out_path, data);
   std::size_t missing = 0;
   for (const auto& p : data.positions_mm) missing += is_missing(p);

@@ -72,6 +72,7 @@ ordered_json mesh_summary(const TriangleMesh& mesh) {
 
 ordered_json inspect_markers(const std::filesystem::path& path) {
   const MarkerData data = read_markers(path);
+  for (const std::string& w : data.warnings) std::cerr << "glovebake: warning: " << w << "\n";
   ordered_json markers = ordered_json::array();
   std::size_t missing_total = 0;
   for (std::size_t m = 0; m < data.marker_count(); ++m) {
