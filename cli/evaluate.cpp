@@ -17,8 +17,8 @@
 #include "cli/common.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "exporter/write_plot.h"
 #include "importers/read_hand.h"
+#include "plot/write_plot.h"
 
 namespace glovebake::cli {
 namespace {

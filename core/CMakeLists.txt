@@ -10,3 +10,5 @@ add_library(glovebake::core ALIAS glovebake_core)
 target_include_directories(glovebake_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(glovebake_core PUBLIC Eigen3::Eigen)
 glovebake_defaults(glovebake_core)
+# Position-independent: the plot module (plot/CMakeLists.txt) links it too.
+set_target_properties(glovebake_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -53,16 +53,19 @@ glovebake_test(exporter_tests
     exporter/external_tools_test.cpp
     exporter/write_gltf_test.cpp
     exporter/write_gltf_streamed_test.cpp
-    exporter/write_plot_test.cpp
     # markers and meshes: written, read back
     exporter/write_markers_test.cpp
     exporter/write_mesh_test.cpp
-  LIBS glovebake::exporter glovebake::importers nlohmann_json::nlohmann_json
-       OpenImageIO::OpenImageIO)
+  LIBS glovebake::exporter glovebake::importers nlohmann_json::nlohmann_json)
 # Blender's importer decodes Draco through this library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
 add_dependencies(exporter_tests glovebake_blender_draco)
 target_compile_definitions(exporter_tests PRIVATE
   GLOVEBAKE_BLENDER_DRACO="$<TARGET_FILE:glovebake_blender_draco>")
+
+# plot: the PNGs read back with OpenImageIO (the test links it; the program never does)
+glovebake_test(plot_tests
+  SOURCES plot/write_plot_test.cpp
+  LIBS glovebake::plot OpenImageIO::OpenImageIO)
 
 # samples
 glovebake_test(samples_tests

@@ -1,4 +1,4 @@
-#include "exporter/write_plot.h"
+#include "plot/write_plot.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
@@ -639,7 +639,7 @@ void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
 
 }  // namespace glovebake
 
-// The module's entry points (exporter/plot_module.cpp loads them). Nothing is thrown across the
+// The module's entry points (plot/plot_module.cpp loads them). Nothing is thrown across the
 // module boundary: errors come back as text.
 extern "C" {
 

@@ -1,6 +1,6 @@
 // The PNG plot writer: read back with OpenImageIO, data land on the pixels the layout says.
 
-#include "exporter/write_plot.h"
+#include "plot/write_plot.h"
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "exporter/write_plot.h"
+#include "plot/write_plot.h"
 
 namespace glovebake {
 namespace {
@@ -38,7 +38,7 @@ Module load() {
   if (const char* env = std::getenv("GLOVEBAKE_PLOT_MODULE")) candidates.emplace_back(env);
   if (const auto dir = program_dir(); !dir.empty()) {
     candidates.push_back(dir / "../lib/glovebake/libglovebake_plot.so");  // installed
-    candidates.push_back(dir / "../exporter/libglovebake_plot.so");       // build tree, from cli/
+    candidates.push_back(dir / "../plot/libglovebake_plot.so");           // build tree, from cli/
   }
   candidates.emplace_back(GLOVEBAKE_BUILD_PLOT_MODULE);
   for (const auto& path : candidates) {
