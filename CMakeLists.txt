@@ -32,6 +32,8 @@ add_subdirectory(bake)
 add_subdirectory(capture)
 add_subdirectory(cli)
 add_subdirectory(samples)
+add_subdirectory(evaluation)
+add_subdirectory(tools)
 
 if(GLOVEBAKE_TESTS)
   enable_testing()

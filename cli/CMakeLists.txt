@@ -18,7 +18,7 @@ add_executable(glovebake
   sample.cpp
 )
 target_link_libraries(glovebake PRIVATE glovebake::bake glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
-target_link_libraries(glovebake PRIVATE glovebake::plot)  # evaluate --plots
+target_link_libraries(glovebake PRIVATE glovebake::evaluation glovebake::plot)  # evaluate, demo
 glovebake_defaults(glovebake)
 install(TARGETS glovebake RUNTIME DESTINATION bin)
 # capture: device profiles ship in profiles/; `--profile NAME` looks in the installed folder

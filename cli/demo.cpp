@@ -3,9 +3,9 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "evaluation/evaluate.h"
 #include "exporter/write_model.h"
 #include "importers/read_hand.h"
-#include "posing/evaluate.h"
 #include "samples/sample_hand.h"
 
 namespace glovebake::cli {
@@ -37,7 +37,7 @@ int run_demo(Args& args) {
   std::cout << "3. evaluation posture   marker error (mm):";
   for (const auto& r : results) {
     std::cout << "  " << method_name(r.method) << " mean " << std::fixed << std::setprecision(2)
-              << r.mean_mm << " max " << r.max_mm;
+              << r.error.mean_mm << " max " << r.error.max_mm;
   }
   std::cout << "\n";
 

@@ -1,4 +1,4 @@
-#include "posing/evaluate.h"
+#include "evaluation/evaluate.h"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <span>
@@ -17,6 +16,7 @@
 #include "cli/common.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "evaluation/completion_curves.h"
 #include "importers/read_hand.h"
 #include "plot/write_plot.h"
 
@@ -40,9 +40,9 @@ void print_table(const HandRig& rig, const std::vector<MethodEvaluation>& result
     for (const auto& r : results) out << std::setw(10) << get(r);
     out << "\n";
   };
-  row("mean", [](const MethodEvaluation& r) { return r.mean_mm; });
-  row("median", [](const MethodEvaluation& r) { return r.median_mm; });
-  row("max", [](const MethodEvaluation& r) { return r.max_mm; });
+  row("mean", [](const MethodEvaluation& r) { return r.error.mean_mm; });
+  row("median", [](const MethodEvaluation& r) { return r.error.median_mm; });
+  row("max", [](const MethodEvaluation& r) { return r.error.max_mm; });
   out << "\nper segment (mean mm)\n";
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
     out << "  " << std::left << std::setw(16) << rig.segments[n].name << std::right;
@@ -73,7 +73,6 @@ PlotColor method_color(CompletionMethod method) {
 constexpr PlotColor kExampleColor{0.1f, 0.1f, 0.1f};
 constexpr PlotColor kRejectedColor{0.8f, 0.0f, 0.6f};  // magenta cross
 constexpr PlotColor kOutsideRange{0.95f, 0.95f, 0.95f};
-constexpr int kCurveSamples = 481;
 
 std::string hex(PlotColor c) {
   char text[8];
@@ -98,42 +97,24 @@ ordered_json layout_json(const PanelLayout& L) {
 
 struct PlotJob {
   const HandRig& rig;
-  std::span<const SegmentExamples> tables;  // with calibrate's rejection weights
-  std::span<const CompletionModel> models;  // one per evaluated method
+  std::span<const SegmentCurves> curves;  // completion_curves of the evaluated methods' models
   std::span<const MethodEvaluation> results;
   std::string error_title;
 };
 
 // One segment: q0 (large, left) and q1..q3 (small, right) against the driving sensor, a curve
 // per method, the examples as dots, rejected ones (weight 0) as crosses.
-Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
-  const Segment& segment = job.rig.segments[n];
-  const SegmentExamples& table = job.tables[n];
-  const std::string& sensor = job.rig.sensors[segment.sensor];
-  // [lo, hi]: the used examples' range (outside it the curves extrapolate, shaded); the axis
-  // also covers the rejected ones.
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo, all_lo = lo, all_hi = hi;
-  Eigen::Vector4d reference = Eigen::Vector4d::Zero();
-  std::size_t rejected = 0;
-  for (const ExampleTransform& e : table.examples) {
-    all_lo = std::min(all_lo, e.phi);
-    all_hi = std::max(all_hi, e.phi);
-    if (e.weight == 0.0) {
-      ++rejected;
-      continue;
-    }
-    lo = std::min(lo, e.phi);
-    hi = std::max(hi, e.phi);
-    reference += e.q.coeffs();
-  }
-  const double span = all_hi > all_lo ? all_hi - all_lo : 1.0;
-  const double x0 = all_lo - 0.08 * span, x1 = all_hi + 0.08 * span;
+Plot completion_plot(const PlotJob& job, const SegmentCurves& curves, ordered_json& info) {
+  const Segment& segment = job.rig.segments[curves.segment];
+  const std::string& sensor = job.rig.sensors[curves.sensor];
+  const double x0 = curves.phi_min, x1 = curves.phi_max;
+  const std::size_t rejected = curves.rejected;
 
   Plot plot;
   plot.width_px = 1200;
   plot.height_px = 720;
   plot.title = segment.name + ": completion on " + sensor + "  (" +
-               std::to_string(table.examples.size()) + " examples" +
+               std::to_string(curves.examples.size()) + " examples" +
                (rejected ? ", " + std::to_string(rejected) + " rejected" : std::string()) + ")";
   const std::array<std::string, 4> names{"q0 (w)", "q1 (x)", "q2 (y)", "q3 (z)"};
   for (int c = 0; c < 4; ++c) {
@@ -152,34 +133,25 @@ Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
     }
     panel.x.min = x0;
     panel.x.max = x1;
-    panel.bands = {{x0, lo, kOutsideRange}, {hi, x1, kOutsideRange}};
+    panel.bands = {{x0, curves.used_min, kOutsideRange}, {curves.used_max, x1, kOutsideRange}};
     plot.panels.push_back(panel);
   }
 
-  // Curves, each sample put in the examples' hemisphere (q and −q are one rotation).
-  for (std::size_t m = 0; m < job.models.size(); ++m) {
-    const CompletionModel& model = job.models[m];
-    const SegmentModel& sm = model.segments[n];
-    std::array<PlotSeries, 4> curves;
-    std::string label(method_name(model.method));
-    if (model.method == CompletionMethod::automatic)
-      label += " (chose " + std::string(method_name(sm.method)) + ")";
+  // Curves: one series per method and component.
+  for (const CompletionCurve& curve : curves.curves) {
+    std::string label(method_name(curve.method));
+    if (curve.method == CompletionMethod::automatic)
+      label += " (chose " + std::string(method_name(curve.segment_method)) + ")";
     for (int c = 0; c < 4; ++c) {
-      curves[c].label = c == 0 ? label : "";
-      curves[c].color = method_color(model.method);
-      curves[c].line_width_px = model.method == CompletionMethod::automatic ? 2.8 : 2.2;
+      PlotSeries series;
+      series.label = c == 0 ? label : "";
+      series.color = method_color(curve.method);
+      series.line_width_px = curve.method == CompletionMethod::automatic ? 2.8 : 2.2;
+      series.x = curve.phi;
+      series.y.reserve(curve.q_wxyz.size());
+      for (const std::array<double, 4>& q : curve.q_wxyz) series.y.push_back(q[c]);
+      plot.panels[c].series.push_back(std::move(series));
     }
-    for (int i = 0; i < kCurveSamples; ++i) {
-      const double phi = x0 + (x1 - x0) * i / (kCurveSamples - 1);
-      Eigen::Vector4d q = complete_segment(sm, phi).q.coeffs();  // x y z w
-      if (q.dot(reference) < 0) q = -q;
-      const std::array<double, 4> wxyz{q[3], q[0], q[1], q[2]};
-      for (int c = 0; c < 4; ++c) {
-        curves[c].x.push_back(phi);
-        curves[c].y.push_back(wxyz[c]);
-      }
-    }
-    for (int c = 0; c < 4; ++c) plot.panels[c].series.push_back(std::move(curves[c]));
   }
 
   // Examples on top: used ones as dots, rejected ones as crosses.
@@ -194,16 +166,13 @@ Plot completion_plot(const PlotJob& job, int n, ordered_json& info) {
     dropped.color = kRejectedColor;
     dropped.marker = PlotMarker::cross;
     dropped.marker_radius_px = c == 0 ? 7.0 : 5.0;
-    for (const ExampleTransform& e : table.examples) {
-      Eigen::Vector4d q = e.q.coeffs();
-      if (q.dot(reference) < 0) q = -q;
-      const std::array<double, 4> wxyz{q[3], q[0], q[1], q[2]};
-      PlotSeries& s = e.weight == 0.0 ? dropped : used;
+    for (const CurveExample& e : curves.examples) {
+      PlotSeries& s = e.rejected ? dropped : used;
       s.x.push_back(e.phi);
-      s.y.push_back(wxyz[c]);
+      s.y.push_back(e.q_wxyz[c]);
       if (c == 0)
         examples.push_back(
-            {{"name", e.name}, {"phi", e.phi}, {"q0", wxyz[0]}, {"rejected", e.weight == 0.0}});
+            {{"name", e.name}, {"phi", e.phi}, {"q0", e.q_wxyz[0]}, {"rejected", e.rejected}});
     }
     plot.panels[c].series.push_back(std::move(used));
     if (!dropped.x.empty()) plot.panels[c].series.push_back(std::move(dropped));
@@ -221,7 +190,7 @@ Plot error_plot(const PlotJob& job, ordered_json& info) {
   for (const Segment& s : job.rig.segments) panel.categories.push_back(s.name);
   for (const MethodEvaluation& r : job.results) {
     char mean[64];
-    std::snprintf(mean, sizeof mean, " (mean %.2f mm)", r.mean_mm);
+    std::snprintf(mean, sizeof mean, " (mean %.2f mm)", r.error.mean_mm);
     panel.bars.push_back(
         {std::string(method_name(r.method)) + mean, method_color(r.method), r.segment_mean_mm});
   }
@@ -240,22 +209,22 @@ Plot error_plot(const PlotJob& job, ordered_json& info) {
 void write_plots(const std::filesystem::path& dir, const PlotJob& job) {
   ordered_json index = ordered_json::object();
   ordered_json colours = ordered_json::object();
-  for (const CompletionModel& m : job.models)
-    colours[std::string(method_name(m.method))] = hex(method_color(m.method));
+  for (const MethodEvaluation& r : job.results)
+    colours[std::string(method_name(r.method))] = hex(method_color(r.method));
   colours["example"] = hex(kExampleColor);
   colours["rejected"] = hex(kRejectedColor);
   index["colors"] = colours;
   ordered_json segments = ordered_json::array();
   std::set<std::string> taken;
   std::size_t written = 0;
-  for (std::size_t n = 0; n < job.rig.segments.size(); ++n) {
-    if (job.rig.segments[n].sensor < 0) continue;
-    std::string stem = "completion_" + file_stem(job.rig.segments[n].name);
+  for (const SegmentCurves& curves : job.curves) {
+    const std::string& name = job.rig.segments[curves.segment].name;
+    std::string stem = "completion_" + file_stem(name);
     for (int k = 2; taken.count(stem); ++k)
-      stem = "completion_" + file_stem(job.rig.segments[n].name) + "_" + std::to_string(k);
+      stem = "completion_" + file_stem(name) + "_" + std::to_string(k);
     taken.insert(stem);
     ordered_json info = ordered_json::object();
-    const Plot plot = completion_plot(job, int(n), info);
+    const Plot plot = completion_plot(job, curves, info);
     info["file"] = stem + ".png";
     write_plot_png(dir / (stem + ".png"), plot);
     segments.push_back(info);
@@ -336,10 +305,10 @@ int run_evaluate(Args& args) {
       ordered_json per_segment = ordered_json::object();
       for (std::size_t n = 0; n < rig.segments.size(); ++n)
         per_segment[rig.segments[n].name] = number_or_null(r.segment_mean_mm[n]);
-      methods[std::string(method_name(r.method))] = {{"mean_mm", r.mean_mm},
-                                                     {"median_mm", r.median_mm},
-                                                     {"max_mm", r.max_mm},
-                                                     {"markers", r.marker_count},
+      methods[std::string(method_name(r.method))] = {{"mean_mm", r.error.mean_mm},
+                                                     {"median_mm", r.error.median_mm},
+                                                     {"max_mm", r.error.max_mm},
+                                                     {"markers", r.error.count},
                                                      {"per_segment_mm", per_segment}};
     }
     ordered_json used_names = ordered_json::array(), held_names = ordered_json::array();
@@ -374,7 +343,8 @@ int run_evaluate(Args& args) {
       for (std::size_t h = 0; h < held.size(); ++h) title += (h ? ", " : "") + held[h].name;
       title += "; fit on " + std::to_string(used.size()) + ")";
     }
-    write_plots(*plots_dir, PlotJob{rig, fitted.tables, models, results, title});
+    const std::vector<SegmentCurves> curves = completion_curves(rig, fitted.tables, models);
+    write_plots(*plots_dir, PlotJob{rig, curves, results, title});
   }
   return 0;
 }

@@ -1,9 +1,8 @@
-# Registration, example transforms, completion, posing, evaluation. Plain data in and out: no
+# Registration, example transforms, completion, posing, calibration. Plain data in and out: no
 # file I/O, only core and Eigen.
 add_library(glovebake_posing STATIC
   calibrate.cpp
   complete.cpp
-  evaluate.cpp
   example_transforms.cpp
   pose.cpp
   pose_kernel_generic.cpp

@@ -37,14 +37,13 @@ glovebake_test(posing_tests
   SOURCES
     posing/calibrate_test.cpp
     posing/complete_test.cpp
-    posing/evaluate_test.cpp
     posing/example_transforms_test.cpp
     posing/pose_test.cpp
     posing/register_points_test.cpp
     posing/detect_negatives_test.cpp posing/fit_kinematic_test.cpp posing/select_completion_test.cpp
     posing/markley_test.cpp
     posing/fit_coupled_test.cpp
-  LIBS glovebake::posing)
+  LIBS glovebake::posing glovebake::evaluation)  # select_completion_test measures by evaluate()
 
 # exporter
 glovebake_test(exporter_tests
@@ -71,8 +70,19 @@ glovebake_test(plot_tests
 glovebake_test(samples_tests
   SOURCES
     samples/sample_hand_test.cpp
-    samples/table1_test.cpp
   LIBS glovebake::samples)
+
+# evaluation
+glovebake_test(evaluation_tests
+  SOURCES
+    evaluation/completion_curves_test.cpp
+    evaluation/dense_error_test.cpp
+    evaluation/error_summary_test.cpp
+    evaluation/evaluate_test.cpp
+    evaluation/fidelity_test.cpp
+    evaluation/point_joint_model_test.cpp
+    evaluation/table1_test.cpp
+  LIBS glovebake::evaluation)
 
 # markers: libFuzzer target for read_c3d (clang only; run by hand, not registered with ctest).
 # The reader is compiled into the target so that it carries the fuzzer's coverage instrumentation.

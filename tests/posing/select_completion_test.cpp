@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "evaluation/evaluate.h"
 #include "posing/calibrate.h"
-#include "posing/evaluate.h"
 #include "tests/posing/hinge_truth.h"
 
 namespace glovebake {
@@ -43,11 +43,12 @@ TEST(SelectCompletion, AutoIsNoWorseThanTheBestSingleMethodOnTheHeldOutFold) {
   options.methods = {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear,
                      CompletionMethod::kinematic, CompletionMethod::automatic};
   const std::vector<MethodEvaluation> result = evaluate(rig, fit, held, options);
-  const double automatic = result[4].mean_mm;
+  const double automatic = result[4].error.mean_mm;
   for (std::size_t i = 0; i < 4; ++i) {
-    EXPECT_LE(automatic, result[i].mean_mm + 1e-9) << method_name(result[i].method);
+    EXPECT_LE(automatic, result[i].error.mean_mm + 1e-9) << method_name(result[i].method);
   }
-  EXPECT_LT(automatic, 0.8 * result[2].mean_mm);  // and clearly better than the paper's best here
+  EXPECT_LT(automatic,
+            0.8 * result[2].error.mean_mm);  // and clearly better than the paper's best here
 }
 
 TEST(SelectCompletion, LeaveOneOutErrorsOfExactDataVanishForTheKinematicModel) {

@@ -1,4 +1,4 @@
-#include "samples/table1.h"
+#include "evaluation/table1.h"
 
 #include <algorithm>
 #include <cassert>
@@ -9,8 +9,8 @@
 #include <sstream>
 #include <utility>
 
+#include "evaluation/dense_error.h"
 #include "posing/example_transforms.h"
-#include "posing/pose.h"
 #include "samples/sample_random.h"
 
 namespace glovebake {
@@ -20,23 +20,6 @@ namespace {
 constexpr std::uint64_t kSelectionStream = 200;
 constexpr std::uint64_t kDenseStream = 201;
 constexpr std::size_t kSubsetSize = 8;
-
-ErrorSummary summarise(std::vector<double>& errors_mm) {
-  ErrorSummary out;
-  out.count = errors_mm.size();
-  if (errors_mm.empty()) {
-    out.mean_mm = out.median_mm = out.p95_mm = out.max_mm = std::nan("");
-    return out;
-  }
-  std::sort(errors_mm.begin(), errors_mm.end());
-  const std::size_t n = errors_mm.size();
-  out.mean_mm = std::accumulate(errors_mm.begin(), errors_mm.end(), 0.0) / double(n);
-  out.median_mm = n % 2 ? errors_mm[n / 2] : 0.5 * (errors_mm[n / 2 - 1] + errors_mm[n / 2]);
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * double(n)));  // 1-based
-  out.p95_mm = errors_mm[std::max<std::size_t>(rank, 1) - 1];
-  out.max_mm = errors_mm.back();
-  return out;
-}
 
 // A seeded permutation of 0..count-1 (Fisher-Yates with the generator's portable variates).
 std::vector<std::size_t> permutation(std::size_t count, std::uint64_t seed) {
@@ -48,48 +31,6 @@ std::vector<std::size_t> permutation(std::size_t count, std::uint64_t seed) {
     std::swap(order[i - 1], order[j]);
   }
   return order;
-}
-
-struct DensePosture {
-  std::vector<double> phi;                // raw glove counts
-  std::vector<Eigen::Vector3d> truth_mm;  // true markers, rig frame
-};
-
-std::vector<DensePosture> dense_postures(const SampleHand& hand, const Table1Options& options) {
-  auto rng = sample_random::stream(options.seed, kDenseStream);
-  std::vector<DensePosture> out(static_cast<std::size_t>(options.dense_postures));
-  for (DensePosture& p : out) {
-    const HandPosture posture = hand.random_posture(rng);
-    p.phi = hand.glove_counts(posture, rng);
-    p.truth_mm = hand.true_markers_mm(posture);
-  }
-  return out;
-}
-
-ErrorSummary dense_error(const HandRig& rig, const CompletionModel& model,
-                         const std::vector<DensePosture>& postures,
-                         std::vector<double>& segment_mean_mm) {
-  std::vector<RigidMotion> world(rig.segments.size());
-  std::vector<double> errors_mm;
-  errors_mm.reserve(postures.size() * rig.marker_names.size());
-  segment_mean_mm.assign(rig.segments.size(), 0.0);
-  std::vector<double> segment_count(rig.segments.size(), 0.0);
-  for (const DensePosture& p : postures) {
-    pose_frame(model, p.phi, world);  // root = identity: the forearm stays in the rig frame
-    for (std::size_t n = 0; n < rig.segments.size(); ++n) {
-      for (int m : rig.segments[n].markers) {
-        const double e = (world[n].apply(rig.reference_mm[m]) - p.truth_mm[m]).norm();
-        errors_mm.push_back(e);
-        segment_mean_mm[n] += e;
-        segment_count[n] += 1.0;
-      }
-    }
-  }
-  for (std::size_t n = 0; n < rig.segments.size(); ++n) {
-    segment_mean_mm[n] =
-        segment_count[n] > 0 ? segment_mean_mm[n] / segment_count[n] : std::nan("");
-  }
-  return summarise(errors_mm);
 }
 
 std::string fixed(double v, int digits = 2) {
@@ -204,7 +145,8 @@ Table1Report compute_table1(const SampleHand& hand, const Table1Options& options
   add("c", "all " + std::to_string(all.size()) + " examples", true, all);
   add("d", "all " + std::to_string(positives.size()) + " positive examples", false, positives);
 
-  const std::vector<DensePosture> postures = dense_postures(hand, options);
+  const std::vector<DensePosture> postures =
+      dense_postures(hand, options.dense_postures, options.seed, kDenseStream);
   const PostureExample held_out[] = {hand.evaluation().example};
   EvaluateOptions evaluate_options;
   evaluate_options.methods = report.methods;
@@ -216,10 +158,9 @@ Table1Report compute_table1(const SampleHand& hand, const Table1Options& options
     config.held_out = evaluate(rig, used, held_out, evaluate_options);
     const std::vector<SegmentExamples> tables = example_transforms(rig, used, options.registration);
     for (CompletionMethod method : report.methods) {
-      std::vector<double> segment_mean_mm;
-      config.dense.push_back(
-          dense_error(rig, build_completion_model(rig, tables, method), postures, segment_mean_mm));
-      config.dense_segment_mean_mm.push_back(std::move(segment_mean_mm));
+      DenseError dense = dense_error(rig, build_completion_model(rig, tables, method), postures);
+      config.dense.push_back(dense.all);
+      config.dense_segment_mean_mm.push_back(std::move(dense.segment_mean_mm));
     }
   }
   return report;
@@ -276,7 +217,7 @@ std::string format_table1_markdown(const Table1Report& report, std::string_view 
          "markers onto the measured ones; error = |posed − measured| over all "
       << (report.configurations.empty() || report.configurations[0].held_out.empty()
               ? 0
-              : report.configurations[0].held_out[0].marker_count)
+              : report.configurations[0].held_out[0].error.count)
       << " markers of that one capture (which carries its own reproduction error and marker "
          "noise, like the paper's).\n\n";
   out << "| error (mm) | | ours idw1 | ours idw2 | ours linear | paper 1a | paper 1b | paper 2 |\n"
@@ -288,7 +229,7 @@ std::string format_table1_markdown(const Table1Report& report, std::string_view 
       out << "| " << (s == 0 ? "(" + c.key + ") " + c.label : std::string()) << " | " << stats[s];
       for (std::size_t m = 0; m < method_count; ++m) {
         const MethodEvaluation& e = c.held_out[m];
-        const double v = s == 0 ? e.mean_mm : s == 1 ? e.median_mm : e.max_mm;
+        const double v = s == 0 ? e.error.mean_mm : s == 1 ? e.error.median_mm : e.error.max_mm;
         out << " | " << fixed(v);
       }
       for (int m = 0; m < 3; ++m) {

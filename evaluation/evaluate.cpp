@@ -1,7 +1,5 @@
-#include "posing/evaluate.h"
+#include "evaluation/evaluate.h"
 
-#include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -82,28 +80,16 @@ void predict(const HandRig& rig, const CompletionModel& model, const PostureExam
   acc.posture_mean_mm.push_back(count ? sum / double(count) : kNaN);
 }
 
-MethodEvaluation summarise(CompletionMethod method, Accumulator& acc) {
+MethodEvaluation method_evaluation(CompletionMethod method, const Accumulator& acc) {
   MethodEvaluation out;
   out.method = method;
-  out.marker_count = acc.errors_mm.size();
+  out.error = summarise(acc.errors_mm);
   out.posture_mean_mm = acc.posture_mean_mm;
   out.segment_mean_mm.resize(acc.segment_sum_mm.size());
   for (std::size_t n = 0; n < acc.segment_sum_mm.size(); ++n) {
     out.segment_mean_mm[n] =
         acc.segment_count[n] > 0 ? acc.segment_sum_mm[n] / acc.segment_count[n] : kNaN;
   }
-  std::vector<double>& e = acc.errors_mm;
-  if (e.empty()) {
-    out.mean_mm = out.median_mm = out.max_mm = kNaN;
-    return out;
-  }
-  double sum = 0.0;
-  for (double v : e) sum += v;
-  out.mean_mm = sum / double(e.size());
-  out.max_mm = *std::max_element(e.begin(), e.end());
-  std::sort(e.begin(), e.end());
-  const std::size_t mid = e.size() / 2;
-  out.median_mm = e.size() % 2 ? e[mid] : 0.5 * (e[mid - 1] + e[mid]);
   return out;
 }
 
@@ -132,7 +118,7 @@ std::vector<MethodEvaluation> evaluate(const HandRig& rig, std::span<const Postu
     Accumulator acc = make_accumulator(rig);
     for (std::size_t h = 0; h < held_out.size(); ++h)
       predict(rig, model, held_out[h], roots[h], acc);
-    out.push_back(summarise(method, acc));
+    out.push_back(method_evaluation(method, acc));
   }
   return out;
 }
@@ -167,7 +153,7 @@ std::vector<MethodEvaluation> evaluate_leave_one_out(const HandRig& rig,
   }
   std::vector<MethodEvaluation> out;
   for (std::size_t i = 0; i < options.methods.size(); ++i) {
-    out.push_back(summarise(options.methods[i], acc[i]));
+    out.push_back(method_evaluation(options.methods[i], acc[i]));
   }
   return out;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's sec. 5.2 experiment (Table 1) on the sample hand, plus the dense ground-truth
-// error that a real hand cannot give. Feeds samples/reproduce_table1.cpp (docs/table1.md).
+// error that a real hand cannot give. Feeds tools/reproduce_table1.cpp (docs/table1.md).
 
 #include <cstddef>
 #include <cstdint>
@@ -8,8 +8,9 @@
 #include <string_view>
 #include <vector>
 
+#include "evaluation/error_summary.h"
+#include "evaluation/evaluate.h"
 #include "posing/complete.h"
-#include "posing/evaluate.h"
 #include "posing/register_points.h"
 #include "samples/sample_hand.h"
 
@@ -21,23 +22,13 @@ struct Table1Options {
   RegisterOptions registration;
 };
 
-/// Statistics over a set of marker errors |posed − true| (mm). p95 is the nearest-rank 95th
-/// percentile (the value at rank ⌈0.95 N⌉ of the sorted errors).
-struct ErrorSummary {
-  std::size_t count = 0;  // markers compared
-  double mean_mm = 0.0;
-  double median_mm = 0.0;
-  double p95_mm = 0.0;
-  double max_mm = 0.0;
-};
-
 /// One example selection, evaluated with every method (idw1, idw2, linear, in that order).
 struct Table1Configuration {
   std::string key;                         // "a", "b", "c", "d"
   std::string label;                       // e.g. "8 random examples"
   bool in_paper = true;                    // false for our extra configuration (d)
   std::vector<std::size_t> examples;       // indices into SampleHand::examples(), ascending
-  std::vector<MethodEvaluation> held_out;  // posing::evaluate on SampleHand::evaluation()
+  std::vector<MethodEvaluation> held_out;  // evaluate() on SampleHand::evaluation()
   std::vector<ErrorSummary> dense;         // per method: all rig markers of every dense posture
   std::vector<std::vector<double>> dense_segment_mean_mm;  // [method][rig segment], mm
 };
@@ -64,13 +55,11 @@ struct Table1Report {
 };
 
 /// Runs every configuration: example transforms and completion as calibrate does, the
-/// held-out error as posing::evaluate (root placed by registering the root markers), and the
-/// dense error: options.dense_postures postures from SampleHand::random_posture, each read by
-/// SampleHand::glove_counts (one glove vector per posture, shared by all configurations and
-/// methods), posed with pose_frame with the root at the identity (the forearm is fixed in the
-/// rig frame) and every posed rig marker compared with SampleHand::true_markers_mm.
-/// Deterministic: a function of the hand's options and `options`.
-/// Throws InputError as posing::evaluate (not for the sample's own data).
+/// held-out error as evaluate() (root placed by registering the root markers), and the dense
+/// error (dense_error.h): options.dense_postures postures of dense_postures(hand, ...,
+/// options.seed, own stream), one glove vector per posture shared by all configurations and
+/// methods. Deterministic: a function of the hand's options and `options`.
+/// Throws InputError as evaluate() (not for the sample's own data).
 Table1Report compute_table1(const SampleHand& hand, const Table1Options& options = {});
 
 /// Rig segments of the fingers that some negative example grasped differently

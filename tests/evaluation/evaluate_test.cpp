@@ -1,4 +1,4 @@
-#include "posing/evaluate.h"
+#include "evaluation/evaluate.h"
 
 #include <gtest/gtest.h>
 
@@ -38,21 +38,21 @@ TEST(Evaluate, ChordTruthIsReproducedByLinearAndInsideTheRangeByIdw1) {
   ASSERT_EQ(in.size(), 3u);
   EXPECT_EQ(in[0].method, CompletionMethod::idw1);
   EXPECT_EQ(in[2].method, CompletionMethod::linear);
-  EXPECT_EQ(in[2].marker_count, 20u);
-  EXPECT_LT(in[2].max_mm, 1e-6);
-  EXPECT_LT(in[0].max_mm, 1e-6);
-  EXPECT_GT(in[1].mean_mm, 1e-3);
+  EXPECT_EQ(in[2].error.count, 20u);
+  EXPECT_LT(in[2].error.max_mm, 1e-6);
+  EXPECT_LT(in[0].error.max_mm, 1e-6);
+  EXPECT_GT(in[1].error.mean_mm, 1e-3);
   ASSERT_EQ(in[1].posture_mean_mm.size(), 2u);
   ASSERT_EQ(in[1].segment_mean_mm.size(), 3u);
   EXPECT_LT(in[1].segment_mean_mm[0], 1e-9);  // the root is placed from its own markers
 
   const std::vector<MethodEvaluation> out = evaluate(rig, examples, outside, kAll);
-  EXPECT_LT(out[2].max_mm, 1e-6);
-  EXPECT_GT(out[0].mean_mm, 1e-3);
+  EXPECT_LT(out[2].error.max_mm, 1e-6);
+  EXPECT_GT(out[0].error.mean_mm, 1e-3);
 
   // Held-out postures equal to the examples: exact for every method.
   for (const MethodEvaluation& m : evaluate(rig, examples, examples, kAll)) {
-    EXPECT_LT(m.max_mm, 1e-9) << method_name(m.method);
+    EXPECT_LT(m.error.max_mm, 1e-9) << method_name(m.method);
   }
 }
 
@@ -73,10 +73,10 @@ TEST(Evaluate, StatisticsAreOverAllComparedMarkers) {
   linear_only.methods = {CompletionMethod::linear};
   const std::vector<MethodEvaluation> r = evaluate(rig, examples, std::vector{h}, linear_only);
   ASSERT_EQ(r.size(), 1u);
-  EXPECT_EQ(r[0].marker_count, 9u);
-  EXPECT_NEAR(r[0].mean_mm, 4.0 / 9.0, 1e-6);
-  EXPECT_NEAR(r[0].median_mm, 0.0, 1e-6);
-  EXPECT_NEAR(r[0].max_mm, 3.0, 1e-6);
+  EXPECT_EQ(r[0].error.count, 9u);
+  EXPECT_NEAR(r[0].error.mean_mm, 4.0 / 9.0, 1e-6);
+  EXPECT_NEAR(r[0].error.median_mm, 0.0, 1e-6);
+  EXPECT_NEAR(r[0].error.max_mm, 3.0, 1e-6);
   EXPECT_NEAR(r[0].segment_mean_mm[2], 2.0, 1e-6);
   EXPECT_NEAR(r[0].segment_mean_mm[1], 0.0, 1e-6);
 }
@@ -123,11 +123,11 @@ TEST(Evaluate, LeaveOneOutOnExactDataIsExactForLinear) {
   SlideData data;
   const std::vector<MethodEvaluation> r = evaluate_leave_one_out(data.rig, data.examples, kAll);
   ASSERT_EQ(r.size(), 3u);
-  EXPECT_LT(r[2].max_mm, 1e-6);
+  EXPECT_LT(r[2].error.max_mm, 1e-6);
   ASSERT_EQ(r[2].posture_mean_mm.size(), 6u);
-  EXPECT_EQ(r[2].marker_count, 60u);
+  EXPECT_EQ(r[2].error.count, 60u);
   // idw cannot reproduce a linear slide from neighbours on one side (the end examples).
-  EXPECT_GT(r[0].max_mm, 1e-3);
+  EXPECT_GT(r[0].error.max_mm, 1e-3);
 }
 
 TEST(Evaluate, PerturbedExampleStandsOutAndOrdersTheMethods) {
@@ -147,9 +147,9 @@ TEST(Evaluate, PerturbedExampleStandsOutAndOrdersTheMethods) {
                                                   test::random_placement(data.rng));
   const std::vector<MethodEvaluation> r =
       evaluate(data.rig, data.examples, std::vector{near}, kAll);
-  EXPECT_GT(r[1].mean_mm, r[0].mean_mm);
-  EXPECT_GT(r[0].mean_mm, r[2].mean_mm);
-  EXPECT_GT(r[2].mean_mm, 1e-3);
+  EXPECT_GT(r[1].error.mean_mm, r[0].error.mean_mm);
+  EXPECT_GT(r[0].error.mean_mm, r[2].error.mean_mm);
+  EXPECT_GT(r[2].error.mean_mm, 1e-3);
 }
 
 TEST(Evaluate, RejectsTooFewExamplesAndBadHeldOutPostures) {

@@ -1,4 +1,4 @@
-#include "samples/table1.h"
+#include "evaluation/table1.h"
 
 #include <gtest/gtest.h>
 
@@ -87,13 +87,13 @@ TEST(Table1, EveryErrorIsFiniteAndNonNegative) {
     for (std::size_t m = 0; m < report.methods.size(); ++m) {
       SCOPED_TRACE(c.key + " " + std::string(method_name(report.methods[m])));
       const MethodEvaluation& h = c.held_out[m];
-      EXPECT_EQ(h.marker_count, markers);
-      for (double v : {h.mean_mm, h.median_mm, h.max_mm}) {
+      EXPECT_EQ(h.error.count, markers);
+      for (double v : {h.error.mean_mm, h.error.median_mm, h.error.max_mm}) {
         EXPECT_TRUE(std::isfinite(v));
         EXPECT_GE(v, 0.0);
       }
-      EXPECT_LE(h.median_mm, h.max_mm);
-      EXPECT_LE(h.mean_mm, h.max_mm);
+      EXPECT_LE(h.error.median_mm, h.error.max_mm);
+      EXPECT_LE(h.error.mean_mm, h.error.max_mm);
       const ErrorSummary& e = c.dense[m];
       EXPECT_EQ(e.count, markers * std::size_t(report.options.dense_postures));
       for (double v : {e.mean_mm, e.median_mm, e.p95_mm, e.max_mm}) {
@@ -154,7 +154,7 @@ TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
     double worst_mm = 0.0;
     std::size_t checked = 0, total = 0;
     for (std::size_t k = 0; k < examples.size(); ++k) {
-      // Root: reference root markers registered onto the example's (as posing::evaluate does).
+      // Root: reference root markers registered onto the example's (as evaluate() does).
       std::vector<Eigen::Vector3d> from, to;
       for (int m : rig.segments[0].markers) {
         from.push_back(rig.reference_mm[m]);

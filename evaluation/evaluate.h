@@ -1,5 +1,6 @@
 #pragma once
-// Accuracy of completion against measured postures (paper sec. 5.2, Table 1).
+// Accuracy of completion against measured postures (paper sec. 5.2, Table 1): the method
+// fitted on some examples and compared with captures it was not fitted on.
 
 #include <cstddef>
 #include <span>
@@ -7,6 +8,7 @@
 
 #include "core/examples.h"
 #include "core/hand.h"
+#include "evaluation/error_summary.h"
 #include "posing/complete.h"
 #include "posing/register_points.h"
 
@@ -24,10 +26,9 @@ struct EvaluateOptions {
 /// reference markers onto the held-out markers (its residual is part of the error).
 struct MethodEvaluation {
   CompletionMethod method = CompletionMethod::linear;
-  std::size_t marker_count = 0;  // markers compared (present in pose 0 and in the posture)
-  double mean_mm = 0.0;          // over all compared markers of all held-out postures
-  double median_mm = 0.0;
-  double max_mm = 0.0;
+  /// Over all compared markers (present in pose 0 and in the posture) of all held-out
+  /// postures; error.count is how many were compared.
+  ErrorSummary error;
   std::vector<double> segment_mean_mm;  // per rig segment; NaN where no marker was compared
   std::vector<double> posture_mean_mm;  // per held-out posture, in order; NaN if none compared
 };

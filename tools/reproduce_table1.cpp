@@ -10,8 +10,8 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "evaluation/table1.h"
 #include "samples/sample_hand.h"
-#include "samples/table1.h"
 
 namespace {
 
