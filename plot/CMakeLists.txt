@@ -17,10 +17,10 @@ foreach(property INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTOR
   endif()
 endforeach()
 
-# The module. What it needs of core (AtomicFile, OutputError) comes from glovebake_core, built
-# position-independent for this (core/CMakeLists.txt), not compiled a second time. It exports
-# only its two entry points: core's symbols stay local (--exclude-libs) and bind inside the
-# module (-Bsymbolic).
+# The module renders and encodes PNGs in memory; the program writes the files (plot_module.cpp).
+# What it needs of core (OutputError) comes from glovebake_core, built position-independent for
+# this (core/CMakeLists.txt), not compiled a second time. It exports only its two entry points:
+# core's symbols stay local (--exclude-libs) and bind inside the module (-Bsymbolic).
 add_library(glovebake_plot_module MODULE write_plot.cpp)
 set_target_properties(glovebake_plot_module PROPERTIES OUTPUT_NAME glovebake_plot
                                                        CXX_VISIBILITY_PRESET hidden)

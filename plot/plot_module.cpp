@@ -1,5 +1,6 @@
 // write_plot_png and plot_layout for the program: forwarded to libglovebake_plot.so, loaded on
-// first use, so that only commands that draw pay for OpenImageIO's shared libraries.
+// first use, so that only commands that draw pay for OpenImageIO's shared libraries. The module
+// renders and encodes; the file is written here, by the program's own AtomicFile.
 
 #include <dlfcn.h>
 #include <unistd.h>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "plot/write_plot.h"
 
@@ -17,11 +19,11 @@ namespace glovebake {
 namespace {
 
 using LayoutFn = int (*)(const Plot*, std::vector<PanelLayout>*, std::string*);
-using WriteFn = int (*)(const Plot*, const char*, std::string*);
+using EncodeFn = int (*)(const Plot*, const char*, std::vector<unsigned char>*, std::string*);
 
 struct Module {
   LayoutFn layout = nullptr;
-  WriteFn write_png = nullptr;
+  EncodeFn encode_png = nullptr;
   std::string problem;  // why it could not be loaded
 };
 
@@ -54,14 +56,14 @@ Module load() {
       continue;
     }
     module.layout = reinterpret_cast<LayoutFn>(::dlsym(handle, "glovebake_plot_layout"));
-    module.write_png = reinterpret_cast<WriteFn>(::dlsym(handle, "glovebake_plot_write_png"));
-    if (module.layout && module.write_png) return module;
+    module.encode_png = reinterpret_cast<EncodeFn>(::dlsym(handle, "glovebake_plot_encode_png"));
+    if (module.layout && module.encode_png) return module;
     module.problem +=
         (module.problem.empty() ? "" : ", ") + path.string() + " (not a glovebake plot module)";
     ::dlclose(handle);
   }
   module.layout = nullptr;
-  module.write_png = nullptr;
+  module.encode_png = nullptr;
   return module;
 }
 
@@ -85,17 +87,21 @@ std::vector<PanelLayout> plot_layout(const Plot& plot) {
 
 void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
   const Module& m = plot_module();
-  if (!m.write_png)
+  if (!m.encode_png)
     throw OutputError(path.string(), "cannot load the plotting module: tried " + m.problem);
+  std::vector<unsigned char> png;
   std::string error;
-  const int status = m.write_png(&plot, path.c_str(), &error);
-  if (status == 0) return;
+  const int status = m.encode_png(&plot, path.c_str(), &png, &error);
   if (status == 4) {
     const std::string prefix = path.string() + ": ";
     throw OutputError(path.string(),
                       error.rfind(prefix, 0) == 0 ? error.substr(prefix.size()) : error);
   }
-  throw std::runtime_error("plotting " + path.string() + ": " + error);
+  if (status != 0) throw std::runtime_error("plotting " + path.string() + ": " + error);
+  // Encoded in memory, then written atomically: a failed write leaves nothing.
+  AtomicFile file(path, true);
+  file.stream().write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+  file.commit();
 }
 
 }  // namespace glovebake

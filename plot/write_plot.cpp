@@ -13,7 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace glovebake {
@@ -607,7 +606,12 @@ std::vector<PanelLayout> plot_layout(const Plot& plot) {
   return out;
 }
 
-void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
+namespace {
+
+// In the module: rendered and encoded in memory; the program writes the file (plot_module.cpp),
+// so its AtomicFile is the program's own and no output file is ever opened in here. `path` only
+// names the target in errors.
+std::vector<unsigned char> encode_plot_png(const std::filesystem::path& path, const Plot& plot) {
   assert(plot.width_px > 0 && plot.height_px > 0);
   std::error_code error;
   if (!std::filesystem::is_regular_file(plot.font, error)) {
@@ -618,7 +622,6 @@ void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
   renderer.render();
   const std::vector<std::uint8_t> pixels = renderer.pixels_8bit();
 
-  // Encode in memory, then write atomically (a failed write leaves nothing).
   std::vector<unsigned char> png;
   OIIO::Filesystem::IOVecOutput memory(png);
   OIIO::Filesystem::IOProxy* proxy = &memory;
@@ -632,11 +635,10 @@ void write_plot_png(const std::filesystem::path& path, const Plot& plot) {
       !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close()) {
     throw OutputError(path.string(), "PNG encoding failed: " + out->geterror());
   }
-  AtomicFile file(path, true);
-  file.stream().write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
-  file.commit();
+  return png;
 }
 
+}  // namespace
 }  // namespace glovebake
 
 // The module's entry points (plot/plot_module.cpp loads them). Nothing is thrown across the
@@ -654,11 +656,11 @@ __attribute__((visibility("default"))) int glovebake_plot_layout(
   }
 }
 
-__attribute__((visibility("default"))) int glovebake_plot_write_png(const glovebake::Plot* plot,
-                                                                    const char* path,
-                                                                    std::string* error) {
+__attribute__((visibility("default"))) int glovebake_plot_encode_png(
+    const glovebake::Plot* plot, const char* path, std::vector<unsigned char>* png,
+    std::string* error) {
   try {
-    glovebake::write_plot_png(path, *plot);
+    *png = glovebake::encode_plot_png(path, *plot);
     return 0;
   } catch (const glovebake::OutputError& e) {
     *error = e.what();

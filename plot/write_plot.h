@@ -106,10 +106,11 @@ struct PanelLayout {
 /// The layout write_plot_png draws with, per panel (no font needed: text room is estimated).
 std::vector<PanelLayout> plot_layout(const Plot& plot);
 
-/// Both functions run in a module loaded on first use (libglovebake_plot.so, the only part of
+/// Both functions draw in a module loaded on first use (libglovebake_plot.so, the only part of
 /// glovebake linked with OpenImageIO, whose dependencies take about a second to load), found
 /// through $GLOVEBAKE_PLOT_MODULE, beside the installed program (../lib/glovebake/) or in the
-/// build tree; OutputError when it cannot be loaded.
+/// build tree; OutputError when it cannot be loaded. The module renders and encodes in memory;
+/// the file is written by the calling program (its AtomicFile, interrupt clean-up included).
 ///
 /// Renders `plot` and writes it to `path` as PNG, atomically (encoded in memory, then written
 /// through a temporary beside `path` and renamed).
