@@ -8,6 +8,7 @@
 
 #include "animation/reduce_keys.h"
 #include "bake/prepare_take.h"
+#include "core/errors.h"
 #include "exporter/estimate_pivots.h"
 #include "importers/read_mesh.h"
 #include "posing/pose.h"
@@ -73,8 +74,24 @@ HandModel apply_method(HandModel model, const BakeSettings& settings) {
 std::vector<TriangleMesh> read_meshes(const HandRig& rig) {
   std::vector<TriangleMesh> meshes(rig.segments.size());
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
-    if (!rig.segments[n].mesh_path.empty())
-      meshes[n] = read_mesh(rig.segments[n].mesh_path, rig.mesh_units_to_mm);
+    const std::string& path = rig.segments[n].mesh_path;
+    if (path.empty()) continue;
+    meshes[n] = read_mesh(path, rig.mesh_units_to_mm);
+    // Binary formats carry any float: what the exporter would refuse later is refused here,
+    // when calibrate or a bake first reads the mesh.
+    const TriangleMesh& mesh = meshes[n];
+    for (std::size_t v = 0; v < mesh.positions_mm.size(); ++v) {
+      if (!mesh.positions_mm[v].allFinite())
+        throw InputError(path, "vertex " + std::to_string(v), "non-finite position");
+    }
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      for (const std::uint32_t i : mesh.triangles[t]) {
+        if (i >= mesh.positions_mm.size())
+          throw InputError(path, "triangle " + std::to_string(t),
+                           "vertex index " + std::to_string(i) + " is out of range (" +
+                               std::to_string(mesh.positions_mm.size()) + " vertices)");
+      }
+    }
   }
   return meshes;
 }

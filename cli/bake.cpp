@@ -7,6 +7,7 @@
 #include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "cli/status_line.h"
+#include "core/atomic_file.h"
 #include "importers/read_model.h"
 
 namespace glovebake::cli {
@@ -24,6 +25,8 @@ int run_bake(Args& args) {
   if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf");
   const std::string ext = std::filesystem::path(*out).extension().string();
   if (ext != ".glb" && ext != ".gltf") throw UsageError("output must end in .glb or .gltf");
+  check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
+  set_interrupt_message("nothing was written to " + *out);
 
   StatusLine status;
   const HandModel model = apply_method(read_model(files[0]), request.settings);

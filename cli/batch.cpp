@@ -10,6 +10,7 @@
 #include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "cli/status_line.h"
+#include "core/atomic_file.h"
 #include "importers/read_model.h"
 
 namespace glovebake::cli {
@@ -69,6 +70,8 @@ int run_batch(Args& args) {
               << entries.size() - to_bake << " up to date, " << workers
               << (workers == 1 ? " worker\n" : " workers\n");
     show_status(0, 0, to_bake, -1.0);
+    set_interrupt_message("batch: 0 of " + std::to_string(to_bake) +
+                          " takes finished; the same command starts again");
   };
   events.finished = [&](const BatchEntry& e, std::size_t finished, std::size_t failed,
                         std::size_t to_bake, double eta_s) {
@@ -81,6 +84,9 @@ int run_batch(Args& args) {
       std::cout << "batch: FAILED " << e.take << ": " << e.error << "\n";
     }
     std::cout.flush();
+    set_interrupt_message("batch: " + std::to_string(finished) + " of " + std::to_string(to_bake) +
+                          " takes finished (" + (request.out_dir / "batch-report.json").string() +
+                          "); the same command resumes with the rest");
     show_status(finished, failed, to_bake, eta_s);
   };
   events.warning = [&](const std::string& warning) {

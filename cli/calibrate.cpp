@@ -2,8 +2,10 @@
 #include <iomanip>
 #include <iostream>
 
+#include "bake/bake_takes.h"
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "core/atomic_file.h"
 #include "exporter/write_model.h"
 #include "importers/read_hand.h"
 
@@ -35,8 +37,10 @@ int run_calibrate(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected HAND.json EXAMPLES.json");
   if (!out) throw UsageError("missing -o MODEL.json");
+  check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
 
   const HandRig rig = read_hand(files[0]);
+  read_meshes(rig);  // a bad mesh fails here, naming its file, not first at bake
   const ExampleSet set = read_examples(files[1], rig);
   const HandModel model = calibrate(rig, set.examples, options);
   write_model(*out, model);

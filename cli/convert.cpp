@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "exporter/write_markers.h"
 #include "importers/read_markers.h"
 
@@ -19,9 +20,7 @@ int convert(Args& args) {
   if (ext != ".trc" && ext != ".csv" && ext != ".TRC" && ext != ".CSV") {
     throw UsageError("output must end in .trc or .csv, got '" + out_path.string() + "'");
   }
-  std::error_code ec;
-  if (std::filesystem::equivalent(in_path, out_path, ec))
-    throw UsageError("output would overwrite the input");
+  check_output(out_path, std::span(&in_path, 1));
 
   const MarkerData data = read_markers(in_path);
   for (const std::string& w : data.warnings) std::cerr << "glovebake: warning: " << w << "\n";

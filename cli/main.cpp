@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace glovebake::cli {
@@ -101,6 +102,7 @@ void use_huge_pages(char** argv) {
 int main(int argc, char** argv) {
   using namespace glovebake;
   glovebake::cli::use_huge_pages(argv);
+  remove_temporaries_on_interrupt();
   try {
     return cli::run(std::span<char*>(argv, static_cast<std::size_t>(argc)));
   } catch (const InputError& e) {

@@ -14,6 +14,7 @@
 #include "bake/prepare_take.h"
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "exporter/write_gltf.h"
 #include "exporter/write_mesh.h"
@@ -102,6 +103,9 @@ int run_pose(Args& args) {
   const bool gltf = ext == ".glb" || ext == ".gltf";
   if (!gltf && ext != ".obj" && ext != ".ply")
     throw UsageError("output must end in .glb, .gltf, .obj or .ply");
+  std::vector<std::filesystem::path> inputs = {files[0]};
+  if (frame) inputs.emplace_back(frame->substr(0, frame->rfind(':')));
+  check_output(*out, inputs);
   GltfOptions options;
   if (rig_option && *rig_option != "nodes" && *rig_option != "skin") {
     throw UsageError("--rig expects nodes or skin, got '" + *rig_option + "'");

@@ -5,6 +5,7 @@
 #include "bake/predict_markers.h"
 #include "cli/bake_options.h"
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "exporter/write_markers.h"
 #include "importers/read_model.h"
@@ -19,6 +20,7 @@ int run_predict(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
+  check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
 
   const HandModel model = apply_method(read_model(files[0]), settings);
   const PreparedTake prepared =

@@ -239,6 +239,7 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
     const auto markers_path = reader.resolve(
         reader.string(reader.member(object, pointer, "markers"), pointer + "/markers"));
     MarkerData markers = read_markers(markers_path);
+    example.markers_file = markers_path.string();
     if (object.contains("marker_frames")) {
       const auto frames = reader.interval(object["marker_frames"], pointer + "/marker_frames");
       const double first = markers.first_frame;

@@ -61,20 +61,25 @@ ExampleTransform example_transform(const HandRig& rig, int segment, const Postur
   }
   const Segment& parent = rig.segments[seg.parent];
   const std::string rig_name = rig_source(rig);
+  // Marker errors name the capture file and the example (or only the example, made in memory).
+  const std::string example_name =
+      example.markers_file.empty() ? example.name : example.markers_file;
+  const std::string example_place =
+      example.markers_file.empty() ? "" : "example " + example.name + ", ";
 
   // Eq. 1 step (a): register posture k's parent markers onto the parent's reference markers.
   std::vector<Eigen::Vector3d> from, to;
   gather(parent.markers, example.markers_mm, from);
   gather(parent.markers, rig.reference_mm, to);
-  const std::string parent_place = "segment " + parent.name;
-  const RigidFit align = register_points(from, to, {example.name, rig_name, parent_place}, options);
+  const std::string parent_place = example_place + "segment " + parent.name;
+  const RigidFit align = register_points(from, to, {example_name, rig_name, parent_place}, options);
 
   // Step (b): p'_k,j = align(p_k,j); fit p' ≈ R p_0 + c over segment n's markers.
   gather(seg.markers, rig.reference_mm, from);
   gather(seg.markers, example.markers_mm, to);
   for (Eigen::Vector3d& p : to) p = align.rotation * p + align.translation_mm;  // NaN stays NaN
-  const std::string place = "segment " + seg.name;
-  const RigidFit fit = register_points(from, to, {rig_name, example.name, place}, options);
+  const std::string place = example_place + "segment " + seg.name;
+  const RigidFit fit = register_points(from, to, {rig_name, example_name, place}, options);
 
   // Eq. 2: O_n = centroid of the parent's reference markers (the present ones).
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();

@@ -95,7 +95,7 @@ glovebake_test(animation_tests
 # cli: the program end to end
 glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp
-    cli/plots_test.cpp
+    cli/plots_test.cpp cli/output_faults_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)
@@ -121,6 +121,11 @@ target_compile_definitions(capture_tests PRIVATE GLOVEBAKE_CLI="$<TARGET_FILE:gl
 add_test(NAME Repository.StandsAlone COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-standalone.sh)
 # The tree stays formatted (make format).
 add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+
+# core: atomic output files, output checks, interrupt clean-up
+glovebake_test(core_tests
+  SOURCES core/atomic_file_test.cpp
+  LIBS glovebake::core)
 
 # bake: the pipeline as a library
 glovebake_test(bake_tests

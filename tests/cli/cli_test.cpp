@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -208,6 +210,40 @@ TEST_F(CliTest, BadInputIsExitThreeWithFileAndPlaceAndNoOutput) {
   Invocation unwritable = glovebake("predict " + model + " " + sample("takes/fist_to_open.csv") +
                                     " -o /nonexistent/dir/p.trc");
   EXPECT_EQ(unwritable.exit_code, 4) << unwritable.output;
+}
+
+// calibrate reads every segment mesh: a NaN or truncated mesh fails there (exit 3, naming the
+// mesh file and the place), not only later at bake, and no model is written.
+TEST_F(CliTest, CalibrateRefusesBadMeshesNamingTheFile) {
+  TempDir copy;
+  std::filesystem::copy(sample(""), copy.path(), std::filesystem::copy_options::recursive);
+  const std::filesystem::path mesh = copy / "meshes/index_mid.ply";
+  std::string bytes;
+  {
+    std::ifstream in(mesh, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t body = bytes.find("end_header\n");
+  ASSERT_NE(body, std::string::npos);
+  const std::string nan_x("\x00\x00\xc0\x7f", 4);  // little-endian float NaN
+  std::string with_nan = bytes;
+  with_nan.replace(body + 11, 4, nan_x);
+  std::ofstream(mesh, std::ios::binary) << with_nan;
+  const std::string calibrate = "calibrate " + (copy / "hand.json").string() + " " +
+                                (copy / "examples.json").string() + " -o " +
+                                (copy / "model.json").string();
+  Invocation nan = glovebake(calibrate);
+  EXPECT_EQ(nan.exit_code, 3) << nan.output;
+  EXPECT_NE(nan.output.find(mesh.string() + ": vertex 0 has a non-finite coordinate"),
+            std::string::npos)
+      << nan.output;
+  EXPECT_FALSE(std::filesystem::exists(copy / "model.json"));
+
+  std::ofstream(mesh, std::ios::binary) << bytes.substr(0, body + 11 + 100);  // truncated
+  Invocation truncated = glovebake(calibrate);
+  EXPECT_EQ(truncated.exit_code, 3) << truncated.output;
+  EXPECT_NE(truncated.output.find(mesh.string()), std::string::npos) << truncated.output;
+  EXPECT_FALSE(std::filesystem::exists(copy / "model.json"));
 }
 
 }  // namespace

@@ -137,6 +137,10 @@ TEST(ExampleTransforms, RejectsBadPostures) {
   collinear.markers_mm[8] = 0.5 * (collinear.markers_mm[7] + collinear.markers_mm[9]);
   expect_input_error([&] { example_transform(rig, 2, collinear); }, "p7", "segment distal",
                      "collinear");
+  // Read from a file: the error names the marker file and the example.
+  collinear.markers_file = "session/p7.trc";
+  expect_input_error([&] { example_transform(rig, 2, collinear); }, "session/p7.trc",
+                     "example p7, segment distal", "collinear");
 
   PostureExample coincident = good;  // proximal markers all at one spot: fails as distal's parent
   for (int m : {4, 5, 6}) coincident.markers_mm[m] = Eigen::Vector3d(1, 2, 3);
