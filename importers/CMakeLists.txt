@@ -26,8 +26,9 @@ add_library(glovebake_importers STATIC
   # meshes: OpenMesh readers, CGAL checks
   check_mesh.cpp
   read_mesh.cpp
-  # glTF, for round trips (our own files back, as a viewer would read them)
+  # glTF, for round trips (our own files back, as a viewer would read them) and validation
   read_gltf_motion.cpp
+  validate_gltf.cpp
 )
 add_library(glovebake::importers ALIAS glovebake_importers)
 target_link_libraries(glovebake_importers PUBLIC glovebake::core glovebake::posing PRIVATE nlohmann_json::nlohmann_json)

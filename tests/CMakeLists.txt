@@ -53,6 +53,7 @@ glovebake_test(exporter_tests
     exporter/external_tools_test.cpp
     exporter/write_gltf_test.cpp
     exporter/write_gltf_streamed_test.cpp
+    exporter/validate_gltf_test.cpp
     exporter/write_plot_test.cpp
     # markers and meshes: written, read back
     exporter/write_markers_test.cpp
