@@ -1,6 +1,7 @@
 # Writers of every output format: glTF 2.0 (plain or KHR_draco_mesh_compression), markers (TRC,
 # CSV), meshes (PLY/OBJ/STL/OFF through OpenMesh), glove CSV, the model file, plots. tinygltf is
-# compiled once, in importers/ (glovebake_tinygltf).
+# compiled once, in importers/ (glovebake_tinygltf); the glTF writer validates its model with
+# importers/validate_gltf.cpp, the pass that also checks files read back.
 find_package(draco REQUIRED)
 find_package(OpenMesh REQUIRED)
 # Images (write_plot.cpp): OpenImageIO, GLOBAL so the tests can read the PNGs back. Debian's
@@ -21,6 +22,12 @@ add_library(glovebake_exporter STATIC
   estimate_pivots.cpp
   node_keys.cpp
   plot_module.cpp
+  # glTF: write_gltf.cpp orchestrates one writer per object kind (gltf_*.cpp)
+  gltf_animation.cpp
+  gltf_buffer.cpp
+  gltf_container.cpp
+  gltf_meshes.cpp
+  gltf_nodes.cpp
   write_gltf.cpp
   write_glove_csv.cpp
   write_markers.cpp
@@ -30,7 +37,7 @@ add_library(glovebake_exporter STATIC
 add_library(glovebake::exporter ALIAS glovebake_exporter)
 target_link_libraries(glovebake_exporter
   PUBLIC glovebake::core glovebake::posing
-  PRIVATE glovebake_tinygltf draco::draco nlohmann_json::nlohmann_json OpenMeshCore ${CMAKE_DL_LIBS})
+  PRIVATE glovebake::importers glovebake_tinygltf draco::draco nlohmann_json::nlohmann_json OpenMeshCore ${CMAKE_DL_LIBS})
 glovebake_defaults(glovebake_exporter)
 
 # Plots (write_plot.cpp) are drawn in a module of their own, loaded by plot_module.cpp when a

@@ -1,0 +1,22 @@
+#pragma once
+// Internal to the exporter: the file around the model, GLB (binary) or .gltf (JSON).
+
+#include <cstdint>
+#include <filesystem>
+
+#include "exporter/gltf_buffer.h"
+#include "exporter/gltf_model.h"
+
+namespace glovebake::detail {
+
+/// True when `out` ends in .glb, false for .gltf (either case); throws OutputError otherwise.
+bool is_glb(const std::filesystem::path& out);
+
+/// Writes `model` and the writer's buffer to `out` atomically (core/AtomicFile): GLB when
+/// `binary` (the JSON chunk, then the views as they are as the BIN chunk), else JSON with the
+/// buffer embedded as a data URI. Throws OutputError when the file cannot be written.
+/// @return the file's size in bytes (std::filesystem::file_size's error value if unknown)
+std::uintmax_t write_container(tinygltf::Model& model, const BufferWriter& writer,
+                               const std::filesystem::path& out, bool binary);
+
+}  // namespace glovebake::detail

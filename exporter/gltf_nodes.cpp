@@ -1,0 +1,74 @@
+#include "exporter/gltf_nodes.h"
+
+#include <cstring>
+
+namespace glovebake::detail {
+
+void write_nodes(tinygltf::Model& model, const RigPlacement& placement) {
+  const HandRig& rig = placement.rig;
+  const std::size_t segments = rig.segments.size();
+  model.nodes.resize(segments);
+  for (std::size_t s = 0; s < segments; ++s) {
+    tinygltf::Node& node = model.nodes[s];
+    node.name = rig.segments[s].name;
+    const int parent = rig.segments[s].parent;
+    Eigen::Vector3d local = placement.pivots_m[s];
+    if (parent >= 0) {
+      local -= placement.pivots_m[static_cast<std::size_t>(parent)];
+      model.nodes[static_cast<std::size_t>(parent)].children.push_back(static_cast<int>(s));
+    }
+    node.translation = {local[0], local[1], local[2]};
+  }
+}
+
+void write_pose(tinygltf::Model& model, const RigPlacement& placement, const TakeStream& pose) {
+  // The pose as the nodes' own TRS: the local keys of a one-frame take.
+  const TakeKeys local = node_keys(placement.rig, pose, placement.axes, placement.pivots_m,
+                                   kUnitQuaternionTolerance, 1);
+  for (std::size_t s = 0; s < placement.rig.segments.size(); ++s) {
+    const Eigen::Vector3d& t = local.nodes[s].first_translation;
+    model.nodes[s].translation = {t[0], t[1], t[2]};
+    if (!is_identity(local.nodes[s].first_rotation)) {
+      const Eigen::Vector4d q = local.nodes[s].first_rotation.coeffs().normalized();  // x y z w
+      model.nodes[s].rotation = {q[0], q[1], q[2], q[3]};
+    }
+  }
+}
+
+void write_scene(tinygltf::Model& model, const HandRig& rig) {
+  model.scenes.emplace_back();
+  model.scenes[0].name = rig.name;
+  model.scenes[0].nodes.push_back(0);
+  model.defaultScene = 0;
+}
+
+void write_skin(tinygltf::Model& model, BufferWriter& writer, const RigPlacement& placement,
+                int skin_mesh) {
+  const HandRig& rig = placement.rig;
+  const std::size_t segments = rig.segments.size();
+  tinygltf::Skin gltf_skin;
+  gltf_skin.name = rig.name.empty() ? "hand" : rig.name;
+  std::vector<float> inverse_bind(16 * segments, 0.0f);
+  for (std::size_t s = 0; s < segments; ++s) {
+    gltf_skin.joints.push_back(static_cast<int>(s));
+    Eigen::Matrix4f m = Eigen::Matrix4f::Identity();  // inverse of translate(pivot)
+    m.topRightCorner<3, 1>() = (-placement.pivots_m[s]).cast<float>();
+    std::memcpy(inverse_bind.data() + 16 * s, m.data(), 16 * sizeof(float));  // column-major
+  }
+  gltf_skin.skeleton = 0;
+  gltf_skin.inverseBindMatrices = writer.add_accessor(
+      writer.add_view(inverse_bind.data(), inverse_bind.size() * sizeof(float), 0),
+      TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, segments);
+  model.skins.push_back(gltf_skin);
+
+  if (skin_mesh >= 0) {
+    tinygltf::Node node;
+    node.name = model.meshes[static_cast<std::size_t>(skin_mesh)].name;
+    node.mesh = skin_mesh;
+    node.skin = 0;
+    model.nodes.push_back(node);
+    model.scenes[0].nodes.push_back(static_cast<int>(model.nodes.size() - 1));
+  }
+}
+
+}  // namespace glovebake::detail
