@@ -4,6 +4,13 @@ project(glovebake VERSION 0.1.0 LANGUAGES C CXX)
 option(GLOVEBAKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GLOVEBAKE_TESTS "Build the test suite" ON)
 option(GLOVEBAKE_BENCH "Build the benchmarks" ON)
+# libFuzzer targets (tests/fuzz, clang only): every library carries the fuzzer's coverage
+# instrumentation and ASan + UBSan, so configure a build of its own (make fuzz: build/fuzz).
+option(GLOVEBAKE_FUZZ "Build the libFuzzer targets (clang; instruments every library)" OFF)
+if(GLOVEBAKE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "GLOVEBAKE_FUZZ needs clang (CC=clang-14 CXX=clang++-14), found "
+                      "${CMAKE_CXX_COMPILER_ID}")
+endif()
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
@@ -18,6 +25,12 @@ function(glovebake_defaults target)
   if(GLOVEBAKE_SANITIZE)
     target_compile_options(${target} PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+  if(GLOVEBAKE_FUZZ)
+    # Coverage for libFuzzer without its main(); the targets link -fsanitize=fuzzer.
+    target_compile_options(${target} PUBLIC -fsanitize=fuzzer-no-link,address,undefined
+                                            -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
 endfunction()

@@ -2,7 +2,7 @@
 JOBS  ?= $(shell nproc)
 BUILD ?= build
 
-.PHONY: all deps test-deps build demo test test-asan bench format clean
+.PHONY: all deps test-deps fuzz-deps build demo test test-asan fuzz bench format clean
 
 all: build
 
@@ -11,6 +11,9 @@ deps:
 
 test-deps:
 	@scripts/install-deps.sh --test
+
+fuzz-deps:
+	@scripts/install-deps.sh --fuzz
 
 build: deps
 	@cmake -S . -B $(BUILD)/release -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF -DGLOVEBAKE_BENCH=OFF >/dev/null
@@ -31,6 +34,12 @@ test-asan: test-deps
 	  -DGLOVEBAKE_SANITIZE=ON -DGLOVEBAKE_BENCH=OFF >/dev/null
 	@cmake --build $(BUILD)/asan -j $(JOBS)
 	@cd $(BUILD)/asan && LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 ctest --output-on-failure -j $(JOBS)
+
+# libFuzzer targets for every reader (clang-14, build/fuzz), each run FUZZ_SECONDS on a scratch
+# copy of its seeds in tests/fuzz/corpus (docs/fuzzing.md); fails on a crash, leak or timeout.
+FUZZ_SECONDS ?= 60
+fuzz: fuzz-deps
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) BUILD=$(BUILD) JOBS=$(JOBS) scripts/fuzz.sh
 
 bench: deps
 	@cmake -S . -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF >/dev/null

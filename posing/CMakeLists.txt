@@ -24,8 +24,12 @@ target_compile_options(glovebake_posing PRIVATE -fno-math-errno
                        $<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>)
 
 # pose_kernel.inc once more per x86-64 vector level, picked at run time by the CPU (pose.cpp), so
-# a build for the baseline target still poses at the machine's width.
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+# a build for the baseline target still poses at the machine's width. The dispatch asks for the
+# x86-64-v3/v4 levels by name, which clang-14 (the fuzz build) does not know: generic there.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles("int main() { return __builtin_cpu_supports(\"x86-64-v4\"); }"
+                          GLOVEBAKE_CPU_SUPPORTS_LEVELS)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND GLOVEBAKE_CPU_SUPPORTS_LEVELS)
   target_sources(glovebake_posing PRIVATE pose_kernel_avx2.cpp pose_kernel_avx512.cpp)
   set_source_files_properties(pose_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")
   set_source_files_properties(pose_kernel_avx512.cpp PROPERTIES

@@ -3,6 +3,7 @@
 #   scripts/install-deps.sh          build dependencies
 #   scripts/install-deps.sh --test   build + test dependencies (validator, Blender, assimp)
 #   scripts/install-deps.sh --bench  build + bench dependencies (GNU time, gltfpack, gltf-transform)
+#   scripts/install-deps.sh --fuzz   build + fuzz dependencies (clang-14 and libFuzzer: make fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,10 +25,14 @@ if ! command -v npm >/dev/null 2>&1; then test_packages+=(nodejs npm); fi
 # bench/bake_bench.sh: GNU time for wall time and peak RSS, node for the tools it compares with.
 bench_packages=(time)
 if ! command -v npm >/dev/null 2>&1; then bench_packages+=(nodejs npm); fi
+# make fuzz: clang-14 with libFuzzer and the sanitizer runtimes; llvm-14 for llvm-symbolizer
+# (ASan's stack traces with file and line).
+fuzz_packages=(clang-14 libclang-rt-14-dev llvm-14)
 
 want=("${build_packages[@]}")
 if [[ "${1:-}" == "--test" ]]; then want+=("${test_packages[@]}"); fi
 if [[ "${1:-}" == "--bench" ]]; then want+=("${bench_packages[@]}"); fi
+if [[ "${1:-}" == "--fuzz" ]]; then want+=("${fuzz_packages[@]}"); fi
 
 missing=()
 for p in "${want[@]}"; do

@@ -69,14 +69,9 @@ glovebake_test(samples_tests
     samples/table1_test.cpp
   LIBS glovebake::samples)
 
-# markers: libFuzzer target for read_c3d (clang only; run by hand, not registered with ctest).
-# The reader is compiled into the target so that it carries the fuzzer's coverage instrumentation.
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(fuzz_read_c3d fuzz/fuzz_read_c3d.cpp ${PROJECT_SOURCE_DIR}/importers/read_c3d.cpp)
-  target_link_libraries(fuzz_read_c3d PRIVATE glovebake::core)
-  target_compile_options(fuzz_read_c3d PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_read_c3d PRIVATE -fsanitize=fuzzer,address,undefined)
-  glovebake_defaults(fuzz_read_c3d)
+# libFuzzer targets for every reader (clang, GLOVEBAKE_FUZZ=ON: make fuzz, docs/fuzzing.md).
+if(GLOVEBAKE_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # animation

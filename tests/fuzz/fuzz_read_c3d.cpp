@@ -1,30 +1,21 @@
-// libFuzzer target for read_c3d: any input must either decode or throw InputError.
-// Built only with clang (see tests/CMakeLists.txt); run by hand, e.g.
-//   mkdir corpus && fuzz_read_c3d -max_total_time=600 corpus/ tests/data/c3d/
-// libFuzzer writes new inputs into the FIRST directory, so never put tests/data first.
-#include <unistd.h>
-
+// libFuzzer target for read_c3d (C3D): any input must give marker data that keeps
+// MarkerData's promises (sizes, present or missing samples, finite times), or throw InputError.
+// read_c3d takes a path, so each input goes through one scratch file per process.
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
-#include <string>
 
 #include "core/errors.h"
 #include "importers/read_markers.h"
+#include "tests/fuzz/fuzz_marker_checks.h"
+#include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  // read_c3d takes a path, so each input goes through one scratch file per process.
-  static const std::filesystem::path path =
-      std::filesystem::temp_directory_path() /
-      ("glovebake-fuzz-c3d-" + std::to_string(::getpid()) + ".c3d");
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  }
+  static const glovebake::fuzz::Scratch scratch("read_c3d");
+  const auto path = scratch.write("markers.c3d", data, size);
   try {
-    glovebake::read_c3d(path);
-  } catch (const glovebake::InputError&) {
+    glovebake::fuzz::check_markers(glovebake::read_c3d(path));
+  } catch (const glovebake::InputError& error) {
+    glovebake::fuzz::refused(error);
   }
   return 0;
 }
