@@ -25,12 +25,13 @@ class JsonReader {
   json parse() const {
     std::ifstream in(path_, std::ios::binary);
     if (!in) throw InputError(path_.string(), "", "cannot open");
-    try {
-      return json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw InputError(path_.string(), "byte " + std::to_string(e.byte),
-                       "invalid JSON: " + strip(e.what()));
+    json root;
+    DomWithErrorPlace sax(root);
+    if (!json::sax_parse(in, &sax)) {
+      throw InputError(path_.string(), "byte " + std::to_string(sax.error_byte),
+                       "invalid JSON: " + sax.error);
     }
+    return root;
   }
 
   [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
@@ -112,10 +113,49 @@ class JsonReader {
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  // nlohmann's DOM builder, which also keeps the byte and message of the first error instead of
+  // throwing: json::parse throws a parse_error (with its byte) for bad syntax but an
+  // out_of_range without one for a number beyond double ("1e400"); the SAX interface gets the
+  // byte for both.
+  class DomWithErrorPlace {
+   public:
+    explicit DomWithErrorPlace(json& root) : dom_(root, false) {}
+    bool null() { return dom_.null(); }
+    bool boolean(bool value) { return dom_.boolean(value); }
+    bool number_integer(json::number_integer_t value) { return dom_.number_integer(value); }
+    bool number_unsigned(json::number_unsigned_t value) { return dom_.number_unsigned(value); }
+    bool number_float(json::number_float_t value, const json::string_t& text) {
+      return dom_.number_float(value, text);
+    }
+    bool string(json::string_t& value) { return dom_.string(value); }
+    bool binary(json::binary_t& value) { return dom_.binary(value); }
+    bool start_object(std::size_t size) { return dom_.start_object(size); }
+    bool key(json::string_t& value) { return dom_.key(value); }
+    bool end_object() { return dom_.end_object(); }
+    bool start_array(std::size_t size) { return dom_.start_array(size); }
+    bool end_array() { return dom_.end_array(); }
+    template <typename Exception>
+    bool parse_error(std::size_t byte, const std::string& token, const Exception& e) {
+      error_byte = byte;
+      error = strip(e.what());
+      return dom_.parse_error(byte, token, e);
+    }
+
+    std::size_t error_byte = 0;
+    std::string error;
+
+   private:
+    nlohmann::detail::json_sax_dom_parser<json> dom_;
+  };
+
   static std::string strip(std::string what) {
-    // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 3, column 5: ".
+    // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 3, column 5: " or
+    // "[json.exception.out_of_range.406] number overflow parsing '1e400'".
     auto at = what.find("parse error");
-    return at == std::string::npos ? what : what.substr(at);
+    if (at != std::string::npos) return what.substr(at);
+    at = what.find("] ");
+    return what.rfind("[json.exception.", 0) == 0 && at != std::string::npos ? what.substr(at + 2)
+                                                                             : what;
   }
   std::filesystem::path path_;
 };

@@ -115,6 +115,14 @@ TEST(ReadGloveProfile, InvalidJsonNamesTheByte) {
   EXPECT_INPUT_ERROR(read_glove_profile(path), "broken.json:byte ", "invalid JSON");
 }
 
+// Fuzz finding (fuzz_read_model; JsonReader is shared): a number beyond double was an
+// nlohmann out_of_range, not an InputError.
+TEST(ReadGloveProfile, NumberOverflowIsAnInputError) {
+  TempDir dir;
+  const auto path = dir.write("big.json", profile_json(R"({"name": "a", "byte": 1e999})"));
+  EXPECT_INPUT_ERROR(read_glove_profile(path), "big.json:byte ", "number overflow");
+}
+
 TEST(ReadGloveProfile, ShippedProfilesReadAndFitTheSampleGlove) {
   for (const char* name : {"generic", "teensy-flex18"}) {
     SCOPED_TRACE(name);

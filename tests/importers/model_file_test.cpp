@@ -237,5 +237,15 @@ TEST(ModelFile, RejectsDamagedModels) {
                      "cut.json:byte", "invalid JSON");
 }
 
+// Fuzz finding (fuzz_read_model): a number beyond double made nlohmann throw out_of_range,
+// which is not a parse_error, so it left the reader as another exception. The input as found.
+TEST(ModelFile, NumberOverflowIsAnInputErrorWithItsByte) {
+  TempDir dir;
+  EXPECT_INPUT_ERROR(read_model(dir.write("model.json", "1e400\x08")), "model.json:byte 5",
+                     "invalid JSON: number overflow parsing '1e400'");
+  EXPECT_INPUT_ERROR(read_model(dir.write("deep.json", R"({"format": [1, -1e999]})")),
+                     "deep.json:byte 21", "number overflow");
+}
+
 }  // namespace
 }  // namespace glovebake

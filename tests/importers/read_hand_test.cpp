@@ -129,6 +129,16 @@ TEST(ReadHand, RejectsBadRigs) {
   }
 }
 
+// Fuzz finding (fuzz_read_model; JsonReader is shared): a number beyond double was an
+// nlohmann out_of_range, not an InputError.
+TEST(ReadHand, NumberOverflowIsAnInputError) {
+  HandFiles files(replaced(kHand, R"("units": "mm")", R"("units": 1E+400)"));
+  EXPECT_INPUT_ERROR(read_hand(files.hand), "hand.json:byte ", "number overflow parsing '1E+400'");
+  TempDir dir;
+  EXPECT_INPUT_ERROR(read_examples(dir.write("examples.json", "[-2e308]"), HandRig{}),
+                     "examples.json:byte 7", "number overflow");
+}
+
 TEST(ReadHand, RejectsCollinearReferenceMarkers) {
   // f1..f3 are labels 7, 8, 9: place them on one line.
   HandFiles files;
