@@ -14,8 +14,9 @@ add_library(glovebake_importers STATIC
   read_markers.cpp
   read_trc.cpp
   write_markers.cpp
-  # meshes: OpenMesh readers, CGAL checks
+  # meshes: OpenMesh readers (the bytes checked first), CGAL checks
   check_mesh.cpp
+  check_mesh_file.cpp
   read_mesh.cpp
   write_mesh.cpp
 )

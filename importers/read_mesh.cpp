@@ -17,6 +17,7 @@
 #include <tuple>
 
 #include "core/errors.h"
+#include "importers/check_mesh_file.h"
 
 namespace glovebake {
 namespace {
@@ -26,7 +27,7 @@ struct ReadTraits : OpenMesh::DefaultTraits {
 };
 using OmMesh = OpenMesh::TriMesh_ArrayKernelT<ReadTraits>;
 
-enum class Format { kPly, kObj, kStl, kOff };
+using Format = MeshFileFormat;
 
 std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
@@ -34,277 +35,80 @@ std::string lower(std::string text) {
   return text;
 }
 
-// OpenMesh reports problems on its own omerr()/omlog() streams (std::cerr by default). While a
-// read runs they go into a buffer instead, so the user sees our InputError and nothing else.
-// The streams are process-wide, hence the lock.
+// OpenMesh reports problems on its own omerr()/omlog()/omout() streams (std::cerr / std::cout by
+// default). While a read runs they go into a buffer instead, so the user sees our InputError and
+// nothing else. The streams are process-wide, hence the lock. They are rerouted once, through a
+// sink per stream that passes text on to the standard stream outside reads: OpenMesh's
+// disconnect() drops the target object its connect() allocated without deleting it (OpenMesh 9.0,
+// Core/System/mostream.hh), so connecting and disconnecting around every read leaked six small
+// objects per mesh (and made libFuzzer give up its leak check after every input).
+class OpenMeshSink {
+ public:
+  // multiplex_target<OpenMeshSink> hands over each flushed piece of text with this.
+  friend OpenMeshSink& operator<<(OpenMeshSink& sink, const std::string& text) {
+    if (sink.capture_ != nullptr) {
+      *sink.capture_ << text;
+    } else if (sink.fallback_ != nullptr) {
+      *sink.fallback_ << text;
+    }
+    return sink;
+  }
+
+  std::ostream* fallback_ = nullptr;  // the standard stream OpenMesh wrote to, if it did
+  std::ostringstream* capture_ = nullptr;
+};
+
 class CapturedOpenMeshMessages {
  public:
-  CapturedOpenMeshMessages() : lock_(mutex()) {
-    omerr().connect(text_);
-    omlog().connect(text_);
-    omout().connect(text_);
-    err_had_cerr_ = omerr().disconnect(std::cerr);
-    log_had_cerr_ = omlog().disconnect(std::cerr);
-    out_had_cout_ = omout().disconnect(std::cout);
+  CapturedOpenMeshMessages() : lock_(streams().mutex) {
+    for (OpenMeshSink* sink : {&streams().err, &streams().log, &streams().out})
+      sink->capture_ = &text_;
   }
   ~CapturedOpenMeshMessages() {
-    omerr().flush();
-    omlog().flush();
-    omout().flush();
-    if (err_had_cerr_) omerr().connect(std::cerr);
-    if (log_had_cerr_) omlog().connect(std::cerr);
-    if (out_had_cout_) omout().connect(std::cout);
-    omerr().disconnect(text_);
-    omlog().disconnect(text_);
-    omout().disconnect(text_);
+    flush();
+    for (OpenMeshSink* sink : {&streams().err, &streams().log, &streams().out})
+      sink->capture_ = nullptr;
   }
   CapturedOpenMeshMessages(const CapturedOpenMeshMessages&) = delete;
   CapturedOpenMeshMessages& operator=(const CapturedOpenMeshMessages&) = delete;
 
   std::string text() {
-    omerr().flush();
-    omlog().flush();
-    omout().flush();
+    flush();
     return text_.str();
   }
 
  private:
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
+  struct Streams {
+    Streams() {
+      err.fallback_ = omerr().disconnect(std::cerr) ? &std::cerr : nullptr;
+      log.fallback_ = omlog().disconnect(std::cerr) ? &std::cerr : nullptr;
+      out.fallback_ = omout().disconnect(std::cout) ? &std::cout : nullptr;
+      omerr().connect(err);
+      omlog().connect(log);
+      omout().connect(out);
+    }
+    std::mutex mutex;
+    OpenMeshSink err, log, out;
+  };
+  // Never destroyed: OpenMesh's streams keep a reference to the sinks until the process ends.
+  static Streams& streams() {
+    static Streams* const all = new Streams;
+    return *all;
   }
+  static void flush() {
+    omerr().flush();
+    omlog().flush();
+    omout().flush();
+  }
+
   std::lock_guard<std::mutex> lock_;
   std::ostringstream text_;
-  bool err_had_cerr_ = false;
-  bool log_had_cerr_ = false;
-  bool out_had_cout_ = false;
 };
 
 std::string first_line(const std::string& text) {
   std::string line = text.substr(0, text.find('\n'));
   while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
   return line;
-}
-
-// --- Pre-checks on the raw bytes: OpenMesh's ascii readers stop (or skip a vertex) at a number
-// they cannot parse, which would shift every later index; so non-finite or non-numeric
-// coordinates are found here first, with their line.
-
-class Lines {
- public:
-  explicit Lines(const std::string& bytes) : bytes_(bytes) {}
-  // Next line without its terminator; false at the end.
-  bool next(std::string_view& line) {
-    if (pos_ >= bytes_.size()) return false;
-    std::size_t end = bytes_.find('\n', pos_);
-    if (end == std::string::npos) end = bytes_.size();
-    line = std::string_view(bytes_).substr(pos_, end - pos_);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos_ = end + 1;
-    ++number_;
-    return true;
-  }
-  std::size_t number() const { return number_; }
-
- private:
-  const std::string& bytes_;
-  std::size_t pos_ = 0;
-  std::size_t number_ = 0;
-};
-
-std::vector<std::string_view> tokens(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    std::size_t start = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
-}
-
-// Throws unless `token` is a number that is finite as a float.
-void check_coordinate(const std::string& source, std::size_t line, const std::string& what,
-                      std::string_view token) {
-  const std::string text(token);
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  const std::string place = "line " + std::to_string(line);
-  if (end == text.c_str() || *end != '\0') {
-    throw InputError(source, place, what + ": coordinate '" + text + "' is not a number");
-  }
-  if (!std::isfinite(value) || std::abs(value) > std::numeric_limits<float>::max()) {
-    throw InputError(source, place, what + " has a non-finite coordinate '" + text + "'");
-  }
-}
-
-void check_obj_text(const std::string& source, const std::string& bytes) {
-  Lines lines(bytes);
-  std::string_view line;
-  std::size_t vertex = 0;
-  while (lines.next(line)) {
-    const auto t = tokens(line);
-    if (t.empty() || t[0] != "v") continue;
-    const std::string what = "vertex " + std::to_string(vertex);
-    if (t.size() < 4) {
-      throw InputError(source, "line " + std::to_string(lines.number()),
-                       what + " has fewer than 3 coordinates");
-    }
-    for (int k = 1; k <= 3; ++k) check_coordinate(source, lines.number(), what, t[k]);
-    ++vertex;
-  }
-}
-
-// OFF: keyword (maybe with the counts on the same line), counts, then one vertex per line.
-void check_off_text(const std::string& source, const std::string& bytes) {
-  Lines lines(bytes);
-  std::string_view line;
-  std::vector<std::string_view> header;
-  bool keyword_seen = false;
-  long vertex_count = -1;
-  long vertex = 0;
-  while (lines.next(line)) {
-    auto t = tokens(line);
-    if (t.empty()) continue;
-    if (keyword_seen && line.find('#') != std::string_view::npos) {
-      throw InputError(source, "line " + std::to_string(lines.number()),
-                       "comments ('#') in OFF files are not supported (OpenMesh misreads them)");
-    }
-    if (!keyword_seen) {
-      keyword_seen = true;
-      const std::string keyword = lower(std::string(t[0]));
-      if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "off") != 0) {
-        throw InputError(source, "line " + std::to_string(lines.number()),
-                         "OFF file does not start with the OFF keyword");
-      }
-      if (t.size() > 1 && lower(std::string(t[1])) == "binary") return;  // binary OFF
-      t.erase(t.begin());
-      if (t.empty()) continue;
-    }
-    if (vertex_count < 0) {
-      vertex_count = std::strtol(std::string(t[0]).c_str(), nullptr, 10);
-      continue;
-    }
-    if (vertex >= vertex_count) return;
-    const std::string what = "vertex " + std::to_string(vertex);
-    if (t.size() < 3) {
-      throw InputError(source, "line " + std::to_string(lines.number()),
-                       what + " has fewer than 3 coordinates");
-    }
-    for (int k = 0; k < 3; ++k) check_coordinate(source, lines.number(), what, t[k]);
-    ++vertex;
-  }
-}
-
-struct PlyHeader {
-  bool ascii = false;
-  long vertex_count = -1;
-  std::size_t vertex_first_line = 0;  // 0-based data line of vertex 0 (ascii)
-  std::vector<int> xyz_columns;       // column of x, y, z in a vertex line (ascii)
-  std::size_t end_line = 0;           // line number of end_header
-};
-
-PlyHeader parse_ply_header(const std::string& source, const std::string& bytes) {
-  PlyHeader header;
-  Lines lines(bytes);
-  std::string_view line;
-  std::string element;
-  std::size_t lines_before = 0;  // data lines of the elements before the current one
-  int column = 0;
-  bool in_vertex = false;
-  std::vector<int> xyz(3, -1);
-  if (!lines.next(line) || line != "ply") {
-    throw InputError(source, "line 1", "not a PLY file (it does not start with 'ply')");
-  }
-  while (lines.next(line)) {
-    const auto t = tokens(line);
-    if (t.empty()) continue;
-    if (t[0] == "format" && t.size() > 1) header.ascii = t[1] == "ascii";
-    if (t[0] == "element" && t.size() > 2) {
-      const long count = std::strtol(std::string(t[2]).c_str(), nullptr, 10);
-      in_vertex = t[1] == "vertex";
-      if (in_vertex) {
-        header.vertex_count = count;
-        header.vertex_first_line = lines_before;
-      }
-      lines_before += static_cast<std::size_t>(std::max(count, 0L));
-      column = 0;
-    }
-    if (t[0] == "property" && t.size() > 2) {
-      if (in_vertex) {
-        const std::string_view name = t.back();
-        if (name == "x") xyz[0] = column;
-        if (name == "y") xyz[1] = column;
-        if (name == "z") xyz[2] = column;
-      }
-      ++column;
-    }
-    if (t[0] == "end_header") {
-      header.end_line = lines.number();
-      if (std::count(xyz.begin(), xyz.end(), -1) == 0) header.xyz_columns = xyz;
-      return header;
-    }
-  }
-  throw InputError(source, "", "PLY header has no end_header line (file truncated?)");
-}
-
-void check_ply_text(const std::string& source, const std::string& bytes, const PlyHeader& header) {
-  if (!header.ascii || header.xyz_columns.empty() || header.vertex_count <= 0) return;
-  Lines lines(bytes);
-  std::string_view line;
-  while (lines.number() < header.end_line + header.vertex_first_line && lines.next(line)) {
-  }
-  for (long vertex = 0; vertex < header.vertex_count; ++vertex) {
-    if (!lines.next(line)) return;  // truncation: OpenMesh reports it
-    const auto t = tokens(line);
-    const std::string what = "vertex " + std::to_string(vertex);
-    for (int column : header.xyz_columns) {
-      if (column >= static_cast<int>(t.size())) {
-        throw InputError(source, "line " + std::to_string(lines.number()),
-                         what + " has too few values");
-      }
-      check_coordinate(source, lines.number(), what, t[column]);
-    }
-  }
-}
-
-// Binary STL is 80 header bytes, a triangle count, 50 bytes per triangle. OpenMesh takes any
-// file whose size does not match for ascii, so a truncated binary STL is caught here.
-void check_stl_bytes(const std::string& source, const std::string& bytes) {
-  if (bytes.size() >= 84) {
-    std::uint32_t count = 0;
-    std::memcpy(&count, bytes.data() + 80, 4);  // little endian, as is the host (x86/ARM)
-    if (84 + 50 * static_cast<std::uint64_t>(count) == bytes.size()) return;
-  }
-  std::size_t start = 0;
-  while (start < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[start]))) ++start;
-  if (lower(bytes.substr(start, 5)) != "solid") {
-    std::string detail = "not an ascii STL (no 'solid') and not a complete binary STL";
-    if (bytes.size() >= 84) {
-      std::uint32_t count = 0;
-      std::memcpy(&count, bytes.data() + 80, 4);
-      detail += ": the header declares " + std::to_string(count) + " triangles, i.e. " +
-                std::to_string(84 + 50 * static_cast<std::uint64_t>(count)) +
-                " bytes, but the file has " + std::to_string(bytes.size()) + " (truncated?)";
-    }
-    throw InputError(source, "", detail);
-  }
-  Lines lines(bytes);
-  std::string_view line;
-  std::size_t corner = 0;
-  while (lines.next(line)) {
-    const auto t = tokens(line);
-    if (t.empty() || lower(std::string(t[0])) != "vertex") continue;
-    const std::string what =
-        "facet " + std::to_string(corner / 3) + " vertex " + std::to_string(corner % 3);
-    if (t.size() < 4) {
-      throw InputError(source, "line " + std::to_string(lines.number()),
-                       what + " has fewer than 3 coordinates");
-    }
-    for (int k = 1; k <= 3; ++k) check_coordinate(source, lines.number(), what, t[k]);
-    ++corner;
-  }
 }
 
 // --- Conversion from OpenMesh.
@@ -381,22 +185,7 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
   if (in.bad()) throw InputError(source, "", "read error");
   if (bytes.empty()) throw InputError(source, "", "empty file");
 
-  PlyHeader ply;
-  switch (format) {
-    case Format::kPly:
-      ply = parse_ply_header(source, bytes);
-      check_ply_text(source, bytes, ply);
-      break;
-    case Format::kObj:
-      check_obj_text(source, bytes);
-      break;
-    case Format::kStl:
-      check_stl_bytes(source, bytes);
-      break;
-    case Format::kOff:
-      check_off_text(source, bytes);
-      break;
-  }
+  const MeshFileFacts facts = check_mesh_file(source, format, bytes);
 
   OmMesh om;
   om.request_vertex_normals();
@@ -429,11 +218,12 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
         source, "",
         "malformed " + name + " file: a face refers to a vertex index that does not exist");
   }
-  if (format == Format::kPly && ply.vertex_count >= 0 &&
-      om.n_vertices() < static_cast<std::size_t>(ply.vertex_count)) {
+  if (format == Format::kPly && facts.ply_vertex_count >= 0 &&
+      om.n_vertices() < static_cast<std::size_t>(facts.ply_vertex_count)) {
     throw InputError(source, "",
-                     "malformed PLY file: the header declares " + std::to_string(ply.vertex_count) +
-                         " vertices, " + std::to_string(om.n_vertices()) + " could be read" + said);
+                     "malformed PLY file: the header declares " +
+                         std::to_string(facts.ply_vertex_count) + " vertices, " +
+                         std::to_string(om.n_vertices()) + " could be read" + said);
   }
   if (om.n_vertices() == 0) throw InputError(source, "", name + " file has no vertices");
   if (om.n_faces() == 0) throw InputError(source, "", name + " file has no faces" + said);

@@ -37,13 +37,13 @@ class ReadMeshTest : public ::testing::Test {
   // Expects InputError naming `path`, with `needle` in its detail, and nothing on stderr.
   void expect_input_error(const std::filesystem::path& path, const std::string& needle,
                           const std::string& place = "") const {
-    testing::internal::CaptureStderr();
+    ::testing::internal::CaptureStderr();
     try {
       read_mesh(path);
-      testing::internal::GetCapturedStderr();
+      ::testing::internal::GetCapturedStderr();
       ADD_FAILURE() << "no InputError for " << path;
     } catch (const InputError& e) {
-      const std::string err = testing::internal::GetCapturedStderr();
+      const std::string err = ::testing::internal::GetCapturedStderr();
       EXPECT_EQ(e.source(), path.string());
       EXPECT_NE(e.detail().find(needle), std::string::npos) << e.what();
       if (!place.empty()) {
@@ -238,6 +238,121 @@ TEST_F(ReadMeshTest, NonFiniteCoordinates) {
 TEST_F(ReadMeshTest, NoFaces) {
   expect_input_error(write("points.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\n"), "no faces");
   expect_input_error(write("points.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"), "no faces");
+}
+
+// Fuzz findings (fuzz_read_mesh_*, tests/fuzz): files that crashed OpenMesh, made it write
+// outside its arrays, allocate gigabytes or loop for ever. Each is the input the fuzzer found
+// (or its trigger cut out of it) and is kept in tests/fuzz/corpus/read_mesh_<format>/finding-*.
+
+TEST_F(ReadMeshTest, FuzzOffWithoutCountsIsRefusedNotReserved) {
+  // OpenMesh reserved for the uninitialised counts: malloc(2159135108).
+  expect_input_error(write("finding-no-counts.off", "OFF"), "no vertex and face counts", "line 1");
+  expect_input_error(write("few.off", "OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                     "expected the counts", "line 2");
+  expect_input_error(write("huge.off", "OFF\n4000000000 1 0\n0 0 0\n"), "expected the counts",
+                     "line 2");
+}
+
+TEST_F(ReadMeshTest, FuzzOffFaceLineWithMoreThanItsIndicesIsRefused) {
+  // OpenMesh took "OFFCOFF" for OFF, then read the face "0  255111111111..." token by token:
+  // the next face's length overflowed to 4294967295 and it read that many indices (a hang).
+  const std::string found =
+      "OFFCOFF\n3 2 0\n0 1 0 0 0255\n3 0 1 @\n0 0 0\n\n0  255111111111\xf6\xcf\xdf\xca 0 255 255\n"
+      " 0 13 0 1 0\n\n11 \n11 0 0 255";
+  expect_input_error(write("finding-face-count-overflow.off", found), "OFF keyword", "line 1");
+  expect_input_error(write("extra.off",
+                           "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n0 255111111111 0\n"
+                           "3 0 1 2\n"),
+                     "face 0 is not 'n i1 ... in'", "line 6");
+  expect_input_error(write("binary.off", "OFF BINARY\n"), "binary OFF is not supported", "line 1");
+  expect_input_error(write("same-line.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                     "counts go on the line after", "line 1");
+  // Colours on faces are allowed with C (OpenMesh reads the rest of the line then).
+  EXPECT_EQ(read_mesh(write("c.off",
+                            "COFF\n3 1 0\n0 0 0 9 9 9 255\n1 0 0 9 9 9 255\n"
+                            "0 1 0 9 9 9 255\n3 0 1 2 10 20 30\n"))
+                .triangles.size(),
+            1u);
+}
+
+TEST_F(ReadMeshTest, FuzzPlyPropertyBeforeAnElementIsRefusedNotACrash) {
+  // OpenMesh's header parser wrote through an empty element list (SEGV): "elementperty" is no
+  // keyword, so the "property" lines after it belong to no element.
+  const std::string found =
+      "ply\nformat ascii 1.0\nelementperty float y\nproperty float z\nproperty uchar red\n"
+      "property uchar green\nproperty uchar blue\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n"
+      "0 1 0 0 0 255\n3 0 1 2\n";
+  expect_input_error(write("finding-property-before-element.ply", found),
+                     "unknown PLY header line 'elementperty'", "line 3");
+  expect_input_error(write("orphan.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
+                     "a property before any element", "line 3");
+}
+
+TEST_F(ReadMeshTest, FuzzPlyVersionBeyondFloatIsRefusedNotAHang) {
+  // OpenMesh reads the version into a float; this one failed its stream, and its header loop
+  // then waited for end_header for ever.
+  const std::string version(90, '8');
+  const std::string found = "ply\nformat binary_big_endian 1" + version +
+                            ".0\nelement vertex 3\nproperty float x\nobj_info float y\n"
+                            "property float z\nelement face 4\n"
+                            "property list uchar int vertex_indices\nend_header\n" +
+                            std::string(24, '\0');
+  expect_input_error(write("finding-version-overflow.ply", found), "expected 'format", "line 2");
+}
+
+TEST_F(ReadMeshTest, FuzzPlyHeadersOpenMeshWouldMisreadAreRefused) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\n";
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string body = "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  expect_input_error(
+      write("count.ply", "ply\nformat ascii 1.0\nelement vertex -1\n" + xyz + faces + body),
+      "expected 'element <name> <count>'", "line 3");
+  expect_input_error(write("list.ply", head + xyz + "property list uchar float n\n" + faces + body),
+                     "list property 'n' of element 'vertex'", "line 7");
+  expect_input_error(
+      write("uint.ply",
+            head + xyz + "element face 1\nproperty list uint int vertex_indices\n" + body),
+      "list count type 'uint' is not supported", "line 8");
+  expect_input_error(write("type.ply", head + xyz + "property half q\n" + faces + body),
+                     "unknown property type 'half'", "line 7");
+  // A list length past the data: OpenMesh would read that many indices at the end of the file.
+  expect_input_error(write("long.ply", head + xyz + faces +
+                                           "end_header\n0 0 0\n1 0 0\n0 1 0\n"
+                                           "20 0 1 2\n"),
+                     "malformed PLY file: the data ends inside element 'face'", "line 13");
+  expect_input_error(write("longer.ply", head + xyz + faces +
+                                             "end_header\n0 0 0\n1 0 0\n0 1 0\n"
+                                             "4000000000 0 1 2\n"),
+                     "face 0: '4000000000' is not a list length", "line 13");
+  expect_input_error(write("int-colour.ply", head + xyz + "property uchar red\n" + faces +
+                                                 "end_header\n0 0 0 1\n1 0 0 0.5\n0 1 0 2\n"
+                                                 "3 0 1 2\n"),
+                     "red '0.5' is not a number of type uchar", "line 12");
+  // Binary data where OpenMesh would not start reading it (a comment right before end_header).
+  std::string binary = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" + xyz + faces +
+                       "comment last\nend_header\n" + std::string(36, '\0') + "\x03" +
+                       std::string(12, '\0');
+  expect_input_error(write("comment.ply", binary), "binary data would be read from byte");
+}
+
+TEST_F(ReadMeshTest, FuzzObjCornerThatIsNotAnIndexIsRefusedNotWrittenThrough) {
+  // OpenMesh read the corner's vertex "\xb3" as 0 and set the texture coordinate of vertex -1
+  // (an assertion in OpenMesh's property array; a write before it without asserts).
+  const std::string found =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nf 1/1/1 3/2/1 \xb3/1/1\n";
+  expect_input_error(write("finding-corner-not-a-number.obj", found),
+                     "face corner '?/1/1' is not v, v/vt, v//vn or v/vt/vn", "line 8");
+  // A vertex past the end with a texture coordinate: the same write, past the array's end.
+  expect_input_error(write("past.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n"),
+                     "face corner '9/1' refers to a vertex index that does not exist", "line 5");
+  expect_input_error(write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 0/1 2/1 3/1\n"),
+                     "vertex index that does not exist", "line 5");
+  // An mtllib that is not a file OpenMesh could finish reading.
+  std::filesystem::create_directories(dir_ / "folder.mtl");
+  expect_input_error(write("dir.obj", "mtllib folder.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+                     "mtllib 'folder.mtl' is not a regular file", "line 1");
 }
 
 }  // namespace
