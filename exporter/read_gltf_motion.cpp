@@ -1,9 +1,17 @@
 #include "exporter/read_gltf_motion.h"
 
+#include <draco/compression/decode.h>
+#include <draco/core/decoder_buffer.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
@@ -30,6 +38,210 @@ struct Trs {
     m.topRightCorner<3, 1>() = translation;
     return m;
   }
+};
+
+// --- What tinygltf (tiny_gltf.h 2.8) trusts in a file, checked before it reads it:
+//   - a GLB's BIN chunk length: it checks the chunk against the file size without the chunk's
+//     8-byte header, so a chunk reaching up to 8 bytes past the file is read past its end;
+//   - KHR_draco_mesh_compression, which it decodes while parsing (ParseDracoExtension): the
+//     buffer view, its buffer, the primitive's accessors and the Draco attribute ids are used
+//     without a range check, a component type it has no size for (5127-5129) makes it allocate
+//     (size_t)-1 bytes, and a Draco attribute of more than 4 components overruns its 4-value
+//     buffer. So each such extension is checked on the file's JSON and its Draco data decoded
+//     here first.
+using nlohmann::json;
+
+std::uint32_t le32(const std::string& bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i)
+    v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + i])) << (8 * i);
+  return v;
+}
+
+// An integer property as tinygltf reads it (int64 cast to int); nullopt for anything else.
+std::optional<int> as_int(const json& object, const char* key) {
+  if (!object.is_object()) return std::nullopt;
+  auto it = object.find(key);
+  if (it == object.end() || !it->is_number_integer()) return std::nullopt;
+  return static_cast<int>(it->get<std::int64_t>());
+}
+
+std::string decode_base64(std::string_view text) {
+  std::string out;
+  std::uint32_t bits = 0;
+  int count = 0;
+  for (char c : text) {
+    int v = c >= 'A' && c <= 'Z'   ? c - 'A'
+            : c >= 'a' && c <= 'z' ? c - 'a' + 26
+            : c >= '0' && c <= '9' ? c - '0' + 52
+            : c == '+'             ? 62
+            : c == '/'             ? 63
+                                   : -1;
+    if (v < 0) continue;
+    bits = (bits << 6) | static_cast<std::uint32_t>(v);
+    if ((count += 6) >= 8) out += static_cast<char>((bits >> (count -= 8)) & 0xFFu);
+  }
+  return out;
+}
+
+std::string percent_decoded(const std::string& uri) {
+  std::string out;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+      out += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+class GltfPrecheck {
+ public:
+  GltfPrecheck(const std::filesystem::path& path, std::string source)
+      : path_(path), source_(std::move(source)) {}
+
+  void run() {
+    std::ifstream in(path_, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    std::string_view text = bytes;
+    if (bytes.size() >= 20 && bytes.compare(0, 4, "glTF") == 0) {
+      const std::uint64_t length = std::min<std::uint64_t>(le32(bytes, 8), bytes.size());
+      const std::uint64_t json_end = 20 + std::uint64_t{le32(bytes, 12)};
+      if (json_end > length) return;  // tinygltf refuses it
+      text = std::string_view(bytes).substr(20, json_end - 20);
+      if (json_end + 8 <= length) {
+        const std::uint64_t bin = le32(bytes, json_end);
+        if (json_end + 8 + bin > length) {
+          fail("byte " + std::to_string(json_end),
+               "the BIN chunk of " + std::to_string(bin) + " bytes runs past the end of the file");
+        }
+        bin_ = bytes.substr(json_end + 8, bin);
+        binary_ = true;
+      }
+    }
+    const json document = json::parse(text.begin(), text.end(), nullptr, false);
+    if (document.is_discarded() || !document.is_object()) return;  // tinygltf reports it
+    check_draco(document);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& place, const std::string& what) const {
+    throw InputError(source_, place, what);
+  }
+
+  static const json& array(const json& object, const char* key) {
+    static const json empty = json::array();
+    if (!object.is_object()) return empty;
+    auto it = object.find(key);
+    return it != object.end() && it->is_array() ? *it : empty;
+  }
+
+  // The bytes of buffer b: the GLB's BIN chunk, a data: URI, or a file beside this one.
+  const std::string& buffer(const json& document, int b) {
+    auto cached = buffers_.find(b);
+    if (cached != buffers_.end()) return cached->second;
+    const json& entry = array(document, "buffers")[static_cast<std::size_t>(b)];
+    std::string data;
+    auto uri = entry.is_object() ? entry.find("uri") : entry.end();
+    if (!entry.is_object() || uri == entry.end() || !uri->is_string()) {
+      data = binary_ && b == 0 ? bin_ : std::string();
+    } else {
+      const std::string text = uri->get<std::string>();
+      const std::size_t comma = text.find(',');
+      if (text.rfind("data:", 0) == 0 && comma != std::string::npos) {
+        data = decode_base64(std::string_view(text).substr(comma + 1));
+      } else {
+        std::ifstream in(path_.parent_path() / percent_decoded(text), std::ios::binary);
+        data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      }
+    }
+    return buffers_[b] = std::move(data);
+  }
+
+  void check_draco(const json& document) {
+    const json& views = array(document, "bufferViews");
+    const json& accessors = array(document, "accessors");
+    const std::size_t buffer_count = array(document, "buffers").size();
+    std::set<int> decoded;  // tinygltf decodes a buffer view once, for its first primitive
+    const json& meshes = array(document, "meshes");
+    for (std::size_t m = 0; m < meshes.size(); ++m) {
+      const json& primitives = array(meshes[m], "primitives");
+      for (std::size_t p = 0; p < primitives.size(); ++p) {
+        const json& primitive = primitives[p];
+        if (!primitive.is_object()) continue;
+        auto extensions = primitive.find("extensions");
+        if (extensions == primitive.end() || !extensions->is_object()) continue;
+        auto draco = extensions->find("KHR_draco_mesh_compression");
+        if (draco == extensions->end() || !draco->is_object()) continue;
+        const std::string where = "/meshes/" + std::to_string(m) + "/primitives/" +
+                                  std::to_string(p) + "/extensions/KHR_draco_mesh_compression";
+        const std::optional<int> view = as_int(*draco, "bufferView");
+        auto attributes = draco->find("attributes");
+        if (!view || attributes == draco->end() || !attributes->is_object()) continue;
+        if (*view < 0 || static_cast<std::size_t>(*view) >= views.size())
+          fail(where + "/bufferView", "buffer view " + std::to_string(*view) + " does not exist");
+        if (!decoded.insert(*view).second) continue;
+        const json& v = views[static_cast<std::size_t>(*view)];
+        const std::optional<int> b = as_int(v, "buffer");
+        if (!b || *b < 0 || static_cast<std::size_t>(*b) >= buffer_count)
+          fail("/bufferViews/" + std::to_string(*view) + "/buffer", "buffer does not exist");
+        const auto number = [&](const char* key) {
+          auto it = v.find(key);
+          return it != v.end() && it->is_number_unsigned() ? it->get<std::uint64_t>() : 0u;
+        };
+        const std::string& data = buffer(document, *b);
+        const std::uint64_t offset = number("byteOffset"), length = number("byteLength");
+        if (offset > data.size() || length > data.size() - offset) {
+          fail("/bufferViews/" + std::to_string(*view),
+               "the compressed mesh reaches past its buffer's " + std::to_string(data.size()) +
+                   " bytes");
+        }
+        draco::DecoderBuffer compressed;
+        compressed.Init(data.data() + offset, length);
+        draco::Decoder decoder;
+        auto mesh = decoder.DecodeMeshFromBuffer(&compressed);
+        if (!mesh.ok()) continue;  // tinygltf stops there too
+        const std::string primitive_at =
+            "/meshes/" + std::to_string(m) + "/primitives/" + std::to_string(p);
+        check_accessor(accessors, as_int(primitive, "indices"), primitive_at + "/indices");
+        const json& named = primitive.contains("attributes") ? primitive["attributes"] : json();
+        for (auto it = attributes->begin(); it != attributes->end(); ++it) {
+          if (!it->is_number_integer() || !named.is_object() || !named.contains(it.key())) break;
+          const std::string at = where + "/attributes/" + it.key();
+          check_accessor(accessors, as_int(named, it.key().c_str()),
+                         primitive_at + "/attributes/" + it.key());
+          const auto* attribute = mesh.value()->GetAttributeByUniqueId(
+              static_cast<std::uint32_t>(it->get<std::int64_t>()));
+          if (attribute == nullptr) fail(at, "no such attribute in the compressed mesh");
+          if (attribute->num_components() > 4)
+            fail(at,
+                 "an attribute of " + std::to_string(attribute->num_components()) + " components");
+        }
+      }
+    }
+  }
+
+  void check_accessor(const json& accessors, std::optional<int> index,
+                      const std::string& at) const {
+    if (!index || *index < 0) return;
+    if (static_cast<std::size_t>(*index) >= accessors.size())
+      fail(at, "accessor " + std::to_string(*index) + " does not exist");
+    const std::optional<int> type =
+        as_int(accessors[static_cast<std::size_t>(*index)], "componentType");
+    if (type && tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(*type)) <= 0)
+      fail("/accessors/" + std::to_string(*index) + "/componentType",
+           "unknown component type " + std::to_string(*type));
+  }
+
+  std::filesystem::path path_;
+  std::string source_;
+  bool binary_ = false;
+  std::string bin_;
+  std::map<int, std::string> buffers_;
 };
 
 // Images are not needed; skip decoding them.
@@ -196,6 +408,7 @@ GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rat
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(ignore_image, nullptr);
   std::string error, warning;
+  GltfPrecheck(path, source).run();
   const std::string extension = path.extension().string();
   const bool ok = (extension == ".glb" || extension == ".GLB")
                       ? loader.LoadBinaryFromFile(&model, &error, &warning, source)
@@ -308,6 +521,10 @@ GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rat
           sampler.values.size() != sampler.times.size() * per_key * sampler.width) {
         reader.fail(where + "/samplers/" + std::to_string(s), "input and output counts differ");
       }
+      if (!std::all_of(sampler.times.begin(), sampler.times.end(),
+                       [](double t) { return std::isfinite(t); })) {
+        reader.fail(where + "/samplers/" + std::to_string(s), "key times are not finite");
+      }
       if (!std::is_sorted(sampler.times.begin(), sampler.times.end())) {
         reader.fail(where + "/samplers/" + std::to_string(s), "key times are not increasing");
       }
@@ -331,17 +548,21 @@ GltfMotion read_gltf_motion(const std::filesystem::path& path, double sample_rat
         samples.times_s.push_back(t);
       }
     }
-    for (const tinygltf::AnimationChannel& c : animation.channels) {
+    for (std::size_t i = 0; i < animation.channels.size(); ++i) {
+      // Checked here, not only while sampling: an animation without samplers has no key times.
+      const tinygltf::AnimationChannel& c = animation.channels[i];
+      if (c.target_node < 0 || static_cast<std::size_t>(c.target_node) >= count || c.sampler < 0 ||
+          static_cast<std::size_t>(c.sampler) >= samplers.size()) {
+        reader.fail(where + "/channels/" + std::to_string(i), "bad node or sampler index");
+      }
       GltfChannel channel;
       channel.node = c.target_node;
       channel.path = c.target_path;
-      if (c.sampler >= 0 && static_cast<std::size_t>(c.sampler) < samplers.size()) {
-        const Sampler& s = samplers[static_cast<std::size_t>(c.sampler)];
-        channel.interpolation = s.interpolation;
-        channel.times_s = s.times;
-        channel.values = s.values;
-        channel.width = s.width;
-      }
+      const Sampler& s = samplers[static_cast<std::size_t>(c.sampler)];
+      channel.interpolation = s.interpolation;
+      channel.times_s = s.times;
+      channel.values = s.values;
+      channel.width = s.width;
       samples.channels.push_back(std::move(channel));
     }
     for (double t : samples.times_s) {

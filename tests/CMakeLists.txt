@@ -53,6 +53,7 @@ glovebake_test(exporter_tests
   SOURCES
     exporter/estimate_pivots_test.cpp
     exporter/external_tools_test.cpp
+    exporter/read_gltf_motion_test.cpp
     exporter/write_gltf_test.cpp
     exporter/write_gltf_streamed_test.cpp
     exporter/write_plot_test.cpp
