@@ -130,14 +130,16 @@ Eigen::Vector4f color_from_file(const OpenMesh::Vec4f& c) {
 
 Eigen::Vector3f unit_normal(const std::string& source, std::size_t vertex,
                             const OpenMesh::Vec3f& n) {
-  Eigen::Vector3f v(n[0], n[1], n[2]);
-  const float length = v.norm();
-  if (!std::isfinite(length) || length == 0.0f) {
+  // The length in double: in float the squares of components near 1e-20 or 1e20 underflow or
+  // overflow, and the "normalised" normal came out far from unit length (a fuzz finding).
+  const Eigen::Vector3d d(n[0], n[1], n[2]);
+  const double length = d.norm();
+  if (!std::isfinite(length) || length == 0.0) {
     throw InputError(
         source, "", "vertex " + std::to_string(vertex) + " has a zero-length or non-finite normal");
   }
-  if (std::abs(length - 1.0f) > 1e-5f) v /= length;  // unit normals pass through bit-exact
-  return v;
+  if (std::abs(length - 1.0) <= 1e-5) return {n[0], n[1], n[2]};  // unit normals pass bit-exact
+  return (d / length).cast<float>();
 }
 
 std::string format_name(Format format) {

@@ -337,6 +337,23 @@ TEST_F(ReadMeshTest, FuzzPlyHeadersOpenMeshWouldMisreadAreRefused) {
   expect_input_error(write("comment.ply", binary), "binary data would be read from byte");
 }
 
+TEST_F(ReadMeshTest, FuzzNormalsOfTinyOrHugeComponentsComeOutUnit) {
+  // The length was computed in float: components near 1e-22 squared to denormals and the
+  // "normalised" normal was far from unit length (the found file is binary; its trigger here in
+  // ascii); components near 1e20 overflowed to an infinite length and were refused.
+  const std::string file =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 3e-22 4e-22 0\n1 0 0 3e20 4e20 0\n0 1 0 0 0 1\n3 0 1 2\n";
+  const TriangleMesh mesh = read_mesh(write("finding-normal-not-unit.ply", file));
+  ASSERT_EQ(mesh.normals.size(), 3u);
+  for (const auto& n : mesh.normals) EXPECT_NEAR(n.norm(), 1.0f, 1e-6f) << n.transpose();
+  EXPECT_NEAR(mesh.normals[0].x(), 0.6f, 1e-6f);
+  EXPECT_NEAR(mesh.normals[1].y(), 0.8f, 1e-6f);
+  EXPECT_EQ(mesh.normals[2], Eigen::Vector3f(0, 0, 1));  // unit ones pass bit-exact
+}
+
 TEST_F(ReadMeshTest, FuzzObjCornerThatIsNotAnIndexIsRefusedNotWrittenThrough) {
   // OpenMesh read the corner's vertex "\xb3" as 0 and set the texture coordinate of vertex -1
   // (an assertion in OpenMesh's property array; a write before it without asserts).
