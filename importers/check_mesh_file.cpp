@@ -110,12 +110,15 @@ bool is_decimal(std::string_view t) {
   return i == t.size();
 }
 
-// [+-]digits that fits T (>> reads an int that does not fit as its limit).
+// [+-]digits that fits T (>> reads an int that does not fit as its limit, and "+-3" as nothing).
 template <typename T>
 bool parse_integer(std::string_view t, T& value) {
-  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+  const bool plus = !t.empty() && t.front() == '+';
+  if (plus) t.remove_prefix(1);
+  const bool minus = !plus && t.size() > 1 && t.front() == '-';
+  if (t.empty() || !is_digit(t[minus ? 1 : 0])) return false;
   auto [end, error] = std::from_chars(t.data(), t.data() + t.size(), value);
-  return error == std::errc() && end == t.data() + t.size() && !t.empty();
+  return error == std::errc() && end == t.data() + t.size();
 }
 
 // OpenMesh reads counts into unsigned int.

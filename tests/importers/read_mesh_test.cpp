@@ -366,6 +366,10 @@ TEST_F(ReadMeshTest, FuzzObjCornerThatIsNotAnIndexIsRefusedNotWrittenThrough) {
                      "face corner '9/1' refers to a vertex index that does not exist", "line 5");
   expect_input_error(write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 0/1 2/1 3/1\n"),
                      "vertex index that does not exist", "line 5");
+  // Found later: "+-3" passed as -3 here, and OpenMesh read it as 0 (a normal set on vertex -1).
+  expect_input_error(write("finding-corner-plus-minus.obj",
+                           "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf -2//1 +-3//1 2//1 -1//1 1\n"),
+                     "face corner '+-3//1' is not v, v/vt, v//vn or v/vt/vn", "line 5");
   // An mtllib that is not a file OpenMesh could finish reading.
   std::filesystem::create_directories(dir_ / "folder.mtl");
   expect_input_error(write("dir.obj", "mtllib folder.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
