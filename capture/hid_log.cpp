@@ -5,7 +5,9 @@
 #include <cassert>
 #include <charconv>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include "core/errors.h"
 
@@ -134,6 +136,10 @@ void append_hid_log_record(std::string& out, std::uint64_t time_ns,
 
 HidLog read_hid_log(const std::filesystem::path& path) {
   const std::string source = path.string();
+  // A directory opens; reading it throws (libstdc++'s filebuf on EISDIR).
+  std::error_code error;
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
+    throw InputError(source, "", "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(source, "", "cannot open HID log");
   const std::string file{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

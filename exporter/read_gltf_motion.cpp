@@ -105,6 +105,9 @@ class GltfPrecheck {
       : path_(path), source_(std::move(source)) {}
 
   void run() {
+    // A directory (the file, or a buffer's or image's uri) would make tinygltf allocate 2^63 - 1
+    // bytes (the size seeking to its end gives) and our reading throw.
+    regular_file(path_, "");
     std::ifstream in(path_, std::ios::binary);
     const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     std::string_view text = bytes;
@@ -125,12 +128,30 @@ class GltfPrecheck {
     }
     const json document = json::parse(text.begin(), text.end(), nullptr, false);
     if (document.is_discarded() || !document.is_object()) return;  // tinygltf reports it
+    for (const char* kind : {"buffers", "images"}) {
+      const json& entries = array(document, kind);
+      for (std::size_t i = 0; i < entries.size(); ++i) {
+        auto uri = entries[i].is_object() ? entries[i].find("uri") : entries[i].end();
+        if (uri == entries[i].end() || !uri->is_string()) continue;
+        const std::string text = uri->get<std::string>();
+        if (text.rfind("data:", 0) == 0) continue;
+        regular_file(path_.parent_path() / percent_decoded(text),
+                     "/" + std::string(kind) + "/" + std::to_string(i) + "/uri");
+      }
+    }
     check_draco(document);
   }
 
  private:
   [[noreturn]] void fail(const std::string& place, const std::string& what) const {
     throw InputError(source_, place, what);
+  }
+
+  // Throws unless `file` is missing (tinygltf reports that) or a regular file.
+  void regular_file(const std::filesystem::path& file, const std::string& place) const {
+    std::error_code error;
+    if (std::filesystem::exists(file, error) && !std::filesystem::is_regular_file(file, error))
+      fail(place, file.string() + " is not a regular file");
   }
 
   static const json& array(const json& object, const char* key) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <ios>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -27,7 +28,14 @@ class JsonReader {
     if (!in) throw InputError(path_.string(), "", "cannot open");
     json root;
     DomWithErrorPlace sax(root);
-    if (!json::sax_parse(in, &sax)) {
+    bool ok = false;
+    try {
+      ok = json::sax_parse(in, &sax);
+    } catch (const std::ios_base::failure& e) {
+      // libstdc++'s filebuf throws this when read() fails, e.g. on a directory (EISDIR).
+      throw InputError(path_.string(), "", std::string("cannot read: ") + e.what());
+    }
+    if (!ok) {
       throw InputError(path_.string(), "byte " + std::to_string(sax.error_byte),
                        "invalid JSON: " + sax.error);
     }
@@ -82,6 +90,14 @@ class JsonReader {
   std::filesystem::path resolve(const std::string& relative) const {
     std::filesystem::path p(relative);
     return p.is_absolute() ? p : (path_.parent_path() / p).lexically_normal();
+  }
+
+  /// A file named by a string member, resolved against this file's folder. A NUL byte is
+  /// refused: the system would open the path cut at it, another file than the one named.
+  std::filesystem::path file(const json& value, const std::string& pointer) const {
+    const std::string name = string(value, pointer);
+    if (name.find('\0') != std::string::npos) fail(pointer, "a file name with a NUL byte");
+    return resolve(name);
   }
 
   std::pair<double, double> interval(const json& value, const std::string& pointer) const {

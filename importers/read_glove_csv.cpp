@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <string_view>
+#include <system_error>
 #include <thread>
 
 #include "core/errors.h"
@@ -25,6 +26,10 @@ std::string line_place(std::size_t line, std::string_view column = {}) {
 }
 
 std::string read_whole_file(const std::filesystem::path& path, const std::string& source) {
+  // A directory opens, and seeking to its end gives a size of 2^63 - 1 (std::bad_alloc).
+  std::error_code error;
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
+    throw InputError(source, "", "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(source, "", "cannot open glove CSV");
   std::string bytes;

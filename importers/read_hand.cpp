@@ -144,7 +144,7 @@ HandRig read_hand(const std::filesystem::path& path) {
     }
 
     if (object.contains("mesh") && !object["mesh"].is_null()) {
-      auto mesh = reader.resolve(reader.string(object["mesh"], pointer + "/mesh"));
+      auto mesh = reader.file(object["mesh"], pointer + "/mesh");
       if (!std::filesystem::is_regular_file(mesh)) {
         reader.fail(pointer + "/mesh", "mesh file " + mesh.string() + " does not exist");
       }
@@ -170,8 +170,8 @@ HandRig read_hand(const std::filesystem::path& path) {
     reader.fail("/segments", "no root segment (one segment needs \"parent\": null)");
 
   // Reference pose 0 markers.
-  const auto reference_path = reader.resolve(
-      reader.string(reader.member(root, "", "reference_markers"), "/reference_markers"));
+  const auto reference_path =
+      reader.file(reader.member(root, "", "reference_markers"), "/reference_markers");
   const MarkerData reference = read_markers(reference_path);
   const auto mean = mean_positions(reference);
   rig.reference_mm.resize(rig.marker_names.size());
@@ -211,7 +211,7 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
   reader.only_keys(root, "", {"format", "hand", "examples"});
 
   ExampleSet set;
-  set.hand_path = reader.resolve(reader.string(reader.member(root, "", "hand"), "/hand"));
+  set.hand_path = reader.file(reader.member(root, "", "hand"), "/hand");
   const json& examples = reader.array(reader.member(root, "", "examples"), "/examples");
   if (examples.empty()) reader.fail("/examples", "no examples");
 
@@ -231,13 +231,13 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
     if (object.contains("glove_window"))
       window = reader.interval(object["glove_window"], pointer + "/glove_window");
     const auto glove_path =
-        reader.resolve(reader.string(reader.member(object, pointer, "glove"), pointer + "/glove"));
+        reader.file(reader.member(object, pointer, "glove"), pointer + "/glove");
     const GloveTake glove =
         select_sensors(read_glove_csv(glove_path), hand.sensors, glove_path.string());
     example.phi = hold_vector(glove, window, glove_path.string());
 
-    const auto markers_path = reader.resolve(
-        reader.string(reader.member(object, pointer, "markers"), pointer + "/markers"));
+    const auto markers_path =
+        reader.file(reader.member(object, pointer, "markers"), pointer + "/markers");
     MarkerData markers = read_markers(markers_path);
     if (object.contains("marker_frames")) {
       const auto frames = reader.interval(object["marker_frames"], pointer + "/marker_frames");

@@ -134,5 +134,12 @@ TEST(HidLog, BadHeadersAreErrors) {
   EXPECT_INPUT_ERROR(read_hid_log(dir / "missing.hidlog"), "cannot open");
 }
 
+// Reading a directory threw std::ios_base::failure (libstdc++'s filebuf on EISDIR).
+TEST(HidLog, DirectoryIsAnInputError) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "take.hidlog");
+  EXPECT_INPUT_ERROR(read_hid_log(dir / "take.hidlog"), "take.hidlog", "not a regular file");
+}
+
 }  // namespace
 }  // namespace glovebake

@@ -171,5 +171,19 @@ TEST(ReadGltfMotion, GlbBinChunkPastTheFileIsAnInputError) {
                      "the BIN chunk of 12 bytes runs past the end of the file");
 }
 
+// A directory as the file or as a buffer's uri: tinygltf allocated the 2^63 - 1 bytes seeking
+// to its end reports (std::bad_alloc), and the pre-check's own reading threw.
+TEST(ReadGltfMotion, DirectoryAsFileOrBufferIsAnInputError) {
+  TempDir dir("read-gltf-directory");
+  std::filesystem::create_directories(dir / "folder.glb");
+  expect_input_error(dir / "folder.glb", "", "is not a regular file");
+  nlohmann::json gltf = one_channel(floats({0, 1}), floats({0, 0, 0, 1, 2, 3}));
+  gltf["buffers"][0]["uri"] = ".";
+  expect_input_error(write_json(dir, "dot.gltf", gltf), "/buffers/0/uri", "is not a regular file");
+  gltf["buffers"][0].erase("uri");
+  gltf["images"] = {{{"uri", "folder.glb"}}};
+  expect_input_error(write_json(dir, "image.gltf", gltf), "/images/0/uri", "is not a regular file");
+}
+
 }  // namespace
 }  // namespace glovebake

@@ -228,5 +228,13 @@ TEST(ReadGloveCsv, LongFileOnThreadsReportsTheFirstErrorAsOneThreadDoes) {
   }
 }
 
+// A directory opened, and seeking to its end gave a size of 2^63 - 1: std::bad_alloc. (Found
+// trying every reader on a directory after fuzz_read_examples found read_trc throwing on one.)
+TEST(ReadGloveCsv, DirectoryIsAnInputError) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "take.csv");
+  EXPECT_INPUT_ERROR(read_glove_csv(dir / "take.csv"), "take.csv", "not a regular file");
+}
+
 }  // namespace
 }  // namespace glovebake

@@ -226,6 +226,21 @@ TEST(ReadExamples, RejectsBadManifests) {
   }
 }
 
+// Fuzz finding (fuzz_read_examples): "markers": "\u0000es/flat_hand.trc" opened the path cut
+// at the NUL, the examples' folder, and read_trc threw std::ios_base::failure reading it
+// (libstdc++'s filebuf on EISDIR). A file name with a NUL is refused where it is named; a JSON
+// file that cannot be read (a directory) is an InputError.
+TEST(ReadExamples, FuzzFileNameWithANulIsRefused) {
+  ExampleFiles files(replaced(kExamples, R"("markers": "m1.trc")", R"("markers": "\u0000m1.trc")"));
+  HandRig rig = read_hand(files.hand);
+  EXPECT_INPUT_ERROR(read_examples(files.examples, rig), "examples.json:/examples/0/markers",
+                     "a file name with a NUL byte");
+  HandFiles nul(replaced(kHand, R"("reference_markers": "ref.trc")",
+                         R"("reference_markers": "ref.trc\u0000x")"));
+  EXPECT_INPUT_ERROR(read_hand(nul.hand), "hand.json:/reference_markers", "NUL byte");
+  EXPECT_INPUT_ERROR(read_hand(files.dir.path()), "cannot read");
+}
+
 TEST(ReadExamples, NamesMissingSensorAndMarker) {
   ExampleFiles files(kExamples);
   files.dir.write("g1.csv", "time,s1\n0,1\n");
