@@ -23,8 +23,9 @@ add_library(glovebake_importers STATIC
   read_marker_csv.cpp
   read_markers.cpp
   read_trc.cpp
-  # meshes: OpenMesh readers, CGAL checks
+  # meshes: OpenMesh readers (the bytes checked first), CGAL checks
   check_mesh.cpp
+  check_mesh_file.cpp
   read_mesh.cpp
   # glTF, for round trips (our own files back, as a viewer would read them) and validation
   read_gltf_motion.cpp

@@ -129,6 +129,16 @@ TEST(ReadHand, RejectsBadRigs) {
   }
 }
 
+// Fuzz finding (fuzz_read_model; JsonReader is shared): a number beyond double was an
+// nlohmann out_of_range, not an InputError.
+TEST(ReadHand, NumberOverflowIsAnInputError) {
+  HandFiles files(replaced(kHand, R"("units": "mm")", R"("units": 1E+400)"));
+  EXPECT_INPUT_ERROR(read_hand(files.hand), "hand.json:byte ", "number overflow parsing '1E+400'");
+  TempDir dir;
+  EXPECT_INPUT_ERROR(read_examples(dir.write("examples.json", "[-2e308]"), HandRig{}),
+                     "examples.json:byte 7", "number overflow");
+}
+
 TEST(ReadHand, RejectsCollinearReferenceMarkers) {
   // f1..f3 are labels 7, 8, 9: place them on one line.
   HandFiles files;
@@ -214,6 +224,21 @@ TEST(ReadExamples, RejectsBadManifests) {
       }
     }
   }
+}
+
+// Fuzz finding (fuzz_read_examples): "markers": "\u0000es/flat_hand.trc" opened the path cut
+// at the NUL, the examples' folder, and read_trc threw std::ios_base::failure reading it
+// (libstdc++'s filebuf on EISDIR). A file name with a NUL is refused where it is named; a JSON
+// file that cannot be read (a directory) is an InputError.
+TEST(ReadExamples, FuzzFileNameWithANulIsRefused) {
+  ExampleFiles files(replaced(kExamples, R"("markers": "m1.trc")", R"("markers": "\u0000m1.trc")"));
+  HandRig rig = read_hand(files.hand);
+  EXPECT_INPUT_ERROR(read_examples(files.examples, rig), "examples.json:/examples/0/markers",
+                     "a file name with a NUL byte");
+  HandFiles nul(replaced(kHand, R"("reference_markers": "ref.trc")",
+                         R"("reference_markers": "ref.trc\u0000x")"));
+  EXPECT_INPUT_ERROR(read_hand(nul.hand), "hand.json:/reference_markers", "NUL byte");
+  EXPECT_INPUT_ERROR(read_hand(files.dir.path()), "cannot read");
 }
 
 TEST(ReadExamples, NamesMissingSensorAndMarker) {
