@@ -93,6 +93,7 @@ ProcessedTake process_take(GloveTake take, const StreamOptions& options,
     throw InputError(take.name, "time",
                      "cannot tell the take's rate (fewer than 2 distinct time stamps); give --fps");
   }
+  out.start_s = take.times_s.front();
   out.uniform = resample(take, out.fps);
   out.uniform.name = take.name;
   if (options.smooth) out.uniform = smooth(out.uniform, out.fps, *options.smooth);

@@ -30,7 +30,8 @@ struct StreamOptions {
 struct ProcessedTake {
   GloveTake uniform;  // times k / fps from 0, no NaN
   double fps = 0.0;
-  StreamReport report;                 // what repair found, in the raw take's times
+  double start_s = 0.0;  // the raw take's time of uniform frame 0 (its first, trimmed, sample)
+  StreamReport report;   // what repair found, in the raw take's times
   std::vector<double> rezero_offsets;  // per sensor (raw glove units) when re-zeroed, else empty
 };
 

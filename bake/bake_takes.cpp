@@ -19,18 +19,20 @@ namespace {
 // A take posed block by block as the exporter reads it.
 class PosingReader final : public MotionReader {
  public:
-  PosingReader(const HandModel& model, const GloveTake& take)
+  PosingReader(const HandModel& model, const GloveTake& take, std::span<const RigidMotion> roots)
       : poser_(model.rig, model.completion),
         take_(take),
+        roots_(roots),
         rows_(TakePoser::kBlockFrames * model.rig.segments.size()) {}
   std::span<const RigidMotion> read(std::size_t begin) override {
-    const std::size_t n = poser_.pose(take_, begin, rows_);
+    const std::size_t n = poser_.pose(take_, begin, rows_, roots_);
     return std::span<const RigidMotion>(rows_).first(n * (rows_.size() / TakePoser::kBlockFrames));
   }
 
  private:
   TakePoser poser_;
   const GloveTake& take_;
+  std::span<const RigidMotion> roots_;
   std::vector<RigidMotion> rows_;
 };
 
@@ -110,6 +112,10 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     if (progress) progress(p);
   };
 
+  if (!request.roots.empty() && request.roots.size() != takes.size()) {
+    throw SettingsError("--root: " + std::to_string(request.roots.size()) + " root files for " +
+                        std::to_string(takes.size()) + " takes (one per take, in order)");
+  }
   BakeResult result;
   std::vector<PreparedTake> prepared(takes.size());
   std::vector<PoseTrack> tracks;
@@ -117,6 +123,11 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
     prepared[i] =
         prepare_take(model, takes[i], settings.stream, settings.rezero_example, settings.threads);
+    if (!request.roots.empty()) {
+      const RootTrack root =
+          read_root_track(model.rig, request.roots[i], settings.root, prepared[i].warnings);
+      place_root(root, settings.root, prepared[i]);
+    }
     result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
     result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(),
                            prepared[i].warnings.end());
@@ -126,7 +137,7 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     tell({Stage::posing, prepared[i].name, i + 1, takes.size(), 0,
           prepared[i].take.uniform.frame_count()});
     PoseTrack track = pose_take(model.rig, model.completion, prepared[i].take.uniform,
-                                prepared[i].take.fps, {}, settings.threads);
+                                prepared[i].take.fps, prepared[i].root_motions, settings.threads);
     track.name = prepared[i].name;
     clock.lap(1);
     tracks.push_back(std::move(track));
@@ -146,12 +157,13 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   if (streamed) {
     for (const PreparedTake& take : prepared) {
       const GloveTake& glove = take.take.uniform;
-      streams.push_back(
-          TakeStream{take.name,
-                     take.take.fps,
-                     glove.frame_count(),
-                     [&model, &glove] { return std::make_unique<PosingReader>(model, glove); },
-                     {}});
+      const std::span<const RigidMotion> roots = take.root_motions;
+      streams.push_back(TakeStream{
+          take.name,
+          take.take.fps,
+          glove.frame_count(),
+          [&model, &glove, roots] { return std::make_unique<PosingReader>(model, glove, roots); },
+          {}});
     }
     tell({Stage::writing, out.string(), 0, 0, 0, 0});
     pivots_mm = estimate_pivots_mm(model.rig, streams);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "animation/process_take.h"
+#include "bake/place_root.h"
 #include "core/mesh.h"
 #include "exporter/write_gltf.h"
 #include "posing/calibrate.h"
@@ -30,6 +31,7 @@ struct BakeSettings {
   /// bake uses every core, batch one per worker.
   unsigned threads = 1;
   GltfOptions gltf;
+  RootSettings root;  // how BakeRequest::roots are read and synchronised
 };
 
 /// The model as a bake uses it: settings.method applied (its completion rebuilt).
@@ -43,6 +45,9 @@ struct BakeRequest {
   std::vector<std::string> takes;  // glove CSV paths: one animation each, named by file stem
   std::filesystem::path output;    // .glb or .gltf
   BakeSettings settings;
+  /// World placement: one root file per take (the tracked forearm, place_root.h), or empty for
+  /// every root at its reference pose.
+  std::vector<std::string> roots;
 };
 
 /// Where a bake is, for a status line. Every stage reports when it starts (done = total = 0),

@@ -23,6 +23,7 @@ using json = nlohmann::json;
 
 json to_json(const BatchEntry& e) {
   json j = {{"take", e.take}, {"output", e.output}, {"status", e.status}};
+  if (!e.root.empty()) j["root"] = e.root;
   if (!e.error.empty()) j["error"] = e.error;
   if (e.status == "ok" || e.status == "up to date") {
     j["frames"] = e.frames;
@@ -83,12 +84,17 @@ std::map<std::string, json> previous_entries(const fs::path& report, const std::
   return entries;
 }
 
-bool up_to_date(const json* previous, const std::string& take, const fs::path& output,
-                const std::string& model) {
+bool up_to_date(const json* previous, const BatchEntry& entry, const std::string& model) {
   if (previous == nullptr || previous->value("status", "") == "failed") return false;
+  if (previous->value("root", "") != entry.root) return false;
+  const std::string& take = entry.take;
   std::error_code ec;
-  const auto out_time = fs::last_write_time(output, ec);
+  const auto out_time = fs::last_write_time(entry.output, ec);
   if (ec) return false;
+  if (!entry.root.empty()) {
+    const auto root_time = fs::last_write_time(entry.root, ec);
+    if (ec || root_time > out_time) return false;
+  }
   const auto take_time = fs::last_write_time(take, ec);
   if (ec) return false;
   const auto model_time = fs::last_write_time(model, ec);
@@ -97,6 +103,19 @@ bool up_to_date(const json* previous, const std::string& take, const fs::path& o
 }
 
 }  // namespace
+
+std::string find_root_file(const fs::path& root_dir, const std::string& take) {
+  const std::string stem = fs::path(take).stem().string();
+  std::error_code ec;
+  for (const char* ext : {".trc", ".c3d", ".csv"}) {
+    const fs::path candidate = root_dir / (stem + ext);
+    if (fs::is_regular_file(candidate, ec) && !fs::equivalent(candidate, take, ec))
+      return candidate.string();
+  }
+  throw InputError(take, "root",
+                   "no root file for it in " + root_dir.string() + " (looked for " + stem +
+                       ".trc, " + stem + ".c3d, " + stem + ".csv)");
+}
 
 std::vector<std::string> find_takes(const std::string& where) {
   std::vector<std::string> takes;
@@ -132,6 +151,13 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
   std::set<std::string> outputs;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     entries[i].take = takes[i];
+    if (!request.root_dir.empty()) {
+      try {
+        entries[i].root = find_root_file(request.root_dir, takes[i]);
+      } catch (const InputError&) {
+        // Reported when the take is baked (it fails, the others go on).
+      }
+    }
     entries[i].output =
         (request.out_dir / (fs::path(takes[i]).stem().string() + request.extension)).string();
     if (!outputs.insert(entries[i].output).second) {
@@ -151,7 +177,7 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
   for (std::size_t i = 0; i < takes.size(); ++i) {
     const auto it = previous.find(takes[i]);
     const json* before = it == previous.end() ? nullptr : &it->second;
-    if (up_to_date(before, takes[i], entries[i].output, request.model_path)) {
+    if (up_to_date(before, entries[i], request.model_path)) {
       entries[i].status = "up to date";
       read_stats(*before, entries[i]);
     } else {
@@ -184,9 +210,12 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
     for (std::size_t n = next++; n < todo.size(); n = next++) {
       BatchEntry entry = entries[todo[n]];
       try {
-        set_stats(
-            bake_takes(model, meshes, BakeRequest{{entry.take}, entry.output, request.settings}),
-            entry);
+        BakeRequest bake{{entry.take}, entry.output, request.settings, {}};
+        if (!request.root_dir.empty()) {
+          if (entry.root.empty()) entry.root = find_root_file(request.root_dir, entry.take);
+          bake.roots = {entry.root};
+        }
+        set_stats(bake_takes(model, meshes, bake), entry);
         entry.status = "ok";
       } catch (const std::exception& e) {  // InputError, OutputError, or a bug: the others go on
         entry.status = "failed";

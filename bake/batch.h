@@ -22,6 +22,10 @@ inline constexpr const char* kBatchReportFormat = "glovebake-batch-report/1";
 /// when it names none.
 std::vector<std::string> find_takes(const std::string& where);
 
+/// The root file of `take` in `root_dir`: <stem>.trc, .c3d or .csv, the first that exists and
+/// is not the take itself; InputError naming the candidates when there is none.
+std::string find_root_file(const std::filesystem::path& root_dir, const std::string& take);
+
 struct BatchRequest {
   std::string model_path;          // recorded in the report; its time stamp decides up to date
   std::vector<std::string> takes;  // find_takes
@@ -30,6 +34,9 @@ struct BatchRequest {
   unsigned jobs = 1;               // workers, one take each at a time
   bool force = false;              // bake every take, up to date or not
   BakeSettings settings;           // each take's bake (settings.threads per worker)
+  /// World placement: each take's root file is <root_dir>/<stem>.trc, .c3d or .csv (the first
+  /// that exists; settings.root reads it). Empty: roots at the reference pose.
+  std::filesystem::path root_dir;
   /// The settings as given, compared with the previous report's: other settings → bake again.
   std::string signature;
 };
@@ -37,6 +44,7 @@ struct BatchRequest {
 /// One take of a batch, as the report lists it.
 struct BatchEntry {
   std::string take;
+  std::string root;  // its root file (BatchRequest::root_dir), or empty
   std::string output;
   std::string status = "pending";  // pending, ok, up to date, failed
   std::string error;

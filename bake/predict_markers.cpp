@@ -6,7 +6,8 @@ namespace glovebake {
 
 MarkerData predict_markers(const HandModel& model, const PreparedTake& prepared) {
   const GloveTake& take = prepared.take.uniform;
-  const PoseTrack track = pose_take(model.rig, model.completion, take, prepared.take.fps);
+  const PoseTrack track =
+      pose_take(model.rig, model.completion, take, prepared.take.fps, prepared.root_motions);
   MarkerData markers;
   markers.labels = model.rig.marker_names;
   markers.times_s = take.times_s;

@@ -9,7 +9,8 @@
 namespace glovebake {
 
 /// Every rig marker at every frame of `prepared` (its uniform take: times k / fps from 0),
-/// moved by the completed segment transforms, root at the reference pose. Millimetres, rig frame.
+/// moved by the completed segment transforms, the root at prepared.root_motions (or at its
+/// reference pose). Millimetres, rig frame.
 MarkerData predict_markers(const HandModel& model, const PreparedTake& prepared);
 
 }  // namespace glovebake

@@ -8,6 +8,7 @@
 
 #include "animation/process_take.h"
 #include "core/glove_take.h"
+#include "core/motion.h"
 #include "posing/calibrate.h"
 
 namespace glovebake {
@@ -33,6 +34,9 @@ struct PreparedTake {
   ProcessedTake take;
   std::vector<std::string> notes;     // repairs, re-zero offsets
   std::vector<std::string> warnings;  // unrepaired stream issues, values outside the examples
+  /// The root segment per frame of take.uniform (world placement, bake/place_root.h); empty:
+  /// the root stays at its reference pose.
+  std::vector<RigidMotion> root_motions;
 };
 
 /// Reads `path` for `model` and runs the stream stage on it; `rezero_example` as

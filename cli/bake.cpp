@@ -16,7 +16,9 @@ namespace {
 int run_bake(Args& args) {
   auto out = args.option("--output", "-o");
   BakeRequest request;
-  request.settings = read_bake_options(args).settings;
+  GivenBakeOptions given = read_bake_options(args);
+  request.settings = std::move(given.settings);
+  request.roots = std::move(given.roots);
   request.settings.threads = std::max(1u, std::thread::hardware_concurrency());
   const bool timings = args.flag("--timings");
   auto files = args.positionals();
@@ -25,7 +27,13 @@ int run_bake(Args& args) {
   if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf");
   const std::string ext = std::filesystem::path(*out).extension().string();
   if (ext != ".glb" && ext != ".gltf") throw UsageError("output must end in .glb or .gltf");
-  check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
+  if (!request.roots.empty() && request.roots.size() != files.size() - 1) {
+    throw UsageError("--root: " + std::to_string(request.roots.size()) + " root files for " +
+                     std::to_string(files.size() - 1) + " takes (one per take, in order)");
+  }
+  std::vector<std::filesystem::path> inputs(files.begin(), files.end());
+  inputs.insert(inputs.end(), request.roots.begin(), request.roots.end());
+  check_output(*out, inputs);
   set_interrupt_message("nothing was written to " + *out);
 
   StatusLine status;
@@ -64,7 +72,7 @@ const Command kBakeCommand = {
         "per take, named after it, keys at k / fps. The rest pose is reference pose 0. A status "
         "line\n"
         "on a terminal; at the end one summary line, then notes (repairs) and warnings.\n\n") +
-        kStreamOptionsUsage + kBakeOptionsUsage +
+        kStreamOptionsUsage + kBakeOptionsUsage + kRootOptionsUsage +
         "  --timings         print the wall time of each stage\n",
     run_bake};
 

@@ -5,6 +5,7 @@
 
 #include "cli/common.h"
 #include "cli/status_line.h"
+#include "importers/read_root.h"
 
 namespace glovebake::cli {
 namespace {
@@ -68,7 +69,55 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
   return options;
 }
 
+// The --root-* settings (the files themselves are inputs: --root, batch's --root-dir).
+RootSettings read_root_settings(Args& args, std::ostringstream& signature) {
+  RootSettings root;
+  root.marker_labels = args.options("--root-markers");
+  for (std::size_t i = 0; i < root.marker_labels.size(); ++i)
+    signature << (i ? "," : " --root-markers ") << root.marker_labels[i];
+  if (auto units = args.option("--root-units")) {
+    if (millimetres_per(*units) == 0)
+      throw UsageError("--root-units expects mm, cm or m, got '" + *units + "'");
+    root.units = *units;
+    signature << " --root-units " << *units;
+  }
+  if (auto rest = args.number("--root-rest")) {
+    root.rest_s = *rest;
+    signature << " --root-rest " << *rest;
+  }
+  if (auto offset = args.number("--root-offset")) {
+    root.timing.offset_s = *offset;
+    signature << " --root-offset " << *offset;
+  }
+  if (auto gap = args.number("--root-max-gap")) {
+    if (!(*gap >= 0)) throw UsageError("--root-max-gap expects seconds >= 0");
+    root.timing.max_gap_s = *gap;
+    signature << " --root-max-gap " << *gap;
+  }
+  root.timing.hold = args.flag("--root-hold");
+  if (root.timing.hold) signature << " --root-hold";
+  if (auto transform = args.option("--root-transform")) {
+    root.transform = read_transform(*transform);
+    signature << " --root-transform " << *transform;
+  }
+  return root;
+}
+
 }  // namespace
+
+const char* const kRootOptionsUsage =
+    "world placement (docs/world.md): the root segment follows the tracked forearm\n"
+    "  --root FILE       the root's motion: markers (TRC, CSV, C3D; the root segment's markers\n"
+    "                    registered each frame) or a rigid-body CSV time,x,y,z,qw,qx,qy,qz;\n"
+    "                    repeat it for several takes (one each, in order)\n"
+    "  --root-markers A,B,C  the file's labels of the root segment's markers, in the rig's order\n"
+    "  --root-units mm|cm|m  a rigid-body CSV without a '# units:' line\n"
+    "  --root-rest S     rigid body: root-file time when the hand held the reference pose\n"
+    "  --root-offset S   root-file time = take time + S (default 0)\n"
+    "  --root-max-gap S  interpolate over untracked runs up to S seconds (default 0.1)\n"
+    "  --root-hold       keep the last tracked pose over longer gaps (reported)\n"
+    "  --root-transform FILE.json  the root file's frame to the rig frame "
+    "(glovebake-transform/1)\n";
 
 const char* const kBakeOptionsUsage =
     "  --rig nodes|skin  one node per segment (default) or one skinned mesh with a joint each\n"
@@ -136,6 +185,8 @@ GivenBakeOptions read_stream_options(Args& args) {
     settings.stream.smooth = OneEuroOptions{min_cutoff, beta, 1.0};
     signature << " --smooth " << *smooth;
   }
+  settings.root = read_root_settings(args, signature);
+  given.roots = args.options("--root");
   given.signature = signature.str();
   return given;
 }

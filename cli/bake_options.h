@@ -14,6 +14,7 @@ namespace glovebake::cli {
 struct GivenBakeOptions {
   BakeSettings settings;
   std::string signature;
+  std::vector<std::string> roots;  // --root FILE, repeatable: one per take, in take order
 };
 
 /// Reads the stream and method options (kStreamOptionsUsage): what predict takes.
@@ -24,6 +25,8 @@ GivenBakeOptions read_bake_options(Args& args);
 /// Option lines of the usage texts: the stream stage (bake, batch, predict) and the output.
 extern const char* const kStreamOptionsUsage;
 extern const char* const kBakeOptionsUsage;
+/// World placement (--root FILE and how it is read); batch takes --root-dir instead of --root.
+extern const char* const kRootOptionsUsage;
 
 /// A status line for a BakeProgress report.
 std::string progress_text(const BakeProgress& progress);

@@ -33,9 +33,13 @@ int run_batch(Args& args) {
   auto format = args.option("--format");
   BatchRequest request;
   request.force = args.flag("--force");
+  auto root_dir = args.option("--root-dir");
   GivenBakeOptions given = read_bake_options(args);
+  if (!given.roots.empty())
+    throw UsageError("batch pairs takes with root files by name: --root-dir DIR, not --root");
   request.settings = std::move(given.settings);
   request.signature = std::move(given.signature);
+  if (root_dir) request.root_dir = *root_dir;
   auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKES_DIR_OR_GLOB");
@@ -118,7 +122,9 @@ const Command kBatchCommand = {
         "reported and the others go on; the exit code is 3 when any failed. The report lists per\n"
         "take: status, error, frames, keys, bytes, seconds, notes and warnings.\n\n"
         "bake options:\n") +
-        kStreamOptionsUsage + kBakeOptionsUsage,
+        kStreamOptionsUsage + kBakeOptionsUsage + kRootOptionsUsage +
+        "  --root-dir DIR    each take's root file: DIR/<take>.trc, .c3d or .csv (instead of "
+        "--root)\n",
     run_batch};
 
 }  // namespace glovebake::cli

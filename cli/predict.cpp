@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "bake/place_root.h"
 #include "bake/predict_markers.h"
 #include "cli/bake_options.h"
 #include "cli/commands.h"
@@ -15,22 +16,30 @@ namespace {
 
 int run_predict(Args& args) {
   auto out = args.option("--output", "-o");
-  const BakeSettings settings = read_stream_options(args).settings;
+  const GivenBakeOptions given = read_stream_options(args);
+  const BakeSettings& settings = given.settings;
+  if (given.roots.size() > 1) throw UsageError("--root: one root file for the one take");
   auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
-  check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
+  std::vector<std::filesystem::path> inputs(files.begin(), files.end());
+  inputs.insert(inputs.end(), given.roots.begin(), given.roots.end());
+  check_output(*out, inputs);
 
   const HandModel model = apply_method(read_model(files[0]), settings);
-  const PreparedTake prepared =
-      prepare_take(model, files[1], settings.stream, settings.rezero_example);
+  PreparedTake prepared = prepare_take(model, files[1], settings.stream, settings.rezero_example);
+  if (!given.roots.empty()) {
+    const RootTrack root =
+        read_root_track(model.rig, given.roots[0], settings.root, prepared.warnings);
+    place_root(root, settings.root, prepared);
+  }
   const MarkerData markers = predict_markers(model, prepared);
   write_markers(*out, markers);
   std::cout << "wrote " << *out << ": " << markers.frame_count() << " frames at "
-            << prepared.take.fps << " Hz, " << markers.labels.size()
-            << " markers (mm, root at the reference pose), method " << method_name(model.method)
-            << "\n";
+            << prepared.take.fps << " Hz, " << markers.labels.size() << " markers (mm, "
+            << (given.roots.empty() ? "root at the reference pose" : "root from " + given.roots[0])
+            << "), method " << method_name(model.method) << "\n";
   for (const auto& n : prepared.notes) std::cout << "note: " << n << "\n";
   for (const auto& w : prepared.warnings) std::cout << "warning: " << w << "\n";
   return 0;
@@ -44,8 +53,9 @@ const Command kPredictCommand = {
         "usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [options]\n\n"
         "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
         "times k / fps from 0), completes each segment's transform from the model's examples\n"
-        "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n") +
-        kStreamOptionsUsage,
+        "and moves the reference markers with it (root at the reference pose, or placed by\n"
+        "--root). Millimetres.\n\n") +
+        kStreamOptionsUsage + kRootOptionsUsage,
     run_predict};
 
 }  // namespace glovebake::cli

@@ -23,6 +23,7 @@ add_library(glovebake_importers STATIC
   read_marker_csv.cpp
   read_markers.cpp
   read_trc.cpp
+  read_root.cpp
   # meshes: OpenMesh readers (the bytes checked first), CGAL checks
   check_mesh.cpp
   check_mesh_file.cpp

@@ -7,6 +7,7 @@ add_library(glovebake_posing STATIC
   pose.cpp
   pose_kernel_generic.cpp
   register_points.cpp
+  track_root.cpp
   # beyond the paper: kinematic / coupled / automatic completion, negative-example detection
   detect_negatives.cpp
   fit_coupled.cpp

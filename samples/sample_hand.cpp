@@ -26,6 +26,7 @@ enum Stream : std::uint64_t {
   kDipStream = 4,
   kFistStream = 5,
   kLongStream = 6,
+  kForearmStream = 7,
   kExampleStream = 100,  // + example index; the evaluation posture uses index 16
 };
 
@@ -330,6 +331,49 @@ std::vector<double> SampleHand::glove_counts(const HandPosture& posture,
   std::vector<double> values = true_phi(posture);
   for (double& v : values) v = sample_glove::quantise(v, options_.glove_noise_counts, rng);
   return values;
+}
+
+RigidMotion SampleHand::forearm_motion(double t_s) const {
+  // Forearm markers' centroid: the forearm turns about it (pronation and a lift) while it
+  // swings sideways and drifts forward, as when a performer reaches across a table.
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int m : rig_.segments[0].markers) c += true_reference_[m];
+  c /= double(rig_.segments[0].markers.size());
+  const double angle = 0.45 * std::sin(0.8 * t_s) + 0.1 * t_s;
+  const Eigen::Quaterniond q(
+      Eigen::AngleAxisd(angle, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  const Eigen::Vector3d d(150.0 * std::sin(0.6 * t_s), 60.0 * t_s,
+                          80.0 * (1.0 - std::cos(0.9 * t_s)));
+  RigidMotion m;
+  m.rotation = q;
+  m.translation_mm = c + d - q * c;
+  return m;
+}
+
+MarkerData SampleHand::forearm_track() const {
+  auto rng = sample_random::stream(options_.seed, kForearmStream);
+  const double span_s = kRootLeadSeconds + kTakeSeconds + kRootTailSeconds;
+  const std::size_t frames = static_cast<std::size_t>(std::lround(span_s * kRootRateHz)) + 1;
+  MarkerData track;
+  const Segment& forearm = rig_.segments[0];
+  for (int m : forearm.markers) track.labels.push_back(rig_.marker_names[m]);
+  track.rate_hz = kRootRateHz;
+  track.first_frame = 1;
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double tau = double(f) / kRootRateHz;
+    track.times_s.push_back(tau);
+    const RigidMotion motion = forearm_motion(tau - kRootLeadSeconds);
+    for (std::size_t i = 0; i < forearm.markers.size(); ++i) {
+      const Eigen::Vector3d noise(normal(rng), normal(rng), normal(rng));
+      Eigen::Vector3d p =
+          motion.apply(true_reference_[forearm.markers[i]]) + options_.marker_noise_mm * noise;
+      // The first marker is occluded for 0.05 s in the middle of the take.
+      const double t = tau - kRootLeadSeconds;
+      if (i == 0 && t >= 2.0 && t < 2.05) p = Eigen::Vector3d::Constant(kMissing);
+      track.positions_mm.push_back(p);
+    }
+  }
+  return track;
 }
 
 SampleTake SampleHand::long_take(double seconds) const {

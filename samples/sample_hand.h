@@ -119,6 +119,11 @@ class SampleHand {
   static constexpr double kMarkerRateHz = 100.0;
   static constexpr double kTakeRateHz = 120.0;
   static constexpr double kTakeSeconds = 4.0;
+  // The optical system tracking the forearm during fist_to_open: its own rate, started before
+  // the glove and stopped after it (root-file time = take time + kRootLeadSeconds).
+  static constexpr double kRootRateHz = 100.0;
+  static constexpr double kRootLeadSeconds = 1.25;
+  static constexpr double kRootTailSeconds = 0.75;
 
   explicit SampleHand(const SampleOptions& options = {});
 
@@ -154,6 +159,13 @@ class SampleHand {
   /// A long free-motion take (glove only; postures and markers left empty), `seconds` long at
   /// options().long_take_rate_hz, named "long_<seconds>s". Deterministic per seed and length.
   SampleTake long_take(double seconds) const;
+  /// The forearm's motion through the studio (rig frame, from pose 0) at fist_to_open take
+  /// time t_s (also before and after the take): the whole hand moves with it.
+  RigidMotion forearm_motion(double t_s) const;
+  /// The forearm's markers as the optical system tracked them during fist_to_open: kRootRateHz
+  /// from kRootLeadSeconds before the take to kRootTailSeconds after it (times from 0 at its
+  /// start), marker noise as the captures, the first marker occluded for 0.05 s at take time 2 s.
+  MarkerData forearm_track() const;
 
  private:
   SampleOptions options_;

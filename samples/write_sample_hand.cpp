@@ -78,7 +78,8 @@ Json options_json(const SampleOptions& o) {
 
 HandRig write_sample_hand(const fs::path& dir, const SampleHand& hand) {
   const HandRig& rig = hand.rig();
-  for (const char* sub : {"meshes", "examples", "eval", "takes", "truth"}) make_dir(dir / sub);
+  for (const char* sub : {"meshes", "examples", "eval", "takes", "truth", "roots"})
+    make_dir(dir / sub);
 
   HandRig written = rig;
   Json segments = Json::array();
@@ -123,10 +124,24 @@ HandRig write_sample_hand(const fs::path& dir, const SampleHand& hand) {
   const SampleTake& take = hand.fist_to_open();
   write_glove_csv(dir / "takes" / "fist_to_open.csv", take.glove);
   write_trc(dir / "truth" / "fist_to_open.trc", take.true_markers);
+  // World placement: the tracked forearm, and the true markers moved with it.
+  write_trc(dir / "roots" / "fist_to_open.trc", hand.forearm_track());
+  MarkerData world = take.true_markers;
+  for (std::size_t f = 0; f < world.frame_count(); ++f) {
+    const RigidMotion forearm = hand.forearm_motion(world.times_s[f]);
+    for (std::size_t m = 0; m < world.marker_count(); ++m)
+      world.at(f, m) = forearm.apply(world.at(f, m));
+  }
+  write_trc(dir / "truth" / "fist_to_open_world.trc", world);
   Json takes = Json::array();
   takes.push_back({{"name", "fist_to_open"},
                    {"glove", "takes/fist_to_open.csv"},
                    {"true_markers", "truth/fist_to_open.trc"},
+                   {"root",
+                    {{"file", "roots/fist_to_open.trc"},
+                     {"offset_s", SampleHand::kRootLeadSeconds},
+                     {"rate_hz", SampleHand::kRootRateHz},
+                     {"true_world_markers", "truth/fist_to_open_world.trc"}}},
                    {"rate_hz", SampleHand::kTakeRateHz},
                    {"frames", take.glove.frame_count()}});
   if (hand.options().long_take_seconds > 0.0) {

@@ -27,6 +27,7 @@ glovebake_test(importers_tests
     importers/read_c3d_test.cpp
     importers/read_marker_csv_test.cpp
     importers/read_trc_test.cpp
+    importers/read_root_test.cpp
     # meshes
     importers/check_mesh_test.cpp
     importers/read_mesh_test.cpp
@@ -43,6 +44,7 @@ glovebake_test(posing_tests
     posing/detect_negatives_test.cpp posing/fit_kinematic_test.cpp posing/select_completion_test.cpp
     posing/markley_test.cpp
     posing/fit_coupled_test.cpp
+    posing/track_root_test.cpp
   LIBS glovebake::posing glovebake::evaluation)  # select_completion_test measures by evaluate()
 
 # exporter
@@ -100,11 +102,12 @@ glovebake_test(animation_tests
     animation/trim_rezero_test.cpp
     animation/process_take_test.cpp
     animation/reduce_keys_test.cpp
+    animation/sample_root_test.cpp
   LIBS glovebake::animation glovebake::samples)
 
 # cli: the program end to end
 glovebake_test(cli_tests
-  SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp
+  SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp cli/world_test.cpp
     cli/plots_test.cpp cli/output_faults_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)

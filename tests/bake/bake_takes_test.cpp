@@ -67,7 +67,7 @@ Eigen::Matrix4d rig_motion(const GltfMotion& motion, std::size_t k, int node) {
 }
 
 TEST_F(BakeTakesTest, BakedMarkersAreWherePosingPutsThem) {
-  BakeRequest request{{take("fist_to_open")}, out_ / "hand.glb", {}};
+  BakeRequest request{{take("fist_to_open")}, out_ / "hand.glb", {}, {}};
   request.settings.threads = 2;
   const BakeResult result = bake_takes(*model_, *meshes_, request);
   const PreparedTake prepared = prepare_take(*model_, take("fist_to_open"), {}, {});
@@ -103,7 +103,8 @@ TEST_F(BakeTakesTest, BakedMarkersAreWherePosingPutsThem) {
 
 TEST_F(BakeTakesTest, ProgressReportsEveryStageInOrder) {
   fs::copy_file(take("fist_to_open"), out_ / "second.csv");
-  BakeRequest request{{take("fist_to_open"), (out_ / "second.csv").string()}, out_ / "two.glb", {}};
+  BakeRequest request{
+      {take("fist_to_open"), (out_ / "second.csv").string()}, out_ / "two.glb", {}, {}};
   std::vector<BakeProgress> seen;
   const BakeResult result =
       bake_takes(*model_, *meshes_, request, [&](const BakeProgress& p) { seen.push_back(p); });
@@ -128,7 +129,7 @@ TEST_F(BakeTakesTest, ProgressReportsEveryStageInOrder) {
 }
 
 TEST_F(BakeTakesTest, ReducedBakeKeepsItsBoundAndReportsTheReduction) {
-  BakeRequest request{{take("fist_to_open")}, out_ / "small.glb", {}};
+  BakeRequest request{{take("fist_to_open")}, out_ / "small.glb", {}, {}};
   request.settings.tolerance_mm = 0.5;
   request.settings.stream.smooth = OneEuroOptions{4.0, 0.01, 1.0};
   std::vector<BakeProgress::Stage> stages;
@@ -146,7 +147,7 @@ TEST_F(BakeTakesTest, ReducedBakeKeepsItsBoundAndReportsTheReduction) {
 
 TEST_F(BakeTakesTest, ABadTakeLeavesNoFileAndNamesTheTake) {
   const fs::path bad = out_.write("bad.csv", "time,thumb_rotate\n0,1\n0.01,x\n");
-  BakeRequest request{{take("fist_to_open"), bad.string()}, out_ / "hand.glb", {}};
+  BakeRequest request{{take("fist_to_open"), bad.string()}, out_ / "hand.glb", {}, {}};
   try {
     bake_takes(*model_, *meshes_, request);
     FAIL() << "expected InputError";
@@ -157,7 +158,7 @@ TEST_F(BakeTakesTest, ABadTakeLeavesNoFileAndNamesTheTake) {
 }
 
 TEST_F(BakeTakesTest, UnknownRezeroExampleIsASettingsError) {
-  BakeRequest request{{take("fist_to_open")}, out_ / "hand.glb", {}};
+  BakeRequest request{{take("fist_to_open")}, out_ / "hand.glb", {}, {}};
   request.settings.stream.rezero = TimeWindow{0.0, 0.5};
   request.settings.rezero_example = "no such grasp";
   EXPECT_THROW(bake_takes(*model_, *meshes_, request), SettingsError);

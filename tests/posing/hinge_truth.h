@@ -70,7 +70,7 @@ inline PostureExample hinge_example(const HandRig& rig, const HingeTruth& h,
       q[n] = off * q[n];
     }
   }
-  return {name, phi, posed(rig, q, t, root)};
+  return {name, phi, posed(rig, q, t, root), {}};
 }
 
 }  // namespace glovebake::test

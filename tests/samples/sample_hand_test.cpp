@@ -316,10 +316,11 @@ TEST(SampleHand, WrittenFilesAreByteIdenticalForTheSameSeed) {
         "meshes/little_dist.ply", "examples/cylinder_50_power.glove.csv",
         "examples/cylinder_50_power.trc", "eval/eval.json", "eval/bottle_60.glove.csv",
         "eval/bottle_60.trc", "takes/fist_to_open.csv", "takes/long_3s.csv",
-        "truth/fist_to_open.trc", "truth/truth.json"}) {
+        "truth/fist_to_open.trc", "truth/truth.json", "roots/fist_to_open.trc",
+        "truth/fist_to_open_world.trc"}) {
     EXPECT_TRUE(std::find(files.begin(), files.end(), expected) != files.end()) << expected;
   }
-  EXPECT_EQ(files.size(), 3u + 18u + 2u * 16u + 3u + 2u + 2u);
+  EXPECT_EQ(files.size(), 3u + 18u + 2u * 16u + 3u + 2u + 2u + 2u);  // ... + root and world truth
   std::size_t differing = 0;
   for (const std::string& file : files) {
     const std::string text = testing::read_text(dir / "a" / file);

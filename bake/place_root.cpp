@@ -1,0 +1,165 @@
+#include "bake/place_root.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "core/errors.h"
+#include "importers/read_markers.h"
+#include "importers/read_root.h"
+#include "posing/track_root.h"
+
+namespace glovebake {
+namespace {
+
+// Up to four frame numbers and ", …".
+std::string frame_list(const std::vector<std::size_t>& frames) {
+  std::ostringstream s;
+  for (std::size_t i = 0; i < frames.size() && i < 4; ++i) s << (i ? ", " : "") << frames[i];
+  if (frames.size() > 4) s << ", … (" << frames.size() << " frames)";
+  return s.str();
+}
+
+}  // namespace
+
+RootTrack read_root_track(const HandRig& rig, const std::string& path, const RootSettings& settings,
+                          std::vector<std::string>& warnings) {
+  const std::filesystem::path file(path);
+  const auto ext = [&] {
+    std::string e = file.extension().string();
+    for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return e;
+  }();
+  if (ext == ".csv" && is_rigid_body_csv(file)) {
+    if (!settings.marker_labels.empty())
+      throw SettingsError("--root-markers: " + path + " is a rigid body, not markers");
+    if (!settings.rest_s) {
+      throw SettingsError("--root-rest S is needed with the rigid body " + path +
+                          ": the root-file time when the hand was held in the reference pose");
+    }
+    RootTrack poses = read_rigid_body_csv(file, settings.units);
+    if (settings.transform) {
+      for (std::size_t i = 0; i < poses.size(); ++i)
+        poses.motions[i] = compose(*settings.transform, poses.motions[i]);
+    }
+    return relative_to_rest(std::move(poses), *settings.rest_s, root_pivot_mm(rig));
+  }
+  if (!settings.units.empty())
+    throw SettingsError("--root-units is for a rigid-body CSV; " + path + " is markers");
+  if (settings.rest_s)
+    throw SettingsError("--root-rest is for a rigid-body CSV; " + path + " is markers");
+  MarkerData markers = read_markers(file);
+  warnings.insert(warnings.end(), markers.warnings.begin(), markers.warnings.end());
+  if (settings.transform) {
+    for (Eigen::Vector3d& p : markers.positions_mm) {
+      if (p.allFinite()) p = settings.transform->apply(p);
+    }
+  }
+  return track_root_markers(rig, markers, settings.marker_labels, path);
+}
+
+void place_root(const RootTrack& track, const RootSettings& settings, PreparedTake& take) {
+  const GloveTake& uniform = take.take.uniform;
+  std::vector<double> times(uniform.frame_count());
+  for (std::size_t k = 0; k < times.size(); ++k) times[k] = take.take.start_s + uniform.times_s[k];
+  RootSamples samples = sample_root(track, times, settings.timing, take.name);
+  take.root_motions = std::move(samples.motions);
+
+  std::ostringstream note;
+  note << std::setprecision(3) << take.name << ": root from " << track.source;
+  if (!track.residual_mm.empty() && !times.empty()) {
+    // The residuals of the root frames the take spans.
+    const double t0 = times.front() + settings.timing.offset_s;
+    const double t1 = times.back() + settings.timing.offset_s;
+    std::vector<double> used;
+    std::vector<std::size_t> bad;
+    for (std::size_t i = 0; i < track.size(); ++i) {
+      if (track.tracked[i] && track.times_s[i] >= t0 - 1e-9 && track.times_s[i] <= t1 + 1e-9)
+        used.push_back(track.residual_mm[i]);
+    }
+    if (!used.empty()) {
+      std::vector<double> sorted = used;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      const double median = sorted[sorted.size() / 2];
+      const double max = *std::max_element(used.begin(), used.end());
+      note << ", marker fit residual median " << median << " mm, max " << max << " mm over "
+           << used.size() << " frames";
+      const double limit = std::max(kRootResidualWarnMm, 4 * median);
+      for (std::size_t i = 0; i < track.size(); ++i) {
+        if (track.tracked[i] && track.times_s[i] >= t0 - 1e-9 && track.times_s[i] <= t1 + 1e-9 &&
+            track.residual_mm[i] > limit)
+          bad.push_back(i);
+      }
+      if (!bad.empty()) {
+        std::ostringstream w;
+        w << std::setprecision(3) << track.source << ": the root markers fit the reference "
+          << "markers badly (residual over " << limit << " mm) at frames " << frame_list(bad)
+          << ": markers on the forearm slid, or labels are swapped";
+        take.warnings.push_back(w.str());
+      }
+    }
+  }
+  std::size_t interpolated = 0;
+  for (const RootGap& gap : samples.gaps) {
+    if (gap.held) {
+      std::ostringstream w;
+      w << std::setprecision(3) << track.source << ": the root is not tracked from " << gap.t0_s
+        << " to " << gap.t1_s << " s; take '" << take.name << "' holds the last tracked pose for "
+        << gap.keys << " frames (--root-hold)";
+      take.warnings.push_back(w.str());
+    } else {
+      interpolated += gap.keys;
+    }
+  }
+  if (interpolated) {
+    const auto gaps = std::count_if(samples.gaps.begin(), samples.gaps.end(),
+                                    [](const RootGap& g) { return !g.held; });
+    note << "; " << interpolated << (interpolated == 1 ? " frame" : " frames")
+         << " interpolated over " << gaps << (gaps == 1 ? " gap" : " gaps") << " of the root track";
+  }
+  take.notes.push_back(note.str());
+}
+
+}  // namespace glovebake
+
+namespace glovebake {
+
+RootReport describe_root(const RootTrack& track, bool markers) {
+  RootReport r;
+  r.kind = markers ? "root markers" : "rigid body";
+  r.frames = track.size();
+  if (track.size() == 0) return r;
+  r.first_s = track.times_s.front();
+  r.last_s = track.times_s.back();
+  if (track.size() > 1) {
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < track.size(); ++i)
+      steps.push_back(track.times_s[i] - track.times_s[i - 1]);
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    r.rate_hz = 1.0 / steps[steps.size() / 2];
+  }
+  std::vector<double> residuals;
+  std::size_t last_tracked = track.size();
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    if (!track.tracked[i]) continue;
+    ++r.tracked;
+    if (last_tracked != track.size() && i > last_tracked + 1)
+      r.gaps.push_back({last_tracked + 1, i - 1, track.times_s[last_tracked], track.times_s[i]});
+    last_tracked = i;
+    if (!track.residual_mm.empty()) residuals.push_back(track.residual_mm[i]);
+  }
+  if (!residuals.empty()) {
+    std::vector<double> sorted = residuals;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    r.residual_median_mm = sorted[sorted.size() / 2];
+    r.residual_max_mm = *std::max_element(residuals.begin(), residuals.end());
+    const double limit = std::max(kRootResidualWarnMm, 4 * r.residual_median_mm);
+    for (std::size_t i = 0; i < track.size(); ++i) {
+      if (track.tracked[i] && track.residual_mm[i] > limit) r.bad_fit_frames.push_back(i);
+    }
+  }
+  return r;
+}
+
+}  // namespace glovebake
