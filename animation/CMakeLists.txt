@@ -3,6 +3,7 @@ add_library(glovebake_animation STATIC
   process_take.cpp
   resample.cpp
   sample_root.cpp
+  sync_root.cpp
   # stream repair, smoothing, trim / re-zero, keyframe reduction
   reduce_keys.cpp
   repair.cpp

@@ -123,11 +123,8 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
     prepared[i] =
         prepare_take(model, takes[i], settings.stream, settings.rezero_example, settings.threads);
-    if (!request.roots.empty()) {
-      const RootTrack root =
-          read_root_track(model.rig, request.roots[i], settings.root, prepared[i].warnings);
-      place_root(root, settings.root, prepared[i]);
-    }
+    place_take(model.rig, takes[i], request.roots.empty() ? std::string() : request.roots[i],
+               settings.root, prepared[i]);
     result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
     result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(),
                            prepared[i].warnings.end());

@@ -5,7 +5,9 @@
 #include <iomanip>
 #include <sstream>
 
+#include "animation/sync_root.h"
 #include "core/errors.h"
+#include "importers/read_glove_csv.h"
 #include "importers/read_markers.h"
 #include "importers/read_root.h"
 #include "posing/track_root.h"
@@ -57,6 +59,88 @@ RootTrack read_root_track(const HandRig& rig, const std::string& path, const Roo
     }
   }
   return track_root_markers(rig, markers, settings.marker_labels, path);
+}
+
+RootTrack read_imu_root(const HandRig& rig, const std::string& take_path,
+                        const RootSettings& settings, std::optional<double> rest_s) {
+  const GloveTake glove = read_glove_csv(take_path);
+  std::vector<std::size_t> columns;
+  std::string missing;
+  if (settings.imu_columns.size() != 4)
+    throw SettingsError("--root-columns expects four columns: qw,qx,qy,qz");
+  for (const std::string& name : settings.imu_columns) {
+    const auto it = std::find(glove.sensors.begin(), glove.sensors.end(), name);
+    if (it == glove.sensors.end()) missing += (missing.empty() ? "" : ", ") + name;
+    columns.push_back(std::size_t(it - glove.sensors.begin()));
+  }
+  if (!missing.empty())
+    throw InputError(take_path, "header", "no column " + missing + " (--root-columns)");
+  RootTrack track;
+  track.source = take_path;
+  track.pivot_mm = root_pivot_mm(rig);
+  track.times_s = glove.times_s;
+  track.motions.resize(glove.frame_count());
+  track.tracked.assign(glove.frame_count(), 0);
+  for (std::size_t f = 0; f < glove.frame_count(); ++f) {
+    const Eigen::Quaterniond q(glove.at(f, columns[0]), glove.at(f, columns[1]),
+                               glove.at(f, columns[2]), glove.at(f, columns[3]));
+    if (!q.coeffs().allFinite() || q.norm() < 1e-6) continue;
+    track.motions[f].rotation = q.normalized();
+    track.tracked[f] = 1;
+  }
+  if (!rest_s) return track;
+  // Rest: the IMU's orientation Q(S) is the forearm at its reference pose. Root rotation
+  // B · Q(S)⁻¹ Q(t) · B⁻¹ (B: the IMU's axes in the rig frame), about the forearm centroid.
+  // rel: Q(t) Q(S)⁻¹ (relative_to_rest interpolates Q(S) and checks S is tracked), so
+  // Q(S) = rel⁻¹ Q(t) at any tracked t.
+  RootTrack at_rest = relative_to_rest(track, *rest_s, Eigen::Vector3d::Zero());
+  const std::size_t f0 =
+      std::size_t(std::find(track.tracked.begin(), track.tracked.end(), 1) - track.tracked.begin());
+  const Eigen::Quaterniond q_rest =
+      (at_rest.motions[f0].rotation.conjugate() * track.motions[f0].rotation).normalized();
+  const Eigen::Quaterniond mount =
+      settings.transform ? settings.transform->rotation : Eigen::Quaterniond::Identity();
+  for (std::size_t f = 0; f < track.size(); ++f) {
+    if (!track.tracked[f]) continue;
+    const Eigen::Quaterniond r =
+        (mount * q_rest.conjugate() * track.motions[f].rotation * mount.conjugate()).normalized();
+    at_rest.motions[f].rotation = r;
+    at_rest.motions[f].translation_mm = track.pivot_mm - r * track.pivot_mm;
+  }
+  at_rest.pivot_mm = track.pivot_mm;
+  return at_rest;
+}
+
+void place_take(const HandRig& rig, const std::string& take_path, const std::string& root_path,
+                const RootSettings& settings, PreparedTake& take) {
+  if (root_path.empty()) {
+    if (settings.imu_columns.empty()) return;
+    if (!settings.rest_s) {
+      throw SettingsError(
+          "--root-rest S is needed with --root-columns: the take time when the forearm was "
+          "held as in the reference pose");
+    }
+    RootSettings own = settings;
+    own.timing.offset_s = 0.0;  // the IMU is in the take itself
+    place_root(read_imu_root(rig, take_path, settings, settings.rest_s), own, take);
+    return;
+  }
+  RootSettings own = settings;
+  const RootTrack track = read_root_track(rig, root_path, settings, take.warnings);
+  if (settings.sync_auto) {
+    if (settings.imu_columns.empty())
+      throw SettingsError("--root-sync auto correlates the glove's IMU: give --root-columns");
+    const RootSync sync =
+        sync_root(track, read_imu_root(rig, take_path, settings, std::nullopt), take.name);
+    own.timing.offset_s = sync.offset_s;
+    std::ostringstream note;
+    note << std::setprecision(4) << take.name << ": --root-sync auto: root-file time = take time + "
+         << sync.offset_s << " s (angular speed correlation " << std::setprecision(3)
+         << sync.correlation << "; next best " << sync.runner_up << " at "
+         << sync.runner_up_offset_s << " s)";
+    take.notes.push_back(note.str());
+  }
+  place_root(track, own, take);
 }
 
 void place_root(const RootTrack& track, const RootSettings& settings, PreparedTake& take) {

@@ -21,6 +21,10 @@ struct RootSettings {
   std::optional<double> rest_s;            // rigid body: root-file time of the reference pose
   std::optional<RigidMotion> transform;    // root-file frame → rig frame; absent: the same
   RootTiming timing;
+  /// The take's IMU columns (qw, qx, qy, qz): the root itself when there is no root file
+  /// (orientation only, aligned at rest_s), else the signal --root-sync auto correlates.
+  std::vector<std::string> imu_columns;
+  bool sync_auto = false;  // timing.offset_s from sync_root (needs a root file and imu_columns)
 };
 
 /// A root file as root motions in the rig frame: a rigid-body CSV (is_rigid_body_csv; needs
@@ -34,6 +38,20 @@ RootTrack read_root_track(const HandRig& rig, const std::string& path, const Roo
 /// registration residual and the gaps, and warnings for frames that fit badly (markers slid or
 /// swapped) and gaps held. Throws as sample_root.
 void place_root(const RootTrack& track, const RootSettings& settings, PreparedTake& take);
+
+/// The take's own IMU as a RootTrack at the take's raw times: rotation only, about the forearm's
+/// marker centroid; with `rest_s`, aligned to the rig frame at that take time (the IMU's axes
+/// are the rig's there, or settings.transform's rotation maps them), else the orientations as
+/// recorded (for sync_root). A row with a non-finite cell is untracked. InputError naming the
+/// take and the missing columns.
+RootTrack read_imu_root(const HandRig& rig, const std::string& take_path,
+                        const RootSettings& settings, std::optional<double> rest_s);
+
+/// World placement of a prepared take as `settings` say: its root file (`root_path`, may be
+/// empty), synchronised by --root-sync auto when asked, or the glove's IMU as the root; nothing
+/// when neither is given. `take_path`: the glove CSV (for its IMU columns).
+void place_take(const HandRig& rig, const std::string& take_path, const std::string& root_path,
+                const RootSettings& settings, PreparedTake& take);
 
 /// Frames whose registration residual exceeds this (and 4 × the median) are warned about.
 inline constexpr double kRootResidualWarnMm = 2.0;

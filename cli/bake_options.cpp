@@ -85,7 +85,8 @@ RootSettings read_root_settings(Args& args, std::ostringstream& signature) {
     root.rest_s = *rest;
     signature << " --root-rest " << *rest;
   }
-  if (auto offset = args.number("--root-offset")) {
+  const auto offset = args.number("--root-offset");
+  if (offset) {
     root.timing.offset_s = *offset;
     signature << " --root-offset " << *offset;
   }
@@ -96,6 +97,21 @@ RootSettings read_root_settings(Args& args, std::ostringstream& signature) {
   }
   root.timing.hold = args.flag("--root-hold");
   if (root.timing.hold) signature << " --root-hold";
+  root.imu_columns = args.options("--root-columns");
+  if (!root.imu_columns.empty()) {
+    if (root.imu_columns.size() != 4)
+      throw UsageError("--root-columns expects four column names: QW,QX,QY,QZ");
+    signature << " --root-columns " << root.imu_columns[0] << "," << root.imu_columns[1] << ","
+              << root.imu_columns[2] << "," << root.imu_columns[3];
+  }
+  if (auto sync = args.option("--root-sync")) {
+    if (*sync != "auto" && *sync != "off")
+      throw UsageError("--root-sync expects auto or off, got '" + *sync + "'");
+    root.sync_auto = *sync == "auto";
+    if (root.sync_auto && offset)
+      throw UsageError("give --root-offset or --root-sync auto, not both");
+    signature << " --root-sync " << *sync;
+  }
   if (auto transform = args.option("--root-transform")) {
     root.transform = read_transform(*transform);
     signature << " --root-transform " << *transform;
@@ -116,8 +132,12 @@ const char* const kRootOptionsUsage =
     "  --root-offset S   root-file time = take time + S (default 0)\n"
     "  --root-max-gap S  interpolate over untracked runs up to S seconds (default 0.1)\n"
     "  --root-hold       keep the last tracked pose over longer gaps (reported)\n"
-    "  --root-transform FILE.json  the root file's frame to the rig frame "
-    "(glovebake-transform/1)\n";
+    "  --root-transform FILE.json  the root file's frame to the rig frame\n"
+    "                    (glovebake-transform/1; with --root-columns: the IMU's axes)\n"
+    "  --root-columns QW,QX,QY,QZ  the take's own IMU quaternion columns: without --root the\n"
+    "                    root (orientation only, aligned at --root-rest S, take time), with it\n"
+    "                    the signal --root-sync auto correlates\n"
+    "  --root-sync auto  find --root-offset from the forearm's angular speed in both files\n";
 
 const char* const kBakeOptionsUsage =
     "  --rig nodes|skin  one node per segment (default) or one skinned mesh with a joint each\n"

@@ -29,16 +29,15 @@ int run_predict(Args& args) {
 
   const HandModel model = apply_method(read_model(files[0]), settings);
   PreparedTake prepared = prepare_take(model, files[1], settings.stream, settings.rezero_example);
-  if (!given.roots.empty()) {
-    const RootTrack root =
-        read_root_track(model.rig, given.roots[0], settings.root, prepared.warnings);
-    place_root(root, settings.root, prepared);
-  }
+  place_take(model.rig, files[1], given.roots.empty() ? std::string() : given.roots[0],
+             settings.root, prepared);
   const MarkerData markers = predict_markers(model, prepared);
   write_markers(*out, markers);
   std::cout << "wrote " << *out << ": " << markers.frame_count() << " frames at "
             << prepared.take.fps << " Hz, " << markers.labels.size() << " markers (mm, "
-            << (given.roots.empty() ? "root at the reference pose" : "root from " + given.roots[0])
+            << (!given.roots.empty()            ? "root from " + given.roots[0]
+                : prepared.root_motions.empty() ? std::string("root at the reference pose")
+                                                : std::string("root from the glove's IMU"))
             << "), method " << method_name(model.method) << "\n";
   for (const auto& n : prepared.notes) std::cout << "note: " << n << "\n";
   for (const auto& w : prepared.warnings) std::cout << "warning: " << w << "\n";

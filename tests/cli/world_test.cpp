@@ -43,8 +43,10 @@ constexpr std::size_t kGapFirst = 300, kGapLast = 304;
 // rigid-body variant), then turning about a tilted axis through the forearm's centroid `c` while
 // the centroid swings and drifts.
 RigidMotion known_root(double tau, const Eigen::Vector3d& c) {
-  const Eigen::Quaterniond q(
-      Eigen::AngleAxisd(0.6 * std::sin(0.7 * tau), Eigen::Vector3d(1, 2, 3).normalized()));
+  // Several frequencies, so that the angular speed pins the time offset (--root-sync auto).
+  const double angle =
+      0.6 * std::sin(0.7 * tau) + 0.15 * std::sin(3.1 * tau) + 0.08 * std::sin(7.3 * tau);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(angle, Eigen::Vector3d(1, 2, 3).normalized()));
   const Eigen::Vector3d d(120.0 * std::sin(M_PI * tau), 80.0 * tau, 40.0 * (1.0 - std::cos(tau)));
   RigidMotion m;
   m.rotation = q;
@@ -313,6 +315,84 @@ TEST_F(WorldTest, RootFileWithoutTheRootMarkersOrTooShortIsRefusedAndNothingIsWr
                 " --root-offset 1.5 --root-max-gap 0.02 --root-hold -o " + output);
   EXPECT_EQ(held.exit_code, 0) << held.output;
   EXPECT_NE(held.output.find("holds the last tracked pose"), std::string::npos) << held.output;
+}
+
+// The take's own lines with IMU columns qw,qx,qy,qz appended: the orientation E · R(t + shift)
+// of a sensor whose axes are the rig's at the reference pose (E: the IMU's earth frame).
+std::string with_imu(const std::string& take_file, double shift_s, bool still,
+                     const Eigen::Vector3d& c) {
+  std::ifstream in(take_file);
+  std::string line, out;
+  const Eigen::Quaterniond earth(
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.2, 0.9, -0.4).normalized()));
+  char cells[128];
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') {
+      out += line + "\n";
+    } else if (line.rfind("time", 0) == 0) {
+      out += line + ",qw,qx,qy,qz\n";
+    } else {
+      const double t = std::stod(line.substr(0, line.find(',')));
+      const Eigen::Quaterniond q = earth * known_root(still ? 0.0 : t + shift_s, c).rotation;
+      std::snprintf(cells, sizeof cells, ",%.9f,%.9f,%.9f,%.9f", q.w(), q.x(), q.y(), q.z());
+      out += line + cells + "\n";
+    }
+  }
+  return out;
+}
+
+TEST_F(WorldTest, RootSyncAutoFindsTheOffsetFromTheGlovesImuAndRefusesATakeWithoutMotion) {
+  TempDir out;
+  std::ofstream(out / "imu.csv") << with_imu(take(), kOffsetS, false, pivot());
+  const std::string common = "predict " + path("model.json") + " " + (out / "imu.csv").string() +
+                             " --root " + path("root.csv") + " --root-columns qw,qx,qy,qz";
+  const Invocation synced =
+      glovebake(common + " --root-sync auto -o " + (out / "synced.trc").string());
+  ASSERT_EQ(synced.exit_code, 0) << synced.output;
+  const std::size_t at = synced.output.find("root-file time = take time + ");
+  ASSERT_NE(at, std::string::npos) << synced.output;
+  const double offset = std::stod(synced.output.substr(at + 29));
+  EXPECT_NEAR(offset, kOffsetS, 1.0 / 120.0) << synced.output;  // within one glove frame
+  const Errors e =
+      errors_against_known(read_markers(out / "synced.trc"), read_markers(path("rest.trc")));
+  EXPECT_LE(e.median(), 1.0);
+
+  std::ofstream(out / "still.csv") << with_imu(take(), 0.0, true, pivot());
+  const Invocation still =
+      glovebake("predict " + path("model.json") + " " + (out / "still.csv").string() + " --root " +
+                path("root.csv") + " --root-columns qw,qx,qy,qz --root-sync auto -o " +
+                (out / "still.trc").string());
+  EXPECT_EQ(still.exit_code, 3) << still.output;
+  EXPECT_NE(still.output.find("no wrist motion to sync on"), std::string::npos) << still.output;
+  EXPECT_NE(still.output.find("--root-offset"), std::string::npos) << still.output;
+  EXPECT_FALSE(fs::exists(out / "still.trc"));
+}
+
+// Without a root file the IMU is the root: orientation only, about the forearm's centroid,
+// aligned to the rig frame at --root-rest (take time 0, where the known motion is at rest).
+TEST_F(WorldTest, TheGlovesImuAloneTurnsTheHandAboutTheForearm) {
+  TempDir out;
+  std::ofstream(out / "imu.csv") << with_imu(take(), 0.0, false, pivot());
+  const Invocation placed =
+      glovebake("predict " + path("model.json") + " " + (out / "imu.csv").string() +
+                " --root-columns qw,qx,qy,qz --root-rest 0 -o " + (out / "imu.trc").string());
+  ASSERT_EQ(placed.exit_code, 0) << placed.output;
+  EXPECT_NE(placed.output.find("root from the glove's IMU"), std::string::npos) << placed.output;
+  const MarkerData rest = read_markers(path("rest.trc")), turned = read_markers(out / "imu.trc");
+  const Eigen::Vector3d c = pivot();
+  double max_mm = 0.0;
+  for (std::size_t f = 0; f < rest.frame_count(); ++f) {
+    const Eigen::Quaterniond q = known_root(take_start_s_ + rest.times_s[f], c).rotation;
+    for (std::size_t j = 0; j < rest.marker_count(); ++j) {
+      const Eigen::Vector3d expected = q * (rest.at(f, j) - c) + c;
+      max_mm = std::max(max_mm, (turned.at(f, j) - expected).norm());
+    }
+  }
+  EXPECT_LE(max_mm, 0.01);
+  const Invocation no_rest =
+      glovebake("predict " + path("model.json") + " " + (out / "imu.csv").string() +
+                " --root-columns qw,qx,qy,qz -o " + (out / "x.trc").string());
+  EXPECT_EQ(no_rest.exit_code, 2) << no_rest.output;
 }
 
 // batch --root-dir: each take with the root file of its own name; a take without one fails,
