@@ -5,6 +5,7 @@
 
 #include "cli/common.h"
 #include "cli/status_line.h"
+#include "importers/read_camera.h"
 #include "importers/read_root.h"
 
 namespace glovebake::cli {
@@ -63,6 +64,10 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
       signature << " " << name << " " << target;
     }
   };
+  if (auto camera = args.option("--camera")) {
+    options.camera = read_camera(*camera);
+    signature << " --camera " << *camera;
+  }
   bits("--position-bits", options.position_bits);
   bits("--normal-bits", options.normal_bits);
   bits("--uv-bits", options.uv_bits);
@@ -144,6 +149,7 @@ const char* const kBakeOptionsUsage =
     "  --up z|y          the rig's up axis (default z; glTF gets +Y up, metres)\n"
     "  --draco           KHR_draco_mesh_compression [--position-bits 14] [--normal-bits 10]\n"
     "                    [--uv-bits 12]\n"
+    "  --camera FILE.json  the studio camera (glovebake-camera/1) as a glTF camera node\n"
     "  --tolerance-mm X  keyframe reduction: drop keys while every segment's markers and mesh\n"
     "                    box corners stay within X mm of the full animation at every frame\n";
 

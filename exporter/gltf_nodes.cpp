@@ -1,6 +1,8 @@
 #include "exporter/gltf_nodes.h"
 
+#include <cmath>
 #include <cstring>
+#include <utility>
 
 namespace glovebake::detail {
 
@@ -40,6 +42,49 @@ void write_scene(tinygltf::Model& model, const HandRig& rig) {
   model.scenes[0].name = rig.name;
   model.scenes[0].nodes.push_back(0);
   model.defaultScene = 0;
+}
+
+void write_camera(tinygltf::Model& model, const RigPlacement& placement,
+                  const StudioCamera& camera) {
+  tinygltf::Camera gltf_camera;
+  gltf_camera.name = "studio camera";
+  gltf_camera.type = "perspective";
+  gltf_camera.perspective.yfov = 2.0 * std::atan(0.5 * camera.height / camera.fy);
+  gltf_camera.perspective.aspectRatio = (camera.width * camera.fy) / (camera.height * camera.fx);
+  gltf_camera.perspective.znear = 0.01;  // 1 cm; zfar absent: an infinite projection
+  tinygltf::Value::Object intrinsics;
+  for (const auto& [key, value] : {std::pair<const char*, double>{"width", camera.width},
+                                   {"height", camera.height},
+                                   {"fx", camera.fx},
+                                   {"fy", camera.fy},
+                                   {"cx", camera.cx},
+                                   {"cy", camera.cy},
+                                   {"k1", camera.k1},
+                                   {"k2", camera.k2},
+                                   {"p1", camera.p1},
+                                   {"p2", camera.p2},
+                                   {"k3", camera.k3}}) {
+    intrinsics[key] = tinygltf::Value(value);
+  }
+  tinygltf::Value::Object extras;
+  extras["glovebake_intrinsics"] = tinygltf::Value(intrinsics);
+  gltf_camera.extras = tinygltf::Value(extras);
+  model.cameras.push_back(gltf_camera);
+
+  // Camera → world: x_world = Rᵀ (x_cv − t); glTF camera axes = OpenCV's with y, z negated.
+  const Eigen::Matrix3d r = camera.world_to_camera.rotation.toRotationMatrix();
+  const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Eigen::Quaterniond q(Eigen::Matrix3d(placement.axes * r.transpose() * flip));
+  const Eigen::Vector3d t =
+      kMmToM * (placement.axes * (-(r.transpose() * camera.world_to_camera.translation_mm)));
+  tinygltf::Node node;
+  node.name = "camera";
+  node.camera = static_cast<int>(model.cameras.size() - 1);
+  node.translation = {t[0], t[1], t[2]};
+  const Eigen::Vector4d c = q.normalized().coeffs();  // x y z w
+  node.rotation = {c[0], c[1], c[2], c[3]};
+  model.nodes.push_back(node);
+  model.scenes[0].nodes.push_back(static_cast<int>(model.nodes.size() - 1));
 }
 
 void write_skin(tinygltf::Model& model, BufferWriter& writer, const RigPlacement& placement,

@@ -1,6 +1,7 @@
 #pragma once
 // Internal to the exporter: the node tree (one node per rig segment), the scene and the skin.
 
+#include "core/camera.h"
 #include "core/take_stream.h"
 #include "exporter/gltf_buffer.h"
 #include "exporter/gltf_model.h"
@@ -18,6 +19,11 @@ void write_pose(tinygltf::Model& model, const RigPlacement& placement, const Tak
 
 /// The one scene, named after the rig, default, with the root segment node.
 void write_scene(tinygltf::Model& model, const HandRig& rig);
+
+/// The studio camera: camera 0 and a scene-root node "camera" that carries it (glTF cameras look
+/// down −Z with +Y up; OpenCV's down +Z with +Y down). After write_scene.
+void write_camera(tinygltf::Model& model, const RigPlacement& placement,
+                  const StudioCamera& camera);
 
 /// Rig::skin: skin 0 over the segment nodes (joint j = node j, skeleton the root; bind pose =
 /// rest pose: inverse bind matrix j = translate(−pivot_j)), and, when `skin_mesh` ≥ 0, the node

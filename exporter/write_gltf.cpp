@@ -145,6 +145,7 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   detail::write_scene(model, rig);
   if (options.rig == GltfOptions::Rig::skin)
     detail::write_skin(model, writer, placement, skin_mesh);
+  if (options.camera) detail::write_camera(model, placement, *options.camera);
 
   // The key arrays stay where node_keys put them until the file is written (the buffer
   // references them).

@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/hand.h"
 #include "core/mesh.h"
 #include "core/motion.h"
@@ -48,6 +50,12 @@ struct GltfOptions {
   /// Base colour of meshes without vertex colours or texture (linear RGBA).
   Eigen::Vector4f skin_color = {0.80f, 0.52f, 0.40f, 1.0f};
   std::string generator = "glovebake";
+
+  /// The studio camera as a glTF camera node (a scene root named "camera"): perspective yfov and
+  /// aspect ratio from the intrinsics, placed by the extrinsics in the rig frame. glTF cannot
+  /// carry the principal point's offset from the centre or the distortion; the camera's extras
+  /// keep every intrinsic (glovebake_intrinsics) for tools that can.
+  std::optional<StudioCamera> camera;
 };
 
 /// Told (from the calling thread, now and then) how many frames of all takes have been turned

@@ -24,6 +24,7 @@ add_library(glovebake_importers STATIC
   read_markers.cpp
   read_trc.cpp
   read_root.cpp
+  read_camera.cpp
   # meshes: OpenMesh readers (the bytes checked first), CGAL checks
   check_mesh.cpp
   check_mesh_file.cpp

@@ -11,6 +11,7 @@
 
 #include "core/errors.h"
 #include "importers/json_reader.h"
+#include "importers/json_rotation.h"
 #include "importers/text_cells.h"
 
 namespace glovebake {
@@ -178,34 +179,11 @@ RigidMotion read_transform(const std::filesystem::path& path) {
       }
     }
   } else {
-    const json& rotation = reader.member(root, "", "rotation");
-    if (rotation.is_object()) {
-      reader.only_keys(rotation, "/rotation", {"w", "x", "y", "z"});
-      const auto part = [&](const char* k) {
-        return reader.number(reader.member(rotation, "/rotation", k),
-                             std::string("/rotation/") + k);
-      };
-      const Eigen::Quaterniond q(part("w"), part("x"), part("y"), part("z"));
-      if (std::abs(q.norm() - 1.0) > 1e-6)
-        reader.fail("/rotation",
-                    "the quaternion is not unit (length " + std::to_string(q.norm()) + ")");
-      r = q.normalized().toRotationMatrix();
-    } else {
-      const json& rows = reader.array(rotation, "/rotation");
-      if (rows.size() != 3)
-        reader.fail("/rotation", "expected 3 rows (or {\"w\",\"x\",\"y\",\"z\"})");
-      for (int i = 0; i < 3; ++i) {
-        const auto row = reader.numbers<3>(rows[i], "/rotation/" + std::to_string(i));
-        r.row(i) << row[0], row[1], row[2];
-      }
-    }
+    r = importers::read_rotation(reader, reader.member(root, "", "rotation"), "/rotation");
     const auto v = reader.numbers<3>(reader.member(root, "", "translation"), "/translation");
     t << v[0], v[1], v[2];
   }
-  const std::string where = has("matrix") ? "/matrix" : "/rotation";
-  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
-    reader.fail(where, "the rotation is not orthonormal (to 1e-6)");
-  if (r.determinant() < 0) reader.fail(where, "the rotation is a reflection (determinant -1)");
+  if (has("matrix")) importers::check_rotation(reader, r, "/matrix");
   RigidMotion out;
   out.rotation = Eigen::Quaterniond(r).normalized();
   out.translation_mm = scale * t;

@@ -28,6 +28,7 @@ glovebake_test(importers_tests
     importers/read_marker_csv_test.cpp
     importers/read_trc_test.cpp
     importers/read_root_test.cpp
+    importers/read_camera_test.cpp
     # meshes
     importers/check_mesh_test.cpp
     importers/read_mesh_test.cpp
@@ -56,6 +57,7 @@ glovebake_test(exporter_tests
     exporter/write_gltf_test.cpp
     exporter/write_gltf_streamed_test.cpp
     exporter/validate_gltf_test.cpp
+    exporter/gltf_camera_test.cpp
     # markers and meshes: written, read back
     exporter/write_markers_test.cpp
     exporter/write_mesh_test.cpp

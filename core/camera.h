@@ -1,0 +1,25 @@
+#pragma once
+// The studio camera that filmed the plate: what renders and the glTF camera node are seen
+// through (glovebake-camera/1, docs/formats.md).
+
+#include <optional>
+#include <string>
+
+#include "core/motion.h"
+
+namespace glovebake {
+
+/// OpenCV's pinhole camera: x_cam = world_to_camera(x_world) (rig frame, mm; camera axes x right,
+/// y down, z forward), pixel u = fx · x'' + cx, v = fy · y'' + cy with x'', y'' the distorted
+/// normalised coordinates (k1, k2, k3 radial; p1, p2 tangential).
+struct StudioCamera {
+  std::string source;         // the file, for messages
+  int width = 0, height = 0;  // pixels
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
+  RigidMotion world_to_camera;  // millimetres
+
+  bool has_distortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
+};
+
+}  // namespace glovebake
