@@ -111,7 +111,8 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
     std::vector<Eigen::Vector3d> t(3, Eigen::Vector3d::Zero());
     examples.push_back({"e" + std::to_string(k),
                         {x, x, spare},
-                        test::posed(rig, q, t, test::random_placement(rng))});
+                        test::posed(rig, q, t, test::random_placement(rng)),
+                        {}});
   }
   CalibrateOptions options;
   options.method = CompletionMethod::coupled;

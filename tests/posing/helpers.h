@@ -126,7 +126,7 @@ inline PostureExample truth_example(const HandRig& rig, const LinearTruth& truth
     q[n] = truth.q(int(n), x);
     t[n] = truth.t(int(n), x);
   }
-  return {name, phi, posed(rig, q, t, root)};
+  return {name, phi, posed(rig, q, t, root), {}};
 }
 
 inline Eigen::Isometry3d to_isometry(const RigidMotion& motion) {
