@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "importers/read_glove_csv.h"
 
 namespace glovebake {
@@ -49,6 +50,7 @@ void describe(const StreamReport& report, const std::string& take, std::vector<s
 }  // namespace
 
 GloveTake read_take_for(const HandModel& model, const std::string& path, unsigned threads) {
+  check_input_file(path);  // "is a directory", before the reader opens it
   GloveTake take = select_sensors(read_glove_csv(path, threads), model.rig.sensors, path);
   take.name = std::filesystem::path(path).stem().string();
   return take;

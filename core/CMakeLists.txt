@@ -3,6 +3,7 @@ add_library(glovebake_core STATIC
   atomic_file.cpp
   errors.cpp
   hand.cpp
+  input_file.cpp
   markers.cpp
   take_stream.cpp
 )

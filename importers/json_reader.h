@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 
 namespace glovebake::importers {
 
@@ -24,6 +25,7 @@ class JsonReader {
   explicit JsonReader(std::filesystem::path path) : path_(std::move(path)) {}
 
   json parse() const {
+    check_input_file(path_);
     std::ifstream in(path_, std::ios::binary);
     if (!in) throw InputError(path_.string(), "", "cannot open");
     json root;

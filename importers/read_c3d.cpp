@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "importers/read_markers.h"
 #include "importers/text_cells.h"
 
@@ -327,6 +328,7 @@ double units_to_mm(std::string_view units) {
 }
 
 std::vector<std::uint8_t> read_all(const std::filesystem::path& path) {
+  check_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file");
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)),

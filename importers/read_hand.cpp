@@ -145,7 +145,9 @@ HandRig read_hand(const std::filesystem::path& path) {
 
     if (object.contains("mesh") && !object["mesh"].is_null()) {
       auto mesh = reader.file(object["mesh"], pointer + "/mesh");
-      if (!std::filesystem::is_regular_file(mesh)) {
+      if (std::filesystem::is_directory(mesh)) {
+        reader.fail(pointer + "/mesh", "mesh file " + mesh.string() + " is a directory");
+      } else if (!std::filesystem::is_regular_file(mesh)) {
         reader.fail(pointer + "/mesh", "mesh file " + mesh.string() + " does not exist");
       }
       segment.mesh_path = mesh.string();

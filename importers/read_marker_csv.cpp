@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "importers/read_markers.h"
 #include "importers/text_cells.h"
 
@@ -54,6 +55,7 @@ double parse_number(const Reader& reader, std::size_t line, std::size_t column,
 
 MarkerData read_marker_csv(const std::filesystem::path& path) {
   Reader reader{path.string()};
+  check_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(reader.source, "", "cannot open file");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

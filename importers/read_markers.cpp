@@ -4,10 +4,12 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 
 namespace glovebake {
 
 MarkerData read_markers(const std::filesystem::path& path) {
+  check_input_file(path);  // a folder has no extension to go by: say what it is
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".trc") return read_trc(path);

@@ -17,6 +17,7 @@
 #include <tuple>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "importers/check_mesh_file.h"
 
 namespace glovebake {
@@ -176,11 +177,7 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
   }
   const std::string name = format_name(format);
 
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) {
-    throw InputError(source, "",
-                     std::filesystem::exists(path, error) ? "not a regular file" : "no such file");
-  }
+  check_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(source, "", std::string("cannot open: ") + std::strerror(errno));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -322,6 +319,7 @@ TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
       if (used.size() == 1) {
         const std::filesystem::path texture =
             (path.parent_path() / *used.begin()).lexically_normal();
+        std::error_code error;
         if (!std::filesystem::is_regular_file(texture, error)) {
           throw InputError(
               source, "",

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "importers/read_markers.h"
 #include "importers/text_cells.h"
 
@@ -80,6 +81,7 @@ double units_to_mm(std::string_view units) {
 
 MarkerData read_trc(const std::filesystem::path& path) {
   Reader reader{path.string()};
+  check_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(reader.source, "", "cannot open file");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -238,7 +238,8 @@ TEST(ReadExamples, FuzzFileNameWithANulIsRefused) {
   HandFiles nul(replaced(kHand, R"("reference_markers": "ref.trc")",
                          R"("reference_markers": "ref.trc\u0000x")"));
   EXPECT_INPUT_ERROR(read_hand(nul.hand), "hand.json:/reference_markers", "NUL byte");
-  EXPECT_INPUT_ERROR(read_hand(files.dir.path()), "cannot read");
+  const std::string folder = files.dir.path().string();
+  EXPECT_INPUT_ERROR(read_hand(files.dir.path()), folder.c_str(), "is a directory");
 }
 
 TEST(ReadExamples, NamesMissingSensorAndMarker) {
