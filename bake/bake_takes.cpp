@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -61,6 +63,32 @@ std::string jitter_note(const std::string& take, double jitter_mm, double tolera
   return note.str();
 }
 
+// The animations' names: each take's file stem; takes that share a stem get their folder's
+// name in front (a/take.csv, b/take.csv -> a_take, b_take), so a Blender user tells the actions
+// apart (Blender itself would call them take and take.001). Still equal (the same file twice,
+// or two folders of the same name): a SettingsError naming both, before any work.
+std::vector<std::string> animation_names(const std::vector<std::string>& takes) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  std::map<std::string, int> uses;
+  for (const std::string& take : takes) ++uses[names.emplace_back(fs::path(take).stem().string())];
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    if (uses[names[i]] < 2) continue;
+    const fs::path folder = fs::absolute(takes[i]).lexically_normal().parent_path().filename();
+    if (!folder.empty()) names[i] = folder.string() + "_" + names[i];
+  }
+  std::map<std::string, std::size_t> first;
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    const auto [at, inserted] = first.emplace(names[i], i);
+    if (!inserted) {
+      throw SettingsError("takes " + takes[at->second] + " and " + takes[i] +
+                          " would both become animation '" + names[i] +
+                          "': give each take once, or rename one");
+    }
+  }
+  return names;
+}
+
 }  // namespace
 
 HandModel apply_method(HandModel model, const BakeSettings& settings) {
@@ -110,6 +138,7 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     if (progress) progress(p);
   };
 
+  const std::vector<std::string> names = animation_names(takes);
   BakeResult result;
   std::vector<PreparedTake> prepared(takes.size());
   std::vector<PoseTrack> tracks;
@@ -117,6 +146,15 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
     prepared[i] =
         prepare_take(model, takes[i], settings.stream, settings.rezero_example, settings.threads);
+    if (prepared[i].name != names[i]) {  // the notes name the take as its animation is named
+      for (std::vector<std::string>* lines : {&prepared[i].notes, &prepared[i].warnings}) {
+        for (std::string& line : *lines) {
+          if (line.rfind(prepared[i].name + ":", 0) == 0)
+            line = names[i] + line.substr(prepared[i].name.size());
+        }
+      }
+      prepared[i].name = names[i];
+    }
     result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
     result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(),
                            prepared[i].warnings.end());

@@ -41,6 +41,7 @@ std::vector<TriangleMesh> read_meshes(const HandRig& rig);
 
 struct BakeRequest {
   std::vector<std::string> takes;  // glove CSV paths: one animation each, named by file stem
+                                   // (a shared stem gets its folder's name: a_take, b_take)
   std::filesystem::path output;    // .glb or .gltf
   BakeSettings settings;
 };

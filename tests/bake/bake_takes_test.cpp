@@ -156,6 +156,29 @@ TEST_F(BakeTakesTest, ABadTakeLeavesNoFileAndNamesTheTake) {
   EXPECT_FALSE(fs::exists(out_ / "hand.glb"));
 }
 
+// Takes that share a file name get their folder's name in front; the others keep theirs; the
+// same file twice is refused before anything is written.
+TEST_F(BakeTakesTest, TakesWithTheSameStemGetTheirFolderAsPrefix) {
+  for (const char* folder : {"left", "right"}) {
+    fs::create_directories(out_ / folder);
+    fs::copy_file(take("fist_to_open"), out_ / folder / "take.csv");
+  }
+  const std::string left = (out_ / "left/take.csv").string();
+  const std::string right = (out_ / "right/take.csv").string();
+  BakeRequest request{{left, take("fist_to_open"), right}, out_ / "three.glb", {}};
+  const BakeResult result = bake_takes(*model_, *meshes_, request);
+  EXPECT_EQ(result.takes, 3u);
+  const GltfMotion motion = read_gltf_motion(out_ / "three.glb");
+  ASSERT_EQ(motion.animations.size(), 3u);
+  EXPECT_EQ(motion.animations[0].name, "left_take");
+  EXPECT_EQ(motion.animations[1].name, "fist_to_open");
+  EXPECT_EQ(motion.animations[2].name, "right_take");
+
+  BakeRequest twice{{left, left}, out_ / "twice.glb", {}};
+  EXPECT_THROW(bake_takes(*model_, *meshes_, twice), SettingsError);
+  EXPECT_FALSE(fs::exists(out_ / "twice.glb"));
+}
+
 TEST_F(BakeTakesTest, UnknownRezeroExampleIsASettingsError) {
   BakeRequest request{{take("fist_to_open")}, out_ / "hand.glb", {}};
   request.settings.stream.rezero = TimeWindow{0.0, 0.5};
