@@ -17,10 +17,13 @@ fuzz-deps:
 
 build: deps
 	@cmake -S . -B $(BUILD)/release -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF -DGLOVEBAKE_BENCH=OFF >/dev/null
-	@cmake --build $(BUILD)/release -j $(JOBS) --target glovebake
+	@cmake --build $(BUILD)/release -j $(JOBS) --target glovebake glovebake_blender_draco
+
+# The demo is rebuilt each time: --overwrite replaces the last one (glovebake demo refuses to
+# overwrite a demo without it).
 
 demo: build
-	@$(BUILD)/release/cli/glovebake demo --output $(BUILD)/demo
+	@$(BUILD)/release/cli/glovebake demo --output $(BUILD)/demo --overwrite
 
 test: test-deps
 	@cmake -S . -B $(BUILD)/test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGLOVEBAKE_BENCH=OFF >/dev/null

@@ -19,6 +19,10 @@ add_executable(glovebake
 )
 target_link_libraries(glovebake PRIVATE glovebake::bake glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
 target_link_libraries(glovebake PRIVATE glovebake::evaluation glovebake::plot)  # evaluate, demo
+# demo prints a Blender command line with the Draco decoder the build makes (`make demo` builds
+# it), when it is still there.
+target_compile_definitions(glovebake PRIVATE
+  GLOVEBAKE_BLENDER_DRACO="$<TARGET_FILE:glovebake_blender_draco>")
 glovebake_defaults(glovebake)
 install(TARGETS glovebake RUNTIME DESTINATION bin)
 # capture: device profiles ship in profiles/; `--profile NAME` looks in the installed folder

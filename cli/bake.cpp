@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/status_line.h"
 #include "core/atomic_file.h"
+#include "core/errors.h"
 #include "importers/read_model.h"
 
 namespace glovebake::cli {
@@ -26,6 +27,12 @@ int run_bake(Args& args) {
   const std::string ext = std::filesystem::path(*out).extension().string();
   if (ext != ".glb" && ext != ".gltf") throw UsageError("output must end in .glb or .gltf");
   check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
+  for (std::size_t i = 1; i < files.size(); ++i) {
+    if (std::filesystem::is_directory(files[i]))  // the reader would say so; this says what to do
+      throw InputError(files[i], "",
+                       "is a directory, not a take (glovebake batch MODEL.json " + files[i] +
+                           " -o OUT_DIR bakes every take in it)");
+  }
   set_interrupt_message("nothing was written to " + *out);
 
   StatusLine status;
@@ -61,11 +68,15 @@ const Command kBakeCommand = {
         "[options]\n\n"
         "One node per segment (the rig tree) with its measured mesh, in metres, +Y up; one "
         "animation\n"
-        "per take, named after it, keys at k / fps. The rest pose is reference pose 0. A status "
-        "line\n"
-        "on a terminal; at the end one summary line, then notes (repairs) and warnings.\n\n") +
+        "per take, named after its file (takes with the same file name in different folders get\n"
+        "the folder as a prefix: a/take.csv, b/take.csv -> a_take, b_take), keys at k / fps. The\n"
+        "rest pose is reference pose 0. A status line on a terminal; at the end one summary line,\n"
+        "then notes (repairs) and warnings. A folder of takes: glovebake batch.\n\n"
+        "options:\n"
+        "  -o, --output FILE the .glb or .gltf to write (its folder must exist)\n") +
         kStreamOptionsUsage + kBakeOptionsUsage +
-        "  --timings         print the wall time of each stage\n",
+        "  --timings         print the wall time of each stage\n\n"
+        "example: glovebake bake model.json hand/takes/fist_to_open.csv -o hand.glb\n",
     run_bake};
 
 }  // namespace glovebake::cli

@@ -56,6 +56,7 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
   if (options.draco) signature << " --draco";
   const auto bits = [&](const char* name, int& target) {
     if (auto v = args.number(name)) {
+      if (!options.draco) throw UsageError(std::string(name) + " applies with --draco only");
       if (*v < 1 || *v > 30 || *v != std::floor(*v))
         throw UsageError(std::string(name) + " expects 1..30");
       target = int(*v);
@@ -71,10 +72,13 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
 }  // namespace
 
 const char* const kBakeOptionsUsage =
+    "glTF output:\n"
     "  --rig nodes|skin  one node per segment (default) or one skinned mesh with a joint each\n"
     "  --up z|y          the rig's up axis (default z; glTF gets +Y up, metres)\n"
-    "  --draco           KHR_draco_mesh_compression [--position-bits 14] [--normal-bits 10]\n"
-    "                    [--uv-bits 12]\n"
+    "  --draco           compress the meshes (KHR_draco_mesh_compression)\n"
+    "  --position-bits N with --draco: position quantisation bits, 1..30 (default 14)\n"
+    "  --normal-bits N   with --draco: normal quantisation bits, 1..30 (default 10)\n"
+    "  --uv-bits N       with --draco: texture coordinate quantisation bits, 1..30 (default 12)\n"
     "  --tolerance-mm X  keyframe reduction: drop keys while every segment's markers and mesh\n"
     "                    box corners stay within X mm of the full animation at every frame\n";
 
@@ -82,13 +86,16 @@ const char* const kStreamOptionsUsage =
     "  --fps HZ          key rate (default: each take's own median rate; takes are resampled)\n"
     "  --method M        completion: auto, coupled, kinematic, linear, idw1, idw2 (default: the "
     "model's)\n"
-    "stream stage (docs/animation.md), in this order:\n"
-    "  repair            on by default: fills dropouts up to --max-gap S (0.1), removes one-\n"
-    "                    sample spikes, reports stuck (--stuck S, 2.0) and saturated sensors\n"
-    "                    (--adc MIN:MAX, off); --no-repair takes the samples as they are\n"
+    "stream stage (docs/animation.md), in this order; repair is on by default: it fills short\n"
+    "dropouts, removes one-sample spikes, reports stuck and saturated sensors:\n"
+    "  --no-repair       take the samples as they are\n"
+    "  --max-gap S       repair: fill dropouts up to S seconds (default 0.1)\n"
+    "  --stuck S         repair: report a sensor holding one value longer than S s (default 2,\n"
+    "                    0 off)\n"
+    "  --adc MIN:MAX     repair: report samples at or beyond these limits as saturated (off)\n"
     "  --rezero T0:T1    re-zero each sensor so its median over T0..T1 (take time, s) matches\n"
-    "                    the example held there: --rezero-example NAME, default the example\n"
-    "                    closest to pose 0\n"
+    "                    the example held there\n"
+    "  --rezero-example NAME  the example --rezero matches (default: the one closest to pose 0)\n"
     "  --trim T0:T1      keep only T0..T1 (take time, s)\n"
     "  --smooth MIN_CUTOFF,BETA  One Euro filter per sensor (Hz, s/count), after resampling\n";
 

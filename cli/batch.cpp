@@ -114,11 +114,17 @@ const Command kBatchCommand = {
         "with N workers (default: all cores). A take whose output is newer than the take and the\n"
         "model, baked with the same options (OUT_DIR/batch-report.json), is skipped: re-running "
         "after\n"
-        "an interruption only bakes what is left (--force bakes everything). A take that fails is\n"
-        "reported and the others go on; the exit code is 3 when any failed. The report lists per\n"
-        "take: status, error, frames, keys, bytes, seconds, notes and warnings.\n\n"
+        "an interruption only bakes what is left. A take that fails is reported and the others\n"
+        "go on; the exit code is 3 when any failed. The report lists per take: status, error,\n"
+        "frames, keys, bytes, seconds, notes and warnings.\n\n"
+        "options:\n"
+        "  -o, --output DIR  the output folder (created)\n"
+        "  -j, --jobs N      parallel workers (default: every core)\n"
+        "  --format glb|gltf the output file type (default glb)\n"
+        "  --force           bake every take again, also those up to date\n"
         "bake options:\n") +
-        kStreamOptionsUsage + kBakeOptionsUsage,
+        kStreamOptionsUsage + kBakeOptionsUsage +
+        "\nexample: glovebake batch model.json hand/takes -o baked -j 2 --tolerance-mm 0.5\n",
     run_batch};
 
 }  // namespace glovebake::cli

@@ -14,11 +14,8 @@ namespace {
 
 int run_calibrate(Args& args) {
   auto out = args.option("--output", "-o");
-  CalibrateOptions options;
-  options.method = parse_method_option(args.option("--method"), CompletionMethod::automatic);
-  // The default: negative examples found and left out (docs/fidelity.md: with auto this halves
-  // the paper's mean and max error on the sample; without rejection the max is not halved).
-  options.reject = RejectMode::automatic;
+  CalibrateOptions options = default_calibrate_options();
+  options.method = parse_method_option(args.option("--method"), options.method);
   if (auto reject = args.option("--reject")) {
     if (*reject == "none")
       options.reject = RejectMode::none;
@@ -37,6 +34,7 @@ int run_calibrate(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected HAND.json EXAMPLES.json");
   if (!out) throw UsageError("missing -o MODEL.json");
+  require_extension(*out, {".json"});  // the model file is JSON, whatever the name says
   check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
 
   const HandRig rig = read_hand(files[0]);
@@ -79,17 +77,21 @@ const Command kCalibrateCommand = {
     "NAME...]\n\n"
     "Computes every example's per-segment transform relative to its parent (paper eq. 1-5) and\n"
     "writes a self-contained model: rig, reference markers, example tables (phi, q, t), method,\n"
-    "sensor ranges and each example's rigid-fit residual.\n"
-    "  --method   completion method (default auto: per segment the best by leave-one-out error\n"
-    "             of the paper's linear, the fitted-joint kinematic models and the coupled models\n"
-    "             that add the sensors driving no segment, e.g. abduction; see docs/method.md)\n"
-    "  --reject   auto (default): detect negative examples per segment (robust fit, leave-one-out\n"
-    "             error) and leave them out of that segment's completion; lists what was rejected\n"
-    "             and why. none: use every example (the paper's procedure)\n"
-    "  --extrapolation  glove values outside the examples' range: extend (default; each method\n"
-    "             continues, kinematic along its tangent) or clamp (hold at the range's end)\n"
-    "  --use      only these examples (names, space or comma separated)\n"
-    "  --exclude  leave these examples out\n",
+    "sensor ranges and each example's rigid-fit residual.\n\n"
+    "options:\n"
+    "  -o, --output FILE  the model to write (.json)\n"
+    "  --method M   completion method (default auto: per segment the best by leave-one-out\n"
+    "               error of the paper's linear, the fitted-joint kinematic models and the\n"
+    "               coupled models that add the sensors driving no segment, e.g. abduction;\n"
+    "               see docs/method.md)\n"
+    "  --reject R   auto (default): detect negative examples per segment (robust fit,\n"
+    "               leave-one-out error) and leave them out of that segment's completion; lists\n"
+    "               what was rejected and why. none: use every example (the paper's procedure)\n"
+    "  --extrapolation E  glove values outside the examples' range: extend (default; each\n"
+    "               method continues, kinematic along its tangent) or clamp (hold at the end)\n"
+    "  --use NAME...      only these examples (names, space or comma separated)\n"
+    "  --exclude NAME...  leave these examples out\n\n"
+    "example: glovebake calibrate hand/hand.json hand/examples.json -o model.json\n",
     run_calibrate};
 
 }  // namespace glovebake::cli

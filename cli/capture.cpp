@@ -356,17 +356,22 @@ const Command kCaptureCommand = {
     "take CSV (time in seconds from the start, one column per profile channel) and TAKE.hidlog,\n"
     "the raw reports with their times (docs/formats.md). Both are written as the take goes, at\n"
     "least every 100 ms, so a crash loses at most the last moments. An existing take is never\n"
-    "overwritten: the take becomes TAKE-2.csv, TAKE-3.csv, ... (printed).\n"
+    "overwritten: the take becomes TAKE-2.csv, TAKE-3.csv, ... (printed).\n\n"
+    "options:\n"
+    "  -o, --output TAKE.csv  the take to write (TAKE.hidlog beside it)\n"
     "  --profile   a device profile file, or the name of one in the profile folders (generic, "
     "...)\n"
     "  --device    vendor:product id in hex as `glovebake devices` shows; default: the profile's\n"
     "  --path      the device path from `glovebake devices`, e.g. /dev/hidraw3\n"
     "  --duration  stop after this long (2, 2s, 500ms)\n"
     "  --hold      record a static hold of this length for a posture example, and print the\n"
-    "              entry for the examples manifest (--examples: paths relative to it; --name)\n"
+    "              entry for the examples manifest\n"
+    "  --examples  with --hold: the examples manifest the entry's paths are relative to\n"
+    "  --name      with --hold: the example's name in the entry\n"
     "  --replay    decode a raw report log with the profile instead of capturing\n"
     "  --recover   cut a torn last line / record that a crash may have left in a take\n"
-    "A device that disconnects ends the take (saved) with exit code 3.\n",
+    "A device that disconnects ends the take (saved) with exit code 3.\n\n"
+    "example: glovebake capture --profile generic --duration 10s -o takes/grasp.csv\n",
     run_capture};
 
 }  // namespace glovebake::cli

@@ -1,6 +1,9 @@
 #pragma once
-// Pieces several commands share: the --method option.
+// Pieces several commands share: the --method option, calibrate's defaults, output extensions,
+// refusing to overwrite a data set, and how to open a result in Blender.
 
+#include <filesystem>
+#include <initializer_list>
 #include <optional>
 #include <string>
 
@@ -12,5 +15,24 @@ namespace glovebake::cli {
 /// --method value, or `fallback` when absent; UsageError for an unknown name.
 CompletionMethod parse_method_option(const std::optional<std::string>& text,
                                      CompletionMethod fallback);
+
+/// What `calibrate` does without options, and so what `demo` shows: method auto, negative
+/// examples found and left out (docs/fidelity.md: with auto this halves the paper's mean and
+/// max error on the sample; without rejection the max is not halved).
+CalibrateOptions default_calibrate_options();
+
+/// UsageError unless `out` ends in one of `extensions` (lower case with the dot, compared
+/// case-insensitively): an output format the command does not write is a usage error (exit 2).
+void require_extension(const std::string& out, std::initializer_list<const char*> extensions);
+
+/// OutputError (exit 4) naming the first of `files` (relative to `dir`) that exists, unless
+/// `overwrite`: `sample` and `demo` never replace a data set silently.
+void refuse_existing(const std::filesystem::path& dir, std::initializer_list<const char*> files,
+                     bool overwrite);
+
+/// The shell command that opens `glb` in Blender with Debian 12's workarounds: the importer's
+/// Smooth shading (Debian's numpy 1.24 breaks its default, NORMALS) and, when the program was
+/// built beside it, the Draco decoder library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
+std::string blender_command(const std::filesystem::path& glb);
 
 }  // namespace glovebake::cli

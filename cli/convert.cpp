@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "core/atomic_file.h"
 #include "exporter/write_markers.h"
 #include "importers/read_markers.h"
@@ -16,10 +17,7 @@ int convert(Args& args) {
   if (inputs.size() != 1) throw UsageError("expected one input file");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
   const std::filesystem::path in_path = inputs[0], out_path = *out;
-  const std::string ext = out_path.extension().string();
-  if (ext != ".trc" && ext != ".csv" && ext != ".TRC" && ext != ".CSV") {
-    throw UsageError("output must end in .trc or .csv, got '" + out_path.string() + "'");
-  }
+  require_extension(*out, {".trc", ".csv"});
   check_output(out_path, std::span(&in_path, 1));
 
   const MarkerData data = read_markers(in_path);
@@ -40,7 +38,10 @@ const Command kConvertCommand = {
     "convert", "convert marker files (C3D, TRC, CSV) to TRC or CSV",
     "usage: glovebake convert MARKERS.(c3d|trc|csv) -o OUT.(trc|csv)\n\n"
     "Writes every frame with labels kept; missing markers stay missing (empty cells).\n"
-    "Output is in millimetres whatever the input unit; the unit conversion is reported.\n",
+    "Output is in millimetres whatever the input unit; the unit conversion is reported.\n\n"
+    "options:\n"
+    "  -o, --output FILE  the .trc or .csv to write\n\n"
+    "example: glovebake convert tests/data/c3d/Eb015pi.c3d -o Eb015pi.trc\n",
     convert};
 
 }  // namespace glovebake::cli

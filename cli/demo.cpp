@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "evaluation/evaluate.h"
 #include "exporter/write_model.h"
 #include "importers/read_hand.h"
@@ -13,9 +14,13 @@ namespace {
 
 int run_demo(Args& args) {
   const std::filesystem::path out = args.option("--output", "-o").value_or("glovebake-demo");
+  const bool overwrite = args.flag("--overwrite");
   auto rest = args.positionals();
   args.finish();
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
+  refuse_existing(out,
+                  {"sample/hand.json", "sample/examples.json", "model.json", "fist_to_open.glb"},
+                  overwrite);
 
   // The demo goes through the files, as a user would: write the sample, read it back.
   const auto sample_dir = out / "sample";
@@ -25,13 +30,13 @@ int run_demo(Args& args) {
   const ExampleSet examples = read_examples(sample_dir / "examples.json", rig);
   const ExampleSet eval = read_examples(sample_dir / "eval" / "eval.json", rig);
 
-  CalibrateOptions options;
+  const CalibrateOptions options = default_calibrate_options();  // what calibrate does
   const HandModel model = calibrate(rig, examples.examples, options);
   const auto model_path = out / "model.json";
   write_model(model_path, model);
   std::cout << "2. calibrated model     -> " << model_path.string() << " ("
-            << examples.examples.size() << " examples, method " << method_name(model.method)
-            << ")\n";
+            << examples.examples.size() << " examples, method " << method_name(model.method) << ", "
+            << model.rejected.size() << " (example, segment) pairs rejected)\n";
 
   const auto results = evaluate(rig, examples.examples, eval.examples);
   std::cout << "3. evaluation posture   marker error (mm):";
@@ -50,7 +55,8 @@ int run_demo(Args& args) {
   const int status = kBakeCommand.run(bake_args);
   if (status != 0) return status;
   std::cout << "\nopen " << std::filesystem::absolute(glb).lexically_normal().string()
-            << " in Blender (File > Import > glTF 2.0) or any glTF viewer.\n"
+            << " in any glTF viewer, or in Blender (Debian 12's 3.4.1 needs Shading: Smooth in\n"
+            << "File > Import > glTF 2.0; this does it):\n  " << blender_command(glb) << "\n"
             << "demo output is in " << std::filesystem::absolute(out).lexically_normal().string()
             << "\n";
   return 0;
@@ -60,10 +66,16 @@ int run_demo(Args& args) {
 
 const Command kDemoCommand = {
     "demo", "run the main job on the bundled sample hand",
-    "usage: glovebake demo [-o DIR]   (default ./glovebake-demo)\n\n"
-    "Writes the sample hand, calibrates a model from its 16 posture examples, evaluates it on the\n"
-    "held-out evaluation posture, bakes the fist-to-open take into fist_to_open.glb and says\n"
-    "where everything is.\n",
+    "usage: glovebake demo [-o DIR] [--overwrite]\n\n"
+    "Writes the sample hand, calibrates a model from its 16 posture examples exactly as\n"
+    "`glovebake calibrate` does by default, evaluates it on the held-out evaluation posture,\n"
+    "bakes the fist-to-open take into fist_to_open.glb, says where everything is and prints\n"
+    "the Blender command line that opens it.\n\n"
+    "options:\n"
+    "  -o, --output DIR  the output folder (default ./glovebake-demo; created)\n"
+    "  --overwrite       replace a demo already in DIR (without it, an existing one is an "
+    "error)\n\n"
+    "example: glovebake demo -o demo\n",
     run_demo};
 
 }  // namespace glovebake::cli

@@ -40,9 +40,10 @@ int run_devices(Args& args) {
 const Command kDevicesCommand = {
     "devices", "list the HID devices a glove can be captured from",
     "usage: glovebake devices\n\n"
-    "Lists every HID device hidapi sees: vendor:product id (what `capture --device` takes),\n"
-    "manufacturer, product, serial, usage page and usage, USB interface and the path (what\n"
-    "`capture --path` takes). No device is not an error (exit 0).\n",
+    "Lists every HID device hidapi sees: vendor:product id (what `glovebake capture --device`\n"
+    "takes), manufacturer, product, serial, usage page and usage, USB interface and the path\n"
+    "(what `glovebake capture --path` takes). No device is not an error (exit 0). No options.\n\n"
+    "example: glovebake devices\n",
     run_devices};
 
 }  // namespace glovebake::cli

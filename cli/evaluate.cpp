@@ -358,14 +358,23 @@ const Command kEvaluateCommand = {
     "                          [--json OUT.json] [--plots DIR [--reject none|auto]]\n\n"
     "Fits on the used examples, completes every held-out posture from its glove vector, places\n"
     "the root by registering the root segment's markers, and compares all predicted markers with\n"
-    "the measured ones: mean / median / max error in mm per method, and per segment.\n"
+    "the measured ones: mean / median / max error in mm per method, and per segment.\n\n"
+    "options:\n"
+    "  --holdout NAME...  evaluate on these examples (fit on the others)\n"
     "  --loo     leave-one-out over the used examples instead of --holdout\n"
-    "  --plots   write PNG plots into the existing folder DIR: per segment its completion curves\n"
-    "            (q0..q3 against the driving sensor, one curve per method, fitted on the used\n"
-    "            examples; the examples as dots) as completion_<segment>.png, the per-segment\n"
-    "            errors as errors.png, and what they show in numbers as plots.json\n"
-    "  --reject  auto: fit the curves without the examples calibrate --reject auto rejects and\n"
-    "            mark them as crosses (the error figures are unchanged)\n",
+    "  --use NAME...      only these examples\n"
+    "  --exclude NAME...  leave these examples out\n"
+    "  --methods M,M      the completion methods to compare (default idw1,idw2,linear)\n"
+    "  --json FILE        also write the figures as JSON to FILE\n"
+    "  --plots DIR        write PNG plots into the existing folder DIR: per segment its\n"
+    "            completion curves (q0..q3 against the driving sensor, one curve per method,\n"
+    "            fitted on the used examples; the examples as dots) as completion_<segment>.png,\n"
+    "            the per-segment errors as errors.png, and what they show in numbers as "
+    "plots.json\n"
+    "  --reject R         with --plots: auto fits the curves without the examples calibrate\n"
+    "            --reject auto rejects and marks them as crosses (the error figures are\n"
+    "            unchanged); none (default) uses every example\n\n"
+    "example: glovebake evaluate hand/hand.json hand/examples.json --loo\n",
     run_evaluate};
 
 }  // namespace glovebake::cli

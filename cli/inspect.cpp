@@ -9,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "importers/check_mesh.h"
 #include "importers/read_glove_csv.h"
 #include "importers/read_hand.h"
@@ -199,7 +200,7 @@ ordered_json inspect_mesh(const std::filesystem::path& path) {
 }
 
 ordered_json inspect(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path.string(), "", "no such file");
+  check_input_file(path);
   const std::string ext = lower_extension(path);
   if (ext == ".json") {
     const std::string format = json_format(path);
@@ -313,8 +314,10 @@ const Command kInspectCommand = {
     "usage: glovebake inspect FILE... [--json]\n\n"
     "Summarises each file by its kind: hand rig or examples (.json), markers (.trc, .c3d, .csv\n"
     "with <M>_x columns), glove take (.csv with a time column), mesh (.ply, .obj, .stl, .off):\n"
-    "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks.\n"
-    "  --json   print one JSON object per file (an array for several files)\n",
+    "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks.\n\n"
+    "options:\n"
+    "  --json   print one JSON object per file (an array for several files)\n\n"
+    "example: glovebake inspect hand/hand.json hand/takes/fist_to_open.csv\n",
     run_inspect};
 
 }  // namespace glovebake::cli

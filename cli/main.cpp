@@ -31,33 +31,61 @@ const Command* const kCommands[] = {
 
 void print_overview(std::ostream& out) {
   out << "glovebake: bake data-glove takes into glTF animation of a measured hand\n\n"
-         "usage: glovebake <command> [arguments]   (glovebake <command> --help for details)\n\n"
+         "usage: glovebake <command> [arguments]   (glovebake help <command> for details)\n\n"
          "commands:\n";
   for (const Command* c : kCommands) {
     out << "  " << c->name << std::string(12 - std::strlen(c->name), ' ') << c->summary << "\n";
   }
-  out << "\nexit codes: 0 ok, " << kExitUsage << " usage, " << kExitInput << " bad input, "
-      << kExitOutput << " cannot write output, " << kExitInternal << " internal error\n";
+  out << "  help        this list, or a command's page: glovebake help <command>\n"
+      << "\nexample: glovebake demo   (the sample hand, calibrated and baked; see README.md)\n"
+      << "\nexit codes: 0 ok, " << kExitUsage << " usage, " << kExitInput << " bad input, "
+      << kExitOutput << " cannot write output, " << kExitInternal
+      << " internal error (docs/cli.md)\n";
+}
+
+const Command* find_command(const std::string& name) {
+  for (const Command* c : kCommands) {
+    if (name == c->name) return c;
+  }
+  return nullptr;
+}
+
+// "glovebake: unknown command 'bak' (did you mean 'bake'?)" and where the list is.
+int unknown_command(const std::string& name) {
+  std::vector<std::string> names;
+  for (const Command* c : kCommands) names.emplace_back(c->name);
+  names.emplace_back("help");
+  const std::string meant = nearest_name(name, names);
+  std::cerr << "glovebake: unknown command '" << name << "'"
+            << (meant.empty() ? "" : " (did you mean '" + meant + "'?)") << "\n"
+            << "see 'glovebake --help'\n";
+  return kExitUsage;
 }
 
 int run(std::span<char*> argv) {
-  if (argv.size() < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    print_overview(std::cout);
+  const std::string first = argv.size() < 2 ? "" : argv[1];
+  if (argv.size() < 2 || first == "--help" || first == "-h" ||
+      (first == "help" && argv.size() == 2)) {
+    print_overview(argv.size() < 2 ? std::cerr : std::cout);
     return argv.size() < 2 ? kExitUsage : 0;
   }
-  if (std::strcmp(argv[1], "--version") == 0) {
+  if (first == "--version") {
     std::cout << "glovebake 0.1.0\n";
     return 0;
   }
-  const Command* command = nullptr;
-  for (const Command* c : kCommands) {
-    if (argv[1] == std::string(c->name)) command = c;
+  if (first == "help") {  // glovebake help COMMAND: the same page as COMMAND --help
+    if (argv.size() > 3) {
+      std::cerr << "glovebake help: expected one command, got " << argv.size() - 2 << "\n"
+                << "see 'glovebake --help'\n";
+      return kExitUsage;
+    }
+    const Command* command = find_command(argv[2]);
+    if (!command) return unknown_command(argv[2]);
+    std::cout << command->usage;
+    return 0;
   }
-  if (!command) {
-    std::cerr << "glovebake: unknown command '" << argv[1] << "'\n\n";
-    print_overview(std::cerr);
-    return kExitUsage;
-  }
+  const Command* command = find_command(first);
+  if (!command) return unknown_command(first);
   Args args(std::vector<std::string>(argv.begin() + 2, argv.end()));
   if (args.wants_help()) {
     std::cout << command->usage;
@@ -66,7 +94,9 @@ int run(std::span<char*> argv) {
   try {
     return command->run(args);
   } catch (const UsageError& e) {
-    std::cerr << "glovebake " << command->name << ": " << e.what() << "\n\n" << command->usage;
+    // One line and where the full page is: the page itself would bury the message.
+    std::cerr << "glovebake " << command->name << ": " << e.what() << "\n"
+              << "see 'glovebake " << command->name << " --help'\n";
     return kExitUsage;
   }
 }

@@ -48,13 +48,13 @@ std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
   return phi;
 }
 
-/// --frame TAKE.csv:INDEX: row INDEX (0-based, over the take's samples) of the take, in the
+/// --frame TAKE.csv:ROW: row ROW (0-based, over the take's samples) of the take, in the
 /// model's sensor order. A dropout in a driving sensor is an InputError naming the frame;
 /// other sensors are not used, so their dropouts do not matter.
 std::vector<double> read_frame(const std::string& spec, const HandModel& model) {
   const std::size_t colon = spec.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) {
-    throw UsageError("--frame expects TAKE.csv:INDEX, got '" + spec + "'");
+    throw UsageError("--frame expects TAKE.csv:ROW, got '" + spec + "'");
   }
   const std::string path = spec.substr(0, colon);
   const std::string index_text = spec.substr(colon + 1);
@@ -62,13 +62,14 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model) 
   auto [end, error] =
       std::from_chars(index_text.data(), index_text.data() + index_text.size(), index);
   if (error != std::errc() || end != index_text.data() + index_text.size()) {
-    throw UsageError("--frame index must be a whole number >= 0, got '" + index_text + "'");
+    throw UsageError("--frame row must be a whole number >= 0, got '" + index_text + "'");
   }
   const GloveTake take = read_take_for(model, path);
   if (index >= take.frame_count()) {
-    throw UsageError("--frame index " + std::to_string(index) + " is out of range: " + path +
-                     " has " + std::to_string(take.frame_count()) + " frames (0.." +
-                     std::to_string(take.frame_count() - 1) + ")");
+    // A place inside an input file: an input error (exit 3), like any other bad row.
+    throw InputError(path, "row " + std::to_string(index),
+                     "no such row: the take has " + std::to_string(take.frame_count()) +
+                         " rows (0.." + std::to_string(take.frame_count() - 1) + ")");
   }
   std::vector<double> phi(take.sensor_count());
   for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
@@ -97,7 +98,7 @@ int run_pose(Args& args) {
   args.finish();
   if (files.size() != 1) throw UsageError("expected one MODEL.json");
   if (glove.has_value() == frame.has_value())
-    throw UsageError("give exactly one of --glove V1,...,VN or --frame TAKE.csv:INDEX");
+    throw UsageError("give exactly one of --glove V1,...,VN or --frame TAKE.csv:ROW");
   if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply");
   const std::string ext = lower_extension(*out);
   const bool gltf = ext == ".glb" || ext == ".gltf";
@@ -153,17 +154,25 @@ int run_pose(Args& args) {
 
 const Command kPoseCommand = {
     "pose", "write one posed hand (static glTF, or a merged OBJ/PLY mesh)",
-    "usage: glovebake pose MODEL.json (--glove V1,...,VN | --frame TAKE.csv:INDEX)\n"
+    "usage: glovebake pose MODEL.json (--glove V1,...,VN | --frame TAKE.csv:ROW)\n"
     "                      -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply\n"
     "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] "
     "[--up z|y] [--draco]\n\n"
     "Poses the measured hand for one glove vector (root at the reference pose).\n"
-    "  --glove   one value per model sensor, comma separated, in the model's sensor order\n"
-    "  --frame   row INDEX (0-based, over the take's samples) of a glove take\n"
     "glTF: the segment tree without animation, each node's own transform being the pose (node\n"
     "origins at the joints, estimated from the model's examples), so Blender shows posed objects\n"
     "(or, with --rig skin, a posed armature) that can be edited further. OBJ/PLY: every segment\n"
-    "mesh posed and merged into one mesh, in the rig frame and the rig's mesh units.\n",
+    "mesh posed and merged into one mesh, in the rig frame and the rig's mesh units.\n\n"
+    "options:\n"
+    "  -o, --output FILE  the .glb, .gltf, .obj or .ply to write\n"
+    "  --glove V1,...,VN  one value per model sensor, comma separated, in the model's sensor "
+    "order\n"
+    "  --frame TAKE.csv:ROW  row ROW (0-based, over the take's samples) of a glove take\n"
+    "  --method M         completion method (default: the model's)\n"
+    "  --rig nodes|skin   glTF only: one node per segment (default), or a skinned mesh\n"
+    "  --up z|y           glTF only: the rig's up axis (default z)\n"
+    "  --draco            glTF only: compress the meshes (KHR_draco_mesh_compression)\n\n"
+    "example: glovebake pose model.json --frame hand/takes/fist_to_open.csv:240 -o mid.obj\n",
     run_pose};
 
 }  // namespace glovebake::cli

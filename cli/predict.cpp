@@ -5,6 +5,7 @@
 #include "bake/predict_markers.h"
 #include "cli/bake_options.h"
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "exporter/write_markers.h"
@@ -20,6 +21,7 @@ int run_predict(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
+  require_extension(*out, {".trc", ".csv"});
   check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
 
   const HandModel model = apply_method(read_model(files[0]), settings);
@@ -44,8 +46,11 @@ const Command kPredictCommand = {
         "usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [options]\n\n"
         "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
         "times k / fps from 0), completes each segment's transform from the model's examples\n"
-        "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n") +
-        kStreamOptionsUsage,
+        "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n"
+        "options:\n"
+        "  -o, --output FILE the .trc or .csv marker file to write\n") +
+        kStreamOptionsUsage +
+        "\nexample: glovebake predict model.json hand/takes/fist_to_open.csv -o pred.trc\n",
     run_predict};
 
 }  // namespace glovebake::cli

@@ -565,11 +565,12 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
       {"", 2, "give exactly one of --glove"},
       {"--glove " + seventeen + ",1 --frame " + (*takes_)[0].csv + ":0", 2,
        "give exactly one of --glove"},
-      {"--frame " + (*takes_)[0].csv + ":" + std::to_string(frames), 2,
-       "--frame index " + std::to_string(frames) + " is out of range: " + (*takes_)[0].csv +
-           " has " + std::to_string(frames) + " frames (0.." + std::to_string(frames - 1) + ")"},
+      // A place inside the take: an input error naming the file and the row (docs/cli.md).
+      {"--frame " + (*takes_)[0].csv + ":" + std::to_string(frames), 3,
+       (*takes_)[0].csv + ":row " + std::to_string(frames) + ": no such row: the take has " +
+           std::to_string(frames) + " rows (0.." + std::to_string(frames - 1) + ")"},
       {"--frame " + (*takes_)[0].csv + ":-1", 2, "whole number"},
-      {"--frame " + (*takes_)[0].csv, 2, "TAKE.csv:INDEX"},
+      {"--frame " + (*takes_)[0].csv, 2, "TAKE.csv:ROW"},
       {"--frame " + path("nothing.csv") + ":0", 3, "nothing.csv"},
   };
   for (const Case& c : cases) {
