@@ -64,8 +64,8 @@ int unknown_command(const std::string& name) {
 
 int run(std::span<char*> argv) {
   const std::string first = argv.size() < 2 ? "" : argv[1];
-  if (argv.size() < 2 || first == "--help" || first == "-h" ||
-      (first == "help" && argv.size() == 2)) {
+  const bool help_itself = first == "help" && (argv.size() == 2 || std::string(argv[2]) == "help");
+  if (argv.size() < 2 || first == "--help" || first == "-h" || help_itself) {
     print_overview(argv.size() < 2 ? std::cerr : std::cout);
     return argv.size() < 2 ? kExitUsage : 0;
   }

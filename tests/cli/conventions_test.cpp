@@ -135,6 +135,7 @@ TEST(CliConventions, HelpCommandIsTheCommandsHelpAndEveryPageHasAnExample) {
   const Invocation overview = glovebake("help");
   EXPECT_EQ(overview.exit_code, 0);
   EXPECT_EQ(overview.output, glovebake("--help").output);
+  EXPECT_EQ(overview.output, glovebake("help help").output);
   for (const std::string& command : kCommands)
     EXPECT_TRUE(contains(overview.output, "\n  " + command + " ")) << command;
   const Invocation unknown = glovebake("help bak");
