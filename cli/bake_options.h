@@ -25,7 +25,8 @@ GivenBakeOptions read_bake_options(Args& args);
 /// Option lines of the usage texts: the stream stage (bake, batch, predict) and the output.
 extern const char* const kStreamOptionsUsage;
 extern const char* const kBakeOptionsUsage;
-/// World placement (--root FILE and how it is read); batch takes --root-dir instead of --root.
+/// World placement: --root FILE (bake, predict; batch has --root-dir) and how it is read.
+extern const char* const kRootFileUsage;
 extern const char* const kRootOptionsUsage;
 
 /// A status line for a BakeProgress report.

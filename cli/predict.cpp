@@ -6,6 +6,7 @@
 #include "bake/predict_markers.h"
 #include "cli/bake_options.h"
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "exporter/write_markers.h"
@@ -23,6 +24,7 @@ int run_predict(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
+  require_extension(*out, {".trc", ".csv"});
   std::vector<std::filesystem::path> inputs(files.begin(), files.end());
   inputs.insert(inputs.end(), given.roots.begin(), given.roots.end());
   check_output(*out, inputs);
@@ -53,8 +55,11 @@ const Command kPredictCommand = {
         "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
         "times k / fps from 0), completes each segment's transform from the model's examples\n"
         "and moves the reference markers with it (root at the reference pose, or placed by\n"
-        "--root). Millimetres.\n\n") +
-        kStreamOptionsUsage + kRootOptionsUsage,
+        "--root). Millimetres.\n\n"
+        "options:\n"
+        "  -o, --output FILE the .trc or .csv marker file to write\n") +
+        kStreamOptionsUsage + kRootFileUsage + kRootOptionsUsage +
+        "\nexample: glovebake predict model.json hand/takes/fist_to_open.csv -o pred.trc\n",
     run_predict};
 
 }  // namespace glovebake::cli

@@ -110,7 +110,7 @@ glovebake_test(animation_tests
 # cli: the program end to end
 glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp cli/world_test.cpp
-    cli/plots_test.cpp cli/output_faults_test.cpp
+    cli/plots_test.cpp cli/output_faults_test.cpp cli/first_hour_test.cpp cli/conventions_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)
@@ -139,7 +139,7 @@ add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-f
 
 # core: atomic output files, output checks, interrupt clean-up
 glovebake_test(core_tests
-  SOURCES core/atomic_file_test.cpp
+  SOURCES core/atomic_file_test.cpp core/input_file_test.cpp
   LIBS glovebake::core)
 
 # bake: the pipeline as a library
