@@ -130,7 +130,7 @@ TEST(ReadGltfMotion, FuzzDracoExtensionNamingWhatIsNotThereIsAnInputError) {
   const testing::SyntheticHand hand = make_synthetic_hand(dir.path());
   GltfOptions options;
   options.draco = true;
-  write_gltf(dir / "hand.gltf", hand.rig, hand.meshes, hand.takes, options);
+  write_gltf(dir / "hand.gltf", hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
   std::ifstream in(dir / "hand.gltf");
   const nlohmann::json good = nlohmann::json::parse(in);
   ASSERT_NO_THROW(read_gltf_motion(dir / "hand.gltf"));
