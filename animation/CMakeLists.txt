@@ -2,6 +2,7 @@
 add_library(glovebake_animation STATIC
   process_take.cpp
   resample.cpp
+  take_rate.cpp
   # stream repair, smoothing, trim / re-zero, keyframe reduction
   reduce_keys.cpp
   repair.cpp

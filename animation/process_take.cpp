@@ -88,7 +88,8 @@ ProcessedTake process_take(GloveTake take, const StreamOptions& options,
   }
   if (options.trim) take = trim(take, options.trim->t0_s, options.trim->t1_s);
 
-  out.fps = options.fps > 0 ? options.fps : median_rate_hz(take);
+  out.rate = measure_rate(take.times_s);
+  out.fps = options.fps > 0 ? options.fps : out.rate.rate_hz;
   if (!(out.fps > 0)) {
     throw InputError(take.name, "time",
                      "cannot tell the take's rate (fewer than 2 distinct time stamps); give --fps");

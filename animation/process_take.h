@@ -8,6 +8,7 @@
 
 #include "animation/repair.h"
 #include "animation/smooth.h"
+#include "animation/take_rate.h"
 #include "core/glove_take.h"
 
 namespace glovebake {
@@ -23,14 +24,15 @@ struct StreamOptions {
   RepairOptions repair_options;
   std::optional<TimeWindow> rezero;  // open-hand interval for per-sensor re-zeroing
   std::optional<TimeWindow> trim;    // keep only this part of the take
-  double fps = 0.0;                  // key rate; 0 = the (trimmed) take's median rate
+  double fps = 0.0;  // key rate; 0 = the (trimmed) take's own: measure_rate(...).rate_hz
   std::optional<OneEuroOptions> smooth;
 };
 
 struct ProcessedTake {
   GloveTake uniform;  // times k / fps from 0, no NaN
   double fps = 0.0;
-  StreamReport report;                 // what repair found, in the raw take's times
+  TakeRate rate;        // the (trimmed) take's own rate, measured from its time stamps
+  StreamReport report;  // what repair found, in the raw take's times
   std::vector<double> rezero_offsets;  // per sensor (raw glove units) when re-zeroed, else empty
 };
 

@@ -54,8 +54,10 @@ GloveTake resample(const GloveTake& take, double fps) {
   }
 
   const double t0 = times.front();
-  // The small epsilon keeps a last sample that sits exactly on the grid (up to rounding).
-  const std::size_t frames = std::size_t(std::floor((times.back() - t0) * fps + 1e-9)) + 1;
+  // A last sample up to 1 % of a step before a grid point still gets that key (holding its
+  // value): written time stamps are rounded (a 90 Hz take with 5 decimals ends at 5.32222 s,
+  // 0.0002 steps before key 479), and a take at its own rate must keep every row.
+  const std::size_t frames = std::size_t(std::floor((times.back() - t0) * fps + 0.01)) + 1;
   out.times_s.resize(frames);
   for (std::size_t k = 0; k < frames; ++k) out.times_s[k] = double(k) / fps;
   out.values.resize(frames * sensors);
