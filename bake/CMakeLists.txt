@@ -6,9 +6,11 @@ add_library(glovebake_bake STATIC
   pose_hand.cpp
   predict_markers.cpp
   prepare_take.cpp
+  range_check.cpp
 )
 add_library(glovebake::bake ALIAS glovebake_bake)
 target_link_libraries(glovebake_bake
   PUBLIC glovebake::core glovebake::posing glovebake::animation glovebake::exporter
-  PRIVATE glovebake::importers nlohmann_json::nlohmann_json)
+         glovebake::importers  # read_glove_csv.h's options in prepare_take.h
+  PRIVATE nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake_bake)

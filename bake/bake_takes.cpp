@@ -115,8 +115,8 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   std::vector<PoseTrack> tracks;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
-    prepared[i] =
-        prepare_take(model, takes[i], settings.stream, settings.rezero_example, settings.threads);
+    prepared[i] = prepare_take(model, takes[i], settings.stream, settings.rezero_example,
+                               settings.threads, settings.reading);
     result.notes.insert(result.notes.end(), prepared[i].notes.begin(), prepared[i].notes.end());
     result.warnings.insert(result.warnings.end(), prepared[i].warnings.begin(),
                            prepared[i].warnings.end());

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "animation/process_take.h"
+#include "bake/prepare_take.h"
 #include "core/mesh.h"
 #include "exporter/write_gltf.h"
 #include "posing/calibrate.h"
@@ -23,6 +24,7 @@ namespace glovebake {
 /// What a bake does, as settings only (the inputs travel in BakeRequest).
 struct BakeSettings {
   std::optional<CompletionMethod> method;     // absent: the model's own (apply_method)
+  TakeReading reading;                        // column map, time unit
   StreamOptions stream;                       // repair, re-zero, trim, key rate, smoothing
   std::optional<std::string> rezero_example;  // absent: the example closest to pose 0
   double tolerance_mm = 0.0;                  // keyframe reduction; 0 = every frame

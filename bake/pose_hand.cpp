@@ -1,7 +1,9 @@
 #include "bake/pose_hand.h"
 
+#include <algorithm>
 #include <sstream>
 
+#include "bake/range_check.h"
 #include "exporter/estimate_pivots.h"
 #include "posing/pose.h"
 
@@ -64,9 +66,17 @@ std::vector<std::string> out_of_range_warnings(const HandModel& model,
   for (std::size_t i = 0; i < driving.size(); ++i) {
     const SensorRange& r = model.sensor_ranges[i];
     if (driving[i] && (phi[i] < r.min || phi[i] > r.max)) {
+      SensorExcess excess;  // the same words as a take's (bake/range_check.h)
+      excess.sensor = i;
+      excess.frames = 1;
+      excess.min = excess.max = phi[i];
+      excess.span = r.max - r.min;
+      excess.below = std::max(0.0, r.min - phi[i]);
+      excess.above = std::max(0.0, phi[i] - r.max);
       std::ostringstream text;
       text << "sensor '" << model.rig.sensors[i] << "' = " << phi[i]
-           << " is outside the examples' range " << r.min << ".." << r.max << " (extrapolated)";
+           << " is outside the examples' range: " << excess_text(model, excess) << " ("
+           << (model.extrapolation == Extrapolation::clamp ? "clamped" : "extrapolated") << ")";
       warnings.push_back(text.str());
     }
   }

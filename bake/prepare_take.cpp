@@ -1,11 +1,14 @@
 #include "bake/prepare_take.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 
+#include "bake/range_check.h"
 #include "core/errors.h"
 #include "importers/read_glove_csv.h"
 
@@ -46,11 +49,102 @@ void describe(const StreamReport& report, const std::string& take, std::vector<s
   }
 }
 
+// Per rig sensor, the first segment whose completion reads it (driving, or coupled in the
+// model's chosen completion); -1 for none.
+std::vector<int> sensor_readers(const HandModel& model) {
+  std::vector<int> reader(model.rig.sensors.size(), -1);
+  const auto mark = [&](int sensor, std::size_t segment) {
+    if (sensor >= 0 && std::size_t(sensor) < reader.size() && reader[std::size_t(sensor)] < 0)
+      reader[std::size_t(sensor)] = int(segment);
+  };
+  for (std::size_t n = 0; n < model.rig.segments.size(); ++n) mark(model.rig.segments[n].sensor, n);
+  for (std::size_t n = 0; n < model.completion.segments.size(); ++n) {
+    const SegmentModel& segment = model.completion.segments[n];
+    if (segment.method != CompletionMethod::coupled) continue;
+    for (int j = 0; j < segment.coupled.inputs; ++j) mark(segment.coupled.sensor[j], n);
+  }
+  return reader;
+}
+
+// The key rate and where it came from, with the steps' jitter.
+std::string rate_note(const std::string& name, const ProcessedTake& take, bool given) {
+  const TakeRate& rate = take.rate;
+  std::ostringstream line;
+  line << std::setprecision(6) << name << ": key rate " << take.fps << " Hz ("
+       << (given ? "--fps; the take's own: " : "");
+  if (rate.median_hz > 0) {
+    line << "median step " << 1e3 / rate.median_hz << " ms = " << rate.median_hz << " Hz";
+    if (rate.snapped && std::abs(rate.median_hz - rate.rate_hz) > 1e-9 * rate.rate_hz) {
+      line << ", snapped to " << rate.rate_hz << " Hz";
+    } else if (!rate.snapped) {
+      line << ", no common rate within 0.1 %: " << rate.rate_hz << " Hz";
+    }
+    // Jitter to 0.1 µs: a float clock's 1e-13 ms is none.
+    line << std::setprecision(3) << "; step jitter " << std::round(rate.jitter_ms * 1e4) / 1e4
+         << " ms rms, longest step " << rate.max_step_ms << " ms)";
+  } else {
+    line << "no rate)";
+  }
+  return line.str();
+}
+
 }  // namespace
 
 GloveTake read_take_for(const HandModel& model, const std::string& path, unsigned threads) {
-  GloveTake take = select_sensors(read_glove_csv(path, threads), model.rig.sensors, path);
+  return read_take_for(model, path, TakeReading{}, nullptr, threads);
+}
+
+GloveTake read_take_for(const HandModel& model, const std::string& path, const TakeReading& reading,
+                        TakeColumns* found, unsigned threads) {
+  GloveCsvOptions options;
+  options.columns = reading.columns;
+  options.time_unit = reading.time_unit;
+  options.threads = threads;
+  TakeColumns columns;
+  GloveTake take = read_glove_csv(path, options, &columns.form);
+
+  // Sensors without a column: an error when a segment reads them, else filled and named.
+  const std::vector<int> reader = sensor_readers(model);
+  std::string needed, unused;
+  for (std::size_t s = 0; s < model.rig.sensors.size(); ++s) {
+    const std::string& sensor = model.rig.sensors[s];
+    if (std::find(take.sensors.begin(), take.sensors.end(), sensor) != take.sensors.end()) continue;
+    if (reader[s] < 0) {
+      columns.absent.push_back(s);
+      unused += (unused.empty() ? "'" : ", '") + sensor + "'";
+      continue;
+    }
+    const Segment& segment = model.rig.segments[std::size_t(reader[s])];
+    needed += (needed.empty() ? "'" : ", '") + sensor + "' (" +
+              (segment.sensor == int(s) ? "drives" : "coupled in") + " segment '" + segment.name +
+              "')";
+    for (const auto& [theirs, ours] : reading.columns.columns) {
+      if (ours == sensor) needed += " — " + reading.columns.source + " maps '" + theirs + "' to it";
+    }
+  }
+  if (!needed.empty()) {
+    std::string columns_text;
+    for (std::size_t c = 0; c < take.sensors.size() && c < 8; ++c)
+      columns_text += (c ? ", '" : "'") + take.sensors[c] + "'";
+    if (take.sensors.size() > 8) columns_text += ", ...";
+    throw InputError(path, "line " + std::to_string(columns.form.header_line),
+                     "no column for sensor " + needed + "; the file's sensor columns are " +
+                         (columns_text.empty() ? "none" : columns_text) +
+                         " (map the glove's names to the rig's with --columns FILE.json)");
+  }
+  for (std::size_t s : columns.absent) {
+    take.sensors.push_back(model.rig.sensors[s]);
+    take.values.insert(take.values.end(), take.frame_count(), 0.0);
+  }
+  if (!columns.absent.empty()) {
+    columns.notes.push_back(std::filesystem::path(path).stem().string() + ": no column for sensor" +
+                            (columns.absent.size() > 1 ? "s " : " ") + unused +
+                            ", which no segment of the model reads (method " +
+                            std::string(method_name(model.method)) + "); left out");
+  }
+  take = select_sensors(std::move(take), model.rig.sensors, path);
   take.name = std::filesystem::path(path).stem().string();
+  if (found) *found = std::move(columns);
   return take;
 }
 
@@ -100,15 +194,21 @@ std::vector<double> rezero_reference(const HandModel& model,
 
 PreparedTake prepare_take(const HandModel& model, const std::string& path,
                           const StreamOptions& stream,
-                          const std::optional<std::string>& rezero_example, unsigned threads) {
+                          const std::optional<std::string>& rezero_example, unsigned threads,
+                          const TakeReading& reading) {
   PreparedTake out;
   std::vector<double> reference;
   std::string reference_name;
   if (stream.rezero) reference = rezero_reference(model, rezero_example, reference_name);
-  GloveTake take = read_take_for(model, path, threads);
+  TakeColumns columns;
+  GloveTake take = read_take_for(model, path, reading, &columns, threads);
   out.name = take.name;
+  out.form = columns.form;
   take.name = path;  // errors name the file
   out.take = process_take(std::move(take), stream, reference);
+  for (std::size_t s : columns.absent) out.take.report.sensors[s].issues.clear();  // all 0
+  out.notes.push_back(rate_note(out.name, out.take, stream.fps > 0));
+  out.notes.insert(out.notes.end(), columns.notes.begin(), columns.notes.end());
   describe(out.take.report, out.name, out.notes, out.warnings);
   if (!out.take.rezero_offsets.empty()) {
     std::ostringstream line;
@@ -120,15 +220,44 @@ PreparedTake prepare_take(const HandModel& model, const std::string& path,
       }
     }
     out.notes.push_back(line.str());
+    if (auto warning = rezero_warning(model, out.take.rezero_offsets, reference_name, out.name))
+      out.warnings.push_back(*warning);
   }
-  if (const std::size_t outside = count_out_of_range(model, out.take.uniform)) {
-    out.warnings.push_back(
-        out.name + ": " + std::to_string(outside) + " of " +
-        std::to_string(out.take.uniform.frame_count()) +
-        " frames have sensor values outside the examples' range (" +
-        std::string(model.extrapolation == Extrapolation::clamp ? "clamped" : "extrapolated") +
-        ")");
+  describe_outside(model, out.take.uniform, out.name, out.notes, out.warnings);
+  return out;
+}
+
+PreparedTake prepare_postures(const HandModel& model, const std::string& path,
+                              const TakeReading& reading) {
+  PreparedTake out;
+  TakeColumns columns;
+  GloveTake take = read_take_for(model, path, reading, &columns);
+  out.name = take.name;
+  out.form = columns.form;
+  const std::vector<int> reader = sensor_readers(model);
+  for (std::size_t s = 0; s < reader.size(); ++s) {
+    if (reader[s] < 0) continue;
+    const auto column = take.channel(s);
+    for (std::size_t f = 0; f < column.size(); ++f) {
+      if (std::isnan(column[f])) {
+        throw InputError(path,
+                         "row " + std::to_string(f) + ", sensor '" + model.rig.sensors[s] + "'",
+                         "a dropout (empty or NaN) in a sensor segment '" +
+                             model.rig.segments[std::size_t(reader[s])].name +
+                             "' reads; --as-postures takes every row as written, without repair");
+      }
+    }
   }
+  out.take.rate = measure_rate(take.times_s);
+  out.take.fps = out.take.rate.rate_hz > 0 ? out.take.rate.rate_hz : 1.0;
+  out.take.report.take = out.name;
+  for (const std::string& s : take.sensors) out.take.report.sensors.push_back({s, {}});
+  out.notes.push_back(out.name + ": " + std::to_string(take.frame_count()) +
+                      " postures, one per row as written (no repair, resampling or filtering)");
+  out.notes.insert(out.notes.end(), columns.notes.begin(), columns.notes.end());
+  take.name = out.name;
+  out.take.uniform = std::move(take);
+  describe_outside(model, out.take.uniform, out.name, out.notes, out.warnings);
   return out;
 }
 

@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -16,6 +19,7 @@
 #include "bake/pose_hand.h"
 #include "bake/predict_markers.h"
 #include "bake/prepare_take.h"
+#include "bake/range_check.h"
 #include "core/errors.h"
 #include "importers/read_gltf_motion.h"
 #include "importers/read_hand.h"
@@ -225,6 +229,235 @@ TEST_F(BakeTakesTest, BatchResumesAndIsolatesAFailedTake) {
 
   request.signature = "other settings";
   EXPECT_EQ(run_batch(*model_, *meshes_, request).baked, 2u);
+}
+
+// ---- inputs a user really has (issue 14) ----
+
+// The sample take's text, split into its header and rows.
+struct TakeText {
+  std::vector<std::string> header;             // cells
+  std::vector<std::vector<std::string>> rows;  // cells
+};
+
+TakeText read_take_text(const std::string& path) {
+  std::ifstream in(path);
+  TakeText text;
+  std::string line;
+  auto cells = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t end = l.find(',', start);
+      out.push_back(l.substr(start, end == std::string::npos ? end : end - start));
+      if (end == std::string::npos) return out;
+      start = end + 1;
+    }
+  };
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (text.header.empty()) {
+      text.header = cells(line);
+    } else {
+      text.rows.push_back(cells(line));
+    }
+  }
+  return text;
+}
+
+std::string write_take_text(const TempDir& dir, const std::string& name, const TakeText& text,
+                            char separator = ',') {
+  std::string out;
+  auto line = [&](const std::vector<std::string>& cells) {
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      out += (c ? std::string(1, separator) : "") + cells[c];
+    out += "\n";
+  };
+  line(text.header);
+  for (const auto& row : text.rows) line(row);
+  return dir.write(name, out).string();
+}
+
+// Without the column of a sensor: drop it from the header and every row.
+TakeText without(TakeText text, const std::string& sensor) {
+  const auto at = std::find(text.header.begin(), text.header.end(), sensor) - text.header.begin();
+  text.header.erase(text.header.begin() + at);
+  for (auto& row : text.rows) row.erase(row.begin() + at);
+  return text;
+}
+
+bool has_line(const std::vector<std::string>& lines, std::initializer_list<std::string> parts) {
+  for (const std::string& line : lines) {
+    bool all = true;
+    for (const std::string& part : parts) all = all && line.find(part) != std::string::npos;
+    if (all) return true;
+  }
+  return false;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  return text;
+}
+
+TEST_F(BakeTakesTest, AMissingSensorIsFatalOnlyWhenASegmentReadsIt) {
+  BakeSettings linear;
+  linear.method = CompletionMethod::linear;
+  const HandModel model = apply_method(*model_, linear);
+  const TakeText full = read_take_text(take("fist_to_open"));
+  // wrist_abd drives no segment of the sample hand; with linear completion nothing reads it.
+  const std::string no_abd = write_take_text(out_, "no_abd.csv", without(full, "wrist_abd"));
+  const PreparedTake prepared = prepare_take(model, no_abd, {}, {});
+  EXPECT_TRUE(has_line(prepared.notes, {"no_abd: no column for sensor 'wrist_abd'",
+                                        "no segment of the model reads", "method linear"}))
+      << joined(prepared.notes);
+  EXPECT_FALSE(has_line(prepared.warnings, {"wrist_abd"})) << joined(prepared.warnings);
+  const PreparedTake reference = prepare_take(model, take("fist_to_open"), {}, {});
+  EXPECT_EQ(predict_markers(model, prepared).positions_mm,
+            predict_markers(model, reference).positions_mm);
+  // index_mcp drives index_prox: an error naming the file, the header line, sensor, segment.
+  const std::string no_index = write_take_text(out_, "no_index.csv", without(full, "index_mcp"));
+  EXPECT_INPUT_ERROR(prepare_take(model, no_index, {}, {}), "no_index.csv:line 1",
+                     "no column for sensor 'index_mcp' (drives segment '", "--columns");
+}
+
+TEST_F(BakeTakesTest, AColumnMapNamesTheGlovesChannels) {
+  TakeText renamed = read_take_text(take("fist_to_open"));
+  std::string map = R"({"format": "glovebake-columns/1", "columns": {"T": "time")";
+  for (std::size_t c = 0; c < renamed.header.size(); ++c) {
+    const std::string theirs = c == 0 ? "T" : "ch" + std::to_string(c);
+    if (c > 0) map += ", \"" + theirs + "\": \"" + renamed.header[c] + "\"";
+    renamed.header[c] = theirs;
+  }
+  map += "}}";
+  const std::string csv = write_take_text(out_, "renamed.csv", renamed, ';');
+  TakeReading reading;
+  reading.columns = read_column_map(out_.write("cols.json", map));
+  const PreparedTake mapped = prepare_take(*model_, csv, {}, {}, 1, reading);
+  EXPECT_EQ(mapped.form.separator, ';');
+  EXPECT_EQ(mapped.form.renamed.size(), renamed.header.size());
+  const PreparedTake reference = prepare_take(*model_, take("fist_to_open"), {}, {});
+  EXPECT_EQ(mapped.take.uniform.values, reference.take.uniform.values);
+  // Without the map every sensor is missing; the message says where to look.
+  EXPECT_INPUT_ERROR(prepare_take(*model_, csv, {}, {}), "renamed.csv:line 1", "no 'time' column",
+                     "separated by ';'");
+  // A map whose name for a needed sensor the file lacks says so.
+  TakeText lacking = renamed;
+  lacking.header[4] = "typo";
+  const std::string lacking_csv = write_take_text(out_, "lacking.csv", lacking, ';');
+  const std::string which =
+      "no column for sensor '" + read_take_text(take("fist_to_open")).header[4];
+  EXPECT_INPUT_ERROR(prepare_take(*model_, lacking_csv, {}, {}, 1, reading), "lacking.csv:line 1",
+                     which.c_str(), "cols.json maps 'ch4' to it");
+}
+
+TEST_F(BakeTakesTest, MillisecondTimesAreRefusedThenReadWithTheUnit) {
+  TakeText ms = read_take_text(take("fist_to_open"));
+  for (auto& row : ms.rows) row[0] = std::to_string(std::stod(row[0]) * 1000.0);
+  const std::string csv = write_take_text(out_, "ms.csv", ms);
+  EXPECT_INPUT_ERROR(prepare_take(*model_, csv, {}, {}), "ms.csv:line 1, column 'time'",
+                     "0.12 Hz glove", "--time-unit ms");
+  TakeReading reading;
+  reading.time_unit = TimeUnit::ms;
+  const PreparedTake prepared = prepare_take(*model_, csv, {}, {}, 1, reading);
+  EXPECT_EQ(prepared.take.fps, 120.0);
+  EXPECT_EQ(prepared.take.uniform.frame_count(),
+            prepare_take(*model_, take("fist_to_open"), {}, {}).take.uniform.frame_count());
+}
+
+TEST_F(BakeTakesTest, ValuesOutsideTheExamplesAreANoteALittleAndAWarningFarOut) {
+  // The sample take leaves the examples' range a little: one note, no warning.
+  const PreparedTake sample = prepare_take(*model_, take("fist_to_open"), {}, {});
+  EXPECT_TRUE(has_line(sample.notes, {"fist_to_open: slightly outside the examples' range"}))
+      << joined(sample.notes);
+  EXPECT_FALSE(has_line(sample.warnings, {"outside the examples' range"}))
+      << joined(sample.warnings);
+  // Counts ×4: a warning that names the sensors, counts, % of the span and frames.
+  TakeText times_four = read_take_text(take("fist_to_open"));
+  for (auto& row : times_four.rows) {
+    for (std::size_t c = 1; c < row.size(); ++c) row[c] = std::to_string(std::stod(row[c]) * 4);
+  }
+  const PreparedTake four =
+      prepare_take(*model_, write_take_text(out_, "x4.csv", times_four), {}, {});
+  ASSERT_EQ(four.warnings.size(), 1u) << joined(four.warnings);
+  const std::string& warning = four.warnings[0];
+  EXPECT_NE(warning.find("x4: far outside the examples' range in 480 of 480 frames"),
+            std::string::npos)
+      << warning;
+  EXPECT_NE(warning.find("counts above ("), std::string::npos) << warning;
+  EXPECT_NE(warning.find(" % of the examples' span "), std::string::npos) << warning;
+  EXPECT_NE(warning.find("and "), std::string::npos) << warning;  // more than four sensors
+  EXPECT_NE(warning.find("scaled or zeroed otherwise"), std::string::npos) << warning;
+  // The sensor named first is the one furthest out, with its numbers.
+  const std::vector<SensorExcess> outside = outside_examples(*model_, four.take.uniform);
+  ASSERT_FALSE(outside.empty());
+  const SensorExcess& worst = outside.front();
+  EXPECT_GT(worst.percent(), 100.0);
+  EXPECT_NE(warning.find("sensors: " + model_->rig.sensors[worst.sensor] + " "), std::string::npos)
+      << warning;
+  EXPECT_NE(
+      warning.find(excess_text(*model_, worst) + " in " + std::to_string(worst.frames) + " frames"),
+      std::string::npos)
+      << warning;
+}
+
+TEST_F(BakeTakesTest, RezeroOnAWindowWithoutTheReferencePoseWarns) {
+  // fist_to_open starts as a fist: re-zeroing its first 0.2 s to the open hand moves the
+  // fingers by most of their span.
+  StreamOptions stream;
+  stream.rezero = TimeWindow{0.0, 0.2};
+  const PreparedTake wrong = prepare_take(*model_, take("fist_to_open"), stream, {});
+  EXPECT_TRUE(has_line(wrong.warnings, {"fist_to_open: the re-zero moved", "index_mcp",
+                                        "does the --rezero window hold the pose of example"}))
+      << joined(wrong.warnings);
+  EXPECT_TRUE(has_line(wrong.warnings, {"outside the examples' range"})) << joined(wrong.warnings);
+  // On the open hand at the end the offsets are drift-sized: no re-zero warning.
+  stream.rezero = TimeWindow{3.8, 3.99};
+  const PreparedTake right = prepare_take(*model_, take("fist_to_open"), stream, {});
+  EXPECT_FALSE(has_line(right.warnings, {"the re-zero moved"})) << joined(right.warnings);
+}
+
+// 90 Hz rows written with 5 decimals (0.01111, 0.02222, ...): the key rate is 90 Hz, not the
+// 90.009 Hz of the median step, and --as-postures poses every row exactly as written.
+TEST_F(BakeTakesTest, NinetyHertzWithFiveDecimalsAndRowsAsPostures) {
+  TakeText ninety = read_take_text(take("fist_to_open"));
+  char stamp[32];
+  for (std::size_t r = 0; r < ninety.rows.size(); ++r) {
+    std::snprintf(stamp, sizeof stamp, "%.5f", double(r) / 90.0);
+    ninety.rows[r][0] = stamp;
+  }
+  ASSERT_EQ(ninety.rows[1][0], "0.01111");
+  const std::string csv = write_take_text(out_, "ninety.csv", ninety);
+  const PreparedTake keyed = prepare_take(*model_, csv, {}, {});
+  EXPECT_EQ(keyed.take.fps, 90.0);
+  EXPECT_EQ(keyed.take.uniform.frame_count(), ninety.rows.size());
+  EXPECT_TRUE(has_line(keyed.notes,
+                       {"ninety: key rate 90 Hz (median step", "snapped to 90 Hz", "step jitter"}))
+      << joined(keyed.notes);
+
+  const PreparedTake postures = prepare_postures(*model_, csv);
+  const MarkerData predicted = predict_markers(*model_, postures);
+  const GloveTake rows = read_take_for(*model_, csv);
+  ASSERT_EQ(predicted.frame_count(), rows.frame_count());
+  EXPECT_EQ(predicted.times_s, rows.times_s);
+  std::vector<RigidMotion> world(model_->rig.segments.size());
+  std::vector<double> phi(rows.sensor_count());
+  double worst_mm = 0.0;
+  for (std::size_t f = 0; f < rows.frame_count(); ++f) {
+    for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = rows.at(f, s);
+    pose_frame(model_->completion, phi, world);
+    const std::vector<Eigen::Vector3d> row = posed_markers(model_->rig, world);
+    for (std::size_t m = 0; m < row.size(); ++m) {
+      if (std::isnan(row[m].x())) continue;
+      worst_mm = std::max(worst_mm, (predicted.at(f, m) - row[m]).norm());
+    }
+  }
+  EXPECT_LE(worst_mm, 1e-9);
+  // A dropout is no posture: the row and sensor are named.
+  ninety.rows[7][4] = "";
+  const std::string hole = write_take_text(out_, "hole.csv", ninety);
+  const std::string place = "hole.csv:row 7, sensor '" + ninety.header[4] + "'";
+  EXPECT_INPUT_ERROR(prepare_postures(*model_, hole), place.c_str(), "--as-postures");
 }
 
 }  // namespace
