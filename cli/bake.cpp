@@ -64,7 +64,7 @@ const Command kBakeCommand = {
         "per take, named after it, keys at k / fps. The rest pose is reference pose 0. A status "
         "line\n"
         "on a terminal; at the end one summary line, then notes (repairs) and warnings.\n\n") +
-        kStreamOptionsUsage + kBakeOptionsUsage +
+        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage +
         "  --timings         print the wall time of each stage\n",
     run_bake};
 

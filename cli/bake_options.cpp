@@ -78,8 +78,15 @@ const char* const kBakeOptionsUsage =
     "  --tolerance-mm X  keyframe reduction: drop keys while every segment's markers and mesh\n"
     "                    box corners stay within X mm of the full animation at every frame\n";
 
+const char* const kTakeReadingUsage =
+    "reading takes (docs/formats.md, glove take CSV):\n"
+    "  --columns FILE.json  the glove's column names → the rig's sensors (glovebake-columns/1)\n"
+    "  --time-unit s|ms|us  the unit of the time column (default s; a take whose steps look\n"
+    "                    like ms or us is refused until you say which)\n";
+
 const char* const kStreamOptionsUsage =
-    "  --fps HZ          key rate (default: each take's own median rate; takes are resampled)\n"
+    "  --fps HZ          key rate (default: each take's own rate: the median step, snapped to\n"
+    "                    a common rate within 0.1 %, else 4 digits; takes are resampled)\n"
     "  --method M        completion: auto, coupled, kinematic, linear, idw1, idw2 (default: the "
     "model's)\n"
     "stream stage (docs/animation.md), in this order:\n"
@@ -92,10 +99,36 @@ const char* const kStreamOptionsUsage =
     "  --trim T0:T1      keep only T0..T1 (take time, s)\n"
     "  --smooth MIN_CUTOFF,BETA  One Euro filter per sensor (Hz, s/count), after resampling\n";
 
+TakeReading read_take_reading(Args& args, std::string* signature) {
+  TakeReading reading;
+  std::string given;
+  if (auto unit = args.option("--time-unit")) {
+    if (*unit == "s") {
+      reading.time_unit = TimeUnit::s;
+    } else if (*unit == "ms") {
+      reading.time_unit = TimeUnit::ms;
+    } else if (*unit == "us") {
+      reading.time_unit = TimeUnit::us;
+    } else {
+      throw UsageError("--time-unit expects s, ms or us, got '" + *unit + "'");
+    }
+    given += " --time-unit " + *unit;
+  }
+  if (auto columns = args.option("--columns")) {
+    reading.columns = read_column_map(*columns);
+    given += " --columns " + *columns;
+  }
+  if (signature) *signature += given;
+  return reading;
+}
+
 GivenBakeOptions read_stream_options(Args& args) {
   GivenBakeOptions given;
   BakeSettings& settings = given.settings;
   std::ostringstream signature;
+  std::string reading;
+  settings.reading = read_take_reading(args, &reading);
+  signature << reading;
   if (auto fps = args.number("--fps")) {
     if (!(*fps > 0)) throw UsageError("--fps expects a rate > 0");
     settings.stream.fps = *fps;

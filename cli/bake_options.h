@@ -16,12 +16,19 @@ struct GivenBakeOptions {
   std::string signature;
 };
 
-/// Reads the stream and method options (kStreamOptionsUsage): what predict takes.
+/// Reads --columns FILE.json and --time-unit s|ms|us (kTakeReadingUsage): how take files are
+/// read. `signature` (may be null) gets the options as given, each after a space.
+TakeReading read_take_reading(Args& args, std::string* signature = nullptr);
+
+/// Reads the take reading, stream and method options (kTakeReadingUsage, kStreamOptionsUsage):
+/// what predict takes.
 GivenBakeOptions read_stream_options(Args& args);
 /// Reads every bake option (kStreamOptionsUsage and kBakeOptionsUsage).
 GivenBakeOptions read_bake_options(Args& args);
 
-/// Option lines of the usage texts: the stream stage (bake, batch, predict) and the output.
+/// Option lines of the usage texts: reading takes (bake, batch, predict, pose, inspect), the
+/// stream stage (bake, batch, predict) and the output.
+extern const char* const kTakeReadingUsage;
 extern const char* const kStreamOptionsUsage;
 extern const char* const kBakeOptionsUsage;
 

@@ -118,7 +118,7 @@ const Command kBatchCommand = {
         "reported and the others go on; the exit code is 3 when any failed. The report lists per\n"
         "take: status, error, frames, keys, bytes, seconds, notes and warnings.\n\n"
         "bake options:\n") +
-        kStreamOptionsUsage + kBakeOptionsUsage,
+        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage,
     run_batch};
 
 }  // namespace glovebake::cli

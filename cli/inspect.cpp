@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "animation/take_rate.h"
+#include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "core/errors.h"
 #include "importers/check_mesh.h"
@@ -25,14 +27,6 @@ std::string lower_extension(const std::filesystem::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
   return ext;
-}
-
-double median_step_s(const std::vector<double>& times) {
-  if (times.size() < 2) return 0.0;
-  std::vector<double> steps(times.size() - 1);
-  for (std::size_t i = 1; i < times.size(); ++i) steps[i - 1] = times[i] - times[i - 1];
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  return steps[steps.size() / 2];
 }
 
 /// A marker CSV has `<M>_x,<M>_y,<M>_z` columns or a `# units:` line; anything else is a glove CSV.
@@ -111,8 +105,20 @@ ordered_json inspect_markers(const std::filesystem::path& path) {
           {"per_marker", markers}};
 }
 
-ordered_json inspect_glove(const std::filesystem::path& path) {
-  const GloveTake take = read_glove_csv(path);
+ordered_json inspect_glove(const std::filesystem::path& path, const TakeReading& reading) {
+  GloveCsvOptions options;
+  options.columns = reading.columns;
+  options.time_unit = reading.time_unit.value_or(TimeUnit::s);  // described, not refused
+  GloveCsvForm form;
+  const GloveTake take = read_glove_csv(path, options, &form);
+  if (!reading.time_unit) {
+    if (const auto unit = looks_like_time_unit(take.times_s)) {
+      std::cerr << "glovebake: warning: " << path.string() << ":line " << form.header_line
+                << ", column '" << form.time_column << "': the time steps look like "
+                << time_unit_name(*unit) << ", not seconds; bake refuses the take without "
+                << "--time-unit (give --time-unit " << time_unit_name(*unit) << " here too)\n";
+    }
+  }
   ordered_json sensors = ordered_json::array();
   for (std::size_t s = 0; s < take.sensor_count(); ++s) {
     auto column = take.channel(s);
@@ -133,14 +139,27 @@ ordered_json inspect_glove(const std::filesystem::path& path) {
   std::size_t repeats = 0;
   for (std::size_t f = 1; f < take.frame_count(); ++f)
     repeats += take.times_s[f] == take.times_s[f - 1];
-  const double step = median_step_s(take.times_s);
+  const TakeRate rate = measure_rate(take.times_s);
+  ordered_json renamed = ordered_json::object();
+  for (const auto& [theirs, ours] : form.renamed) renamed[theirs] = ours;
   return {{"kind", "glove take"},
           {"file", path.string()},
           {"frames", take.frame_count()},
           {"sensors", take.sensor_count()},
-          {"rate_hz", step > 0 ? 1.0 / step : 0.0},
+          {"rate_hz", rate.rate_hz},
+          {"median_rate_hz", rate.median_hz},
+          {"rate_snapped", rate.snapped},
+          {"step_jitter_ms", rate.jitter_ms},
+          {"longest_step_ms", rate.max_step_ms},
           {"duration_s", take.times_s.back() - take.times_s.front()},
           {"repeated_timestamps", repeats},
+          {"separator", separator_name(form.separator)},
+          {"bom", form.bom},
+          {"quoted_header", form.quoted},
+          {"decimal_comma", form.decimal_comma},
+          {"time_column", form.time_column},
+          {"time_unit", time_unit_name(form.time_unit)},
+          {"renamed_columns", renamed},
           {"per_sensor", sensors}};
 }
 
@@ -198,7 +217,7 @@ ordered_json inspect_mesh(const std::filesystem::path& path) {
   return j;
 }
 
-ordered_json inspect(const std::filesystem::path& path) {
+ordered_json inspect(const std::filesystem::path& path, const TakeReading& reading) {
   if (!std::filesystem::exists(path)) throw InputError(path.string(), "", "no such file");
   const std::string ext = lower_extension(path);
   if (ext == ".json") {
@@ -208,7 +227,8 @@ ordered_json inspect(const std::filesystem::path& path) {
     throw InputError(path.string(), "/format", "unknown format \"" + format + "\"");
   }
   if (ext == ".trc" || ext == ".c3d") return inspect_markers(path);
-  if (ext == ".csv") return is_marker_csv(path) ? inspect_markers(path) : inspect_glove(path);
+  if (ext == ".csv")
+    return is_marker_csv(path) ? inspect_markers(path) : inspect_glove(path, reading);
   if (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") return inspect_mesh(path);
   throw InputError(
       path.string(), "",
@@ -246,6 +266,30 @@ void print_text(const ordered_json& j, std::ostream& out) {
     out << "  " << j["sensors"] << " sensors, " << j["frames"] << " frames at "
         << number(j["rate_hz"]) << " Hz (" << number(j["duration_s"]) << " s), "
         << j["repeated_timestamps"] << " repeated timestamps\n";
+    if (j["median_rate_hz"].get<double>() > 0)
+      out << "  rate: median step " << number(1e3 / j["median_rate_hz"].get<double>())
+          << " ms = " << number(j["median_rate_hz"]) << " Hz, "
+          << (j["rate_snapped"].get<bool>() ? "snapped to " : "no common rate within 0.1 %: ")
+          << number(j["rate_hz"]) << " Hz; step jitter "
+          << number(std::round(j["step_jitter_ms"].get<double>() * 1e4) / 1e4)  // to 0.1 µs
+          << " ms rms, longest step " << number(j["longest_step_ms"]) << " ms\n";
+    out << "  form: " << j["separator"].get<std::string>() << " separated"
+        << (j["bom"].get<bool>() ? ", UTF-8 byte order mark" : "")
+        << (j["quoted_header"].get<bool>() ? ", quoted header" : "")
+        << (j["decimal_comma"].get<bool>() ? ", decimal comma" : "") << ", time column '"
+        << j["time_column"].get<std::string>() << "' in " << j["time_unit"].get<std::string>();
+    const auto& renamed = j["renamed_columns"];
+    if (!renamed.empty()) out << ", " << renamed.size() << " columns renamed (";
+    std::size_t shown = 0;
+    for (const auto& [theirs, ours] : renamed.items()) {
+      if (shown == 3) {
+        out << ", ...";
+        break;
+      }
+      out << (shown++ ? ", '" : "'") << theirs << "' read as '" << ours.get<std::string>() << "'";
+    }
+    if (!renamed.empty()) out << ")";
+    out << "\n";
     for (const auto& s : j["per_sensor"]) {
       out << "  " << std::left << std::setw(20) << s["name"].get<std::string>();
       if (s.contains("min")) out << " " << number(s["min"]) << ".." << number(s["max"]);
@@ -290,12 +334,13 @@ void print_text(const ordered_json& j, std::ostream& out) {
 
 int run_inspect(Args& args) {
   const bool as_json = args.flag("--json");
+  const TakeReading reading = read_take_reading(args);
   auto files = args.positionals();
   args.finish();
   if (files.empty()) throw UsageError("expected at least one file");
   ordered_json all = ordered_json::array();
   for (const auto& file : files) {
-    ordered_json j = inspect(file);
+    ordered_json j = inspect(file, reading);
     if (as_json) {
       all.push_back(std::move(j));
     } else {
@@ -313,8 +358,11 @@ const Command kInspectCommand = {
     "usage: glovebake inspect FILE... [--json]\n\n"
     "Summarises each file by its kind: hand rig or examples (.json), markers (.trc, .c3d, .csv\n"
     "with <M>_x columns), glove take (.csv with a time column), mesh (.ply, .obj, .stl, .off):\n"
-    "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks.\n"
-    "  --json   print one JSON object per file (an array for several files)\n",
+    "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks. For a glove\n"
+    "take also how it is written (separator, byte order mark, quoting, decimal comma, the time\n"
+    "column) and its rate: the median step, the key rate it snaps to, the steps' jitter.\n"
+    "  --json   print one JSON object per file (an array for several files)\n"
+    "  --columns FILE.json, --time-unit s|ms|us  how glove takes are read (as for bake)\n",
     run_inspect};
 
 }  // namespace glovebake::cli

@@ -9,9 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "animation/repair.h"
 #include "bake/bake_takes.h"
 #include "bake/pose_hand.h"
 #include "bake/prepare_take.h"
+#include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "core/atomic_file.h"
@@ -49,9 +51,12 @@ std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
 }
 
 /// --frame TAKE.csv:INDEX: row INDEX (0-based, over the take's samples) of the take, in the
-/// model's sensor order. A dropout in a driving sensor is an InputError naming the frame;
-/// other sensors are not used, so their dropouts do not matter.
-std::vector<double> read_frame(const std::string& spec, const HandModel& model) {
+/// model's sensor order, repaired as bake's stream stage repairs it (dropouts filled, spikes
+/// removed) unless `as_written`. A dropout left in a driving sensor is an InputError naming the
+/// frame; other sensors are not used, so their dropouts do not matter.
+std::vector<double> read_frame(const std::string& spec, const HandModel& model,
+                               const TakeReading& reading, bool as_written,
+                               std::vector<std::string>& notes) {
   const std::size_t colon = spec.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) {
     throw UsageError("--frame expects TAKE.csv:INDEX, got '" + spec + "'");
@@ -64,7 +69,9 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model) 
   if (error != std::errc() || end != index_text.data() + index_text.size()) {
     throw UsageError("--frame index must be a whole number >= 0, got '" + index_text + "'");
   }
-  const GloveTake take = read_take_for(model, path);
+  TakeColumns columns;
+  GloveTake take = read_take_for(model, path, reading, &columns);
+  notes.insert(notes.end(), columns.notes.begin(), columns.notes.end());
   if (index >= take.frame_count()) {
     throw UsageError("--frame index " + std::to_string(index) + " is out of range: " + path +
                      " has " + std::to_string(take.frame_count()) + " frames (0.." +
@@ -72,11 +79,29 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model) 
   }
   std::vector<double> phi(take.sensor_count());
   for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
+  if (!as_written) {
+    take.name = path;  // errors name the file
+    repair(take);
+    for (const Segment& segment : model.rig.segments) {
+      const std::size_t s = std::size_t(std::max(segment.sensor, 0));
+      const double repaired = take.at(index, s);
+      if (segment.sensor >= 0 && std::isfinite(repaired) && !(repaired == phi[s])) {
+        std::ostringstream note;
+        note << path << ":frame " << index << ": sensor '" << model.rig.sensors[s] << "' " << phi[s]
+             << " repaired to " << repaired << " as bake repairs it (--as-postures: as written)";
+        notes.push_back(note.str());
+      }
+    }
+    for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
+  }
   for (const Segment& segment : model.rig.segments) {
     if (segment.sensor >= 0 && !std::isfinite(phi[segment.sensor])) {
       throw InputError(path, "frame " + std::to_string(index),
                        "sensor '" + model.rig.sensors[segment.sensor] + "' (drives segment '" +
-                           segment.name + "') is a dropout");
+                           segment.name + "') is a dropout" +
+                           (as_written ? " (--as-postures takes the row as written)"
+                                       : " that repair cannot fill (longer than 0.1 s, or at "
+                                         "an end of the take)"));
     }
   }
   for (double& v : phi) {
@@ -93,11 +118,15 @@ int run_pose(Args& args) {
   auto rig_option = args.option("--rig");
   auto up = args.option("--up");
   const bool draco = args.flag("--draco");
+  const bool as_postures = args.flag("--as-postures");
+  const TakeReading reading = read_take_reading(args);
   auto files = args.positionals();
   args.finish();
   if (files.size() != 1) throw UsageError("expected one MODEL.json");
   if (glove.has_value() == frame.has_value())
     throw UsageError("give exactly one of --glove V1,...,VN or --frame TAKE.csv:INDEX");
+  if (glove && (as_postures || reading.time_unit || !reading.columns.columns.empty()))
+    throw UsageError("--as-postures, --columns and --time-unit apply to --frame TAKE.csv:INDEX");
   if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply");
   const std::string ext = lower_extension(*out);
   const bool gltf = ext == ".glb" || ext == ".gltf";
@@ -123,8 +152,9 @@ int run_pose(Args& args) {
     model.method = parse_method_option(method, model.method);
     model.completion = build_completion_model(model.rig, model.tables, model.method);
   }
-  const std::vector<double> phi =
-      glove ? parse_glove(*glove, model.rig) : read_frame(*frame, model);
+  std::vector<std::string> notes;
+  const std::vector<double> phi = glove ? parse_glove(*glove, model.rig)
+                                        : read_frame(*frame, model, reading, as_postures, notes);
 
   std::vector<RigidMotion> world(model.rig.segments.size());
   pose_frame(model.completion, phi, world);
@@ -145,6 +175,7 @@ int run_pose(Args& args) {
     std::cout << "wrote " << *out << ": posed hand, " << mesh.vertex_count() << " vertices, "
               << mesh.triangles.size() << " triangles (rig frame, the rig's mesh units)\n";
   }
+  for (const auto& n : notes) std::cout << "note: " << n << "\n";
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
   return 0;
 }
@@ -156,10 +187,14 @@ const Command kPoseCommand = {
     "usage: glovebake pose MODEL.json (--glove V1,...,VN | --frame TAKE.csv:INDEX)\n"
     "                      -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply\n"
     "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] "
-    "[--up z|y] [--draco]\n\n"
+    "[--up z|y] [--draco]\n"
+    "                      [--as-postures] [--columns FILE.json] [--time-unit s|ms|us]\n\n"
     "Poses the measured hand for one glove vector (root at the reference pose).\n"
     "  --glove   one value per model sensor, comma separated, in the model's sensor order\n"
-    "  --frame   row INDEX (0-based, over the take's samples) of a glove take\n"
+    "  --frame   row INDEX (0-based, over the take's samples) of a glove take, repaired as\n"
+    "            bake repairs it (a short dropout filled, a one-sample spike removed)\n"
+    "  --as-postures  --frame's row as written, without repair\n"
+    "  --columns FILE.json, --time-unit s|ms|us  how --frame's take is read (as for bake)\n"
     "glTF: the segment tree without animation, each node's own transform being the pose (node\n"
     "origins at the joints, estimated from the model's examples), so Blender shows posed objects\n"
     "(or, with --rig skin, a posed armature) that can be edited further. OBJ/PLY: every segment\n"

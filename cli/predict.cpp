@@ -1,6 +1,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "bake/predict_markers.h"
 #include "cli/bake_options.h"
@@ -13,24 +14,48 @@
 namespace glovebake::cli {
 namespace {
 
+std::string format_rate(double fps) {
+  std::ostringstream text;
+  text << fps << " Hz";
+  return text.str();
+}
+
+// The stream-stage options a list of postures cannot take (it has no stream stage).
+void refuse_stream_options(const std::string& signature) {
+  for (const char* option : {"--fps", "--no-repair", "--max-gap", "--stuck", "--adc", "--rezero",
+                             "--trim", "--smooth"}) {
+    const std::size_t at = (signature + " ").find(std::string(" ") + option + " ");
+    if (at != std::string::npos) {
+      throw UsageError(std::string("--as-postures takes every row as written: ") + option +
+                       " (a stream stage option) does not apply");
+    }
+  }
+}
+
 int run_predict(Args& args) {
   auto out = args.option("--output", "-o");
-  const BakeSettings settings = read_stream_options(args).settings;
+  const bool as_postures = args.flag("--as-postures");
+  const GivenBakeOptions given = read_stream_options(args);
+  const BakeSettings& settings = given.settings;
   auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
+  if (as_postures) refuse_stream_options(" " + given.signature);
   check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
 
   const HandModel model = apply_method(read_model(files[0]), settings);
-  const PreparedTake prepared =
-      prepare_take(model, files[1], settings.stream, settings.rezero_example);
+  const PreparedTake prepared = as_postures
+                                    ? prepare_postures(model, files[1], settings.reading)
+                                    : prepare_take(model, files[1], settings.stream,
+                                                   settings.rezero_example, 1, settings.reading);
   const MarkerData markers = predict_markers(model, prepared);
   write_markers(*out, markers);
-  std::cout << "wrote " << *out << ": " << markers.frame_count() << " frames at "
-            << prepared.take.fps << " Hz, " << markers.labels.size()
-            << " markers (mm, root at the reference pose), method " << method_name(model.method)
-            << "\n";
+  std::cout << "wrote " << *out << ": " << markers.frame_count()
+            << (as_postures ? " postures (one per row)"
+                            : " frames at " + format_rate(prepared.take.fps))
+            << ", " << markers.labels.size() << " markers (mm, root at the reference pose), method "
+            << method_name(model.method) << "\n";
   for (const auto& n : prepared.notes) std::cout << "note: " << n << "\n";
   for (const auto& w : prepared.warnings) std::cout << "warning: " << w << "\n";
   return 0;
@@ -44,8 +69,11 @@ const Command kPredictCommand = {
         "usage: glovebake predict MODEL.json TAKE.csv -o OUT.trc|OUT.csv [options]\n\n"
         "Runs the take through the same stream stage as bake (so its frames are bake's keys:\n"
         "times k / fps from 0), completes each segment's transform from the model's examples\n"
-        "and moves the reference markers with it (root at the reference pose). Millimetres.\n\n") +
-        kStreamOptionsUsage,
+        "and moves the reference markers with it (root at the reference pose). Millimetres.\n"
+        "  --as-postures     every row is one posture as written: no repair, resampling or\n"
+        "                    filtering, one output frame per row at the row's own time (for\n"
+        "                    lists of independent postures, e.g. evaluation data)\n\n") +
+        kTakeReadingUsage + kStreamOptionsUsage,
     run_predict};
 
 }  // namespace glovebake::cli

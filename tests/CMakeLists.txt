@@ -20,6 +20,7 @@ glovebake_test(importers_tests
   SOURCES
     # rig, examples, glove CSV
     importers/read_glove_csv_test.cpp
+    importers/glove_csv_forms_test.cpp
     importers/model_file_test.cpp
     importers/model_file_weights_test.cpp
     importers/read_hand_test.cpp
@@ -93,7 +94,7 @@ endif()
 
 # animation
 glovebake_test(animation_tests
-  SOURCES animation/resample_test.cpp
+  SOURCES animation/resample_test.cpp animation/take_rate_test.cpp
     # stream repair, smoothing, trim / re-zero, keyframe reduction
     animation/repair_test.cpp
     animation/smooth_test.cpp
@@ -105,7 +106,7 @@ glovebake_test(animation_tests
 # cli: the program end to end
 glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp
-    cli/plots_test.cpp cli/output_faults_test.cpp
+    cli/plots_test.cpp cli/output_faults_test.cpp cli/take_inputs_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)

@@ -320,11 +320,14 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
     for (const auto& l : lines) text += l + "\n";
     return text;
   };
-  // The last column (a sensor) dropped everywhere.
-  auto drop_last = [](const std::string& line) { return line.substr(0, line.rfind(',')); };
+  // The first sensor's column (it drives a segment) dropped everywhere.
+  auto drop_first = [](const std::string& line) {
+    const std::size_t first = line.find(',');
+    return line.substr(0, first) + line.substr(line.find(',', first + 1));
+  };
   std::vector<std::string> short_rows;
-  for (const auto& r : rows) short_rows.push_back(drop_last(r));
-  const std::string last_sensor = header.substr(header.rfind(',') + 1);
+  for (const auto& r : rows) short_rows.push_back(drop_first(r));
+  const std::string first_sensor = "no column for sensor '" + rig().sensors[0] + "' (drives";
   // Time going back at the 6th sample (line 7).
   std::vector<std::string> back = rows;
   std::swap(back[4], back[5]);
@@ -344,12 +347,13 @@ TEST_F(BakeTest, BadTakesAreExitThreeNamingFileAndPlaceAndLeaveNothing) {
     std::vector<std::string> fragments;
   };
   const std::vector<Case> cases = {
-      {"missing.csv", join(drop_last(header), short_rows), {"missing.csv:header", last_sensor}},
+      {"missing.csv", join(drop_first(header), short_rows), {"missing.csv:line 1", first_sensor}},
       {"back.csv", join(header, back), {"back.csv:line 7, column 'time'", "goes back"}},
       {"empty.csv", header + "\n", {"empty.csv:line 1", "no samples"}},
       {"other_glove.csv",
        join(other, rows),
-       {"other_glove.csv:header", "missing sensor columns", rig().sensors[0]}},
+       {"other_glove.csv:line 1", "no column for sensor '" + rig().sensors[0] + "'",
+        "--columns FILE.json"}},
       {"dropout.csv",
        join(header, dropout),
        {"dropout.csv:frame 3, sensor '" + rig().sensors[0] + "'", "dropout of 40 samples",
