@@ -208,7 +208,22 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
   JsonReader reader(path);
   const json root = reader.parse();
   reader.format(root, "glovebake-examples/1");
-  reader.only_keys(root, "", {"format", "hand", "examples"});
+  reader.only_keys(root, "", {"format", "hand", "columns", "time_unit", "examples"});
+
+  // How the holds are written, for every example: a column map and the time column's unit.
+  GloveCsvOptions glove_options;
+  if (root.contains("columns"))
+    glove_options.columns = read_column_map(reader.file(root["columns"], "/columns"));
+  if (root.contains("time_unit")) {
+    const std::string unit = reader.string(root["time_unit"], "/time_unit");
+    if (unit == "ms") {
+      glove_options.time_unit = TimeUnit::ms;
+    } else if (unit == "us") {
+      glove_options.time_unit = TimeUnit::us;
+    } else if (unit != "s") {
+      reader.fail("/time_unit", "expected \"s\", \"ms\" or \"us\", found \"" + unit + "\"");
+    }
+  }
 
   ExampleSet set;
   set.hand_path = reader.file(reader.member(root, "", "hand"), "/hand");
@@ -232,8 +247,8 @@ ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand)
       window = reader.interval(object["glove_window"], pointer + "/glove_window");
     const auto glove_path =
         reader.file(reader.member(object, pointer, "glove"), pointer + "/glove");
-    const GloveTake glove =
-        select_sensors(read_glove_csv(glove_path), hand.sensors, glove_path.string());
+    const GloveTake glove = select_sensors(read_glove_csv(glove_path, glove_options), hand.sensors,
+                                           glove_path.string());
     example.phi = hold_vector(glove, window, glove_path.string());
 
     const auto markers_path =

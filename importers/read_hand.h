@@ -26,7 +26,8 @@ struct ExampleSet {
 };
 
 /// Reads an examples manifest: per example a static-hold glove CSV (median over the window)
-/// and a static marker capture (mean over the frames). Checks every rig marker and sensor.
+/// and a static marker capture (mean over the frames). Checks every rig marker and sensor. The
+/// manifest's optional "columns" (a column map file) and "time_unit" apply to every hold.
 ExampleSet read_examples(const std::filesystem::path& path, const HandRig& hand);
 
 }  // namespace glovebake

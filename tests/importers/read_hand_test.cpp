@@ -254,5 +254,24 @@ TEST(ReadExamples, NamesMissingSensorAndMarker) {
                      "example \"grip\"");
 }
 
+// The holds written by a glove's own software (issue 14): the manifest's column map and time
+// unit apply to every example's glove file, which may also use ';' and decimal commas.
+TEST(ReadExamples, ColumnMapAndTimeUnitApplyToEveryHold) {
+  ExampleFiles files(
+      replaced(kExamples, R"("hand": "hand.json",)",
+               R"("hand": "hand.json", "columns": "cols.json", "time_unit": "ms",)"));
+  files.dir.write("cols.json",
+                  R"({"format": "glovebake-columns/1", "columns": {"ms": "time", "B": "s2",
+                      "A": "s1"}})");
+  files.dir.write("g1.csv", "ms;B;A\n0;20;10\n500;22;12\n1000;21,0;11\n1500;99;99\n");
+  HandRig rig = read_hand(files.hand);
+  const ExampleSet set = read_examples(files.examples, rig);
+  EXPECT_EQ(set.examples[0].phi, (std::vector<double>{11.0, 21.0}));  // the window [0, 1] s
+  ExampleFiles bad(replaced(kExamples, R"("hand": "hand.json",)",
+                            R"("hand": "hand.json", "time_unit": "min",)"));
+  EXPECT_INPUT_ERROR(read_examples(bad.examples, read_hand(bad.hand)), "examples.json:/time_unit",
+                     "expected \"s\", \"ms\" or \"us\"");
+}
+
 }  // namespace
 }  // namespace glovebake
