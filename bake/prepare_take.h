@@ -67,7 +67,7 @@ PreparedTake prepare_take(const HandModel& model, const std::string& path,
 /// Reads `path` for `model` as a list of postures (`--as-postures`): every row is one frame
 /// as written, at its own time, without repair, resampling or filtering. take.fps is the rows'
 /// rate (measure_rate; 1 when they have no rate). A dropout in a sensor the model reads is an
-/// InputError naming the file, the row (0-based, as inspect numbers them) and the sensor.
+/// InputError naming the file, the row (0-based, as pose --frame counts them) and the sensor.
 PreparedTake prepare_postures(const HandModel& model, const std::string& path,
                               const TakeReading& reading = {});
 

@@ -384,7 +384,10 @@ TEST_F(StreamAndBatchTest, BatchIsolatesFailuresResumesAndReports) {
   EXPECT_EQ(entry(report, "a").at("bytes").get<std::uintmax_t>(),
             fs::file_size(out / "baked/a.glb"));
   EXPECT_EQ(entry(report, "broken").at("status"), "failed");
-  EXPECT_NE(entry(report, "broken").at("error").get<std::string>().find("broken.csv:header"),
+  EXPECT_NE(entry(report, "broken")
+                .at("error")
+                .get<std::string>()
+                .find("broken.csv:line 1: no column for sensor"),
             std::string::npos);
 
   // Run again: only the failed take is tried; the outputs are not rewritten.
