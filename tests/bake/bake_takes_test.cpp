@@ -440,18 +440,30 @@ TEST_F(BakeTakesTest, NinetyHertzWithFiveDecimalsAndRowsAsPostures) {
   const GloveTake rows = read_take_for(*model_, csv);
   ASSERT_EQ(predicted.frame_count(), rows.frame_count());
   EXPECT_EQ(predicted.times_s, rows.times_s);
+  // Each frame is its row posed alone: bit for bit through the same kernel (a one-row take),
+  // and to the kernel's rounding through the scalar pose_frame (what pose --frame uses).
   std::vector<RigidMotion> world(model_->rig.segments.size());
   std::vector<double> phi(rows.sensor_count());
+  std::size_t differ = 0;
   double worst_mm = 0.0;
   for (std::size_t f = 0; f < rows.frame_count(); ++f) {
-    for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = rows.at(f, s);
+    GloveTake one;
+    one.name = "row";
+    one.sensors = rows.sensors;
+    one.times_s = {rows.times_s[f]};
+    for (std::size_t s = 0; s < phi.size(); ++s) one.values.push_back(phi[s] = rows.at(f, s));
+    const PoseTrack alone = pose_take(model_->rig, model_->completion, one, 1.0);
+    for (std::size_t n = 0; n < world.size(); ++n) world[n] = alone.at(0, n);
+    const std::vector<Eigen::Vector3d> kernel = posed_markers(model_->rig, world);
     pose_frame(model_->completion, phi, world);
-    const std::vector<Eigen::Vector3d> row = posed_markers(model_->rig, world);
-    for (std::size_t m = 0; m < row.size(); ++m) {
-      if (std::isnan(row[m].x())) continue;
-      worst_mm = std::max(worst_mm, (predicted.at(f, m) - row[m]).norm());
+    const std::vector<Eigen::Vector3d> scalar = posed_markers(model_->rig, world);
+    for (std::size_t m = 0; m < scalar.size(); ++m) {
+      if (std::isnan(scalar[m].x())) continue;
+      differ += predicted.at(f, m) != kernel[m];
+      worst_mm = std::max(worst_mm, (predicted.at(f, m) - scalar[m]).norm());
     }
   }
+  EXPECT_EQ(differ, 0u);
   EXPECT_LE(worst_mm, 1e-9);
   // A dropout is no posture: the row and sensor are named.
   ninety.rows[7][4] = "";
