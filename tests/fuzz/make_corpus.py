@@ -190,6 +190,9 @@ def main():
           trim_csv(read(sample_file("takes/fist_to_open.csv")).decode(), 3))
     write(corpus("read_glove_csv", "corners.csv"),
           "# a comment\r\nb,time,a\r\n\r\n1.5,0,-2e3\r\n,0.01,nan\r\n+3,0.01,NaN\r\n# end\r\n")
+    # A spreadsheet's export: byte order mark, ';', quoted header, `Time`, decimal commas.
+    write(corpus("read_glove_csv", "spreadsheet.csv"),
+          "\ufeff\"Time\";\"a \"\"x\"\"\";b\r\n0;1,5;\"2\"\r\n0,01;;-3,25\r\n")
 
     # --- Markers: TRC (sample, OpenSim), CSV (converted, and in metres), C3D (tests/data).
     write(corpus("read_trc", "reference.trc"), reference)
