@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -270,6 +272,56 @@ TEST_F(TakeInputsTest, PoseRepairsItsRowUnlessAsPostures) {
       << as_written.output;
   EXPECT_TRUE(contains(as_written, "--as-postures takes the row as written")) << as_written.output;
   EXPECT_FALSE(std::filesystem::exists(out_ / "raw.obj"));
+}
+
+// Which sensors a model reads is the model's choice: the driving ones and, with the coupled
+// method, each segment's coupled sensors. Found in model.json, a missing column of each kind.
+TEST_F(TakeInputsTest, MissingColumnsAreFatalOnlyForSensorsTheModelReads) {
+  std::ifstream in(model());
+  const auto m = nlohmann::json::parse(in);
+  std::set<std::string> read;
+  std::string coupled, coupled_segment;
+  for (const auto& segment : m["hand"]["segments"])
+    if (segment.contains("sensor") && segment["sensor"].is_string()) read.insert(segment["sensor"]);
+  for (const auto& table : m["tables"]) {
+    if (!table.contains("choice") || table["choice"]["method"] != "coupled") continue;
+    for (const auto& slot : table["choice"]["coupled_slots"]) {
+      const std::string sensor = table["coupled_sensors"][slot.get<std::size_t>()];
+      if (read.insert(sensor).second && coupled.empty()) {
+        coupled = sensor;
+        coupled_segment = table["segment"];
+      }
+    }
+  }
+  std::string unread;
+  for (const auto& sensor : m["hand"]["sensors"])
+    if (!read.count(sensor) && unread.empty()) unread = sensor;
+  ASSERT_FALSE(coupled.empty()) << "the sample's auto model has coupled segments";
+  ASSERT_FALSE(unread.empty()) << "and a sensor it reads for none";
+  const auto without = [&](const std::string& sensor) {
+    const auto& header = (*rows_)[0];
+    const std::size_t drop = std::find(header.begin(), header.end(), sensor) - header.begin();
+    std::string text;
+    for (const auto& row : *rows_) {
+      for (std::size_t c = 0, n = 0; c < row.size(); ++c)
+        if (c != drop) text += (n++ ? "," : "") + row[c];
+      text += "\n";
+    }
+    return out_.write("no_" + sensor + ".csv", text).string();
+  };
+  const Invocation fine = glovebake("predict " + model() + " " + without(unread) + " -o " +
+                                    (out_ / "fine.trc").string());
+  EXPECT_EQ(fine.exit_code, 0) << fine.output;
+  EXPECT_TRUE(contains(fine, "note: no_" + unread + ": no column for sensor '" + unread +
+                                 "', which no segment of the model reads (method auto)"))
+      << fine.output;
+  const Invocation fatal = glovebake("predict " + model() + " " + without(coupled) + " -o " +
+                                     (out_ / "fatal.trc").string());
+  EXPECT_EQ(fatal.exit_code, 3) << fatal.output;
+  EXPECT_TRUE(contains(fatal, "no_" + coupled + ".csv:line 1: no column for sensor '" + coupled +
+                                  "' (coupled in segment '" + coupled_segment + "')"))
+      << fatal.output;
+  EXPECT_FALSE(std::filesystem::exists(out_ / "fatal.trc"));
 }
 
 TEST_F(TakeInputsTest, EveryCommandThatReadsTakesListsTheOptions) {
