@@ -4,6 +4,7 @@ add_library(glovebake_animation STATIC
   resample.cpp
   sample_root.cpp
   sync_root.cpp
+  take_rate.cpp
   # stream repair, smoothing, trim / re-zero, keyframe reduction
   reduce_keys.cpp
   repair.cpp

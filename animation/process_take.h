@@ -8,6 +8,7 @@
 
 #include "animation/repair.h"
 #include "animation/smooth.h"
+#include "animation/take_rate.h"
 #include "core/glove_take.h"
 
 namespace glovebake {
@@ -23,7 +24,7 @@ struct StreamOptions {
   RepairOptions repair_options;
   std::optional<TimeWindow> rezero;  // open-hand interval for per-sensor re-zeroing
   std::optional<TimeWindow> trim;    // keep only this part of the take
-  double fps = 0.0;                  // key rate; 0 = the (trimmed) take's median rate
+  double fps = 0.0;  // key rate; 0 = the (trimmed) take's own: measure_rate(...).rate_hz
   std::optional<OneEuroOptions> smooth;
 };
 
@@ -31,6 +32,7 @@ struct ProcessedTake {
   GloveTake uniform;  // times k / fps from 0, no NaN
   double fps = 0.0;
   double start_s = 0.0;  // the raw take's time of uniform frame 0 (its first, trimmed, sample)
+  TakeRate rate;         // the (trimmed) take's own rate, measured from its time stamps
   StreamReport report;   // what repair found, in the raw take's times
   std::vector<double> rezero_offsets;  // per sensor (raw glove units) when re-zeroed, else empty
 };

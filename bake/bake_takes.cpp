@@ -150,8 +150,8 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   std::vector<PoseTrack> tracks;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
-    prepared[i] =
-        prepare_take(model, takes[i], settings.stream, settings.rezero_example, settings.threads);
+    prepared[i] = prepare_take(model, takes[i], settings.stream, settings.rezero_example,
+                               settings.threads, settings.reading);
     if (prepared[i].name != names[i]) {  // the notes name the take as its animation is named
       for (std::vector<std::string>* lines : {&prepared[i].notes, &prepared[i].warnings}) {
         for (std::string& line : *lines) {

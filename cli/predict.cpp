@@ -1,6 +1,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "bake/place_root.h"
 #include "bake/predict_markers.h"
@@ -15,8 +16,27 @@
 namespace glovebake::cli {
 namespace {
 
+std::string format_rate(double fps) {
+  std::ostringstream text;
+  text << fps << " Hz";
+  return text.str();
+}
+
+// The stream-stage options a list of postures cannot take (it has no stream stage).
+void refuse_stream_options(const std::string& signature) {
+  for (const char* option : {"--fps", "--no-repair", "--max-gap", "--stuck", "--adc", "--rezero",
+                             "--trim", "--smooth"}) {
+    const std::size_t at = (signature + " ").find(std::string(" ") + option + " ");
+    if (at != std::string::npos) {
+      throw UsageError(std::string("--as-postures takes every row as written: ") + option +
+                       " (a stream stage option) does not apply");
+    }
+  }
+}
+
 int run_predict(Args& args) {
   auto out = args.option("--output", "-o");
+  const bool as_postures = args.flag("--as-postures");
   const GivenBakeOptions given = read_stream_options(args);
   const BakeSettings& settings = given.settings;
   if (given.roots.size() > 1) throw UsageError("--root: one root file for the one take");
@@ -24,19 +44,24 @@ int run_predict(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
   if (!out) throw UsageError("missing -o OUT.trc|OUT.csv");
+  if (as_postures) refuse_stream_options(" " + given.signature);
   require_extension(*out, {".trc", ".csv"});
   std::vector<std::filesystem::path> inputs(files.begin(), files.end());
   inputs.insert(inputs.end(), given.roots.begin(), given.roots.end());
   check_output(*out, inputs);
 
   const HandModel model = apply_method(read_model(files[0]), settings);
-  PreparedTake prepared = prepare_take(model, files[1], settings.stream, settings.rezero_example);
+  PreparedTake prepared = as_postures ? prepare_postures(model, files[1], settings.reading)
+                                      : prepare_take(model, files[1], settings.stream,
+                                                     settings.rezero_example, 1, settings.reading);
   place_take(model.rig, files[1], given.roots.empty() ? std::string() : given.roots[0],
              settings.root, prepared);
   const MarkerData markers = predict_markers(model, prepared);
   write_markers(*out, markers);
-  std::cout << "wrote " << *out << ": " << markers.frame_count() << " frames at "
-            << prepared.take.fps << " Hz, " << markers.labels.size() << " markers (mm, "
+  std::cout << "wrote " << *out << ": " << markers.frame_count()
+            << (as_postures ? " postures (one per row)"
+                            : " frames at " + format_rate(prepared.take.fps))
+            << ", " << markers.labels.size() << " markers (mm, "
             << (!given.roots.empty()            ? "root from " + given.roots[0]
                 : prepared.root_motions.empty() ? std::string("root at the reference pose")
                                                 : std::string("root from the glove's IMU"))
@@ -57,8 +82,11 @@ const Command kPredictCommand = {
         "and moves the reference markers with it (root at the reference pose, or placed by\n"
         "--root). Millimetres.\n\n"
         "options:\n"
-        "  -o, --output FILE the .trc or .csv marker file to write\n") +
-        kStreamOptionsUsage + kRootFileUsage + kRootOptionsUsage +
+        "  -o, --output FILE the .trc or .csv marker file to write\n"
+        "  --as-postures     every row is one posture as written: no repair, resampling or\n"
+        "                    filtering, one output frame per row at the row's own time (for\n"
+        "                    lists of independent postures, e.g. evaluation data)\n") +
+        kTakeReadingUsage + kStreamOptionsUsage + kRootFileUsage + kRootOptionsUsage +
         "\nexample: glovebake predict model.json hand/takes/fist_to_open.csv -o pred.trc\n",
     run_predict};
 
