@@ -82,7 +82,8 @@ const Command kBakeCommand = {
         "then notes (repairs) and warnings. A folder of takes: glovebake batch.\n\n"
         "options:\n"
         "  -o, --output FILE the .glb or .gltf to write (its folder must exist)\n") +
-        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage + kRootFileUsage + kRootOptionsUsage +
+        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage + kRootFileUsage +
+        kRootOptionsUsage +
         "  --timings         print the wall time of each stage\n\n"
         "example: glovebake bake model.json hand/takes/fist_to_open.csv -o hand.glb\n",
     run_bake};

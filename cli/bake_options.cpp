@@ -142,9 +142,9 @@ const char* const kRootOptionsUsage =
     "  --root-hold       keep the last tracked pose over longer gaps (reported)\n"
     "  --root-transform FILE.json  the root file's frame to the rig frame\n"
     "                    (glovebake-transform/1; with --root-columns: the IMU's axes)\n"
-    "  --root-columns QW,QX,QY,QZ  the take's own IMU quaternion columns: without --root the\n"
-    "                    root (orientation only, aligned at --root-rest S, take time), with it\n"
-    "                    the signal --root-sync auto correlates\n"
+    "  --root-columns QW,QX,QY,QZ  the take's own IMU quaternion columns: without a root file\n"
+    "                    the root (orientation only, aligned at --root-rest S, take time), with\n"
+    "                    one the signal --root-sync auto correlates\n"
     "  --root-sync auto  find --root-offset from the forearm's angular speed in both files\n";
 
 const char* const kBakeOptionsUsage =

@@ -127,9 +127,9 @@ const Command kBatchCommand = {
         "  --format glb|gltf the output file type (default glb)\n"
         "  --force           bake every take again, also those up to date\n"
         "bake options:\n") +
-        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage + "world placement (docs/world.md):\n" +
-        kRootOptionsUsage +
-        "  --root-dir DIR    each take's root file: DIR/<take>.trc, .c3d or .csv (not --root)\n"
+        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage +
+        "world placement (docs/world.md):\n" + kRootOptionsUsage +
+        "  --root-dir DIR    each take's root file: DIR/<take>.trc, .c3d or .csv (one per take)\n"
         "\nexample: glovebake batch model.json hand/takes -o baked -j 2 --tolerance-mm 0.5\n",
     run_batch};
 

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -19,7 +20,8 @@ int run_demo(Args& args) {
   args.finish();
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
   refuse_existing(out,
-                  {"sample/hand.json", "sample/examples.json", "model.json", "fist_to_open.glb"},
+                  {"sample/hand.json", "sample/examples.json", "model.json", "fist_to_open.glb",
+                   "fist_to_open_placed.glb"},
                   overwrite);
 
   // The demo goes through the files, as a user would: write the sample, read it back.
@@ -52,7 +54,20 @@ int run_demo(Args& args) {
                   (sample_dir / "takes" / "fist_to_open.csv").string(), "-o", glb.string()});
   std::cout << "4. baked animation      -> ";
   std::cout.flush();
-  const int status = kBakeCommand.run(bake_args);
+  int status = kBakeCommand.run(bake_args);
+  if (status != 0) return status;
+
+  // 5. World placement: the same take with the forearm the studio's optical system tracked.
+  const auto placed = out / "fist_to_open_placed.glb";
+  char offset[32];
+  std::snprintf(offset, sizeof offset, "%g", SampleHand::kRootLeadSeconds);
+  Args placed_args({(out / "model.json").string(),
+                    (sample_dir / "takes" / "fist_to_open.csv").string(), "--root",
+                    (sample_dir / "roots" / "fist_to_open.trc").string(), "--root-offset", offset,
+                    "-o", placed.string()});
+  std::cout << "5. at the tracked wrist -> ";
+  std::cout.flush();
+  status = kBakeCommand.run(placed_args);
   if (status != 0) return status;
   std::cout << "\nopen " << std::filesystem::absolute(glb).lexically_normal().string()
             << " in any glTF viewer, or in Blender (Debian 12's 3.4.1 needs Shading: Smooth in\n"
@@ -69,8 +84,9 @@ const Command kDemoCommand = {
     "usage: glovebake demo [-o DIR] [--overwrite]\n\n"
     "Writes the sample hand, calibrates a model from its 16 posture examples exactly as\n"
     "`glovebake calibrate` does by default, evaluates it on the held-out evaluation posture,\n"
-    "bakes the fist-to-open take into fist_to_open.glb, says where everything is and prints\n"
-    "the Blender command line that opens it.\n\n"
+    "bakes the fist-to-open take into fist_to_open.glb and, placed at the forearm an optical\n"
+    "system tracked (--root, docs/world.md), into fist_to_open_placed.glb, says where\n"
+    "everything is and prints the Blender command line that opens it.\n\n"
     "options:\n"
     "  -o, --output DIR  the output folder (default ./glovebake-demo; created)\n"
     "  --overwrite       replace a demo already in DIR (without it, an existing one is an "

@@ -226,7 +226,7 @@ TEST_F(FirstHourTest, TakesWithTheSameFileNameBecomeAnimationsNamedByFolder) {
   std::vector<std::string> names;
   for (const auto& animation : motion.animations) names.push_back(animation.name);
   EXPECT_EQ(names, (std::vector<std::string>{"a_take", "b_take", "fist_to_open"}));
-  EXPECT_TRUE(contains(two.output, "warning: a_take: ")) << two.output;  // notes say which
+  EXPECT_TRUE(contains(two.output, "note: a_take: ")) << two.output;  // notes say which
 
   // The same file twice: no name tells them apart; refused before any work.
   const Invocation twice = glovebake("bake " + model() + " " + shell_quoted(a) + " " +

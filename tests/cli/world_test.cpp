@@ -317,6 +317,29 @@ TEST_F(WorldTest, RootFileWithoutTheRootMarkersOrTooShortIsRefusedAndNothingIsWr
   EXPECT_NE(held.output.find("holds the last tracked pose"), std::string::npos) << held.output;
 }
 
+// The sample's tracked forearm (roots/fist_to_open.trc: 100 Hz, 1.25 s ahead, noisy, a marker
+// occluded): placed predictions are as far from the true world markers as the at-rest ones are
+// from the true markers at rest — the placement adds only the forearm markers' noise.
+TEST_F(WorldTest, TheSamplesTrackedForearmPlacesTheHandWhereItsTruthIs) {
+  TempDir out;
+  const Invocation placed = glovebake("predict " + path("model.json") + " " + take() + " --root " +
+                                      path("s/roots/fist_to_open.trc") + " --root-offset 1.25 -o " +
+                                      (out / "placed.trc").string());
+  ASSERT_EQ(placed.exit_code, 0) << placed.output;
+  const auto mean_distance = [](const MarkerData& a, const MarkerData& b) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < a.positions_mm.size(); ++i)
+      sum += (a.positions_mm[i] - b.positions_mm[i]).norm();
+    return sum / double(a.positions_mm.size());
+  };
+  const double at_rest =
+      mean_distance(read_markers(path("rest.trc")), read_markers(path("s/truth/fist_to_open.trc")));
+  const double in_world = mean_distance(read_markers(out / "placed.trc"),
+                                        read_markers(path("s/truth/fist_to_open_world.trc")));
+  EXPECT_NEAR(in_world, at_rest, 0.5) << "at rest " << at_rest << " mm, placed " << in_world;
+  EXPECT_LT(in_world, 25.0);
+}
+
 // The take's own lines with IMU columns qw,qx,qy,qz appended: the orientation E · R(t + shift)
 // of a sensor whose axes are the rig's at the reference pose (E: the IMU's earth frame).
 std::string with_imu(const std::string& take_file, double shift_s, bool still,
