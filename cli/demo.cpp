@@ -85,7 +85,7 @@ const Command kDemoCommand = {
     "Writes the sample hand, calibrates a model from its 16 posture examples exactly as\n"
     "`glovebake calibrate` does by default, evaluates it on the held-out evaluation posture,\n"
     "bakes the fist-to-open take into fist_to_open.glb and, placed at the forearm an optical\n"
-    "system tracked (--root, docs/world.md), into fist_to_open_placed.glb, says where\n"
+    "system tracked (world placement, docs/world.md), into fist_to_open_placed.glb, says where\n"
     "everything is and prints the Blender command line that opens it.\n\n"
     "options:\n"
     "  -o, --output DIR  the output folder (default ./glovebake-demo; created)\n"

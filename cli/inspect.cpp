@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "animation/take_rate.h"
+#include "bake/place_root.h"
 #include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "core/errors.h"
@@ -17,6 +18,8 @@
 #include "importers/read_hand.h"
 #include "importers/read_markers.h"
 #include "importers/read_mesh.h"
+#include "importers/read_model.h"
+#include "importers/read_root.h"
 
 namespace glovebake::cli {
 namespace {
@@ -218,7 +221,37 @@ ordered_json inspect_mesh(const std::filesystem::path& path) {
   return j;
 }
 
-ordered_json inspect(const std::filesystem::path& path, const TakeReading& reading) {
+// How inspect reads root files (world placement): --model gives the rig whose root markers a
+// marker file is registered against; a rigid-body CSV needs none.
+struct RootReading {
+  std::optional<HandRig> rig;
+  RootSettings settings;
+};
+
+ordered_json inspect_root(const std::filesystem::path& path, const RootReading& root) {
+  std::vector<std::string> warnings;
+  const bool body = is_rigid_body_csv(path);
+  const RootTrack track = body ? read_rigid_body_csv(path, root.settings.units)
+                               : read_root_track(*root.rig, path.string(), root.settings, warnings);
+  for (const std::string& w : warnings) std::cerr << "glovebake: warning: " << w << "\n";
+  const RootReport r = describe_root(track, !body);
+  ordered_json j = {{"kind", r.kind},       {"file", path.string()}, {"frames", r.frames},
+                    {"tracked", r.tracked}, {"rate_hz", r.rate_hz},  {"first_s", r.first_s},
+                    {"last_s", r.last_s}};
+  ordered_json gaps = ordered_json::array();
+  for (const RootReport::Gap& g : r.gaps)
+    gaps.push_back({{"first", g.first}, {"last", g.last}, {"t0_s", g.t0_s}, {"t1_s", g.t1_s}});
+  j["gaps"] = gaps;
+  if (!body) {
+    j["residual_median_mm"] = r.residual_median_mm;
+    j["residual_max_mm"] = r.residual_max_mm;
+    j["bad_fit_frames"] = r.bad_fit_frames;
+  }
+  return j;
+}
+
+ordered_json inspect(const std::filesystem::path& path, const TakeReading& reading,
+                     const RootReading& root) {
   check_input_file(path);
   const std::string ext = lower_extension(path);
   if (ext == ".json") {
@@ -227,9 +260,10 @@ ordered_json inspect(const std::filesystem::path& path, const TakeReading& readi
     if (format == "glovebake-examples/1") return inspect_examples(path);
     throw InputError(path.string(), "/format", "unknown format \"" + format + "\"");
   }
-  if (ext == ".trc" || ext == ".c3d") return inspect_markers(path);
-  if (ext == ".csv")
-    return is_marker_csv(path) ? inspect_markers(path) : inspect_glove(path, reading);
+  if (ext == ".csv" && is_rigid_body_csv(path)) return inspect_root(path, root);
+  const bool markers = ext == ".trc" || ext == ".c3d" || (ext == ".csv" && is_marker_csv(path));
+  if (markers) return root.rig ? inspect_root(path, root) : inspect_markers(path);
+  if (ext == ".csv") return inspect_glove(path, reading);
   if (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") return inspect_mesh(path);
   throw InputError(
       path.string(), "",
@@ -245,7 +279,23 @@ std::string number(double v) {
 void print_text(const ordered_json& j, std::ostream& out) {
   const std::string kind = j["kind"];
   out << j["file"].get<std::string>() << ": " << kind << "\n";
-  if (kind == "markers") {
+  if (kind == "root markers" || kind == "rigid body") {
+    out << "  " << j["frames"] << " frames at " << number(j["rate_hz"]) << " Hz, "
+        << number(j["first_s"]) << " to " << number(j["last_s"]) << " s, tracked in "
+        << j["tracked"] << ", " << j["gaps"].size() << (j["gaps"].size() == 1 ? " gap" : " gaps")
+        << "\n";
+    for (const auto& g : j["gaps"]) {
+      out << "  gap: frames " << g["first"] << ".." << g["last"] << " (" << number(g["t0_s"])
+          << " to " << number(g["t1_s"]) << " s between tracked poses)\n";
+    }
+    if (kind == "root markers") {
+      out << "  registration residual median " << number(j["residual_median_mm"]) << " mm, max "
+          << number(j["residual_max_mm"]) << " mm";
+      if (!j["bad_fit_frames"].empty())
+        out << "; " << j["bad_fit_frames"].size() << " frames fit badly (markers slid or swapped)";
+      out << "\n";
+    }
+  } else if (kind == "markers") {
     out << "  " << j["markers"] << " markers, " << j["frames"] << " frames at "
         << number(j["rate_hz"]) << " Hz (" << number(j["duration_s"]) << " s), units "
         << j["source_units"].get<std::string>() << " (shown in mm), " << j["missing_samples"]
@@ -336,12 +386,22 @@ void print_text(const ordered_json& j, std::ostream& out) {
 int run_inspect(Args& args) {
   const bool as_json = args.flag("--json");
   const TakeReading reading = read_take_reading(args);
+  RootReading root;
+  if (auto model = args.option("--model")) root.rig = read_model(*model).rig;
+  root.settings.marker_labels = args.options("--root-markers");
+  if (auto units = args.option("--root-units")) {
+    if (millimetres_per(*units) == 0)
+      throw UsageError("--root-units expects mm, cm or m, got '" + *units + "'");
+    root.settings.units = *units;
+  }
   auto files = args.positionals();
   args.finish();
   if (files.empty()) throw UsageError("expected at least one file");
+  if (!root.settings.marker_labels.empty() && !root.rig)
+    throw UsageError("--root-markers needs --model MODEL.json (the rig whose root they are)");
   ordered_json all = ordered_json::array();
   for (const auto& file : files) {
-    ordered_json j = inspect(file, reading);
+    ordered_json j = inspect(file, reading, root);
     if (as_json) {
       all.push_back(std::move(j));
     } else {
@@ -365,7 +425,11 @@ const Command kInspectCommand = {
     "\noptions:\n"
     "  --json   print one JSON object per file (an array for several files)\n"
     "  --columns FILE.json  how glove takes are read: the glove's column names → the rig's\n"
-    "  --time-unit s|ms|us  the unit of a glove take's time column (default s)\n\n"
+    "  --time-unit s|ms|us  the unit of a glove take's time column (default s)\n"
+    "  --model MODEL.json  marker files are root files of this model (world placement): rate,\n"
+    "                    span, gaps and the root markers' registration residual per frame\n"
+    "  --root-markers A,B,C  with --model: the file's labels of the root segment's markers\n"
+    "  --root-units mm|cm|m  a rigid-body CSV (time,x,y,z,qw,qx,qy,qz) without '# units:'\n\n"
     "example: glovebake inspect hand/hand.json hand/takes/fist_to_open.csv\n",
     run_inspect};
 

@@ -33,6 +33,8 @@ done
 if ! grep -qs '^GLOVEBAKE_FUZZ:BOOL=ON' "$build/CMakeCache.txt"; then
   CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Debug \
     -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DGLOVEBAKE_FUZZ=ON -DGLOVEBAKE_BENCH=OFF >/dev/null
+else
+  cmake "$build" >/dev/null  # a target added since: naming it alone would not re-run CMake
 fi
 cmake --build "$build" -j "$build_jobs" --target "${targets[@]}" >"$build/fuzz-build.log" 2>&1 || {
   tail -n 40 "$build/fuzz-build.log"

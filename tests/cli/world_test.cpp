@@ -340,6 +340,27 @@ TEST_F(WorldTest, TheSamplesTrackedForearmPlacesTheHandWhereItsTruthIs) {
   EXPECT_LT(in_world, 25.0);
 }
 
+// inspect on a root file: its rate, span, gaps and, for markers of a model's root, the
+// registration residual.
+TEST_F(WorldTest, InspectReportsARootFilesGapsAndResidual) {
+  const Invocation markers =
+      glovebake("inspect " + path("root.csv") + " --model " + path("model.json") + " --json");
+  ASSERT_EQ(markers.exit_code, 0) << markers.output;
+  const nlohmann::json m = nlohmann::json::parse(markers.output);
+  EXPECT_EQ(m["kind"], "root markers");
+  EXPECT_NEAR(m["rate_hz"].get<double>(), kRootHz, 1e-6);
+  ASSERT_EQ(m["gaps"].size(), 1u);
+  EXPECT_EQ(m["gaps"][0]["first"], kGapFirst);
+  EXPECT_EQ(m["gaps"][0]["last"], kGapLast);
+  EXPECT_LT(m["residual_max_mm"].get<double>(), 1e-3);  // exact markers, 9 decimals of a metre
+  EXPECT_TRUE(m["bad_fit_frames"].empty());
+
+  const Invocation body = glovebake("inspect " + path("body.csv"));
+  ASSERT_EQ(body.exit_code, 0) << body.output;
+  EXPECT_NE(body.output.find("rigid body"), std::string::npos) << body.output;
+  EXPECT_NE(body.output.find("0 gaps"), std::string::npos) << body.output;
+}
+
 // The take's own lines with IMU columns qw,qx,qy,qz appended: the orientation E · R(t + shift)
 // of a sensor whose axes are the rig's at the reference pose (E: the IMU's earth frame).
 std::string with_imu(const std::string& take_file, double shift_s, bool still,

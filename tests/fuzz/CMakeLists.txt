@@ -28,6 +28,8 @@ glovebake_fuzzer(fuzz_read_model LIBS glovebake::importers)
 # markers: CSV, TRC, C3D
 glovebake_fuzzer(fuzz_read_marker_csv LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_trc LIBS glovebake::importers)
+# world placement and the studio camera: rigid-body CSV, frame transform, camera
+glovebake_fuzzer(fuzz_read_root LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_c3d LIBS glovebake::importers)
 # meshes, one target per format (each with its own corpus and dictionary)
 glovebake_fuzzer(fuzz_read_mesh_ply LIBS glovebake::importers)
