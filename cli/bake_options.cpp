@@ -75,6 +75,8 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
   return options;
 }
 
+}  // namespace
+
 // The --root-* settings (the files themselves are inputs: --root, batch's --root-dir).
 RootSettings read_root_settings(Args& args, std::ostringstream& signature) {
   RootSettings root;
@@ -124,8 +126,6 @@ RootSettings read_root_settings(Args& args, std::ostringstream& signature) {
   }
   return root;
 }
-
-}  // namespace
 
 const char* const kRootFileUsage =
     "world placement (docs/world.md): the root segment follows the tracked forearm\n"

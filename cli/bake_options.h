@@ -2,6 +2,7 @@
 // The options of the commands that run the bake pipeline (bake, batch, predict), read into
 // bake/bake_takes.h's settings, and the words its progress is shown in.
 
+#include <sstream>
 #include <string>
 
 #include "bake/bake_takes.h"
@@ -26,6 +27,10 @@ TakeReading read_take_reading(Args& args, std::string* signature = nullptr);
 GivenBakeOptions read_stream_options(Args& args);
 /// Reads every bake option (kStreamOptionsUsage and kBakeOptionsUsage).
 GivenBakeOptions read_bake_options(Args& args);
+
+/// The --root-* settings alone (kRootOptionsUsage), appending them in canonical form to
+/// `signature`: for commands that place one pose (pose --frame).
+RootSettings read_root_settings(Args& args, std::ostringstream& signature);
 
 /// Option lines of the usage texts: reading takes (bake, batch, predict, pose, inspect), the
 /// stream stage (bake, batch, predict) and the output.

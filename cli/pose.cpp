@@ -56,7 +56,7 @@ std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
 /// frame; other sensors are not used, so their dropouts do not matter.
 std::vector<double> read_frame(const std::string& spec, const HandModel& model,
                                const TakeReading& reading, bool as_written,
-                               std::vector<std::string>& notes) {
+                               std::vector<std::string>& notes, double& time_s) {
   const std::size_t colon = spec.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) {
     throw UsageError("--frame expects TAKE.csv:ROW, got '" + spec + "'");
@@ -80,6 +80,7 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model,
   }
   std::vector<double> phi(take.sensor_count());
   for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
+  time_s = take.times_s[index];
   if (!as_written) {
     take.name = path;  // errors name the file
     repair(take);
@@ -121,6 +122,9 @@ int run_pose(Args& args) {
   const bool draco = args.flag("--draco");
   const bool as_postures = args.flag("--as-postures");
   const TakeReading reading = read_take_reading(args);
+  const std::vector<std::string> roots = args.options("--root");
+  std::ostringstream root_signature;
+  const RootSettings root_settings = read_root_settings(args, root_signature);
   auto files = args.positionals();
   args.finish();
   if (files.size() != 1) throw UsageError("expected one MODEL.json");
@@ -133,8 +137,16 @@ int run_pose(Args& args) {
   const bool gltf = ext == ".glb" || ext == ".gltf";
   if (!gltf && ext != ".obj" && ext != ".ply")
     throw UsageError("output must end in .glb, .gltf, .obj or .ply");
+  const bool placed = !roots.empty() || !root_settings.imu_columns.empty();
+  if (roots.size() > 1) throw UsageError("--root: one root file for the one frame");
+  if (!placed && !root_signature.str().empty())
+    throw UsageError(
+        "the --root-* options place --frame's pose: give --root FILE (or --root-columns)");
+  if (placed && !frame)
+    throw UsageError("--root places --frame TAKE.csv:ROW at that row's time; --glove has none");
   std::vector<std::filesystem::path> inputs = {files[0]};
   if (frame) inputs.emplace_back(frame->substr(0, frame->rfind(':')));
+  inputs.insert(inputs.end(), roots.begin(), roots.end());
   check_output(*out, inputs);
   GltfOptions options;
   if (rig_option && *rig_option != "nodes" && *rig_option != "skin") {
@@ -154,11 +166,25 @@ int run_pose(Args& args) {
     model.completion = build_completion_model(model.rig, model.tables, model.method);
   }
   std::vector<std::string> notes;
-  const std::vector<double> phi = glove ? parse_glove(*glove, model.rig)
-                                        : read_frame(*frame, model, reading, as_postures, notes);
+  double time_s = 0.0;
+  const std::vector<double> phi =
+      glove ? parse_glove(*glove, model.rig)
+            : read_frame(*frame, model, reading, as_postures, notes, time_s);
 
+  // World placement: the root at the row's time, as bake places that frame.
+  RigidMotion root;
+  if (placed) {
+    PreparedTake one;
+    const std::string take_path = frame->substr(0, frame->rfind(':'));
+    one.name = std::filesystem::path(take_path).stem().string();
+    one.take.uniform.times_s = {time_s};
+    place_take(model.rig, take_path, roots.empty() ? std::string() : roots[0], root_settings, one);
+    root = one.root_motions.at(0);
+    notes.insert(notes.end(), one.notes.begin(), one.notes.end());
+    notes.insert(notes.end(), one.warnings.begin(), one.warnings.end());
+  }
   std::vector<RigidMotion> world(model.rig.segments.size());
-  pose_frame(model.completion, phi, world);
+  pose_frame(model.completion, phi, world, root);
   const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
 
   std::vector<std::string> warnings = out_of_range_warnings(model, phi);
@@ -190,7 +216,8 @@ const Command kPoseCommand = {
     "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] "
     "[--up z|y] [--draco]\n"
     "                      [--as-postures] [--columns FILE.json] [--time-unit s|ms|us]\n\n"
-    "Poses the measured hand for one glove vector (root at the reference pose).\n"
+    "Poses the measured hand for one glove vector (root at the reference pose, or with --frame\n"
+    "and --root where the tracked forearm was at that row's time).\n"
     "glTF: the segment tree without animation, each node's own transform being the pose (node\n"
     "origins at the joints, estimated from the model's examples), so Blender shows posed objects\n"
     "(or, with --rig skin, a posed armature) that can be edited further. OBJ/PLY: every segment\n"
@@ -207,8 +234,10 @@ const Command kPoseCommand = {
     "  --method M         completion method (default: the model's)\n"
     "  --rig nodes|skin   glTF only: one node per segment (default), or a skinned mesh\n"
     "  --up z|y           glTF only: the rig's up axis (default z)\n"
-    "  --draco            glTF only: compress the meshes (KHR_draco_mesh_compression)\n\n"
-    "example: glovebake pose model.json --frame hand/takes/fist_to_open.csv:240 -o mid.obj\n",
+    "  --draco            glTF only: compress the meshes (KHR_draco_mesh_compression)\n" +
+        std::string(kRootFileUsage) + kRootOptionsUsage +
+        "\n"
+        "example: glovebake pose model.json --frame hand/takes/fist_to_open.csv:240 -o mid.obj\n",
     run_pose};
 
 }  // namespace glovebake::cli

@@ -20,6 +20,7 @@
 #include "importers/read_glove_csv.h"
 #include "importers/read_gltf_motion.h"
 #include "importers/read_markers.h"
+#include "importers/read_mesh.h"
 #include "importers/read_model.h"
 #include "tests/cli/run_glovebake.h"
 #include "tests/external_tools.h"
@@ -338,6 +339,34 @@ TEST_F(WorldTest, TheSamplesTrackedForearmPlacesTheHandWhereItsTruthIs) {
                                         read_markers(path("s/truth/fist_to_open_world.trc")));
   EXPECT_NEAR(in_world, at_rest, 0.5) << "at rest " << at_rest << " mm, placed " << in_world;
   EXPECT_LT(in_world, 25.0);
+}
+
+// pose --frame with --root: the row's posed meshes moved by the forearm's motion at that row's
+// root-file time (row 240 at 2 s, root time 3.5 s: a root sample, so no interpolation).
+TEST_F(WorldTest, PoseFrameWithARootMovesThePosedMeshByTheForearmAtThatRowsTime) {
+  TempDir out;
+  const std::string frame = " --frame " + take() + ":240 ";
+  const Invocation rest =
+      glovebake("pose " + path("model.json") + frame + "-o " + (out / "rest.ply").string());
+  ASSERT_EQ(rest.exit_code, 0) << rest.output;
+  const Invocation placed =
+      glovebake("pose " + path("model.json") + frame + "--root " + path("root.csv") +
+                " --root-offset 1.5 -o " + (out / "placed.ply").string());
+  ASSERT_EQ(placed.exit_code, 0) << placed.output;
+  const TriangleMesh a = read_mesh(out / "rest.ply", 1.0), b = read_mesh(out / "placed.ply", 1.0);
+  ASSERT_EQ(a.positions_mm.size(), b.positions_mm.size());
+  const RigidMotion m = known_root(take_start_s_ + 2.0 + kOffsetS, pivot());
+  double max_mm = 0.0;
+  for (std::size_t v = 0; v < a.positions_mm.size(); ++v)
+    max_mm = std::max(
+        max_mm,
+        (b.positions_mm[v].cast<double>() - m.apply(a.positions_mm[v].cast<double>())).norm());
+  EXPECT_LE(max_mm, 1e-3);  // binary PLY floats
+  // --glove has no time to place it at.
+  EXPECT_EQ(glovebake("pose " + path("model.json") + " --glove 1,2 --root " + path("root.csv") +
+                      " -o " + (out / "x.ply").string())
+                .exit_code,
+            2);
 }
 
 // inspect on a root file: its rate, span, gaps and, for markers of a model's root, the
