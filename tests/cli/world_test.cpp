@@ -212,7 +212,7 @@ TEST_F(WorldTest, PredictWithARigidBodyRestingAtTimeZeroGivesTheSamePlacement) {
 }
 
 // The baked nodes carry the same world motion as predict's markers (in our reader of the file,
-// and in headless Blender's world matrices), for the plain and the skinned rig.
+// and in headless Blender's world matrices), for the plain, the skinned and the Draco file.
 TEST_F(WorldTest, BakedFileReadBackPutsTheMarkersWherePredictDoes) {
   TempDir out;
   const std::string root = " --root " + path("root.csv") + " --root-offset 1.5";
@@ -220,8 +220,10 @@ TEST_F(WorldTest, BakedFileReadBackPutsTheMarkersWherePredictDoes) {
                                          " -o " + (out / "placed.trc").string());
   ASSERT_EQ(predicted.exit_code, 0) << predicted.output;
   const MarkerData placed = read_markers(out / "placed.trc");
-  for (const std::string rig_option : {"", " --rig skin"}) {
-    const fs::path file = out / (rig_option.empty() ? "nodes.glb" : "skin.glb");
+  for (const std::string rig_option : {"", " --rig skin", " --draco"}) {
+    const fs::path file = out / (rig_option.empty()         ? "nodes.glb"
+                                 : rig_option == " --draco" ? "draco.glb"
+                                                            : "skin.glb");
     const Invocation baked = glovebake("bake " + path("model.json") + " " + take() + root +
                                        rig_option + " -o " + file.string());
     ASSERT_EQ(baked.exit_code, 0) << baked.output;
