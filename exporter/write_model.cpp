@@ -13,7 +13,15 @@ using json = nlohmann::json;
 json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 json optional_number(double v) { return std::isfinite(v) ? json(v) : json(); }
 
-json rig_json(const HandRig& rig) {
+// Mesh paths relative to the model file's folder (generic '/' separators), so a model moved with
+// its meshes, or mounted elsewhere on a farm node, still finds them.
+std::string mesh_path_from(const std::filesystem::path& model_dir, const std::string& mesh) {
+  const std::filesystem::path absolute = std::filesystem::absolute(mesh).lexically_normal();
+  const std::filesystem::path relative = absolute.lexically_relative(model_dir);
+  return (relative.empty() ? absolute : relative).generic_string();
+}
+
+json rig_json(const HandRig& rig, const std::filesystem::path& model_dir) {
   json segments = json::array();
   for (const Segment& s : rig.segments) {
     json markers = json::array();
@@ -22,8 +30,7 @@ json rig_json(const HandRig& rig) {
                     {"parent", s.parent < 0 ? json() : json(rig.segments[s.parent].name)},
                     {"markers", markers}};
     if (s.sensor >= 0) segment["sensor"] = rig.sensors[s.sensor];
-    if (!s.mesh_path.empty())
-      segment["mesh"] = std::filesystem::absolute(s.mesh_path).lexically_normal().string();
+    if (!s.mesh_path.empty()) segment["mesh"] = mesh_path_from(model_dir, s.mesh_path);
     segments.push_back(segment);
   }
   json reference = json::object();
@@ -89,13 +96,14 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
   for (const auto& r : model.residuals)
     residuals.push_back({{"name", r.name}, {"mean_mm", r.mean_mm}, {"max_mm", r.max_mm}});
 
-  const json root = {{"format", "glovebake-model/1"},
-                     {"method", std::string(method_name(model.method))},
-                     {"extrapolation", std::string(extrapolation_name(model.extrapolation))},
-                     {"hand", rig_json(rig)},
-                     {"tables", tables},
-                     {"sensor_ranges", ranges},
-                     {"residuals", residuals}};
+  const json root = {
+      {"format", "glovebake-model/1"},
+      {"method", std::string(method_name(model.method))},
+      {"extrapolation", std::string(extrapolation_name(model.extrapolation))},
+      {"hand", rig_json(rig, std::filesystem::absolute(path).parent_path().lexically_normal())},
+      {"tables", tables},
+      {"sensor_ranges", ranges},
+      {"residuals", residuals}};
   AtomicFile file(path);
   file.stream() << root.dump(1) << "\n";
   file.commit();

@@ -105,8 +105,18 @@ HandModel read_model(const std::filesystem::path& path) {
       segment.sensor = rig.find_sensor(sensor);
       if (segment.sensor < 0) reader.fail(pointer + "/sensor", "unknown sensor \"" + sensor + "\"");
     }
-    if (object.contains("mesh"))
-      segment.mesh_path = reader.string(object["mesh"], pointer + "/mesh");
+    if (object.contains("mesh")) {
+      // Relative to the model file (an older model's absolute path stays as it is).
+      segment.mesh_path = reader.file(object["mesh"], pointer + "/mesh").string();
+      std::error_code error;
+      if (std::filesystem::is_directory(segment.mesh_path, error))
+        reader.fail(pointer + "/mesh", "the mesh " + segment.mesh_path + " is a directory");
+      if (!std::filesystem::is_regular_file(segment.mesh_path, error)) {
+        reader.fail(pointer + "/mesh",
+                    "no mesh file " + segment.mesh_path +
+                        " (mesh paths are relative to the model file; moved the meshes?)");
+      }
+    }
     const json& markers =
         reader.array(reader.member(object, pointer, "markers"), pointer + "/markers");
     if (markers.size() < 3)

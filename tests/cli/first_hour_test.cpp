@@ -108,6 +108,8 @@ TEST_F(FirstHourTest, AFolderWhereAFileIsExpectedIsAnInputErrorNamingIt) {
 
   // A model whose mesh became a folder (moved data): bake names the mesh.
   nlohmann::json moved = nlohmann::json::parse(testing::read_text(*dir_ / "model.json"));
+  for (auto& segment : moved["hand"]["segments"])  // written elsewhere: the meshes by full path
+    segment["mesh"] = (*dir_ / segment["mesh"].get<std::string>()).string();
   moved["hand"]["segments"][3]["mesh"] = (copy / "meshes/folder.ply").string();
   const fs::path moved_model = out_.write("moved.json", moved.dump());
   expect_directory_error("bake " + shell_quoted(moved_model) + " " + take() + " -o " + glb,

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -246,6 +248,37 @@ TEST(ModelFile, NumberOverflowIsAnInputErrorWithItsByte) {
                      "invalid JSON: number overflow parsing '1e400'");
   EXPECT_INPUT_ERROR(read_model(dir.write("deep.json", R"({"format": [1, -1e999]})")),
                      "deep.json:byte 21", "number overflow");
+}
+
+}  // namespace
+}  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// Mesh paths are stored relative to the model file: the folder with the model and its meshes
+// can move (or be mounted elsewhere), and a mesh that is not there names the model.
+TEST(ModelFile, MeshPathsAreRelativeToTheModelSoTheFolderCanMove) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "a/meshes");
+  HandModel model = chain_model(CompletionMethod::linear);
+  for (const Segment& s : model.rig.segments)
+    std::ofstream(dir / "a/meshes" / (s.name + ".ply")) << "ply\n";
+  for (Segment& s : model.rig.segments)
+    s.mesh_path = (dir / "a/meshes" / (s.name + ".ply")).string();
+  write_model(dir / "a/model.json", model);
+  const nlohmann::json j = nlohmann::json::parse(testing::read_text(dir / "a/model.json"));
+  EXPECT_EQ(j["hand"]["segments"][1]["mesh"], "meshes/proximal.ply");
+
+  std::filesystem::rename(dir / "a", dir / "b");
+  const HandModel moved = read_model(dir / "b/model.json");
+  EXPECT_EQ(std::filesystem::path(moved.rig.segments[1].mesh_path),
+            (dir / "b/meshes/proximal.ply").lexically_normal());
+
+  std::filesystem::remove(dir / "b/meshes/distal.ply");
+  const std::string missing = (dir / "b/meshes/distal.ply").lexically_normal().string();
+  EXPECT_INPUT_ERROR(read_model(dir / "b/model.json"), "model.json:/hand/segments/2/mesh",
+                     missing.c_str());
 }
 
 }  // namespace
