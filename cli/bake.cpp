@@ -28,6 +28,8 @@ int run_bake(Args& args) {
   if (!out) throw UsageError("missing -o OUT.glb|OUT.gltf");
   const std::string ext = std::filesystem::path(*out).extension().string();
   if (ext != ".glb" && ext != ".gltf") throw UsageError("output must end in .glb or .gltf");
+  if (ext == ".glb" && request.settings.gltf.embed_buffers)
+    throw UsageError("--embed-buffers is for .gltf output (a .glb holds its buffer anyway)");
   if (!request.roots.empty() && request.roots.size() != files.size() - 1) {
     throw UsageError("--root: " + std::to_string(request.roots.size()) + " root files for " +
                      std::to_string(files.size() - 1) + " takes (one per take, in order)");

@@ -65,6 +65,8 @@ GltfOptions read_gltf_options(Args& args, std::ostringstream& signature) {
       signature << " " << name << " " << target;
     }
   };
+  options.embed_buffers = args.flag("--embed-buffers");
+  if (options.embed_buffers) signature << " --embed-buffers";
   if (auto camera = args.option("--camera")) {
     options.camera = read_camera(*camera);
     signature << " --camera " << *camera;
@@ -155,6 +157,7 @@ const char* const kBakeOptionsUsage =
     "  --position-bits N with --draco: position quantisation bits, 1..30 (default 14)\n"
     "  --normal-bits N   with --draco: normal quantisation bits, 1..30 (default 10)\n"
     "  --uv-bits N       with --draco: texture coordinate quantisation bits, 1..30 (default 12)\n"
+    "  --embed-buffers   .gltf output: the buffer inside the JSON (base64), not OUT.bin beside it\n"
     "  --camera FILE.json  the studio camera (glovebake-camera/1) as a glTF camera node\n"
     "  --tolerance-mm X  keyframe reduction: drop keys while every segment's markers and mesh\n"
     "                    box corners stay within X mm of the full animation at every frame\n";

@@ -47,6 +47,8 @@ int run_batch(Args& args) {
   request.extension = format ? "." + *format : ".glb";
   if (request.extension != ".glb" && request.extension != ".gltf")
     throw UsageError("--format expects glb or gltf");
+  if (request.extension == ".glb" && request.settings.gltf.embed_buffers)
+    throw UsageError("--embed-buffers is for --format gltf (a .glb holds its buffer anyway)");
   request.jobs = std::max(1u, std::thread::hardware_concurrency());
   if (jobs_option) {
     if (*jobs_option < 1 || *jobs_option != std::floor(*jobs_option))

@@ -52,6 +52,36 @@ void write_glb(tinygltf::Model& model, const BufferWriter& writer, const std::fi
   stream.write(zeros, static_cast<std::streamsize>(bin_padded - writer.size()));
 }
 
+// .gltf with its buffer in <stem>.bin beside it (the usual layout; a viewer loads it by its
+// relative uri). Both are written to temporaries first; the .bin is renamed first and removed
+// again if the .gltf cannot be, so a failure leaves neither.
+std::uintmax_t write_gltf_and_bin(tinygltf::Model& model, const BufferWriter& writer,
+                                  const std::filesystem::path& out) {
+  const std::filesystem::path bin = std::filesystem::path(out).replace_extension(".bin");
+  std::ostringstream text;
+  tinygltf::TinyGLTF gltf;
+  if (!gltf.WriteGltfSceneToStream(&model, text, true, false))
+    throw OutputError(out.string(), "serialising the glTF JSON failed");
+  nlohmann::json root = nlohmann::json::parse(text.str());
+  root["buffers"][0] = {{"uri", bin.filename().string()}, {"byteLength", writer.size()}};
+  AtomicFile bin_file(bin, true);
+  writer.write(bin_file.stream());
+  if (!bin_file.stream()) throw OutputError(bin.string(), "writing the glTF buffer failed");
+  AtomicFile json_file(out);
+  json_file.stream() << root.dump(2) << "\n";
+  if (!json_file.stream()) throw OutputError(out.string(), "writing the glTF JSON failed");
+  bin_file.commit();
+  try {
+    json_file.commit();
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(bin, ignored);
+    throw;
+  }
+  std::error_code error;
+  return std::filesystem::file_size(out, error) + std::filesystem::file_size(bin, error);
+}
+
 }  // namespace
 
 bool is_glb(const std::filesystem::path& out) {
@@ -64,7 +94,8 @@ bool is_glb(const std::filesystem::path& out) {
 }
 
 std::uintmax_t write_container(tinygltf::Model& model, const BufferWriter& writer,
-                               const std::filesystem::path& out, bool binary) {
+                               const std::filesystem::path& out, bool binary, bool embed_buffers) {
+  if (!binary && !embed_buffers && writer.size() > 0) return write_gltf_and_bin(model, writer, out);
   AtomicFile file(out, binary);
   if (binary && writer.size() > 0) {
     write_glb(model, writer, out, file.stream());

@@ -156,7 +156,8 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   summary.nodes = model.nodes.size();
   summary.meshes = model.meshes.size();
   summary.animations = model.animations.size();
-  summary.bytes_written = detail::write_container(model, writer, out, binary);
+  summary.bytes_written =
+      detail::write_container(model, writer, out, binary, options.embed_buffers);
   return summary;
 }
 

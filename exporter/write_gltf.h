@@ -56,6 +56,9 @@ struct GltfOptions {
   /// carry the principal point's offset from the centre or the distortion; the camera's extras
   /// keep every intrinsic (glovebake_intrinsics) for tools that can.
   std::optional<StudioCamera> camera;
+
+  /// .gltf output: the buffer as a base64 data URI inside the JSON instead of <stem>.bin beside it.
+  bool embed_buffers = false;
 };
 
 /// Told (from the calling thread, now and then) how many frames of all takes have been turned

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -438,6 +439,44 @@ TEST(ReadGltfMotion, RejectsAFileThatIsNotGltf) {
   std::ofstream(dir / "junk.glb") << "glTF but not really";
   EXPECT_THROW(read_gltf_motion(dir / "junk.glb"), InputError);
   EXPECT_THROW(read_gltf_motion(dir / "absent.gltf"), InputError);
+}
+
+}  // namespace
+}  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// .gltf keeps its buffer in <name>.bin beside it (read back the same as the .glb), or inside
+// the JSON as base64 on request.
+TEST(WriteGltfContainer, GltfBufferIsABinFileBesideItOrEmbeddedOnRequest) {
+  TempDir dir("gltf-bin");
+  const testing::SyntheticHand hand = make_synthetic_hand(dir.path());
+  GltfOptions options;
+  write_gltf(dir / "hand.glb", hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
+  const GltfSummary split =
+      write_gltf(dir / "hand.gltf", hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
+  ASSERT_TRUE(std::filesystem::exists(dir / "hand.bin"));
+  const nlohmann::json gltf = nlohmann::json::parse(std::ifstream(dir / "hand.gltf"));
+  EXPECT_EQ(gltf["buffers"][0]["uri"], "hand.bin");
+  EXPECT_EQ(gltf["buffers"][0]["byteLength"].get<std::uintmax_t>(),
+            std::filesystem::file_size(dir / "hand.bin"));
+  EXPECT_EQ(split.bytes_written, std::filesystem::file_size(dir / "hand.gltf") +
+                                     std::filesystem::file_size(dir / "hand.bin"));
+  const GltfMotion glb = read_gltf_motion(dir / "hand.glb"),
+                   text = read_gltf_motion(dir / "hand.gltf");
+  ASSERT_EQ(glb.animations.size(), text.animations.size());
+  for (std::size_t a = 0; a < glb.animations.size(); ++a)
+    EXPECT_EQ(glb.animations[a].world, text.animations[a].world) << a;
+
+  options.embed_buffers = true;
+  write_gltf(dir / "one.gltf", hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
+  EXPECT_FALSE(std::filesystem::exists(dir / "one.bin"));
+  const nlohmann::json one = nlohmann::json::parse(std::ifstream(dir / "one.gltf"));
+  EXPECT_EQ(
+      one["buffers"][0]["uri"].get<std::string>().rfind("data:application/octet-stream;base64,", 0),
+      0u);
+  EXPECT_EQ(read_gltf_motion(dir / "one.gltf").animations[0].world, glb.animations[0].world);
 }
 
 }  // namespace
