@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -162,7 +163,10 @@ TEST(WriteGltfStreamed, EqualsTheFileOfTheWholeTrack) {
       long_take(hand.takes[0], 2 * kPivotSampleFrames + 7));  // pivots from a sample
   GltfOptions options;
   const std::vector<Eigen::Vector3d> whole_pivots = hand.pivots_mm();
-  write_gltf(dir / "whole.gltf", hand.rig, hand.meshes, hand.takes, whole_pivots, options);
+  // Same file names in two folders: the .gltf names its .bin.
+  std::filesystem::create_directories(dir / "whole");
+  std::filesystem::create_directories(dir / "streamed");
+  write_gltf(dir / "whole/hand.gltf", hand.rig, hand.meshes, hand.takes, whole_pivots, options);
   std::vector<TakeStream> streams;
   for (const PoseTrack& take : hand.takes) streams.push_back(stream_of(take, 7));
   // The pivots estimated through the streams (their sample frames read block by block) are
@@ -172,8 +176,11 @@ TEST(WriteGltfStreamed, EqualsTheFileOfTheWholeTrack) {
   for (std::size_t s = 0; s < pivots.size(); ++s) EXPECT_EQ(pivots[s], whole_pivots[s]);
   for (unsigned threads : {1u, 3u}) {
     options.threads = threads;
-    write_gltf_streamed(dir / "streamed.gltf", hand.rig, hand.meshes, streams, pivots, options);
-    EXPECT_TRUE(bytes_of(dir / "streamed.gltf") == bytes_of(dir / "whole.gltf")) << threads;
+    write_gltf_streamed(dir / "streamed/hand.gltf", hand.rig, hand.meshes, streams, pivots,
+                        options);
+    EXPECT_TRUE(bytes_of(dir / "streamed/hand.gltf") == bytes_of(dir / "whole/hand.gltf"))
+        << threads;
+    EXPECT_TRUE(bytes_of(dir / "streamed/hand.bin") == bytes_of(dir / "whole/hand.bin")) << threads;
   }
 }
 

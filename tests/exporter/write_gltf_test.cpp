@@ -90,7 +90,11 @@ TEST_P(RoundTrip, SegmentMotionsSurviveToOneMicrometre) {
   const auto file = dir / (std::string("hand") + c.extension);
   const GltfSummary summary =
       write_gltf(file, hand.rig, hand.meshes, hand.takes, hand.pivots_mm(), options);
-  EXPECT_EQ(summary.bytes_written, std::filesystem::file_size(file));
+  const auto bin = std::filesystem::path(file).replace_extension(".bin");  // .gltf: beside it
+  EXPECT_EQ(summary.bytes_written,
+            std::filesystem::file_size(file) + (std::string(c.extension) == ".gltf"
+                                                    ? std::filesystem::file_size(bin)
+                                                    : std::uintmax_t{0}));
   EXPECT_EQ(summary.animations, 2u);
   EXPECT_TRUE(summary.warnings.empty()) << summary.warnings.front();
 
