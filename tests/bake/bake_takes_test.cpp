@@ -170,7 +170,7 @@ TEST_F(BakeTakesTest, TakesWithTheSameStemGetTheirFolderAsPrefix) {
   }
   const std::string left = (out_ / "left/take.csv").string();
   const std::string right = (out_ / "right/take.csv").string();
-  BakeRequest request{{left, take("fist_to_open"), right}, out_ / "three.glb", {}};
+  BakeRequest request{{left, take("fist_to_open"), right}, out_ / "three.glb", {}, {}};
   const BakeResult result = bake_takes(*model_, *meshes_, request);
   EXPECT_EQ(result.takes, 3u);
   const GltfMotion motion = read_gltf_motion(out_ / "three.glb");
@@ -179,7 +179,7 @@ TEST_F(BakeTakesTest, TakesWithTheSameStemGetTheirFolderAsPrefix) {
   EXPECT_EQ(motion.animations[1].name, "fist_to_open");
   EXPECT_EQ(motion.animations[2].name, "right_take");
 
-  BakeRequest twice{{left, left}, out_ / "twice.glb", {}};
+  BakeRequest twice{{left, left}, out_ / "twice.glb", {}, {}};
   EXPECT_THROW(bake_takes(*model_, *meshes_, twice), SettingsError);
   EXPECT_FALSE(fs::exists(out_ / "twice.glb"));
 }

@@ -47,7 +47,7 @@ struct TwoAxisTruth {
     std::vector<Eigen::Quaterniond> q;
     std::vector<Eigen::Vector3d> t;
     motions(rig, phi, q, t);
-    return {name, phi, posed(rig, q, t, root)};
+    return {name, phi, posed(rig, q, t, root), {}};
   }
 };
 

@@ -44,7 +44,7 @@ TEST(ExampleTransforms, RecoversKnownSlideAboutParentCentroid) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
   const PostureExample example{
-      "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(1.1, {100, -40, 250}))};
+      "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(1.1, {100, -40, 250})), {}};
   for (int n = 1; n < 3; ++n) {
     const ExampleTransform e = example_transform(rig, n, example);
     EXPECT_EQ(e.name, "grip");
@@ -69,7 +69,7 @@ TEST(ExampleTransforms, RootIsIdentity) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
   const PostureExample example{
-      "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(2.0, {5, 5, 5}))};
+      "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(2.0, {5, 5, 5})), {}};
   const ExampleTransform root = example_transform(rig, 0, example);
   EXPECT_EQ(root.q.coeffs(), Eigen::Quaterniond::Identity().coeffs());
   EXPECT_EQ(root.t_mm, Eigen::Vector3d::Zero());
@@ -81,9 +81,9 @@ TEST(ExampleTransforms, IndependentOfWherePostureWasCaptured) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
   const PostureExample a{
-      "a", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.3, {0, 0, 0}))};
+      "a", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.3, {0, 0, 0})), {}};
   const PostureExample b{
-      "b", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(-2.5, {300, 1, -7}))};
+      "b", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(-2.5, {300, 1, -7})), {}};
   for (int n = 1; n < 3; ++n) {
     const ExampleTransform ea = example_transform(rig, n, a), eb = example_transform(rig, n, b);
     EXPECT_LT(angle_between(ea.q, eb.q), 1e-9);
@@ -95,7 +95,7 @@ TEST(ExampleTransforms, ResidualReportsNoiseOnSegmentMarkers) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
   PostureExample example{
-      "noisy", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity())};
+      "noisy", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity()), {}};
   // Distal markers d0..d2 moved: the distal fit has a residual, the proximal one none.
   example.markers_mm[7] += Eigen::Vector3d(0, 0, 0.5);
   example.markers_mm[8] += Eigen::Vector3d(0, 0, -0.5);
@@ -107,7 +107,7 @@ TEST(ExampleTransforms, MissingMarkerOfAFourMarkerParentIsSkipped) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
   PostureExample example{
-      "gap", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.7, {1, 2, 3}))};
+      "gap", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.7, {1, 2, 3})), {}};
   example.markers_mm[3] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   const ExampleTransform e = example_transform(rig, 1, example);
   EXPECT_LT(angle_between(e.q, truth.q[1]), 1e-9);
@@ -131,7 +131,7 @@ TEST(ExampleTransforms, RejectsBadPostures) {
   const HandRig rig = chain_rig();
   const KnownPose truth = known_pose();
   const PostureExample good{
-      "p7", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity())};
+      "p7", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, Eigen::Isometry3d::Identity()), {}};
 
   PostureExample collinear = good;  // distal markers squashed onto a line
   collinear.markers_mm[8] = 0.5 * (collinear.markers_mm[7] + collinear.markers_mm[9]);
@@ -212,7 +212,8 @@ TEST(ExampleTransforms, TableQuaternionsShareAHemisphere) {
     }
     examples.push_back({"k" + std::to_string(k),
                         {0.1 * k, 0.2 * k, 0.0},
-                        posed(rig, q, t, test::random_placement(rng))});
+                        posed(rig, q, t, test::random_placement(rng)),
+                        {}});
   }
   const std::vector<SegmentExamples> tables = example_transforms(rig, examples);
   for (int n = 1; n < 3; ++n) {

@@ -70,7 +70,7 @@ TEST(Pose, ExampleTransformsPoseTheExampleMarkersBack) {
       t[n] = test::random_vector(rng, 3.0);
     }
     const Eigen::Isometry3d placement = test::random_placement(rng);
-    const PostureExample example{"k", {0.4, 0.6, 0.0}, test::posed(rig, q, t, placement)};
+    const PostureExample example{"k", {0.4, 0.6, 0.0}, test::posed(rig, q, t, placement), {}};
     const std::vector<SegmentExamples> tables = example_transforms(rig, std::vector{example});
 
     std::vector<LocalMotion> local(3);
@@ -118,7 +118,8 @@ struct TakeFixture {
       }
       examples.push_back({"k" + std::to_string(k),
                           {0.3 * k, 1.0 - 0.2 * k, 0.0},
-                          test::posed(rig, q, t, test::random_placement(rng))});
+                          test::posed(rig, q, t, test::random_placement(rng)),
+                          {}});
     }
     take.name = "take7";
     take.sensors = rig.sensors;
