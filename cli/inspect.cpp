@@ -15,6 +15,7 @@
 #include "core/input_file.h"
 #include "importers/check_mesh.h"
 #include "importers/read_glove_csv.h"
+#include "importers/read_gltf_motion.h"
 #include "importers/read_hand.h"
 #include "importers/read_markers.h"
 #include "importers/read_mesh.h"
@@ -250,6 +251,42 @@ ordered_json inspect_root(const std::filesystem::path& path, const RootReading& 
   return j;
 }
 
+// A glTF file as a viewer reads it: nodes, meshes, cameras, and per animation its duration,
+// channels and keys.
+ordered_json inspect_gltf(const std::filesystem::path& path) {
+  const GltfMotion motion = read_gltf_motion(path);
+  std::size_t vertices = 0, triangles = 0;
+  for (const GltfNodeInfo& node : motion.nodes) {
+    vertices += node.vertex_count;
+    triangles += node.triangle_count;
+  }
+  std::error_code error;
+  std::uintmax_t bytes = std::filesystem::file_size(path, error);
+  const auto bin = std::filesystem::path(path).replace_extension(".bin");
+  if (lower_extension(path) == ".gltf" && std::filesystem::is_regular_file(bin, error))
+    bytes += std::filesystem::file_size(bin, error);
+  ordered_json j = {{"kind", "glTF"},
+                    {"file", path.string()},
+                    {"bytes", bytes},
+                    {"nodes", motion.nodes.size()},
+                    {"skins", motion.skins.size()},
+                    {"vertices", vertices},
+                    {"triangles", triangles},
+                    {"extensions_required", motion.extensions_required}};
+  ordered_json animations = ordered_json::array();
+  for (const GltfAnimationSamples& a : motion.animations) {
+    std::size_t keys = 0;
+    for (const GltfChannel& c : a.channels) keys += c.times_s.size();
+    animations.push_back({{"name", a.name},
+                          {"duration_s", a.times_s.empty() ? 0.0 : a.times_s.back()},
+                          {"key_times", a.times_s.size()},
+                          {"channels", a.channels.size()},
+                          {"keys", keys}});
+  }
+  j["animations"] = animations;
+  return j;
+}
+
 ordered_json inspect(const std::filesystem::path& path, const TakeReading& reading,
                      const RootReading& root) {
   check_input_file(path);
@@ -265,9 +302,10 @@ ordered_json inspect(const std::filesystem::path& path, const TakeReading& readi
   if (markers) return root.rig ? inspect_root(path, root) : inspect_markers(path);
   if (ext == ".csv") return inspect_glove(path, reading);
   if (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") return inspect_mesh(path);
-  throw InputError(
-      path.string(), "",
-      "unknown file type '" + ext + "' (expected .json, .trc, .c3d, .csv, .ply, .obj, .stl, .off)");
+  if (ext == ".glb" || ext == ".gltf") return inspect_gltf(path);
+  throw InputError(path.string(), "",
+                   "unknown file type '" + ext +
+                       "' (expected .json, .trc, .c3d, .csv, .ply, .obj, .stl, .off, .glb, .gltf)");
 }
 
 std::string number(double v) {
@@ -371,6 +409,16 @@ void print_text(const ordered_json& j, std::ostream& out) {
         out << " missing markers " << e["missing_markers"];
       out << "\n";
     }
+  } else if (kind == "glTF") {
+    out << "  " << j["nodes"] << " nodes, " << j["skins"] << " skins, " << j["vertices"]
+        << " vertices, " << j["triangles"] << " triangles, " << j["bytes"] << " bytes";
+    for (const auto& e : j["extensions_required"]) out << ", requires " << e.get<std::string>();
+    out << "\n";
+    for (const auto& a : j["animations"]) {
+      out << "  animation " << std::left << std::setw(20) << a["name"].get<std::string>() << " "
+          << number(a["duration_s"]) << " s, " << a["key_times"] << " key times, " << a["channels"]
+          << " channels, " << a["keys"] << " keys\n";
+    }
   } else if (kind == "mesh") {
     out << "  " << j["vertices"] << " vertices, " << j["triangles"] << " triangles, bounds ["
         << number(j["bounds_min_mm"][0]) << ", " << number(j["bounds_min_mm"][1]) << ", "
@@ -415,10 +463,11 @@ int run_inspect(Args& args) {
 }  // namespace
 
 const Command kInspectCommand = {
-    "inspect", "summarise any input: rig, examples, markers, glove CSV, mesh",
+    "inspect", "summarise any input: rig, examples, markers, glove CSV, mesh, baked glTF",
     "usage: glovebake inspect FILE... [--json]\n\n"
     "Summarises each file by its kind: hand rig or examples (.json), markers (.trc, .c3d, .csv\n"
-    "with <M>_x columns), glove take (.csv with a time column), mesh (.ply, .obj, .stl, .off):\n"
+    "with <M>_x columns), glove take (.csv with a time column), mesh (.ply, .obj, .stl, .off),\n"
+    "a baked glTF (.glb, .gltf: nodes, meshes, animations with duration, channels and keys):\n"
     "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks. For a glove\n"
     "take also how it is written (separator, byte order mark, quoting, decimal comma, the time\n"
     "column) and its rate: the median step, the key rate it snaps to, the steps' jitter.\n"

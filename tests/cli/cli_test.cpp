@@ -248,3 +248,40 @@ TEST_F(CliTest, CalibrateRefusesBadMeshesNamingTheFile) {
 
 }  // namespace
 }  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// inspect on a baked file says what bake wrote: its keys, channels, frames and duration.
+TEST_F(CliTest, InspectOfABakedFileAgreesWithTheBake) {
+  TempDir out;
+  const std::string model = (out / "model.json").string(), glb = (out / "hand.glb").string();
+  ASSERT_EQ(
+      glovebake("calibrate " + sample("hand.json") + " " + sample("examples.json") + " -o " + model)
+          .exit_code,
+      0);
+  const Invocation bake =
+      glovebake("bake " + model + " " + sample("takes/fist_to_open.csv") + " -o " + glb);
+  ASSERT_EQ(bake.exit_code, 0) << bake.output;
+  const std::size_t at = bake.output.find(" frames, ");
+  ASSERT_NE(at, std::string::npos) << bake.output;
+  const std::size_t keys = std::stoul(bake.output.substr(at + 9));
+  const std::size_t channels =
+      std::stoul(bake.output.substr(bake.output.find(" keys in ", at) + 9));
+  const Invocation inspect = glovebake("inspect " + glb + " --json");
+  ASSERT_EQ(inspect.exit_code, 0) << inspect.output;
+  const nlohmann::json j = nlohmann::json::parse(inspect.output);
+  EXPECT_EQ(j["kind"], "glTF");
+  EXPECT_EQ(j["nodes"], 18);
+  EXPECT_EQ(j["bytes"].get<std::uintmax_t>(), std::filesystem::file_size(glb));
+  ASSERT_EQ(j["animations"].size(), 1u);
+  const nlohmann::json& a = j["animations"][0];
+  EXPECT_EQ(a["name"], "fist_to_open");
+  EXPECT_EQ(a["key_times"], 480);
+  EXPECT_NEAR(a["duration_s"].get<double>(), 479.0 / 120.0, 1e-6);
+  EXPECT_EQ(a["keys"].get<std::size_t>(), keys) << bake.output;
+  EXPECT_EQ(a["channels"].get<std::size_t>(), channels) << bake.output;
+}
+
+}  // namespace
+}  // namespace glovebake
