@@ -297,7 +297,7 @@ ordered_json inspect(const std::filesystem::path& path, const TakeReading& readi
     if (format == "glovebake-examples/1") return inspect_examples(path);
     throw InputError(path.string(), "/format", "unknown format \"" + format + "\"");
   }
-  if (ext == ".csv" && is_rigid_body_csv(path)) return inspect_root(path, root);
+  if (is_rigid_body_csv(path)) return inspect_root(path, root);
   const bool markers = ext == ".trc" || ext == ".c3d" || (ext == ".csv" && is_marker_csv(path));
   if (markers) return root.rig ? inspect_root(path, root) : inspect_markers(path);
   if (ext == ".csv") return inspect_glove(path, reading);

@@ -2,6 +2,7 @@
 // Marker trajectories as read from TRC, CSV or C3D, converted to millimetres.
 
 #include <Eigen/Core>
+#include <cctype>
 #include <cstddef>
 #include <limits>
 #include <string>
@@ -36,6 +37,18 @@ struct MarkerData {
 };
 
 inline bool is_missing(const Eigen::Vector3d& p) { return !p.allFinite(); }
+
+/// Millimetres per unit for the length units files state, "mm", "cm" and "m" (any case); 0 for
+/// anything else.
+inline double millimetres_per(std::string_view unit) {
+  const auto is = [&](std::string_view name) {
+    if (unit.size() != name.size()) return false;
+    for (std::size_t i = 0; i < name.size(); ++i)
+      if (std::tolower(static_cast<unsigned char>(unit[i])) != name[i]) return false;
+    return true;
+  };
+  return is("mm") ? 1.0 : is("cm") ? 10.0 : is("m") ? 1000.0 : 0.0;
+}
 
 /// Per marker, the mean position over the frames where it is present (kMissing if never).
 /// A static capture reduces to one pose this way.

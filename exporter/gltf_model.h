@@ -7,14 +7,9 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#include <tiny_gltf.h>
-#pragma GCC diagnostic pop
-
 #include "core/hand.h"
 #include "exporter/node_keys.h"
+#include "importers/tinygltf.h"
 
 namespace glovebake::detail {
 

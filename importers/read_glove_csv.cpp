@@ -65,12 +65,6 @@ void for_each_line(const char* begin, const char* end, Visit&& visit) {
 // Blank lines and '#' comments are skipped anywhere.
 bool skipped(std::string_view line) { return text::trim(line).empty() || line.front() == '#'; }
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
 constexpr char kSeparators[] = {',', ';', '\t'};
 
 // The separator the header uses most outside double quotes (',' on a tie or for one column).
@@ -320,7 +314,7 @@ GloveTake read_glove_csv(const std::filesystem::path& path, const GloveCsvOption
         what += ", after " + options.columns.source + " renamed columns";
       throw InputError(source, place, what);
     }
-    if (lower(header[c]) == "time") {
+    if (text::lowercase(header[c]) == "time") {
       if (time_column != header.size()) {
         throw InputError(
             source, place,
@@ -337,7 +331,7 @@ GloveTake read_glove_csv(const std::filesystem::path& path, const GloveCsvOption
       what += (c ? ", '" : "'") + written[c] + "'";
     if (header.size() > 6) what += ", ...";
     for (const std::string& name : written) {
-      if (lower(name).rfind("time", 0) == 0 || lower(name) == "t") {
+      if (text::lowercase(name).rfind("time", 0) == 0 || text::lowercase(name) == "t") {
         what +=
             "; if '" + name + "' is the time, map it with --columns (\"" + name + "\": \"time\")";
         break;

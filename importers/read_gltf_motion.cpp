@@ -13,13 +13,8 @@
 #include <optional>
 #include <set>
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#include <tiny_gltf.h>
-#pragma GCC diagnostic pop
-
 #include "core/errors.h"
+#include "importers/tinygltf.h"
 
 namespace glovebake {
 namespace {

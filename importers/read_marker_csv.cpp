@@ -37,11 +37,7 @@ struct Reader {
   }
 };
 
-std::string lowercase(std::string_view s) {
-  std::string lower(s);
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower;
-}
+using text::lowercase;
 
 // The whole cell must be a finite decimal number.
 double parse_number(const Reader& reader, std::size_t line, std::size_t column,
@@ -88,16 +84,9 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
       data.source_units = "mm";
       data.warnings.push_back(reader.warning(1, "no unit after \"# units:\"; millimetres assumed"));
     }
-    const std::string unit = lowercase(data.source_units);
-    if (unit == "mm") {
-      scale = 1.0;
-    } else if (unit == "cm") {
-      scale = 10.0;
-    } else if (unit == "m") {
-      scale = 1000.0;
-    } else {
+    scale = millimetres_per(data.source_units);
+    if (scale == 0)
       reader.fail(1, "unknown unit " + text::shown(data.source_units) + " (expected m, cm or mm)");
-    }
     line = 2;
   }
 

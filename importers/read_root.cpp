@@ -17,11 +17,7 @@
 namespace glovebake {
 namespace {
 
-std::string lowercase(std::string_view s) {
-  std::string lower(s);
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower;
-}
+using text::lowercase;
 
 constexpr std::array<const char*, 8> kColumns = {"time", "x", "y", "z", "qw", "qx", "qy", "qz"};
 
@@ -52,15 +48,8 @@ std::optional<std::string> units_line(std::string_view line) {
 
 }  // namespace
 
-double millimetres_per(const std::string& unit) {
-  const std::string u = lowercase(unit);
-  if (u == "mm") return 1.0;
-  if (u == "cm") return 10.0;
-  if (u == "m") return 1000.0;
-  return 0.0;
-}
-
 bool is_rigid_body_csv(const std::filesystem::path& path) {
+  if (lowercase(path.extension().string()) != ".csv") return false;  // not a text file to peek in
   std::ifstream in(path, std::ios::binary);
   std::string line;
   for (int i = 0; i < 2 && text::read_line(in, line); ++i) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/markers.h"  // millimetres_per
 #include "core/motion.h"
 #include "core/root_track.h"
 
@@ -18,7 +19,7 @@ namespace glovebake {
 /// (relative_to_rest makes them root motions). InputError names the file, line and column.
 RootTrack read_rigid_body_csv(const std::filesystem::path& path, const std::string& default_units);
 
-/// True when `path` is a CSV whose header (after an optional `# units:` line) starts
+/// True when `path` is a .csv (any case) whose header (after an optional `# units:` line) starts
 /// `time,x,y,z,qw`: a rigid body rather than markers.
 bool is_rigid_body_csv(const std::filesystem::path& path);
 
@@ -27,8 +28,5 @@ bool is_rigid_body_csv(const std::filesystem::path& path);
 /// m) for the translation. The rotation must be orthonormal with det +1 (to 1e-6) and a matrix's
 /// last row 0 0 0 1. InputError names the file and JSON pointer.
 RigidMotion read_transform(const std::filesystem::path& path);
-
-/// Millimetres per unit for "mm", "cm", "m" (case-insensitive); 0 for anything else.
-double millimetres_per(const std::string& unit);
 
 }  // namespace glovebake

@@ -68,15 +68,6 @@ long long parse_integer(const Reader& reader, std::size_t line, std::size_t colu
   return value;
 }
 
-double units_to_mm(std::string_view units) {
-  std::string lower(units);
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (lower == "mm") return 1.0;
-  if (lower == "cm") return 10.0;
-  if (lower == "m") return 1000.0;
-  return 0.0;
-}
-
 }  // namespace
 
 MarkerData read_trc(const std::filesystem::path& path) {
@@ -166,7 +157,7 @@ MarkerData read_trc(const std::filesystem::path& path) {
   } else {
     data.source_units = std::string(values[*units_col]);
   }
-  const double scale = units_to_mm(data.source_units);
+  const double scale = millimetres_per(data.source_units);
   if (scale == 0.0) {
     reader.fail(3, *units_col + 1,
                 "unknown Units " + text::shown(data.source_units) + " (expected mm, cm or m)");

@@ -20,6 +20,13 @@ inline bool read_line(std::istream& in, std::string& line) {
   return true;
 }
 
+/// `s` in lower case (ASCII).
+inline std::string lowercase(std::string_view s) {
+  std::string lower(s);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower;
+}
+
 inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
 inline std::string_view trim(std::string_view s) {
