@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "animation/take_rate.h"
 #include "core/errors.h"
 #include "posing/track_root.h"
 
@@ -14,16 +15,6 @@ std::string seconds(double s) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(3) << s << " s";
   return out.str();
-}
-
-double median_step_s(std::span<const double> times) {
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < times.size(); ++i) {
-    if (times[i] > times[i - 1]) steps.push_back(times[i] - times[i - 1]);
-  }
-  if (steps.empty()) return 0.0;
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  return steps[steps.size() / 2];
 }
 
 }  // namespace
@@ -37,7 +28,8 @@ RootSamples sample_root(const RootTrack& track, std::span<const double> take_tim
   RootSamples out;
   if (take_times_s.empty()) return out;
   if (tracked.empty()) throw InputError(track.source, "", "the root is never tracked");
-  const double step = median_step_s(track.times_s);
+  const double median_hz = measure_rate(track.times_s).median_hz;
+  const double step = median_hz > 0 ? 1.0 / median_hz : 0.0;
   // Key times a hair outside the span (rounding of the two files' time stamps) take the end pose.
   const double slack_s = 1e-6 + 1e-3 * step;
   const double first_s = track.times_s[tracked.front()], last_s = track.times_s[tracked.back()];

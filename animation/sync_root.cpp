@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "animation/take_rate.h"
 #include "core/errors.h"
 
 namespace glovebake {
@@ -54,13 +55,6 @@ double correlation(const Speed& imu, const Speed& root, double offset, std::size
   return (sxy - sx * sy / double(n)) / std::sqrt(vx * vy);
 }
 
-double median_step(const std::vector<double>& t) {
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < t.size(); ++i) steps.push_back(t[i] - t[i - 1]);
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  return steps[steps.size() / 2];
-}
-
 }  // namespace
 
 RootSync sync_root(const RootTrack& root, const RootTrack& imu, const std::string& take) {
@@ -78,7 +72,7 @@ RootSync sync_root(const RootTrack& root, const RootTrack& imu, const std::strin
   // Offsets that keep the take inside the root's span.
   const double lo = b.t.front() - a.t.front(), hi = b.t.back() - a.t.back();
   if (!(hi >= lo)) fail("the root file is shorter than the take");
-  const double step = median_step(a.t);
+  const double step = 1.0 / measure_rate(a.t).median_hz;  // ≥ 10 increasing times
   // Coarse: every 20 ms on every k-th sample; then fine around the best, to a quarter step.
   const double coarse = std::max(0.02, step);
   const std::size_t stride = std::max<std::size_t>(1, std::size_t(0.02 / step));

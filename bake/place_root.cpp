@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "animation/sync_root.h"
+#include "animation/take_rate.h"
 #include "core/errors.h"
 #include "importers/read_glove_csv.h"
 #include "importers/read_markers.h"
@@ -23,17 +24,42 @@ std::string frame_list(const std::vector<std::size_t>& frames) {
   return s.str();
 }
 
+// The registration residuals of the tracked frames at root-file times t0_s .. t1_s (a hair of
+// slack for the two files' rounding): median, max, and the frames over the warning limit.
+struct Residuals {
+  std::size_t frames = 0;
+  double median_mm = 0.0, max_mm = 0.0, limit_mm = 0.0;
+  std::vector<std::size_t> bad;  // residual over limit_mm = max(kRootResidualWarnMm, 4 × median)
+};
+
+Residuals residuals_between(const RootTrack& track, double t0_s, double t1_s) {
+  Residuals r;
+  if (track.residual_mm.empty()) return r;
+  const auto inside = [&](std::size_t i) {
+    return track.tracked[i] && track.times_s[i] >= t0_s - 1e-9 && track.times_s[i] <= t1_s + 1e-9;
+  };
+  std::vector<double> used;
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    if (inside(i)) used.push_back(track.residual_mm[i]);
+  }
+  r.frames = used.size();
+  if (used.empty()) return r;
+  r.max_mm = *std::max_element(used.begin(), used.end());
+  std::nth_element(used.begin(), used.begin() + used.size() / 2, used.end());
+  r.median_mm = used[used.size() / 2];
+  r.limit_mm = std::max(kRootResidualWarnMm, 4 * r.median_mm);
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    if (inside(i) && track.residual_mm[i] > r.limit_mm) r.bad.push_back(i);
+  }
+  return r;
+}
+
 }  // namespace
 
 RootTrack read_root_track(const HandRig& rig, const std::string& path, const RootSettings& settings,
                           std::vector<std::string>& warnings) {
   const std::filesystem::path file(path);
-  const auto ext = [&] {
-    std::string e = file.extension().string();
-    for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-  }();
-  if (ext == ".csv" && is_rigid_body_csv(file)) {
+  if (is_rigid_body_csv(file)) {
     if (!settings.marker_labels.empty())
       throw SettingsError("--root-markers: " + path + " is a rigid body, not markers");
     if (!settings.rest_s) {
@@ -75,12 +101,7 @@ RootTrack read_imu_root(const HandRig& rig, const std::string& take_path,
   }
   if (!missing.empty())
     throw InputError(take_path, "header", "no column " + missing + " (--root-columns)");
-  RootTrack track;
-  track.source = take_path;
-  track.pivot_mm = root_pivot_mm(rig);
-  track.times_s = glove.times_s;
-  track.motions.resize(glove.frame_count());
-  track.tracked.assign(glove.frame_count(), 0);
+  RootTrack track = RootTrack::untracked(take_path, glove.times_s, root_pivot_mm(rig));
   for (std::size_t f = 0; f < glove.frame_count(); ++f) {
     const Eigen::Quaterniond q(glove.at(f, columns[0]), glove.at(f, columns[1]),
                                glove.at(f, columns[2]), glove.at(f, columns[3]));
@@ -152,36 +173,19 @@ void place_root(const RootTrack& track, const RootSettings& settings, PreparedTa
 
   std::ostringstream note;
   note << std::setprecision(3) << take.name << ": root from " << track.source;
-  if (!track.residual_mm.empty() && !times.empty()) {
-    // The residuals of the root frames the take spans.
-    const double t0 = times.front() + settings.timing.offset_s;
-    const double t1 = times.back() + settings.timing.offset_s;
-    std::vector<double> used;
-    std::vector<std::size_t> bad;
-    for (std::size_t i = 0; i < track.size(); ++i) {
-      if (track.tracked[i] && track.times_s[i] >= t0 - 1e-9 && track.times_s[i] <= t1 + 1e-9)
-        used.push_back(track.residual_mm[i]);
+  if (!times.empty()) {  // the residuals of the root frames the take spans
+    const Residuals r = residuals_between(track, times.front() + settings.timing.offset_s,
+                                          times.back() + settings.timing.offset_s);
+    if (r.frames) {
+      note << ", marker fit residual median " << r.median_mm << " mm, max " << r.max_mm
+           << " mm over " << r.frames << " frames";
     }
-    if (!used.empty()) {
-      std::vector<double> sorted = used;
-      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-      const double median = sorted[sorted.size() / 2];
-      const double max = *std::max_element(used.begin(), used.end());
-      note << ", marker fit residual median " << median << " mm, max " << max << " mm over "
-           << used.size() << " frames";
-      const double limit = std::max(kRootResidualWarnMm, 4 * median);
-      for (std::size_t i = 0; i < track.size(); ++i) {
-        if (track.tracked[i] && track.times_s[i] >= t0 - 1e-9 && track.times_s[i] <= t1 + 1e-9 &&
-            track.residual_mm[i] > limit)
-          bad.push_back(i);
-      }
-      if (!bad.empty()) {
-        std::ostringstream w;
-        w << std::setprecision(3) << track.source << ": the root markers fit the reference "
-          << "markers badly (residual over " << limit << " mm) at frames " << frame_list(bad)
-          << ": markers on the forearm slid, or labels are swapped";
-        take.warnings.push_back(w.str());
-      }
+    if (!r.bad.empty()) {
+      std::ostringstream w;
+      w << std::setprecision(3) << track.source << ": the root markers fit the reference "
+        << "markers badly (residual over " << r.limit_mm << " mm) at frames " << frame_list(r.bad)
+        << ": markers on the forearm slid, or labels are swapped";
+      take.warnings.push_back(w.str());
     }
   }
   std::size_t interpolated = 0;
@@ -205,10 +209,6 @@ void place_root(const RootTrack& track, const RootSettings& settings, PreparedTa
   take.notes.push_back(note.str());
 }
 
-}  // namespace glovebake
-
-namespace glovebake {
-
 RootReport describe_root(const RootTrack& track, bool markers) {
   RootReport r;
   r.kind = markers ? "root markers" : "rigid body";
@@ -216,14 +216,7 @@ RootReport describe_root(const RootTrack& track, bool markers) {
   if (track.size() == 0) return r;
   r.first_s = track.times_s.front();
   r.last_s = track.times_s.back();
-  if (track.size() > 1) {
-    std::vector<double> steps;
-    for (std::size_t i = 1; i < track.size(); ++i)
-      steps.push_back(track.times_s[i] - track.times_s[i - 1]);
-    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-    r.rate_hz = 1.0 / steps[steps.size() / 2];
-  }
-  std::vector<double> residuals;
+  r.rate_hz = measure_rate(track.times_s).median_hz;
   std::size_t last_tracked = track.size();
   for (std::size_t i = 0; i < track.size(); ++i) {
     if (!track.tracked[i]) continue;
@@ -231,18 +224,11 @@ RootReport describe_root(const RootTrack& track, bool markers) {
     if (last_tracked != track.size() && i > last_tracked + 1)
       r.gaps.push_back({last_tracked + 1, i - 1, track.times_s[last_tracked], track.times_s[i]});
     last_tracked = i;
-    if (!track.residual_mm.empty()) residuals.push_back(track.residual_mm[i]);
   }
-  if (!residuals.empty()) {
-    std::vector<double> sorted = residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    r.residual_median_mm = sorted[sorted.size() / 2];
-    r.residual_max_mm = *std::max_element(residuals.begin(), residuals.end());
-    const double limit = std::max(kRootResidualWarnMm, 4 * r.residual_median_mm);
-    for (std::size_t i = 0; i < track.size(); ++i) {
-      if (track.tracked[i] && track.residual_mm[i] > limit) r.bad_fit_frames.push_back(i);
-    }
-  }
+  const Residuals residuals = residuals_between(track, r.first_s, r.last_s);
+  r.residual_median_mm = residuals.median_mm;
+  r.residual_max_mm = residuals.max_mm;
+  r.bad_fit_frames = residuals.bad;
   return r;
 }
 

@@ -56,10 +56,6 @@ void place_take(const HandRig& rig, const std::string& take_path, const std::str
 /// Frames whose registration residual exceeds this (and 4 × the median) are warned about.
 inline constexpr double kRootResidualWarnMm = 2.0;
 
-}  // namespace glovebake
-
-namespace glovebake {
-
 /// What `inspect` says about a root file for a rig: its rate and span, how much of it is
 /// tracked, its gaps, and for markers the registration residual.
 struct RootReport {

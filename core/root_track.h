@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/motion.h"
@@ -25,6 +26,18 @@ struct RootTrack {
   Eigen::Vector3d pivot_mm = Eigen::Vector3d::Zero();
 
   std::size_t size() const { return times_s.size(); }
+
+  /// A track over `times` with nothing tracked yet (identity motions), for a reader to fill.
+  static RootTrack untracked(std::string source, std::vector<double> times,
+                             const Eigen::Vector3d& pivot) {
+    RootTrack track;
+    track.source = std::move(source);
+    track.pivot_mm = pivot;
+    track.motions.resize(times.size());
+    track.tracked.assign(times.size(), 0);
+    track.times_s = std::move(times);
+    return track;
+  }
 };
 
 }  // namespace glovebake

@@ -71,12 +71,7 @@ RootTrack track_root_markers(const HandRig& rig, const MarkerData& markers,
                          "'s markers; name the file's own with --root-markers)");
   }
 
-  RootTrack track;
-  track.source = source;
-  track.pivot_mm = root_pivot_mm(rig);
-  track.times_s = markers.times_s;
-  track.motions.resize(markers.frame_count());
-  track.tracked.assign(markers.frame_count(), 0);
+  RootTrack track = RootTrack::untracked(source, markers.times_s, root_pivot_mm(rig));
   track.residual_mm.assign(markers.frame_count(), std::nan(""));
   std::vector<Eigen::Vector3d> to(columns.size());
   const std::string place = "segment " + root.name;
