@@ -77,10 +77,8 @@ class StreamAndBatchTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    ASSERT_EQ(glovebake("sample -o " + shell_quoted(*dir_ / "s")).exit_code, 0);
-    const Invocation calibrate = glovebake("calibrate " + path("s/hand.json") + " " +
-                                           path("s/examples.json") + " -o " + path("model.json"));
-    ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
+    const Invocation data = testing::calibrated_sample(dir_->path());
+    ASSERT_EQ(data.exit_code, 0) << data.output;
   }
   static void TearDownTestSuite() {
     delete dir_;

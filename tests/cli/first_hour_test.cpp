@@ -31,11 +31,8 @@ class FirstHourTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    const Invocation sample = glovebake("sample -o " + shell_quoted(*dir_ / "s"));
-    ASSERT_EQ(sample.exit_code, 0) << sample.output;
-    const Invocation calibrate =
-        glovebake("calibrate " + s("hand.json") + " " + s("examples.json") + " -o " + model());
-    ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
+    const Invocation data = testing::calibrated_sample(dir_->path());
+    ASSERT_EQ(data.exit_code, 0) << data.output;
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string s(const std::string& name) { return shell_quoted(*dir_ / "s" / name); }

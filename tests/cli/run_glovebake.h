@@ -2,6 +2,7 @@
 // The glovebake program built with the suite (GLOVEBAKE_PROGRAM), run through the shell, with
 // what it printed: the end-to-end tests' one way to call it.
 
+#include <filesystem>
 #include <string>
 
 #include "tests/external_tools.h"
@@ -17,6 +18,16 @@ inline Invocation glovebake(const std::string& arguments) {
   Invocation run;
   run.exit_code = run_command(std::string(GLOVEBAKE_PROGRAM) + " " + arguments, run.output);
   return run;
+}
+
+/// The end-to-end suites' data: the sample hand written to DIR/s and calibrated with the
+/// defaults into DIR/model.json. The first step that fails, with what it printed, or exit 0.
+inline Invocation calibrated_sample(const std::filesystem::path& dir) {
+  Invocation run = glovebake("sample -o " + shell_quoted(dir / "s"));
+  if (run.exit_code != 0) return run;
+  return glovebake("calibrate " + shell_quoted(dir / "s/hand.json") + " " +
+                   shell_quoted(dir / "s/examples.json") + " -o " +
+                   shell_quoted(dir / "model.json"));
 }
 
 }  // namespace glovebake::testing

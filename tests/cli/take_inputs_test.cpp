@@ -30,11 +30,8 @@ class TakeInputsTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     rows_ = new std::vector<std::vector<std::string>>;
-    const Invocation sample = glovebake("sample -o " + path("s"));
-    ASSERT_EQ(sample.exit_code, 0) << sample.output;
-    const Invocation calibrate = glovebake("calibrate " + path("s/hand.json") + " " +
-                                           path("s/examples.json") + " -o " + path("model.json"));
-    ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
+    const Invocation data = testing::calibrated_sample(dir_->path());
+    ASSERT_EQ(data.exit_code, 0) << data.output;
     // The sample take as header and rows of cells.
     std::ifstream in(path("s/takes/fist_to_open.csv"));
     std::string line;

@@ -59,10 +59,8 @@ class WorldTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    ASSERT_EQ(glovebake("sample -o " + shell_quoted(*dir_ / "s")).exit_code, 0);
-    const Invocation calibrate = glovebake("calibrate " + path("s/hand.json") + " " +
-                                           path("s/examples.json") + " -o " + path("model.json"));
-    ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
+    const Invocation data = testing::calibrated_sample(dir_->path());
+    ASSERT_EQ(data.exit_code, 0) << data.output;
     rig_ = new HandRig(read_model(path("model.json")).rig);
     const GloveTake glove = read_glove_csv(path("s/takes/fist_to_open.csv"));
     take_start_s_ = glove.times_s.front();
