@@ -47,6 +47,12 @@ std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
     throw UsageError("--glove expects " + std::to_string(rig.sensors.size()) + " values (" + names +
                      "), got " + std::to_string(phi.size()));
   }
+  for (std::size_t s = 0; s < phi.size(); ++s) {
+    if (std::fabs(phi[s]) > kMaxGloveMagnitude) {
+      throw UsageError("--glove value of sensor '" + rig.sensors[s] +
+                       "' is beyond ±1e9: not a glove reading");
+    }
+  }
   return phi;
 }
 
@@ -95,6 +101,14 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model,
       }
     }
     for (std::size_t s = 0; s < phi.size(); ++s) phi[s] = take.at(index, s);
+  }
+  for (std::size_t s = 0; s < phi.size(); ++s) {
+    if (std::fabs(phi[s]) > kMaxGloveMagnitude) {
+      std::ostringstream what;
+      what << "sensor '" << model.rig.sensors[s] << "' = " << phi[s]
+           << " is beyond ±1e9: not a glove reading";
+      throw InputError(path, "frame " + std::to_string(index), what.str());
+    }
   }
   for (const Segment& segment : model.rig.segments) {
     if (segment.sensor >= 0 && !std::isfinite(phi[segment.sensor])) {

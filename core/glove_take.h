@@ -8,6 +8,11 @@
 
 namespace glovebake {
 
+/// The largest glove value posing accepts, in raw units of any glove (8-bit counts, degrees,
+/// 16-bit ADC values and their sums are far below). Beyond it a value is not a reading, and
+/// extrapolating one could overflow a double (docs/method.md, "Edge cases").
+inline constexpr double kMaxGloveMagnitude = 1e9;
+
 /// Structure of arrays: one contiguous column per sensor. NaN is a dropout.
 struct GloveTake {
   std::string name;                  // usually the file stem

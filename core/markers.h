@@ -13,6 +13,11 @@ namespace glovebake {
 
 inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 
+/// The largest marker coordinate posing accepts (1000 km): any capture volume, in any studio
+/// frame, is far inside it, and squared distances of such coordinates stay far from overflow
+/// (docs/method.md, "Edge cases").
+inline constexpr double kMaxCoordinateMm = 1e9;
+
 struct MarkerData {
   std::vector<std::string> labels;
   double rate_hz = 0.0;                       // 0 when the source states none (single frame)

@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 
 #include "core/errors.h"
+#include "core/glove_take.h"
+#include "core/markers.h"
 
 namespace glovebake {
 namespace {
@@ -28,6 +31,27 @@ void gather(const std::vector<int>& markers, const std::vector<Eigen::Vector3d>&
   for (int m : markers) out.push_back(positions[m]);
 }
 
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+// Present (non-NaN) markers beyond kMaxCoordinateMm: a unit or a writer gone wrong, never a
+// position; refused before registration squares them.
+void check_coordinates(const HandRig& rig, const std::vector<Eigen::Vector3d>& positions,
+                       const std::string& source, const std::string& place_prefix) {
+  for (std::size_t m = 0; m < positions.size(); ++m) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const double v = positions[m][axis];
+      if (!(std::fabs(v) > kMaxCoordinateMm)) continue;  // NaN: missing, said elsewhere
+      throw InputError(source, place_prefix + "marker " + rig.marker_names[m],
+                       std::string(1, "xyz"[axis]) + " = " + number_text(v) +
+                           " mm is beyond ±1e9 mm (1000 km): not a position in a capture volume");
+    }
+  }
+}
+
 void check_example(const HandRig& rig, const PostureExample& example) {
   if (example.phi.size() != rig.sensors.size()) {
     throw InputError(example.name, "",
@@ -39,6 +63,20 @@ void check_example(const HandRig& rig, const PostureExample& example) {
                      "posture has " + std::to_string(example.markers_mm.size()) +
                          " markers, the rig has " + std::to_string(rig.marker_names.size()));
   }
+  for (std::size_t s = 0; s < example.phi.size(); ++s) {
+    if (std::fabs(example.phi[s]) > kMaxGloveMagnitude) {
+      throw InputError(
+          example.name, "sensor " + rig.sensors[s],
+          "glove value " + number_text(example.phi[s]) + " is beyond ±1e9: not a glove reading");
+    }
+  }
+  if (example.markers_file.empty()) {
+    check_coordinates(rig, example.markers_mm, example.name, "");
+  } else {
+    check_coordinates(rig, example.markers_mm, example.markers_file,
+                      "example " + example.name + ", ");
+  }
+  check_coordinates(rig, rig.reference_mm, rig_source(rig), "reference ");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <string>
@@ -360,16 +361,28 @@ std::size_t TakePoser::State::prepare(const GloveTake& take, std::size_t begin,
   for (std::size_t s = 0; s < model.sensor_count; ++s) {
     if (!read[s]) continue;
     const double* column = take.values.data() + s * frames + begin;
+    // Driving values: finite and within ±kMaxGloveMagnitude; coupled ones may be NaN (the
+    // examples' centre) but not beyond the bound either.
+    bool valid = true;  // no early exit: the loop vectorises
     if (driving[s]) {
-      bool finite = true;  // no early exit: the loop vectorises
-      for (std::size_t f = 0; f < n; ++f)
-        finite &= std::fabs(column[f]) <= std::numeric_limits<double>::max();
-      if (!finite) [[unlikely]] {
-        std::size_t f = 0;
-        while (std::isfinite(column[f])) ++f;
-        throw InputError(take.name, "frame " + std::to_string(begin + f),
+      for (std::size_t f = 0; f < n; ++f) valid &= std::fabs(column[f]) <= kMaxGloveMagnitude;
+    } else {
+      for (std::size_t f = 0; f < n; ++f) valid &= !(std::fabs(column[f]) > kMaxGloveMagnitude);
+    }
+    if (!valid) [[unlikely]] {
+      std::size_t f = 0;
+      while (std::fabs(column[f]) <= kMaxGloveMagnitude || (!driving[s] && std::isnan(column[f])))
+        ++f;
+      const std::string place = "frame " + std::to_string(begin + f);
+      if (std::isnan(column[f])) {
+        throw InputError(take.name, place,
                          "sensor " + rig.sensors[s] + " has no value (dropout); fill gaps first");
       }
+      char value[32];
+      std::snprintf(value, sizeof value, "%.6g", column[f]);
+      throw InputError(
+          take.name, place,
+          "sensor " + rig.sensors[s] + " = " + value + " is beyond ±1e9: not a glove reading");
     }
     if (n < kFrames) {
       double* padded = tail.data() + s * kFrames;

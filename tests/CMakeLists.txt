@@ -47,6 +47,7 @@ glovebake_test(posing_tests
     posing/markley_test.cpp
     posing/fit_coupled_test.cpp
     posing/track_root_test.cpp
+    posing/numeric_edges_test.cpp
   LIBS glovebake::posing glovebake::evaluation)  # select_completion_test measures by evaluate()
 
 # exporter

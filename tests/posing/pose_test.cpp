@@ -204,14 +204,14 @@ TEST(Pose, TakeMatchesFrameByFramePosing) {
 }
 
 // Every lane of the vector kernels against complete.cpp's scalar formulas where they branch:
-// exact hits, nearest distances too small or too large for the reciprocal path, and a linear
-// q through zero (the examples' mean rotation instead).
+// exact hits, nearest distances too small for the reciprocal path, values at the ±1e9 bound a
+// take may hold (kMaxGloveMagnitude), and a linear q through zero (the examples' mean rotation
+// instead).
 TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
   TakeFixture fx;
   const double hit = fx.examples[2].phi[0];
   const double edge_phi[] = {
-      hit,  std::nextafter(hit, 2.0), hit + 1e-160, hit - 1e-149, 1e151, -1e200, 3e149, 0.5, 0.25,
-      -0.75};
+      hit, std::nextafter(hit, 2.0), hit + 1e-160, hit - 1e-149, 1e9, -1e9, 3e8, 0.5, 0.25, -0.75};
   for (std::size_t i = 0; i < std::size(edge_phi); ++i) {
     fx.take.values[0 * TakeFixture::kFrames + 17 + i] = edge_phi[i];  // the second block
     fx.take.values[1 * TakeFixture::kFrames + 30 - i] = edge_phi[i];
@@ -277,8 +277,8 @@ TEST(Pose, JointModelKernelsMatchFrameByFramePosing) {
     take.values[2 * frames + 30 + i] = far[i];
   }
   take.values[2 * frames + 7] = NAN;
-  take.values[2 * frames + 8] = INFINITY;
-  take.values[2 * frames + 50] = -INFINITY;
+  take.values[2 * frames + 8] = 1e9;  // a coupled sensor at the bound a take may hold
+  take.values[2 * frames + 50] = -1e9;
   EachKernel kernels;
   for (const Case c :
        {Case{CompletionMethod::kinematic, true}, Case{CompletionMethod::coupled, true},
