@@ -104,6 +104,10 @@ HandModel apply_method(HandModel model, const BakeSettings& settings) {
 std::vector<TriangleMesh> read_meshes(const HandRig& rig) {
   std::vector<TriangleMesh> meshes(rig.segments.size());
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+    if (rig.segments[n].embedded_mesh) {  // checked by read_model
+      meshes[n] = *rig.segments[n].embedded_mesh;
+      continue;
+    }
     const std::string& path = rig.segments[n].mesh_path;
     if (path.empty()) continue;
     meshes[n] = read_mesh(path, rig.mesh_units_to_mm);

@@ -39,8 +39,9 @@ struct BakeSettings {
 /// The model as a bake uses it: settings.method applied (its completion rebuilt).
 HandModel apply_method(HandModel model, const BakeSettings& settings);
 
-/// Meshes of the rig's segments, millimetres (an empty mesh for a segment without a mesh path).
-/// Throws InputError naming the mesh file.
+/// Meshes of the rig's segments, millimetres: the embedded ones (Segment::embedded_mesh) as they
+/// are, the others read from their files (an empty mesh for a segment without either). Throws
+/// InputError naming the mesh file.
 std::vector<TriangleMesh> read_meshes(const HandRig& rig);
 
 struct BakeRequest {

@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 
 #include "bake/bake_takes.h"
 #include "cli/commands.h"
@@ -30,6 +31,7 @@ int run_calibrate(Args& args) {
   }
   options.use = args.options("--use");
   options.exclude = args.options("--exclude");
+  const bool embed_meshes = args.flag("--embed-meshes");
   auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected HAND.json EXAMPLES.json");
@@ -38,9 +40,23 @@ int run_calibrate(Args& args) {
   check_output(*out, std::vector<std::filesystem::path>(files.begin(), files.end()));
 
   const HandRig rig = read_hand(files[0]);
-  read_meshes(rig);  // a bad mesh fails here, naming its file, not first at bake
+  std::vector<TriangleMesh> meshes = read_meshes(rig);  // a bad mesh fails here, not at bake
   const ExampleSet set = read_examples(files[1], rig);
-  const HandModel model = calibrate(rig, set.examples, options);
+  HandModel model = calibrate(rig, set.examples, options);
+  if (embed_meshes) {
+    for (std::size_t n = 0; n < meshes.size(); ++n) {
+      Segment& segment = model.rig.segments[n];
+      if (segment.mesh_path.empty()) continue;
+      if (!meshes[n].texture_path.empty()) {
+        throw UsageError("--embed-meshes: the mesh " + segment.mesh_path + " has a texture (" +
+                         meshes[n].texture_path +
+                         "), which the model file cannot carry yet; ship the model with its "
+                         "mesh files instead");
+      }
+      segment.embedded_mesh = std::make_shared<const TriangleMesh>(std::move(meshes[n]));
+      segment.mesh_path.clear();
+    }
+  }
   write_model(*out, model);
 
   std::cout << "wrote " << *out << ": " << rig.segments.size() << " segments, "
@@ -74,10 +90,12 @@ const Command kCalibrateCommand = {
     "                           [--method auto|coupled|kinematic|idw1|idw2|linear] [--reject "
     "auto|none]\n"
     "                           [--extrapolation extend|clamp] [--use NAME...] [--exclude "
-    "NAME...]\n\n"
+    "NAME...]\n"
+    "                           [--embed-meshes]\n\n"
     "Computes every example's per-segment transform relative to its parent (paper eq. 1-5) and\n"
-    "writes a self-contained model: rig, reference markers, example tables (phi, q, t), method,\n"
-    "sensor ranges and each example's rigid-fit residual.\n\n"
+    "writes the model: rig, reference markers, example tables (phi, q, t), method, sensor\n"
+    "ranges, each example's rigid-fit residual, and the segments' mesh files as paths relative\n"
+    "to the model (or the meshes themselves, with --embed-meshes).\n\n"
     "options:\n"
     "  -o, --output FILE  the model to write (.json)\n"
     "  --method M   completion method (default auto: per segment the best by leave-one-out\n"
@@ -90,7 +108,9 @@ const Command kCalibrateCommand = {
     "  --extrapolation E  glove values outside the examples' range: extend (default; each\n"
     "               method continues, kinematic along its tangent) or clamp (hold at the end)\n"
     "  --use NAME...      only these examples (names, space or comma separated)\n"
-    "  --exclude NAME...  leave these examples out\n\n"
+    "  --exclude NAME...  leave these examples out\n"
+    "  --embed-meshes     put the segments' meshes into the model file (one file that travels\n"
+    "                     alone, e.g. to a render farm; textured meshes are refused)\n\n"
     "example: glovebake calibrate hand/hand.json hand/examples.json -o model.json\n",
     run_calibrate};
 

@@ -27,5 +27,6 @@ extern const Command kDemoCommand;
 extern const Command kDevicesCommand;
 extern const Command kCaptureCommand;
 extern const Command kBatchCommand;
+extern const Command kBlenderScriptCommand;
 
 }  // namespace glovebake::cli

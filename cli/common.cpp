@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "core/errors.h"
+#include "core/file_name.h"
 
 namespace glovebake::cli {
 namespace {
@@ -45,9 +46,7 @@ CalibrateOptions default_calibrate_options() {
 }
 
 void require_extension(const std::string& out, std::initializer_list<const char*> extensions) {
-  std::string ext = std::filesystem::path(out).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lower_extension(out);
   std::string list;
   for (const char* e : extensions) {
     if (ext == e) return;
@@ -69,22 +68,15 @@ void refuse_existing(const std::filesystem::path& dir, std::initializer_list<con
   }
 }
 
-std::string blender_command(const std::filesystem::path& glb) {
-  std::string file;  // a Python string literal
-  for (char c : std::filesystem::absolute(glb).lexically_normal().string())
-    file += (c == '\\' || c == '\'') ? std::string("\\") + c : std::string(1, c);
-  // Inside the shell's double quotes only these four are special.
-  std::string expression;
-  for (char c :
-       "import bpy; bpy.ops.import_scene.gltf(filepath='" + file + "', import_shading='SMOOTH')") {
-    if (c == '"' || c == '\\' || c == '$' || c == '`') expression += '\\';
-    expression += c;
-  }
+std::string blender_command(const std::filesystem::path& script, const std::filesystem::path& glb) {
   std::string command;
   const std::filesystem::path draco = blender_draco_library();
   if (!draco.empty())
     command += "BLENDER_EXTERN_DRACO_LIBRARY_PATH=" + shell_quoted(draco.string()) + " ";
-  return command + "blender --python-expr \"" + expression + "\"";
+  const auto absolute = [](const std::filesystem::path& p) {
+    return shell_quoted(std::filesystem::absolute(p).lexically_normal().string());
+  };
+  return command + "blender --python " + absolute(script) + " -- " + absolute(glb) + " --clear";
 }
 
 }  // namespace glovebake::cli

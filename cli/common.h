@@ -30,9 +30,10 @@ void require_extension(const std::string& out, std::initializer_list<const char*
 void refuse_existing(const std::filesystem::path& dir, std::initializer_list<const char*> files,
                      bool overwrite);
 
-/// The shell command that opens `glb` in Blender with Debian 12's workarounds: the importer's
-/// Smooth shading (Debian's numpy 1.24 breaks its default, NORMALS) and, when the program was
-/// built beside it, the Draco decoder library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
-std::string blender_command(const std::filesystem::path& glb);
+/// The shell command that opens `glb` in Blender through the import script at `script`
+/// (exporter/blender_import.py: the take's rate and frame range, Debian 12's Smooth shading
+/// workaround; --clear empties the startup scene) and, when the program was built beside it,
+/// the Draco decoder library (BLENDER_EXTERN_DRACO_LIBRARY_PATH).
+std::string blender_command(const std::filesystem::path& script, const std::filesystem::path& glb);
 
 }  // namespace glovebake::cli

@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "evaluation/evaluate.h"
+#include "exporter/blender_script.h"
 #include "exporter/write_model.h"
 #include "importers/read_hand.h"
 #include "samples/sample_hand.h"
@@ -21,7 +22,7 @@ int run_demo(Args& args) {
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
   refuse_existing(out,
                   {"sample/hand.json", "sample/examples.json", "model.json", "fist_to_open.glb",
-                   "fist_to_open_placed.glb"},
+                   "fist_to_open_placed.glb", "glovebake_import.py"},
                   overwrite);
 
   // The demo goes through the files, as a user would: write the sample, read it back.
@@ -69,9 +70,14 @@ int run_demo(Args& args) {
   std::cout.flush();
   status = kBakeCommand.run(placed_args);
   if (status != 0) return status;
+  // 6. The Blender import script: the take's frame rate and range, Debian's workarounds.
+  const auto script = out / "glovebake_import.py";
+  write_blender_import_script(script);
+  std::cout << "6. Blender import script -> " << script.string() << "\n";
   std::cout << "\nopen " << std::filesystem::absolute(glb).lexically_normal().string()
-            << " in any glTF viewer, or in Blender (Debian 12's 3.4.1 needs Shading: Smooth in\n"
-            << "File > Import > glTF 2.0; this does it):\n  " << blender_command(glb) << "\n"
+            << " in any glTF viewer, or in Blender at the take's frame rate and range (the\n"
+            << "script sets them, which Blender's importer does not):\n  "
+            << blender_command(script, glb) << "\n"
             << "demo output is in " << std::filesystem::absolute(out).lexically_normal().string()
             << "\n";
   return 0;
@@ -85,8 +91,9 @@ const Command kDemoCommand = {
     "Writes the sample hand, calibrates a model from its 16 posture examples exactly as\n"
     "`glovebake calibrate` does by default, evaluates it on the held-out evaluation posture,\n"
     "bakes the fist-to-open take into fist_to_open.glb and, placed at the forearm an optical\n"
-    "system tracked (world placement, docs/world.md), into fist_to_open_placed.glb, says where\n"
-    "everything is and prints the Blender command line that opens it.\n\n"
+    "system tracked (world placement, docs/world.md), into fist_to_open_placed.glb, writes the\n"
+    "Blender import script (glovebake blender-script), says where everything is and prints the\n"
+    "Blender command line that opens the take at its frame rate and range.\n\n"
     "options:\n"
     "  -o, --output DIR  the output folder (default ./glovebake-demo; created)\n"
     "  --overwrite       replace a demo already in DIR (without it, an existing one is an "

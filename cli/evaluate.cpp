@@ -16,8 +16,10 @@
 #include "cli/common.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/file_name.h"
 #include "evaluation/completion_curves.h"
 #include "importers/read_hand.h"
+#include "importers/read_model.h"
 #include "plot/write_plot.h"
 
 namespace glovebake::cli {
@@ -242,6 +244,45 @@ void write_plots(const std::filesystem::path& dir, const PlotJob& job) {
   std::cout << "wrote " << written + 1 << " plots and plots.json to " << dir.string() << "\n";
 }
 
+// evaluate MODEL.json POSTURES.json: the model as calibrated, on postures it was not fitted on.
+int evaluate_calibrated(const std::string& model_path, const std::string& postures_path,
+                        const std::optional<std::string>& json_path) {
+  const HandModel model = read_model(model_path);
+  const ExampleSet set = read_examples(postures_path, model.rig);
+  if (set.examples.empty()) throw InputError(postures_path, "", "no postures to evaluate");
+  const MethodEvaluation result = evaluate_model(model.rig, model.completion, set.examples);
+  std::size_t rejected = 0;
+  for (const SegmentExamples& table : model.tables) {
+    for (const ExampleTransform& e : table.examples) rejected += e.weight == 0.0;
+  }
+  std::cout << "model " << model_path << " as calibrated (method " << method_name(model.method)
+            << ", " << model.residuals.size() << " examples, " << rejected
+            << " (example, segment) pairs rejected) on " << set.examples.size()
+            << (set.examples.size() == 1 ? " posture of " : " postures of ") << postures_path
+            << "\n";
+  print_table(model.rig, {result}, std::cout);
+  if (json_path) {
+    ordered_json per_segment = ordered_json::object(), per_posture = ordered_json::object();
+    for (std::size_t n = 0; n < model.rig.segments.size(); ++n)
+      per_segment[model.rig.segments[n].name] = number_or_null(result.segment_mean_mm[n]);
+    for (std::size_t k = 0; k < set.examples.size(); ++k)
+      per_posture[set.examples[k].name] = number_or_null(result.posture_mean_mm[k]);
+    const ordered_json root = {{"model", model_path},
+                               {"method", std::string(method_name(model.method))},
+                               {"postures", postures_path},
+                               {"mean_mm", result.error.mean_mm},
+                               {"median_mm", result.error.median_mm},
+                               {"max_mm", result.error.max_mm},
+                               {"markers", result.error.count},
+                               {"per_segment_mm", per_segment},
+                               {"per_posture_mm", per_posture}};
+    AtomicFile file(*json_path);
+    file.stream() << root.dump(2) << "\n";
+    file.commit();
+  }
+  return 0;
+}
+
 int run_evaluate(Args& args) {
   auto holdout = args.options("--holdout");
   auto use = args.options("--use");
@@ -253,7 +294,22 @@ int run_evaluate(Args& args) {
   const bool loo = args.flag("--loo");
   auto files = args.positionals();
   args.finish();
-  if (files.size() != 2) throw UsageError("expected HAND.json EXAMPLES.json");
+  if (files.size() != 2)
+    throw UsageError("expected HAND.json EXAMPLES.json, or MODEL.json POSTURES.json");
+  if (lower_extension(files[0]) == ".json" && json_format(files[0]) == "glovebake-model/1") {
+    // The model is fitted already: nothing chooses what a fit uses.
+    for (const auto& [given, name] :
+         {std::pair{!holdout.empty(), "--holdout"}, std::pair{loo, "--loo"},
+          std::pair{!use.empty(), "--use"}, std::pair{!exclude.empty(), "--exclude"},
+          std::pair{!method_names.empty(), "--methods"},
+          std::pair{plots_dir.has_value(), "--plots"}, std::pair{reject.has_value(), "--reject"}}) {
+      if (given)
+        throw UsageError(std::string(name) +
+                         " does not apply to a calibrated model (MODEL.json POSTURES.json "
+                         "evaluates the model as it is on every posture)");
+    }
+    return evaluate_calibrated(files[0], files[1], json_path);
+  }
   if (holdout.empty() == !loo) throw UsageError("give either --holdout NAME... or --loo");
   RejectMode reject_mode = RejectMode::none;
   if (reject) {
@@ -355,16 +411,21 @@ const Command kEvaluateCommand = {
     "evaluate", "measure completion accuracy on held-out postures (paper Table 1)",
     "usage: glovebake evaluate HAND.json EXAMPLES.json (--holdout NAME... | --loo)\n"
     "                          [--use NAME...] [--exclude NAME...] [--methods idw1,idw2,linear]\n"
-    "                          [--json OUT.json] [--plots DIR [--reject none|auto]]\n\n"
+    "                          [--json OUT.json] [--plots DIR [--reject none|auto]]\n"
+    "       glovebake evaluate MODEL.json POSTURES.json [--json OUT.json]\n\n"
     "Fits on the used examples, completes every held-out posture from its glove vector, places\n"
     "the root by registering the root segment's markers, and compares all predicted markers with\n"
-    "the measured ones: mean / median / max error in mm per method, and per segment.\n\n"
+    "the measured ones: mean / median / max error in mm per method, and per segment.\n"
+    "With a calibrated model first, evaluates that model as it is (its per-segment methods and\n"
+    "rejected examples, what predict and bake use) on every posture of POSTURES.json (e.g. the\n"
+    "sample's eval/eval.json), which should not be among the examples it was fitted on.\n\n"
     "options:\n"
     "  --holdout NAME...  evaluate on these examples (fit on the others)\n"
     "  --loo     leave-one-out over the used examples instead of --holdout\n"
     "  --use NAME...      only these examples\n"
     "  --exclude NAME...  leave these examples out\n"
-    "  --methods M,M      the completion methods to compare (default idw1,idw2,linear)\n"
+    "  --methods M,M      the completion methods to compare (default idw1,idw2,linear; any of\n"
+    "            idw1, idw2, linear, markley1, markley2, kinematic, coupled, auto)\n"
     "  --json FILE        also write the figures as JSON to FILE\n"
     "  --plots DIR        write PNG plots into the existing folder DIR: per segment its\n"
     "            completion curves (q0..q3 against the driving sensor, one curve per method,\n"

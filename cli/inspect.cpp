@@ -8,10 +8,12 @@
 #include <sstream>
 
 #include "animation/take_rate.h"
+#include "bake/batch.h"
 #include "bake/place_root.h"
 #include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "core/errors.h"
+#include "core/file_name.h"
 #include "core/input_file.h"
 #include "importers/check_mesh.h"
 #include "importers/read_glove_csv.h"
@@ -26,13 +28,6 @@ namespace glovebake::cli {
 namespace {
 
 using nlohmann::ordered_json;
-
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 /// A marker CSV has `<M>_x,<M>_y,<M>_z` columns or a `# units:` line; anything else is a glove CSV.
 bool is_marker_csv(const std::filesystem::path& path) {
@@ -191,6 +186,116 @@ ordered_json inspect_hand(const std::filesystem::path& path) {
           {"segments", segments}};
 }
 
+// A calibrated model: per segment its method (and variant), leave-one-out error, examples used
+// and rejected, sensor range and mesh (file or embedded, checked).
+ordered_json inspect_model(const std::filesystem::path& path) {
+  const HandModel model = read_model(path);
+  const HandRig& rig = model.rig;
+  ordered_json segments = ordered_json::array();
+  std::size_t rejected_pairs = 0;
+  for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+    const Segment& s = rig.segments[n];
+    const SegmentModel& m = model.completion.segments[n];
+    ordered_json entry = {
+        {"name", s.name},
+        {"parent", s.parent < 0 ? ordered_json() : ordered_json(rig.segments[s.parent].name)}};
+    if (s.parent >= 0) {
+      entry["sensor"] = rig.sensors[std::size_t(s.sensor)];
+      entry["method"] = std::string(method_name(m.method));
+      if (m.method == CompletionMethod::kinematic) entry["variant"] = m.kinematic.variant;
+      if (m.method == CompletionMethod::coupled) {
+        entry["variant"] = m.coupled.variant;
+        ordered_json coupled = ordered_json::array();
+        for (int j = 0; j < m.coupled.inputs; ++j)
+          coupled.push_back(rig.sensors[std::size_t(m.coupled.sensor[std::size_t(j)])]);
+        entry["coupled_sensors"] = coupled;
+      }
+      entry["loo_error_mm"] =
+          std::isfinite(m.loo_error_mm) ? ordered_json(m.loo_error_mm) : ordered_json();
+      ordered_json rejected = ordered_json::array();
+      std::size_t used = 0;
+      for (const ExampleTransform& e : model.tables[n].examples) {
+        if (e.weight > 0.0) {
+          ++used;
+        } else {
+          rejected.push_back(e.name);
+        }
+      }
+      rejected_pairs += rejected.size();
+      entry["examples_used"] = used;
+      entry["rejected"] = rejected;
+      const SensorRange& range = model.sensor_ranges[std::size_t(s.sensor)];
+      entry["sensor_range"] = {range.min, range.max};
+    }
+    if (s.embedded_mesh) {
+      entry["mesh"] = "embedded";
+      entry["mesh_check"] = mesh_summary(*s.embedded_mesh);
+    } else if (!s.mesh_path.empty()) {
+      entry["mesh"] = s.mesh_path;
+      entry["mesh_check"] = mesh_summary(read_mesh(s.mesh_path, rig.mesh_units_to_mm));
+    }
+    segments.push_back(entry);
+  }
+  ordered_json residuals = ordered_json::array();
+  for (const ExampleResidual& r : model.residuals)
+    residuals.push_back({{"name", r.name}, {"mean_mm", r.mean_mm}, {"max_mm", r.max_mm}});
+  return {{"kind", "hand model"},
+          {"file", path.string()},
+          {"name", rig.name},
+          {"method", std::string(method_name(model.method))},
+          {"extrapolation", std::string(extrapolation_name(model.extrapolation))},
+          {"examples", model.residuals.size()},
+          {"rejected_pairs", rejected_pairs},
+          {"segments", segments},
+          {"residuals", residuals}};
+}
+
+// batch's report: how many takes in each state, the failed ones with their errors, totals.
+ordered_json inspect_batch_report(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  nlohmann::json report;
+  try {
+    report = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string(), "", std::string("invalid JSON: ") + e.what());
+  }
+  if (!report.contains("takes") || !report["takes"].is_array())
+    throw InputError(path.string(), "/takes", "missing the list of takes");
+  ordered_json states = ordered_json::object(), failed = ordered_json::array();
+  std::size_t frames = 0, keys = 0;
+  std::uintmax_t bytes = 0;
+  double seconds = 0.0;
+  std::size_t warned = 0;
+  for (std::size_t i = 0; i < report["takes"].size(); ++i) {
+    const nlohmann::json& take = report["takes"][i];
+    const std::string pointer = "/takes/" + std::to_string(i);
+    if (!take.is_object() || !take.contains("status") || !take["status"].is_string() ||
+        !take.contains("take") || !take["take"].is_string())
+      throw InputError(path.string(), pointer, "expected a take with \"take\" and \"status\"");
+    const std::string status = take["status"];
+    states[status] = states.value(status, 0) + 1;
+    if (status == "failed") {
+      failed.push_back({{"take", take["take"]}, {"error", take.value("error", "")}});
+    }
+    frames += take.value("frames", std::size_t{0});
+    keys += take.value("keys", std::size_t{0});
+    bytes += take.value("bytes", std::uintmax_t{0});
+    seconds += take.value("seconds", 0.0);
+    warned += take.contains("warnings") && take["warnings"].is_array() && !take["warnings"].empty();
+  }
+  return {{"kind", "batch report"},
+          {"file", path.string()},
+          {"model", report.value("model", "")},
+          {"takes", report["takes"].size()},
+          {"states", states},
+          {"failed", failed},
+          {"takes_with_warnings", warned},
+          {"frames", frames},
+          {"keys", keys},
+          {"bytes", bytes},
+          {"bake_seconds", seconds}};
+}
+
 ordered_json inspect_examples(const std::filesystem::path& path) {
   // The manifest names its hand; read that first (errors point at whichever file is wrong).
   std::filesystem::path hand_path;
@@ -295,6 +400,8 @@ ordered_json inspect(const std::filesystem::path& path, const TakeReading& readi
     const std::string format = json_format(path);
     if (format == "glovebake-hand/1") return inspect_hand(path);
     if (format == "glovebake-examples/1") return inspect_examples(path);
+    if (format == "glovebake-model/1") return inspect_model(path);
+    if (format == kBatchReportFormat) return inspect_batch_report(path);
     throw InputError(path.string(), "/format", "unknown format \"" + format + "\"");
   }
   if (is_rigid_body_csv(path)) return inspect_root(path, root);
@@ -401,6 +508,46 @@ void print_text(const ordered_json& j, std::ostream& out) {
       }
       out << "\n";
     }
+  } else if (kind == "hand model") {
+    out << "  \"" << j["name"].get<std::string>() << "\": method " << j["method"].get<std::string>()
+        << ", extrapolation " << j["extrapolation"].get<std::string>() << ", " << j["examples"]
+        << " examples, " << j["rejected_pairs"] << " (example, segment) pairs rejected\n";
+    for (const auto& s : j["segments"]) {
+      out << "  " << std::left << std::setw(14) << s["name"].get<std::string>();
+      if (s.contains("method")) {
+        std::string method = s["method"].get<std::string>();
+        if (s.contains("variant")) method += " " + s["variant"].dump();
+        out << " " << std::setw(12) << method << " loo "
+            << (s["loo_error_mm"].is_null() ? std::string("-") : number(s["loo_error_mm"]) + " mm")
+            << ", " << s["examples_used"] << " examples";
+        if (!s["rejected"].empty()) {
+          out << ", rejected";
+          for (const auto& r : s["rejected"]) out << " " << r.get<std::string>();
+        }
+      } else {
+        out << " root";
+      }
+      if (s.contains("mesh_check")) {
+        const auto& m = s["mesh_check"];
+        out << "; mesh " << (s["mesh"] == "embedded" ? "embedded, " : "") << m["triangles"]
+            << " triangles" << (m["closed"].get<bool>() ? ", closed" : ", OPEN");
+        for (const auto& f : m["findings"]) out << "; " << f.get<std::string>();
+      }
+      out << "\n";
+    }
+  } else if (kind == "batch report") {
+    out << "  " << j["takes"] << " takes (";
+    bool first = true;
+    for (const auto& [state, count] : j["states"].items()) {
+      out << (first ? "" : ", ") << count << " " << state;
+      first = false;
+    }
+    out << "), " << j["frames"] << " frames, " << j["bytes"] << " bytes written, "
+        << j["takes_with_warnings"] << " takes with warnings\n";
+    for (const auto& f : j["failed"]) {
+      out << "  failed: " << f["take"].get<std::string>() << ": " << f["error"].get<std::string>()
+          << "\n";
+    }
   } else if (kind == "posture examples") {
     out << "  " << j["examples"].size() << " examples for " << j["hand"].get<std::string>() << "\n";
     for (const auto& e : j["examples"]) {
@@ -463,9 +610,11 @@ int run_inspect(Args& args) {
 }  // namespace
 
 const Command kInspectCommand = {
-    "inspect", "summarise any input: rig, examples, markers, glove CSV, mesh, baked glTF",
+    "inspect", "summarise any file: rig, examples, model, markers, glove CSV, mesh, glTF, report",
     "usage: glovebake inspect FILE... [--json]\n\n"
-    "Summarises each file by its kind: hand rig or examples (.json), markers (.trc, .c3d, .csv\n"
+    "Summarises each file by its kind: hand rig, examples, calibrated model (per segment its\n"
+    "method, leave-one-out error, rejected examples and mesh check) or batch report (takes per\n"
+    "state, the failed ones with their errors, totals) (.json), markers (.trc, .c3d, .csv\n"
     "with <M>_x columns), glove take (.csv with a time column), mesh (.ply, .obj, .stl, .off),\n"
     "a baked glTF (.glb, .gltf: nodes, meshes, animations with duration, channels and keys):\n"
     "counts, labels, rate, ranges (mm), units, gaps, dropouts and mesh checks. For a glove\n"

@@ -24,9 +24,9 @@ constexpr int kExitOutput = 4;
 constexpr int kExitInternal = 70;
 
 const Command* const kCommands[] = {
-    &kInspectCommand,  &kConvertCommand, &kCalibrateCommand, &kPredictCommand,
-    &kEvaluateCommand, &kBakeCommand,    &kPoseCommand,      &kSampleCommand,
-    &kDemoCommand,     &kDevicesCommand, &kCaptureCommand,   &kBatchCommand,
+    &kInspectCommand, &kConvertCommand, &kCalibrateCommand,     &kPredictCommand, &kEvaluateCommand,
+    &kBakeCommand,    &kPoseCommand,    &kSampleCommand,        &kDemoCommand,    &kDevicesCommand,
+    &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand,
 };
 
 void print_overview(std::ostream& out) {
@@ -34,9 +34,9 @@ void print_overview(std::ostream& out) {
          "usage: glovebake <command> [arguments]   (glovebake help <command> for details)\n\n"
          "commands:\n";
   for (const Command* c : kCommands) {
-    out << "  " << c->name << std::string(12 - std::strlen(c->name), ' ') << c->summary << "\n";
+    out << "  " << c->name << std::string(16 - std::strlen(c->name), ' ') << c->summary << "\n";
   }
-  out << "  help        this list, or a command's page: glovebake help <command>\n"
+  out << "  help            this list, or a command's page: glovebake help <command>\n"
       << "\nexample: glovebake demo   (the sample hand, calibrated and baked; see README.md)\n"
       << "\nexit codes: 0 ok, " << kExitUsage << " usage, " << kExitInput << " bad input, "
       << kExitOutput << " cannot write output, " << kExitInternal

@@ -18,18 +18,13 @@
 #include "cli/common.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/file_name.h"
 #include "exporter/write_gltf.h"
 #include "exporter/write_mesh.h"
 #include "importers/read_model.h"
 
 namespace glovebake::cli {
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 /// --glove v1,...,vN: exactly one finite value per model sensor, in the model's sensor order.
 std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {

@@ -1,6 +1,7 @@
 # Plain data types shared by every stage: rig, markers, glove takes, examples, meshes, errors.
 add_library(glovebake_core STATIC
   atomic_file.cpp
+  base64.cpp
   errors.cpp
   hand.cpp
   input_file.cpp

@@ -2,9 +2,12 @@
 // The hand rig: segments in a tree, their markers in reference pose 0, the glove's sensors.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "core/mesh.h"
 
 namespace glovebake {
 
@@ -14,6 +17,9 @@ struct Segment {
   std::vector<int> markers;  // indices into HandRig::marker_names; at least 3, not collinear
   int sensor = -1;           // driving sensor, index into HandRig::sensors; -1 for the root
   std::string mesh_path;     // resolved path of the segment mesh; empty when the rig has none
+  // The mesh itself, in mm, when the model file carries it (calibrate --embed-meshes); then
+  // mesh_path is empty and no file is read.
+  std::shared_ptr<const TriangleMesh> embedded_mesh;
 };
 
 /// Invariants (established by read_hand): exactly one root, segments[0] is the root, and every

@@ -18,6 +18,11 @@ inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 /// (docs/method.md, "Edge cases").
 inline constexpr double kMaxCoordinateMm = 1e9;
 
+/// What the marker, root and camera readers say of a coordinate beyond it (after the file's unit
+/// is applied: 1e307 m is not a double in mm).
+inline constexpr const char* kCoordinateTooLarge =
+    "is beyond ±1e9 mm (1000 km) once in millimetres: not a position in a capture volume";
+
 struct MarkerData {
   std::vector<std::string> labels;
   double rate_hz = 0.0;                       // 0 when the source states none (single frame)

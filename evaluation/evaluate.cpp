@@ -123,6 +123,17 @@ std::vector<MethodEvaluation> evaluate(const HandRig& rig, std::span<const Postu
   return out;
 }
 
+MethodEvaluation evaluate_model(const HandRig& rig, const CompletionModel& model,
+                                std::span<const PostureExample> postures,
+                                const RegisterOptions& registration) {
+  Accumulator acc = make_accumulator(rig);
+  for (const PostureExample& posture : postures) {
+    check_posture(rig, posture);
+    predict(rig, model, posture, root_motion(rig, posture, registration), acc);
+  }
+  return method_evaluation(model.method, acc);
+}
+
 std::vector<MethodEvaluation> evaluate_leave_one_out(const HandRig& rig,
                                                      std::span<const PostureExample> examples,
                                                      const EvaluateOptions& options) {

@@ -41,6 +41,13 @@ std::vector<MethodEvaluation> evaluate(const HandRig& rig, std::span<const Postu
                                        std::span<const PostureExample> held_out,
                                        const EvaluateOptions& options = {});
 
+/// A calibrated model as it is (its per-segment methods and rejected examples: what `predict`
+/// and `bake` use) on `postures`, all of them held out. The result's method is model.method.
+/// Throws InputError as evaluate for a posture.
+MethodEvaluation evaluate_model(const HandRig& rig, const CompletionModel& model,
+                                std::span<const PostureExample> postures,
+                                const RegisterOptions& registration = {});
+
 /// Leave-one-out: each example in turn is held out and predicted from all the others;
 /// posture_mean_mm is per example. Throws SettingsError with fewer than 2 examples.
 std::vector<MethodEvaluation> evaluate_leave_one_out(const HandRig& rig,

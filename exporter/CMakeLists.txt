@@ -20,8 +20,15 @@ add_library(glovebake_exporter STATIC
   write_markers.cpp
   write_mesh.cpp
   write_model.cpp
+  blender_script.cpp
 )
 add_library(glovebake::exporter ALIAS glovebake_exporter)
+# blender_import.py is compiled in (blender_script.h), so the program prints the script that
+# matches the files it writes; editing the script re-runs CMake.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/blender_import.py GLOVEBAKE_BLENDER_IMPORT_SCRIPT)
+configure_file(blender_import_script.inc.in ${CMAKE_CURRENT_BINARY_DIR}/blender_import_script.inc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/blender_import.py)
+target_include_directories(glovebake_exporter PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(glovebake_exporter
   PUBLIC glovebake::core glovebake::posing
   PRIVATE glovebake::importers glovebake_tinygltf draco::draco nlohmann_json::nlohmann_json OpenMeshCore)

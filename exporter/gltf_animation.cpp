@@ -50,6 +50,12 @@ class AnimationWriter {
         every_frame_(take.frames),
         first_frame_{0} {
     animation_.name = take.name;
+    // The key rate and frame count, which glTF's seconds do not say: an importer needs them to
+    // put keys on whole frames (exporter/blender_import.py sets Blender's scene from them).
+    tinygltf::Value::Object extras;
+    extras["fps"] = tinygltf::Value(take.fps);
+    extras["frames"] = tinygltf::Value(static_cast<int>(take.frames));
+    animation_.extras = tinygltf::Value(extras);
     for (std::size_t f = 0; f < take.frames; ++f) {
       times_[f] = static_cast<float>(static_cast<double>(f) / take.fps);
       every_frame_[f] = static_cast<std::uint32_t>(f);

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/file_name.h"
 
 namespace glovebake {
 namespace {
@@ -40,12 +41,6 @@ void check_labels(const std::filesystem::path& path, const MarkerData& data,
                                            "\" contains a separator and cannot be written");
     }
   }
-}
-
-std::string lowercase_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
 }
 
 }  // namespace
@@ -124,7 +119,7 @@ void write_marker_csv(const std::filesystem::path& path, const MarkerData& data)
 }
 
 void write_markers(const std::filesystem::path& path, const MarkerData& data) {
-  const std::string ext = lowercase_extension(path);
+  const std::string ext = lower_extension(path);
   if (ext == ".trc") return write_trc(path, data);
   if (ext == ".csv") return write_marker_csv(path, data);
   throw OutputError(path.string(),

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/file_name.h"
 
 namespace glovebake {
 namespace {
@@ -23,13 +24,6 @@ struct WriteTraits : OpenMesh::DefaultTraits {
 using OmMesh = OpenMesh::TriMesh_ArrayKernelT<WriteTraits>;
 
 constexpr std::streamsize kFloatDigits = 9;  // enough for any float to read back bit-exact
-
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 // TriangleMesh colours are linear; files conventionally hold 8-bit sRGB (alpha stays linear).
 std::uint8_t linear_to_srgb_byte(float linear) {

@@ -1,9 +1,12 @@
 #include "exporter/write_model.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/base64.h"
 
 namespace glovebake {
 namespace {
@@ -21,6 +24,28 @@ std::string mesh_path_from(const std::filesystem::path& model_dir, const std::st
   return (relative.empty() ? absolute : relative).generic_string();
 }
 
+// Little-endian float32 / uint32 arrays in base64, as glTF buffers hold them: exact and compact.
+template <typename T>
+std::string packed(const T* data, std::size_t count) {
+  static_assert(std::endian::native == std::endian::little);
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(data);
+  return base64_encode({bytes, count * sizeof(T)});
+}
+
+json mesh_json(const TriangleMesh& mesh) {
+  json out = {
+      {"vertices", mesh.positions_mm.size()},
+      {"triangles", mesh.triangles.size()},
+      {"positions_mm", packed(mesh.positions_mm.data()->data(), 3 * mesh.positions_mm.size())}};
+  if (!mesh.normals.empty())
+    out["normals"] = packed(mesh.normals.data()->data(), 3 * mesh.normals.size());
+  if (!mesh.uvs.empty()) out["uvs"] = packed(mesh.uvs.data()->data(), 2 * mesh.uvs.size());
+  if (!mesh.colors.empty())
+    out["colors"] = packed(mesh.colors.data()->data(), 4 * mesh.colors.size());
+  out["indices"] = packed(mesh.triangles.data()->data(), 3 * mesh.triangles.size());
+  return out;
+}
+
 json rig_json(const HandRig& rig, const std::filesystem::path& model_dir) {
   json segments = json::array();
   for (const Segment& s : rig.segments) {
@@ -30,7 +55,11 @@ json rig_json(const HandRig& rig, const std::filesystem::path& model_dir) {
                     {"parent", s.parent < 0 ? json() : json(rig.segments[s.parent].name)},
                     {"markers", markers}};
     if (s.sensor >= 0) segment["sensor"] = rig.sensors[s.sensor];
-    if (!s.mesh_path.empty()) segment["mesh"] = mesh_path_from(model_dir, s.mesh_path);
+    if (s.embedded_mesh) {
+      segment["mesh_data"] = mesh_json(*s.embedded_mesh);
+    } else if (!s.mesh_path.empty()) {
+      segment["mesh"] = mesh_path_from(model_dir, s.mesh_path);
+    }
     segments.push_back(segment);
   }
   json reference = json::object();

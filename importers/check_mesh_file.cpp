@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "importers/text_cells.h"
 
 // OpenMesh 9.0's readers, as this file follows them (src/OpenMesh/Core/IO/reader/):
 //   PLYReader  the header token by token; ascii data with >> (whitespace-separated, across
@@ -28,12 +29,6 @@
 
 namespace glovebake {
 namespace {
-
-std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
 
 std::string place(std::size_t line) { return "line " + std::to_string(line); }
 
@@ -252,7 +247,7 @@ void check_off(const std::string& source, const std::string& bytes) {
     throw InputError(source, place(1),
                      "OFF file does not start with the OFF keyword ([ST][C][N]OFF on line 1)");
   }
-  if (head.size() > 1 && lower(std::string(head[1])) == "binary") {
+  if (head.size() > 1 && text::lowercase(head[1]) == "binary") {
     throw InputError(source, place(1),
                      "binary OFF is not supported (OpenMesh reads it in the wrong byte order)");
   }
@@ -648,7 +643,7 @@ void check_stl(const std::string& source, const std::string& bytes) {
   }
   std::size_t start = 0;
   while (start < bytes.size() && is_space(bytes[start])) ++start;
-  if (lower(bytes.substr(start, 5)) != "solid") {
+  if (text::lowercase(bytes.substr(start, 5)) != "solid") {
     std::string detail = "not an ascii STL (no 'solid') and not a complete binary STL";
     if (bytes.size() >= 84) {
       std::uint32_t count = 0;
@@ -664,7 +659,7 @@ void check_stl(const std::string& source, const std::string& bytes) {
   std::size_t corner = 0;
   while (lines.next(line)) {
     const auto t = tokens(line);
-    if (t.empty() || lower(std::string(t[0])) != "vertex") continue;
+    if (t.empty() || text::lowercase(t[0]) != "vertex") continue;
     const std::string what =
         "facet " + std::to_string(corner / 3) + " vertex " + std::to_string(corner % 3);
     if (t.size() < 4)

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/markers.h"
 #include "importers/json_reader.h"
 #include "importers/json_rotation.h"
 #include "importers/read_root.h"
@@ -68,6 +69,8 @@ StudioCamera read_camera(const std::filesystem::path& path) {
   const auto t = reader.numbers<3>(reader.member(pose, w, "translation"), w + "/translation");
   camera.world_to_camera.rotation = Eigen::Quaterniond(r).normalized();
   camera.world_to_camera.translation_mm = scale * Eigen::Vector3d(t[0], t[1], t[2]);
+  if (!(camera.world_to_camera.translation_mm.lpNorm<Eigen::Infinity>() <= kMaxCoordinateMm))
+    reader.fail(w + "/translation", std::string("the translation ") + kCoordinateTooLarge);
   return camera;
 }
 

@@ -11,6 +11,7 @@
 
 #include "core/errors.h"
 #include "core/input_file.h"
+#include "core/markers.h"
 #include "importers/read_markers.h"
 #include "importers/text_cells.h"
 
@@ -148,6 +149,10 @@ MarkerData read_marker_csv(const std::filesystem::path& path) {
       if (empty == 0) {
         for (int k = 0; k < 3; ++k) {
           p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");
+          if (!(std::fabs(p[k]) <= kMaxCoordinateMm)) {
+            reader.fail(line, col + k + 1,
+                        "coordinate " + std::string(cells[col + k]) + " " + kCoordinateTooLarge);
+          }
         }
       } else if (empty != 3) {
         reader.fail(line, col + 1,

@@ -4,14 +4,14 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/file_name.h"
 #include "core/input_file.h"
 
 namespace glovebake {
 
 MarkerData read_markers(const std::filesystem::path& path) {
   check_input_file(path);  // a folder has no extension to go by: say what it is
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lower_extension(path);
   if (ext == ".trc") return read_trc(path);
   if (ext == ".csv") return read_marker_csv(path);
   if (ext == ".c3d") return read_c3d(path);

@@ -17,6 +17,7 @@
 #include <tuple>
 
 #include "core/errors.h"
+#include "core/file_name.h"
 #include "core/input_file.h"
 #include "importers/check_mesh_file.h"
 
@@ -29,12 +30,6 @@ struct ReadTraits : OpenMesh::DefaultTraits {
 using OmMesh = OpenMesh::TriMesh_ArrayKernelT<ReadTraits>;
 
 using Format = MeshFileFormat;
-
-std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
 
 // OpenMesh reports problems on its own omerr()/omlog()/omout() streams (std::cerr / std::cout by
 // default). While a read runs they go into a buffer instead, so the user sees our InputError and
@@ -161,7 +156,7 @@ std::string format_name(Format format) {
 
 TriangleMesh read_mesh(const std::filesystem::path& path, double units_to_mm) {
   const std::string source = path.string();
-  const std::string ext = lower(path.extension().string());
+  const std::string ext = lower_extension(path);
   Format format;
   if (ext == ".ply") {
     format = Format::kPly;

@@ -1,8 +1,12 @@
 #include "importers/read_model.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
+#include <memory>
 
+#include "core/base64.h"
 #include "importers/json_reader.h"
 #include "posing/fit_coupled.h"
 #include "posing/fit_kinematic.h"
@@ -13,6 +17,76 @@ namespace {
 
 using importers::json;
 using importers::JsonReader;
+
+// One packed array of an embedded mesh (write_model: base64 of little-endian float32 / uint32):
+// exactly `count` values, or an error naming the member.
+template <typename T>
+std::vector<T> unpacked(const JsonReader& reader, const json& object, const std::string& pointer,
+                        const char* key, std::size_t count) {
+  static_assert(std::endian::native == std::endian::little);
+  const std::string member = pointer + "/" + key;
+  const auto bytes = base64_decode(reader.string(reader.member(object, pointer, key), member));
+  if (!bytes) reader.fail(member, "not base64");
+  if (bytes->size() != count * sizeof(T)) {
+    reader.fail(member, std::to_string(bytes->size()) + " bytes, expected " +
+                            std::to_string(count * sizeof(T)) + " (" + std::to_string(count) +
+                            " values)");
+  }
+  std::vector<T> values(count);
+  if (count > 0) std::memcpy(values.data(), bytes->data(), bytes->size());
+  return values;
+}
+
+// "mesh_data" (calibrate --embed-meshes): the segment's mesh in mm, checked as a mesh file is.
+std::shared_ptr<const TriangleMesh> read_embedded_mesh(const JsonReader& reader, const json& value,
+                                                       const std::string& pointer,
+                                                       std::uintmax_t file_size) {
+  const json& object = reader.object(value, pointer);
+  const auto count = [&](const char* key) {
+    const double n = reader.number(reader.member(object, pointer, key), pointer + "/" + key);
+    // Refused from the file's size before anything is allocated: base64 takes 4 bytes per 3.
+    if (!(n >= 0 && n == std::floor(n) && n * 4.0 <= double(file_size)))
+      reader.fail(pointer + "/" + key, "not a count this file can hold");
+    return std::size_t(n);
+  };
+  const std::size_t vertices = count("vertices"), triangles = count("triangles");
+  auto mesh = std::make_shared<TriangleMesh>();
+  const std::vector<float> positions =
+      unpacked<float>(reader, object, pointer, "positions_mm", 3 * vertices);
+  for (std::size_t v = 0; v < vertices; ++v) {
+    mesh->positions_mm.emplace_back(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+    if (!mesh->positions_mm.back().allFinite())
+      reader.fail(pointer + "/positions_mm",
+                  "vertex " + std::to_string(v) + ": non-finite position");
+  }
+  if (object.contains("normals")) {
+    const std::vector<float> n = unpacked<float>(reader, object, pointer, "normals", 3 * vertices);
+    for (std::size_t v = 0; v < vertices; ++v)
+      mesh->normals.emplace_back(n[3 * v], n[3 * v + 1], n[3 * v + 2]);
+  }
+  if (object.contains("uvs")) {
+    const std::vector<float> uv = unpacked<float>(reader, object, pointer, "uvs", 2 * vertices);
+    for (std::size_t v = 0; v < vertices; ++v) mesh->uvs.emplace_back(uv[2 * v], uv[2 * v + 1]);
+  }
+  if (object.contains("colors")) {
+    const std::vector<float> c = unpacked<float>(reader, object, pointer, "colors", 4 * vertices);
+    for (std::size_t v = 0; v < vertices; ++v)
+      mesh->colors.emplace_back(c[4 * v], c[4 * v + 1], c[4 * v + 2], c[4 * v + 3]);
+  }
+  const std::vector<std::uint32_t> indices =
+      unpacked<std::uint32_t>(reader, object, pointer, "indices", 3 * triangles);
+  for (std::size_t t = 0; t < triangles; ++t) {
+    for (int c = 0; c < 3; ++c) {
+      if (indices[3 * t + std::size_t(c)] >= vertices)
+        reader.fail(pointer + "/indices", "triangle " + std::to_string(t) + ": vertex index " +
+                                              std::to_string(indices[3 * t + std::size_t(c)]) +
+                                              " is out of range (" + std::to_string(vertices) +
+                                              " vertices)");
+    }
+    mesh->triangles.push_back({indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]});
+  }
+  return mesh;
+}
 
 // The candidate a "choice" object names, checked against the table it applies to.
 CompletionCandidate read_choice(JsonReader& reader, const json& object, const std::string& pointer,
@@ -59,6 +133,8 @@ CompletionCandidate read_choice(JsonReader& reader, const json& object, const st
 HandModel read_model(const std::filesystem::path& path) {
   JsonReader reader(path);
   const json root = reader.parse();
+  std::error_code size_error;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, size_error);
   reader.format(root, "glovebake-model/1");
   HandModel model;
   const std::string method = reader.string(reader.member(root, "", "method"), "/method");
@@ -105,7 +181,11 @@ HandModel read_model(const std::filesystem::path& path) {
       segment.sensor = rig.find_sensor(sensor);
       if (segment.sensor < 0) reader.fail(pointer + "/sensor", "unknown sensor \"" + sensor + "\"");
     }
-    if (object.contains("mesh")) {
+    if (object.contains("mesh_data")) {
+      if (object.contains("mesh")) reader.fail(pointer, "both \"mesh\" and \"mesh_data\"");
+      segment.embedded_mesh =
+          read_embedded_mesh(reader, object["mesh_data"], pointer + "/mesh_data", file_size);
+    } else if (object.contains("mesh")) {
       // Relative to the model file (an older model's absolute path stays as it is).
       segment.mesh_path = reader.file(object["mesh"], pointer + "/mesh").string();
       std::error_code error;

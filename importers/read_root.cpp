@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/markers.h"
 #include "importers/json_reader.h"
 #include "importers/json_rotation.h"
 #include "importers/text_cells.h"
@@ -123,6 +124,11 @@ RootTrack read_rigid_body_csv(const std::filesystem::path& path, const std::stri
     RigidMotion pose;
     if (empty == 0) {
       pose.translation_mm = scale * Eigen::Vector3d(number(1, "x"), number(2, "y"), number(3, "z"));
+      for (int k = 0; k < 3; ++k) {
+        if (!(std::fabs(pose.translation_mm[k]) <= kMaxCoordinateMm))
+          fail(line, std::size_t(k) + 2,
+               std::string("xyz").substr(std::size_t(k), 1) + " " + kCoordinateTooLarge);
+      }
       Eigen::Quaterniond q(number(4, "qw"), number(5, "qx"), number(6, "qy"), number(7, "qz"));
       if (std::abs(q.norm() - 1.0) > 1e-3) {
         fail(line, 5,
@@ -176,6 +182,8 @@ RigidMotion read_transform(const std::filesystem::path& path) {
   RigidMotion out;
   out.rotation = Eigen::Quaterniond(r).normalized();
   out.translation_mm = scale * t;
+  if (!(out.translation_mm.lpNorm<Eigen::Infinity>() <= kMaxCoordinateMm))
+    reader.fail("/translation", std::string("the translation ") + kCoordinateTooLarge);
   return out;
 }
 

@@ -12,6 +12,7 @@
 
 #include "core/errors.h"
 #include "core/input_file.h"
+#include "core/markers.h"
 #include "importers/read_markers.h"
 #include "importers/text_cells.h"
 
@@ -285,6 +286,10 @@ MarkerData read_trc(const std::filesystem::path& path) {
       } else {
         for (int k = 0; k < 3; ++k) {
           p[k] = scale * parse_number(reader, line, col + k + 1, cells[col + k], "coordinate");
+          if (!(std::fabs(p[k]) <= kMaxCoordinateMm)) {
+            reader.fail(line, col + k + 1,
+                        "coordinate " + std::string(cells[col + k]) + " " + kCoordinateTooLarge);
+          }
         }
       }
       if (m < markers) data.positions_mm.push_back(p);

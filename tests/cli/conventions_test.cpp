@@ -20,9 +20,9 @@ namespace {
 using testing::glovebake;
 using testing::Invocation;
 
-const std::vector<std::string> kCommands = {"inspect",  "convert", "calibrate", "predict",
-                                            "evaluate", "bake",    "pose",      "sample",
-                                            "demo",     "devices", "capture",   "batch"};
+const std::vector<std::string> kCommands = {
+    "inspect", "convert", "calibrate", "predict", "evaluate", "bake",          "pose",
+    "sample",  "demo",    "devices",   "capture", "batch",    "blender-script"};
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

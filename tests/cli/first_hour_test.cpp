@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -169,31 +170,42 @@ TEST_F(FirstHourTest, DemoCalibratesAsCalibrateDoesAndPrintsTheBlenderCommand) {
   EXPECT_EQ(choices, 17u);  // every non-root segment chose a method
   EXPECT_GT(rejected, 0u);  // --reject auto did reject (the sample has negative examples)
 
-  // The Blender line: the absolute output, the Smooth shading workaround, the Draco decoder.
-  const std::size_t at = demo.output.find("blender --python-expr");
+  // The Blender line: the import script the demo wrote, the absolute output, the Draco decoder.
+  const std::size_t at = demo.output.find("blender --python ");
   ASSERT_NE(at, std::string::npos) << demo.output;
   const std::size_t start = demo.output.rfind('\n', at) + 1;
   std::string command = demo.output.substr(start, demo.output.find('\n', at) - start);
   command.erase(0, command.find_first_not_of(' '));
-  const std::string glb = fs::absolute(demo_dir / "fist_to_open.glb").lexically_normal().string();
-  EXPECT_TRUE(contains(command, "filepath='" + glb + "'")) << command;
-  EXPECT_TRUE(contains(command, "import_shading='SMOOTH'")) << command;
+  const auto absolute = [](const fs::path& p) { return fs::absolute(p).lexically_normal(); };
+  EXPECT_TRUE(contains(
+      command, "--python " + shell_quoted(absolute(demo_dir / "glovebake_import.py")) + " -- " +
+                   shell_quoted(absolute(demo_dir / "fist_to_open.glb")) + " --clear"))
+      << command;
+  EXPECT_EQ(testing::read_text(demo_dir / "glovebake_import.py"),
+            testing::read_text(fs::path(GLOVEBAKE_SOURCE_DIR) / "exporter/blender_import.py"));
   EXPECT_TRUE(contains(command, "BLENDER_EXTERN_DRACO_LIBRARY_PATH=" +
                                     shell_quoted(fs::path(GLOVEBAKE_BLENDER_DRACO))))
       << command;
-  // The line as printed, run headless: the hand's 18 segments arrive, animated.
+  // The line as printed, run headless: the hand's 18 segments arrive, animated, at the take's
+  // rate and over its frames.
   REQUIRE_TOOL(testing::have_command("blender"), "blender (Debian blender)");
-  std::string names;
-  for (const auto& segment : demo_model["hand"]["segments"])
-    names += "'" + segment["name"].get<std::string>() + "',";
+  const fs::path blend = out_ / "demo.blend";
   const std::string headless =
       command.replace(command.find(" blender "), 9, " blender -b --python-exit-code 1 ") +
-      " --python-expr \"import bpy; names = {" + names +
-      "}; hand = [o for o in bpy.data.objects if o.name in names]; print('segments', len(hand), "
-      "'animated', sum(1 for o in hand if o.animation_data and o.animation_data.action))\"";
+      " --save " + shell_quoted(blend);
   std::string report;
   ASSERT_EQ(testing::run_command(headless, report), 0) << headless << "\n" << report;
   EXPECT_FALSE(contains(report, "Traceback")) << report;
+  EXPECT_TRUE(contains(report, "take fist_to_open (1 of 1), 120 fps, frames 0..")) << report;
+  std::string names;
+  for (const auto& segment : demo_model["hand"]["segments"])
+    names += "'" + segment["name"].get<std::string>() + "',";
+  const std::string check =
+      "blender -b --python-exit-code 1 " + shell_quoted(blend) +
+      " --python-expr \"import bpy; names = {" + names +
+      "}; hand = [o for o in bpy.data.objects if o.name in names]; print('segments', len(hand), "
+      "'animated', sum(1 for o in hand if o.animation_data and o.animation_data.action))\"";
+  ASSERT_EQ(testing::run_command(check, report), 0) << check << "\n" << report;
   EXPECT_TRUE(contains(report, "segments 18 animated ")) << report;
   EXPECT_FALSE(contains(report, "animated 0\n")) << report;
 }
@@ -280,6 +292,151 @@ TEST_F(FirstHourTest, OneExitCodeRule) {
                       " --draco --position-bits 12")
                 .exit_code,
             0);
+}
+
+}  // namespace
+}  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// calibrate --embed-meshes: one file that travels alone. Copied on its own to another folder,
+// the model bakes the same file, byte for byte, as the model beside its meshes.
+TEST_F(FirstHourTest, EmbeddedMeshesMakeAModelThatTravelsAlone) {
+  const fs::path alone = out_ / "farm/node7/model.json";
+  fs::create_directories(alone.parent_path());
+  const Invocation embedded =
+      glovebake("calibrate " + s("hand.json") + " " + s("examples.json") + " --embed-meshes -o " +
+                shell_quoted(out_ / "embedded.json"));
+  ASSERT_EQ(embedded.exit_code, 0) << embedded.output;
+  fs::copy_file(out_ / "embedded.json", alone);
+  EXPECT_FALSE(contains(testing::read_text(alone), "\"mesh\":"));
+
+  const Invocation reference =
+      glovebake("bake " + model() + " " + take() + " -o " + shell_quoted(out_ / "reference.glb"));
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  const Invocation travelled = glovebake("bake " + shell_quoted(alone) + " " + take() + " -o " +
+                                         shell_quoted(out_ / "travelled.glb"));
+  ASSERT_EQ(travelled.exit_code, 0) << travelled.output;
+  EXPECT_EQ(testing::read_text(out_ / "travelled.glb"), testing::read_text(out_ / "reference.glb"));
+
+  const Invocation usage = glovebake("calibrate --embed-meshes " + s("hand.json"));
+  EXPECT_EQ(usage.exit_code, 2) << usage.output;
+}
+
+}  // namespace
+}  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// inspect reads glovebake's own outputs: the model (methods, leave-one-out errors, rejected
+// examples, meshes checked) and batch's report (states, failures, totals).
+TEST_F(FirstHourTest, InspectReadsTheModelAndTheBatchReport) {
+  const Invocation json = glovebake("inspect --json " + model());
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  const nlohmann::json j = nlohmann::json::parse(json.output);
+  const nlohmann::json file = nlohmann::json::parse(testing::read_text(*dir_ / "model.json"));
+  EXPECT_EQ(j["kind"], "hand model");
+  EXPECT_EQ(j["method"], file["method"]);
+  ASSERT_EQ(j["segments"].size(), file["hand"]["segments"].size());
+  std::size_t rejected = 0;
+  for (std::size_t n = 1; n < j["segments"].size(); ++n) {
+    const nlohmann::json& table = file["tables"][n];
+    EXPECT_EQ(j["segments"][n]["method"], table["choice"]["method"]) << n;
+    EXPECT_EQ(j["segments"][n]["loo_error_mm"], table["choice"]["loo_error_mm"]) << n;
+    std::size_t zero_weight = 0;
+    for (const auto& e : table["examples"]) zero_weight += e.value("weight", 1.0) == 0.0;
+    EXPECT_EQ(j["segments"][n]["rejected"].size(), zero_weight) << n;
+    EXPECT_EQ(j["segments"][n]["examples_used"].get<std::size_t>() + zero_weight,
+              table["examples"].size());
+    rejected += zero_weight;
+    EXPECT_TRUE(j["segments"][n]["mesh_check"]["closed"].get<bool>()) << n;
+  }
+  EXPECT_EQ(j["rejected_pairs"], rejected);
+  EXPECT_GT(rejected, 0u);
+  const Invocation text = glovebake("inspect " + model());
+  EXPECT_TRUE(contains(text.output, "hand model")) << text.output;
+  EXPECT_TRUE(contains(text.output, " loo ")) << text.output;
+
+  // A batch with one take that fails (its sensors do not match the rig).
+  fs::create_directories(out_ / "takes");
+  fs::copy_file(*dir_ / "s/takes/fist_to_open.csv", out_ / "takes/good.csv");
+  std::ofstream(out_ / "takes/bad.csv") << "time,nothing\n0,1\n0.01,2\n";
+  const Invocation batch = glovebake("batch " + model() + " " + shell_quoted(out_ / "takes") +
+                                     " -o " + shell_quoted(out_ / "out"));
+  ASSERT_EQ(batch.exit_code, 3) << batch.output;
+  const Invocation report =
+      glovebake("inspect --json " + shell_quoted(out_ / "out/batch-report.json"));
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  const nlohmann::json r = nlohmann::json::parse(report.output);
+  EXPECT_EQ(r["kind"], "batch report");
+  EXPECT_EQ(r["takes"], 2);
+  EXPECT_EQ(r["states"]["ok"], 1);
+  EXPECT_EQ(r["states"]["failed"], 1);
+  ASSERT_EQ(r["failed"].size(), 1u);
+  EXPECT_TRUE(contains(r["failed"][0]["take"], "bad.csv"));
+  EXPECT_EQ(r["frames"], 480);
+  const Invocation report_text =
+      glovebake("inspect " + shell_quoted(out_ / "out/batch-report.json"));
+  EXPECT_TRUE(contains(report_text.output, "2 takes (1 failed, 1 ok)")) << report_text.output;
+  EXPECT_TRUE(contains(report_text.output, "failed: ")) << report_text.output;
+
+  std::ofstream(out_ / "broken.json") << R"({"format": "glovebake-batch-report/1", "takes": [3]})";
+  const Invocation broken = glovebake("inspect " + shell_quoted(out_ / "broken.json"));
+  EXPECT_EQ(broken.exit_code, 3) << broken.output;
+  EXPECT_TRUE(contains(broken.output, "broken.json:/takes/0")) << broken.output;
+}
+
+}  // namespace
+}  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// evaluate MODEL.json POSTURES.json: the model as calibrated. A linear model without rejection
+// evaluated on the held-out posture gives exactly what evaluate's own fit of the same examples
+// with that posture held out gives.
+TEST_F(FirstHourTest, EvaluateTakesACalibratedModel) {
+  const fs::path linear = out_ / "linear.json";
+  ASSERT_EQ(glovebake("calibrate " + s("hand.json") + " " + s("examples.json") +
+                      " --method linear --reject none -o " + shell_quoted(linear))
+                .exit_code,
+            0);
+  const Invocation as_model =
+      glovebake("evaluate " + shell_quoted(linear) + " " + s("eval/eval.json") + " --json " +
+                shell_quoted(out_ / "model_eval.json"));
+  ASSERT_EQ(as_model.exit_code, 0) << as_model.output;
+  EXPECT_TRUE(contains(as_model.output, "on 1 posture of ")) << as_model.output;
+
+  // The examples and the evaluation posture in one file (paths relative to it).
+  nlohmann::json all = nlohmann::json::parse(testing::read_text(*dir_ / "s/examples.json"));
+  nlohmann::json eval = nlohmann::json::parse(testing::read_text(*dir_ / "s/eval/eval.json"));
+  for (auto& posture : eval["examples"]) {
+    for (const char* key : {"glove", "markers"})
+      posture[key] = "eval/" + posture[key].get<std::string>();
+    all["examples"].push_back(posture);
+  }
+  const fs::path combined = *dir_ / "s/combined.json";
+  std::ofstream(combined) << all.dump(1);
+  const std::string held = eval["examples"][0]["name"];
+  const Invocation refit =
+      glovebake("evaluate " + s("hand.json") + " " + shell_quoted(combined) + " --holdout " + held +
+                " --methods linear --json " + shell_quoted(out_ / "refit.json"));
+  ASSERT_EQ(refit.exit_code, 0) << refit.output;
+  const nlohmann::json a = nlohmann::json::parse(testing::read_text(out_ / "model_eval.json"));
+  const nlohmann::json b = nlohmann::json::parse(testing::read_text(out_ / "refit.json"));
+  EXPECT_EQ(a["method"], "linear");
+  EXPECT_EQ(a["mean_mm"], b["methods"]["linear"]["mean_mm"]);
+  EXPECT_EQ(a["max_mm"], b["methods"]["linear"]["max_mm"]);
+  EXPECT_EQ(a["markers"], b["methods"]["linear"]["markers"]);
+  EXPECT_EQ(a["per_segment_mm"], b["methods"]["linear"]["per_segment_mm"]);
+  EXPECT_TRUE(a["per_posture_mm"].contains(held));
+
+  // Options that choose what a fit uses do not apply to a fitted model.
+  const Invocation loo = glovebake("evaluate " + model() + " " + s("eval/eval.json") + " --loo");
+  EXPECT_EQ(loo.exit_code, 2) << loo.output;
+  EXPECT_TRUE(contains(loo.output, "--loo does not apply to a calibrated model")) << loo.output;
 }
 
 }  // namespace

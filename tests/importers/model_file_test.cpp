@@ -283,3 +283,82 @@ TEST(ModelFile, MeshPathsAreRelativeToTheModelSoTheFolderCanMove) {
 
 }  // namespace
 }  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+TriangleMesh odd_mesh(int seed) {
+  TriangleMesh mesh;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uniform(-50.0f, 50.0f);
+  for (int v = 0; v < 7; ++v) {
+    mesh.positions_mm.emplace_back(uniform(rng), uniform(rng), 1e-30f * float(v));
+    mesh.normals.push_back(Eigen::Vector3f(uniform(rng), uniform(rng), 1.0f).normalized());
+    mesh.uvs.emplace_back(0.1f * float(v), 1.0f / 3.0f);
+    mesh.colors.emplace_back(0.5f, 0.25f, 1.0f / 7.0f, 1.0f);
+  }
+  for (std::uint32_t t = 0; t + 2 < 7; ++t) mesh.triangles.push_back({t, t + 1, t + 2});
+  return mesh;
+}
+
+// calibrate --embed-meshes: the meshes inside the model, read back bit for bit, with no file
+// beside the model; a damaged array names its member.
+TEST(ModelFile, EmbeddedMeshesRoundTripExactlyAndAreChecked) {
+  TempDir dir;
+  HandModel model = chain_model(CompletionMethod::linear);
+  for (std::size_t n = 0; n < model.rig.segments.size(); ++n) {
+    TriangleMesh mesh = odd_mesh(int(n));
+    if (n == 2) mesh.normals.clear(), mesh.uvs.clear(), mesh.colors.clear();  // optional arrays
+    model.rig.segments[n].embedded_mesh = std::make_shared<const TriangleMesh>(mesh);
+  }
+  write_model(dir / "model.json", model);
+  const std::string text = testing::read_text(dir / "model.json");
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_FALSE(j["hand"]["segments"][1].contains("mesh"));
+  EXPECT_EQ(j["hand"]["segments"][1]["mesh_data"]["vertices"], 7);
+  EXPECT_FALSE(j["hand"]["segments"][2]["mesh_data"].contains("normals"));
+
+  const HandModel back = read_model(dir / "model.json");
+  for (std::size_t n = 0; n < model.rig.segments.size(); ++n) {
+    SCOPED_TRACE(n);
+    ASSERT_TRUE(back.rig.segments[n].embedded_mesh);
+    EXPECT_TRUE(back.rig.segments[n].mesh_path.empty());
+    const TriangleMesh& a = *model.rig.segments[n].embedded_mesh;
+    const TriangleMesh& b = *back.rig.segments[n].embedded_mesh;
+    EXPECT_EQ(a.positions_mm, b.positions_mm);  // bit for bit, denormal-sized z included
+    EXPECT_EQ(a.normals, b.normals);
+    EXPECT_EQ(a.uvs, b.uvs);
+    EXPECT_EQ(a.colors, b.colors);
+    EXPECT_EQ(a.triangles, b.triangles);
+  }
+
+  struct Case {
+    std::string from, to;
+    const char* place;
+    const char* what;
+  };
+  const std::string indices = j["hand"]["segments"][0]["mesh_data"]["indices"];
+  const std::string positions = j["hand"]["segments"][0]["mesh_data"]["positions_mm"];
+  const std::vector<Case> cases = {
+      {"\"vertices\": 7", "\"vertices\": 6", "/hand/segments/0/mesh_data/positions_mm",
+       "84 bytes, expected 72"},
+      {"\"vertices\": 7", "\"vertices\": 1e15", "/hand/segments/0/mesh_data/vertices",
+       "not a count this file can hold"},
+      {indices, indices.substr(0, indices.size() - 4) + "!!!!",
+       "/hand/segments/0/mesh_data/indices", "not base64"},
+      {positions, positions.substr(0, 12) + "////" + positions.substr(16),
+       "/hand/segments/0/mesh_data/positions_mm", "non-finite position"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to.substr(0, 40));
+    std::string damaged = text;
+    const std::size_t at = damaged.find(c.from);
+    ASSERT_NE(at, std::string::npos);
+    damaged.replace(at, c.from.size(), c.to);
+    const std::string place = std::string("damaged.json:") + c.place;
+    EXPECT_INPUT_ERROR(read_model(dir.write("damaged.json", damaged)), place.c_str(), c.what);
+  }
+}
+
+}  // namespace
+}  // namespace glovebake

@@ -68,3 +68,15 @@ TEST(ReadCamera, BadValuesAreNamedByPointer) {
 
 }  // namespace
 }  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+TEST(ReadCamera, ATranslationBeyondAThousandKilometresIsRefused) {
+  TempDir dir;
+  EXPECT_EQ(error_of(dir, with(kCamera, "[0,0,0.7]", "[0,0,7e306]")).substr(0, 29),
+            "/world_to_camera/translation:");
+}
+
+}  // namespace
+}  // namespace glovebake

@@ -227,3 +227,18 @@ TEST_F(ReadMarkerCsvTest, DispatchByExtension) {
 
 }  // namespace
 }  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// Fuzz finding (fuzz_read_marker_csv, 10-minute run): 0.11e308 m is finite, but not in mm — the
+// unit made it infinite. A coordinate beyond ±1e9 mm after the unit is refused where it is.
+TEST_F(ReadMarkerCsvTest, CoordinatesBeyondAThousandKilometresAreRefused) {
+  expect_error("# units: m\ntime,a_x,a_y,a_z,b_x,b_y,b_z\n0,0.11e308,0.2,0.3,,,\n",
+               "line 3, column 2", "coordinate 0.11e308 is beyond ±1e9 mm");
+  expect_error(kHeader + "0,1,2,3,4,5,-2e9\n", "line 2, column 7", "beyond ±1e9 mm");
+  EXPECT_NO_THROW(read_marker_csv(write(kHeader + "0,1,2,3,4,5,-1e9\n")));  // the bound itself
+}
+
+}  // namespace
+}  // namespace glovebake

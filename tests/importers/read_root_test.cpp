@@ -113,3 +113,29 @@ TEST(ReadTransform, ARotationThatIsNotOneIsRefusedByPointer) {
 
 }  // namespace
 }  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// Positions beyond ±1e9 mm once the file's unit is applied are refused where they are written.
+TEST(ReadRigidBodyCsv, TranslationsBeyondAThousandKilometresAreRefused) {
+  TempDir dir;
+  const std::string what = error_of([&] {
+    read_rigid_body_csv(
+        write(dir, "far.csv", "# units: m\ntime,x,y,z,qw,qx,qy,qz\n0,1,2e307,3,1,0,0,0\n"), "");
+  });
+  EXPECT_EQ(what.substr(0, 17), "line 3, column 3:") << what;
+  EXPECT_NE(what.find("beyond ±1e9 mm"), std::string::npos) << what;
+  const auto transform = write(dir, "t.json", R"({"format": "glovebake-transform/1", "unit": "m",
+      "rotation": {"w": 1, "x": 0, "y": 0, "z": 0}, "translation": [1, 2, 1e307]})");
+  try {
+    read_transform(transform);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.place(), "/translation");
+    EXPECT_NE(e.detail().find("beyond ±1e9 mm"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace glovebake

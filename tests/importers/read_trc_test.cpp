@@ -378,3 +378,15 @@ TEST_F(ReadTrcTest, MissingFileIsAnInputError) {
 
 }  // namespace
 }  // namespace glovebake
+
+namespace glovebake {
+namespace {
+
+// As the marker CSV (its fuzz finding): the file's unit applied, beyond ±1e9 mm is refused.
+TEST_F(ReadTrcTest, CoordinatesBeyondAThousandKilometresAreRefused) {
+  expect_error(header("m", 1) + "1\t0\t1\t2\t3\t4\t5e300\t6\t\n", "line 7, column 7",
+               "coordinate 5e300 is beyond ±1e9 mm");
+}
+
+}  // namespace
+}  // namespace glovebake

@@ -1,0 +1,151 @@
+// glovebake blender-script: the import script is the one in the source tree, and Blender (the
+// real, headless Debian one) gets the take's frame rate and range, the chosen take and the
+// studio camera from it.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tests/cli/run_glovebake.h"
+#include "tests/temp_dir.h"
+
+namespace glovebake {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::glovebake;
+using testing::shell_quoted;
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+const fs::path kScriptSource = fs::path(GLOVEBAKE_SOURCE_DIR) / "exporter/blender_import.py";
+
+class BlenderScriptTest : public ::testing::Test {
+ protected:
+  testing::TempDir dir_;
+};
+
+TEST_F(BlenderScriptTest, PrintsAndWritesTheScriptOfTheSourceTree) {
+  const testing::Invocation printed = glovebake("blender-script");
+  ASSERT_EQ(printed.exit_code, 0) << printed.output;
+  EXPECT_EQ(printed.output, testing::read_text(kScriptSource));
+
+  const fs::path file = dir_.path() / "import.py";
+  const testing::Invocation written = glovebake("blender-script -o " + shell_quoted(file));
+  ASSERT_EQ(written.exit_code, 0) << written.output;
+  EXPECT_EQ(testing::read_text(file), testing::read_text(kScriptSource));
+
+  const testing::Invocation missing =
+      glovebake("blender-script -o " + shell_quoted(dir_.path() / "no/such/folder/import.py"));
+  EXPECT_EQ(missing.exit_code, 4) << missing.output;
+  const testing::Invocation extra = glovebake("blender-script take.glb");
+  EXPECT_EQ(extra.exit_code, 2) << extra.output;
+}
+
+// The sample's take (120 Hz, 480 rows) and every second row of it (60 Hz, 240 rows) in one file.
+class BlenderImportTest : public BlenderScriptTest {
+ protected:
+  void SetUp() override {
+    REQUIRE_TOOL(testing::have_command("blender"), "blender (Debian blender)");
+    const testing::Invocation sample = testing::calibrated_sample(dir_.path());
+    ASSERT_EQ(sample.exit_code, 0) << sample.output;
+    std::istringstream rows(testing::read_text(dir_.path() / "s/takes/fist_to_open.csv"));
+    std::ofstream half(dir_.path() / "half_rate.csv");
+    std::string line;
+    for (int row = -1; std::getline(rows, line); ++row) {
+      if (row < 0 || row % 2 == 0) half << line << "\n";
+    }
+    half.close();
+    script_ = dir_.path() / "import.py";
+    ASSERT_EQ(glovebake("blender-script -o " + shell_quoted(script_)).exit_code, 0);
+  }
+
+  // Runs the script on `glb` with `arguments`, saves the scene, and prints `expression`'s
+  // result evaluated on the saved scene; returns both outputs.
+  std::string import(const fs::path& glb, const std::string& arguments,
+                     const std::string& expression, int expected_exit = 0) {
+    const fs::path blend = dir_.path() / "scene.blend";
+    fs::remove(blend);
+    std::string report;
+    const std::string command = std::string("blender -b --factory-startup --python-exit-code 1 ") +
+                                "--python " + shell_quoted(script_) + " -- " + shell_quoted(glb) +
+                                " " + arguments + " --save " + shell_quoted(blend);
+    EXPECT_EQ(testing::run_command(command, report), expected_exit) << command << "\n" << report;
+    if (expected_exit != 0) return report;
+    std::string checked;
+    const std::string check =
+        "blender -b --factory-startup --python-exit-code 1 " + shell_quoted(blend) +
+        " --python-expr \"import bpy; s = " + "bpy.context.scene; print('CHECK', " + expression +
+        ")\"";
+    EXPECT_EQ(testing::run_command(check, checked), 0) << check << "\n" << checked;
+    return report + checked;
+  }
+
+  fs::path script_;
+};
+
+// Keys on whole frames at the take's own rate, the range over its frames, its action active.
+TEST_F(BlenderImportTest, SetsTheTakesRateFrameRangeAndAction) {
+  const fs::path glb = dir_.path() / "two.glb";
+  const testing::Invocation bake =
+      glovebake("bake " + shell_quoted(dir_.path() / "model.json") + " " +
+                shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " " +
+                shell_quoted(dir_.path() / "half_rate.csv") + " -o " + shell_quoted(glb));
+  ASSERT_EQ(bake.exit_code, 0) << bake.output;
+
+  // The first active action, the largest distance of any key from a whole frame, the last
+  // key's frame, and whether the startup cube is there.
+  const std::string animated =
+      "for o in bpy.data.objects if o.animation_data and o.animation_data.action "
+      "for c in o.animation_data.action.fcurves for p in c.keyframe_points";
+  const std::string keys =
+      "[o.animation_data.action.name for o in bpy.data.objects if o.animation_data and "
+      "o.animation_data.action][:1], 'offset', round(max(abs(p.co[0] - round(p.co[0])) " +
+      animated + "), 4), 'last', max(p.co[0] " + animated + "), 'cube', 'Cube' in bpy.data.objects";
+  const std::string first = import(
+      glb, "--clear", "s.render.fps, s.render.fps_base, s.frame_start, s.frame_end, " + keys);
+  EXPECT_TRUE(contains(first, "take fist_to_open (1 of 2), 120 fps, frames 0..479")) << first;
+  EXPECT_TRUE(contains(first, "CHECK 120 1.0 0 479 ['fist_to_open")) << first;
+  EXPECT_TRUE(contains(first, "offset 0.0 last 479.0 cube False\n")) << first;
+
+  const std::string second =
+      import(glb, "--take half_rate", "s.render.fps, s.frame_start, s.frame_end, " + keys);
+  EXPECT_TRUE(contains(second, "take half_rate (2 of 2), 60 fps, frames 0..239")) << second;
+  EXPECT_TRUE(contains(second, "CHECK 60 0 239 ['half_rate")) << second;
+  EXPECT_TRUE(contains(second, "offset 0.0 last 239.0 cube True\n")) << second;  // no --clear
+
+  const std::string unknown = import(glb, "--take nope", "", 1);
+  EXPECT_TRUE(contains(unknown, "no take 'nope' (takes: fist_to_open, half_rate)")) << unknown;
+}
+
+// bake --camera: the studio camera becomes the scene camera with the image's size, and the
+// principal point's offset from the centre becomes Blender's lens shift.
+TEST_F(BlenderImportTest, MakesTheStudioCameraTheSceneCamera) {
+  const fs::path camera = dir_.path() / "camera.json";
+  std::ofstream(camera) << R"({"format": "glovebake-camera/1", "width": 1920, "height": 1080,
+    "fx": 1500.0, "fy": 1500.0, "cx": 1056.0, "cy": 486.0,
+    "world_to_camera": {"rotation": [[1,0,0],[0,1,0],[0,0,1]], "translation": [0,0,700], "unit": "mm"}})";
+  const fs::path glb = dir_.path() / "camera.glb";
+  const testing::Invocation bake =
+      glovebake("bake " + shell_quoted(dir_.path() / "model.json") + " " +
+                shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " --camera " +
+                shell_quoted(camera) + " -o " + shell_quoted(glb));
+  ASSERT_EQ(bake.exit_code, 0) << bake.output;
+  const std::string report =
+      import(glb, "--clear",
+             "s.camera.type, s.render.resolution_x, s.render.resolution_y, "
+             "round(s.camera.data.shift_x, 6), round(s.camera.data.shift_y, 6), "
+             "round(s.camera.data.angle_y, 6)");
+  EXPECT_TRUE(contains(report, ", camera ")) << report;
+  // shift: (1056 − 960) / 1920 = 0.05, (540 − 486) / 1920 = 0.028125; vertical angle
+  // 2 atan(540 / 1500).
+  EXPECT_TRUE(contains(report, "CHECK CAMERA 1920 1080 0.05 0.028125 0.691111")) << report;
+}
+
+}  // namespace
+}  // namespace glovebake
