@@ -7,6 +7,8 @@
 # Environment:
 #   FUZZ_SECONDS=60     per target (-max_total_time)
 #   FUZZ_JOBS=1         targets run at the same time (each one process)
+#   FUZZ_TIMEOUT=10     seconds one input may take (-timeout; wall time: raise it on a machine
+#                       busy with other work, where a starved process can stall past it)
 #   FUZZ_KEEP_CORPUS=0  1: keep the scratch corpus of earlier runs (the seeds are read as well)
 #   BUILD=build JOBS=$(nproc)
 # Run folder per target: $BUILD/fuzz/run/<target>/ with corpus/ (libFuzzer writes new inputs
@@ -16,6 +18,7 @@ cd "$(dirname "$0")/.."
 root=$PWD
 seconds=${FUZZ_SECONDS:-60}
 jobs=${FUZZ_JOBS:-1}
+timeout=${FUZZ_TIMEOUT:-10}
 build=${BUILD:-build}/fuzz
 build_jobs=${JOBS:-$(nproc)}
 
@@ -54,7 +57,7 @@ run_target() {
   mkdir -p "$run/findings"
   if [[ "${FUZZ_KEEP_CORPUS:-0}" != 1 ]]; then rm -rf "$run/corpus"; fi
   mkdir -p "$run/corpus"
-  local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+  local args=(-max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 -print_final_stats=1
               -artifact_prefix="$run/findings/")
   [[ -f "$dict" ]] && args+=(-dict="$dict")
   local dirs=("$run/corpus")

@@ -42,14 +42,16 @@ std::string slurp(const fs::path& path) {
   return text.str();
 }
 
-// Values chosen to need all 17 significant digits, or to be awkward for text round trips.
+// Values chosen to need all 17 significant digits, or to be awkward for text round trips (up to
+// the ±1e9 mm the readers take).
 MarkerData awkward_data() {
   MarkerData data;
   data.labels = {"A", "B.second", "C 3"};
   data.rate_hz = 119.88011988011988;
   data.first_frame = 37;
-  const double values[] = {1.0 / 3.0, -0.0, 1e-300, 123456789.12345678,      -2.5e-7,
-                           0.1,       1e15, -1e-5,  std::nextafter(1.0, 2.0)};
+  const double values[] = {1.0 / 3.0,          -0.0,    1e-300,
+                           123456789.12345678, -2.5e-7, 0.1,
+                           234567890.12345678, -1e-5,   std::nextafter(1.0, 2.0)};
   for (int f = 0; f < 4; ++f) {
     data.times_s.push_back(f / data.rate_hz + 0.1);
     for (int m = 0; m < 3; ++m) {
