@@ -91,6 +91,13 @@ glovebake_test(evaluation_tests
     evaluation/point_joint_model_test.cpp
     evaluation/table1_test.cpp
   LIBS glovebake::evaluation)
+# GCC 12 at exactly -O1 with -fsanitize=address,undefined (make test-asan) gives
+# Table1.NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors a garbage rig size and no
+# sanitizer report; -O0, -O2, either sanitizer alone, valgrind on the normal build and an added
+# print all pass. That file alone is compiled without optimisation there.
+if(GLOVEBAKE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(evaluation/table1_test.cpp PROPERTIES COMPILE_OPTIONS -O0)
+endif()
 
 # libFuzzer targets for every reader (clang, GLOVEBAKE_FUZZ=ON: make fuzz, docs/fuzzing.md).
 if(GLOVEBAKE_FUZZ)
