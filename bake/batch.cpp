@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -14,6 +15,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "importers/json_reader.h"
 
 namespace glovebake {
 namespace {
@@ -103,6 +105,64 @@ bool up_to_date(const json* previous, const BatchEntry& entry, const std::string
 }
 
 }  // namespace
+
+BatchReport read_batch_report(const fs::path& path) {
+  const importers::JsonReader reader(path);
+  const json root = reader.parse();
+  reader.object(root, "");
+  const std::string format = reader.string(reader.member(root, "", "format"), "/format");
+  if (format != kBatchReportFormat)
+    reader.fail("/format",
+                "expected \"" + std::string(kBatchReportFormat) + "\", found \"" + format + "\"");
+  // The settings signature is empty for a batch without options: a string, maybe empty.
+  const auto text = [&](const json& object, const std::string& pointer, const char* key) {
+    const json& value = reader.member(object, pointer, key);
+    if (!value.is_string()) reader.fail(pointer + "/" + key, "expected a string");
+    return value.get<std::string>();
+  };
+  BatchReport report;
+  report.model = text(root, "", "model");
+  report.settings = text(root, "", "settings");
+  const json& takes = reader.array(reader.member(root, "", "takes"), "/takes");
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    const std::string pointer = "/takes/" + std::to_string(i);
+    const json& take = reader.object(takes[i], pointer);
+    BatchEntry e;
+    e.take = text(take, pointer, "take");
+    e.output = text(take, pointer, "output");
+    e.status = text(take, pointer, "status");
+    if (take.contains("root")) e.root = text(take, pointer, "root");
+    if (take.contains("error")) e.error = text(take, pointer, "error");
+    const auto count = [&](const char* key) -> std::uintmax_t {
+      if (!take.contains(key)) return 0;
+      const double n = reader.number(take[key], pointer + "/" + key);
+      if (!(n >= 0 && n == std::floor(n) && n < 1.8e19))
+        reader.fail(pointer + "/" + key, "expected a whole number >= 0");
+      return std::uintmax_t(n);
+    };
+    e.frames = count("frames");
+    e.keys = count("keys");
+    e.keys_full = count("keys_full");
+    e.bytes = count("bytes");
+    if (take.contains("seconds")) e.seconds = reader.number(take["seconds"], pointer + "/seconds");
+    if (take.contains("max_reduction_error_mm")) {
+      e.max_reduction_error_mm =
+          reader.number(take["max_reduction_error_mm"], pointer + "/max_reduction_error_mm");
+    }
+    for (auto [key, list] : {std::pair{"notes", &e.notes}, std::pair{"warnings", &e.warnings}}) {
+      if (!take.contains(key)) continue;
+      const std::string list_pointer = pointer + "/" + key;
+      const json& lines = reader.array(take[key], list_pointer);
+      for (std::size_t k = 0; k < lines.size(); ++k) {
+        if (!lines[k].is_string())
+          reader.fail(list_pointer + "/" + std::to_string(k), "expected a string");
+        list->push_back(lines[k].get<std::string>());
+      }
+    }
+    report.takes.push_back(std::move(e));
+  }
+  return report;
+}
 
 std::string find_root_file(const fs::path& root_dir, const std::string& take) {
   const std::string stem = fs::path(take).stem().string();

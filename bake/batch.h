@@ -56,6 +56,18 @@ struct BatchEntry {
   double seconds = 0.0, max_reduction_error_mm = 0.0;
 };
 
+/// A batch-report.json as read back: the model and settings it was baked with, and its takes
+/// (status, error, and for a baked or up-to-date take its figures).
+struct BatchReport {
+  std::string model;
+  std::string settings;
+  std::vector<BatchEntry> takes;
+};
+
+/// Throws InputError naming the file and the JSON pointer of what is missing or of the wrong
+/// kind (a file that is not kBatchReportFormat included).
+BatchReport read_batch_report(const std::filesystem::path& path);
+
 /// What a batch tells as it goes, from the worker that finished a take (under a lock: one
 /// call at a time). `started`: once, before any bake, with the entries marked up to date.
 struct BatchEvents {

@@ -252,41 +252,24 @@ ordered_json inspect_model(const std::filesystem::path& path) {
 
 // batch's report: how many takes in each state, the failed ones with their errors, totals.
 ordered_json inspect_batch_report(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  nlohmann::json report;
-  try {
-    report = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string(), "", std::string("invalid JSON: ") + e.what());
-  }
-  if (!report.contains("takes") || !report["takes"].is_array())
-    throw InputError(path.string(), "/takes", "missing the list of takes");
+  const BatchReport report = read_batch_report(path);
   ordered_json states = ordered_json::object(), failed = ordered_json::array();
-  std::size_t frames = 0, keys = 0;
+  std::size_t frames = 0, keys = 0, warned = 0;
   std::uintmax_t bytes = 0;
   double seconds = 0.0;
-  std::size_t warned = 0;
-  for (std::size_t i = 0; i < report["takes"].size(); ++i) {
-    const nlohmann::json& take = report["takes"][i];
-    const std::string pointer = "/takes/" + std::to_string(i);
-    if (!take.is_object() || !take.contains("status") || !take["status"].is_string() ||
-        !take.contains("take") || !take["take"].is_string())
-      throw InputError(path.string(), pointer, "expected a take with \"take\" and \"status\"");
-    const std::string status = take["status"];
-    states[status] = states.value(status, 0) + 1;
-    if (status == "failed") {
-      failed.push_back({{"take", take["take"]}, {"error", take.value("error", "")}});
-    }
-    frames += take.value("frames", std::size_t{0});
-    keys += take.value("keys", std::size_t{0});
-    bytes += take.value("bytes", std::uintmax_t{0});
-    seconds += take.value("seconds", 0.0);
-    warned += take.contains("warnings") && take["warnings"].is_array() && !take["warnings"].empty();
+  for (const BatchEntry& take : report.takes) {
+    states[take.status] = states.value(take.status, 0) + 1;
+    if (take.status == "failed") failed.push_back({{"take", take.take}, {"error", take.error}});
+    frames += take.frames;
+    keys += take.keys;
+    bytes += take.bytes;
+    seconds += take.seconds;
+    warned += !take.warnings.empty();
   }
   return {{"kind", "batch report"},
           {"file", path.string()},
-          {"model", report.value("model", "")},
-          {"takes", report["takes"].size()},
+          {"model", report.model},
+          {"takes", report.takes.size()},
           {"states", states},
           {"failed", failed},
           {"takes_with_warnings", warned},

@@ -44,8 +44,7 @@ std::vector<double> parse_glove(const std::string& text, const HandRig& rig) {
   }
   for (std::size_t s = 0; s < phi.size(); ++s) {
     if (std::fabs(phi[s]) > kMaxGloveMagnitude) {
-      throw UsageError("--glove value of sensor '" + rig.sensors[s] +
-                       "' is beyond ±1e9: not a glove reading");
+      throw UsageError("--glove value of sensor '" + rig.sensors[s] + "' " + kGloveValueTooLarge);
     }
   }
   return phi;
@@ -100,8 +99,7 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model,
   for (std::size_t s = 0; s < phi.size(); ++s) {
     if (std::fabs(phi[s]) > kMaxGloveMagnitude) {
       std::ostringstream what;
-      what << "sensor '" << model.rig.sensors[s] << "' = " << phi[s]
-           << " is beyond ±1e9: not a glove reading";
+      what << "sensor '" << model.rig.sensors[s] << "' = " << phi[s] << " " << kGloveValueTooLarge;
       throw InputError(path, "frame " + std::to_string(index), what.str());
     }
   }

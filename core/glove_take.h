@@ -12,6 +12,8 @@ namespace glovebake {
 /// 16-bit ADC values and their sums are far below). Beyond it a value is not a reading, and
 /// extrapolating one could overflow a double (docs/method.md, "Edge cases").
 inline constexpr double kMaxGloveMagnitude = 1e9;
+/// What every check of it says after the value.
+inline constexpr const char* kGloveValueTooLarge = "is beyond ±1e9: not a glove reading";
 
 /// Structure of arrays: one contiguous column per sensor. NaN is a dropout.
 struct GloveTake {

@@ -65,9 +65,8 @@ void check_example(const HandRig& rig, const PostureExample& example) {
   }
   for (std::size_t s = 0; s < example.phi.size(); ++s) {
     if (std::fabs(example.phi[s]) > kMaxGloveMagnitude) {
-      throw InputError(
-          example.name, "sensor " + rig.sensors[s],
-          "glove value " + number_text(example.phi[s]) + " is beyond ±1e9: not a glove reading");
+      throw InputError(example.name, "sensor " + rig.sensors[s],
+                       "glove value " + number_text(example.phi[s]) + " " + kGloveValueTooLarge);
     }
   }
   if (example.markers_file.empty()) {

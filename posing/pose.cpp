@@ -380,9 +380,8 @@ std::size_t TakePoser::State::prepare(const GloveTake& take, std::size_t begin,
       }
       char value[32];
       std::snprintf(value, sizeof value, "%.6g", column[f]);
-      throw InputError(
-          take.name, place,
-          "sensor " + rig.sensors[s] + " = " + value + " is beyond ±1e9: not a glove reading");
+      throw InputError(take.name, place,
+                       "sensor " + rig.sensors[s] + " = " + value + " " + kGloveValueTooLarge);
     }
     if (n < kFrames) {
       double* padded = tail.data() + s * kFrames;

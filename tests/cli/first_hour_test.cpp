@@ -382,10 +382,17 @@ TEST_F(FirstHourTest, InspectReadsTheModelAndTheBatchReport) {
   EXPECT_TRUE(contains(report_text.output, "2 takes (1 failed, 1 ok)")) << report_text.output;
   EXPECT_TRUE(contains(report_text.output, "failed: ")) << report_text.output;
 
-  std::ofstream(out_ / "broken.json") << R"({"format": "glovebake-batch-report/1", "takes": [3]})";
+  std::ofstream(out_ / "broken.json")
+      << R"({"format": "glovebake-batch-report/1", "model": "m", "settings": "", "takes": [3]})";
   const Invocation broken = glovebake("inspect " + shell_quoted(out_ / "broken.json"));
   EXPECT_EQ(broken.exit_code, 3) << broken.output;
   EXPECT_TRUE(contains(broken.output, "broken.json:/takes/0")) << broken.output;
+  std::ofstream(out_ / "typed.json") << R"({"format": "glovebake-batch-report/1", "model": "m",
+      "settings": "", "takes": [{"take": "a.csv", "output": "a.glb", "status": "ok",
+      "frames": "many"}]})";
+  const Invocation typed = glovebake("inspect " + shell_quoted(out_ / "typed.json"));
+  EXPECT_EQ(typed.exit_code, 3) << typed.output;  // an input error, not an internal one
+  EXPECT_TRUE(contains(typed.output, "typed.json:/takes/0/frames")) << typed.output;
 }
 
 }  // namespace
