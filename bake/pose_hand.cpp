@@ -28,28 +28,41 @@ std::vector<Eigen::Vector3d> example_pivots_mm(const HandModel& model) {
   return estimate_pivots_mm(model.rig, std::span(&track, 1));
 }
 
-TriangleMesh posed_mesh(std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world) {
-  bool normals = true, uvs = true, colors = true, any = false;
+std::vector<TriangleMesh> posed_meshes(std::span<const TriangleMesh> meshes,
+                                       std::span<const RigidMotion> world) {
+  bool normals = true, uvs = true, colors = true;
   for (const TriangleMesh& m : meshes) {
     if (m.vertex_count() == 0) continue;
-    any = true;
     normals = normals && !m.normals.empty();
     uvs = uvs && !m.uvs.empty();
     colors = colors && !m.colors.empty();
   }
-  TriangleMesh out;
-  if (!any) return out;
+  std::vector<TriangleMesh> out(meshes.size());
   for (std::size_t n = 0; n < meshes.size(); ++n) {
     const TriangleMesh& m = meshes[n];
-    const auto offset = static_cast<std::uint32_t>(out.positions_mm.size());
+    TriangleMesh& posed = out[n];
+    if (m.vertex_count() == 0) continue;
     for (const Eigen::Vector3f& p : m.positions_mm)
-      out.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
+      posed.positions_mm.push_back(world[n].apply(p.cast<double>()).cast<float>());
     if (normals) {
       for (const Eigen::Vector3f& v : m.normals)
-        out.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
+        posed.normals.push_back((world[n].rotation * v.cast<double>()).normalized().cast<float>());
     }
-    if (uvs) out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
-    if (colors) out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
+    if (uvs) posed.uvs = m.uvs;
+    if (colors) posed.colors = m.colors;
+    posed.triangles = m.triangles;
+  }
+  return out;
+}
+
+TriangleMesh posed_mesh(std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world) {
+  TriangleMesh out;
+  for (const TriangleMesh& m : posed_meshes(meshes, world)) {
+    const auto offset = static_cast<std::uint32_t>(out.positions_mm.size());
+    out.positions_mm.insert(out.positions_mm.end(), m.positions_mm.begin(), m.positions_mm.end());
+    out.normals.insert(out.normals.end(), m.normals.begin(), m.normals.end());
+    out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
+    out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
     for (const auto& t : m.triangles)
       out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   }

@@ -18,9 +18,13 @@ namespace glovebake {
 /// joint is.
 std::vector<Eigen::Vector3d> example_pivots_mm(const HandModel& model);
 
-/// Every segment mesh moved by its world motion (`world`: one per mesh) and merged into one, in
-/// the meshes' units. An attribute (normals, UVs, colours) is kept only when every segment mesh
-/// with vertices has it.
+/// Every segment mesh moved by its world motion (`world`: one per mesh), in the meshes' units,
+/// one per segment (empty where the segment has no mesh). An attribute (normals, UVs, colours)
+/// is kept only when every segment mesh with vertices has it, so one file can hold them all.
+std::vector<TriangleMesh> posed_meshes(std::span<const TriangleMesh> meshes,
+                                       std::span<const RigidMotion> world);
+
+/// posed_meshes merged into one mesh (segment order).
 TriangleMesh posed_mesh(std::span<const TriangleMesh> meshes, std::span<const RigidMotion> world);
 
 /// One line per driving sensor of `phi` (model sensor order) outside the examples' range.

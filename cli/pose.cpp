@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/file_name.h"
+#include "core/markers.h"
 #include "exporter/write_gltf.h"
 #include "exporter/write_mesh.h"
 #include "importers/read_model.h"
@@ -119,6 +121,25 @@ std::vector<double> read_frame(const std::string& spec, const HandModel& model,
   return phi;
 }
 
+// OBJ/PLY layout: the rig's mesh units (mm or m, hand.json) and frame unless --mesh-units /
+// --mesh-up say otherwise.
+MeshLayout mesh_layout(const HandRig& rig, const std::optional<std::string>& units,
+                       const std::optional<std::string>& up, GltfOptions::UpAxis rig_up) {
+  MeshLayout layout;
+  const std::string unit = units ? *units : rig.mesh_units_to_mm == 1000.0 ? "m" : "mm";
+  layout.mm_to_units = 1.0 / millimetres_per(unit);
+  std::string axes = "the rig frame";
+  if (up) {
+    const Eigen::Matrix3d to_y_up = rig_to_y_up(rig_up);
+    const Eigen::Matrix3d z_up_to_y_up = rig_to_y_up(GltfOptions::UpAxis::z_up);
+    layout.axes = *up == "y" ? to_y_up : Eigen::Matrix3d(z_up_to_y_up.transpose() * to_y_up);
+    axes = std::string(*up == "y" ? "+Y up" : "+Z up") + " (the rig's +" +
+           (rig_up == GltfOptions::UpAxis::z_up ? "Z" : "Y") + ")";
+  }
+  layout.description = "units " + unit + ", " + axes;
+  return layout;
+}
+
 int run_pose(Args& args) {
   auto out = args.option("--output", "-o");
   auto glove = args.option("--glove");
@@ -126,6 +147,8 @@ int run_pose(Args& args) {
   auto method = args.option("--method");
   auto rig_option = args.option("--rig");
   auto up = args.option("--up");
+  auto mesh_units = args.option("--mesh-units");
+  auto mesh_up = args.option("--mesh-up");
   const bool draco = args.flag("--draco");
   const bool as_postures = args.flag("--as-postures");
   const TakeReading reading = read_take_reading(args);
@@ -164,8 +187,16 @@ int run_pose(Args& args) {
     throw UsageError("--up expects z or y (the rig's up axis), got '" + *up + "'");
   if (up && *up == "y") options.rig_up = GltfOptions::UpAxis::y_up;
   options.draco = draco;
-  if (!gltf && (rig_option || up || draco))
-    throw UsageError("--rig, --up and --draco apply to glTF output only");
+  if (!gltf && (rig_option || draco))
+    throw UsageError("--rig and --draco apply to glTF output only");
+  if (gltf && (mesh_units || mesh_up))
+    throw UsageError("--mesh-units and --mesh-up apply to OBJ/PLY output (glTF is metres, +Y up)");
+  if (!gltf && up && !mesh_up)
+    throw UsageError("--up (the rig's up axis) applies to OBJ/PLY output with --mesh-up");
+  if (mesh_units && *mesh_units != "mm" && *mesh_units != "cm" && *mesh_units != "m")
+    throw UsageError("--mesh-units expects mm, cm or m, got '" + *mesh_units + "'");
+  if (mesh_up && *mesh_up != "z" && *mesh_up != "y")
+    throw UsageError("--mesh-up expects z or y, got '" + *mesh_up + "'");
 
   HandModel model = read_model(files[0]);
   if (method) {
@@ -202,12 +233,23 @@ int run_pose(Args& args) {
     std::cout << "wrote " << *out << ": posed hand, " << model.rig.segments.size() << " segments, "
               << summary.bytes_written << " bytes, no animation\n";
   } else {
-    const TriangleMesh mesh = posed_mesh(meshes, world);
-    if (mesh.triangles.empty())
+    const std::vector<TriangleMesh> posed = posed_meshes(meshes, world);
+    std::size_t parts = 0, vertices = 0, triangles = 0;
+    for (const TriangleMesh& m : posed) {
+      parts += m.vertex_count() > 0;
+      vertices += m.vertex_count();
+      triangles += m.triangles.size();
+    }
+    if (triangles == 0)
       throw InputError(files[0], "/segments", "the rig has no segment meshes to pose");
-    write_mesh(*out, mesh, 1.0 / model.rig.mesh_units_to_mm);
-    std::cout << "wrote " << *out << ": posed hand, " << mesh.vertex_count() << " vertices, "
-              << mesh.triangles.size() << " triangles (rig frame, the rig's mesh units)\n";
+    const MeshLayout layout = mesh_layout(model.rig, mesh_units, mesh_up, options.rig_up);
+    std::vector<std::string> names;
+    for (const Segment& segment : model.rig.segments) names.push_back(segment.name);
+    write_segment_meshes(*out, names, posed, layout);
+    std::cout << "wrote " << *out << ": posed hand, " << parts << " segments ("
+              << (ext == ".obj" ? "one object each" : "face property 'segment'") << "), "
+              << vertices << " vertices, " << triangles << " triangles, " << layout.description
+              << "\n";
   }
   for (const auto& n : notes) std::cout << "note: " << n << "\n";
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
@@ -222,13 +264,18 @@ const Command kPoseCommand = {
     "                      -o OUT.glb|OUT.gltf|OUT.obj|OUT.ply\n"
     "                      [--method auto|coupled|kinematic|linear|idw1|idw2] [--rig nodes|skin] "
     "[--up z|y] [--draco]\n"
+    "                      [--mesh-units mm|cm|m] [--mesh-up z|y]\n"
     "                      [--as-postures] [--columns FILE.json] [--time-unit s|ms|us]\n\n"
     "Poses the measured hand for one glove vector (root at the reference pose, or with --frame\n"
     "and --root where the tracked forearm was at that row's time).\n"
     "glTF: the segment tree without animation, each node's own transform being the pose (node\n"
     "origins at the joints, estimated from the model's examples), so Blender shows posed objects\n"
     "(or, with --rig skin, a posed armature) that can be edited further. OBJ/PLY: every segment\n"
-    "mesh posed and merged into one mesh, in the rig frame and the rig's mesh units.\n\n"
+    "mesh posed, in one file: OBJ an object (o) and group (g) per segment, PLY one mesh whose\n"
+    "faces carry the segment's index (named in the header's comments); by default in the rig\n"
+    "frame and the rig's mesh units. For Blender: --mesh-units m --mesh-up y for OBJ (its\n"
+    "importer turns +Y up into its +Z up), --mesh-units m --mesh-up z for PLY (read as "
+    "written).\n\n"
     "options:\n"
     "  -o, --output FILE  the .glb, .gltf, .obj or .ply to write\n"
     "  --glove V1,...,VN  one value per model sensor, comma separated, in the model's sensor "
@@ -240,7 +287,10 @@ const Command kPoseCommand = {
     "  --time-unit s|ms|us  the unit of --frame's time column (default s)\n"
     "  --method M         completion method (default: the model's)\n"
     "  --rig nodes|skin   glTF only: one node per segment (default), or a skinned mesh\n"
-    "  --up z|y           glTF only: the rig's up axis (default z)\n"
+    "  --up z|y           the rig's up axis (default z): glTF output, or OBJ/PLY with --mesh-up\n"
+    "  --mesh-units mm|cm|m  OBJ/PLY: the unit of the written coordinates (default the rig's)\n"
+    "  --mesh-up z|y      OBJ/PLY: the file's up axis, turned from the rig's (default: the rig\n"
+    "                     frame as it is)\n"
     "  --draco            glTF only: compress the meshes (KHR_draco_mesh_compression)\n" +
         std::string(kRootFileUsage) + kRootOptionsUsage +
         "\n"

@@ -37,16 +37,6 @@ using detail::RigPlacement;
 using detail::take_source;
 using detail::TakeKeys;
 
-Eigen::Matrix3d axis_rotation(GltfOptions::UpAxis rig_up) {
-  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
-  if (rig_up == GltfOptions::UpAxis::z_up) {
-    r << 1, 0, 0,  // glTF x =  X
-        0, 0, 1,   // glTF y =  Z
-        0, -1, 0;  // glTF z = -Y
-  }
-  return r;
-}
-
 // A take's rate must be positive and its key times distinct once rounded to float. (Its
 // motions are checked as node_keys reads them.)
 void check_take_times(const TakeStream& take) {
@@ -126,8 +116,7 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   const bool binary = detail::is_glb(out);
 
   GltfSummary summary;
-  RigPlacement placement{rig, axis_rotation(options.rig_up),
-                         std::vector<Eigen::Vector3d>(segments)};
+  RigPlacement placement{rig, rig_to_y_up(options.rig_up), std::vector<Eigen::Vector3d>(segments)};
   for (std::size_t s = 0; s < segments; ++s) {
     assert(pivots_mm[s].allFinite());
     placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
@@ -163,9 +152,19 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
 
 }  // namespace
 
+Eigen::Matrix3d rig_to_y_up(GltfOptions::UpAxis rig_up) {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  if (rig_up == GltfOptions::UpAxis::z_up) {
+    r << 1, 0, 0,  // glTF x =  X
+        0, 0, 1,   // glTF y =  Z
+        0, -1, 0;  // glTF z = -Y
+  }
+  return r;
+}
+
 Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up) {
   Eigen::Matrix4d c = Eigen::Matrix4d::Identity();
-  c.topLeftCorner<3, 3>() = kMmToM * axis_rotation(rig_up);
+  c.topLeftCorner<3, 3>() = kMmToM * rig_to_y_up(rig_up);
   return c;
 }
 

@@ -136,4 +136,7 @@ GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig
 /// C above as a homogeneous matrix: rig millimetres → glTF metres.
 Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up);
 
+/// C's rotation alone: the rig's axes → +Y up (glTF's x y z, right-handed; the rig's up → +Y).
+Eigen::Matrix3d rig_to_y_up(GltfOptions::UpAxis rig_up);
+
 }  // namespace glovebake

@@ -3,10 +3,15 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cassert>
 #include <cctype>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -113,7 +118,165 @@ class QuietOpenMesh {
   bool out_enabled_ = true;
 };
 
+// The shortest decimal text that reads back as exactly `value`.
+void append_float(std::string& out, float value) {
+  std::array<char, 32> text{};
+  const auto end = std::to_chars(text.data(), text.data() + text.size(), value).ptr;
+  out.append(text.data(), end);
+}
+
+void append_floats(std::string& out, const char* tag, std::initializer_list<float> values) {
+  out += tag;
+  for (float v : values) {
+    out += ' ';
+    append_float(out, v);
+  }
+  out += '\n';
+}
+
+// A posed part moved into the file's frame: positions scaled and rotated, normals rotated.
+struct PartFrame {
+  Eigen::Matrix3f rotation;
+  float scale;
+  Eigen::Vector3f position(const Eigen::Vector3f& mm) const { return scale * (rotation * mm); }
+  Eigen::Vector3f normal(const Eigen::Vector3f& n) const { return rotation * n; }
+};
+
+bool every_part_has(std::span<const TriangleMesh> meshes, bool (*has)(const TriangleMesh&)) {
+  bool any = false;
+  for (const TriangleMesh& m : meshes) {
+    if (m.vertex_count() == 0) continue;
+    any = true;
+    if (!has(m)) return false;
+  }
+  return any;
+}
+
+void write_obj_parts(std::ostream& out, std::span<const std::string> names,
+                     std::span<const TriangleMesh> meshes, const PartFrame& frame,
+                     const std::string& description) {
+  const bool normals =
+      every_part_has(meshes, [](const TriangleMesh& m) { return !m.normals.empty(); });
+  const bool uvs = every_part_has(meshes, [](const TriangleMesh& m) { return !m.uvs.empty(); });
+  out << "# glovebake posed hand: " << description << "\n";
+  std::string text;
+  std::size_t base = 1;  // OBJ indices are 1-based and count over the whole file
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    const TriangleMesh& m = meshes[n];
+    if (m.vertex_count() == 0) continue;
+    text += "o " + names[n] + "\ng " + names[n] + "\n";
+    for (const Eigen::Vector3f& p : m.positions_mm) {
+      const Eigen::Vector3f v = frame.position(p);
+      append_floats(text, "v", {v.x(), v.y(), v.z()});
+    }
+    if (uvs) {
+      for (const Eigen::Vector2f& t : m.uvs) append_floats(text, "vt", {t.x(), t.y()});
+    }
+    if (normals) {
+      for (const Eigen::Vector3f& nv : m.normals) {
+        const Eigen::Vector3f v = frame.normal(nv);
+        append_floats(text, "vn", {v.x(), v.y(), v.z()});
+      }
+    }
+    for (const auto& t : m.triangles) {
+      text += 'f';
+      for (std::uint32_t i : t) {
+        const std::string index = std::to_string(base + i);
+        text += ' ' + index;
+        if (uvs || normals) text += '/' + (uvs ? index : std::string());
+        if (normals) text += '/' + index;
+      }
+      text += '\n';
+    }
+    base += m.vertex_count();
+    out << text;
+    text.clear();
+  }
+}
+
+template <typename T>
+void append_binary(std::string& out, T value) {
+  static_assert(std::endian::native == std::endian::little, "PLY output assumes little endian");
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+void write_ply_parts(std::ostream& out, std::span<const std::string> names,
+                     std::span<const TriangleMesh> meshes, const PartFrame& frame,
+                     const std::string& description) {
+  const bool normals =
+      every_part_has(meshes, [](const TriangleMesh& m) { return !m.normals.empty(); });
+  const bool uvs = every_part_has(meshes, [](const TriangleMesh& m) { return !m.uvs.empty(); });
+  const bool colors =
+      every_part_has(meshes, [](const TriangleMesh& m) { return !m.colors.empty(); });
+  std::size_t vertices = 0, faces = 0;
+  for (const TriangleMesh& m : meshes) vertices += m.vertex_count(), faces += m.triangles.size();
+  std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment glovebake posed hand: " + description + "\n";
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    if (meshes[n].vertex_count() > 0)
+      header += "comment segment " + std::to_string(n) + " " + names[n] + "\n";
+  }
+  header += "element vertex " + std::to_string(vertices) +
+            "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (uvs) header += "property float s\nproperty float t\n";
+  if (colors) {
+    header +=
+        "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
+  }
+  header += "element face " + std::to_string(faces) +
+            "\nproperty list uchar uint vertex_indices\nproperty ushort segment\nend_header\n";
+  out << header;
+  std::string body;
+  for (const TriangleMesh& m : meshes) {
+    for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+      const Eigen::Vector3f p = frame.position(m.positions_mm[i]);
+      for (float v : {p.x(), p.y(), p.z()}) append_binary(body, v);
+      if (normals) {
+        const Eigen::Vector3f nv = frame.normal(m.normals[i]);
+        for (float v : {nv.x(), nv.y(), nv.z()}) append_binary(body, v);
+      }
+      if (uvs) append_binary(body, m.uvs[i].x()), append_binary(body, m.uvs[i].y());
+      if (colors) {
+        const Eigen::Vector4f& c = m.colors[i];
+        for (float v : {c.x(), c.y(), c.z()}) append_binary(body, linear_to_srgb_byte(v));
+        append_binary(body, unit_to_byte(c.w()));
+      }
+    }
+  }
+  std::uint32_t base = 0;
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    for (const auto& t : meshes[n].triangles) {
+      append_binary(body, std::uint8_t{3});
+      for (std::uint32_t i : t) append_binary(body, base + i);
+      append_binary(body, static_cast<std::uint16_t>(n));
+    }
+    base += static_cast<std::uint32_t>(meshes[n].vertex_count());
+  }
+  out.write(body.data(), static_cast<std::streamsize>(body.size()));
+}
+
 }  // namespace
+
+void write_segment_meshes(const std::filesystem::path& path, std::span<const std::string> names,
+                          std::span<const TriangleMesh> meshes, const MeshLayout& layout) {
+  assert(names.size() == meshes.size());
+  const std::string ext = lower_extension(path);
+  if (ext != ".obj" && ext != ".ply") {
+    throw OutputError(path.string(),
+                      "unknown posed-hand extension '" + ext + "' (expected .obj or .ply)");
+  }
+  const PartFrame frame{layout.axes.cast<float>(), static_cast<float>(layout.mm_to_units)};
+  AtomicFile file(path, ext == ".ply");
+  if (ext == ".obj") {
+    write_obj_parts(file.stream(), names, meshes, frame, layout.description);
+  } else {
+    write_ply_parts(file.stream(), names, meshes, frame, layout.description);
+  }
+  file.commit();
+}
 
 void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh, double mm_to_units) {
   const std::string ext = lower_extension(path);

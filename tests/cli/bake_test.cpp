@@ -589,5 +589,66 @@ TEST_F(BakeTest, PoseArgumentErrorsAreClear) {
   EXPECT_EQ(wrong.exit_code, 2) << wrong.output;
 }
 
+// --mesh-units m --mesh-up y (Blender's OBJ import): the default file's vertices, in metres,
+// turned from the rig's +Z up to +Y up, exactly; one object per segment either way.
+TEST_F(BakeTest, PosedMeshIsWrittenInTheUnitsAndAxesAskedFor) {
+  TempDir out;
+  const std::string pose = "pose " + path("model.json") + " --frame " + (*takes_)[0].csv + ":200";
+  const Invocation plain = glovebake(pose + " -o " + (out / "rig.obj").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_NE(plain.output.find(": posed hand, 18 segments (one object each), "), std::string::npos)
+      << plain.output;
+  EXPECT_NE(plain.output.find(", units mm, the rig frame\n"), std::string::npos) << plain.output;
+  const Invocation blender =
+      glovebake(pose + " --mesh-units m --mesh-up y -o " + (out / "blender.obj").string());
+  ASSERT_EQ(blender.exit_code, 0) << blender.output;
+  EXPECT_NE(blender.output.find(", units m, +Y up (the rig's +Z)\n"), std::string::npos)
+      << blender.output;
+  const Invocation ply =
+      glovebake(pose + " --mesh-units cm --mesh-up z -o " + (out / "hand.ply").string());
+  ASSERT_EQ(ply.exit_code, 0) << ply.output;
+  EXPECT_NE(ply.output.find(": posed hand, 18 segments (face property 'segment'), "),
+            std::string::npos)
+      << ply.output;
+
+  const TriangleMesh rig_frame = read_mesh(out / "rig.obj", 1.0);
+  const TriangleMesh turned = read_mesh(out / "blender.obj", 1.0);
+  const TriangleMesh centimetres = read_mesh(out / "hand.ply", 1.0);
+  ASSERT_EQ(turned.triangles.size(), rig_frame.triangles.size());
+  ASSERT_EQ(centimetres.triangles.size(), rig_frame.triangles.size());
+  std::size_t mismatches = 0;
+  for (std::size_t f = 0; f < rig_frame.triangles.size(); ++f) {  // corner by corner
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3f& p = rig_frame.positions_mm[rig_frame.triangles[f][k]];
+      mismatches += turned.positions_mm[turned.triangles[f][k]] !=
+                    Eigen::Vector3f(0.001f * p.x(), 0.001f * p.z(), -0.001f * p.y());
+      mismatches += centimetres.positions_mm[centimetres.triangles[f][k]] != 0.1f * p;
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+  std::ifstream text(out / "blender.obj");
+  std::size_t objects = 0;
+  for (std::string line; std::getline(text, line);) objects += line.rfind("o ", 0) == 0;
+  EXPECT_EQ(objects, 18u);
+
+  struct Case {
+    std::string arguments;
+    std::string fragment;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"--mesh-units m -o " + (out / "p.glb").string(), "apply to OBJ/PLY output"},
+           {"--mesh-up y -o " + (out / "p.gltf").string(), "apply to OBJ/PLY output"},
+           {"--mesh-units km -o " + (out / "p.obj").string(), "expects mm, cm or m, got 'km'"},
+           {"--mesh-up x -o " + (out / "p.obj").string(), "expects z or y, got 'x'"},
+           {"--up y -o " + (out / "p.obj").string(), "applies to OBJ/PLY output with --mesh-up"},
+       }) {
+    SCOPED_TRACE(c.arguments);
+    const Invocation run = glovebake(pose + " " + c.arguments);
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find(c.fragment), std::string::npos) << run.output;
+  }
+  EXPECT_EQ(listing(out.path()).size(), 3u);
+}
+
 }  // namespace
 }  // namespace glovebake

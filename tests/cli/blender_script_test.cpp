@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "importers/read_mesh.h"
 #include "tests/cli/run_glovebake.h"
 #include "tests/temp_dir.h"
 
@@ -145,6 +147,65 @@ TEST_F(BlenderImportTest, MakesTheStudioCameraTheSceneCamera) {
   // shift: (1056 − 960) / 1920 = 0.05, (540 − 486) / 1920 = 0.028125; vertical angle
   // 2 atan(540 / 1500).
   EXPECT_TRUE(contains(report, "CHECK CAMERA 1920 1080 0.05 0.028125 0.691111")) << report;
+}
+
+// pose's OBJ and PLY as Blender's own importers read them: with --mesh-units m and the up axis
+// each importer expects (OBJ: +Y, which it turns to its +Z; PLY: as written) the hand lands where
+// the rig frame (+Z up, like Blender's) has it, in metres, and the OBJ gives an object per
+// segment named after it.
+TEST_F(BlenderImportTest, PosedObjAndPlyLandInPlace) {
+  const std::string pose = "pose " + shell_quoted(dir_.path() / "model.json") + " --frame " +
+                           shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + ":300 ";
+  for (const std::string arguments : {"-o rig.obj", "--mesh-units m --mesh-up y -o hand.obj",
+                                      "--mesh-units m --mesh-up z -o hand.ply"}) {
+    const std::string file = arguments.substr(arguments.rfind(' ') + 1);
+    const testing::Invocation run = glovebake(pose + arguments.substr(0, arguments.rfind(' ')) +
+                                              " " + shell_quoted(dir_.path() / file));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  // The expected box: the rig-frame file's vertices in metres.
+  const TriangleMesh rig = read_mesh(dir_.path() / "rig.obj", 1.0);
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3f& p : rig.positions_mm) box.extend(0.001 * p.cast<double>());
+  std::ostringstream expected;
+  expected.precision(9);
+  for (int i = 0; i < 3; ++i) expected << box.min()[i] << " ";
+  for (int i = 0; i < 3; ++i) expected << box.max()[i] << " ";
+  std::string names;
+  std::istringstream obj(testing::read_text(dir_.path() / "hand.obj"));
+  for (std::string line; std::getline(obj, line);) {
+    if (line.rfind("o ", 0) == 0) names += line.substr(2) + ",";
+  }
+  const fs::path check = dir_.path() / "check.py";
+  std::ofstream(check) << R"(import bpy, sys
+args = sys.argv[sys.argv.index('--') + 1:]
+obj, ply, names = args[0], args[1], sorted(args[2].strip(',').split(','))
+want = [float(v) for v in args[3:9]]
+def box(objects):
+    points = [o.matrix_world @ v.co for o in objects for v in o.data.vertices]
+    return [min(p[i] for p in points) for i in range(3)] + [max(p[i] for p in points) for i in range(3)]
+def check(label, objects):
+    got = box(objects)
+    off = max(abs(a - b) for a, b in zip(got, want))
+    print('CHECK', label, len(objects), 'objects, box off by', 'under 1e-6' if off < 1e-6 else off)
+bpy.ops.wm.obj_import(filepath=obj)
+imported = list(bpy.context.selected_objects)
+print('CHECK obj names', sorted(o.name for o in imported) == names)
+check('obj', imported)
+for o in imported:
+    bpy.data.objects.remove(o)
+bpy.ops.import_mesh.ply(filepath=ply)
+check('ply', list(bpy.context.selected_objects))
+)";
+  std::string report;
+  const std::string command =
+      "blender -b --factory-startup --python-exit-code 1 --python " + shell_quoted(check) + " -- " +
+      shell_quoted(dir_.path() / "hand.obj") + " " + shell_quoted(dir_.path() / "hand.ply") + " " +
+      names + " " + expected.str();
+  ASSERT_EQ(testing::run_command(command, report), 0) << command << "\n" << report;
+  EXPECT_TRUE(contains(report, "CHECK obj names True\n")) << report;
+  EXPECT_TRUE(contains(report, "CHECK obj 18 objects, box off by under 1e-6\n")) << report;
+  EXPECT_TRUE(contains(report, "CHECK ply 1 objects, box off by under 1e-6\n")) << report;
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -179,6 +181,122 @@ TEST_F(WriteMeshTest, LeavesNoTemporaryBehindAndReplacesAtomically) {
   write_mesh(file("t.PLY"), tetrahedron());
   EXPECT_EQ(files_in_dir(), 1u);
   EXPECT_EQ(read_mesh(file("t.PLY")).vertex_count(), 4u);
+}
+
+// Two tetrahedra named "palm" and "thumb_1" with an empty segment between them.
+struct Parts {
+  std::vector<std::string> names{"palm", "empty", "thumb_1"};
+  std::vector<TriangleMesh> meshes;
+  Parts() {
+    meshes.push_back(tetrahedron());
+    meshes.emplace_back();
+    TriangleMesh second = tetrahedron();
+    for (Eigen::Vector3f& p : second.positions_mm) p += Eigen::Vector3f(200.5f, -3.25f, 1.0f);
+    meshes.push_back(second);
+  }
+  // Both parts merged, as a reader of the file without parts sees them.
+  TriangleMesh merged() const {
+    TriangleMesh out = meshes[0];
+    const auto offset = static_cast<std::uint32_t>(out.vertex_count());
+    for (const Eigen::Vector3f& p : meshes[2].positions_mm) out.positions_mm.push_back(p);
+    out.normals.insert(out.normals.end(), meshes[2].normals.begin(), meshes[2].normals.end());
+    out.uvs.insert(out.uvs.end(), meshes[2].uvs.begin(), meshes[2].uvs.end());
+    out.colors.insert(out.colors.end(), meshes[2].colors.begin(), meshes[2].colors.end());
+    for (const auto& t : meshes[2].triangles)
+      out.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    return out;
+  }
+};
+
+// The rig frame in mm. (Not `{1.0, {}, …}`: an Eigen matrix from `{}` is uninitialised.)
+MeshLayout millimetres() {
+  MeshLayout layout;
+  layout.description = "units mm";
+  return layout;
+}
+
+std::string read_file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_F(WriteMeshTest, ObjHasAnObjectAndGroupPerSegmentAndReadsBackExactly) {
+  const Parts parts;
+  write_segment_meshes(file("hand.obj"), parts.names, parts.meshes, millimetres());
+  const std::string text = read_file_text(file("hand.obj"));
+  EXPECT_EQ(text.rfind("# glovebake posed hand: units mm\n", 0), 0u) << text;
+  const std::size_t palm = text.find("\no palm\ng palm\nv ");
+  const std::size_t thumb = text.find("\no thumb_1\ng thumb_1\nv ");
+  EXPECT_NE(palm, std::string::npos) << text;
+  EXPECT_NE(thumb, std::string::npos) << text;
+  EXPECT_LT(palm, thumb);
+  EXPECT_EQ(text.find("empty"), std::string::npos);  // no part for a segment without a mesh
+  // The second part's faces index the file's vertices after the first part's four.
+  EXPECT_NE(text.find("\nf 5/5/5 7/7/7 6/6/6\n"), std::string::npos) << text;
+  const TriangleMesh back = read_mesh(file("hand.obj"));
+  expect_same_corners(parts.merged(), back, true, true, false);
+}
+
+TEST_F(WriteMeshTest, PlyFacesCarryTheirSegmentAndReadBackExactly) {
+  const Parts parts;
+  write_segment_meshes(file("hand.ply"), parts.names, parts.meshes, millimetres());
+  const std::string bytes = read_file_text(file("hand.ply"));
+  const std::string end = "end_header\n";
+  const std::size_t body = bytes.find(end) + end.size();
+  const std::string header = bytes.substr(0, body);
+  for (const char* line :
+       {"format binary_little_endian 1.0\n", "comment glovebake posed hand: units mm\n",
+        "comment segment 0 palm\n", "comment segment 2 thumb_1\n", "element vertex 8\n",
+        "element face 8\nproperty list uchar uint vertex_indices\nproperty ushort segment\n"}) {
+    EXPECT_NE(header.find(line), std::string::npos) << line << " in\n" << header;
+  }
+  EXPECT_EQ(header.find("segment 1"), std::string::npos) << header;
+  // Vertices: x y z nx ny nz s t (float) r g b a (uchar) = 36 bytes; faces 1 + 12 + 2 bytes.
+  ASSERT_EQ(bytes.size(), body + 8 * 36 + 8 * 15);
+  for (std::size_t f = 0; f < 8; ++f) {
+    std::uint16_t segment = 0;
+    std::memcpy(&segment, bytes.data() + body + 8 * 36 + f * 15 + 13, 2);
+    EXPECT_EQ(segment, f < 4 ? 0 : 2) << "face " << f;
+  }
+  const TriangleMesh back = read_mesh(file("hand.ply"));
+  const TriangleMesh merged = parts.merged();
+  EXPECT_EQ(back.positions_mm, merged.positions_mm);
+  EXPECT_EQ(back.normals, merged.normals);
+  EXPECT_EQ(back.uvs, merged.uvs);
+  EXPECT_EQ(back.colors, merged.colors);
+  EXPECT_EQ(back.triangles, merged.triangles);
+}
+
+// Metres, +Y up from a +Z up rig: x' = 0.001 (x, z, -y); normals turned alike.
+TEST_F(WriteMeshTest, SegmentMeshesAreScaledAndTurnedIntoTheFilesAxes) {
+  const Parts parts;
+  Eigen::Matrix3d y_up;
+  y_up << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  for (const char* name : {"m.obj", "m.ply"}) {
+    SCOPED_TRACE(name);
+    write_segment_meshes(file(name), parts.names, parts.meshes, {0.001, y_up, "units m, +Y up"});
+    const TriangleMesh back = read_mesh(file(name));
+    const TriangleMesh merged = parts.merged();
+    ASSERT_EQ(back.triangles.size(), merged.triangles.size());
+    for (std::size_t f = 0; f < merged.triangles.size(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3f& p = merged.positions_mm[merged.triangles[f][k]];
+        const Eigen::Vector3f& n = merged.normals[merged.triangles[f][k]];
+        const Eigen::Vector3f& got = back.positions_mm[back.triangles[f][k]];
+        const Eigen::Vector3f& got_normal = back.normals[back.triangles[f][k]];
+        EXPECT_EQ(got, Eigen::Vector3f(0.001f * p.x(), 0.001f * p.z(), -0.001f * p.y()));
+        EXPECT_EQ(got_normal, Eigen::Vector3f(n.x(), n.z(), -n.y()));
+      }
+    }
+  }
+}
+
+TEST_F(WriteMeshTest, SegmentMeshesRefuseOtherFormatsAndLeaveNothing) {
+  const Parts parts;
+  EXPECT_THROW(write_segment_meshes(file("hand.stl"), parts.names, parts.meshes, {}), OutputError);
+  EXPECT_THROW(write_segment_meshes(file("no/such/dir/hand.obj"), parts.names, parts.meshes, {}),
+               OutputError);
+  EXPECT_EQ(files_in_dir(), 0u);
 }
 
 }  // namespace
