@@ -3,6 +3,7 @@
 add_library(glovebake_bake STATIC
   bake_takes.cpp
   batch.cpp
+  farm.cpp
   place_root.cpp
   pose_hand.cpp
   predict_markers.cpp

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -41,15 +42,15 @@ json to_json(const BatchEntry& e) {
 }
 
 // The figures of the bake that made an up-to-date output, from the previous report.
-void read_stats(const json& j, BatchEntry& e) {
-  e.frames = j.value("frames", std::size_t{0});
-  e.keys = j.value("keys", std::size_t{0});
-  e.keys_full = j.value("keys_full", std::size_t{0});
-  e.bytes = j.value("bytes", std::uintmax_t{0});
-  e.seconds = j.value("seconds", 0.0);
-  e.max_reduction_error_mm = j.value("max_reduction_error_mm", 0.0);
-  e.notes = j.value("notes", std::vector<std::string>{});
-  e.warnings = j.value("warnings", std::vector<std::string>{});
+void copy_stats(const BatchEntry& before, BatchEntry& e) {
+  e.frames = before.frames;
+  e.keys = before.keys;
+  e.keys_full = before.keys_full;
+  e.bytes = before.bytes;
+  e.seconds = before.seconds;
+  e.max_reduction_error_mm = before.max_reduction_error_mm;
+  e.notes = before.notes;
+  e.warnings = before.warnings;
 }
 
 void set_stats(const BakeResult& r, BatchEntry& e) {
@@ -63,32 +64,33 @@ void set_stats(const BakeResult& r, BatchEntry& e) {
   e.warnings = r.warnings;
 }
 
-// The previous report's entries by take path: what may be up to date. A report that cannot be
-// read is ignored (everything is baked again), with a warning.
-std::map<std::string, json> previous_entries(const fs::path& report, const std::string& signature,
-                                             const std::string& model, const BatchEvents& events) {
-  std::map<std::string, json> entries;
+// The previous report's entries by take path: what may be up to date (none when it was baked
+// with another model or other settings). A report that cannot be read (read_batch_report's
+// errors: not JSON, another format, a field of the wrong kind) is ignored, everything is baked
+// again, with a warning naming the place.
+std::map<std::string, BatchEntry> previous_entries(const fs::path& report,
+                                                   const std::string& signature,
+                                                   const std::string& model,
+                                                   const BatchEvents& events) {
+  std::map<std::string, BatchEntry> entries;
   std::error_code ec;
   if (!fs::exists(report, ec)) return entries;
   try {
-    std::ifstream in(report);
-    const json j = json::parse(in);
-    if (j.at("format") != kBatchReportFormat || j.at("settings") != signature ||
-        j.at("model") != model)
-      return entries;
-    for (const json& e : j.at("takes")) entries[e.at("take").get<std::string>()] = e;
-  } catch (const std::exception& e) {
-    if (events.warning) {
-      events.warning("ignoring " + report.string() + " (" + e.what() + "); baking every take");
-    }
+    BatchReport before = read_batch_report(report);
+    if (before.settings != signature || before.model != model) return entries;
+    for (BatchEntry& e : before.takes) entries[e.take] = std::move(e);
+  } catch (const InputError& e) {
+    if (events.warning) events.warning(std::string("ignoring ") + e.what() + "; baking every take");
     entries.clear();
   }
   return entries;
 }
 
-bool up_to_date(const json* previous, const BatchEntry& entry, const std::string& model) {
-  if (previous == nullptr || previous->value("status", "") == "failed") return false;
-  if (previous->value("root", "") != entry.root) return false;
+// `recorded_root`: entry.root as the previous report would name it.
+bool up_to_date(const BatchEntry* previous, const BatchEntry& entry, const std::string& model,
+                const std::string& recorded_root) {
+  if (previous == nullptr || previous->status == "failed") return false;
+  if (previous->root != recorded_root) return false;
   const std::string& take = entry.take;
   std::error_code ec;
   const auto out_time = fs::last_write_time(entry.output, ec);
@@ -105,6 +107,18 @@ bool up_to_date(const json* previous, const BatchEntry& entry, const std::string
 }
 
 }  // namespace
+
+void write_batch_report(const fs::path& path, const BatchReport& report) {
+  json j = {{"format", kBatchReportFormat},
+            {"model", report.model},
+            {"settings", report.settings},
+            {"program", kProgramVersion}};
+  j["takes"] = json::array();
+  for (const BatchEntry& e : report.takes) j["takes"].push_back(to_json(e));
+  AtomicFile file(path);
+  file.stream() << j.dump(1) << "\n";
+  file.commit();
+}
 
 BatchReport read_batch_report(const fs::path& path) {
   const importers::JsonReader reader(path);
@@ -123,6 +137,7 @@ BatchReport read_batch_report(const fs::path& path) {
   BatchReport report;
   report.model = text(root, "", "model");
   report.settings = text(root, "", "settings");
+  if (root.contains("program")) report.program = text(root, "", "program");
   const json& takes = reader.array(reader.member(root, "", "takes"), "/takes");
   for (std::size_t i = 0; i < takes.size(); ++i) {
     const std::string pointer = "/takes/" + std::to_string(i);
@@ -180,6 +195,7 @@ std::string find_root_file(const fs::path& root_dir, const std::string& take) {
 std::vector<std::string> find_takes(const std::string& where) {
   std::vector<std::string> takes;
   std::error_code ec;
+  if (fs::is_regular_file(where, ec)) return {where};  // a file itself, even with [ or * in it
   if (fs::is_directory(where, ec)) {
     for (const fs::directory_entry& e : fs::directory_iterator(where)) {
       if (e.is_regular_file() && e.path().extension() == ".csv") takes.push_back(e.path().string());
@@ -197,17 +213,13 @@ std::vector<std::string> find_takes(const std::string& where) {
   return takes;
 }
 
-BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> meshes,
-                      const BatchRequest& request, const BatchEvents& events) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<std::string>& takes = request.takes;
-  std::error_code ec;
-  fs::create_directories(request.out_dir, ec);
-  if (ec) throw OutputError(request.out_dir, "cannot create the output folder: " + ec.message());
+fs::path report_path(const BatchRequest& request) {
+  return request.report.empty() ? request.out_dir / "batch-report.json" : request.report;
+}
 
-  BatchResult result;
-  std::vector<BatchEntry>& entries = result.entries;
-  entries.resize(takes.size());
+std::vector<BatchEntry> batch_entries(const BatchRequest& request) {
+  const std::vector<std::string>& takes = request.takes;
+  std::vector<BatchEntry> entries(takes.size());
   std::set<std::string> outputs;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     entries[i].take = takes[i];
@@ -226,8 +238,57 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
           "another take has the same name; both would be baked to " + entries[i].output);
     }
   }
-  result.report = request.out_dir / "batch-report.json";
-  const auto previous = request.force ? std::map<std::string, json>{}
+  return entries;
+}
+
+std::vector<bool> up_to_date_takes(const BatchRequest& request, const BatchEvents& events,
+                                   const std::function<std::string(const std::string&)>& recorded) {
+  const auto as_recorded = [&](const std::string& text) {
+    return recorded ? recorded(text) : text;
+  };
+  // The signature's tokens (options and values, each after a space) as the report records them.
+  std::string signature;
+  for (std::size_t start = 0;;) {
+    const std::size_t end = request.signature.find(' ', start);
+    signature += as_recorded(request.signature.substr(start, end - start));
+    if (end == std::string::npos) break;
+    signature += ' ';
+    start = end + 1;
+  }
+  const std::vector<BatchEntry> entries = batch_entries(request);
+  const auto previous = request.force ? std::map<std::string, BatchEntry>{}
+                                      : previous_entries(report_path(request), signature,
+                                                         as_recorded(request.model_path), events);
+  std::vector<bool> done(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const auto it = previous.find(as_recorded(entries[i].take));
+    done[i] =
+        up_to_date(it == previous.end() ? nullptr : &it->second, entries[i], request.model_path,
+                   entries[i].root.empty() ? std::string() : as_recorded(entries[i].root));
+  }
+  return done;
+}
+
+BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> meshes,
+                      const BatchRequest& request, const BatchEvents& events) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<std::string>& takes = request.takes;
+  std::error_code ec;
+  fs::create_directories(request.out_dir, ec);
+  if (ec) throw OutputError(request.out_dir, "cannot create the output folder: " + ec.message());
+
+  BatchResult result;
+  std::vector<BatchEntry>& entries = result.entries;
+  entries = batch_entries(request);
+  result.report = report_path(request);
+  if (result.report.has_parent_path()) {
+    fs::create_directories(result.report.parent_path(), ec);
+    if (ec) {
+      throw OutputError(result.report.parent_path(),
+                        "cannot create the report's folder: " + ec.message());
+    }
+  }
+  const auto previous = request.force ? std::map<std::string, BatchEntry>{}
                                       : previous_entries(result.report, request.signature,
                                                          request.model_path, events);
 
@@ -236,10 +297,10 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
   std::uintmax_t bytes_todo = 0;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     const auto it = previous.find(takes[i]);
-    const json* before = it == previous.end() ? nullptr : &it->second;
-    if (up_to_date(before, entries[i], request.model_path)) {
+    const BatchEntry* before = it == previous.end() ? nullptr : &it->second;
+    if (up_to_date(before, entries[i], request.model_path, entries[i].root)) {
       entries[i].status = "up to date";
-      read_stats(*before, entries[i]);
+      copy_stats(*before, entries[i]);
     } else {
       todo.push_back(i);
       bytes_todo += fs::file_size(takes[i], ec);
@@ -251,14 +312,7 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
   std::size_t finished = 0, failed = 0;
   std::uintmax_t bytes_done = 0;
   const auto write_report = [&] {
-    json j = {{"format", kBatchReportFormat},
-              {"model", request.model_path},
-              {"settings", request.signature}};
-    j["takes"] = json::array();
-    for (const BatchEntry& e : entries) j["takes"].push_back(to_json(e));
-    AtomicFile file(result.report);
-    file.stream() << j.dump(1) << "\n";
-    file.commit();
+    write_batch_report(result.report, {request.model_path, request.signature, entries, {}});
   };
   const unsigned workers = unsigned(
       std::min<std::size_t>(std::max(1u, request.jobs), std::max<std::size_t>(todo.size(), 1)));

@@ -13,13 +13,14 @@
 #include <vector>
 
 #include "bake/bake_takes.h"
+#include "core/version.h"
 
 namespace glovebake {
 
 inline constexpr const char* kBatchReportFormat = "glovebake-batch-report/1";
 
-/// The takes a folder (its *.csv, not recursive) or a glob pattern names, sorted. InputError
-/// when it names none.
+/// The takes a file (itself), a folder (its *.csv, not recursive) or a glob pattern names,
+/// sorted. InputError when it names none.
 std::vector<std::string> find_takes(const std::string& where);
 
 /// The root file of `take` in `root_dir`: <stem>.trc, .c3d or .csv, the first that exists and
@@ -39,6 +40,9 @@ struct BatchRequest {
   std::filesystem::path root_dir;
   /// The settings as given, compared with the previous report's: other settings → bake again.
   std::string signature;
+  /// Where the report goes (and the previous one is read from); empty: <out_dir>/batch-report.json.
+  /// A farm task writes its own part (bake/farm.h).
+  std::filesystem::path report;
 };
 
 /// One take of a batch, as the report lists it.
@@ -62,7 +66,12 @@ struct BatchReport {
   std::string model;
   std::string settings;
   std::vector<BatchEntry> takes;
+  std::string program;  // kProgramVersion of the run that wrote it (empty in older reports)
 };
+
+/// Writes `report` to `path` atomically (format kBatchReportFormat, program kProgramVersion of
+/// this build, whatever report.program says).
+void write_batch_report(const std::filesystem::path& path, const BatchReport& report);
 
 /// Throws InputError naming the file and the JSON pointer of what is missing or of the wrong
 /// kind (a file that is not kBatchReportFormat included).
@@ -92,5 +101,13 @@ struct BatchResult {
 /// in its entry, never thrown.
 BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> meshes,
                       const BatchRequest& request, const BatchEvents& events = {});
+
+/// Per take of `request`, whether run_batch would skip it as up to date (the same rule, the same
+/// previous report). `recorded` (may be empty): how the report names this machine's paths — a
+/// farm task's part holds them as the farm's nodes saw them. InputError as run_batch for two
+/// takes with the same output name.
+std::vector<bool> up_to_date_takes(
+    const BatchRequest& request, const BatchEvents& events = {},
+    const std::function<std::string(const std::string&)>& recorded = {});
 
 }  // namespace glovebake

@@ -4,6 +4,7 @@ add_executable(glovebake
   bake.cpp
   bake_options.cpp
   batch.cpp
+  batch_farm.cpp
   blender_script.cpp
   calibrate.cpp
   capture.cpp

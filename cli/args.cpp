@@ -81,6 +81,7 @@ std::optional<std::string> Args::option(const std::string& name, const std::stri
     value = std::move(found);
     given = spelled;
   }
+  if (value) given_.push_back({name, {*value}});
   return value;
 }
 
@@ -113,6 +114,7 @@ std::vector<std::string> Args::options(const std::string& name) {
       start = end + 1;
     }
   }
+  if (!values.empty()) given_.push_back({name, values});
   return values;
 }
 
@@ -125,6 +127,7 @@ bool Args::flag(const std::string& name, const std::string& short_name) {
       found = true;
     }
   }
+  if (found) given_.push_back({name, {}});
   return found;
 }
 

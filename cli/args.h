@@ -25,6 +25,13 @@ double parse_number(const std::string& option, std::string_view text);
 /// commands and options.
 std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
 
+/// An option as the command read it: its long name and its values (none for a flag; a
+/// repeatable option's values in order).
+struct GivenOption {
+  std::string name;
+  std::vector<std::string> values;
+};
+
 class Args {
  public:
   explicit Args(std::vector<std::string> tokens)
@@ -47,12 +54,17 @@ class Args {
 
   bool wants_help() const;
 
+  /// The options found so far, in the order the command read them: what a command that runs
+  /// itself again elsewhere (batch --farm) passes on.
+  const std::vector<GivenOption>& given() const { return given_; }
+
  private:
   void known(const std::string& name, const std::string& short_name);
 
   std::vector<std::string> tokens_;
   std::vector<bool> used_;
   std::vector<std::string> known_;  // every option name the command asked for
+  std::vector<GivenOption> given_;
 };
 
 }  // namespace glovebake::cli

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "cli/bake_options.h"
+#include "cli/batch_farm.h"
 #include "cli/commands.h"
 #include "cli/status_line.h"
 #include "core/atomic_file.h"
@@ -34,6 +35,8 @@ int run_batch(Args& args) {
   BatchRequest request;
   request.force = args.flag("--force");
   auto root_dir = args.option("--root-dir");
+  auto report = args.option("--report");
+  const FarmOptions farm = read_farm_options(args);
   GivenBakeOptions given = read_bake_options(args);
   if (!given.roots.empty())
     throw UsageError("batch pairs takes with root files by name: --root-dir DIR, not --root");
@@ -56,11 +59,16 @@ int run_batch(Args& args) {
     request.jobs = unsigned(*jobs_option);
   }
 
+  if (report && farm.mode)
+    throw UsageError("--report: a farm's tasks write their own parts, the merge the report");
+  if (report) request.report = *report;
+
   request.model_path = files[0];
   const HandModel model = apply_method(read_model(request.model_path), request.settings);
   const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
   request.takes = find_takes(files[1]);
   request.out_dir = *out_dir;
+  if (farm.mode) return run_farm(args, farm, std::move(request), files[1], model);
 
   StatusLine status;
   const auto show_status = [&](std::size_t finished, std::size_t failed, std::size_t to_bake,
@@ -72,8 +80,8 @@ int run_batch(Args& args) {
   };
   BatchEvents events;
   events.started = [&](std::span<const BatchEntry> entries, std::size_t to_bake, unsigned workers) {
-    std::cout << "batch: " << entries.size() << " takes, " << to_bake << " to bake, "
-              << entries.size() - to_bake << " up to date, " << workers
+    std::cout << "batch: " << entries.size() << (entries.size() == 1 ? " take, " : " takes, ")
+              << to_bake << " to bake, " << entries.size() - to_bake << " up to date, " << workers
               << (workers == 1 ? " worker\n" : " workers\n");
     show_status(0, 0, to_bake, -1.0);
     set_interrupt_message("batch: 0 of " + std::to_string(to_bake) +
@@ -114,7 +122,8 @@ const Command kBatchCommand = {
     std::string(
         "usage: glovebake batch MODEL.json TAKES_DIR_OR_GLOB -o OUT_DIR [-j N] [--format "
         "glb|gltf]\n"
-        "                       [--force] [bake options]\n\n"
+        "                       [--force] [--farm slurm|tasks|merge [farm options]] [bake "
+        "options]\n\n"
         "Bakes each take (a folder's *.csv, or the files a quoted glob matches) to "
         "OUT_DIR/<take>.glb\n"
         "with N workers (default: all cores). A take whose output is newer than the take and the\n"
@@ -122,17 +131,20 @@ const Command kBatchCommand = {
         "after\n"
         "an interruption only bakes what is left. A take that fails is reported and the others\n"
         "go on; the exit code is 3 when any failed. The report lists per take: status, error,\n"
-        "frames, keys, bytes, seconds, notes and warnings.\n\n"
+        "frames, keys, bytes, seconds, notes and warnings.\n"
+        "On a farm (--farm) every take is a task of its own, the same resumable batch of that one\n"
+        "take run on a node, writing OUT_DIR/farm/parts/task-N.json; the merge makes the report\n"
+        "of the parts. Running the same command again submits only what is not up to date.\n\n"
         "options:\n"
         "  -o, --output DIR  the output folder (created)\n"
         "  -j, --jobs N      parallel workers (default: every core)\n"
         "  --format glb|gltf the output file type (default glb)\n"
-        "  --force           bake every take again, also those up to date\n"
-        "bake options:\n") +
-        kTakeReadingUsage + kStreamOptionsUsage + kBakeOptionsUsage +
-        "world placement (docs/world.md):\n" + kRootOptionsUsage +
+        "  --force           bake every take again, also those up to date\n") +
+        kFarmUsage + "bake options:\n" + kTakeReadingUsage + kStreamOptionsUsage +
+        kBakeOptionsUsage + "world placement (docs/world.md):\n" + kRootOptionsUsage +
         "  --root-dir DIR    each take's root file: DIR/<take>.trc, .c3d or .csv (one per take)\n"
-        "\nexample: glovebake batch model.json hand/takes -o baked -j 2 --tolerance-mm 0.5\n",
+        "\nexample: glovebake batch model.json hand/takes -o baked -j 2 --tolerance-mm 0.5\n"
+        "example: glovebake batch model.json hand/takes -o baked --farm slurm --wait\n",
     run_batch};
 
 }  // namespace glovebake::cli

@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/version.h"
 
 namespace glovebake::cli {
 namespace {
@@ -70,7 +71,7 @@ int run(std::span<char*> argv) {
     return argv.size() < 2 ? kExitUsage : 0;
   }
   if (first == "--version") {
-    std::cout << "glovebake 0.1.0\n";
+    std::cout << kProgramVersion << "\n";
     return 0;
   }
   if (first == "help") {  // glovebake help COMMAND: the same page as COMMAND --help

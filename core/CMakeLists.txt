@@ -9,7 +9,9 @@ add_library(glovebake_core STATIC
   take_stream.cpp
 )
 add_library(glovebake::core ALIAS glovebake_core)
-target_include_directories(glovebake_core PUBLIC ${PROJECT_SOURCE_DIR})
+# core/version.h is configured into the build tree (from project(VERSION)).
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
+target_include_directories(glovebake_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(glovebake_core PUBLIC Eigen3::Eigen)
 glovebake_defaults(glovebake_core)
 # Position-independent: the plot module (plot/CMakeLists.txt) links it too.

@@ -18,6 +18,7 @@ test_packages=(
   # exporter: Blender's glTF importer (needs numpy), assimp's `assimp info`
   blender python3-numpy assimp-utils
   clang-format-14  # ctest Repository.Formatted: the tree stays formatted (make format)
+  slurm-wlm munge  # tests/cli/farm_test.cpp: batch --farm slurm on a single-node Slurm
 )
 # exporter: node + npm for the Khronos glTF-Validator (tests/external); Debian's unless a node
 # with npm is already there (a NodeSource nodejs conflicts with Debian's npm package).

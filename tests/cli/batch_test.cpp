@@ -428,5 +428,27 @@ TEST_F(StreamAndBatchTest, BatchIsolatesFailuresResumesAndReports) {
   EXPECT_NE(none.output.find("names no take"), std::string::npos) << none.output;
 }
 
+// A previous report that cannot be read (hand-edited: a figure of an up-to-date take mistyped)
+// is ignored with a warning naming the place, and every take is baked again.
+TEST_F(StreamAndBatchTest, BatchIgnoresAnUnreadableReportNamingThePlace) {
+  TempDir out;
+  out.write("takes/a.csv", testing::read_text(take()));
+  const std::string batch = "batch " + path("model.json") + " " + (out / "takes").string() +
+                            " -o " + (out / "baked").string() + " -j 1";
+  ASSERT_EQ(glovebake(batch).exit_code, 0);
+  nlohmann::json report = read_report(out / "baked");
+  report["takes"][0]["frames"] = "many";
+  out.write("baked/batch-report.json", report.dump(1));
+  const Invocation again = glovebake(batch);
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  const std::string report_path = (out / "baked/batch-report.json").string();
+  EXPECT_NE(again.output.find("ignoring " + report_path + ":/takes/0/frames: "), std::string::npos)
+      << again.output;
+  EXPECT_NE(again.output.find("; baking every take"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("batch: 1 take, 1 to bake, 0 up to date"), std::string::npos)
+      << again.output;
+  EXPECT_EQ(entry(read_report(out / "baked"), "a").at("frames"), 480);  // rewritten, whole
+}
+
 }  // namespace
 }  // namespace glovebake
