@@ -2,11 +2,16 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
+#include <exception>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <span>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -22,11 +27,21 @@ constexpr double kConstantQuaternion = 1e-9;
 // longest chain through it). Errors of different channels rarely add up in full, so this is
 // optimistic; the verification passes insert keys where it was too optimistic.
 constexpr double kInitialShare = 2.0;
+// A channel holds one value over the whole take when that costs it at most this share of the
+// tolerance over the channels on the longest chain through it. Windows are independent, so a
+// held channel cannot take keys later: along any chain the held ones use at most half the
+// tolerance, and keys on the others can always bring the rest within it.
+constexpr double kHoldShare = 0.5;
 // Storing a unit quaternion as normalised shorts moves each component by at most 0.5 / 32767,
 // the quaternion by at most 1 / 32767 and so the rotation by at most twice that angle.
 constexpr double kShortAngle = 2.0 / 32767.0 * 1.001;
 // Short rotation keys are used where their rounding costs at most this share of the tolerance.
 constexpr double kShortShare = 0.05;
+// The selection aims a little inside the tolerance: its incremental checks and the final one
+// from scratch can differ at rounding level (~1e-6 mm).
+constexpr double kTargetMargin = 1e-4;
+// Jitter: keys hold the mean of their frame and this many neighbours on each side.
+constexpr std::size_t kJitterRadius = 2;
 
 // glTF's slerp (shortest arc), with the interval's angle computed once.
 class Slerp {
@@ -63,155 +78,361 @@ double chord(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return 2.0 * std::sqrt(std::max(0.0, 1.0 - d * d));
 }
 
-// Everything per take that the selection and its check need, rig frame, mm.
-struct Context {
+// What every window of a take shares, rig frame, mm.
+struct Take {
+  std::string name;
+  double fps = 0.0;
   std::size_t frames = 0;
   std::size_t segments = 0;
+  const HandRig* rig = nullptr;
   std::vector<int> parent;
-  std::vector<Eigen::Quaterniond> world_rotation;  // [s * frames + k], from the track
-  std::vector<Eigen::Vector3d> world_translation;  // M_s(k).translation_mm
-  std::vector<Eigen::Quaterniond> local_rotation;  // [s * frames + k], hemisphere-continuous
-  std::vector<Eigen::Vector3d> local_translation;
+  std::vector<std::vector<std::size_t>> chain;  // root .. s
   // Points per segment: x (pose 0) in [point_begin[s], point_begin[s + 1]), z = x − pivot_s.
   std::vector<std::size_t> point_begin;
-  std::vector<Eigen::Vector3d> x;
-  std::vector<Eigen::Vector3d> z;
-  std::vector<Eigen::Vector3d> pivot;  // per segment
-  // How keys are stored: per segment, rotations as normalised shorts (else floats); per
-  // channel (2 s rotation, 2 s + 1 translation), constant at the rest value (no channel).
-  std::vector<char> shorts;
-  std::vector<char> at_rest;
+  std::vector<Eigen::Vector3d> x, z;
+  std::vector<Eigen::Vector3d> pivot;             // per segment
   std::vector<Eigen::Vector3d> rest_translation;  // per segment: pivot − parent pivot
-  // Key values given by a selection (evaluate_reduction), else the frames' own, as stored.
-  std::span<const KeySelection> given;
+  std::vector<char> has_points;                   // the subtree of s has points
+  std::vector<double> budget_mm, hold_budget_mm;  // per channel
+  // Decided over the whole take before any window is reduced. Channel c: segment c / 2,
+  // rotation when c is even, translation when odd.
+  std::vector<char> shorts;   // per segment: rotations stored as normalised shorts
+  std::vector<char> at_rest;  // per channel: constant at the rest value (no channel)
+  std::vector<char> held;     // per channel: one key over the whole take
+  std::vector<Eigen::Quaterniond> held_rotation;  // per segment, as stored
+  std::vector<Eigen::Vector3d> held_translation;  // per segment, as stored
+
   // Frame k's time as the file stores it, float(k / fps): a viewer interpolates between keys
-  // at these times, so the reduction's check does too (the exact ratio (k − a) / (b − a)
-  // differs from it by float rounding, up to 0.1 % of a frame's motion late in a long take).
-  std::vector<double> time_s;
-  double weight(std::size_t a, std::size_t b, std::size_t k) const {
-    return (time_s[k] - time_s[a]) / (time_s[b] - time_s[a]);
-  }
-  // When > 0, keys take the mean of their frame and this many neighbours on each side (fewer at
-  // the ends) instead of the frame's own value: measure_jitter_mm.
-  std::size_t key_mean_radius = 0;
-
-  Eigen::Quaterniond mean_rotation(std::size_t s, std::size_t k) const {
-    const std::size_t r = std::min({key_mean_radius, k, frames - 1 - k});
-    Eigen::Vector4d q = Eigen::Vector4d::Zero();
-    for (std::size_t j = k - r; j <= k + r; ++j)
-      q += local_rotation[s * frames + j].coeffs();  // continuous
-    return Eigen::Quaterniond(q.normalized());
-  }
-  Eigen::Vector3d mean_translation(std::size_t s, std::size_t k) const {
-    const std::size_t r = std::min({key_mean_radius, k, frames - 1 - k});
-    Eigen::Vector3d t = Eigen::Vector3d::Zero();
-    for (std::size_t j = k - r; j <= k + r; ++j) t += local_translation[s * frames + j];
-    return t / double(2 * r + 1);
-  }
-
-  // The value the key of frame k (key index i) of segment s holds, as a viewer decodes it.
-  Eigen::Quaterniond key_rotation_at(std::size_t s, std::size_t i, std::size_t k) const {
-    if (!given.empty() && !given[s].rotations.empty()) return given[s].rotations[i].normalized();
-    if (at_rest[2 * s]) return Eigen::Quaterniond::Identity();
-    if (key_mean_radius > 0) return key_rotation(mean_rotation(s, k), shorts[s]).normalized();
-    return key_rotation(local_rotation[s * frames + k], shorts[s]).normalized();
-  }
-  Eigen::Vector3d key_translation_at(std::size_t s, std::size_t i, std::size_t k) const {
-    if (!given.empty() && !given[s].translations_mm.empty()) return given[s].translations_mm[i];
-    if (at_rest[2 * s + 1]) return rest_translation[s];
-    if (key_mean_radius > 0) return key_translation_mm(mean_translation(s, k));
-    return key_translation_mm(local_translation[s * frames + k]);
+  // at these times, so the checks do too (the exact ratio (k − a) / (b − a) differs from it by
+  // float rounding, up to 0.1 % of a frame's motion late in a long take).
+  double time_s(std::size_t k) const {
+    return fps > 0 ? double(static_cast<float>(double(k) / fps)) : double(k);
   }
 };
 
-Context make_context(const PoseTrack& track, const HandRig& rig,
-                     std::span<const Eigen::Vector3d> pivots_mm,
-                     std::span<const TriangleMesh> meshes) {
-  Context c;
-  c.segments = rig.segments.size();
-  c.frames = track.frame_count();
-  c.time_s.resize(c.frames);
-  for (std::size_t k = 0; k < c.frames; ++k) {
-    c.time_s[k] = track.fps > 0 ? double(static_cast<float>(double(k) / track.fps)) : double(k);
+Take make_take(const std::string& name, double fps, std::size_t frames, const HandRig& rig,
+               std::span<const Eigen::Vector3d> pivots_mm, std::span<const TriangleMesh> meshes) {
+  Take t;
+  t.name = name;
+  t.fps = fps;
+  t.frames = frames;
+  t.rig = &rig;
+  t.segments = rig.segments.size();
+  assert(pivots_mm.size() == t.segments);
+  assert(meshes.empty() || meshes.size() == t.segments);
+  for (const Segment& segment : rig.segments) t.parent.push_back(segment.parent);
+  t.pivot.assign(pivots_mm.begin(), pivots_mm.end());
+  t.chain.resize(t.segments);
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    assert(t.parent[s] < static_cast<int>(s));
+    if (const int p = t.parent[s]; p >= 0) t.chain[s] = t.chain[std::size_t(p)];
+    t.chain[s].push_back(s);
   }
-  assert(track.segment_count == c.segments);
-  assert(pivots_mm.size() == c.segments);
-  assert(meshes.empty() || meshes.size() == c.segments);
-  const std::size_t n = c.frames;
-  for (const Segment& segment : rig.segments) c.parent.push_back(segment.parent);
-  c.pivot.assign(pivots_mm.begin(), pivots_mm.end());
-
-  c.point_begin.push_back(0);
-  for (std::size_t s = 0; s < c.segments; ++s) {
+  t.point_begin.push_back(0);
+  for (std::size_t s = 0; s < t.segments; ++s) {
     assert(pivots_mm[s].allFinite());
     for (int m : rig.segments[s].markers) {
       const Eigen::Vector3d& p = rig.reference_mm[std::size_t(m)];
-      if (p.allFinite()) c.x.push_back(p);
+      if (p.allFinite()) t.x.push_back(p);
     }
     if (!meshes.empty() && !meshes[s].positions_mm.empty()) {
       Eigen::AlignedBox3d box;
       for (const Eigen::Vector3f& v : meshes[s].positions_mm) box.extend(v.cast<double>());
       for (int corner = 0; corner < 8; ++corner) {
-        c.x.push_back(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
+        t.x.push_back(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
       }
     }
-    while (c.z.size() < c.x.size()) c.z.push_back(c.x[c.z.size()] - pivots_mm[s]);
-    c.point_begin.push_back(c.x.size());
+    while (t.z.size() < t.x.size()) t.z.push_back(t.x[t.z.size()] - pivots_mm[s]);
+    t.point_begin.push_back(t.x.size());
   }
-
-  c.shorts.assign(c.segments, 0);
-  c.at_rest.assign(2 * c.segments, 0);
-  for (std::size_t s = 0; s < c.segments; ++s) {
-    const int p = c.parent[s];
-    c.rest_translation.push_back(p >= 0 ? Eigen::Vector3d(c.pivot[s] - c.pivot[std::size_t(p)])
-                                        : c.pivot[s]);
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    const int p = t.parent[s];
+    t.rest_translation.push_back(p >= 0 ? Eigen::Vector3d(t.pivot[s] - t.pivot[std::size_t(p)])
+                                        : t.pivot[s]);
   }
-  c.world_rotation.resize(c.segments * n);
-  c.world_translation.resize(c.segments * n);
-  c.local_rotation.resize(c.segments * n);
-  c.local_translation.resize(c.segments * n);
-  std::vector<Eigen::Vector3d> origin(c.segments);  // o_s = W_s · 0 = R_s pivot_s + t_s
-  for (std::size_t k = 0; k < n; ++k) {
-    for (std::size_t s = 0; s < c.segments; ++s) {
-      const RigidMotion& m = track.at(k, s);
-      if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-        throw InputError(track.name, "frame " + std::to_string(k),
-                         "segment '" + rig.segments[s].name + "': motion is not finite");
-      }
-      if (std::abs(m.rotation.norm() - 1.0) > kUnitQuaternionTolerance) {
-        throw InputError(
-            track.name, "frame " + std::to_string(k),
-            "segment '" + rig.segments[s].name + "': rotation is not a unit quaternion");
-      }
-      const Eigen::Quaterniond r = m.rotation.normalized();
-      const std::size_t i = s * n + k;
-      c.world_rotation[i] = r;
-      c.world_translation[i] = m.translation_mm;
-      origin[s] = r * pivots_mm[s] + m.translation_mm;
-      Eigen::Quaterniond local_r = r;
-      Eigen::Vector3d local_t = origin[s];
-      if (const int p = c.parent[s]; p >= 0) {
-        const Eigen::Quaterniond& rp = c.world_rotation[std::size_t(p) * n + k];
-        local_r = (rp.conjugate() * r).normalized();
-        local_t = rp.conjugate() * (origin[s] - origin[std::size_t(p)]);
-      }
-      if (k > 0 && c.local_rotation[i - 1].dot(local_r) < 0) local_r.coeffs() = -local_r.coeffs();
-      c.local_rotation[i] = local_r;
-      c.local_translation[i] = local_t;
+  t.has_points.assign(t.segments, 0);
+  std::vector<std::size_t> height(t.segments, 1);
+  for (std::size_t s = t.segments; s-- > 0;) {
+    if (t.point_begin[s] < t.point_begin[s + 1]) {
+      for (std::size_t a : t.chain[s]) t.has_points[a] = 1;
+    }
+    if (const int p = t.parent[s]; p >= 0)
+      height[std::size_t(p)] = std::max(height[std::size_t(p)], height[s] + 1);
+  }
+  // Channels on the longest chain through s: its ancestors' and its descendants', two each.
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    const double channels = 2.0 * double(t.chain[s].size() + height[s] - 1);
+    for (int i = 0; i < 2; ++i) {
+      t.budget_mm.push_back(kInitialShare / std::sqrt(channels));  // times the tolerance, later
+      t.hold_budget_mm.push_back(kHoldShare / channels);
     }
   }
-  return c;
+  t.shorts.assign(t.segments, 0);
+  t.at_rest.assign(2 * t.segments, 0);
+  t.held.assign(2 * t.segments, 0);
+  t.held_rotation.assign(t.segments, Eigen::Quaterniond::Identity());
+  t.held_translation = t.rest_translation;
+  return t;
 }
 
-// Channel c: segment c / 2, rotation when c is even, translation when odd.
-// keys[c]: ascending kept frames; one key = hold that value.
+// One frame of a take in the reducer's terms: per segment its world motion (rotation
+// normalised) and its node-local TRS (W_n = M_n · Translation(pivot_n), L_n = W_parent⁻¹ W_n),
+// the local rotation's sign as computed (callers keep it continuous).
+struct FrameValues {
+  std::vector<Eigen::Quaterniond> world_rotation, local_rotation;
+  std::vector<Eigen::Vector3d> world_translation, local_translation, origin;
+  explicit FrameValues(std::size_t segments)
+      : world_rotation(segments),
+        local_rotation(segments),
+        world_translation(segments),
+        local_translation(segments),
+        origin(segments) {}
+};
+
+// Frame k's values from its rows (one motion per segment). Throws InputError(take, "frame k")
+// for a non-finite motion or a rotation that is not a unit quaternion.
+void convert_frame(const Take& t, const RigidMotion* rows, std::size_t k, FrameValues& out) {
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    const RigidMotion& m = rows[s];
+    if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
+      throw InputError(t.name, "frame " + std::to_string(k),
+                       "segment '" + t.rig->segments[s].name + "': motion is not finite");
+    }
+    if (std::abs(m.rotation.norm() - 1.0) > kUnitQuaternionTolerance) {
+      throw InputError(
+          t.name, "frame " + std::to_string(k),
+          "segment '" + t.rig->segments[s].name + "': rotation is not a unit quaternion");
+    }
+    const Eigen::Quaterniond r = m.rotation.normalized();
+    out.world_rotation[s] = r;
+    out.world_translation[s] = m.translation_mm;
+    out.origin[s] = r * t.pivot[s] + m.translation_mm;  // o_s = W_s · 0
+    if (const int p = t.parent[s]; p >= 0) {
+      const Eigen::Quaterniond& rp = out.world_rotation[std::size_t(p)];
+      out.local_rotation[s] = (rp.conjugate() * r).normalized();
+      out.local_translation[s] = rp.conjugate() * (out.origin[s] - out.origin[std::size_t(p)]);
+    } else {
+      out.local_rotation[s] = r;
+      out.local_translation[s] = out.origin[s];
+    }
+  }
+}
+
+// Frames [first, first + frames) of a take: the full animation and its local channels.
+// Per-segment arrays are [s * frames + k], k relative to `first`.
+struct Window {
+  const Take* t = nullptr;
+  std::size_t first = 0;
+  std::size_t frames = 0;
+  std::vector<Eigen::Quaterniond> world_rotation;
+  std::vector<Eigen::Vector3d> world_translation;
+  std::vector<Eigen::Matrix3d> full_matrix;        // world rotation as a matrix
+  std::vector<Eigen::Vector3d> full_origin;        // W_s · 0 of the full animation
+  std::vector<Eigen::Quaterniond> local_rotation;  // hemisphere-continuous within the window
+  std::vector<Eigen::Vector3d> local_translation;
+  std::vector<double> time_s;  // per frame, as the file stores it
+  // Key values given by a selection (frames relative to `first`), else the frames' own, as
+  // stored.
+  std::span<const KeySelection> given;
+
+  double weight(std::size_t a, std::size_t b, std::size_t k) const {
+    return (time_s[k] - time_s[a]) / (time_s[b] - time_s[a]);
+  }
+  // The value the key of frame k (key index i) of segment s holds, as a viewer decodes it.
+  Eigen::Quaterniond key_rotation_at(std::size_t s, std::size_t i, std::size_t k) const {
+    if (!given.empty() && !given[s].rotations.empty()) return given[s].rotations[i].normalized();
+    if (t->held[2 * s]) return t->held_rotation[s].normalized();
+    return key_rotation(local_rotation[s * frames + k], t->shorts[s]).normalized();
+  }
+  Eigen::Vector3d key_translation_at(std::size_t s, std::size_t i, std::size_t k) const {
+    if (!given.empty() && !given[s].translations_mm.empty()) return given[s].translations_mm[i];
+    if (t->held[2 * s + 1]) return t->held_translation[s];
+    return key_translation_mm(local_translation[s * frames + k]);
+  }
+};
+
+Window make_window(const Take& t, std::span<const RigidMotion> rows, std::size_t first) {
+  Window w;
+  w.t = &t;
+  w.first = first;
+  w.frames = rows.size() / t.segments;
+  const std::size_t n = w.frames, segments = t.segments;
+  w.world_rotation.resize(segments * n);
+  w.world_translation.resize(segments * n);
+  w.full_matrix.resize(segments * n);
+  w.full_origin.resize(segments * n);
+  w.local_rotation.resize(segments * n);
+  w.local_translation.resize(segments * n);
+  w.time_s.resize(n);
+  FrameValues v(segments);
+  for (std::size_t k = 0; k < n; ++k) {
+    w.time_s[k] = t.time_s(first + k);
+    convert_frame(t, rows.data() + k * segments, first + k, v);
+    for (std::size_t s = 0; s < segments; ++s) {
+      const std::size_t i = s * n + k;
+      w.world_rotation[i] = v.world_rotation[s];
+      w.world_translation[i] = v.world_translation[s];
+      w.full_matrix[i] = v.world_rotation[s].toRotationMatrix();
+      w.full_origin[i] = v.origin[s];
+      Eigen::Quaterniond local_r = v.local_rotation[s];
+      if (k > 0 && w.local_rotation[i - 1].dot(local_r) < 0) local_r.coeffs() = -local_r.coeffs();
+      w.local_rotation[i] = local_r;
+      w.local_translation[i] = v.local_translation[s];
+    }
+  }
+  return w;
+}
+
+// Drops the window's frames outside [from, from + count).
+void trim(Window& w, std::size_t from, std::size_t count) {
+  assert(from + count <= w.frames);
+  const std::size_t n = w.frames;
+  const auto cut = [&](auto& v) {
+    for (std::size_t s = 0; s < w.t->segments; ++s) {
+      std::copy_n(v.begin() + std::ptrdiff_t(s * n + from), count,
+                  v.begin() + std::ptrdiff_t(s * count));
+    }
+    v.resize(w.t->segments * count);
+  };
+  cut(w.world_rotation);
+  cut(w.world_translation);
+  cut(w.full_matrix);
+  cut(w.full_origin);
+  cut(w.local_rotation);
+  cut(w.local_translation);
+  std::copy_n(w.time_s.begin() + std::ptrdiff_t(from), count, w.time_s.begin());
+  w.time_s.resize(count);
+  w.first += from;
+  w.frames = count;
+}
+
+// Channel weights: the rotation error of node a moves a point p of its subtree by at most
+// 2 sin(θ/2) |p − o_a| (o_a the node's origin), its translation error by |Δl| — and the
+// composed error is at most the sum of these along the chain (the other factors of the
+// composition are isometries). radius[a * frames + k] = max over subtree points of |p(k) − o_a(k)|.
+std::vector<double> subtree_radius(const Window& w) {
+  const Take& t = *w.t;
+  const std::size_t n = w.frames;
+  std::vector<double> radius2(t.segments * n, 0.0);
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Matrix3d& r = w.full_matrix[s * n + k];
+      const Eigen::Vector3d& tr = w.world_translation[s * n + k];
+      for (std::size_t i = t.point_begin[s]; i < t.point_begin[s + 1]; ++i) {
+        const Eigen::Vector3d p = r * t.x[i] + tr;
+        for (std::size_t a : t.chain[s]) {
+          double& r2 = radius2[a * n + k];
+          r2 = std::max(r2, (p - w.full_origin[a * n + k]).squaredNorm());
+        }
+      }
+    }
+  }
+  for (double& r2 : radius2) r2 = std::sqrt(r2);
+  return radius2;
+}
+
+// What the whole take needs to know before its windows are reduced, gathered window by window
+// and merged (maxima).
+struct Stats {
+  std::vector<double> max_radius_mm;  // per segment
+  std::vector<double> constant_dev;   // per channel: max componentwise |v_k − v_0|
+  std::vector<double> hold_dev_mm;    // per channel: max point error of holding frame 0
+  explicit Stats(std::size_t segments)
+      : max_radius_mm(segments, 0.0),
+        constant_dev(2 * segments, 0.0),
+        hold_dev_mm(2 * segments, 0.0) {}
+  void merge(const Stats& o) {
+    for (std::size_t i = 0; i < max_radius_mm.size(); ++i)
+      max_radius_mm[i] = std::max(max_radius_mm[i], o.max_radius_mm[i]);
+    for (std::size_t i = 0; i < constant_dev.size(); ++i) {
+      constant_dev[i] = std::max(constant_dev[i], o.constant_dev[i]);
+      hold_dev_mm[i] = std::max(hold_dev_mm[i], o.hold_dev_mm[i]);
+    }
+  }
+};
+
+// The window's contribution to Stats; frame0: the take's frame 0.
+Stats measure(const Window& w, const FrameValues& frame0) {
+  const Take& t = *w.t;
+  const std::size_t n = w.frames;
+  Stats stats(t.segments);
+  const std::vector<double> radius = subtree_radius(w);
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    const Eigen::Vector4d q0 = frame0.local_rotation[s].coeffs();
+    const Eigen::Vector3d& l0 = frame0.local_translation[s];
+    double& max_radius = stats.max_radius_mm[s];
+    double &rotation_dev = stats.constant_dev[2 * s],
+           &translation_dev = stats.constant_dev[2 * s + 1];
+    double &rotation_hold = stats.hold_dev_mm[2 * s],
+           &translation_hold = stats.hold_dev_mm[2 * s + 1];
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = radius[s * n + k];
+      max_radius = std::max(max_radius, r);
+      const Eigen::Vector4d q = w.local_rotation[s * n + k].coeffs();
+      const double d = q.dot(q0);
+      rotation_dev = std::max(
+          rotation_dev,
+          (d < 0 ? Eigen::Vector4d(q + q0) : Eigen::Vector4d(q - q0)).lpNorm<Eigen::Infinity>());
+      rotation_hold = std::max(rotation_hold, 2.0 * std::sqrt(std::max(0.0, 1.0 - d * d)) * r);
+      const Eigen::Vector3d dl = w.local_translation[s * n + k] - l0;
+      translation_dev = std::max(translation_dev, dl.lpNorm<Eigen::Infinity>());
+      if (t.has_points[s]) translation_hold = std::max(translation_hold, dl.norm());
+    }
+  }
+  return stats;
+}
+
+// Decides per segment and channel how the take's keys are stored: short rotations where their
+// rounding is small against the tolerance (it is part of every error computed, so the bound
+// includes it), channels at rest, channels that hold one value over the whole take.
+void decide_storage(Take& t, const Stats& stats, const FrameValues& frame0, double tolerance_mm,
+                    bool every_frame) {
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    t.shorts[s] = !every_frame && tolerance_mm > 0 &&
+                  kShortAngle * stats.max_radius_mm[s] <= kShortShare * tolerance_mm;
+    const Eigen::Vector4d q0 = frame0.local_rotation[s].coeffs();
+    const bool rotation_constant = stats.constant_dev[2 * s] <= kConstantQuaternion;
+    const bool translation_constant = stats.constant_dev[2 * s + 1] <= kConstantMm;
+    t.at_rest[2 * s] = rotation_constant &&
+                       std::min((q0 - Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>(),
+                                (q0 + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>()) <=
+                           kConstantQuaternion;
+    t.at_rest[2 * s + 1] =
+        translation_constant &&
+        (frame0.local_translation[s] - t.rest_translation[s]).lpNorm<Eigen::Infinity>() <=
+            kConstantMm;
+    t.held_rotation[s] = t.at_rest[2 * s] ? Eigen::Quaterniond::Identity()
+                                          : key_rotation(frame0.local_rotation[s], t.shorts[s]);
+    t.held_translation[s] = t.at_rest[2 * s + 1] ? t.rest_translation[s]
+                                                 : key_translation_mm(frame0.local_translation[s]);
+    if (every_frame || tolerance_mm <= 0) {
+      t.held[2 * s] = rotation_constant;
+      t.held[2 * s + 1] = translation_constant;
+      continue;
+    }
+    // Holding a value v instead of frame 0's costs at most |v − frame 0| more (triangle
+    // inequality), the rotation's scaled by the largest radius.
+    const double rotation_cost =
+        stats.hold_dev_mm[2 * s] +
+        chord(t.held_rotation[s].normalized(), frame0.local_rotation[s]) * stats.max_radius_mm[s];
+    const double translation_cost =
+        t.has_points[s] ? stats.hold_dev_mm[2 * s + 1] +
+                              (t.held_translation[s] - frame0.local_translation[s]).norm()
+                        : 0.0;
+    t.held[2 * s] = rotation_constant || rotation_cost <= t.hold_budget_mm[2 * s] * tolerance_mm;
+    t.held[2 * s + 1] =
+        translation_constant || translation_cost <= t.hold_budget_mm[2 * s + 1] * tolerance_mm;
+  }
+}
+
+// keys[c]: ascending kept frames of channel c (relative to the window); one key = hold it.
 using Keys = std::vector<std::vector<std::uint32_t>>;
 
 // Walks the frames of a range in order, giving each channel's interpolated value.
 class Interpolator {
  public:
-  Interpolator(const Context& c, const Keys& keys)
-      : c_(c), keys_(keys), index_(keys.size()), slerp_(keys.size()) {}
+  Interpolator(const Window& w, const Keys& keys)
+      : w_(w), keys_(keys), index_(keys.size()), slerp_(keys.size()) {}
 
   void seek(std::size_t k) {
     for (std::size_t ch = 0; ch < keys_.size(); ++ch) {
@@ -239,18 +460,18 @@ class Interpolator {
     const auto [a, b] = interval(2 * s);
     // Holding, or before the first key: the first key's value; after the interval: its end.
     const std::size_t i = index_[2 * s];
-    if (k <= a || a == b) return c_.key_rotation_at(s, i, a);
-    if (k >= b) return c_.key_rotation_at(s, i + 1, b);
-    return slerp_[2 * s](c_.weight(a, b, k));
+    if (k <= a || a == b) return w_.key_rotation_at(s, i, a);
+    if (k >= b) return w_.key_rotation_at(s, i + 1, b);
+    return slerp_[2 * s](w_.weight(a, b, k));
   }
   Eigen::Vector3d translation(std::size_t s, std::size_t k) const {
     const auto [a, b] = interval(2 * s + 1);
     const std::size_t i = index_[2 * s + 1];
-    if (k <= a || a == b) return c_.key_translation_at(s, i, a);
-    if (k >= b) return c_.key_translation_at(s, i + 1, b);
-    const double u = c_.weight(a, b, k);
-    const Eigen::Vector3d ta = c_.key_translation_at(s, i, a);
-    return ta + u * (c_.key_translation_at(s, i + 1, b) - ta);
+    if (k <= a || a == b) return w_.key_translation_at(s, i, a);
+    if (k >= b) return w_.key_translation_at(s, i + 1, b);
+    const double u = w_.weight(a, b, k);
+    const Eigen::Vector3d ta = w_.key_translation_at(s, i, a);
+    return ta + u * (w_.key_translation_at(s, i + 1, b) - ta);
   }
 
  private:
@@ -260,11 +481,11 @@ class Interpolator {
     if (a != b) {
       const std::size_t s = ch / 2;
       slerp_[ch] =
-          Slerp(c_.key_rotation_at(s, index_[ch], a), c_.key_rotation_at(s, index_[ch] + 1, b));
+          Slerp(w_.key_rotation_at(s, index_[ch], a), w_.key_rotation_at(s, index_[ch] + 1, b));
     }
   }
 
-  const Context& c_;
+  const Window& w_;
   const Keys& keys_;
   std::vector<std::size_t> index_;
   std::vector<Slerp> slerp_;
@@ -283,14 +504,14 @@ struct Frame {
         error_mm(segments) {}
 };
 
-// Composes frame k root to leaf from the interpolated locals; fills frame.error_mm.
-void compose(const Context& c, const Interpolator& interp, std::size_t k, Frame& frame) {
-  for (std::size_t s = 0; s < c.segments; ++s) {
-    const Eigen::Quaterniond q = interp.rotation(s, k);
-    const Eigen::Vector3d l = interp.translation(s, k);
-    frame.local_rotation[s] = q;
-    frame.local_translation[s] = l;
-    if (const int p = c.parent[s]; p >= 0) {
+// Composes frame k root to leaf from frame.local_*; fills frame.error_mm. A point x of
+// segment s is off by (R_reduced − R_full) z + (o_reduced − o_full), z = x − pivot_s.
+void compose(const Window& w, std::size_t k, Frame& frame) {
+  const Take& t = *w.t;
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    const Eigen::Quaterniond& q = frame.local_rotation[s];
+    const Eigen::Vector3d& l = frame.local_translation[s];
+    if (const int p = t.parent[s]; p >= 0) {
       const Eigen::Quaterniond& rp = frame.world_rotation[std::size_t(p)];
       frame.world_rotation[s] = rp * q;
       frame.world_origin[s] = rp * l + frame.world_origin[std::size_t(p)];
@@ -298,126 +519,140 @@ void compose(const Context& c, const Interpolator& interp, std::size_t k, Frame&
       frame.world_rotation[s] = q;
       frame.world_origin[s] = l;
     }
-    const Eigen::Matrix3d reduced = frame.world_rotation[s].toRotationMatrix();
-    const Eigen::Matrix3d full = c.world_rotation[s * c.frames + k].toRotationMatrix();
-    const Eigen::Vector3d& t = c.world_translation[s * c.frames + k];
-    double worst = 0.0;
-    for (std::size_t i = c.point_begin[s]; i < c.point_begin[s + 1]; ++i) {
-      const Eigen::Vector3d d = (reduced * c.z[i] + frame.world_origin[s]) - (full * c.x[i] + t);
-      worst = std::max(worst, d.squaredNorm());
+    const std::size_t begin = t.point_begin[s], end = t.point_begin[s + 1];
+    if (begin == end) {
+      frame.error_mm[s] = 0.0;
+      continue;
     }
+    const Eigen::Matrix3d a =
+        frame.world_rotation[s].toRotationMatrix() - w.full_matrix[s * w.frames + k];
+    const Eigen::Vector3d b = frame.world_origin[s] - w.full_origin[s * w.frames + k];
+    double worst = 0.0;
+    for (std::size_t i = begin; i < end; ++i)
+      worst = std::max(worst, (a * t.z[i] + b).squaredNorm());
     frame.error_mm[s] = std::sqrt(worst);
   }
 }
 
-ReductionError evaluate(const Context& c, const Keys& keys) {
+void interpolate(const Window& w, const Interpolator& interp, std::size_t k, Frame& frame) {
+  for (std::size_t s = 0; s < w.t->segments; ++s) {
+    frame.local_rotation[s] = interp.rotation(s, k);
+    frame.local_translation[s] = interp.translation(s, k);
+  }
+}
+
+ReductionError evaluate(const Window& w, const Keys& keys) {
   ReductionError result;
-  if (c.frames == 0) return result;
-  Interpolator interp(c, keys);
-  Frame frame(c.segments);
+  if (w.frames == 0) return result;
+  Interpolator interp(w, keys);
+  Frame frame(w.t->segments);
   interp.seek(0);
-  for (std::size_t k = 0; k < c.frames; ++k) {
+  for (std::size_t k = 0; k < w.frames; ++k) {
     interp.advance(k);
-    compose(c, interp, k, frame);
-    for (std::size_t s = 0; s < c.segments; ++s) {
-      if (frame.error_mm[s] > result.max_error_mm) result = {frame.error_mm[s], k, s};
+    interpolate(w, interp, k, frame);
+    compose(w, k, frame);
+    for (std::size_t s = 0; s < w.t->segments; ++s) {
+      if (frame.error_mm[s] > result.max_error_mm) result = {frame.error_mm[s], w.first + k, s};
     }
   }
   return result;
 }
 
-Keys to_keys(std::span<const KeySelection> selection) {
-  Keys keys;
-  for (const KeySelection& s : selection) {
-    assert(!s.rotation_frames.empty() && !s.translation_frames.empty());
-    keys.push_back(s.rotation_frames);
-    keys.push_back(s.translation_frames);
+// The take's jitter at frames [from, to) of the window (take frames w.first + k): keys at every
+// frame holding the mean of the frame and its kJitterRadius neighbours on each side (fewer at
+// the take's ends; the window has those neighbours), stored as floats and composed as a viewer
+// would; per frame the largest distance of any checked point from the full animation.
+void measure_jitter(const Window& w, std::size_t from, std::size_t to, double* jitter_mm) {
+  const Take& t = *w.t;
+  const std::size_t n = w.frames;
+  Frame frame(t.segments);
+  for (std::size_t k = from; k < to; ++k) {
+    const std::size_t take_k = w.first + k;
+    const std::size_t r = std::min({kJitterRadius, take_k, t.frames - 1 - take_k});
+    assert(k >= r && k + r < n);
+    for (std::size_t s = 0; s < t.segments; ++s) {
+      if (t.at_rest[2 * s]) {
+        frame.local_rotation[s] = Eigen::Quaterniond::Identity();
+      } else {
+        Eigen::Vector4d q = Eigen::Vector4d::Zero();
+        for (std::size_t j = k - r; j <= k + r; ++j) q += w.local_rotation[s * n + j].coeffs();
+        frame.local_rotation[s] =
+            key_rotation(Eigen::Quaterniond(q.normalized()), false).normalized();
+      }
+      if (t.at_rest[2 * s + 1]) {
+        frame.local_translation[s] = t.rest_translation[s];
+      } else {
+        Eigen::Vector3d l = Eigen::Vector3d::Zero();
+        for (std::size_t j = k - r; j <= k + r; ++j) l += w.local_translation[s * n + j];
+        frame.local_translation[s] = key_translation_mm(l / double(2 * r + 1));
+      }
+    }
+    compose(w, k, frame);
+    jitter_mm[take_k] = *std::max_element(frame.error_mm.begin(), frame.error_mm.end());
   }
-  return keys;
 }
 
-// The reduction's state: per channel a flag per frame (kept or not) and the sorted keys.
+// The selection of one window: per channel a flag per frame (kept or not) and the sorted keys.
 class Reducer {
  public:
-  Reducer(const Context& c, double tolerance_mm)
-      : c_(c), tolerance_mm_(tolerance_mm), flags_(2 * c.segments), keys_(2 * c.segments) {
-    const std::size_t n = c.frames;
-    chain_.resize(c.segments);
-    for (std::size_t s = 0; s < c.segments; ++s) {
-      if (const int p = c.parent[s]; p >= 0) chain_[s] = chain_[std::size_t(p)];
-      chain_[s].push_back(s);
-    }
-    // Channel weights: the rotation error of node i moves a point p of its subtree by at most
-    // 2 sin(θ/2) |p − o_i| (o_i the node's origin), its translation error by |Δl| — and the
-    // composed error is at most the sum of these along the chain (the other factors of the
-    // composition are isometries). radius_[i][k] = max over subtree points of |p(k) − o_i(k)|.
-    radius_.assign(c.segments * n, 0.0);
-    has_points_.assign(c.segments, 0);
-    std::vector<Eigen::Vector3d> origin(c.segments);
-    for (std::size_t k = 0; k < n; ++k) {
-      for (std::size_t s = 0; s < c.segments; ++s) {
-        origin[s] = c.world_rotation[s * n + k] * c.pivot[s] + c.world_translation[s * n + k];
-      }
-      for (std::size_t s = 0; s < c.segments; ++s) {
-        const Eigen::Matrix3d r = c.world_rotation[s * n + k].toRotationMatrix();
-        const Eigen::Vector3d& t = c.world_translation[s * n + k];
-        for (std::size_t i = c.point_begin[s]; i < c.point_begin[s + 1]; ++i) {
-          const Eigen::Vector3d p = r * c.x[i] + t;
-          for (std::size_t a : chain_[s]) {
-            double& radius = radius_[a * n + k];
-            radius = std::max(radius, (p - origin[a]).norm());
-          }
-        }
-      }
-    }
-    std::vector<std::size_t> height(c.segments, 1), depth(c.segments, 1);
-    for (std::size_t s = c.segments; s-- > 0;) {
-      if (c.point_begin[s] < c.point_begin[s + 1]) {
-        for (std::size_t a : chain_[s]) has_points_[a] = 1;
-      }
-      if (const int p = c.parent[s]; p >= 0)
-        height[std::size_t(p)] = std::max(height[std::size_t(p)], height[s] + 1);
-    }
-    for (std::size_t s = 0; s < c.segments; ++s) depth[s] = chain_[s].size();
-    budget_.resize(2 * c.segments);
-    for (std::size_t s = 0; s < c.segments; ++s) {
-      const double channels = 2.0 * double(depth[s] + height[s] - 1);
-      budget_[2 * s] = budget_[2 * s + 1] = tolerance_mm * kInitialShare / std::sqrt(channels);
-    }
-  }
+  Reducer(const Window& w, double tolerance_mm)
+      : w_(w),
+        t_(*w.t),
+        tolerance_mm_(tolerance_mm),
+        radius_(subtree_radius(w)),
+        flags_(2 * t_.segments),
+        keys_(2 * t_.segments) {}
 
-  // Channel ch's error at frame k under the interpolation of interval [a, b] (a == b: hold).
-  double error(std::size_t ch, std::size_t a, std::size_t b, std::size_t k,
-               const Slerp& slerp) const {
-    const std::size_t s = ch / 2, n = c_.frames;
-    if (ch % 2 == 0) {
-      const Eigen::Quaterniond q = a == b || k == a ? c_.key_rotation_at(s, 0, a)
-                                   : k == b         ? c_.key_rotation_at(s, 0, b)
-                                                    : slerp(c_.weight(a, b, k));
-      return chord(q, c_.local_rotation[s * n + k]) * radius_[s * n + k];
-    }
-    if (!has_points_[s]) return 0.0;
-    const Eigen::Vector3d* t = c_.local_translation.data() + s * n;
-    const Eigen::Vector3d ta = c_.key_translation_at(s, 0, a);
-    const Eigen::Vector3d v =
-        a == b ? ta : ta + c_.weight(a, b, k) * (c_.key_translation_at(s, 0, b) - ta);
-    return (v - t[k]).norm();
-  }
-
-  // Max error of channel ch over (a, b) (a == b: over every frame, holding a) and where.
+  // Max estimated error of channel ch over (a, b) (a == b: over every frame, holding a) and
+  // where. Rotations: slerp written as a·cos(uθ) + c·sin(uθ) (c the unit quaternion orthogonal
+  // to a in the plane of a and b), the angle stepped by a rotation per frame, with u linear in
+  // the frame rather than in the float key times (they differ by float rounding): no sin per
+  // frame, and the composed checks use the exact slerp at the stored times.
   std::pair<double, std::size_t> worst(std::size_t ch, std::size_t a, std::size_t b) const {
-    const std::size_t s = ch / 2, n = c_.frames;
-    Slerp slerp;
-    if (ch % 2 == 0 && a != b)
-      slerp = Slerp(c_.key_rotation_at(s, 0, a), c_.key_rotation_at(s, 0, b));
+    const std::size_t s = ch / 2, n = w_.frames;
     const std::size_t first = a == b ? 0 : a + 1, last = a == b ? n : b;
     double max_error = 0.0;
     std::size_t at = first;
+    if (ch % 2 == 0) {
+      const Eigen::Vector4d qa = w_.key_rotation_at(s, 0, a).coeffs();
+      Eigen::Vector4d qb = w_.key_rotation_at(s, 0, b).coeffs();
+      double d = qa.dot(qb);
+      if (d < 0) qb = -qb, d = -d;
+      Eigen::Vector4d c = qb - d * qa;
+      const double c_norm = c.norm();
+      const double theta = a == b || c_norm < 1e-12 ? 0.0 : std::atan2(c_norm, d);
+      c = theta > 0 ? Eigen::Vector4d(c / c_norm) : Eigen::Vector4d::Zero();
+      const double step = theta / double(std::max<std::size_t>(1, b - a));
+      const double cos_step = std::cos(step), sin_step = std::sin(step);
+      double cos_u = 1.0, sin_u = 0.0;
+      if (first > a) {  // u at frame a + 1
+        cos_u = cos_step, sin_u = sin_step;
+      }
+      const Eigen::Quaterniond* q = w_.local_rotation.data() + s * n;
+      const double* radius = radius_.data() + s * n;
+      // chord² / 4 = 1 − (v·q)² for the unit quaternion v, times radius².
+      for (std::size_t k = first; k < last; ++k) {
+        const Eigen::Vector4d v = cos_u * qa + sin_u * c;
+        const double vq = v.dot(q[k].coeffs());
+        const double e = (1.0 - vq * vq) * radius[k] * radius[k];
+        if (e > max_error) max_error = e, at = k;
+        const double next_cos = cos_u * cos_step - sin_u * sin_step;
+        sin_u = sin_u * cos_step + cos_u * sin_step;
+        cos_u = next_cos;
+      }
+      return {2.0 * std::sqrt(std::max(0.0, max_error)), at};
+    }
+    if (!t_.has_points[s]) return {0.0, first};
+    const Eigen::Vector3d* l = w_.local_translation.data() + s * n;
+    const Eigen::Vector3d la = w_.key_translation_at(s, 0, a);
+    const Eigen::Vector3d dl = w_.key_translation_at(s, 0, b) - la;
+    const double ta = w_.time_s[a], inv = a == b ? 0.0 : 1.0 / (w_.time_s[b] - ta);
     for (std::size_t k = first; k < last; ++k) {
-      const double e = error(ch, a, b, k, slerp);
+      const double u = (w_.time_s[k] - ta) * inv;
+      const double e = (la + u * dl - l[k]).squaredNorm();
       if (e > max_error) max_error = e, at = k;
     }
-    return {max_error, at};
+    return {std::sqrt(max_error), at};
   }
 
   // Douglas–Peucker on [a, b] (both kept): splits at the worst frame until every interval is
@@ -432,9 +667,9 @@ class Reducer {
       if (hi - lo < 2) continue;
       auto [max_error, at] = worst(ch, lo, hi);
       const bool far_apart =
-          ch % 2 == 0 && c_.key_rotation_at(s, 0, lo).dot(c_.key_rotation_at(s, 0, hi)) <= 0;
+          ch % 2 == 0 && w_.key_rotation_at(s, 0, lo).dot(w_.key_rotation_at(s, 0, hi)) <= 0;
       if (max_error <= budget && !far_apart) continue;
-      if (max_error == 0.0) at = lo + (hi - lo) / 2;
+      if (max_error == 0.0 || at <= lo || at >= hi) at = lo + (hi - lo) / 2;
       flags_[ch][at] = 1;
       added = true;
       stack.push_back({lo, at});
@@ -443,26 +678,28 @@ class Reducer {
     return added;
   }
 
+  // A held channel: its one key. Any other: both window ends (so that windows never
+  // interact) and what its budget needs between them.
   void select_channel(std::size_t ch) {
-    const std::size_t n = c_.frames;
+    const std::size_t n = w_.frames;
     flags_[ch].assign(n, 0);
     flags_[ch][0] = 1;
-    if (n > 1 && worst(ch, 0, 0).first > budget_[ch]) {
+    if (!t_.held[ch] && n > 1) {
       flags_[ch][n - 1] = 1;
-      split(ch, 0, n - 1, budget_[ch]);
+      split(ch, 0, n - 1, t_.budget_mm[ch] * tolerance_mm_);
     }
     rebuild(ch);
   }
 
-  void keep_all(std::size_t ch, bool constant) {
-    flags_[ch].assign(c_.frames, constant ? 0 : 1);
+  void keep_all(std::size_t ch) {
+    flags_[ch].assign(w_.frames, t_.held[ch] ? 0 : 1);
     flags_[ch][0] = 1;
     rebuild(ch);
   }
 
   void rebuild(std::size_t ch) {
     keys_[ch].clear();
-    for (std::size_t k = 0; k < c_.frames; ++k) {
+    for (std::size_t k = 0; k < w_.frames; ++k) {
       if (flags_[ch][k]) keys_[ch].push_back(std::uint32_t(k));
     }
   }
@@ -480,29 +717,34 @@ class Reducer {
       bool operator==(const Blame& o) const { return channel == o.channel && a == o.a; }
     };
     std::vector<Blame> blames;
-    Interpolator interp(c_, keys_);
-    Frame frame(c_.segments);
-    const std::size_t n = c_.frames;
+    Interpolator interp(w_, keys_);
+    Frame frame(t_.segments);
+    const std::size_t n = w_.frames;
     for (const auto& [first, last] : ranges) {
       interp.seek(first);
       for (std::size_t k = first; k <= last; ++k) {
         interp.advance(k);
-        compose(c_, interp, k, frame);
-        for (std::size_t s = 0; s < c_.segments; ++s) {
+        interpolate(w_, interp, k, frame);
+        compose(w_, k, frame);
+        for (std::size_t s = 0; s < t_.segments; ++s) {
           if (frame.error_mm[s] <= tolerance_mm_) continue;
-          // Blame the channel on the chain with the largest bound term at this frame.
+          // Blame the channel on the chain with the largest bound term at this frame (held
+          // channels cannot take keys).
           double max_term = -1.0;
           std::size_t blamed = 0;
-          for (std::size_t a : chain_[s]) {
+          for (std::size_t a : t_.chain[s]) {
             const double rotation_term =
-                chord(frame.local_rotation[a], c_.local_rotation[a * n + k]) * radius_[a * n + k];
+                chord(frame.local_rotation[a], w_.local_rotation[a * n + k]) * radius_[a * n + k];
             const double translation_term =
-                (frame.local_translation[a] - c_.local_translation[a * n + k]).norm();
-            if (rotation_term > max_term) max_term = rotation_term, blamed = 2 * a;
-            if (translation_term > max_term) max_term = translation_term, blamed = 2 * a + 1;
+                (frame.local_translation[a] - w_.local_translation[a * n + k]).norm();
+            if (!t_.held[2 * a] && rotation_term > max_term)
+              max_term = rotation_term, blamed = 2 * a;
+            if (!t_.held[2 * a + 1] && translation_term > max_term)
+              max_term = translation_term, blamed = 2 * a + 1;
           }
+          if (max_term < 0) continue;  // every channel held: the final check decides
           const auto [a, b] = interp.interval(blamed);
-          blames.push_back({blamed, a, b});
+          if (a != b) blames.push_back({blamed, a, b});
         }
       }
     }
@@ -513,21 +755,12 @@ class Reducer {
     std::vector<char> touched(keys_.size(), 0);
     for (const Blame& blame : blames) {
       const std::size_t ch = blame.channel;
-      std::size_t a = blame.a, b = blame.b;
-      // Halve the channel's worst error over the interval (at least one key is added: the
-      // blamed channel is off at the failing frame, or the composed error could not exceed
-      // the tolerance).
-      const double max_error = worst(ch, a, b).first;
-      bool added = false;
-      if (a == b) {  // a held channel starts to move
-        a = 0, b = n - 1;
-        added = flags_[ch][b] == 0;
-        flags_[ch][a] = flags_[ch][b] = 1;
-      }
-      added = split(ch, a, b, 0.5 * max_error) || added;
-      if (!added) continue;  // only at rounding level; the final check catches it
+      // Halve the channel's worst error over the interval (a key is added unless the blamed
+      // channel is off only at rounding level; the final check catches that).
+      const double max_error = worst(ch, blame.a, blame.b).first;
+      if (!split(ch, blame.a, blame.b, 0.5 * max_error)) continue;
       touched[ch] = 1;
-      changed.push_back({a, b});
+      changed.push_back({blame.a, blame.b});
     }
     for (std::size_t ch = 0; ch < keys_.size(); ++ch) {
       if (touched[ch]) rebuild(ch);
@@ -550,162 +783,295 @@ class Reducer {
   }
 
   const Keys& keys() const { return keys_; }
-  double max_radius(std::size_t s) const {
-    return *std::max_element(radius_.begin() + std::ptrdiff_t(s * c_.frames),
-                             radius_.begin() + std::ptrdiff_t((s + 1) * c_.frames));
-  }
 
  private:
-  const Context& c_;
+  const Window& w_;
+  const Take& t_;
   double tolerance_mm_;
-  std::vector<std::vector<std::size_t>> chain_;  // root .. s
-  std::vector<double> radius_;                   // [s * frames + k]
-  std::vector<char> has_points_;                 // the subtree of s has points
-  std::vector<double> budget_;                   // per channel, mm
-  std::vector<std::vector<char>> flags_;         // per channel, per frame
+  std::vector<double> radius_;            // [s * frames + k]
+  std::vector<std::vector<char>> flags_;  // per channel, per frame
   Keys keys_;
 };
 
-bool constant_channel(const Context& c, std::size_t ch) {
-  const std::size_t s = ch / 2, n = c.frames;
-  for (std::size_t k = 1; k < n; ++k) {
-    if (ch % 2 == 0) {
-      const Eigen::Vector4d d =
-          c.local_rotation[s * n + k].coeffs() - c.local_rotation[s * n].coeffs();
-      if (d.lpNorm<Eigen::Infinity>() > kConstantQuaternion) return false;
-    } else if ((c.local_translation[s * n + k] - c.local_translation[s * n])
-                   .lpNorm<Eigen::Infinity>() > kConstantMm) {
-      return false;
-    }
+Keys to_keys(std::span<const KeySelection> selection) {
+  Keys keys;
+  for (const KeySelection& s : selection) {
+    assert(!s.rotation_frames.empty() && !s.translation_frames.empty());
+    keys.push_back(s.rotation_frames);
+    keys.push_back(s.translation_frames);
   }
-  return true;
+  return keys;
 }
 
-// Constant channels at their rest value are written as no channel (the exporter omits them):
-// their key is the rest value itself.
-void mark_at_rest(Context& c) {
-  for (std::size_t s = 0; s < c.segments; ++s) {
-    const Eigen::Vector4d q = c.local_rotation[s * c.frames].coeffs();
-    c.at_rest[2 * s] = constant_channel(c, 2 * s) &&
-                       std::min((q - Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>(),
-                                (q + Eigen::Vector4d(0, 0, 0, 1)).lpNorm<Eigen::Infinity>()) <=
-                           kConstantQuaternion;
-    c.at_rest[2 * s + 1] =
-        constant_channel(c, 2 * s + 1) &&
-        (c.local_translation[s * c.frames] - c.rest_translation[s]).lpNorm<Eigen::Infinity>() <=
-            kConstantMm;
-  }
-}
-
-// The take's jitter: keys at every frame holding the mean of the frame and its two neighbours
-// on each side (fewer at the ends), composed as a viewer would; per frame the largest distance
-// of any checked point from the full animation; the median over frames. A tolerance below it
-// has to follow the frame-to-frame noise, so few keys can go.
-double measure_jitter_mm(Context& c) {
-  const std::size_t n = c.frames;
-  c.key_mean_radius = 2;
-  std::vector<std::uint32_t> all(n);
-  for (std::size_t k = 0; k < n; ++k) all[k] = static_cast<std::uint32_t>(k);
-  const Keys every(2 * c.segments, all);
-  Interpolator interp(c, every);
-  Frame frame(c.segments);
-  std::vector<double> worst(n);
-  interp.seek(0);
-  for (std::size_t k = 0; k < n; ++k) {
-    interp.advance(k);
-    compose(c, interp, k, frame);
-    worst[k] = *std::max_element(frame.error_mm.begin(), frame.error_mm.end());
-  }
-  c.key_mean_radius = 0;
-  std::nth_element(worst.begin(), worst.begin() + std::ptrdiff_t(n / 2), worst.end());
-  return worst[n / 2];
-}
-
-KeySelection to_selection(const Context& c, const Keys& keys, std::size_t s) {
+// The keys of segment s with their values as stored (frames relative to the window).
+KeySelection to_selection(const Window& w, const Keys& keys, std::size_t s) {
+  const Take& t = *w.t;
   KeySelection out;
   out.rotation_frames = keys[2 * s];
   out.translation_frames = keys[2 * s + 1];
-  out.rotation_shorts = c.shorts[s] != 0;
+  out.rotation_shorts = t.shorts[s] != 0;
   for (std::uint32_t k : out.rotation_frames) {
     out.rotations.push_back(
-        c.at_rest[2 * s] ? Eigen::Quaterniond::Identity()
-                         : key_rotation(c.local_rotation[s * c.frames + k], out.rotation_shorts));
+        t.held[2 * s] ? t.held_rotation[s]
+                      : key_rotation(w.local_rotation[s * w.frames + k], out.rotation_shorts));
   }
   for (std::uint32_t k : out.translation_frames)
-    out.translations_mm.push_back(c.key_translation_at(s, 0, k));
+    out.translations_mm.push_back(w.key_translation_at(s, 0, k));
   return out;
 }
 
-}  // namespace
+struct WindowResult {
+  std::vector<KeySelection> segments;  // frames relative to the window's first
+  ReductionError error;                // of the selection as stored, take frames
+  int refinement_passes = 0;
+  bool over = false;  // over the tolerance even with every frame kept
+};
 
-constexpr double kTargetMargin = 1e-4;
-
-KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig,
-                         std::span<const Eigen::Vector3d> pivots_mm, double tolerance_mm,
-                         std::span<const TriangleMesh> meshes,
-                         const std::function<void(std::size_t, std::size_t)>& progress) {
-  assert(tolerance_mm <= 0 || tolerance_mm >= 1e-6);
-  Context c = make_context(track, rig, pivots_mm, meshes);
-  KeyReduction result;
-  result.segments.resize(c.segments);
-  if (c.frames == 0) return result;
-  mark_at_rest(c);
-  const std::size_t channels = 2 * c.segments;
-  for (std::size_t ch = 0; ch < channels; ++ch)
-    result.keys_before += constant_channel(c, ch) ? 1 : c.frames;
-
-  if (tolerance_mm > 0) result.jitter_mm = measure_jitter_mm(c);
-  // The selection aims a little inside the tolerance: its incremental checks and the final one
-  // from scratch below can differ at rounding level (~1e-6 mm), and a result just over the
-  // tolerance would fall back to every frame.
-  Reducer reducer(c, tolerance_mm * (1.0 - kTargetMargin));
-  // Rotation keys as normalised shorts where their rounding is small against the tolerance
-  // (it is part of every error computed below, so the bound includes it).
-  for (std::size_t s = 0; s < c.segments; ++s) {
-    c.shorts[s] =
-        tolerance_mm > 0 && kShortAngle * reducer.max_radius(s) <= kShortShare * tolerance_mm;
-  }
-  const std::size_t steps = channels + 2;  // the channels, the composed check, the final one
-  const auto tell = [&](std::size_t done) {
-    if (progress) progress(done, steps);
-  };
-  if (tolerance_mm <= 0) {
-    for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch, constant_channel(c, ch));
+// Reduces window frames [w.first, w.first + w.frames), every key as stored checked from
+// scratch at every frame (this is the guarantee; should it fail, at rounding level, the window
+// keeps every frame).
+WindowResult reduce_window(Window& w, double tolerance_mm, bool every_frame) {
+  const Take& t = *w.t;
+  const std::size_t channels = 2 * t.segments;
+  WindowResult result;
+  Reducer reducer(w, tolerance_mm * (1.0 - kTargetMargin));
+  if (every_frame || tolerance_mm <= 0) {
+    for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch);
   } else {
-    for (std::size_t ch = 0; ch < channels; ++ch) {
-      tell(ch);
-      reducer.select_channel(ch);
-    }
-    tell(channels);
-    std::vector<std::pair<std::size_t, std::size_t>> ranges{{0, c.frames - 1}};
+    for (std::size_t ch = 0; ch < channels; ++ch) reducer.select_channel(ch);
+    std::vector<std::pair<std::size_t, std::size_t>> ranges{{0, w.frames - 1}};
     while (!ranges.empty()) {
       ranges = reducer.verify(ranges);
       if (!ranges.empty()) ++result.refinement_passes;
     }
   }
-  tell(channels + 1);
-  // The guarantee: a check from scratch over every frame of the keys as they will be stored,
-  // independent of the bookkeeping above. Should it ever fail (it would take errors at
-  // rounding level), keep every frame, as floats.
   const auto check = [&] {
-    for (std::size_t s = 0; s < c.segments; ++s)
-      result.segments[s] = to_selection(c, reducer.keys(), s);
-    c.given = result.segments;  // (not a copy of the context: it holds the whole track, twice)
-    const double max_error_mm = evaluate(c, reducer.keys()).max_error_mm;
-    c.given = {};
-    return max_error_mm;
+    result.segments.clear();
+    for (std::size_t s = 0; s < t.segments; ++s)
+      result.segments.push_back(to_selection(w, reducer.keys(), s));
+    w.given = result.segments;
+    result.error = evaluate(w, reducer.keys());
+    w.given = {};
   };
-  result.max_error_mm = check();
-  if (tolerance_mm > 0 && result.max_error_mm > tolerance_mm) {
-    std::fill(c.shorts.begin(), c.shorts.end(), 0);
-    for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch, constant_channel(c, ch));
-    result.max_error_mm = check();
+  check();
+  if (tolerance_mm > 0 && result.error.max_error_mm > tolerance_mm && !every_frame) {
+    for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch);
+    check();
   }
-  for (std::size_t s = 0; s < c.segments; ++s) {
-    result.keys_after += reducer.keys()[2 * s].size() + reducer.keys()[2 * s + 1].size();
+  result.over = tolerance_mm > 0 && result.error.max_error_mm > tolerance_mm;
+  return result;
+}
+
+// Reads the frames of a take in ascending windows that may overlap by a few frames.
+class FrameCursor {
+ public:
+  FrameCursor(const TakeStream& take, std::size_t segments) : take_(take), segments_(segments) {}
+
+  // Frames [begin, end), frame-major; begin not before the previous call's.
+  std::span<const RigidMotion> rows(std::size_t begin, std::size_t end) {
+    assert(begin >= begin_ && begin <= end && end <= take_.frames);
+    std::size_t kept = 0;
+    if (begin < end_) {  // the previous window's last frames
+      kept = std::min(end, end_) - begin;
+      std::copy_n(buffer_.begin() + std::ptrdiff_t((begin - begin_) * segments_), kept * segments_,
+                  buffer_.begin());
+    }
+    buffer_.resize((end - begin) * segments_);
+    if (!reader_ && begin + kept < end) reader_ = take_.open();
+    for (std::size_t f = begin + kept; f < end;) {
+      const std::span<const RigidMotion> got = reader_->read(f);
+      assert(!got.empty() && got.size() % segments_ == 0);
+      const std::size_t n = std::min(got.size() / segments_, end - f);
+      std::copy_n(got.begin(), n * segments_,
+                  buffer_.begin() + std::ptrdiff_t((f - begin) * segments_));
+      f += n;
+    }
+    begin_ = begin, end_ = end;
+    return buffer_;
+  }
+
+ private:
+  const TakeStream& take_;
+  std::size_t segments_;
+  std::unique_ptr<MotionReader> reader_;
+  std::vector<RigidMotion> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+};
+
+// Runs task(window, cursor) for windows 0 .. count − 1 on up to `threads` threads, the calling
+// one among them (it calls `report` with the windows done so far after each of its own).
+// Windows are taken in ascending order, so each thread reads its frames in ascending order.
+// Rethrows the error of the lowest window that failed, so the error is the take's first.
+template <class Task>
+void for_windows(std::size_t count, unsigned threads, const TakeStream& take, std::size_t segments,
+                 const Task& task, const std::function<void(std::size_t)>& report) {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<std::size_t> failed_at{count};
+  std::mutex mutex;
+  std::vector<std::pair<std::size_t, std::exception_ptr>> errors;
+  const auto work = [&](bool reporting) {
+    FrameCursor cursor(take, segments);
+    for (std::size_t i; (i = next.fetch_add(1)) < count;) {
+      if (i > failed_at.load()) break;
+      try {
+        task(i, cursor);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        errors.emplace_back(i, std::current_exception());
+        std::size_t at = failed_at.load();
+        while (i < at && !failed_at.compare_exchange_weak(at, i)) {
+        }
+        break;
+      }
+      const std::size_t total = done.fetch_add(1) + 1;
+      if (reporting && report) report(total);
+    }
+  };
+  const unsigned helpers = unsigned(std::min<std::size_t>(std::max(1u, threads), count)) - 1;
+  std::vector<std::thread> pool;
+  for (unsigned i = 0; i < helpers; ++i) pool.emplace_back(work, false);
+  work(true);
+  for (std::thread& thread : pool) thread.join();
+  if (!errors.empty()) {
+    std::rethrow_exception(
+        std::min_element(errors.begin(), errors.end(), [](const auto& a, const auto& b) {
+          return a.first < b.first;
+        })->second);
+  }
+}
+
+// Window i covers take frames [i·W, min((i + 1)·W, n − 1)]: neighbours share their end frame,
+// where every moving channel has a key.
+std::size_t window_count(std::size_t frames) {
+  return frames <= 1 ? 1 : (frames - 2) / kReduceWindowFrames + 1;
+}
+std::pair<std::size_t, std::size_t> window_frames(std::size_t i, std::size_t frames) {
+  const std::size_t first = i * kReduceWindowFrames;
+  return {first, std::min(first + kReduceWindowFrames, frames == 0 ? 0 : frames - 1)};
+}
+
+}  // namespace
+
+KeyReduction reduce_keys(const TakeStream& take, const HandRig& rig,
+                         std::span<const Eigen::Vector3d> pivots_mm, double tolerance_mm,
+                         std::span<const TriangleMesh> meshes,
+                         const std::function<void(std::size_t, std::size_t)>& progress,
+                         unsigned threads) {
+  assert(tolerance_mm <= 0 || tolerance_mm >= 1e-6);
+  Take t = make_take(take.name, take.fps, take.frames, rig, pivots_mm, meshes);
+  const std::size_t n = take.frames, segments = t.segments, channels = 2 * segments;
+  KeyReduction result;
+  result.segments.resize(segments);
+  if (n == 0) return result;
+
+  const std::size_t windows = window_count(n);
+  const std::size_t steps = 2 * windows;  // each window's statistics, then its selection
+  std::size_t told = 0;
+  const auto tell = [&](std::size_t done) {
+    if (progress && (done > told || done == 0)) progress(done, steps);
+    told = std::max(told, done);
+  };
+  tell(0);
+
+  // Pass 1: what needs the whole take (constant channels, radii), window by window.
+  FrameValues frame0(segments);
+  {
+    FrameCursor cursor(take, segments);
+    convert_frame(t, cursor.rows(0, 1).data(), 0, frame0);
+  }
+  std::vector<Stats> stats(windows, Stats(segments));
+  for_windows(
+      windows, threads, take, segments,
+      [&](std::size_t i, FrameCursor& cursor) {
+        auto [first, last] = window_frames(i, n);
+        if (i + 1 < windows) --last;  // the next window's first frame is its own
+        const Window w = make_window(t, cursor.rows(first, last + 1), first);
+        stats[i] = measure(w, frame0);
+      },
+      [&](std::size_t done) { tell(done); });
+  for (std::size_t i = 1; i < windows; ++i) stats[0].merge(stats[i]);
+  for (std::size_t ch = 0; ch < channels; ++ch) {
+    const bool constant =
+        stats[0].constant_dev[ch] <= (ch % 2 == 0 ? kConstantQuaternion : kConstantMm);
+    result.keys_before += constant ? 1 : n;
+  }
+
+  // Pass 2: each window's selection, verified and checked from scratch on its own.
+  std::vector<double> jitter_mm(tolerance_mm > 0 ? n : 0);
+  std::vector<WindowResult> selected(windows);
+  const auto select = [&](bool every_frame) {
+    decide_storage(t, stats[0], frame0, tolerance_mm, every_frame);
+    for_windows(
+        windows, threads, take, segments,
+        [&](std::size_t i, FrameCursor& cursor) {
+          const auto [first, last] = window_frames(i, n);
+          // Jitter needs kJitterRadius frames around each of the window's own frames.
+          const bool jitter = !jitter_mm.empty() && !every_frame;
+          const std::size_t margin = jitter ? kJitterRadius : 0;
+          const std::size_t begin = first - std::min(first, margin);
+          const std::size_t end = std::min(n, last + 1 + margin);
+          Window w = make_window(t, cursor.rows(begin, end), begin);
+          if (jitter) {
+            const std::size_t own_end = i + 1 < windows ? last : last + 1;
+            measure_jitter(w, first - begin, own_end - begin, jitter_mm.data());
+          }
+          trim(w, first - begin, last - first + 1);
+          selected[i] = reduce_window(w, tolerance_mm, every_frame);
+        },
+        [&](std::size_t done) { tell(windows + done); });
+  };
+  select(false);
+  if (std::any_of(selected.begin(), selected.end(), [](const WindowResult& r) { return r.over; })) {
+    // It would take errors at rounding level: keep every frame, as floats.
+    select(true);
+  }
+
+  // Join the windows: shared end keys once, rotation signs continuous across windows (a
+  // window's keys are negated as a whole, which a viewer's slerp does not see).
+  for (std::size_t s = 0; s < segments; ++s) {
+    KeySelection& out = result.segments[s];
+    out.rotation_shorts = t.shorts[s] != 0;
+    for (std::size_t i = 0; i < windows; ++i) {
+      const KeySelection& part = selected[i].segments[s];
+      const std::uint32_t first = std::uint32_t(window_frames(i, n).first);
+      const bool shared = i > 0 && !t.held[2 * s];
+      if (i == 0 || !t.held[2 * s]) {
+        const double sign =
+            shared && out.rotations.back().coeffs().dot(part.rotations.front().coeffs()) < 0 ? -1.0
+                                                                                             : 1.0;
+        for (std::size_t j = shared ? 1 : 0; j < part.rotation_frames.size(); ++j) {
+          out.rotation_frames.push_back(first + part.rotation_frames[j]);
+          out.rotations.push_back(Eigen::Quaterniond(sign * part.rotations[j].coeffs()));
+        }
+      }
+      if (i == 0 || !t.held[2 * s + 1]) {
+        for (std::size_t j = i > 0 ? 1 : 0; j < part.translation_frames.size(); ++j) {
+          out.translation_frames.push_back(first + part.translation_frames[j]);
+          out.translations_mm.push_back(part.translations_mm[j]);
+        }
+      }
+    }
+    result.keys_after += out.rotation_frames.size() + out.translation_frames.size();
+  }
+  for (const WindowResult& r : selected) {
+    result.max_error_mm = std::max(result.max_error_mm, r.error.max_error_mm);
+    result.refinement_passes = std::max(result.refinement_passes, r.refinement_passes);
+  }
+  if (!jitter_mm.empty()) {
+    std::nth_element(jitter_mm.begin(), jitter_mm.begin() + std::ptrdiff_t(n / 2), jitter_mm.end());
+    result.jitter_mm = jitter_mm[n / 2];
   }
   tell(steps);
   return result;
+}
+
+KeyReduction reduce_keys(const PoseTrack& track, const HandRig& rig,
+                         std::span<const Eigen::Vector3d> pivots_mm, double tolerance_mm,
+                         std::span<const TriangleMesh> meshes,
+                         const std::function<void(std::size_t, std::size_t)>& progress,
+                         unsigned threads) {
+  assert(track.segment_count == rig.segments.size());
+  return reduce_keys(stream_of(track), rig, pivots_mm, tolerance_mm, meshes, progress, threads);
 }
 
 ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig,
@@ -713,10 +1079,19 @@ ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig,
                                   std::span<const KeySelection> selection,
                                   std::span<const TriangleMesh> meshes) {
   assert(selection.size() == rig.segments.size());
-  Context c = make_context(track, rig, pivots_mm, meshes);
-  if (c.frames > 0) mark_at_rest(c);
-  c.given = selection;
-  return evaluate(c, to_keys(selection));
+  assert(track.segment_count == rig.segments.size());
+  const std::size_t n = track.frame_count();
+  Take t = make_take(track.name, track.fps, n, rig, pivots_mm, meshes);
+  if (n == 0) return {};
+  // The whole take as one window: a selection need not have keys at window ends.
+  Window w = make_window(t, track.motions, 0);
+  FrameValues frame0(t.segments);
+  convert_frame(t, track.motions.data(), 0, frame0);
+  decide_storage(t, measure(w, frame0), frame0, 0.0, true);
+  // Channels without values: the frames' own (floats), or the rest value when at rest.
+  for (std::size_t ch = 0; ch < 2 * t.segments; ++ch) t.held[ch] = t.at_rest[ch];
+  w.given = selection;
+  return evaluate(w, to_keys(selection));
 }
 
 }  // namespace glovebake

@@ -138,8 +138,10 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   const std::vector<std::string>& takes = request.takes;
   const std::filesystem::path& out = request.output;
   const bool streamed = settings.tolerance_mm <= 0;
+  // A reduced bake poses each take twice as it reduces it (reduce_keys reads its stream twice)
+  // and writes the selected keys: neither holds the posed track.
   StageClock clock(streamed ? std::vector<std::string>{"read + stream", "pose + write"}
-                            : std::vector<std::string>{"read + stream", "pose", "reduce", "write"});
+                            : std::vector<std::string>{"read + stream", "pose + reduce", "write"});
   const auto tell = [&](BakeProgress p) {
     if (progress) progress(p);
   };
@@ -151,7 +153,6 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   const std::vector<std::string> names = animation_names(takes);
   BakeResult result;
   std::vector<PreparedTake> prepared(takes.size());
-  std::vector<PoseTrack> tracks;
   for (std::size_t i = 0; i < takes.size(); ++i) {
     tell({Stage::reading, takes[i], i + 1, takes.size(), 0, 0});
     prepared[i] = prepare_take(model, takes[i], settings.stream, settings.rezero_example,
@@ -172,15 +173,6 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
                            prepared[i].warnings.end());
     result.frames += prepared[i].take.uniform.frame_count();
     clock.lap(0);
-    if (streamed) continue;
-    tell({Stage::posing, prepared[i].name, i + 1, takes.size(), 0,
-          prepared[i].take.uniform.frame_count()});
-    PoseTrack track = pose_take(model.rig, model.completion, prepared[i].take.uniform,
-                                prepared[i].take.fps, prepared[i].root_motions, settings.threads);
-    track.name = prepared[i].name;
-    clock.lap(1);
-    tracks.push_back(std::move(track));
-    prepared[i].take.uniform = GloveTake{};  // the glove samples are not needed any more
   }
   result.takes = takes.size();
 
@@ -190,46 +182,44 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
     tell({Stage::writing, out.string(), 0, 0, done, total});
   };
   // The node origins: functional joint centres over an even sample of every take's frames
-  // (posed first, for a plain bake). A reduction must see the origins the file will use.
+  // (posed first). A reduction must see the origins the file will use.
   std::vector<TakeStream> streams;
-  std::vector<Eigen::Vector3d> pivots_mm;
-  if (streamed) {
-    for (const PreparedTake& take : prepared) {
-      const GloveTake& glove = take.take.uniform;
-      const std::span<const RigidMotion> roots = take.root_motions;
-      streams.push_back(TakeStream{
-          take.name,
-          take.take.fps,
-          glove.frame_count(),
-          [&model, &glove, roots] { return std::make_unique<PosingReader>(model, glove, roots); },
-          {}});
-    }
-    tell({Stage::writing, out.string(), 0, 0, 0, 0});
-    pivots_mm = estimate_pivots_mm(model.rig, streams);
-  } else {
-    pivots_mm = estimate_pivots_mm(model.rig, tracks);
-    for (const PoseTrack& track : tracks) {
-      tell({Stage::reducing, track.name, 0, 0, 0, 0});
+  for (const PreparedTake& take : prepared) {
+    const GloveTake& glove = take.take.uniform;
+    const std::span<const RigidMotion> roots = take.root_motions;
+    streams.push_back(TakeStream{
+        take.name,
+        take.take.fps,
+        glove.frame_count(),
+        [&model, &glove, roots] { return std::make_unique<PosingReader>(model, glove, roots); },
+        {}});
+  }
+  if (streamed) tell({Stage::writing, out.string(), 0, 0, 0, 0});
+  const std::vector<Eigen::Vector3d> pivots_mm = estimate_pivots_mm(model.rig, streams);
+  if (!streamed) {
+    for (TakeStream& stream : streams) {
+      tell({Stage::reducing, stream.name, 0, 0, 0, 0});
       const auto reducing = [&](std::size_t done, std::size_t total) {
-        tell({Stage::reducing, track.name, 0, 0, done, total});
+        tell({Stage::reducing, stream.name, 0, 0, done, total});
       };
-      const KeyReduction reduction =
-          reduce_keys(track, model.rig, pivots_mm, settings.tolerance_mm, meshes,
-                      progress ? reducing : std::function<void(std::size_t, std::size_t)>{});
+      KeyReduction reduction =
+          reduce_keys(stream, model.rig, pivots_mm, settings.tolerance_mm, meshes,
+                      progress ? reducing : std::function<void(std::size_t, std::size_t)>{},
+                      std::max(1u, settings.threads));
       result.keys_full += reduction.keys_before;
       result.max_reduction_error_mm =
           std::max(result.max_reduction_error_mm, reduction.max_error_mm);
       if (reduction.jitter_mm > settings.tolerance_mm)
-        result.notes.push_back(jitter_note(track.name, reduction.jitter_mm, settings.tolerance_mm));
-      streams.push_back(stream_of(track));
-      streams.back().keys = reduction.segments;
+        result.notes.push_back(
+            jitter_note(stream.name, reduction.jitter_mm, settings.tolerance_mm));
+      stream.keys = std::move(reduction.segments);
     }
-    clock.lap(2);
+    clock.lap(1);
     tell({Stage::writing, out.string(), 0, 0, 0, 0});
   }
   const GltfSummary summary = write_gltf_streamed(out, model.rig, meshes, streams, pivots_mm, gltf,
                                                   progress ? writing : KeyProgressFn{});
-  clock.lap(streamed ? 1 : 3);
+  clock.lap(streamed ? 1 : 2);
   result.keys = summary.keys_written;
   if (streamed) result.keys_full = summary.keys_written;
   result.channels = summary.channels_written;

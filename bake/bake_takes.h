@@ -59,13 +59,12 @@ struct BakeRequest {
 struct BakeProgress {
   enum class Stage {
     reading,   // take `take` of `takes`: reading and cleaning `subject` (its path)
-    posing,    // take `take` of `takes`: posing `total` frames (a reduced bake holds the track)
     writing,   // posing (plain bake) and writing `subject` (the output): frames of all takes
-    reducing,  // reducing the keys of take `subject`: channels, then the checks
+    reducing,  // posing and reducing the keys of take `subject`: steps of its windows
   };
   Stage stage = Stage::reading;
   std::string subject;
-  std::size_t take = 0, takes = 0;  // 1-based, for reading and posing
+  std::size_t take = 0, takes = 0;  // 1-based, for reading
   std::size_t done = 0, total = 0;  // work done and to do in this stage; total 0 = not counted
 };
 using BakeProgressFn = std::function<void(const BakeProgress&)>;
@@ -86,8 +85,9 @@ struct BakeResult {
 
 /// Bakes request.takes into request.output with `model` (apply_method done) and its `meshes`
 /// (read_meshes). A plain bake poses each block of frames as the exporter writes it (no track
-/// in memory); a reduced one (tolerance_mm > 0) poses whole tracks, reduces their keys against
-/// the node origins the file will use, then writes. `progress` (may be empty) is called from
+/// in memory); a reduced one (tolerance_mm > 0) reduces each take's keys against the node
+/// origins the file will use, posing it window by window as reduce_keys reads it (no track in
+/// memory either), then writes the selected keys. `progress` (may be empty) is called from
 /// the calling thread. Throws InputError / OutputError / SettingsError as the stages do and
 /// writes nothing then.
 BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> meshes,

@@ -284,8 +284,6 @@ std::string progress_text(const BakeProgress& p) {
   switch (p.stage) {
     case Stage::reading:
       return counter + "reading and cleaning " + p.subject;
-    case Stage::posing:
-      return counter + "posing " + std::to_string(p.total) + " frames";
     case Stage::writing:
       if (p.total == 0) return "writing " + p.subject;
       return progress_bar(p.done, p.total) + " frames posed and written to " + p.subject;

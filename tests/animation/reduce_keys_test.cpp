@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -83,8 +85,8 @@ double independent_error(const PoseTrack& track, const HandRig& rig,
     return double(static_cast<float>(double(k) / track.fps));
   };
   const auto bracket = [&](const std::vector<std::uint32_t>& keys, std::size_t k, double& u) {
-    std::size_t i = 0;
-    while (i + 1 < keys.size() && keys[i + 1] <= k) ++i;
+    const auto after = std::upper_bound(keys.begin(), keys.end(), std::uint32_t(k));
+    const std::size_t i = after == keys.begin() ? 0 : std::size_t(after - keys.begin()) - 1;
     if (i + 1 == keys.size() || k <= keys[i]) {
       u = 0;
       return std::pair<std::size_t, std::size_t>{i, i};
@@ -328,8 +330,18 @@ TEST(ReduceKeys, ProgressGoesFromNoStepToAllSteps) {
   reduce_keys(track, rig, pivots, 0.01, {},
               [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); });
   ASSERT_FALSE(calls.empty());
-  EXPECT_EQ(calls.front(), (std::pair<std::size_t, std::size_t>{0, 6}));  // 4 channels, 2 checks
-  EXPECT_EQ(calls.back(), (std::pair<std::size_t, std::size_t>{6, 6}));
+  EXPECT_EQ(calls.front(), (std::pair<std::size_t, std::size_t>{0, 2}));  // one window, twice
+  EXPECT_EQ(calls.back(), (std::pair<std::size_t, std::size_t>{2, 2}));
+  for (std::size_t i = 1; i < calls.size(); ++i) EXPECT_GT(calls[i].first, calls[i - 1].first);
+  // Several windows on two threads: still from no step to all, called on this thread.
+  calls.clear();
+  const PoseTrack longer = hinge_track(1.0, 3 * kReduceWindowFrames + 10, pivots[1]);
+  reduce_keys(
+      longer, rig, pivots, 0.01, {},
+      [&](std::size_t done, std::size_t of) { calls.emplace_back(done, of); }, 2);
+  ASSERT_FALSE(calls.empty());
+  EXPECT_EQ(calls.front(), (std::pair<std::size_t, std::size_t>{0, 8}));  // 4 windows, twice
+  EXPECT_EQ(calls.back(), (std::pair<std::size_t, std::size_t>{8, 8}));
   for (std::size_t i = 1; i < calls.size(); ++i) EXPECT_GT(calls[i].first, calls[i - 1].first);
 }
 
@@ -385,6 +397,188 @@ TEST(ReduceKeys, NonFiniteOrNonUnitMotionIsAnInputError) {
   track.motions[2 * 3].rotation.coeffs() *= 1.01;
   EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5), "hinge", "frame 3", "root",
                      "unit quaternion");
+}
+
+// A hinge that wobbles (two sines) and, when `offset` is not zero, a root held away from the
+// rig frame by it: frames at 120 Hz.
+PoseTrack wobble_track(std::size_t frames, const Eigen::Vector3d& pivot,
+                       const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  PoseTrack track;
+  track.name = "wobble";
+  track.fps = 120;
+  track.segment_count = 2;
+  for (std::size_t k = 0; k < frames; ++k) {
+    const double t = double(k) / 120.0;
+    const double angle = 0.8 * std::sin(2.0 * std::numbers::pi * t / 1.3) +
+                         0.3 * std::sin(2.0 * std::numbers::pi * t / 0.41);
+    RigidMotion root;
+    root.translation_mm = offset;
+    track.motions.push_back(root);
+    RigidMotion m;
+    m.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
+    m.translation_mm = pivot - m.rotation * pivot + offset;
+    track.motions.push_back(m);
+  }
+  return track;
+}
+
+void expect_same_selection(const KeyReduction& a, const KeyReduction& b) {
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  for (std::size_t s = 0; s < a.segments.size(); ++s) {
+    EXPECT_EQ(a.segments[s].rotation_frames, b.segments[s].rotation_frames) << s;
+    EXPECT_EQ(a.segments[s].translation_frames, b.segments[s].translation_frames) << s;
+    EXPECT_EQ(a.segments[s].rotation_shorts, b.segments[s].rotation_shorts) << s;
+    ASSERT_EQ(a.segments[s].rotations.size(), b.segments[s].rotations.size());
+    for (std::size_t i = 0; i < a.segments[s].rotations.size(); ++i)
+      EXPECT_EQ(a.segments[s].rotations[i].coeffs(), b.segments[s].rotations[i].coeffs());
+    EXPECT_EQ(a.segments[s].translations_mm, b.segments[s].translations_mm) << s;
+  }
+  EXPECT_EQ(a.keys_before, b.keys_before);
+  EXPECT_EQ(a.keys_after, b.keys_after);
+  EXPECT_EQ(a.max_error_mm, b.max_error_mm);
+  EXPECT_EQ(a.jitter_mm, b.jitter_mm);
+}
+
+// Rotation keys with a positive dot product from key to key (a viewer's slerp, and Blender's
+// import, never go the long way round), across window ends too.
+void expect_continuous_rotations(const KeyReduction& r) {
+  for (const KeySelection& keys : r.segments) {
+    for (std::size_t i = 1; i < keys.rotations.size(); ++i)
+      EXPECT_GT(keys.rotations[i - 1].dot(keys.rotations[i]), 0.0) << i;
+  }
+}
+
+// The sample's free-motion take over several windows: the same selection on one thread and
+// on two; the bound holds across the window ends (every frame, checked independently).
+TEST(ReduceKeys, SeveralWindowsGiveOneResultForAnyThreadCountWithinTheBound) {
+  const Sample& s = sample();
+  const HandRig& rig = s.model.rig;
+  const SampleTake take = s.hand.long_take(40.0);  // 4800 frames: 3 windows
+  const PoseTrack track = pose_take(rig, s.model.completion, take.glove, 120.0);
+  ASSERT_GT(track.frame_count(), 2 * kReduceWindowFrames);
+  const std::vector<Eigen::Vector3d> pivots = centroid_pivots(rig);
+  const std::vector<TriangleMesh>& meshes = s.hand.meshes();
+  const double tolerance_mm = 0.5;
+  const KeyReduction one = reduce_keys(track, rig, pivots, tolerance_mm, meshes, {}, 1);
+  const KeyReduction two = reduce_keys(track, rig, pivots, tolerance_mm, meshes, {}, 2);
+  expect_same_selection(one, two);
+  expect_well_formed(one, track.frame_count());
+  expect_continuous_rotations(one);
+  EXPECT_LE(one.max_error_mm, tolerance_mm);
+  EXPECT_LT(one.keys_after, one.keys_before);
+  EXPECT_EQ(evaluate_reduction(track, rig, pivots, one.segments, meshes).max_error_mm,
+            one.max_error_mm);
+  std::vector<std::vector<Eigen::Vector3d>> vertices(rig.segments.size());
+  for (std::size_t n = 0; n < meshes.size(); ++n) {
+    for (const Eigen::Vector3f& v : meshes[n].positions_mm) vertices[n].push_back(v.cast<double>());
+  }
+  EXPECT_LE(independent_error(track, rig, pivots, one.segments, vertices), tolerance_mm + 1e-9);
+  // Every moving channel has a key at every window end.
+  for (const KeySelection& keys : one.segments) {
+    for (const auto* frames : {&keys.rotation_frames, &keys.translation_frames}) {
+      if (frames->size() == 1) continue;
+      for (std::size_t end = kReduceWindowFrames; end < track.frame_count();
+           end += kReduceWindowFrames)
+        EXPECT_TRUE(std::binary_search(frames->begin(), frames->end(), std::uint32_t(end)));
+    }
+  }
+}
+
+// A root that never moves stays one key over the whole take (at rest: an omitted channel; held
+// away from the rest: one key with that value), as does the child's translation (it turns
+// about its own origin); the moving rotation has keys at the window ends.
+TEST(ReduceKeys, AChannelConstantOverTheWholeTakeStaysOneKey) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  const std::size_t frames = 3 * kReduceWindowFrames + 7;
+  for (const Eigen::Vector3d& offset : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5, -3, 2)}) {
+    const PoseTrack track = wobble_track(frames, pivots[1], offset);
+    const KeyReduction r = reduce_keys(track, rig, pivots, 0.1, {}, {}, 2);
+    expect_well_formed(r, frames);
+    EXPECT_EQ(r.segments[0].rotation_frames, (std::vector<std::uint32_t>{0}));
+    EXPECT_EQ(r.segments[0].translation_frames, (std::vector<std::uint32_t>{0}));
+    EXPECT_EQ(r.segments[1].translation_frames, (std::vector<std::uint32_t>{0}));
+    EXPECT_EQ(r.keys_before, 1u + 1u + frames + 1u);
+    EXPECT_NEAR((r.segments[0].translations_mm[0] - offset).norm(), 0.0, 1e-4);
+    const auto& keys = r.segments[1].rotation_frames;
+    EXPECT_GT(keys.size(), 8u);
+    for (std::size_t end = 0; end < frames; end += kReduceWindowFrames)
+      EXPECT_TRUE(std::binary_search(keys.begin(), keys.end(), std::uint32_t(end))) << end;
+    EXPECT_LE(r.max_error_mm, 0.1);
+    EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)), 0.1 + 1e-9);
+  }
+}
+
+// Takes shorter than a window, of exactly a window and one frame more, and one frame past the
+// first window's end (a second window of one interval): well formed and within the bound.
+TEST(ReduceKeys, TakesAroundTheWindowLengthKeepTheBound) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 40, 0}};  // off pivot: both move
+  const std::size_t w = kReduceWindowFrames;
+  for (const std::size_t frames : {std::size_t(1), std::size_t(2), std::size_t(3), std::size_t(50),
+                                   w - 1, w, w + 1, w + 2, 2 * w + 1}) {
+    const PoseTrack track = wobble_track(frames, Eigen::Vector3d(0, 20, 0));
+    const KeyReduction r = reduce_keys(track, rig, pivots, 0.2, {}, {}, 2);
+    expect_well_formed(r, frames);
+    EXPECT_LE(r.max_error_mm, 0.2) << frames;
+    EXPECT_LE(independent_error(track, rig, pivots, r.segments, marker_points(rig)), 0.2 + 1e-9)
+        << frames;
+    expect_same_selection(r, reduce_keys(track, rig, pivots, 0.2, {}, {}, 1));
+    const auto& keys = r.segments[1].rotation_frames;
+    if (frames > w + 1) {
+      EXPECT_TRUE(std::binary_search(keys.begin(), keys.end(), std::uint32_t(w))) << frames;
+    } else if (frames > 3) {
+      EXPECT_LT(keys.size(), frames / 2) << frames;  // one window: no key forced inside
+    }
+  }
+}
+
+// A reader that hands out a few frames at a time (as a posing reader does) gives the same
+// selection as the track read in place.
+class FewFramesReader final : public MotionReader {
+ public:
+  explicit FewFramesReader(const PoseTrack& track) : track_(track) {}
+  std::span<const RigidMotion> read(std::size_t begin) override {
+    EXPECT_GE(begin, last_) << "frames are read in ascending order";
+    last_ = begin;
+    const std::size_t n = std::min<std::size_t>(7, track_.frame_count() - begin);
+    return std::span(track_.motions).subspan(begin * 2, n * 2);
+  }
+
+ private:
+  const PoseTrack& track_;
+  std::size_t last_ = 0;
+};
+
+TEST(ReduceKeys, AStreamReadAFewFramesAtATimeGivesTheTracksSelection) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 40, 0}};
+  const PoseTrack track = wobble_track(2 * kReduceWindowFrames + 100, Eigen::Vector3d(0, 20, 0));
+  TakeStream stream{track.name,
+                    track.fps,
+                    track.frame_count(),
+                    [&track] { return std::make_unique<FewFramesReader>(track); },
+                    {}};
+  for (const unsigned threads : {1u, 2u}) {
+    expect_same_selection(reduce_keys(stream, rig, pivots, 0.2, {}, {}, threads),
+                          reduce_keys(track, rig, pivots, 0.2));
+  }
+}
+
+// A bad motion in a later window is named by its take frame; of two, the first, on any number
+// of threads.
+TEST(ReduceKeys, ABadMotionInALaterWindowIsNamedByItsFrame) {
+  const HandRig rig = hinge_rig();
+  const std::vector<Eigen::Vector3d> pivots = {{0, 0, 0}, {0, 20, 0}};
+  PoseTrack track = wobble_track(4 * kReduceWindowFrames, pivots[1]);
+  const std::size_t first = 2 * kReduceWindowFrames + 5, second = 3 * kReduceWindowFrames + 1;
+  track.motions[2 * second + 1].rotation.coeffs() *= 1.01;
+  track.motions[2 * first + 1].translation_mm.y() = std::numeric_limits<double>::infinity();
+  const std::string where = "frame " + std::to_string(first) + ":";
+  for (const unsigned threads : {1u, 2u}) {
+    EXPECT_INPUT_ERROR(reduce_keys(track, rig, pivots, 0.5, {}, {}, threads), "wobble",
+                       where.c_str(), "child", "not finite");
+  }
 }
 
 // What `bake --smooth 4,0.01 --tolerance-mm 0.5` does to the take: a light One Euro filter

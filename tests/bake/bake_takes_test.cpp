@@ -144,9 +144,9 @@ TEST_F(BakeTakesTest, ReducedBakeKeepsItsBoundAndReportsTheReduction) {
   EXPECT_GT(result.max_reduction_error_mm, 0.0);
   EXPECT_LE(result.max_reduction_error_mm, 0.5);
   using S = BakeProgress::Stage;
-  EXPECT_EQ(stages, (std::vector<S>{S::reading, S::posing, S::reducing, S::writing}));
-  ASSERT_EQ(result.stage_seconds.size(), 4u);
-  EXPECT_EQ(result.stage_seconds[2].first, "reduce");
+  EXPECT_EQ(stages, (std::vector<S>{S::reading, S::reducing, S::writing}));
+  ASSERT_EQ(result.stage_seconds.size(), 3u);
+  EXPECT_EQ(result.stage_seconds[1].first, "pose + reduce");
 }
 
 TEST_F(BakeTakesTest, ABadTakeLeavesNoFileAndNamesTheTake) {
