@@ -53,22 +53,25 @@ class Slerp {
     linear_ = d > 1.0 - 1e-12;  // sin θ ≈ 0: nlerp, which differs by O(θ³)
     if (!linear_) {
       theta_ = std::acos(d);
+      cos_ = d;
       inv_sin_ = 1.0 / std::sin(theta_);
     }
   }
+  // sin((1 − u)θ) = sin θ cos uθ − cos θ sin uθ: one sin and cos of uθ per frame.
   Eigen::Quaterniond operator()(double u) const {
     Eigen::Vector4d c;
     if (linear_) {
       c = ((1.0 - u) * a_ + u * b_).normalized();
     } else {
-      c = (std::sin((1.0 - u) * theta_) * inv_sin_) * a_ + (std::sin(u * theta_) * inv_sin_) * b_;
+      const double sin_u = std::sin(u * theta_) * inv_sin_, cos_u = std::cos(u * theta_);
+      c = (cos_u - cos_ * sin_u) * a_ + sin_u * b_;
     }
     return Eigen::Quaterniond(c[3], c[0], c[1], c[2]);  // coeffs are x y z w
   }
 
  private:
   Eigen::Vector4d a_ = Eigen::Vector4d(0, 0, 0, 1), b_ = Eigen::Vector4d(0, 0, 0, 1);
-  double theta_ = 0.0, inv_sin_ = 0.0;
+  double theta_ = 0.0, cos_ = 1.0, inv_sin_ = 0.0;
   bool linear_ = true;
 };
 
@@ -90,6 +93,10 @@ struct Take {
   // Points per segment: x (pose 0) in [point_begin[s], point_begin[s + 1]), z = x − pivot_s.
   std::vector<std::size_t> point_begin;
   std::vector<Eigen::Vector3d> x, z;
+  // Per segment: the centre of its z's bounding box and the farthest z from it, for a cheap
+  // upper bound of its error (compose).
+  std::vector<Eigen::Vector3d> centre;
+  std::vector<double> reach;
   std::vector<Eigen::Vector3d> pivot;             // per segment
   std::vector<Eigen::Vector3d> rest_translation;  // per segment: pivot − parent pivot
   std::vector<char> has_points;                   // the subtree of s has points
@@ -99,8 +106,9 @@ struct Take {
   std::vector<char> shorts;   // per segment: rotations stored as normalised shorts
   std::vector<char> at_rest;  // per channel: constant at the rest value (no channel)
   std::vector<char> held;     // per channel: one key over the whole take
-  std::vector<Eigen::Quaterniond> held_rotation;  // per segment, as stored
-  std::vector<Eigen::Vector3d> held_translation;  // per segment, as stored
+  std::vector<Eigen::Quaterniond> held_rotation;       // per segment, as stored
+  std::vector<Eigen::Quaterniond> held_unit_rotation;  // renormalised, as a viewer decodes it
+  std::vector<Eigen::Vector3d> held_translation;       // per segment, as stored
 
   // Frame k's time as the file stores it, float(k / fps): a viewer interpolates between keys
   // at these times, so the checks do too (the exact ratio (k − a) / (b − a) differs from it by
@@ -131,18 +139,27 @@ Take make_take(const std::string& name, double fps, std::size_t frames, const Ha
   t.point_begin.push_back(0);
   for (std::size_t s = 0; s < t.segments; ++s) {
     assert(pivots_mm[s].allFinite());
+    // A marker inside the mesh's box is bounded by its corners (the error is convex).
+    Eigen::AlignedBox3d box;
+    if (!meshes.empty())
+      for (const Eigen::Vector3f& v : meshes[s].positions_mm) box.extend(v.cast<double>());
     for (int m : rig.segments[s].markers) {
       const Eigen::Vector3d& p = rig.reference_mm[std::size_t(m)];
-      if (p.allFinite()) t.x.push_back(p);
+      if (p.allFinite() && (box.isEmpty() || !box.contains(p))) t.x.push_back(p);
     }
-    if (!meshes.empty() && !meshes[s].positions_mm.empty()) {
-      Eigen::AlignedBox3d box;
-      for (const Eigen::Vector3f& v : meshes[s].positions_mm) box.extend(v.cast<double>());
+    if (!box.isEmpty()) {
       for (int corner = 0; corner < 8; ++corner) {
         t.x.push_back(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
       }
     }
     while (t.z.size() < t.x.size()) t.z.push_back(t.x[t.z.size()] - pivots_mm[s]);
+    Eigen::AlignedBox3d z_box;
+    for (std::size_t i = t.point_begin.back(); i < t.z.size(); ++i) z_box.extend(t.z[i]);
+    t.centre.push_back(z_box.isEmpty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(z_box.center()));
+    double reach = 0.0;
+    for (std::size_t i = t.point_begin.back(); i < t.z.size(); ++i)
+      reach = std::max(reach, (t.z[i] - t.centre.back()).norm());
+    t.reach.push_back(reach);
     t.point_begin.push_back(t.x.size());
   }
   for (std::size_t s = 0; s < t.segments; ++s) {
@@ -171,6 +188,7 @@ Take make_take(const std::string& name, double fps, std::size_t frames, const Ha
   t.at_rest.assign(2 * t.segments, 0);
   t.held.assign(2 * t.segments, 0);
   t.held_rotation.assign(t.segments, Eigen::Quaterniond::Identity());
+  t.held_unit_rotation = t.held_rotation;
   t.held_translation = t.rest_translation;
   return t;
 }
@@ -225,11 +243,14 @@ struct Window {
   std::size_t first = 0;
   std::size_t frames = 0;
   std::vector<Eigen::Quaterniond> world_rotation;
-  std::vector<Eigen::Vector3d> world_translation;
   std::vector<Eigen::Matrix3d> full_matrix;        // world rotation as a matrix
   std::vector<Eigen::Vector3d> full_origin;        // W_s · 0 of the full animation
   std::vector<Eigen::Quaterniond> local_rotation;  // hemisphere-continuous within the window
   std::vector<Eigen::Vector3d> local_translation;
+  // The frames' own values as keys store them (store_keys): rotations rounded to their storage
+  // and renormalised as a viewer decodes them, translations float metres.
+  std::vector<Eigen::Quaterniond> stored_rotation;
+  std::vector<Eigen::Vector3d> stored_translation;
   std::vector<double> time_s;  // per frame, as the file stores it
   // Key values given by a selection (frames relative to `first`), else the frames' own, as
   // stored.
@@ -241,26 +262,28 @@ struct Window {
   // The value the key of frame k (key index i) of segment s holds, as a viewer decodes it.
   Eigen::Quaterniond key_rotation_at(std::size_t s, std::size_t i, std::size_t k) const {
     if (!given.empty() && !given[s].rotations.empty()) return given[s].rotations[i].normalized();
-    if (t->held[2 * s]) return t->held_rotation[s].normalized();
-    return key_rotation(local_rotation[s * frames + k], t->shorts[s]).normalized();
+    if (t->held[2 * s]) return t->held_unit_rotation[s];
+    return stored_rotation[s * frames + k];
   }
   Eigen::Vector3d key_translation_at(std::size_t s, std::size_t i, std::size_t k) const {
     if (!given.empty() && !given[s].translations_mm.empty()) return given[s].translations_mm[i];
     if (t->held[2 * s + 1]) return t->held_translation[s];
-    return key_translation_mm(local_translation[s * frames + k]);
+    return stored_translation[s * frames + k];
   }
 };
 
-Window make_window(const Take& t, std::span<const RigidMotion> rows, std::size_t first) {
-  Window w;
+// Fills `w` (its storage reused) with frames first .. of `rows`; without `full`, only the local
+// channels (all the statistics pass needs).
+void fill_window(const Take& t, std::span<const RigidMotion> rows, std::size_t first, Window& w,
+                 bool full = true) {
   w.t = &t;
   w.first = first;
   w.frames = rows.size() / t.segments;
   const std::size_t n = w.frames, segments = t.segments;
-  w.world_rotation.resize(segments * n);
-  w.world_translation.resize(segments * n);
-  w.full_matrix.resize(segments * n);
-  w.full_origin.resize(segments * n);
+  const std::size_t full_size = full ? segments * n : 0;
+  w.world_rotation.resize(full_size);
+  w.full_matrix.resize(full_size);
+  w.full_origin.resize(full_size);
   w.local_rotation.resize(segments * n);
   w.local_translation.resize(segments * n);
   w.time_s.resize(n);
@@ -270,17 +293,38 @@ Window make_window(const Take& t, std::span<const RigidMotion> rows, std::size_t
     convert_frame(t, rows.data() + k * segments, first + k, v);
     for (std::size_t s = 0; s < segments; ++s) {
       const std::size_t i = s * n + k;
-      w.world_rotation[i] = v.world_rotation[s];
-      w.world_translation[i] = v.world_translation[s];
-      w.full_matrix[i] = v.world_rotation[s].toRotationMatrix();
-      w.full_origin[i] = v.origin[s];
+      if (full) {
+        w.world_rotation[i] = v.world_rotation[s];
+        w.full_matrix[i] = v.world_rotation[s].toRotationMatrix();
+        w.full_origin[i] = v.origin[s];
+      }
       Eigen::Quaterniond local_r = v.local_rotation[s];
       if (k > 0 && w.local_rotation[i - 1].dot(local_r) < 0) local_r.coeffs() = -local_r.coeffs();
       w.local_rotation[i] = local_r;
       w.local_translation[i] = v.local_translation[s];
     }
   }
+  w.stored_rotation.clear();
+  w.stored_translation.clear();
+}
+
+Window make_window(const Take& t, std::span<const RigidMotion> rows, std::size_t first) {
+  Window w;
+  fill_window(t, rows, first, w);
   return w;
+}
+
+// The frames' own values as keys store them, once the storage is decided.
+void store_keys(Window& w) {
+  const Take& t = *w.t;
+  w.stored_rotation.resize(w.local_rotation.size());
+  w.stored_translation.resize(w.local_translation.size());
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    for (std::size_t k = s * w.frames; k < (s + 1) * w.frames; ++k) {
+      w.stored_rotation[k] = key_rotation(w.local_rotation[k], t.shorts[s]).normalized();
+      w.stored_translation[k] = key_translation_mm(w.local_translation[k]);
+    }
+  }
 }
 
 // Drops the window's frames outside [from, from + count).
@@ -295,7 +339,6 @@ void trim(Window& w, std::size_t from, std::size_t count) {
     v.resize(w.t->segments * count);
   };
   cut(w.world_rotation);
-  cut(w.world_translation);
   cut(w.full_matrix);
   cut(w.full_origin);
   cut(w.local_rotation);
@@ -309,32 +352,29 @@ void trim(Window& w, std::size_t from, std::size_t count) {
 // Channel weights: the rotation error of node a moves a point p of its subtree by at most
 // 2 sin(θ/2) |p − o_a| (o_a the node's origin), its translation error by |Δl| — and the
 // composed error is at most the sum of these along the chain (the other factors of the
-// composition are isometries). radius[a * frames + k] = max over subtree points of |p(k) − o_a(k)|.
-std::vector<double> subtree_radius(const Window& w) {
+// composition are isometries). radius[a * frames + k] bounds |p(k) − o_a(k)| over the subtree
+// points by |c_s(k) − o_a(k)| + reach_s (c_s the posed centre of segment s's points): a few
+// per cent above the farthest point, at a tenth of the cost of visiting every point.
+void subtree_radius(const Window& w, std::vector<double>& radius) {
   const Take& t = *w.t;
   const std::size_t n = w.frames;
-  std::vector<double> radius2(t.segments * n, 0.0);
+  radius.assign(t.segments * n, 0.0);
   for (std::size_t s = 0; s < t.segments; ++s) {
+    if (t.point_begin[s] == t.point_begin[s + 1]) continue;
     for (std::size_t k = 0; k < n; ++k) {
-      const Eigen::Matrix3d& r = w.full_matrix[s * n + k];
-      const Eigen::Vector3d& tr = w.world_translation[s * n + k];
-      for (std::size_t i = t.point_begin[s]; i < t.point_begin[s + 1]; ++i) {
-        const Eigen::Vector3d p = r * t.x[i] + tr;
-        for (std::size_t a : t.chain[s]) {
-          double& r2 = radius2[a * n + k];
-          r2 = std::max(r2, (p - w.full_origin[a * n + k]).squaredNorm());
-        }
+      const Eigen::Vector3d c = w.full_matrix[s * n + k] * t.centre[s] + w.full_origin[s * n + k];
+      for (std::size_t a : t.chain[s]) {
+        double& r = radius[a * n + k];
+        r = std::max(r, (c - w.full_origin[a * n + k]).norm() + t.reach[s]);
       }
     }
   }
-  for (double& r2 : radius2) r2 = std::sqrt(r2);
-  return radius2;
 }
 
 // What the whole take needs to know before its windows are reduced, gathered window by window
 // and merged (maxima).
 struct Stats {
-  std::vector<double> max_radius_mm;  // per segment
+  std::vector<double> max_radius_mm;  // per segment (an upper bound)
   std::vector<double> constant_dev;   // per channel: max componentwise |v_k − v_0|
   std::vector<double> hold_dev_mm;    // per channel: max point error of holding frame 0
   explicit Stats(std::size_t segments)
@@ -352,11 +392,33 @@ struct Stats {
 };
 
 // The window's contribution to Stats; frame0: the take's frame 0.
-Stats measure(const Window& w, const FrameValues& frame0) {
+// An upper bound of subtree_radius from the local translations alone (|o_s − o_a| is at most
+// the sum of |l_j| from a down to s), cheap enough for the statistics pass.
+void subtree_radius_bound(const Window& w, std::vector<double>& radius) {
+  const Take& t = *w.t;
+  const std::size_t n = w.frames;
+  radius.assign(t.segments * n, 0.0);
+  for (std::size_t s = 0; s < t.segments; ++s) {
+    double reach = 0.0;
+    for (std::size_t i = t.point_begin[s]; i < t.point_begin[s + 1]; ++i)
+      reach = std::max(reach, t.z[i].norm());
+    std::fill_n(radius.begin() + std::ptrdiff_t(s * n), n, reach);
+  }
+  for (std::size_t s = t.segments; s-- > 0;) {
+    const int p = t.parent[s];
+    if (p < 0 || !t.has_points[s]) continue;
+    for (std::size_t k = 0; k < n; ++k) {
+      double& up = radius[std::size_t(p) * n + k];
+      up = std::max(up, radius[s * n + k] + w.local_translation[s * n + k].norm());
+    }
+  }
+}
+
+Stats measure(const Window& w, const FrameValues& frame0, std::vector<double>& radius) {
   const Take& t = *w.t;
   const std::size_t n = w.frames;
   Stats stats(t.segments);
-  const std::vector<double> radius = subtree_radius(w);
+  subtree_radius_bound(w, radius);
   for (std::size_t s = 0; s < t.segments; ++s) {
     const Eigen::Vector4d q0 = frame0.local_rotation[s].coeffs();
     const Eigen::Vector3d& l0 = frame0.local_translation[s];
@@ -403,6 +465,7 @@ void decide_storage(Take& t, const Stats& stats, const FrameValues& frame0, doub
             kConstantMm;
     t.held_rotation[s] = t.at_rest[2 * s] ? Eigen::Quaterniond::Identity()
                                           : key_rotation(frame0.local_rotation[s], t.shorts[s]);
+    t.held_unit_rotation[s] = t.held_rotation[s].normalized();
     t.held_translation[s] = t.at_rest[2 * s + 1] ? t.rest_translation[s]
                                                  : key_translation_mm(frame0.local_translation[s]);
     if (every_frame || tolerance_mm <= 0) {
@@ -432,7 +495,14 @@ using Keys = std::vector<std::vector<std::uint32_t>>;
 class Interpolator {
  public:
   Interpolator(const Window& w, const Keys& keys)
-      : w_(w), keys_(keys), index_(keys.size()), slerp_(keys.size()) {}
+      : w_(w),
+        keys_(keys),
+        index_(keys.size()),
+        slerp_(keys.size() / 2),
+        qa_(keys.size() / 2),
+        qb_(keys.size() / 2),
+        ta_(keys.size() / 2),
+        tb_(keys.size() / 2) {}
 
   void seek(std::size_t k) {
     for (std::size_t ch = 0; ch < keys_.size(); ++ch) {
@@ -459,36 +529,41 @@ class Interpolator {
   Eigen::Quaterniond rotation(std::size_t s, std::size_t k) const {
     const auto [a, b] = interval(2 * s);
     // Holding, or before the first key: the first key's value; after the interval: its end.
-    const std::size_t i = index_[2 * s];
-    if (k <= a || a == b) return w_.key_rotation_at(s, i, a);
-    if (k >= b) return w_.key_rotation_at(s, i + 1, b);
-    return slerp_[2 * s](w_.weight(a, b, k));
+    if (k <= a || a == b) return qa_[s];
+    if (k >= b) return qb_[s];
+    return slerp_[s](w_.weight(a, b, k));
   }
   Eigen::Vector3d translation(std::size_t s, std::size_t k) const {
     const auto [a, b] = interval(2 * s + 1);
-    const std::size_t i = index_[2 * s + 1];
-    if (k <= a || a == b) return w_.key_translation_at(s, i, a);
-    if (k >= b) return w_.key_translation_at(s, i + 1, b);
+    if (k <= a || a == b) return ta_[s];
+    if (k >= b) return tb_[s];
     const double u = w_.weight(a, b, k);
-    const Eigen::Vector3d ta = w_.key_translation_at(s, i, a);
-    return ta + u * (w_.key_translation_at(s, i + 1, b) - ta);
+    return ta_[s] + u * (tb_[s] - ta_[s]);
   }
 
  private:
+  // The values of the channel's current interval, as a viewer decodes them.
   void update(std::size_t ch) {
-    if (ch % 2 != 0) return;
     const auto [a, b] = interval(ch);
-    if (a != b) {
-      const std::size_t s = ch / 2;
-      slerp_[ch] =
-          Slerp(w_.key_rotation_at(s, index_[ch], a), w_.key_rotation_at(s, index_[ch] + 1, b));
+    const std::size_t s = ch / 2, i = index_[ch];
+    if (ch % 2 == 0) {
+      qa_[s] = w_.key_rotation_at(s, i, a);
+      if (a != b) {
+        qb_[s] = w_.key_rotation_at(s, i + 1, b);
+        slerp_[s] = Slerp(qa_[s], qb_[s]);
+      }
+    } else {
+      ta_[s] = w_.key_translation_at(s, i, a);
+      if (a != b) tb_[s] = w_.key_translation_at(s, i + 1, b);
     }
   }
 
   const Window& w_;
   const Keys& keys_;
   std::vector<std::size_t> index_;
-  std::vector<Slerp> slerp_;
+  std::vector<Slerp> slerp_;                 // per segment
+  std::vector<Eigen::Quaterniond> qa_, qb_;  // per segment
+  std::vector<Eigen::Vector3d> ta_, tb_;
 };
 
 // Per-frame workspace of a sweep: the reduced local and world values.
@@ -506,7 +581,13 @@ struct Frame {
 
 // Composes frame k root to leaf from frame.local_*; fills frame.error_mm. A point x of
 // segment s is off by (R_reduced − R_full) z + (o_reduced − o_full), z = x − pivot_s.
-void compose(const Window& w, std::size_t k, Frame& frame) {
+// A segment whose error is certainly below `below` (≥ 0) reports 0 instead, which is all a
+// caller comparing against `below` needs: the error is at most the error at the points' centre
+// c plus |R_reduced − R_full| · max |z − c|, the matrix norm being the chord of the rotation
+// between them. With `raise`, `below` rises to each exact error found in the frame (for a
+// maximum). The skipped exact errors could not have changed any caller's result.
+void compose(const Window& w, std::size_t k, Frame& frame, double below = -1.0,
+             bool raise = false) {
   const Take& t = *w.t;
   for (std::size_t s = 0; s < t.segments; ++s) {
     const Eigen::Quaterniond& q = frame.local_rotation[s];
@@ -524,13 +605,28 @@ void compose(const Window& w, std::size_t k, Frame& frame) {
       frame.error_mm[s] = 0.0;
       continue;
     }
-    const Eigen::Matrix3d a =
-        frame.world_rotation[s].toRotationMatrix() - w.full_matrix[s * w.frames + k];
+    const Eigen::Matrix3d& full = w.full_matrix[s * w.frames + k];
     const Eigen::Vector3d b = frame.world_origin[s] - w.full_origin[s * w.frames + k];
+    if (below >= 0.0) {
+      // The chord as |q − p| |q + p| (= 2 sqrt(1 − (q·p)²) for unit q, p), accurate for small
+      // angles; the margin covers rounding between the bound and the exact error.
+      const Eigen::Vector4d& q = frame.world_rotation[s].coeffs();
+      const Eigen::Vector4d& p = w.world_rotation[s * w.frames + k].coeffs();
+      const double chord_mm = std::sqrt((q - p).squaredNorm() * (q + p).squaredNorm()) * t.reach[s];
+      const double room = (below - 1e-12) * (1.0 - 1e-9) - chord_mm;
+      const Eigen::Vector3d& c = t.centre[s];
+      if (room >= 0.0 &&
+          (frame.world_rotation[s] * c - full * c + b).squaredNorm() <= room * room) {
+        frame.error_mm[s] = 0.0;
+        continue;
+      }
+    }
+    const Eigen::Matrix3d a = frame.world_rotation[s].toRotationMatrix() - full;
     double worst = 0.0;
     for (std::size_t i = begin; i < end; ++i)
       worst = std::max(worst, (a * t.z[i] + b).squaredNorm());
     frame.error_mm[s] = std::sqrt(worst);
+    if (raise) below = std::max(below, frame.error_mm[s]);
   }
 }
 
@@ -550,7 +646,7 @@ ReductionError evaluate(const Window& w, const Keys& keys) {
   for (std::size_t k = 0; k < w.frames; ++k) {
     interp.advance(k);
     interpolate(w, interp, k, frame);
-    compose(w, k, frame);
+    compose(w, k, frame, result.max_error_mm, true);
     for (std::size_t s = 0; s < w.t->segments; ++s) {
       if (frame.error_mm[s] > result.max_error_mm) result = {frame.error_mm[s], w.first + k, s};
     }
@@ -587,7 +683,7 @@ void measure_jitter(const Window& w, std::size_t from, std::size_t to, double* j
         frame.local_translation[s] = key_translation_mm(l / double(2 * r + 1));
       }
     }
-    compose(w, k, frame);
+    compose(w, k, frame, 0.0, true);
     jitter_mm[take_k] = *std::max_element(frame.error_mm.begin(), frame.error_mm.end());
   }
 }
@@ -595,13 +691,16 @@ void measure_jitter(const Window& w, std::size_t from, std::size_t to, double* j
 // The selection of one window: per channel a flag per frame (kept or not) and the sorted keys.
 class Reducer {
  public:
-  Reducer(const Window& w, double tolerance_mm)
+  // radius: workspace.
+  Reducer(const Window& w, double tolerance_mm, std::vector<double>& radius)
       : w_(w),
         t_(*w.t),
         tolerance_mm_(tolerance_mm),
-        radius_(subtree_radius(w)),
+        radius_(radius),
         flags_(2 * t_.segments),
-        keys_(2 * t_.segments) {}
+        keys_(2 * t_.segments) {
+    subtree_radius(w, radius_);
+  }
 
   // Max estimated error of channel ch over (a, b) (a == b: over every frame, holding a) and
   // where. Rotations: slerp written as a·cos(uθ) + c·sin(uθ) (c the unit quaternion orthogonal
@@ -725,7 +824,7 @@ class Reducer {
       for (std::size_t k = first; k <= last; ++k) {
         interp.advance(k);
         interpolate(w_, interp, k, frame);
-        compose(w_, k, frame);
+        compose(w_, k, frame, tolerance_mm_);
         for (std::size_t s = 0; s < t_.segments; ++s) {
           if (frame.error_mm[s] <= tolerance_mm_) continue;
           // Blame the channel on the chain with the largest bound term at this frame (held
@@ -788,7 +887,7 @@ class Reducer {
   const Window& w_;
   const Take& t_;
   double tolerance_mm_;
-  std::vector<double> radius_;            // [s * frames + k]
+  std::vector<double>& radius_;           // [s * frames + k]
   std::vector<std::vector<char>> flags_;  // per channel, per frame
   Keys keys_;
 };
@@ -820,9 +919,57 @@ KeySelection to_selection(const Window& w, const Keys& keys, std::size_t s) {
   return out;
 }
 
+// One segment's keys of a window as the file stores them, compact until the windows are joined
+// (a raw take keeps a third of its frames): frames relative to the window, rotation components
+// as the integers c of c / 32767 or as floats, translations as float metres. Held channels
+// have none: their one key is the take's.
+struct CompactKeys {
+  std::vector<std::uint16_t> rotation_frames, translation_frames;
+  std::vector<std::int16_t> short_rotations;  // x y z w per key
+  std::vector<float> float_rotations;         // x y z w per key
+  std::vector<float> translations_m;          // x y z per key
+
+  static_assert(kReduceWindowFrames < 65535);
+  void add(const KeySelection& keys, bool rotation_held, bool translation_held) {
+    if (!rotation_held) {
+      for (std::size_t i = 0; i < keys.rotation_frames.size(); ++i) {
+        rotation_frames.push_back(std::uint16_t(keys.rotation_frames[i]));
+        const Eigen::Vector4d& c = keys.rotations[i].coeffs();
+        for (int j = 0; j < 4; ++j) {
+          if (keys.rotation_shorts) {
+            short_rotations.push_back(std::int16_t(std::lround(c[j] * 32767.0)));
+          } else {
+            float_rotations.push_back(static_cast<float>(c[j]));
+          }
+        }
+      }
+    }
+    if (!translation_held) {
+      for (std::size_t i = 0; i < keys.translation_frames.size(); ++i) {
+        translation_frames.push_back(std::uint16_t(keys.translation_frames[i]));
+        for (int j = 0; j < 3; ++j)
+          translations_m.push_back(static_cast<float>(0.001 * keys.translations_mm[i][j]));
+      }
+    }
+  }
+  // Key i's values as KeySelection holds them (exactly: key_rotation, key_translation_mm).
+  Eigen::Quaterniond rotation(std::size_t i) const {
+    Eigen::Vector4d c;
+    for (int j = 0; j < 4; ++j) {
+      c[j] = short_rotations.empty() ? double(float_rotations[4 * i + j])
+                                     : double(short_rotations[4 * i + j]) / 32767.0;
+    }
+    return Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
+  }
+  Eigen::Vector3d translation_mm(std::size_t i) const {
+    return {1000.0 * double(translations_m[3 * i]), 1000.0 * double(translations_m[3 * i + 1]),
+            1000.0 * double(translations_m[3 * i + 2])};
+  }
+};
+
 struct WindowResult {
-  std::vector<KeySelection> segments;  // frames relative to the window's first
-  ReductionError error;                // of the selection as stored, take frames
+  std::vector<CompactKeys> segments;  // frames relative to the window's first
+  ReductionError error;               // of the selection as stored, take frames
   int refinement_passes = 0;
   bool over = false;  // over the tolerance even with every frame kept
 };
@@ -830,11 +977,12 @@ struct WindowResult {
 // Reduces window frames [w.first, w.first + w.frames), every key as stored checked from
 // scratch at every frame (this is the guarantee; should it fail, at rounding level, the window
 // keeps every frame).
-WindowResult reduce_window(Window& w, double tolerance_mm, bool every_frame) {
+WindowResult reduce_window(Window& w, double tolerance_mm, bool every_frame,
+                           std::vector<double>& radius) {
   const Take& t = *w.t;
   const std::size_t channels = 2 * t.segments;
   WindowResult result;
-  Reducer reducer(w, tolerance_mm * (1.0 - kTargetMargin));
+  Reducer reducer(w, tolerance_mm * (1.0 - kTargetMargin), radius);
   if (every_frame || tolerance_mm <= 0) {
     for (std::size_t ch = 0; ch < channels; ++ch) reducer.keep_all(ch);
   } else {
@@ -845,11 +993,12 @@ WindowResult reduce_window(Window& w, double tolerance_mm, bool every_frame) {
       if (!ranges.empty()) ++result.refinement_passes;
     }
   }
+  std::vector<KeySelection> selection;
   const auto check = [&] {
-    result.segments.clear();
+    selection.clear();
     for (std::size_t s = 0; s < t.segments; ++s)
-      result.segments.push_back(to_selection(w, reducer.keys(), s));
-    w.given = result.segments;
+      selection.push_back(to_selection(w, reducer.keys(), s));
+    w.given = selection;
     result.error = evaluate(w, reducer.keys());
     w.given = {};
   };
@@ -859,6 +1008,9 @@ WindowResult reduce_window(Window& w, double tolerance_mm, bool every_frame) {
     check();
   }
   result.over = tolerance_mm > 0 && result.error.max_error_mm > tolerance_mm;
+  result.segments.resize(t.segments);
+  for (std::size_t s = 0; s < t.segments; ++s)
+    result.segments[s].add(selection[s], t.held[2 * s], t.held[2 * s + 1]);
   return result;
 }
 
@@ -898,7 +1050,15 @@ class FrameCursor {
   std::size_t begin_ = 0, end_ = 0;
 };
 
-// Runs task(window, cursor) for windows 0 .. count − 1 on up to `threads` threads, the calling
+// What a thread reuses from window to window (no allocation once the first window is done).
+struct Worker {
+  FrameCursor cursor;
+  Window window;
+  std::vector<double> radius;
+  Worker(const TakeStream& take, std::size_t segments) : cursor(take, segments) {}
+};
+
+// Runs task(window, worker) for windows 0 .. count − 1 on up to `threads` threads, the calling
 // one among them (it calls `report` with the windows done so far after each of its own).
 // Windows are taken in ascending order, so each thread reads its frames in ascending order.
 // Rethrows the error of the lowest window that failed, so the error is the take's first.
@@ -910,11 +1070,11 @@ void for_windows(std::size_t count, unsigned threads, const TakeStream& take, st
   std::mutex mutex;
   std::vector<std::pair<std::size_t, std::exception_ptr>> errors;
   const auto work = [&](bool reporting) {
-    FrameCursor cursor(take, segments);
+    Worker worker(take, segments);
     for (std::size_t i; (i = next.fetch_add(1)) < count;) {
       if (i > failed_at.load()) break;
       try {
-        task(i, cursor);
+        task(i, worker);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(mutex);
         errors.emplace_back(i, std::current_exception());
@@ -982,11 +1142,11 @@ KeyReduction reduce_keys(const TakeStream& take, const HandRig& rig,
   std::vector<Stats> stats(windows, Stats(segments));
   for_windows(
       windows, threads, take, segments,
-      [&](std::size_t i, FrameCursor& cursor) {
+      [&](std::size_t i, Worker& worker) {
         auto [first, last] = window_frames(i, n);
         if (i + 1 < windows) --last;  // the next window's first frame is its own
-        const Window w = make_window(t, cursor.rows(first, last + 1), first);
-        stats[i] = measure(w, frame0);
+        fill_window(t, worker.cursor.rows(first, last + 1), first, worker.window, false);
+        stats[i] = measure(worker.window, frame0, worker.radius);
       },
       [&](std::size_t done) { tell(done); });
   for (std::size_t i = 1; i < windows; ++i) stats[0].merge(stats[i]);
@@ -1003,20 +1163,22 @@ KeyReduction reduce_keys(const TakeStream& take, const HandRig& rig,
     decide_storage(t, stats[0], frame0, tolerance_mm, every_frame);
     for_windows(
         windows, threads, take, segments,
-        [&](std::size_t i, FrameCursor& cursor) {
+        [&](std::size_t i, Worker& worker) {
           const auto [first, last] = window_frames(i, n);
           // Jitter needs kJitterRadius frames around each of the window's own frames.
           const bool jitter = !jitter_mm.empty() && !every_frame;
           const std::size_t margin = jitter ? kJitterRadius : 0;
           const std::size_t begin = first - std::min(first, margin);
           const std::size_t end = std::min(n, last + 1 + margin);
-          Window w = make_window(t, cursor.rows(begin, end), begin);
+          Window& w = worker.window;
+          fill_window(t, worker.cursor.rows(begin, end), begin, w);
           if (jitter) {
             const std::size_t own_end = i + 1 < windows ? last : last + 1;
             measure_jitter(w, first - begin, own_end - begin, jitter_mm.data());
           }
           trim(w, first - begin, last - first + 1);
-          selected[i] = reduce_window(w, tolerance_mm, every_frame);
+          store_keys(w);
+          selected[i] = reduce_window(w, tolerance_mm, every_frame, worker.radius);
         },
         [&](std::size_t done) { tell(windows + done); });
   };
@@ -1027,36 +1189,60 @@ KeyReduction reduce_keys(const TakeStream& take, const HandRig& rig,
   }
 
   // Join the windows: shared end keys once, rotation signs continuous across windows (a
-  // window's keys are negated as a whole, which a viewer's slerp does not see).
-  for (std::size_t s = 0; s < segments; ++s) {
-    KeySelection& out = result.segments[s];
-    out.rotation_shorts = t.shorts[s] != 0;
-    for (std::size_t i = 0; i < windows; ++i) {
-      const KeySelection& part = selected[i].segments[s];
-      const std::uint32_t first = std::uint32_t(window_frames(i, n).first);
-      const bool shared = i > 0 && !t.held[2 * s];
-      if (i == 0 || !t.held[2 * s]) {
-        const double sign =
-            shared && out.rotations.back().coeffs().dot(part.rotations.front().coeffs()) < 0 ? -1.0
-                                                                                             : 1.0;
-        for (std::size_t j = shared ? 1 : 0; j < part.rotation_frames.size(); ++j) {
-          out.rotation_frames.push_back(first + part.rotation_frames[j]);
-          out.rotations.push_back(Eigen::Quaterniond(sign * part.rotations[j].coeffs()));
-        }
-      }
-      if (i == 0 || !t.held[2 * s + 1]) {
-        for (std::size_t j = i > 0 ? 1 : 0; j < part.translation_frames.size(); ++j) {
-          out.translation_frames.push_back(first + part.translation_frames[j]);
-          out.translations_mm.push_back(part.translations_mm[j]);
-        }
-      }
-    }
-    result.keys_after += out.rotation_frames.size() + out.translation_frames.size();
-  }
+  // window's keys are negated as a whole, which a viewer's slerp does not see); each window's
+  // keys are dropped as soon as they are in.
   for (const WindowResult& r : selected) {
     result.max_error_mm = std::max(result.max_error_mm, r.error.max_error_mm);
     result.refinement_passes = std::max(result.refinement_passes, r.refinement_passes);
   }
+  for (std::size_t s = 0; s < segments; ++s) {
+    KeySelection& out = result.segments[s];
+    out.rotation_shorts = t.shorts[s] != 0;
+    std::size_t rotations = 0, translations = 0;
+    for (std::size_t i = 0; i < windows; ++i) {
+      const CompactKeys& part = selected[i].segments[s];
+      if (!part.rotation_frames.empty()) rotations += part.rotation_frames.size() - (i > 0);
+      if (!part.translation_frames.empty())
+        translations += part.translation_frames.size() - (i > 0);
+    }
+    if (t.held[2 * s]) {
+      out.rotation_frames = {0};
+      out.rotations = {t.held_rotation[s]};
+    } else {
+      out.rotation_frames.reserve(rotations);
+      out.rotations.reserve(rotations);
+    }
+    if (t.held[2 * s + 1]) {
+      out.translation_frames = {0};
+      out.translations_mm = {t.held_translation[s]};
+    } else {
+      out.translation_frames.reserve(translations);
+      out.translations_mm.reserve(translations);
+    }
+  }
+  for (std::size_t i = 0; i < windows; ++i) {
+    const std::uint32_t first = std::uint32_t(window_frames(i, n).first);
+    for (std::size_t s = 0; s < segments; ++s) {
+      KeySelection& out = result.segments[s];
+      const CompactKeys& part = selected[i].segments[s];
+      const std::size_t skip = i > 0 ? 1 : 0;
+      if (!part.rotation_frames.empty()) {
+        const double sign =
+            i > 0 && out.rotations.back().coeffs().dot(part.rotation(0).coeffs()) < 0 ? -1.0 : 1.0;
+        for (std::size_t j = skip; j < part.rotation_frames.size(); ++j) {
+          out.rotation_frames.push_back(first + part.rotation_frames[j]);
+          out.rotations.push_back(Eigen::Quaterniond(sign * part.rotation(j).coeffs()));
+        }
+      }
+      for (std::size_t j = skip; j < part.translation_frames.size(); ++j) {
+        out.translation_frames.push_back(first + part.translation_frames[j]);
+        out.translations_mm.push_back(part.translation_mm(j));
+      }
+    }
+    selected[i] = WindowResult{};
+  }
+  for (const KeySelection& out : result.segments)
+    result.keys_after += out.rotation_frames.size() + out.translation_frames.size();
   if (!jitter_mm.empty()) {
     std::nth_element(jitter_mm.begin(), jitter_mm.begin() + std::ptrdiff_t(n / 2), jitter_mm.end());
     result.jitter_mm = jitter_mm[n / 2];
@@ -1087,7 +1273,9 @@ ReductionError evaluate_reduction(const PoseTrack& track, const HandRig& rig,
   Window w = make_window(t, track.motions, 0);
   FrameValues frame0(t.segments);
   convert_frame(t, track.motions.data(), 0, frame0);
-  decide_storage(t, measure(w, frame0), frame0, 0.0, true);
+  std::vector<double> radius;
+  decide_storage(t, measure(w, frame0, radius), frame0, 0.0, true);
+  store_keys(w);
   // Channels without values: the frames' own (floats), or the rest value when at rest.
   for (std::size_t ch = 0; ch < 2 * t.segments; ++ch) t.held[ch] = t.at_rest[ch];
   w.given = selection;
