@@ -70,13 +70,14 @@ inline constexpr std::size_t kReduceWindowFrames = 2048;
 /// (half of it, split over the channels of its longest chain) holds one key {0} over the whole
 /// take; a single key at the rest value (identity rotation; translation pivot − parent pivot)
 /// is an omitted channel. Every other channel is selected per window: a Douglas–Peucker pass on
-/// an nlerp estimate of its own error, then passes that compose every segment exactly and add
-/// keys to the channel that contributes most where a point is off.
+/// an estimate of its own error (slerp stepped frame by frame, points weighted by their
+/// distance from the node), then passes that compose every segment exactly and add keys to the
+/// channel that contributes most where a point is off.
 ///
 /// Points checked per segment: its finite reference markers (rig.reference_mm) and, when
 /// `meshes` is given (empty, or one per segment), the 8 corners of each non-empty mesh's
 /// bounding box. The error of a rigid-motion difference is convex in the point, so the box
-/// corners bound every mesh vertex.
+/// corners bound every mesh vertex (and every marker inside the box, which is then not checked).
 ///
 /// Guarantee: the returned selection, as stored, has evaluate_reduction(...) <= tolerance_mm,
 /// checked over every frame by a final pass from scratch (window by window; each window is a

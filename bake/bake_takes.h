@@ -29,8 +29,8 @@ struct BakeSettings {
   StreamOptions stream;                       // repair, re-zero, trim, key rate, smoothing
   std::optional<std::string> rezero_example;  // absent: the example closest to pose 0
   double tolerance_mm = 0.0;                  // keyframe reduction; 0 = every frame
-  /// Threads for reading, posing and key conversion (the file is the same for any count):
-  /// bake uses every core, batch one per worker.
+  /// Threads for reading, posing, key reduction and conversion (the file is the same for any
+  /// count): bake uses every core, batch one per worker.
   unsigned threads = 1;
   GltfOptions gltf;
   RootSettings root;  // how BakeRequest::roots are read and synchronised

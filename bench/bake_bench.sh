@@ -2,8 +2,10 @@
 # The bake benchmark (docs/performance.md). With a Release build of glovebake, on the sample
 # hand's long takes (fixed seed, so the inputs are the same every run):
 #   A. a long take (default 1 hour at 120 Hz = 432 000 frames): wall time, peak RSS and size of
-#      the plain, Draco and keyframe-reduced bakes; the share of each stage; throughput in
-#      frames/s on one core (taskset) and on all cores (batch of one copy of the take per core);
+#      the plain, Draco and keyframe-reduced bakes (the raw take, and smoothed first: smooth
+#      real-looking motion), with the reduced files' max error against the plain bake of the same
+#      take (every frame, every mesh vertex); the share of each stage; throughput in frames/s on
+#      one core (taskset) and on all cores (batch of one copy of the take per core);
 #   B. a 10-minute take: size and max error (every frame, every mesh vertex) of the keyframe-
 #      reduced file and of what a user would otherwise run on the plain file (gltfpack with its
 #      defaults; gltf-transform resample + draco).
@@ -69,6 +71,7 @@ measure() {
       cat "$work/last.stdout" "$work/last.stderr" >&2
       exit 1
     }
+    cp "$work/last.stdout" "$work/run$r.stdout"
     walls+=("$(awk -F': ' '/Elapsed \(wall clock\)/ {
         n = split($2, p, ":"); s = 0; for (i = 1; i <= n; i++) s = s * 60 + p[i]; print s }' "$work/last.time")")
     kb=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$work/last.time")
@@ -80,18 +83,31 @@ measure() {
   printf 'bake_bench: %-48s %7.2f s %6d MiB peak %11d bytes\n' "$name" "$WALL" "$RSS" "$BYTES"
 }
 mib() { awk -v b="$1" 'BEGIN {printf "%.1f", b / 1048576}'; }
+# stage_median STAGE: the median over the last measure's runs of a --timings stage, in s.
+stage_median() {
+  for ((r = 0; r < runs; r++)); do
+    grep '^timings:' "$work/run$r.stdout" | tr ',' '\n' | sed -n "s/^ *\(timings: \)\?$1 \([0-9.e+-]*\) s$/\2/p"
+  done | sort -g | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}'
+}
 max_error() { "$motion_error" "$1" "$2" "$3" | awk '{print $2}'; }
 
 echo "bake_bench: A. $frames frames"
 rows_a=()
 measure "glovebake bake (plain .glb)" "$work/plain.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/plain.glb" --timings
 stages=$(grep '^timings:' "$work/last.stdout" | sed 's/^timings: //')
-rows_a+=("| \`bake\` plain .glb | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") |")
+rows_a+=("| \`bake\` plain .glb | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | 0 (reference) |")
 measure "glovebake bake --draco" "$work/draco.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/draco.glb" --draco
-rows_a+=("| \`bake --draco\` | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") |")
+rows_a+=("| \`bake --draco\` | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | |")
 measure "glovebake bake --tolerance-mm 0.5" "$work/reduced.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/reduced.glb" --tolerance-mm 0.5 --timings
 reduced_stages=$(grep '^timings:' "$work/last.stdout" | sed 's/^timings: //')
-rows_a+=("| \`bake --tolerance-mm 0.5\` | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") |")
+reduce_median=$(stage_median "pose + reduce")
+rows_a+=("| \`bake --tolerance-mm 0.5\` | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | $(max_error "$work/plain.glb" "$work/reduced.glb" 120) |")
+"$glovebake" bake "$work/model.json" "$take" -o "$work/smooth.glb" --smooth 4,0.01 >/dev/null
+measure "glovebake bake --smooth 4,0.01 --tolerance-mm 0.5" "$work/smooth_reduced.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/smooth_reduced.glb" --smooth 4,0.01 --tolerance-mm 0.5 --timings
+smooth_stages=$(grep '^timings:' "$work/last.stdout" | sed 's/^timings: //')
+smooth_reduce_median=$(stage_median "pose + reduce")
+rows_a+=("| \`bake --smooth 4,0.01 --tolerance-mm 0.5\` (error vs the smoothed plain bake) | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | $(max_error "$work/smooth.glb" "$work/smooth_reduced.glb" 120) |")
+rm -f "$work/smooth.glb" "$work/smooth_reduced.glb"
 measure "one core: taskset -c 0 bake (plain)" "$work/one.glb" taskset -c 0 "$glovebake" bake "$work/model.json" "$take" -o "$work/one.glb"
 one_core=$(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}')
 mkdir -p "$work/copies"
@@ -138,15 +154,16 @@ block=$(
   echo
   echo "**A. Bake of the sample's \`--long-take $seconds\` take: $frames frames at 120 Hz, 18 segments.**"
   echo
-  echo "| command | wall (s) | frames/s | peak RSS (MiB) | output (MiB) |"
-  echo "|---|---:|---:|---:|---:|"
+  echo "| command | wall (s) | frames/s | peak RSS (MiB) | output (MiB) | max error (mm) |"
+  echo "|---|---:|---:|---:|---:|---:|"
   printf '%s\n' "${rows_a[@]}"
   echo
   echo "Throughput of the plain bake: $one_core frames/s on one core (\`taskset -c 0\`), $all_cores frames/s"
   echo "on all $cores cores (\`batch -j $cores\` over $cores copies of the take)."
   echo
   echo "Stages (\`--timings\`, last run), plain: $stages."
-  echo "With \`--tolerance-mm 0.5\`: $reduced_stages."
+  echo "With \`--tolerance-mm 0.5\`: $reduced_stages; smoothed first: $smooth_stages."
+  echo "Median over the $runs runs of the pose + reduce stage: $reduce_median s (raw), $smooth_reduce_median s (smoothed)."
   echo
   echo "**B. Size and accuracy on the \`--long-take $compare_seconds\` take ($short_frames frames).** Max error: the"
   echo "largest distance of any mesh vertex at any of the $short_frames frames from where the reference"
