@@ -28,5 +28,6 @@ extern const Command kDevicesCommand;
 extern const Command kCaptureCommand;
 extern const Command kBatchCommand;
 extern const Command kBlenderScriptCommand;
+extern const Command kViewCommand;
 
 }  // namespace glovebake::cli

@@ -26,7 +26,7 @@ constexpr int kExitInternal = 70;
 const Command* const kCommands[] = {
     &kInspectCommand, &kConvertCommand, &kCalibrateCommand,     &kPredictCommand, &kEvaluateCommand,
     &kBakeCommand,    &kPoseCommand,    &kSampleCommand,        &kDemoCommand,    &kDevicesCommand,
-    &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand,
+    &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand, &kViewCommand,
 };
 
 void print_overview(std::ostream& out) {

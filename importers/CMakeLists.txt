@@ -32,6 +32,8 @@ add_library(glovebake_importers STATIC
   # glTF, for round trips (our own files back, as a viewer would read them) and validation
   read_gltf_motion.cpp
   validate_gltf.cpp
+  # a .glb's header and JSON only, without its buffer (glovebake view)
+  read_glb_info.cpp
 )
 add_library(glovebake::importers ALIAS glovebake_importers)
 target_link_libraries(glovebake_importers PUBLIC glovebake::core glovebake::posing PRIVATE nlohmann_json::nlohmann_json)

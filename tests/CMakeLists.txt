@@ -156,3 +156,11 @@ glovebake_test(core_tests
 glovebake_test(bake_tests
   SOURCES bake/bake_takes_test.cpp
   LIBS glovebake::bake glovebake::importers glovebake::samples)
+
+# viewer: glovebake view's page in headless chromium (tests/external/view_check.mjs,
+# puppeteer-core), screenshots read back with OpenImageIO
+glovebake_test(viewer_tests
+  SOURCES viewer/view_test.cpp
+  LIBS glovebake::importers nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+add_dependencies(viewer_tests glovebake)
+target_compile_definitions(viewer_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")

@@ -21,8 +21,8 @@ using testing::glovebake;
 using testing::Invocation;
 
 const std::vector<std::string> kCommands = {
-    "inspect", "convert", "calibrate", "predict", "evaluate", "bake",          "pose",
-    "sample",  "demo",    "devices",   "capture", "batch",    "blender-script"};
+    "inspect", "convert", "calibrate", "predict", "evaluate", "bake",           "pose",
+    "sample",  "demo",    "devices",   "capture", "batch",    "blender-script", "view"};
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
