@@ -35,7 +35,9 @@ const out_dir = resolve(args[1]);
 const frames = (option('--frames') || '').split(',').filter((s) => s !== '').map(Number);
 const pick = option('--pick');
 const serve = args.includes('--serve');
-const kTimeout = Number(process.env.VIEW_CHECK_TIMEOUT_MS || 600000);  // a one-hour take: ~200 MB to parse
+// Long enough for a one-hour take (~200 MB to parse), short of ctest's 600 s, so a wait that
+// never ends is reported with where it was.
+const kTimeout = Number(process.env.VIEW_CHECK_TIMEOUT_MS || 300000);
 
 let server = null;
 let url = pathToFileURL(page_path).href;

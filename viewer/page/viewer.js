@@ -107,7 +107,8 @@ async function glb_bytes() {
   if (location.protocol === 'file:') {
     return ask_for_file(`${config.name} (${size}) is not inside this page: it is read from ` +
                         `beside it, and a browser does not let a page opened from disk read ` +
-                        `files by itself.`);
+                        `files by itself. (Served over http, e.g. python3 -m http.server in ` +
+                        `this folder, the page loads it itself.)`);
   }
   const url = config.file.split('/').map(encodeURIComponent).join('/');
   show_message(`loading ${config.name} (${size})…`);
@@ -169,7 +170,8 @@ function render(now) {
 
 // ---- takes ---------------------------------------------------------------------------------
 
-let gltf = null;
+let gltf = null;     // {scene, animations, cameras}: the parser and its buffers let go
+let node_names = new Map();  // object -> the file's node name
 let segments = [];   // the meshes, for hover and the hand's box
 let rest = [];       // [object, position, quaternion, scale] of every node, unanimated
 let bindings = [];   // the take shown: [{object, property, interpolant}]
@@ -270,12 +272,11 @@ const raycaster = new THREE.Raycaster();
 let skinned_bounds_stale = true;
 let highlighted = null;
 
+/// The glTF node an object is (or is part of), by the file's name for it (three.js's names
+/// are sanitised).
 function node_name(object) {
   for (let o = object; o; o = o.parent) {
-    const association = gltf.parser.associations.get(o);
-    if (association && association.nodes !== undefined) {
-      return gltf.parser.json.nodes[association.nodes].name ?? o.name;
-    }
+    if (node_names.has(o)) return node_names.get(o);
   }
   return object.name;
 }
@@ -423,7 +424,15 @@ async function start() {
   wire_controls();
   use_camera(orbit_camera);
   const bytes = await glb_bytes();
-  gltf = await new GLTFLoader().parseAsync(bytes, '');
+  const loaded = await new GLTFLoader().parseAsync(bytes, '');
+  // Keep what the page uses, not the parser: it holds the file's bytes (a one-hour take's
+  // ~200 MB, twice), while the tracks hold only their own keys.
+  for (const [object, association] of loaded.parser.associations) {
+    if (object.isObject3D && association.nodes !== undefined) {
+      node_names.set(object, loaded.parser.json.nodes[association.nodes].name ?? object.name);
+    }
+  }
+  gltf = { scene: loaded.scene, animations: loaded.animations, cameras: loaded.cameras };
   scene.add(gltf.scene);
   gltf.scene.traverse((object) => {
     rest.push([object, object.position.clone(), object.quaternion.clone(), object.scale.clone()]);
