@@ -45,7 +45,7 @@ bake() {
   local name=$1
   shift
   "$glovebake" bake "$work/model.json" "$take" -o "$work/$name.glb" "$@" >"$work/$name.out"
-  SUMMARY=$(grep -E '^[0-9]+ takes?, ' "$work/$name.out")
+  SUMMARY=$(sed -n "s|^wrote $work/$name.glb: ||p" "$work/$name.out")
   JITTER=$(sed -nE 's/.*jitters by ([0-9.]+ mm).*/\1/p' "$work/$name.out" | head -1)
   JITTER=${JITTER:--}
 }
@@ -92,7 +92,7 @@ block=$(
   echo "final check (markers and mesh box corners). Measured: \`bench/gltf_motion_error\`, the largest"
   echo "distance of any mesh vertex at any frame from the plain bake of the same stream (raw or"
   echo "smoothed). Jitter: the frame-to-frame noise the reducer measured, where \`bake\` notes it"
-  echo "(above the tolerance)."
+  echo "(above the tolerance). Bytes: the whole .glb, its meshes (the same in every row) included."
   echo
   echo "| bake | keys | bytes | reported max (mm) | measured max (mm) | jitter |"
   echo "|---|---:|---:|---:|---:|---:|"
