@@ -21,9 +21,7 @@ namespace fs = std::filesystem;
 using testing::glovebake;
 using testing::shell_quoted;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using testing::contains;
 
 const fs::path kScriptSource = fs::path(GLOVEBAKE_SOURCE_DIR) / "exporter/blender_import.py";
 

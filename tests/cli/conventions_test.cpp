@@ -24,9 +24,7 @@ const std::vector<std::string> kCommands = {
     "inspect", "convert", "calibrate", "predict", "evaluate", "bake",           "pose",
     "sample",  "demo",    "devices",   "capture", "batch",    "blender-script", "view"};
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using testing::contains;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;

@@ -27,9 +27,7 @@ using testing::glovebake;
 using testing::Invocation;
 using testing::shell_quoted;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using testing::contains;
 
 std::string run(const std::string& command, int* exit_code = nullptr) {
   std::string output;

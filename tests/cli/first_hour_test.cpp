@@ -23,9 +23,7 @@ using testing::Invocation;
 using testing::shell_quoted;
 using testing::TempDir;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using testing::contains;
 
 // The sample and its model, once for the suite.
 class FirstHourTest : public ::testing::Test {

@@ -20,6 +20,11 @@ inline Invocation glovebake(const std::string& arguments) {
   return run;
 }
 
+/// Whether `text` (a command's output, a file) contains `part`.
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 /// The end-to-end suites' data: the sample hand written to DIR/s and calibrated with the
 /// defaults into DIR/model.json. The first step that fails, with what it printed, or exit 0.
 inline Invocation calibrated_sample(const std::filesystem::path& dir) {
