@@ -41,18 +41,6 @@ json to_json(const BatchEntry& e) {
   return j;
 }
 
-// The figures of the bake that made an up-to-date output, from the previous report.
-void copy_stats(const BatchEntry& before, BatchEntry& e) {
-  e.frames = before.frames;
-  e.keys = before.keys;
-  e.keys_full = before.keys_full;
-  e.bytes = before.bytes;
-  e.seconds = before.seconds;
-  e.max_reduction_error_mm = before.max_reduction_error_mm;
-  e.notes = before.notes;
-  e.warnings = before.warnings;
-}
-
 void set_stats(const BakeResult& r, BatchEntry& e) {
   e.frames = r.frames;
   e.keys = r.keys;
@@ -213,9 +201,13 @@ std::vector<std::string> find_takes(const std::string& where) {
   return takes;
 }
 
+namespace {
+
 fs::path report_path(const BatchRequest& request) {
   return request.report.empty() ? request.out_dir / "batch-report.json" : request.report;
 }
+
+}  // namespace
 
 std::vector<BatchEntry> batch_entries(const BatchRequest& request) {
   const std::vector<std::string>& takes = request.takes;
@@ -299,8 +291,11 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
     const auto it = previous.find(takes[i]);
     const BatchEntry* before = it == previous.end() ? nullptr : &it->second;
     if (up_to_date(before, entries[i], request.model_path, entries[i].root)) {
+      // The previous entry (same take and root) with its figures; the output as named now.
+      const std::string output = entries[i].output;
+      entries[i] = *before;
+      entries[i].output = output;
       entries[i].status = "up to date";
-      copy_stats(*before, entries[i]);
     } else {
       todo.push_back(i);
       bytes_todo += fs::file_size(takes[i], ec);

@@ -102,6 +102,10 @@ struct BatchResult {
 BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> meshes,
                       const BatchRequest& request, const BatchEvents& events = {});
 
+/// One entry per take of `request`, pending: take, root file (when root_dir is given and one
+/// is found), output. InputError for two takes with the same output name.
+std::vector<BatchEntry> batch_entries(const BatchRequest& request);
+
 /// Per take of `request`, whether run_batch would skip it as up to date (the same rule, the same
 /// previous report). `recorded` (may be empty): how the report names this machine's paths — a
 /// farm task's part holds them as the farm's nodes saw them. InputError as run_batch for two

@@ -13,13 +13,13 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/shell_words.h"
 
 extern char** environ;
 
@@ -36,18 +36,6 @@ std::string mapped(const std::string& path, const FarmSettings& settings) {
   return path;
 }
 
-std::string shell_quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string command_line(const std::vector<std::string>& argv) {
-  std::string line;
-  for (const std::string& a : argv) line += (line.empty() ? "" : " ") + shell_quoted(a);
-  return line;
-}
-
 std::vector<char*> c_argv(const std::vector<std::string>& argv) {
   std::vector<char*> out;
   for (const std::string& a : argv) out.push_back(const_cast<char*>(a.c_str()));
@@ -55,32 +43,70 @@ std::vector<char*> c_argv(const std::vector<std::string>& argv) {
   return out;
 }
 
-// Runs `argv` (looked up on PATH), its standard output captured (its errors shown, or dropped
-// when `quiet`); the exit code, or -1 when it could not be started.
-int run_captured(const std::vector<std::string>& argv, std::string& output, bool quiet = false) {
+// What a child process did: its exit code (128 + signal; -1: it could not be started, `error`
+// says why), its standard output, and its resource use.
+struct Ran {
+  int exit_code = -1;
+  int error = 0;
+  std::string output;
+  rusage usage{};
+};
+
+// Runs `argv` (looked up on PATH) and waits for it, its standard output captured; its errors are
+// shown, dropped, or captured with the output.
+enum class Errors { shown, dropped, captured };
+Ran run_process(const std::vector<std::string>& argv, Errors errors = Errors::shown) {
+  Ran ran;
   int pipe_fds[2];
-  if (::pipe(pipe_fds) != 0) return -1;
+  if (::pipe(pipe_fds) != 0) {
+    ran.error = errno;
+    return ran;
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
+  if (errors == Errors::captured)
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDERR_FILENO);
+  if (errors == Errors::dropped)
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
-  if (quiet) posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
   pid_t pid = 0;
   std::vector<char*> args = c_argv(argv);
-  const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  ran.error = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   ::close(pipe_fds[1]);
-  if (spawned != 0) {
+  if (ran.error != 0) {
     ::close(pipe_fds[0]);
-    return -1;
+    return ran;
   }
   char buffer[4096];
-  for (ssize_t n; (n = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0;) output.append(buffer, n);
+  for (ssize_t n; (n = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0;)
+    ran.output.append(buffer, std::size_t(n));
   ::close(pipe_fds[0]);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  while (::wait4(pid, &status, 0, &ran.usage) < 0 && errno == EINTR) {
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  ran.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return ran;
+}
+
+// The command of one take's batch: the same resumable batch a user runs, of that take alone,
+// into `out_dir` with its report at `report` (paths as this machine sees them).
+std::vector<std::string> task_argv(const FarmRequest& request, const std::string& take,
+                                   const fs::path& out_dir, const fs::path& report) {
+  std::vector<std::string> argv = {request.program,
+                                   "batch",
+                                   request.batch.model_path,
+                                   take,
+                                   "-o",
+                                   out_dir.string(),
+                                   "-j",
+                                   "1",
+                                   "--report",
+                                   report.string()};
+  if (request.batch.force) argv.push_back("--force");
+  argv.insert(argv.end(), request.task_options.begin(), request.task_options.end());
+  return argv;
 }
 
 // Slurm's time limit: whole minutes, at least one.
@@ -113,13 +139,12 @@ std::string slurm_state(const fs::path& jobs_file, std::size_t task) {
     return {};
   }
   if (array.empty()) return {};
-  std::string output;
-  if (run_captured({"scontrol", "-o", "show", "job", array + "_" + std::to_string(task)}, output,
-                   true) != 0)
-    return {};
-  const std::size_t at = output.find("JobState=");
+  const Ran shown = run_process(
+      {"scontrol", "-o", "show", "job", array + "_" + std::to_string(task)}, Errors::dropped);
+  if (shown.exit_code != 0) return {};
+  const std::size_t at = shown.output.find("JobState=");
   if (at == std::string::npos) return {};
-  return output.substr(at + 9, output.find(' ', at) - at - 9);
+  return shown.output.substr(at + 9, shown.output.find(' ', at) - at - 9);
 }
 
 bool log_says_cancelled(const fs::path& log) {
@@ -187,28 +212,17 @@ FarmPlan plan_farm(const FarmRequest& request, const HandModel& model) {
     }
   }
 
+  const std::vector<BatchEntry> entries = batch_entries(batch);
   for (std::size_t i = 0; i < batch.takes.size(); ++i) {
     FarmTask task;
     task.index = i;
     task.take = batch.takes[i];
     absolute(task.take, "a take");
-    std::vector<std::string> local = {request.program,
-                                      "batch",
-                                      batch.model_path,
-                                      task.take,
-                                      "-o",
-                                      batch.out_dir.string(),
-                                      "-j",
-                                      "1",
-                                      "--report",
-                                      plan.paths.part(i).string()};
-    if (batch.force) local.push_back("--force");
-    local.insert(local.end(), request.task_options.begin(), request.task_options.end());
-    for (const std::string& a : local) task.argv.push_back(mapped(a, settings));
+    for (const std::string& a : task_argv(request, task.take, batch.out_dir, plan.paths.part(i)))
+      task.argv.push_back(mapped(a, settings));
     task.inputs = {mapped(batch.model_path, settings), mapped(task.take, settings)};
-    const std::string output =
-        (batch.out_dir / (fs::path(task.take).stem().string() + batch.extension)).string();
-    task.outputs = {mapped(output, settings), mapped(plan.paths.part(i).string(), settings)};
+    task.outputs = {mapped(entries[i].output, settings),
+                    mapped(plan.paths.part(i).string(), settings)};
     plan.tasks.push_back(std::move(task));
 
     // Up to date as the task's own part says (it names paths as the farm saw them).
@@ -237,43 +251,20 @@ TaskMeasure measure_task(const FarmRequest& request, const FarmTask& task) {
   fs::remove_all(scratch, ec);
   fs::create_directories(scratch, ec);
   if (ec) throw OutputError(scratch, "cannot create a scratch folder: " + ec.message());
-  std::vector<std::string> argv = {request.program,
-                                   "batch",
-                                   request.batch.model_path,
-                                   task.take,
-                                   "-o",
-                                   scratch.string(),
-                                   "-j",
-                                   "1",
-                                   "--report",
-                                   (scratch / "part.json").string()};
-  argv.insert(argv.end(), request.task_options.begin(), request.task_options.end());
-  const fs::path log = scratch / "log.txt";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> args = c_argv(argv);
-  pid_t pid = 0;
+  const std::vector<std::string> argv =
+      task_argv(request, task.take, scratch, scratch / "part.json");
   const auto start = std::chrono::steady_clock::now();
-  const int spawned = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) {
+  const Ran ran = run_process(argv, Errors::captured);
+  if (ran.exit_code < 0) {
     fs::remove_all(scratch, ec);
     throw OutputError(argv[0], "cannot run the first task here to measure it: " +
-                                   std::string(std::strerror(spawned)));
-  }
-  int status = 0;
-  rusage usage{};
-  while (::wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
+                                   std::string(std::strerror(ran.error)));
   }
   TaskMeasure measure;
   measure.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  measure.peak_mib = static_cast<std::size_t>((usage.ru_maxrss + 1023) / 1024);  // KiB → MiB
-  measure.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(log);
-  measure.output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  measure.peak_mib = static_cast<std::size_t>((ran.usage.ru_maxrss + 1023) / 1024);  // KiB → MiB
+  measure.exit_code = ran.exit_code;
+  measure.output = ran.output;
   fs::remove_all(scratch, ec);
   return measure;
 }
@@ -288,8 +279,10 @@ FarmSettings task_resources(const FarmRequest& request, const FarmPlan& plan,
   if (resources.time_limit_s <= 0.0) {
     std::error_code ec;
     std::uintmax_t largest = 1, measured_bytes = 1;
-    for (const FarmTask& task : plan.tasks)
-      largest = std::max(largest, fs::file_size(task.take, ec));
+    for (const FarmTask& task : plan.tasks) {
+      const std::uintmax_t size = fs::file_size(task.take, ec);
+      if (!ec) largest = std::max(largest, size);
+    }
     if (!plan.pending.empty()) {
       measured_bytes =
           std::max<std::uintmax_t>(1, fs::file_size(plan.tasks[plan.pending[0]].take, ec));
@@ -341,7 +334,7 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
         << "#SBATCH --output=" << logs << "/task-%a.log\n"
         << header.str() << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
   for (const FarmTask& task : plan.tasks)
-    array << "  " << task.index << ") exec " << command_line(task.argv) << " ;;\n";
+    array << "  " << task.index << ") exec " << shell_command(task.argv) << " ;;\n";
   array << "  *) echo \"glovebake farm: no task $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n";
   const fs::path array_script = plan.paths.dir / "bake-array.sh";
   write_script(array_script, array.str());
@@ -354,7 +347,7 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
         << "#SBATCH --output=" << logs << "/merge.log\n"
         << "#SBATCH --cpus-per-task=1\n#SBATCH --mem=256M\n#SBATCH --time=10\n";
   if (!resources.partition.empty()) merge << "#SBATCH --partition=" << resources.partition << "\n";
-  merge << "exec " << command_line(plan.merge_argv) << "\n";
+  merge << "exec " << shell_command(plan.merge_argv) << "\n";
   const fs::path merge_script = plan.paths.dir / "merge.sh";
   write_script(merge_script, merge.str());
 
@@ -362,12 +355,11 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
   const auto sbatch = [&](std::vector<std::string> argv, const fs::path& script) {
     argv.insert(argv.begin(), {"sbatch", "--parsable"});
     argv.push_back(mapped(script.string(), resources));
-    std::string output;
-    const int code = run_captured(argv, output);
-    if (code < 0)
+    const Ran ran = run_process(argv);
+    if (ran.exit_code < 0)
       throw OutputError("sbatch", "cannot run sbatch (is Slurm installed and on PATH?)");
-    const std::string id = trimmed(output).substr(0, trimmed(output).find(';'));
-    return std::pair{code, id};
+    const std::string output = trimmed(ran.output);
+    return std::pair{ran.exit_code, output.substr(0, output.find(';'))};
   };
   if (!plan.pending.empty()) {
     std::string list;
@@ -432,11 +424,9 @@ BatchResult merge_farm_reports(const FarmRequest& request) {
   const FarmPaths paths = farm_paths(batch.out_dir);
   const Submission submission = last_submission(paths);
   BatchResult result;
-  for (std::size_t i = 0; i < batch.takes.size(); ++i) {
-    BatchEntry entry;
-    entry.take = batch.takes[i];
-    entry.output =
-        (batch.out_dir / (fs::path(entry.take).stem().string() + batch.extension)).string();
+  const std::vector<BatchEntry> entries = batch_entries(batch);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    BatchEntry entry = entries[i];
     const fs::path part = paths.part(i);
     const fs::path log = paths.log(i);
     std::error_code ec;

@@ -30,13 +30,7 @@ std::vector<Eigen::Vector3d> example_pivots_mm(const HandModel& model) {
 
 std::vector<TriangleMesh> posed_meshes(std::span<const TriangleMesh> meshes,
                                        std::span<const RigidMotion> world) {
-  bool normals = true, uvs = true, colors = true;
-  for (const TriangleMesh& m : meshes) {
-    if (m.vertex_count() == 0) continue;
-    normals = normals && !m.normals.empty();
-    uvs = uvs && !m.uvs.empty();
-    colors = colors && !m.colors.empty();
-  }
+  const auto [normals, uvs, colors] = shared_attributes(meshes);
   std::vector<TriangleMesh> out(meshes.size());
   for (std::size_t n = 0; n < meshes.size(); ++n) {
     const TriangleMesh& m = meshes[n];

@@ -65,7 +65,8 @@ int run_batch(Args& args) {
 
   request.model_path = files[0];
   const HandModel model = apply_method(read_model(request.model_path), request.settings);
-  const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
+  std::vector<TriangleMesh> meshes;
+  if (!farm.mode) meshes = read_meshes(model.rig);  // on a farm, the tasks read them
   request.takes = find_takes(files[1]);
   request.out_dir = *out_dir;
   if (farm.mode) return run_farm(args, farm, std::move(request), files[1], model);

@@ -5,16 +5,10 @@
 
 #include "core/errors.h"
 #include "core/file_name.h"
+#include "core/shell_words.h"
 
 namespace glovebake::cli {
 namespace {
-
-// 'text' for the shell (POSIX single quotes).
-std::string shell_quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 // The library the build makes (exporter/blender_draco), if the program still sits beside it.
 std::filesystem::path blender_draco_library() {

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,5 +20,23 @@ struct TriangleMesh {
 
   std::size_t vertex_count() const { return positions_mm.size(); }
 };
+
+/// The vertex attributes every mesh with vertices in `meshes` has (none when there is none): what
+/// one file holding them all can carry.
+struct SharedAttributes {
+  bool normals = false, uvs = false, colors = false;
+};
+inline SharedAttributes shared_attributes(std::span<const TriangleMesh> meshes) {
+  SharedAttributes shared{true, true, true};
+  bool any = false;
+  for (const TriangleMesh& m : meshes) {
+    if (m.vertex_count() == 0) continue;
+    any = true;
+    shared.normals = shared.normals && !m.normals.empty();
+    shared.uvs = shared.uvs && !m.uvs.empty();
+    shared.colors = shared.colors && !m.colors.empty();
+  }
+  return any ? shared : SharedAttributes{};
+}
 
 }  // namespace glovebake

@@ -142,22 +142,11 @@ struct PartFrame {
   Eigen::Vector3f normal(const Eigen::Vector3f& n) const { return rotation * n; }
 };
 
-bool every_part_has(std::span<const TriangleMesh> meshes, bool (*has)(const TriangleMesh&)) {
-  bool any = false;
-  for (const TriangleMesh& m : meshes) {
-    if (m.vertex_count() == 0) continue;
-    any = true;
-    if (!has(m)) return false;
-  }
-  return any;
-}
-
 void write_obj_parts(std::ostream& out, std::span<const std::string> names,
                      std::span<const TriangleMesh> meshes, const PartFrame& frame,
                      const std::string& description) {
-  const bool normals =
-      every_part_has(meshes, [](const TriangleMesh& m) { return !m.normals.empty(); });
-  const bool uvs = every_part_has(meshes, [](const TriangleMesh& m) { return !m.uvs.empty(); });
+  const SharedAttributes shared = shared_attributes(meshes);  // OBJ has no colours
+  const bool normals = shared.normals, uvs = shared.uvs;
   out << "# glovebake posed hand: " << description << "\n";
   std::string text;
   std::size_t base = 1;  // OBJ indices are 1-based and count over the whole file
@@ -205,11 +194,7 @@ void append_binary(std::string& out, T value) {
 void write_ply_parts(std::ostream& out, std::span<const std::string> names,
                      std::span<const TriangleMesh> meshes, const PartFrame& frame,
                      const std::string& description) {
-  const bool normals =
-      every_part_has(meshes, [](const TriangleMesh& m) { return !m.normals.empty(); });
-  const bool uvs = every_part_has(meshes, [](const TriangleMesh& m) { return !m.uvs.empty(); });
-  const bool colors =
-      every_part_has(meshes, [](const TriangleMesh& m) { return !m.colors.empty(); });
+  const auto [normals, uvs, colors] = shared_attributes(meshes);
   std::size_t vertices = 0, faces = 0;
   for (const TriangleMesh& m : meshes) vertices += m.vertex_count(), faces += m.triangles.size();
   std::string header =

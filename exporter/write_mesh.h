@@ -38,7 +38,7 @@ struct MeshLayout {
 ///   .ply  binary little endian; one mesh whose faces carry `segment` (the index into `names`),
 ///         named by a `comment segment <index> <name>` line each; normals, s t and 8-bit sRGB
 ///         colours when present
-/// Attributes are written when every non-empty mesh has them (posed_meshes makes them so).
+/// Attributes are written when every non-empty mesh has them (core/mesh.h shared_attributes).
 /// Floats are written as the shortest text that reads back exactly. Atomic (core/AtomicFile);
 /// throws OutputError for another extension or a failed write.
 void write_segment_meshes(const std::filesystem::path& path, std::span<const std::string> names,

@@ -18,6 +18,7 @@
 #include "importers/read_hand.h"
 #include "posing/calibrate.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/png_image.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -28,31 +29,8 @@ using testing::TempDir;
 using testing::glovebake;
 using testing::Invocation;
 
-struct Image {
-  int width = 0, height = 0, channels = 0;
-  std::vector<unsigned char> pixels;
-  std::array<int, 3> at(double x, double y) const {
-    const std::size_t k =
-        (std::size_t(std::floor(y)) * width + std::size_t(std::floor(x))) * channels;
-    return {pixels[k], pixels[k + 1], pixels[k + 2]};
-  }
-};
-
-Image read_png(const std::filesystem::path& path) {
-  Image image;
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) {
-    ADD_FAILURE() << "cannot open " << path;
-    return image;
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  image.width = spec.width;
-  image.height = spec.height;
-  image.channels = spec.nchannels;
-  image.pixels.resize(std::size_t(spec.width) * spec.height * spec.nchannels);
-  EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, image.pixels.data()));
-  return image;
-}
+using testing::Image;
+using testing::read_png;
 
 std::array<int, 3> parse_hex(const std::string& hex) {
   EXPECT_EQ(hex.size(), 7u) << hex;

@@ -21,6 +21,7 @@
 
 #include "importers/read_gltf_motion.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/png_image.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -150,26 +151,8 @@ void expect_takes_shown(const nlohmann::json& seen, const std::vector<FileTake>&
   }
 }
 
-struct Image {
-  int width = 0, height = 0, channels = 0;
-  std::vector<unsigned char> pixels;
-};
-
-Image read_png(const fs::path& path) {
-  Image image;
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) {
-    ADD_FAILURE() << "cannot open " << path;
-    return image;
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  image.width = spec.width;
-  image.height = spec.height;
-  image.channels = spec.nchannels;
-  image.pixels.resize(std::size_t(spec.width) * spec.height * spec.nchannels);
-  EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, image.pixels.data()));
-  return image;
-}
+using testing::Image;
+using testing::read_png;
 
 /// Pixels that differ between two screenshots of the canvas, inside the union of the hand's
 /// screen boxes in both (2 px wider for antialiasing) and outside it.
