@@ -140,7 +140,7 @@ class SlurmCluster {
       if (!spool_.empty()) fs::remove_all(spool_, ec);
       return;
     }
-    run("scontrol shutdown 2>&1");
+    run("timeout 30 scontrol shutdown 2>&1");
     for (int i = 0; i < 50 && run("pgrep -f " + shell_quoted(conf_.string()) + " || true") != "";
          ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -152,24 +152,23 @@ class SlurmCluster {
     if (::geteuid() != 0) return "not root (slurmd runs as root)";
     if (!testing::have_command("slurmctld") || !testing::have_command("munged"))
       return "slurm-wlm and munge are not installed (scripts/install-deps.sh --test)";
-    if (!fs::exists("/run/munge/munge.socket.2")) {
+    // A socket left by a munged that died does not answer: ask for a credential instead.
+    if (!munge_answers()) {
       run("mkdir -p /run/munge && chown munge:munge /run/munge 2>&1");
-      if (!fs::exists("/etc/munge/munge.key")) run("mungekey --create 2>&1");
-      const std::string started = run("munged --force 2>&1");
-      if (!fs::exists("/run/munge/munge.socket.2")) return "munged did not start: " + started;
+      if (!fs::exists("/etc/munge/munge.key")) run("timeout 30 mungekey --create 2>&1");
+      const std::string started = run("timeout 30 munged --force </dev/null 2>&1");
+      if (!munge_answers()) return "munged did not start: " + started;
     }
-    char host[256] = {};
-    ::gethostname(host, sizeof host - 1);
-    std::string name = host;
-    name = name.substr(0, name.find('.'));
     for (const char* sub : {"state", "log"}) fs::create_directories(dir_ / sub);
     // slurmstepd's sockets live in the spool folder, and a socket's path has at most 107 bytes.
     char spool[] = "/tmp/gbslurm-XXXXXX";
     if (::mkdtemp(spool) == nullptr) return "cannot create a spool folder in /tmp";
     spool_ = spool;
     conf_ = dir_ / "slurm.conf";
+    // Named localhost at 127.0.0.1, not by the machine's host name: that name need not resolve,
+    // and a daemon looking it up waits on the resolver.
     std::ofstream conf(conf_);
-    conf << "ClusterName=glovebake-test\nSlurmctldHost=" << name << "\nSlurmUser=root\n"
+    conf << "ClusterName=glovebake-test\nSlurmctldHost=localhost(127.0.0.1)\nSlurmUser=root\n"
          << "AuthType=auth/munge\nProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\n"
          << "SchedulerType=sched/backfill\nSelectType=select/cons_tres\n"
          << "SelectTypeParameters=CR_Core\nMpiDefault=none\nJobAcctGatherType=jobacct_gather/none\n"
@@ -181,20 +180,26 @@ class SlurmCluster {
          << "SlurmctldLogFile=" << (dir_ / "log/slurmctld.log").string() << "\n"
          << "SlurmdLogFile=" << (dir_ / "log/slurmd.log").string() << "\n"
          << "MinJobAge=600\n"
-         << "NodeName=" << name << " CPUs=2 RealMemory=2000 State=UNKNOWN\n"
-         << "PartitionName=farm Nodes=" << name << " Default=YES MaxTime=INFINITE State=UP\n";
+         << "NodeName=" << kNode << " NodeHostname=localhost NodeAddr=127.0.0.1 CPUs=2 "
+         << "RealMemory=2000 State=UNKNOWN\n"
+         << "PartitionName=farm Nodes=" << kNode << " Default=YES MaxTime=INFINITE State=UP\n";
     conf.close();
     ::setenv("SLURM_CONF", conf_.c_str(), 1);
     started_ = true;
-    run("slurmctld -f " + shell_quoted(conf_) + " 2>&1");
-    run("slurmd -f " + shell_quoted(conf_) + " 2>&1");
+    // Bounded: a daemon that cannot reach munge or its peer waits in the foreground for ever.
+    const std::string conf_arg = " -f " + shell_quoted(conf_) + " </dev/null 2>&1";
+    int code = 0;
+    const std::string ctld = run("timeout 60 slurmctld" + conf_arg, &code);
+    if (code != 0)
+      return "slurmctld did not start (exit " + std::to_string(code) + "): " + ctld + logs();
+    const std::string slurmd = run("timeout 60 slurmd -N " + std::string(kNode) + conf_arg, &code);
+    if (code != 0)
+      return "slurmd did not start (exit " + std::to_string(code) + "): " + slurmd + logs();
     for (int i = 0; i < 100; ++i) {
-      if (contains(run("sinfo -h -o %T 2>&1"), "idle")) return "";
+      if (contains(run("timeout 10 sinfo -h -o %T 2>&1"), "idle")) return "";
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    return "the node did not come up: " +
-           run("sinfo 2>&1; tail -n 5 " + shell_quoted(dir_ / "log/slurmctld.log") + " " +
-               shell_quoted(dir_ / "log/slurmd.log"));
+    return "the node did not come up: " + run("timeout 10 sinfo 2>&1") + logs();
   }
   // The daemons' last lines: why a job did not launch.
   std::string logs() const {
@@ -204,13 +209,19 @@ class SlurmCluster {
   // Waits until no job is queued or running; false after two minutes.
   bool drain() const {
     for (int i = 0; i < 600; ++i) {
-      if (run("squeue -h 2>&1").empty()) return true;
+      if (run("timeout 10 squeue -h 2>&1").empty()) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     return false;
   }
 
  private:
+  static bool munge_answers() {
+    int code = -1;
+    run("timeout 10 munge -n </dev/null | timeout 10 unmunge >/dev/null 2>&1", &code);
+    return code == 0;
+  }
+  static constexpr const char* kNode = "gbnode";
   fs::path dir_, conf_, spool_;
   bool started_ = false;
 };
@@ -228,7 +239,7 @@ TEST_F(FarmTest, SlurmBakesEqualALocalBatchAndRedoesACancelledTask) {
   ASSERT_EQ(baked.exit_code, 0) << baked.output;
 
   // Submitted while the partition holds every job, so task 2 is cancelled before it starts.
-  run("scontrol update PartitionName=farm State=DOWN 2>&1");
+  run("timeout 30 scontrol update PartitionName=farm State=DOWN 2>&1");
   const std::string batch = "batch " + model() + " " + takes() + " -o " + shell_quoted(farm) +
                             " --farm slurm --tolerance-mm 0.5";
   const Invocation submitted = glovebake(batch);
@@ -237,9 +248,9 @@ TEST_F(FarmTest, SlurmBakesEqualALocalBatchAndRedoesACancelledTask) {
   const std::regex array_job("submitted bake array job ([0-9]+) \\(4 tasks\\)");
   ASSERT_TRUE(std::regex_search(submitted.output, job, array_job)) << submitted.output;
   EXPECT_TRUE(contains(submitted.output, "submitted merge job ")) << submitted.output;
-  run("scancel " + job[1].str() + "_2 2>&1");
-  run("scontrol update PartitionName=farm State=UP 2>&1");
-  ASSERT_TRUE(slurm.drain()) << run("squeue 2>&1") << slurm.logs();
+  run("timeout 30 scancel " + job[1].str() + "_2 2>&1");
+  run("timeout 30 scontrol update PartitionName=farm State=UP 2>&1");
+  ASSERT_TRUE(slurm.drain()) << run("timeout 10 squeue 2>&1") << slurm.logs();
 
   std::ifstream report_file(farm / "batch-report.json");
   ASSERT_TRUE(report_file) << testing::read_text(farm / "farm/logs/merge.log");
@@ -255,8 +266,9 @@ TEST_F(FarmTest, SlurmBakesEqualALocalBatchAndRedoesACancelledTask) {
   EXPECT_FALSE(fs::exists(farm / "c.glb"));
 
   // The same command again, waiting: only the cancelled take is submitted.
-  const Invocation again = glovebake(batch + " --wait");
-  EXPECT_EQ(again.exit_code, 0) << again.output;
+  // Bounded, so a job that never ends fails the test with the daemons' logs instead of hanging.
+  const Invocation again = glovebake(batch + " --wait", std::chrono::minutes(5));
+  ASSERT_EQ(again.exit_code, 0) << again.output << slurm.logs();
   EXPECT_TRUE(contains(again.output, "4 takes, 1 to bake on the farm, 3 up to date"))
       << again.output;
   EXPECT_TRUE(contains(again.output, "submitted bake array job ")) << again.output;

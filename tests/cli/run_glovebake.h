@@ -2,6 +2,7 @@
 // The glovebake program built with the suite (GLOVEBAKE_PROGRAM), run through the shell, with
 // what it printed: the end-to-end tests' one way to call it.
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 
@@ -14,9 +15,13 @@ struct Invocation {
   std::string output;  // stdout and stderr together
 };
 
-inline Invocation glovebake(const std::string& arguments) {
+/// With a `limit`, stopped (exit 124) after it: for a run that waits on something outside.
+inline Invocation glovebake(const std::string& arguments,
+                            std::chrono::seconds limit = std::chrono::seconds(0)) {
+  const std::string bound =
+      limit.count() > 0 ? "timeout -k 10 " + std::to_string(limit.count()) + " " : "";
   Invocation run;
-  run.exit_code = run_command(std::string(GLOVEBAKE_PROGRAM) + " " + arguments, run.output);
+  run.exit_code = run_command(bound + std::string(GLOVEBAKE_PROGRAM) + " " + arguments, run.output);
   return run;
 }
 
