@@ -9,10 +9,12 @@ add_library(glovebake_bake STATIC
   predict_markers.cpp
   prepare_take.cpp
   range_check.cpp
+  render_take.cpp
 )
 add_library(glovebake::bake ALIAS glovebake_bake)
 target_link_libraries(glovebake_bake
   PUBLIC glovebake::core glovebake::posing glovebake::animation glovebake::exporter
          glovebake::importers  # read_glove_csv.h's options in prepare_take.h
+         glovebake::render     # render_take.h
   PRIVATE nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake_bake)

@@ -5,6 +5,7 @@ add_library(glovebake_core STATIC
   errors.cpp
   hand.cpp
   input_file.cpp
+  load_module.cpp
   markers.cpp
   take_stream.cpp
 )
@@ -12,7 +13,7 @@ add_library(glovebake::core ALIAS glovebake_core)
 # core/version.h is configured into the build tree (from project(VERSION)).
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 target_include_directories(glovebake_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(glovebake_core PUBLIC Eigen3::Eigen)
+target_link_libraries(glovebake_core PUBLIC Eigen3::Eigen PRIVATE ${CMAKE_DL_LIBS})
 glovebake_defaults(glovebake_core)
 # Position-independent: the plot module (plot/CMakeLists.txt) links it too.
 set_target_properties(glovebake_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -99,12 +99,19 @@ def use_camera(scene, gltf):
         scene.render.resolution_x = int(round(width))
         scene.render.resolution_y = int(round(height))
         scene.render.resolution_percentage = 100
-        # Blender's shift is in units of the larger image side, y up; OpenCV's principal
-        # point is in pixels, y down.
-        side = max(width, height)
+        # Blender's shift is in units of the fitted sensor side (the height: VERTICAL), y up,
+        # and moves the view: a principal point right of the centre (the optical axis meets
+        # the image there, so the scene appears moved right) is a shift to the left. OpenCV's
+        # pixel centres are at whole numbers: its image centre is ((width - 1) / 2,
+        # (height - 1) / 2).
+        side = height
         obj.data.sensor_fit = "VERTICAL"
-        obj.data.shift_x = (intrinsics["cx"] - 0.5 * width) / side
-        obj.data.shift_y = (0.5 * height - intrinsics["cy"]) / side
+        obj.data.shift_x = (0.5 * (width - 1) - intrinsics["cx"]) / side
+        obj.data.shift_y = (intrinsics["cy"] - 0.5 * (height - 1)) / side
+        # Files from before glovebake wrote zfar 1000 m have zfar 0, which Blender 3.4's
+        # importer takes as a clip end of 1e-6 m: nothing would be seen.
+        if not (camera.get("perspective") or {}).get("zfar"):
+            obj.data.clip_end = 1000.0
         return obj.name
     return None
 

@@ -51,7 +51,10 @@ void write_camera(tinygltf::Model& model, const RigPlacement& placement,
   gltf_camera.type = "perspective";
   gltf_camera.perspective.yfov = 2.0 * std::atan(0.5 * camera.height / camera.fy);
   gltf_camera.perspective.aspectRatio = (camera.width * camera.fy) / (camera.height * camera.fx);
-  gltf_camera.perspective.znear = 0.01;  // 1 cm; zfar absent: an infinite projection
+  gltf_camera.perspective.znear = 0.01;  // 1 cm
+  // 1 km: tinygltf writes zfar whatever its value, and 0 (its "infinite") is out of glTF's
+  // range (> 0) and makes Blender 3.4 clip everything away.
+  gltf_camera.perspective.zfar = 1000.0;
   tinygltf::Value::Object intrinsics;
   for (const auto& [key, value] : {std::pair<const char*, double>{"width", camera.width},
                                    {"height", camera.height},

@@ -32,7 +32,7 @@ install(TARGETS glovebake_plot_module LIBRARY DESTINATION lib/glovebake)  # wher
 # What the program links: write_plot.h's functions, forwarded to the module.
 add_library(glovebake_plot STATIC plot_module.cpp)
 add_library(glovebake::plot ALIAS glovebake_plot)
-target_link_libraries(glovebake_plot PUBLIC glovebake::core PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(glovebake_plot PUBLIC glovebake::core)
 target_compile_definitions(glovebake_plot PRIVATE
   GLOVEBAKE_BUILD_PLOT_MODULE="$<TARGET_FILE:glovebake_plot_module>")
 add_dependencies(glovebake_plot glovebake_plot_module)

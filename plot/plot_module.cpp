@@ -2,17 +2,13 @@
 // first use, so that only commands that draw pay for OpenImageIO's shared libraries. The module
 // renders and encodes; the file is written here, by the program's own AtomicFile.
 
-#include <dlfcn.h>
-#include <unistd.h>
-
-#include <climits>
-#include <cstdlib>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/load_module.h"
 #include "plot/write_plot.h"
 
 namespace glovebake {
@@ -27,43 +23,15 @@ struct Module {
   std::string problem;  // why it could not be loaded
 };
 
-std::filesystem::path program_dir() {
-  char buffer[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", buffer, sizeof buffer - 1);
-  if (n <= 0) return {};
-  return std::filesystem::path(std::string(buffer, std::size_t(n))).parent_path();
-}
-
 Module load() {
   Module module;
-  std::vector<std::filesystem::path> candidates;
-  if (const char* env = std::getenv("GLOVEBAKE_PLOT_MODULE")) candidates.emplace_back(env);
-  if (const auto dir = program_dir(); !dir.empty()) {
-    candidates.push_back(dir / "../lib/glovebake/libglovebake_plot.so");  // installed
-    candidates.push_back(dir / "../plot/libglovebake_plot.so");           // build tree, from cli/
-  }
-  candidates.emplace_back(GLOVEBAKE_BUILD_PLOT_MODULE);
-  for (const auto& path : candidates) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) {
-      module.problem += (module.problem.empty() ? "" : ", ") + path.string() + " (missing)";
-      continue;
-    }
-    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (handle == nullptr) {
-      module.problem +=
-          (module.problem.empty() ? "" : ", ") + path.string() + " (" + ::dlerror() + ")";
-      continue;
-    }
-    module.layout = reinterpret_cast<LayoutFn>(::dlsym(handle, "glovebake_plot_layout"));
-    module.encode_png = reinterpret_cast<EncodeFn>(::dlsym(handle, "glovebake_plot_encode_png"));
-    if (module.layout && module.encode_png) return module;
-    module.problem +=
-        (module.problem.empty() ? "" : ", ") + path.string() + " (not a glovebake plot module)";
-    ::dlclose(handle);
-  }
-  module.layout = nullptr;
-  module.encode_png = nullptr;
+  const LoadedModule loaded =
+      load_module("plot", "GLOVEBAKE_PLOT_MODULE", GLOVEBAKE_BUILD_PLOT_MODULE,
+                  {"glovebake_plot_layout", "glovebake_plot_encode_png"});
+  module.problem = loaded.problem;
+  module.layout = reinterpret_cast<LayoutFn>(module_symbol(loaded, "glovebake_plot_layout"));
+  module.encode_png =
+      reinterpret_cast<EncodeFn>(module_symbol(loaded, "glovebake_plot_encode_png"));
   return module;
 }
 

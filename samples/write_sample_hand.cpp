@@ -98,6 +98,22 @@ HandRig write_sample_hand(const fs::path& dir, const SampleHand& hand) {
     segments.push_back(entry);
   }
   write_trc(dir / "reference.trc", hand.reference_capture());
+  // A studio camera for `glovebake render`: 380 mm above the hand at rest, looking down (-Z),
+  // the fingers (+Y) to the right of the image, with a little barrel distortion.
+  write_json(dir / "camera.json",
+             {{"format", "glovebake-camera/1"},
+              {"width", 1920},
+              {"height", 1080},
+              {"fx", 1500.0},
+              {"fy", 1500.0},
+              {"cx", 959.5},
+              {"cy", 539.5},
+              {"distortion", {{"k1", -0.05}, {"k2", 0.01}, {"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}}},
+              {"world_to_camera",
+               {{"rotation", Json::array({Json::array({0, 1, 0}), Json::array({1, 0, 0}),
+                                          Json::array({0, 0, -1})})},
+                {"translation", {0.0, 22.0, 380.0}},
+                {"unit", "mm"}}}});
   write_json(dir / "hand.json", {{"format", "glovebake-hand/1"},
                                  {"name", rig.name},
                                  {"units", "mm"},

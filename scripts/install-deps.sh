@@ -13,6 +13,7 @@ build_packages=(
   cmake g++ make pkg-config
   libeigen3-dev libopenmesh-dev libcgal-dev libtinygltf-dev libdraco-dev libhidapi-dev
   libopenimageio-dev openimageio-tools nlohmann-json3-dev libstb-dev
+  libembree-dev  # render/: the ray tracer of glovebake render
   fonts-dejavu-core  # plot/write_plot.cpp: DejaVuSans.ttf for plot text
   libgtest-dev libbenchmark-dev
 )

@@ -121,7 +121,7 @@ glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp cli/world_test.cpp
     cli/plots_test.cpp cli/output_faults_test.cpp cli/first_hour_test.cpp cli/conventions_test.cpp
     cli/take_inputs_test.cpp cli/blender_script_test.cpp cli/readme_tour_test.cpp
-    cli/farm_test.cpp
+    cli/farm_test.cpp cli/render_cli_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)
@@ -165,3 +165,8 @@ glovebake_test(viewer_tests
   LIBS glovebake::importers nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 add_dependencies(viewer_tests glovebake)
 target_compile_definitions(viewer_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")
+
+# render: the ray tracer against known answers, the EXRs read back with OpenImageIO
+glovebake_test(render_tests
+  SOURCES render/render_test.cpp
+  LIBS glovebake::render OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)

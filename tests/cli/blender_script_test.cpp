@@ -2,13 +2,16 @@
 // real, headless Debian one) gets the take's frame rate and range, the chosen take and the
 // studio camera from it.
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "importers/read_mesh.h"
 #include "tests/cli/run_glovebake.h"
@@ -142,9 +145,69 @@ TEST_F(BlenderImportTest, MakesTheStudioCameraTheSceneCamera) {
              "round(s.camera.data.shift_x, 6), round(s.camera.data.shift_y, 6), "
              "round(s.camera.data.angle_y, 6)");
   EXPECT_TRUE(contains(report, ", camera ")) << report;
-  // shift: (1056 − 960) / 1920 = 0.05, (540 − 486) / 1920 = 0.028125; vertical angle
-  // 2 atan(540 / 1500).
-  EXPECT_TRUE(contains(report, "CHECK CAMERA 1920 1080 0.05 0.028125 0.691111")) << report;
+  // shift: (959.5 − 1056) / 1080, (486 − 539.5) / 1080 (in units of the fitted side, the
+  // height; the view moves opposite to the
+  // principal point; OpenCV's image centre is at ((w − 1) / 2, (h − 1) / 2)); vertical angle
+  // 2 atan(540 / 1500). RendersTheSilhouetteGlovebakeRenderDoes checks it in a picture.
+  EXPECT_TRUE(contains(report, "CHECK CAMERA 1920 1080 -0.089352 -0.049537 0.691111")) << report;
+}
+
+// The same frame seen by Blender (the baked file with its camera, imported by the script and
+// rendered by Cycles, alpha only) and by glovebake render: the same silhouette. The principal
+// point is off centre, so Blender's lens shift is part of what is compared.
+TEST_F(BlenderImportTest, RendersTheSilhouetteGlovebakeRenderDoes) {
+  const fs::path camera = dir_.path() / "camera.json";
+  std::ofstream(camera) << R"({"format": "glovebake-camera/1", "width": 960, "height": 540,
+    "fx": 750.0, "fy": 750.0, "cx": 500.25, "cy": 260.75,
+    "world_to_camera": {"rotation": [[0,1,0],[1,0,0],[0,0,-1]], "translation": [0, 22, 380], "unit": "mm"}})";
+  const std::string take = shell_quoted(dir_.path() / "s/takes/fist_to_open.csv");
+  const std::string model = shell_quoted(dir_.path() / "model.json");
+  const fs::path glb = dir_.path() / "camera.glb";
+  const testing::Invocation bake = glovebake("bake " + model + " " + take + " --camera " +
+                                             shell_quoted(camera) + " -o " + shell_quoted(glb));
+  ASSERT_EQ(bake.exit_code, 0) << bake.output;
+  const testing::Invocation render =
+      glovebake("render " + model + " " + take + " --camera " + shell_quoted(camera) + " -o " +
+                shell_quoted(dir_.path() / "frames") + " --frames 240");
+  ASSERT_EQ(render.exit_code, 0) << render.output;
+  import(glb, "--clear", "1");
+  const fs::path png = dir_.path() / "blender.0240.png";
+  std::string rendered;
+  const std::string command =
+      "blender -b --factory-startup --python-exit-code 1 " +
+      shell_quoted(dir_.path() / "scene.blend") +
+      " --python-expr \"import bpy; s = bpy.context.scene; s.frame_set(240); "
+      "s.render.engine = 'CYCLES'; s.cycles.device = 'CPU'; s.cycles.samples = 16; "
+      "s.cycles.use_denoising = False; s.render.film_transparent = True; "
+      "s.render.image_settings.file_format = 'PNG'; s.render.image_settings.color_mode = 'RGBA'; "
+      "s.render.filepath = '" +
+      png.string() + "'; bpy.ops.render.render(write_still=True)\"";
+  ASSERT_EQ(testing::run_command(command, rendered), 0) << rendered;
+
+  const auto alpha = [](const fs::path& file, std::vector<float>& out) {
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) return false;
+    const OIIO::ImageSpec& spec = in->spec();
+    std::vector<float> all(std::size_t(spec.width) * std::size_t(spec.height) *
+                           std::size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data())) return false;
+    out.clear();
+    for (std::size_t i = 0; i < all.size(); i += std::size_t(spec.nchannels))
+      out.push_back(all[i + std::size_t(spec.alpha_channel)]);
+    return spec.width == 960 && spec.height == 540;
+  };
+  std::vector<float> ours, blenders;
+  ASSERT_TRUE(alpha(dir_.path() / "frames/fist_to_open.0240.exr", ours));
+  ASSERT_TRUE(alpha(png, blenders));
+  std::size_t both = 0, either = 0;
+  for (std::size_t i = 0; i < ours.size(); ++i) {
+    both += ours[i] > 0.5f && blenders[i] > 0.5f;
+    either += ours[i] > 0.5f || blenders[i] > 0.5f;
+  }
+  ASSERT_GT(either, 20000u);  // the hand is in the picture
+  const double iou = double(both) / double(either);
+  EXPECT_GE(iou, 0.98) << both << " of " << either << " pixels";
+  std::cout << "silhouette IoU against Blender: " << iou << " (" << either << " pixels)\n";
 }
 
 // pose's OBJ and PLY as Blender's own importers read them: with --mesh-units m and the up axis

@@ -1,0 +1,67 @@
+#pragma once
+// A glove take rendered through the studio camera (`glovebake render`): the stream stage and
+// world placement as bake does them, full-rate poses (never reduced keys), one multi-channel
+// EXR per output frame (render/render_frame.h, docs/render.md).
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bake/bake_takes.h"
+#include "core/camera.h"
+#include "core/mesh.h"
+#include "posing/calibrate.h"
+#include "render/render_frame.h"
+
+namespace glovebake {
+
+/// Output frames first, first + step, ... up to last inclusive (`--frames A:B:STEP`), counted
+/// at the output rate: frame k is at time k / fps.
+struct FrameRange {
+  long first = 0, last = 0, step = 1;
+};
+
+/// Parses "A:B:STEP", "A:B" or "A" (whole numbers, A ≤ B, STEP ≥ 1); SettingsError naming
+/// `option` otherwise.
+FrameRange parse_frame_range(const std::string& text, const std::string& option);
+
+struct RenderRequest {
+  std::string take;
+  std::string root;  // the tracked forearm (place_root.h), empty: the root at its reference pose
+  std::filesystem::path output_dir;  // must exist
+  BakeSettings settings;             // method, reading, stream stage, root settings
+  StudioCamera camera;
+  RenderSettings render;
+  std::optional<FrameRange> frames;  // absent: every frame of the take
+};
+
+struct RenderProgress {
+  std::size_t done = 0, total = 0;  // frames
+};
+using RenderProgressFn = std::function<void(const RenderProgress&)>;
+
+struct RenderResult {
+  std::string take;  // the file stem: the frames' names
+  double fps = 0.0;  // the output rate (the take's key rate)
+  std::size_t take_frames = 0;
+  std::vector<std::filesystem::path> files;  // one per rendered frame, in order
+  std::vector<long> frames;
+  std::uintmax_t bytes = 0;
+  std::size_t rays = 0;
+  std::vector<std::string> notes, warnings;  // the stream stage's and world placement's
+};
+
+/// "<take>.<frame>.exr", the frame zero-padded to 4 digits.
+std::string frame_file_name(const std::string& take, long frame);
+
+/// Renders the request's frames into output_dir. SettingsError for frames beyond the take
+/// (naming its frame count), InputError for the take and root files, OutputError for the
+/// frames (each written atomically: an interrupted render leaves whole frames only).
+RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> meshes,
+                         const RenderRequest& request, const RenderProgressFn& progress = {});
+
+}  // namespace glovebake

@@ -1,0 +1,120 @@
+// glovebake render: a glove take ray-traced through the studio camera into one multi-channel
+// EXR per frame (beauty, depth, normals, motion vectors, Cryptomatte), for compositing.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "bake/render_take.h"
+#include "cli/bake_options.h"
+#include "cli/commands.h"
+#include "cli/common.h"
+#include "cli/status_line.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "importers/read_camera.h"
+#include "importers/read_model.h"
+
+namespace glovebake::cli {
+namespace {
+
+std::string megabytes(std::uintmax_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MB", static_cast<double>(bytes) / 1e6);
+  return text;
+}
+
+int run_render(Args& args) {
+  const auto out = args.option("--output", "-o");
+  const auto camera_file = args.option("--camera");
+  const auto frames = args.option("--frames");
+  const auto spp = args.number("--spp");
+  GivenBakeOptions given = read_stream_options(args);
+  const auto files = args.positionals();
+  args.finish();
+  if (files.size() != 2) throw UsageError("expected MODEL.json TAKE.csv");
+  if (!out) throw UsageError("missing -o DIR (the folder for the frames)");
+  if (!camera_file) throw UsageError("missing --camera camera.json (the studio camera)");
+  if (given.roots.size() > 1) throw UsageError("--root: one root file for the one take");
+  if (spp && (*spp < 1 || *spp > 4096 || *spp != std::floor(*spp)))
+    throw UsageError("--spp: a whole number of samples per pixel from 1 to 4096");
+
+  RenderRequest request;
+  request.take = files[1];
+  request.root = given.roots.empty() ? std::string() : given.roots[0];
+  request.settings = std::move(given.settings);
+  request.settings.threads = std::max(1u, std::thread::hardware_concurrency());
+  if (frames) request.frames = parse_frame_range(*frames, "--frames");
+  if (spp) request.render.samples_per_pixel = int(*spp);
+  request.output_dir = *out;
+  std::error_code ec;
+  if (std::filesystem::exists(*out, ec) && !std::filesystem::is_directory(*out, ec))
+    throw OutputError(*out, "is not a folder (-o names the folder the frames go into)");
+  if (!std::filesystem::exists(*out, ec) && !std::filesystem::create_directory(*out, ec))
+    throw OutputError(*out, "cannot create the folder: " + ec.message());
+  request.camera = read_camera(*camera_file);
+  set_interrupt_message("frames written so far in " + *out +
+                        " are whole; the one in progress was not kept");
+
+  StatusLine status;
+  const HandModel model = apply_method(read_model(files[0]), request.settings);
+  status.show("reading meshes");
+  const std::vector<TriangleMesh> meshes = read_meshes(model.rig);
+  status.show("posing " + files[1]);
+  const auto start = std::chrono::steady_clock::now();
+  const RenderResult result = render_take(model, meshes, request, [&](const RenderProgress& p) {
+    status.show("rendering " + progress_bar(p.done, p.total));
+  });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  status.clear();
+
+  std::cout << "wrote " << result.files.size() << (result.files.size() == 1 ? " frame" : " frames")
+            << " of " << result.take << " to " << *out << " (";
+  if (result.files.size() == 1)
+    std::cout << result.files[0].filename().string();
+  else
+    std::cout << result.files.front().filename().string() << " ... "
+              << result.files.back().filename().string();
+  std::cout << "): " << request.camera.width << "x" << request.camera.height << ", "
+            << request.render.samples_per_pixel << " spp, " << result.fps << " Hz, "
+            << megabytes(result.bytes) << ", " << std::fixed << std::setprecision(1) << seconds
+            << " s (" << std::setprecision(3) << seconds / double(result.files.size())
+            << " s per frame)\n";
+  std::cout.unsetf(std::ios::floatfield);
+  for (const auto& n : result.notes) std::cout << "note: " << n << "\n";
+  for (const auto& w : result.warnings) std::cout << "warning: " << w << "\n";
+  return 0;
+}
+
+}  // namespace
+
+const Command kRenderCommand = {
+    "render", "ray-trace a take through the studio camera into EXR frames for compositing",
+    std::string(
+        "usage: glovebake render MODEL.json TAKE.csv --camera camera.json -o DIR [options]\n\n"
+        "Poses every frame of the take at its key rate (the stream stage as bake runs it; frame\n"
+        "k is at time k / fps, as predict numbers them; full-rate poses, never reduced keys) and\n"
+        "ray-traces the measured hand through the studio camera, lens distortion included, so\n"
+        "the mattes line up with the filmed plate. One EXR per frame, DIR/<take>.<frame>.exr:\n"
+        "RGBA (premultiplied, linear Rec.709, a neutral skin shading), Z (camera depth in\n"
+        "metres, +inf where there is no surface), N (camera-space normals), forward/backward\n"
+        "(motion vectors in pixels) and Cryptomatte layers CryptoSegment00-02 with the segment\n"
+        "names in the manifest. docs/render.md has the channels and the header.\n\n"
+        "options:\n"
+        "  -o, --output DIR     the folder for the frames (created if missing)\n"
+        "  --camera FILE.json   the studio camera (glovebake-camera/1) the frames are seen "
+        "through\n"
+        "  --frames A:B:STEP    output frames A to B inclusive, every STEP-th (default: all)\n"
+        "  --spp N              samples per pixel (default 16; a square number is a jittered\n"
+        "                       grid)\n") +
+        kTakeReadingUsage + kStreamOptionsUsage + kRootFileUsage + kRootOptionsUsage +
+        "\nexample: glovebake render model.json hand/takes/fist_to_open.csv --camera "
+        "hand/camera.json -o frames --frames 0:100:10\n",
+    run_render};
+
+}  // namespace glovebake::cli

@@ -1,0 +1,61 @@
+#pragma once
+// The studio camera's projection (OpenCV's pinhole with radial and tangential distortion) and
+// its inverse, for the ray tracer, the motion vectors and the tests. Pixel coordinates as
+// OpenCV's: the centre of pixel (column i, row j) is (i, j), so it covers [i - 0.5, i + 0.5].
+
+#include <Eigen/Core>
+#include <cmath>
+#include <optional>
+
+#include "core/camera.h"
+
+namespace glovebake::lens {
+
+/// Distorted normalised coordinates (x'', y'') of the undistorted ones (x' = X/Z, y' = Y/Z).
+inline Eigen::Vector2d distort(const StudioCamera& c, const Eigen::Vector2d& p) {
+  const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+  const double radial = 1 + r2 * (c.k1 + r2 * (c.k2 + r2 * c.k3));
+  return {x * radial + 2 * c.p1 * x * y + c.p2 * (r2 + 2 * x * x),
+          y * radial + c.p1 * (r2 + 2 * y * y) + 2 * c.p2 * x * y};
+}
+
+/// The pixel of a camera-space point (mm; camera axes x right, y down, z forward); nothing for
+/// a point not in front of the camera.
+inline std::optional<Eigen::Vector2d> project_camera(const StudioCamera& c,
+                                                     const Eigen::Vector3d& x_cam) {
+  if (!(x_cam.z() > 0)) return std::nullopt;
+  const Eigen::Vector2d d = distort(c, {x_cam.x() / x_cam.z(), x_cam.y() / x_cam.z()});
+  return Eigen::Vector2d(c.fx * d.x() + c.cx, c.fy * d.y() + c.cy);
+}
+
+/// The pixel of a rig-frame point (mm).
+inline std::optional<Eigen::Vector2d> project_world(const StudioCamera& c,
+                                                    const Eigen::Vector3d& x_world) {
+  return project_camera(c, c.world_to_camera.apply(x_world));
+}
+
+/// The undistorted normalised coordinates seen at pixel (u, v): the ray (x', y', 1) in camera
+/// space. Newton's method on the distortion from the distorted point; nothing where it does not
+/// converge to 1e-12 (beyond the lens model's valid field).
+inline std::optional<Eigen::Vector2d> pixel_direction(const StudioCamera& c, double u, double v) {
+  const Eigen::Vector2d target((u - c.cx) / c.fx, (v - c.cy) / c.fy);
+  if (!c.has_distortion()) return target;
+  Eigen::Vector2d p = target;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const Eigen::Vector2d f = distort(c, p) - target;
+    if (f.lpNorm<Eigen::Infinity>() < 1e-12) return p;
+    const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+    const double radial = 1 + r2 * (c.k1 + r2 * (c.k2 + r2 * c.k3));
+    const double d_radial = c.k1 + r2 * (2 * c.k2 + 3 * c.k3 * r2);  // d radial / d r²
+    const double a = radial + 2 * x * x * d_radial + 2 * c.p1 * y + 6 * c.p2 * x;
+    const double b = 2 * x * y * d_radial + 2 * c.p1 * x + 2 * c.p2 * y;
+    const double d = radial + 2 * y * y * d_radial + 6 * c.p1 * y + 2 * c.p2 * x;
+    const double det = a * d - b * b;
+    if (!(std::abs(det) > 1e-12)) return std::nullopt;
+    p -= Eigen::Vector2d(d * f.x() - b * f.y(), a * f.y() - b * f.x()) / det;
+    if (!p.allFinite()) return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+}  // namespace glovebake::lens

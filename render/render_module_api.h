@@ -1,0 +1,31 @@
+#pragma once
+// The entry points of libglovebake_render.so (internal: render_module.cpp loads them).
+
+#include <string>
+#include <vector>
+
+#include "render/render_frame.h"
+
+namespace glovebake {
+
+struct RenderModuleScene {
+  const HandScene* scene = nullptr;
+  std::vector<float> crypto_ids;  // cryptomatte_id of each segment's name
+};
+
+/// The EXR's header attributes besides the channels, as strings, ints and floats.
+struct ExrHeader {
+  std::vector<std::pair<std::string, std::string>> strings;
+  std::vector<std::pair<std::string, int>> ints;
+  std::vector<std::pair<std::string, std::vector<float>>> floats;
+  int fps_numerator = 0, fps_denominator = 1;
+};
+
+// 0: done; else *error says why (4: an output problem).
+using RenderOpenFn = int (*)(const RenderModuleScene*, void**, std::string*);
+using RenderTraceFn = int (*)(void*, const FramePoses*, RenderedFrame*, std::string*);
+using RenderCloseFn = void (*)(void*);
+using RenderEncodeExrFn = int (*)(const RenderedFrame*, const ExrHeader*, const char* name,
+                                  std::vector<unsigned char>*, std::string*);
+
+}  // namespace glovebake

@@ -1,0 +1,371 @@
+// The ray tracer of libglovebake_render.so: Embree, one instanced scene per segment mesh, moved
+// per frame by the segments' world motions; primary rays through the studio camera's lens
+// model, only inside the hand's screen bounds, on every core.
+
+#include <embree3/rtcore.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "render/lens.h"
+#include "render/render_frame.h"
+#include "render/render_module_api.h"
+
+namespace glovebake {
+namespace {
+
+struct SegmentGeometry {
+  std::vector<Eigen::Vector3d> positions_mm;  // rest (rig frame)
+  std::vector<Eigen::Vector3d> normals;       // rest, empty: flat shading
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  RTCScene scene = nullptr;
+  RTCGeometry instance = nullptr;
+};
+
+struct Tracer {
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;
+  std::vector<SegmentGeometry> segments;
+  std::vector<float> crypto_ids;
+  StudioCamera camera;
+  RenderSettings settings;
+
+  ~Tracer() {
+    for (SegmentGeometry& s : segments) {
+      if (s.instance) rtcReleaseGeometry(s.instance);
+      if (s.scene) rtcReleaseScene(s.scene);
+    }
+    if (top) rtcReleaseScene(top);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+std::string device_problem(RTCDevice device, const char* what) {
+  const RTCError code = rtcGetDeviceError(device);
+  return std::string("Embree: ") + what + " failed (error " + std::to_string(int(code)) + ")";
+}
+
+std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser: a deterministic hash
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+double unit(std::uint64_t h) { return double(h >> 11) * 0x1.0p-53; }
+
+// The sub-pixel positions of one pixel's samples, in [0, 1)²: a jittered n × n grid when the
+// count is a square, else n-rooks; the same for a pixel in every frame (deterministic).
+void sample_positions(int spp, std::uint64_t pixel, std::vector<Eigen::Vector2d>& out) {
+  out.resize(std::size_t(spp));
+  const int n = int(std::lround(std::sqrt(double(spp))));
+  std::uint64_t h = mix(pixel * 0x100000001b3ull + 17);
+  if (n * n == spp) {
+    for (int k = 0; k < spp; ++k) {
+      const double jx = unit(h = mix(h)), jy = unit(h = mix(h));
+      out[std::size_t(k)] = {(k % n + jx) / n, (k / n + jy) / n};
+    }
+    return;
+  }
+  std::vector<int> rows(static_cast<std::size_t>(spp));
+  for (int k = 0; k < spp; ++k) rows[std::size_t(k)] = k;
+  for (int k = spp - 1; k > 0; --k)
+    std::swap(rows[std::size_t(k)], rows[std::size_t(mix(h = mix(h)) % std::uint64_t(k + 1))]);
+  for (int k = 0; k < spp; ++k) {
+    const double jx = unit(h = mix(h)), jy = unit(h = mix(h));
+    out[std::size_t(k)] = {(k + jx) / spp, (rows[std::size_t(k)] + jy) / spp};
+  }
+}
+
+// The pixels the hand can cover: the pinhole bounds of every posed vertex (exact for
+// triangles, which project to triangles before distortion), their outline distorted, 2 pixels
+// of margin. The whole image when a vertex is not in front of the camera.
+struct Window {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // [x0, x1) × [y0, y1)
+};
+Window hand_window(const Tracer& t, std::span<const RigidMotion> world) {
+  const StudioCamera& c = t.camera;
+  double lo_x = std::numeric_limits<double>::infinity(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
+  bool any = false;
+  for (std::size_t s = 0; s < t.segments.size(); ++s) {
+    for (const Eigen::Vector3d& p : t.segments[s].positions_mm) {
+      const Eigen::Vector3d x = c.world_to_camera.apply(world[s].apply(p));
+      if (!(x.z() > 1e-6)) return {0, 0, c.width, c.height};
+      lo_x = std::min(lo_x, x.x() / x.z()), hi_x = std::max(hi_x, x.x() / x.z());
+      lo_y = std::min(lo_y, x.y() / x.z()), hi_y = std::max(hi_y, x.y() / x.z());
+      any = true;
+    }
+  }
+  if (!any) return {};
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  constexpr int kSteps = 256;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double a = double(k) / kSteps;
+    for (const Eigen::Vector2d& q : {Eigen::Vector2d(lo_x + a * (hi_x - lo_x), lo_y),
+                                     Eigen::Vector2d(lo_x + a * (hi_x - lo_x), hi_y),
+                                     Eigen::Vector2d(lo_x, lo_y + a * (hi_y - lo_y)),
+                                     Eigen::Vector2d(hi_x, lo_y + a * (hi_y - lo_y))}) {
+      const Eigen::Vector2d d = lens::distort(c, q);
+      const double u = c.fx * d.x() + c.cx, v = c.fy * d.y() + c.cy;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+    if (!c.has_distortion() && k == 0) k = kSteps - 1;  // the corners are enough
+  }
+  const auto clamp = [](double value, int hi) { return int(std::clamp(value, 0.0, double(hi))); };
+  Window w{clamp(std::floor(u0 + 0.5) - 2, c.width), clamp(std::floor(v0 + 0.5) - 2, c.height),
+           clamp(std::floor(u1 + 0.5) + 3, c.width), clamp(std::floor(v1 + 0.5) + 3, c.height)};
+  if (w.x1 <= w.x0 || w.y1 <= w.y0) return {};
+  return w;
+}
+
+struct Hit {
+  int segment;
+  double depth_mm;
+  Eigen::Vector3f normal_cam;
+  float shade;
+  bool has_forward, has_backward;
+  Eigen::Vector2d forward, backward;
+};
+
+// Rows worker, worker + workers, ... of the window; returns the rays traced.
+std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w, unsigned worker,
+                       unsigned workers, RenderedFrame& out) {
+  const StudioCamera& c = t.camera;
+  const int spp = t.settings.samples_per_pixel;
+  const Eigen::Matrix3d R = c.world_to_camera.rotation.toRotationMatrix();
+  const Eigen::Vector3d origin = -(R.transpose() * c.world_to_camera.translation_mm);
+  const Eigen::Vector3d key_light = Eigen::Vector3d(0.4, -0.6, -0.7).normalized();
+  const Eigen::Vector3f albedo(0.61f, 0.35f, 0.26f);  // a neutral skin tone, linear
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  std::vector<Eigen::Vector2d> offsets;
+  std::vector<Hit> hits;
+  std::vector<std::pair<int, int>> counts;  // segment, samples
+  std::size_t rays = 0;
+  for (int y = w.y0 + int(worker); y < w.y1; y += int(workers)) {
+    for (int x = w.x0; x < w.x1; ++x) {
+      sample_positions(spp, std::uint64_t(y) * std::uint64_t(c.width) + std::uint64_t(x), offsets);
+      hits.clear();
+      for (const Eigen::Vector2d& o : offsets) {
+        const double u = x - 0.5 + o.x(), v = y - 0.5 + o.y();
+        const auto xy = lens::pixel_direction(c, u, v);
+        if (!xy) continue;
+        const Eigen::Vector3d dir_cam(xy->x(), xy->y(), 1.0);
+        const Eigen::Vector3d dir = R.transpose() * dir_cam;
+        RTCRayHit rh;
+        rh.ray.org_x = float(origin.x()), rh.ray.org_y = float(origin.y());
+        rh.ray.org_z = float(origin.z());
+        rh.ray.dir_x = float(dir.x()), rh.ray.dir_y = float(dir.y()), rh.ray.dir_z = float(dir.z());
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = std::numeric_limits<float>::infinity();
+        rh.ray.time = 0.0f;
+        rh.ray.mask = ~0u;
+        rh.ray.id = 0;
+        rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(t.top, &context, &rh);
+        ++rays;
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+        const int s = int(rh.hit.instID[0]);
+        const SegmentGeometry& g = t.segments[std::size_t(s)];
+        const auto& tri = g.triangles[rh.hit.primID];
+        const double b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0 - b1 - b2;
+        // The surface point on the rest mesh: where it is at the neighbouring frames.
+        const Eigen::Vector3d rest =
+            b0 * g.positions_mm[tri[0]] + b1 * g.positions_mm[tri[1]] + b2 * g.positions_mm[tri[2]];
+        Eigen::Vector3d n_rest =
+            g.normals.empty()
+                ? (g.positions_mm[tri[1]] - g.positions_mm[tri[0]])
+                      .cross(g.positions_mm[tri[2]] - g.positions_mm[tri[0]])
+                : b0 * g.normals[tri[0]] + b1 * g.normals[tri[1]] + b2 * g.normals[tri[2]];
+        Eigen::Vector3d n = R * (poses.current[std::size_t(s)].rotation * n_rest);
+        if (n.squaredNorm() > 0) n.normalize();
+        if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
+        const Eigen::Vector3d view = -dir_cam.normalized();
+        const double shade =
+            0.12 + 0.58 * std::max(0.0, n.dot(view)) + 0.30 * std::max(0.0, n.dot(key_light));
+        Hit hit{s, double(rh.ray.tfar), n.cast<float>(), float(shade), false, false, {}, {}};
+        const Eigen::Vector2d here(u, v);
+        if (!poses.next.empty()) {
+          if (const auto p = lens::project_world(c, poses.next[std::size_t(s)].apply(rest))) {
+            hit.has_forward = true;
+            hit.forward = {p->x() - here.x(), here.y() - p->y()};
+          }
+        }
+        if (!poses.previous.empty()) {
+          if (const auto p = lens::project_world(c, poses.previous[std::size_t(s)].apply(rest))) {
+            hit.has_backward = true;
+            hit.backward = {p->x() - here.x(), here.y() - p->y()};
+          }
+        }
+        hits.push_back(hit);
+      }
+      RenderedFrame::Pixel& px =
+          out.pixels[std::size_t(y - w.y0) * std::size_t(w.x1 - w.x0) + std::size_t(x - w.x0)];
+      px.depth_m = std::numeric_limits<float>::infinity();
+      if (hits.empty()) continue;
+      Eigen::Vector3d color = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+      Eigen::Vector2d forward = Eigen::Vector2d::Zero(), backward = Eigen::Vector2d::Zero();
+      int n_forward = 0, n_backward = 0;
+      double nearest = std::numeric_limits<double>::infinity();
+      counts.clear();
+      for (const Hit& h : hits) {
+        color += (albedo * h.shade).cast<double>();
+        normal += h.normal_cam.cast<double>();
+        nearest = std::min(nearest, h.depth_mm);
+        if (h.has_forward) forward += h.forward, ++n_forward;
+        if (h.has_backward) backward += h.backward, ++n_backward;
+        auto it = std::find_if(counts.begin(), counts.end(),
+                               [&](const auto& e) { return e.first == h.segment; });
+        if (it == counts.end())
+          counts.emplace_back(h.segment, 1);
+        else
+          ++it->second;
+      }
+      for (int i = 0; i < 3; ++i) px.rgba[i] = float(color[i] / spp);
+      px.rgba[3] = float(double(hits.size()) / spp);
+      px.depth_m = float(nearest / 1000.0);
+      if (normal.squaredNorm() > 0) normal.normalize();
+      for (int i = 0; i < 3; ++i) px.normal[i] = float(normal[i]);
+      if (n_forward) forward /= n_forward;
+      if (n_backward) backward /= n_backward;
+      for (int i = 0; i < 2; ++i)
+        px.forward[i] = float(forward[i]), px.backward[i] = float(backward[i]);
+      std::sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) {
+        return a.second != b.second ? a.second > b.second : a.first < b.first;
+      });
+      for (std::size_t r = 0; r < counts.size() && r < RenderedFrame::kCryptoRanks; ++r) {
+        px.crypto[2 * r] = t.crypto_ids[std::size_t(counts[r].first)];
+        px.crypto[2 * r + 1] = float(double(counts[r].second) / spp);
+      }
+    }
+  }
+  return rays;
+}
+
+void set_transform(RTCGeometry instance, const RigidMotion& m) {
+  const Eigen::Matrix3d r = m.rotation.toRotationMatrix();
+  float xfm[12];  // column-major 3 × 4
+  for (int col = 0; col < 3; ++col)
+    for (int row = 0; row < 3; ++row) xfm[3 * col + row] = float(r(row, col));
+  for (int row = 0; row < 3; ++row) xfm[9 + row] = float(m.translation_mm[row]);
+  rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+  rtcCommitGeometry(instance);
+}
+
+std::unique_ptr<Tracer> open_tracer(const RenderModuleScene& in) {
+  const HandScene& scene = *in.scene;
+  auto t = std::make_unique<Tracer>();
+  t->camera = scene.camera;
+  t->settings = scene.settings;
+  t->crypto_ids = in.crypto_ids;
+  t->device = rtcNewDevice(nullptr);
+  if (!t->device) throw std::runtime_error("Embree: cannot create a device");
+  t->top = rtcNewScene(t->device);
+  t->segments.resize(scene.meshes.size());
+  for (std::size_t s = 0; s < scene.meshes.size(); ++s) {
+    const TriangleMesh& mesh = scene.meshes[s];
+    SegmentGeometry& g = t->segments[s];
+    if (mesh.triangles.empty()) continue;
+    for (const auto& p : mesh.positions_mm) g.positions_mm.push_back(p.cast<double>());
+    for (const auto& n : mesh.normals) g.normals.push_back(n.cast<double>());
+    g.triangles = mesh.triangles;
+    g.scene = rtcNewScene(t->device);
+    RTCGeometry geometry = rtcNewGeometry(t->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                3 * sizeof(float), mesh.positions_mm.size()));
+    auto* indices = static_cast<std::uint32_t*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(std::uint32_t), mesh.triangles.size()));
+    if (!vertices || !indices) throw std::runtime_error(device_problem(t->device, "buffers"));
+    for (std::size_t i = 0; i < mesh.positions_mm.size(); ++i)
+      for (int k = 0; k < 3; ++k) vertices[3 * i + std::size_t(k)] = mesh.positions_mm[i][k];
+    for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        indices[3 * i + std::size_t(k)] = mesh.triangles[i][std::size_t(k)];
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(g.scene, geometry);
+    rtcReleaseGeometry(geometry);
+    rtcCommitScene(g.scene);
+    g.instance = rtcNewGeometry(t->device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g.instance, g.scene);
+    set_transform(g.instance, RigidMotion{});
+    rtcAttachGeometryByID(t->top, g.instance, unsigned(s));
+  }
+  rtcCommitScene(t->top);
+  if (rtcGetDeviceError(t->device) != RTC_ERROR_NONE)
+    throw std::runtime_error(device_problem(t->device, "building the scene"));
+  return t;
+}
+
+RenderedFrame trace_frame(Tracer& t, const FramePoses& poses) {
+  if (poses.current.size() != t.segments.size() ||
+      (!poses.next.empty() && poses.next.size() != t.segments.size()) ||
+      (!poses.previous.empty() && poses.previous.size() != t.segments.size()))
+    throw std::runtime_error("render: one motion per segment expected");
+  for (std::size_t s = 0; s < t.segments.size(); ++s)
+    if (t.segments[s].instance) set_transform(t.segments[s].instance, poses.current[s]);
+  rtcCommitScene(t.top);
+  RenderedFrame out;
+  out.width = t.camera.width;
+  out.height = t.camera.height;
+  const Window w = hand_window(t, poses.current);
+  out.x0 = w.x0, out.y0 = w.y0, out.window_width = w.x1 - w.x0, out.window_height = w.y1 - w.y0;
+  out.pixels.resize(std::size_t(out.window_width) * std::size_t(out.window_height));
+  const unsigned workers =
+      t.settings.threads ? t.settings.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::size_t> rays(workers, 0);
+  {
+    std::vector<std::jthread> threads;
+    for (unsigned k = 0; k < workers; ++k)
+      threads.emplace_back([&, k] { rays[k] = trace_rows(t, poses, w, k, workers, out); });
+  }
+  for (std::size_t r : rays) out.rays += r;
+  if (rtcGetDeviceError(t.device) != RTC_ERROR_NONE)
+    throw std::runtime_error(device_problem(t.device, "tracing"));
+  return out;
+}
+
+}  // namespace
+}  // namespace glovebake
+
+extern "C" {
+
+__attribute__((visibility("default"))) int glovebake_render_open(
+    const glovebake::RenderModuleScene* scene, void** state, std::string* error) {
+  try {
+    *state = glovebake::open_tracer(*scene).release();
+    return 0;
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return 1;
+  }
+}
+
+__attribute__((visibility("default"))) int glovebake_render_trace(
+    void* state, const glovebake::FramePoses* poses, glovebake::RenderedFrame* out,
+    std::string* error) {
+  try {
+    *out = glovebake::trace_frame(*static_cast<glovebake::Tracer*>(state), *poses);
+    return 0;
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return 1;
+  }
+}
+
+__attribute__((visibility("default"))) void glovebake_render_close(void* state) {
+  delete static_cast<glovebake::Tracer*>(state);
+}
+
+}  // extern "C"
