@@ -78,7 +78,7 @@ void encode(const RenderedFrame& frame, const ExrHeader& header, const char* nam
   }
   spec.alpha_channel = 3;
   spec.z_channel = 4;
-  spec.attribute("compression", "zip");
+  spec.attribute("compression", "zip:1");
   spec.attribute("oiio:ColorSpace", "Linear");
   const int fps[2] = {header.fps_numerator, header.fps_denominator};
   if (fps[0] > 0) spec.attribute("FramesPerSecond", OIIO::TypeRational, fps);

@@ -35,12 +35,14 @@ inline std::optional<Eigen::Vector2d> project_world(const StudioCamera& c,
 }
 
 /// The undistorted normalised coordinates seen at pixel (u, v): the ray (x', y', 1) in camera
-/// space. Newton's method on the distortion from the distorted point; nothing where it does not
-/// converge to 1e-12 (beyond the lens model's valid field).
-inline std::optional<Eigen::Vector2d> pixel_direction(const StudioCamera& c, double u, double v) {
+/// space. Newton's method on the distortion from `start` (a nearby pixel's answer) or the
+/// distorted point; nothing where it does not converge to 1e-12 (beyond the lens model's valid
+/// field).
+inline std::optional<Eigen::Vector2d> pixel_direction(const StudioCamera& c, double u, double v,
+                                                      const Eigen::Vector2d* start = nullptr) {
   const Eigen::Vector2d target((u - c.cx) / c.fx, (v - c.cy) / c.fy);
   if (!c.has_distortion()) return target;
-  Eigen::Vector2d p = target;
+  Eigen::Vector2d p = start ? *start : target;
   for (int iteration = 0; iteration < 50; ++iteration) {
     const Eigen::Vector2d f = distort(c, p) - target;
     if (f.lpNorm<Eigen::Infinity>() < 1e-12) return p;

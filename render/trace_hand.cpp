@@ -146,6 +146,7 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
   const Eigen::Vector3f albedo(0.61f, 0.35f, 0.26f);  // a neutral skin tone, linear
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // a pixel's samples: neighbouring rays
   std::vector<Eigen::Vector2d> offsets;
   std::vector<Hit> hits;
   std::vector<std::pair<int, int>> counts;  // segment, samples
@@ -154,60 +155,82 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
     for (int x = w.x0; x < w.x1; ++x) {
       sample_positions(spp, std::uint64_t(y) * std::uint64_t(c.width) + std::uint64_t(x), offsets);
       hits.clear();
-      for (const Eigen::Vector2d& o : offsets) {
-        const double u = x - 0.5 + o.x(), v = y - 0.5 + o.y();
-        const auto xy = lens::pixel_direction(c, u, v);
-        if (!xy) continue;
-        const Eigen::Vector3d dir_cam(xy->x(), xy->y(), 1.0);
-        const Eigen::Vector3d dir = R.transpose() * dir_cam;
-        RTCRayHit rh;
-        rh.ray.org_x = float(origin.x()), rh.ray.org_y = float(origin.y());
-        rh.ray.org_z = float(origin.z());
-        rh.ray.dir_x = float(dir.x()), rh.ray.dir_y = float(dir.y()), rh.ray.dir_z = float(dir.z());
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = std::numeric_limits<float>::infinity();
-        rh.ray.time = 0.0f;
-        rh.ray.mask = ~0u;
-        rh.ray.id = 0;
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(t.top, &context, &rh);
-        ++rays;
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-        const int s = int(rh.hit.instID[0]);
-        const SegmentGeometry& g = t.segments[std::size_t(s)];
-        const auto& tri = g.triangles[rh.hit.primID];
-        const double b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0 - b1 - b2;
-        // The surface point on the rest mesh: where it is at the neighbouring frames.
-        const Eigen::Vector3d rest =
-            b0 * g.positions_mm[tri[0]] + b1 * g.positions_mm[tri[1]] + b2 * g.positions_mm[tri[2]];
-        Eigen::Vector3d n_rest =
-            g.normals.empty()
-                ? (g.positions_mm[tri[1]] - g.positions_mm[tri[0]])
-                      .cross(g.positions_mm[tri[2]] - g.positions_mm[tri[0]])
-                : b0 * g.normals[tri[0]] + b1 * g.normals[tri[1]] + b2 * g.normals[tri[2]];
-        Eigen::Vector3d n = R * (poses.current[std::size_t(s)].rotation * n_rest);
-        if (n.squaredNorm() > 0) n.normalize();
-        if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
-        const Eigen::Vector3d view = -dir_cam.normalized();
-        const double shade =
-            0.12 + 0.58 * std::max(0.0, n.dot(view)) + 0.30 * std::max(0.0, n.dot(key_light));
-        Hit hit{s, double(rh.ray.tfar), n.cast<float>(), float(shade), false, false, {}, {}};
-        const Eigen::Vector2d here(u, v);
-        if (!poses.next.empty()) {
-          if (const auto p = lens::project_world(c, poses.next[std::size_t(s)].apply(rest))) {
-            hit.has_forward = true;
-            hit.forward = {p->x() - here.x(), here.y() - p->y()};
-          }
+      // The pixel centre's ray first: its lens inversion starts each sample's, which then
+      // converges in a step or two.
+      const auto centre = lens::pixel_direction(c, x, y);
+      for (int base = 0; base < spp; base += 16) {
+        alignas(64) RTCRayHit16 packet;
+        alignas(64) int valid[16];
+        Eigen::Vector3d dirs_cam[16];
+        const int lanes = std::min(16, spp - base);
+        for (int lane = 0; lane < 16; ++lane) {
+          valid[lane] = 0;
+          if (lane >= lanes) continue;
+          const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
+          const auto xy = lens::pixel_direction(c, x - 0.5 + o.x(), y - 0.5 + o.y(),
+                                                centre ? &*centre : nullptr);
+          if (!xy) continue;
+          valid[lane] = -1;
+          dirs_cam[lane] = Eigen::Vector3d(xy->x(), xy->y(), 1.0);
+          const Eigen::Vector3d dir = R.transpose() * dirs_cam[lane];
+          packet.ray.org_x[lane] = float(origin.x());
+          packet.ray.org_y[lane] = float(origin.y());
+          packet.ray.org_z[lane] = float(origin.z());
+          packet.ray.dir_x[lane] = float(dir.x());
+          packet.ray.dir_y[lane] = float(dir.y());
+          packet.ray.dir_z[lane] = float(dir.z());
+          packet.ray.tnear[lane] = 0.0f;
+          packet.ray.tfar[lane] = std::numeric_limits<float>::infinity();
+          packet.ray.time[lane] = 0.0f;
+          packet.ray.mask[lane] = ~0u;
+          packet.ray.id[lane] = unsigned(lane);
+          packet.ray.flags[lane] = 0;
+          packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+          packet.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+          ++rays;
         }
-        if (!poses.previous.empty()) {
-          if (const auto p = lens::project_world(c, poses.previous[std::size_t(s)].apply(rest))) {
-            hit.has_backward = true;
-            hit.backward = {p->x() - here.x(), here.y() - p->y()};
+        rtcIntersect16(valid, t.top, &context, &packet);
+        for (int lane = 0; lane < lanes; ++lane) {
+          if (!valid[lane] || packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+          const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
+          const Eigen::Vector3d& dir_cam = dirs_cam[lane];
+          const double u = x - 0.5 + o.x(), v = y - 0.5 + o.y();
+          const int s = int(packet.hit.instID[0][lane]);
+          const SegmentGeometry& g = t.segments[std::size_t(s)];
+          const auto& tri = g.triangles[packet.hit.primID[lane]];
+          const double b1 = packet.hit.u[lane], b2 = packet.hit.v[lane], b0 = 1.0 - b1 - b2;
+          // The surface point on the rest mesh: where it is at the neighbouring frames.
+          const Eigen::Vector3d rest = b0 * g.positions_mm[tri[0]] + b1 * g.positions_mm[tri[1]] +
+                                       b2 * g.positions_mm[tri[2]];
+          const Eigen::Vector3d n_rest =
+              g.normals.empty()
+                  ? Eigen::Vector3d((g.positions_mm[tri[1]] - g.positions_mm[tri[0]])
+                                        .cross(g.positions_mm[tri[2]] - g.positions_mm[tri[0]]))
+                  : Eigen::Vector3d(b0 * g.normals[tri[0]] + b1 * g.normals[tri[1]] +
+                                    b2 * g.normals[tri[2]]);
+          Eigen::Vector3d n = R * (poses.current[std::size_t(s)].rotation * n_rest);
+          if (n.squaredNorm() > 0) n.normalize();
+          if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
+          const Eigen::Vector3d view = -dir_cam.normalized();
+          const double shade = 0.12 + 0.58 * std::max(0.0, n.dot(view)) +
+                               0.30 * std::max(0.0, n.dot(key_light));
+          Hit hit{s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade), false, false,
+                  {}, {}};
+          if (!poses.next.empty()) {
+            if (const auto p = lens::project_world(c, poses.next[std::size_t(s)].apply(rest))) {
+              hit.has_forward = true;
+              hit.forward = {p->x() - u, v - p->y()};
+            }
           }
+          if (!poses.previous.empty()) {
+            if (const auto p =
+                    lens::project_world(c, poses.previous[std::size_t(s)].apply(rest))) {
+              hit.has_backward = true;
+              hit.backward = {p->x() - u, v - p->y()};
+            }
+          }
+          hits.push_back(hit);
         }
-        hits.push_back(hit);
       }
       RenderedFrame::Pixel& px =
           out.pixels[std::size_t(y - w.y0) * std::size_t(w.x1 - w.x0) + std::size_t(x - w.x0)];
