@@ -1,6 +1,9 @@
 #include "bake/render_take.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -48,10 +51,46 @@ FrameRange parse_frame_range(const std::string& text, const std::string& option)
   return range;
 }
 
-std::string frame_file_name(const std::string& take, long frame) {
+std::string frame_file_name(const std::string& take, long frame, const std::string& extension) {
   char number[32];
   std::snprintf(number, sizeof number, "%04ld", frame);
-  return take + "." + number + ".exr";
+  return take + "." + number + extension;
+}
+
+std::string plate_file(const std::string& pattern, long frame) {
+  std::string out;
+  int conversions = 0;
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') {
+      out += pattern[i];
+      continue;
+    }
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      out += '%';
+      ++i;
+      continue;
+    }
+    std::size_t j = i + 1;
+    const bool zeros = j < pattern.size() && pattern[j] == '0';
+    if (zeros) ++j;
+    int width = 0;
+    while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])))
+      width = 10 * width + (pattern[j++] - '0');
+    if (j >= pattern.size() || pattern[j] != 'd' || width > 12) {
+      conversions = -1;
+      break;
+    }
+    std::string number = std::to_string(frame);
+    if (number.size() < std::size_t(width))
+      number.insert(0, std::size_t(width) - number.size(), zeros ? '0' : ' ');
+    out += number;
+    ++conversions;
+    i = j;
+  }
+  if (conversions != 1)
+    throw SettingsError("--plate " + pattern +
+                        ": expected one frame number conversion, %d or %04d (e.g. plate.%04d.jpg)");
+  return out;
 }
 
 RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> meshes,
@@ -71,15 +110,57 @@ RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> m
   if (result.take_frames == 0)
     throw InputError(request.take, "", "the take has no frames to render");
   const long last_frame = long(result.take_frames) - 1;
-  FrameRange range = request.frames.value_or(FrameRange{0, last_frame, 1});
-  if (range.last > last_frame) {
-    throw SettingsError("--frames " + std::to_string(range.first) + ":" +
-                        std::to_string(range.last) + ":" + std::to_string(range.step) + ": " +
-                        request.take + " has " + std::to_string(result.take_frames) +
-                        " frames at " + hertz(result.fps) + " (0 to " + std::to_string(last_frame) +
-                        ")");
+  const bool with_plate = !request.plate.empty();
+  if (with_plate && !(request.plate_fps > 0))
+    throw SettingsError("--plate needs the plate's rate: --plate-fps HZ");
+  const double take_fps = result.fps, span_s = double(last_frame) / take_fps;
+  const double out_fps = with_plate ? request.plate_fps : take_fps;
+  result.fps = out_fps;
+  // Output frame n's take time: the take's frame n, or the plate's.
+  const auto time_of = [&](long n) {
+    return with_plate ? request.plate_offset_s + double(n) / out_fps : double(n) / take_fps;
+  };
+  const auto within = [&](double t) { return t >= -1e-9 && t <= span_s + 1e-9; };
+  FrameRange range{0, last_frame, 1};
+  if (with_plate) {
+    range.first = long(std::ceil((0.0 - request.plate_offset_s) * out_fps - 1e-9));
+    range.last = long(std::floor((span_s - request.plate_offset_s) * out_fps + 1e-9));
   }
-  for (long f = range.first; f <= range.last; f += range.step) result.frames.push_back(f);
+  if (request.frames) range = *request.frames;
+  const auto describe = [&](const FrameRange& r) {
+    return "--frames " + std::to_string(r.first) + ":" + std::to_string(r.last) + ":" +
+           std::to_string(r.step);
+  };
+  if (!with_plate && range.last > last_frame) {
+    throw SettingsError(describe(range) + ": " + request.take + " has " +
+                        std::to_string(result.take_frames) + " frames at " + hertz(take_fps) +
+                        " (0 to " + std::to_string(last_frame) + ")");
+  }
+  for (long n = range.first; n <= range.last; n += range.step) {
+    if (with_plate && !within(time_of(n))) {
+      std::ostringstream why;
+      why << describe(range) << ": plate frame " << n << " is at take time " << time_of(n)
+          << " s (--plate-offset " << request.plate_offset_s << " + " << n << " / " << out_fps
+          << " Hz), outside " << request.take << " (0 to " << span_s << " s)";
+      throw SettingsError(why.str());
+    }
+    result.frames.push_back(n);
+  }
+  if (result.frames.empty()) {
+    throw SettingsError("--plate-offset " + std::to_string(request.plate_offset_s) +
+                        ": no plate frame falls within the take");
+  }
+  std::vector<std::string> plates;
+  for (long n : result.frames) {
+    if (!with_plate) break;
+    plates.push_back(plate_file(request.plate, n));
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(plates.back(), ec))
+      throw InputError(plates.back(), "", "plate frame " + std::to_string(n) + " is missing");
+  }
+
+  // The first plate frame's size now, so a plate of the wrong size stops before any frame.
+  if (with_plate) read_plate(plates.front(), request.camera.width, request.camera.height);
 
   HandScene scene;
   scene.meshes.assign(meshes.begin(), meshes.end());
@@ -91,28 +172,55 @@ RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> m
 
   ExrFrameInfo info;
   info.take = result.take;
-  info.fps = result.fps;
+  info.fps = out_fps;
   info.samples_per_pixel = request.render.samples_per_pixel;
   info.segment_names = scene.segment_names;
   info.camera = request.camera;
-  const std::size_t n = track.segment_count;
-  const auto motions = [&](long frame) {
-    return std::span<const RigidMotion>(&track.motions[std::size_t(frame) * n], n);
+  // The world motions at take time t: the take's key there, or between its two keys.
+  const std::size_t n_segments = track.segment_count;
+  const auto motions_at = [&](double t) {
+    const double q = std::clamp(t * take_fps, 0.0, double(last_frame));
+    const long k = std::min(long(std::floor(q)), last_frame);
+    const double a = q - double(k);
+    std::vector<RigidMotion> out(n_segments);
+    for (std::size_t s = 0; s < n_segments; ++s) {
+      const RigidMotion& m0 = track.at(std::size_t(k), s);
+      if (a < 1e-9 || k == last_frame) {
+        out[s] = m0;
+        continue;
+      }
+      const RigidMotion& m1 = track.at(std::size_t(k + 1), s);
+      out[s].rotation = m0.rotation.slerp(a, m1.rotation);
+      out[s].translation_mm = (1 - a) * m0.translation_mm + a * m1.translation_mm;
+    }
+    return out;
   };
   if (progress) progress({0, result.frames.size()});
   for (std::size_t i = 0; i < result.frames.size(); ++i) {
-    const long f = result.frames[i];
-    FramePoses poses;
-    poses.current = motions(f);
-    if (f > 0) poses.previous = motions(f - 1);
-    if (f < last_frame) poses.next = motions(f + 1);
-    const RenderedFrame frame = renderer.render(poses);
+    const long n = result.frames[i];
+    const double t = time_of(n);
+    const std::vector<RigidMotion> current = motions_at(t);
+    std::vector<RigidMotion> previous, next;
+    if (within(time_of(n - 1))) previous = motions_at(time_of(n - 1));
+    if (within(time_of(n + 1))) next = motions_at(time_of(n + 1));
+    const RenderedFrame frame = renderer.render({previous, current, next});
     result.rays += frame.rays;
-    info.frame = f;
-    info.time_s = double(f) / result.fps;
-    const std::filesystem::path file = request.output_dir / frame_file_name(result.take, f);
+    info.frame = n;
+    info.time_s = t;
+    const std::filesystem::path file = request.output_dir / frame_file_name(result.take, n);
     result.bytes += write_frame_exr(file, frame, info);
     result.files.push_back(file);
+    if (with_plate || request.preview) {
+      const std::optional<PlateImage> plate =
+          with_plate ? std::optional<PlateImage>(
+                           read_plate(plates[i], request.camera.width, request.camera.height))
+                     : std::nullopt;
+      const std::filesystem::path png =
+          request.output_dir / frame_file_name(result.take, n, ".png");
+      write_preview_png(png, frame, plate ? &*plate : nullptr);
+      result.bytes += std::filesystem::file_size(png);
+      result.previews.push_back(png);
+    }
     if (progress) progress({i + 1, result.frames.size()});
   }
   return result;

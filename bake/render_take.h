@@ -36,7 +36,15 @@ struct RenderRequest {
   BakeSettings settings;             // method, reading, stream stage, root settings
   StudioCamera camera;
   RenderSettings render;
-  std::optional<FrameRange> frames;  // absent: every frame of the take
+  std::optional<FrameRange> frames;  // absent: every frame of the take (of the plate over it)
+  /// The filmed plate: a printf-style pattern of its frames' files (plate.%04d.jpg), any format
+  /// OpenImageIO reads, at the camera's image size; empty: none. With a plate the output frames
+  /// are the plate's: frame n (the number in its file name) is at take time
+  /// plate_offset_s + n / plate_fps, its pose interpolated between the take's keys.
+  std::string plate;
+  double plate_fps = 0.0;
+  double plate_offset_s = 0.0;
+  bool preview = false;  // write DIR/<take>.<frame>.png (always with a plate)
 };
 
 struct RenderProgress {
@@ -48,18 +56,26 @@ struct RenderResult {
   std::string take;  // the file stem: the frames' names
   double fps = 0.0;  // the output rate (the take's key rate)
   std::size_t take_frames = 0;
-  std::vector<std::filesystem::path> files;  // one per rendered frame, in order
+  std::vector<std::filesystem::path> files;     // one per rendered frame, in order
+  std::vector<std::filesystem::path> previews;  // the comp previews, when written
   std::vector<long> frames;
   std::uintmax_t bytes = 0;
   std::size_t rays = 0;
   std::vector<std::string> notes, warnings;  // the stream stage's and world placement's
 };
 
-/// "<take>.<frame>.exr", the frame zero-padded to 4 digits.
-std::string frame_file_name(const std::string& take, long frame);
+/// "<take>.<frame><extension>", the frame zero-padded to 4 digits.
+std::string frame_file_name(const std::string& take, long frame,
+                            const std::string& extension = ".exr");
+
+/// The file of plate frame `frame`: `pattern` with its one %d conversion (%d, %4d, %04d)
+/// replaced; SettingsError naming --plate for a pattern without exactly one.
+std::string plate_file(const std::string& pattern, long frame);
 
 /// Renders the request's frames into output_dir. SettingsError for frames beyond the take
-/// (naming its frame count), InputError for the take and root files, OutputError for the
+/// (naming its frame count or, with a plate, its time span), InputError for a missing or
+/// mis-sized plate frame (every one's presence and the first's size checked before the first
+/// frame is written), InputError for the take and root files, OutputError for the
 /// frames (each written atomically: an interrupted render leaves whole frames only).
 RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> meshes,
                          const RenderRequest& request, const RenderProgressFn& progress = {});

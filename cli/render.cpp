@@ -33,6 +33,10 @@ int run_render(Args& args) {
   const auto camera_file = args.option("--camera");
   const auto frames = args.option("--frames");
   const auto spp = args.number("--spp");
+  const auto plate = args.option("--plate");
+  const auto plate_fps = args.number("--plate-fps");
+  const auto plate_offset = args.number("--plate-offset");
+  const bool preview = args.flag("--preview");
   GivenBakeOptions given = read_stream_options(args);
   const auto files = args.positionals();
   args.finish();
@@ -43,7 +47,19 @@ int run_render(Args& args) {
   if (spp && (*spp < 1 || *spp > 4096 || *spp != std::floor(*spp)))
     throw UsageError("--spp: a whole number of samples per pixel from 1 to 4096");
 
+  if (!plate && (plate_fps || plate_offset))
+    throw UsageError(std::string(plate_fps ? "--plate-fps" : "--plate-offset") +
+                     " is for --plate (the plate's rate and its time in the take)");
+  if (plate && !plate_fps) throw UsageError("--plate needs --plate-fps HZ (the plate's rate)");
+  if (plate_fps && !(*plate_fps > 0)) throw UsageError("--plate-fps: a rate above 0 Hz");
+
   RenderRequest request;
+  if (plate) {
+    request.plate = *plate;
+    request.plate_fps = *plate_fps;
+    request.plate_offset_s = plate_offset.value_or(0.0);
+  }
+  request.preview = preview;
   request.take = files[1];
   request.root = given.roots.empty() ? std::string() : given.roots[0];
   request.settings = std::move(given.settings);
@@ -86,6 +102,12 @@ int run_render(Args& args) {
             << " s (" << std::setprecision(3) << seconds / double(result.files.size())
             << " s per frame)\n";
   std::cout.unsetf(std::ios::floatfield);
+  if (!result.previews.empty())
+    std::cout << "comp previews " << (plate ? "over the plate" : "over grey") << ": "
+              << result.previews.front().filename().string()
+              << (result.previews.size() > 1 ? " ... " + result.previews.back().filename().string()
+                                             : std::string())
+              << "\n";
   for (const auto& n : result.notes) std::cout << "note: " << n << "\n";
   for (const auto& w : result.warnings) std::cout << "warning: " << w << "\n";
   return 0;
@@ -111,7 +133,14 @@ const Command kRenderCommand = {
         "through\n"
         "  --frames A:B:STEP    output frames A to B inclusive, every STEP-th (default: all)\n"
         "  --spp N              samples per pixel (default 16; a square number is a jittered\n"
-        "                       grid)\n") +
+        "                       grid)\n"
+        "  --plate PATTERN      the filmed plate's frames, e.g. plate.%04d.jpg (any format\n"
+        "                       OpenImageIO reads, the camera's image size): the output frames\n"
+        "                       become the plate's, each with a comp preview "
+        "DIR/<take>.<frame>.png\n"
+        "  --plate-fps HZ       the plate's frame rate (needed with --plate)\n"
+        "  --plate-offset S     plate frame n is at take time S + n / plate-fps (default 0)\n"
+        "  --preview            also write the comp preview without a plate (over grey)\n") +
         kTakeReadingUsage + kStreamOptionsUsage + kRootFileUsage + kRootOptionsUsage +
         "\nexample: glovebake render model.json hand/takes/fist_to_open.csv --camera "
         "hand/camera.json -o frames --frames 0:100:10\n",

@@ -5,7 +5,7 @@
 # OpenImageIO::OpenImageIO comes from plot/CMakeLists.txt (GLOBAL, its include dirs filtered).
 find_package(embree 3.13 CONFIG REQUIRED)
 
-add_library(glovebake_render_module MODULE trace_hand.cpp encode_exr.cpp)
+add_library(glovebake_render_module MODULE trace_hand.cpp encode_exr.cpp plate_preview.cpp)
 set_target_properties(glovebake_render_module PROPERTIES OUTPUT_NAME glovebake_render
                                                          CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(glovebake_render_module PRIVATE glovebake::core embree

@@ -83,6 +83,22 @@ struct ExrFrameInfo {
   StudioCamera camera;
 };
 
+/// A plate frame, linear RGB at the camera's image size: integer files (JPEG, PNG, TIFF, DPX)
+/// are taken as sRGB-encoded, float files (EXR) as linear.
+struct PlateImage {
+  int width = 0, height = 0;
+  std::vector<float> rgb;  // row-major, 3 per pixel
+};
+
+/// Reads a plate frame of any format OpenImageIO reads; InputError naming the file when it
+/// cannot be read or is not width × height.
+PlateImage read_plate(const std::filesystem::path& path, int width, int height);
+
+/// The comp preview: the frame's premultiplied beauty over the plate (over linear mid grey
+/// without one), in linear light, as an 8-bit sRGB PNG, written atomically.
+void write_preview_png(const std::filesystem::path& path, const RenderedFrame& frame,
+                       const PlateImage* plate);
+
 /// One multi-channel EXR (channels and header in docs/render.md), written atomically.
 /// Returns the file's size in bytes.
 std::size_t write_frame_exr(const std::filesystem::path& path, const RenderedFrame& frame,

@@ -22,6 +22,8 @@ struct Module {
   RenderTraceFn trace = nullptr;
   RenderCloseFn close = nullptr;
   RenderEncodeExrFn encode_exr = nullptr;
+  RenderReadPlateFn read_plate = nullptr;
+  RenderEncodePreviewFn encode_preview = nullptr;
   std::string problem;
 };
 
@@ -30,7 +32,8 @@ const Module& render_module() {
     const LoadedModule loaded =
         load_module("render", "GLOVEBAKE_RENDER_MODULE", GLOVEBAKE_BUILD_RENDER_MODULE,
                     {"glovebake_render_open", "glovebake_render_trace", "glovebake_render_close",
-                     "glovebake_render_encode_exr"});
+                     "glovebake_render_encode_exr", "glovebake_render_read_plate",
+                     "glovebake_render_encode_preview"});
     Module m;
     m.problem = loaded.problem;
     m.open = reinterpret_cast<RenderOpenFn>(module_symbol(loaded, "glovebake_render_open"));
@@ -38,6 +41,10 @@ const Module& render_module() {
     m.close = reinterpret_cast<RenderCloseFn>(module_symbol(loaded, "glovebake_render_close"));
     m.encode_exr =
         reinterpret_cast<RenderEncodeExrFn>(module_symbol(loaded, "glovebake_render_encode_exr"));
+    m.read_plate =
+        reinterpret_cast<RenderReadPlateFn>(module_symbol(loaded, "glovebake_render_read_plate"));
+    m.encode_preview = reinterpret_cast<RenderEncodePreviewFn>(
+        module_symbol(loaded, "glovebake_render_encode_preview"));
     return m;
   }();
   return module;
@@ -84,6 +91,33 @@ RenderedFrame HandRenderer::render(const FramePoses& poses) const {
   std::string error;
   if (render_module().trace(state_, &poses, &frame, &error) != 0) throw std::runtime_error(error);
   return frame;
+}
+
+PlateImage read_plate(const std::filesystem::path& path, int width, int height) {
+  const Module& m = loaded_module("");
+  PlateImage plate;
+  plate.width = width;
+  plate.height = height;
+  std::string error;
+  if (m.read_plate(path.c_str(), width, height, &plate.rgb, &error) != 0) {
+    const std::string prefix = path.string() + ": ";
+    throw InputError(path.string(), "",
+                     error.rfind(prefix, 0) == 0 ? error.substr(prefix.size()) : error);
+  }
+  return plate;
+}
+
+void write_preview_png(const std::filesystem::path& path, const RenderedFrame& frame,
+                       const PlateImage* plate) {
+  const Module& m = loaded_module(path.string());
+  std::vector<unsigned char> png;
+  std::string error;
+  if (m.encode_preview(&frame, plate ? &plate->rgb : nullptr, path.filename().c_str(), &png,
+                       &error) != 0)
+    throw OutputError(path.string(), "cannot encode the preview: " + error);
+  AtomicFile file(path, true);
+  file.stream().write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+  file.commit();
 }
 
 std::size_t write_frame_exr(const std::filesystem::path& path, const RenderedFrame& frame,

@@ -27,5 +27,10 @@ using RenderTraceFn = int (*)(void*, const FramePoses*, RenderedFrame*, std::str
 using RenderCloseFn = void (*)(void*);
 using RenderEncodeExrFn = int (*)(const RenderedFrame*, const ExrHeader*, const char* name,
                                   std::vector<unsigned char>*, std::string*);
+// 3: the plate cannot be read or has the wrong size.
+using RenderReadPlateFn = int (*)(const char* path, int width, int height, std::vector<float>*,
+                                  std::string*);
+using RenderEncodePreviewFn = int (*)(const RenderedFrame*, const std::vector<float>* plate,
+                                      const char* name, std::vector<unsigned char>*, std::string*);
 
 }  // namespace glovebake

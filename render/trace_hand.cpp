@@ -212,10 +212,10 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
           if (n.squaredNorm() > 0) n.normalize();
           if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
           const Eigen::Vector3d view = -dir_cam.normalized();
-          const double shade = 0.12 + 0.58 * std::max(0.0, n.dot(view)) +
-                               0.30 * std::max(0.0, n.dot(key_light));
-          Hit hit{s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade), false, false,
-                  {}, {}};
+          const double shade =
+              0.12 + 0.58 * std::max(0.0, n.dot(view)) + 0.30 * std::max(0.0, n.dot(key_light));
+          Hit hit{s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade), false, false, {},
+                  {}};
           if (!poses.next.empty()) {
             if (const auto p = lens::project_world(c, poses.next[std::size_t(s)].apply(rest))) {
               hit.has_forward = true;
@@ -223,8 +223,7 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
             }
           }
           if (!poses.previous.empty()) {
-            if (const auto p =
-                    lens::project_world(c, poses.previous[std::size_t(s)].apply(rest))) {
+            if (const auto p = lens::project_world(c, poses.previous[std::size_t(s)].apply(rest))) {
               hit.has_backward = true;
               hit.backward = {p->x() - u, v - p->y()};
             }

@@ -44,10 +44,10 @@ TEST(ReadmeTour, EveryCommandRunsAsWritten) {
       testing::run_command("cd " + testing::shell_quoted(dir.path()) + " && bash tour.sh", output);
   EXPECT_EQ(status, 0) << output;
   // What the tour says it makes is there.
-  for (const char* made :
-       {"model.json", "hand.glb", "placed.glb", "hand-skin.glb", "small.glb",
-        "baked/batch-report.json", "mid.obj", "Eb015pi.trc", "glovebake_import.py", "travels.json",
-        "plots/errors.png", "hand.html"}) {
+  for (const char* made : {"model.json", "hand.glb", "placed.glb", "hand-skin.glb", "small.glb",
+                           "baked/batch-report.json", "mid.obj", "Eb015pi.trc",
+                           "glovebake_import.py", "travels.json", "plots/errors.png", "hand.html",
+                           "frames/fist_to_open.0240.exr", "frames/fist_to_open.0240.png"}) {
     EXPECT_TRUE(fs::exists(dir / made)) << made << "\n" << output;
   }
 }

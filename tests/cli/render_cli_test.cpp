@@ -2,8 +2,12 @@
 // as oiiotool (OpenImageIO's own tool) lists it, and every usage and input error before any
 // frame is written.
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -95,6 +99,139 @@ TEST_F(RenderCliTest, ErrorsComeBeforeAnyFrame) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.options);
     const Invocation r = glovebake(render(c.options));
+    EXPECT_EQ(r.exit_code, c.exit_code) << r.output;
+    EXPECT_TRUE(contains(r.output, c.message)) << r.output;
+    if (fs::exists(out)) {
+      EXPECT_TRUE(fs::is_empty(out));
+    }
+  }
+}
+
+// A plate frame: a vertical gradient, 8-bit PNG (sRGB-encoded), `width` × `height`.
+void write_plate(const fs::path& file, int width, int height) {
+  std::vector<unsigned char> pixels(std::size_t(width) * std::size_t(height) * 3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c)
+        pixels[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3 + std::size_t(c)] =
+            static_cast<unsigned char>((40 + 60 * c + y / 6) % 256);
+  auto out = OIIO::ImageOutput::create(file.string());
+  ASSERT_TRUE(out &&
+              out->open(file.string(), OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) && out->close());
+}
+
+std::vector<float> channels_of(const fs::path& file, const std::vector<std::string>& names) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {};
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<float> all(std::size_t(spec.width) * std::size_t(spec.height) *
+                         std::size_t(spec.nchannels));
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data());
+  std::vector<float> out;
+  for (std::size_t p = 0; p < all.size(); p += std::size_t(spec.nchannels))
+    for (const std::string& name : names) {
+      const auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
+      out.push_back(all[p + std::size_t(it - spec.channelnames.begin())]);
+    }
+  return out;
+}
+
+// With a plate the output frames are the plate's: plate frame n is at take time S + n / fps, so
+// plate frame 12 at 24 Hz with S = 0.5 s is the take's frame 120 (1 s at 120 Hz): the same
+// picture. Its comp preview shows the plate unchanged where the hand is not.
+TEST_F(RenderCliTest, PlateFramesAreAtTheirTakeTimeAndPreviewOverThePlate) {
+  fs::create_directories(dir_.path() / "plate");
+  for (int n : {12, 60}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "plate.%04d.png", n);
+    write_plate(dir_.path() / "plate" / name, 1920, 1080);
+  }
+  const std::string plate = " --plate " + shell_quoted(dir_.path() / "plate/plate.%04d.png") +
+                            " --plate-fps 24 --plate-offset 0.5";
+  const Invocation on_plate = glovebake(
+      render(camera() + " -o " + shell_quoted(dir_.path() / "p") + plate + " --frames 12 --spp 4"));
+  ASSERT_EQ(on_plate.exit_code, 0) << on_plate.output;
+  EXPECT_TRUE(contains(on_plate.output, "1920x1080, 4 spp, 24 Hz")) << on_plate.output;
+  EXPECT_TRUE(contains(on_plate.output, "comp previews over the plate: fist_to_open.0012.png"))
+      << on_plate.output;
+  const Invocation plain = glovebake(
+      render(camera() + " -o " + shell_quoted(dir_.path() / "k") + " --frames 120 --spp 4"));
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  const std::vector<std::string> passes = {"A", "Z", "CryptoSegment00.R", "forward.u"};
+  const std::vector<float> a = channels_of(dir_.path() / "p/fist_to_open.0012.exr", passes);
+  const std::vector<float> b = channels_of(dir_.path() / "k/fist_to_open.0120.exr", passes);
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a.size(), b.size());
+  std::size_t same = 0, hand = 0;
+  for (std::size_t i = 0; i + 3 < a.size() && i + 3 < b.size(); i += 4) {
+    same += a[i] == b[i] && a[i + 1] == b[i + 1] && a[i + 2] == b[i + 2];
+    hand += a[i] > 0;
+  }
+  EXPECT_EQ(same, a.size() / 4);  // alpha, depth and IDs of every pixel
+  EXPECT_GT(hand, 50000u);
+  // forward.u goes to the next plate frame's time: at 24 Hz (1/24 s on) not the take's next
+  // key; a 120 Hz plate over the same time (frame 60, 0.5 + 60 / 120 = 1 s) gives the key's.
+  const Invocation at_key_rate =
+      glovebake(render(camera() + " -o " + shell_quoted(dir_.path() / "q") + " --plate " +
+                       shell_quoted(dir_.path() / "plate/plate.%04d.png") +
+                       " --plate-fps 120 --plate-offset 0.5 --frames 60 --spp 4"));
+  ASSERT_EQ(at_key_rate.exit_code, 0) << at_key_rate.output;
+  const std::vector<float> c = channels_of(dir_.path() / "q/fist_to_open.0060.exr", passes);
+  ASSERT_EQ(c.size(), b.size());
+  std::size_t same_motion = 0, plate_motion_differs = 0;
+  for (std::size_t i = 0; i + 3 < b.size(); i += 4) {
+    same_motion += c[i + 3] == b[i + 3];
+    plate_motion_differs += b[i] == 1 && a[i + 3] != b[i + 3];
+  }
+  EXPECT_EQ(same_motion, b.size() / 4);
+  EXPECT_GT(plate_motion_differs, hand / 4);  // the fingers (the forearm, the root, stays)
+  const std::vector<float> preview =
+      channels_of(dir_.path() / "p/fist_to_open.0012.png", {"R", "G", "B"});
+  const std::vector<float> source =
+      channels_of(dir_.path() / "plate/plate.0012.png", {"R", "G", "B"});
+  ASSERT_EQ(preview.size(), source.size());
+  std::size_t empty = 0, untouched = 0, covered = 0, changed = 0;
+  for (std::size_t p = 0; p < a.size() / 4; ++p) {
+    const bool same_pixel = preview[3 * p] == source[3 * p] &&
+                            preview[3 * p + 1] == source[3 * p + 1] &&
+                            preview[3 * p + 2] == source[3 * p + 2];
+    if (a[4 * p] == 0) ++empty, untouched += same_pixel;
+    if (a[4 * p] == 1) ++covered, changed += !same_pixel;
+  }
+  EXPECT_EQ(untouched, empty);  // the plate, exactly, wherever the hand is not
+  EXPECT_GT(covered, 50000u);
+  EXPECT_GT(changed, covered * 99 / 100);
+}
+
+TEST_F(RenderCliTest, PlateErrorsNameTheFileAndComeBeforeAnyFrame) {
+  fs::create_directories(dir_.path() / "plate");
+  write_plate(dir_.path() / "plate/plate.0012.png", 1920, 1080);
+  write_plate(dir_.path() / "plate/small.0012.png", 640, 360);
+  const fs::path out = dir_.path() / "frames";
+  const std::string o = " -o " + shell_quoted(out);
+  const std::string pattern = shell_quoted(dir_.path() / "plate/plate.%04d.png");
+  struct Case {
+    std::string options;
+    int exit_code;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {" --plate " + pattern, 2, "--plate needs --plate-fps HZ"},
+      {" --plate-fps 24", 2, "--plate-fps is for --plate"},
+      {" --plate " + shell_quoted(dir_.path() / "plate/plate.png") + " --plate-fps 24", 2,
+       "expected one frame number conversion"},
+      {" --plate " + pattern + " --plate-fps 24 --frames 12:13", 3,
+       "plate.0013.png: plate frame 13 is missing"},
+      {" --plate " + pattern + " --plate-fps 24 --frames 200", 2,
+       "plate frame 200 is at take time 8.33333 s"},
+      {" --plate " + shell_quoted(dir_.path() / "plate/small.%04d.png") +
+           " --plate-fps 24 --frames 12",
+       3, "the plate is 640x360, the camera's image 1920x1080"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.options);
+    const Invocation r = glovebake(render(camera() + o + c.options));
     EXPECT_EQ(r.exit_code, c.exit_code) << r.output;
     EXPECT_TRUE(contains(r.output, c.message)) << r.output;
     if (fs::exists(out)) {
