@@ -10,11 +10,13 @@ add_library(glovebake_bake STATIC
   prepare_take.cpp
   range_check.cpp
   render_take.cpp
+  take_sheet.cpp
 )
 add_library(glovebake::bake ALIAS glovebake_bake)
 target_link_libraries(glovebake_bake
   PUBLIC glovebake::core glovebake::posing glovebake::animation glovebake::exporter
          glovebake::importers  # read_glove_csv.h's options in prepare_take.h
-         glovebake::render     # render_take.h
+         glovebake::render     # render_take.h, take_sheet.h
+         glovebake::plot       # take_sheet.cpp: the plots' font
   PRIVATE nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake_bake)

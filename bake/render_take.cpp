@@ -93,19 +93,29 @@ std::string plate_file(const std::string& pattern, long frame) {
   return out;
 }
 
+PosedTakeForRender pose_take_for_render(const HandModel& model, const std::string& take,
+                                        const std::string& root, const BakeSettings& settings) {
+  PosedTakeForRender out;
+  out.prepared = prepare_take(model, take, settings.stream, settings.rezero_example,
+                              settings.threads, settings.reading);
+  place_take(model.rig, take, root, settings.root, out.prepared);
+  out.track = pose_take(model.rig, model.completion, out.prepared.take.uniform,
+                        out.prepared.take.fps, out.prepared.root_motions, settings.threads);
+  return out;
+}
+
 RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> meshes,
                          const RenderRequest& request, const RenderProgressFn& progress) {
   const BakeSettings& settings = request.settings;
-  PreparedTake prepared = prepare_take(model, request.take, settings.stream,
-                                       settings.rezero_example, settings.threads, settings.reading);
-  place_take(model.rig, request.take, request.root, settings.root, prepared);
+  const PosedTakeForRender posed =
+      pose_take_for_render(model, request.take, request.root, settings);
+  const PreparedTake& prepared = posed.prepared;
+  const PoseTrack& track = posed.track;
   RenderResult result;
   result.take = prepared.name;
   result.fps = prepared.take.fps;
   result.notes = prepared.notes;
   result.warnings = prepared.warnings;
-  const PoseTrack track = pose_take(model.rig, model.completion, prepared.take.uniform,
-                                    prepared.take.fps, prepared.root_motions, settings.threads);
   result.take_frames = track.frame_count();
   if (result.take_frames == 0)
     throw InputError(request.take, "", "the take has no frames to render");

@@ -14,6 +14,7 @@
 #include "bake/bake_takes.h"
 #include "core/camera.h"
 #include "core/mesh.h"
+#include "core/motion.h"
 #include "posing/calibrate.h"
 #include "render/render_frame.h"
 
@@ -63,6 +64,15 @@ struct RenderResult {
   std::size_t rays = 0;
   std::vector<std::string> notes, warnings;  // the stream stage's and world placement's
 };
+
+/// A take read, through the stream stage, placed and posed at its key rate: what render and
+/// sheet draw. Throws InputError naming the take or root file.
+struct PosedTakeForRender {
+  PreparedTake prepared;
+  PoseTrack track;  // one frame per key, at prepared.take.fps
+};
+PosedTakeForRender pose_take_for_render(const HandModel& model, const std::string& take,
+                                        const std::string& root, const BakeSettings& settings);
 
 /// "<take>.<frame><extension>", the frame zero-padded to 4 digits.
 std::string frame_file_name(const std::string& take, long frame,

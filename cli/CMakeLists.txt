@@ -18,6 +18,7 @@ add_executable(glovebake
   main.cpp
   predict.cpp
   render.cpp
+  sheet.cpp
   sample.cpp
   view.cpp
 )

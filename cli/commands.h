@@ -30,5 +30,6 @@ extern const Command kBatchCommand;
 extern const Command kBlenderScriptCommand;
 extern const Command kViewCommand;
 extern const Command kRenderCommand;
+extern const Command kSheetCommand;
 
 }  // namespace glovebake::cli

@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/load_module.h"
+#include "render/contact_sheet.h"
 #include "render/cryptomatte.h"
 #include "render/render_frame.h"
 #include "render/render_module_api.h"
@@ -24,6 +25,7 @@ struct Module {
   RenderEncodeExrFn encode_exr = nullptr;
   RenderReadPlateFn read_plate = nullptr;
   RenderEncodePreviewFn encode_preview = nullptr;
+  RenderEncodeSheetFn encode_sheet = nullptr;
   std::string problem;
 };
 
@@ -33,7 +35,7 @@ const Module& render_module() {
         load_module("render", "GLOVEBAKE_RENDER_MODULE", GLOVEBAKE_BUILD_RENDER_MODULE,
                     {"glovebake_render_open", "glovebake_render_trace", "glovebake_render_close",
                      "glovebake_render_encode_exr", "glovebake_render_read_plate",
-                     "glovebake_render_encode_preview"});
+                     "glovebake_render_encode_preview", "glovebake_render_encode_sheet"});
     Module m;
     m.problem = loaded.problem;
     m.open = reinterpret_cast<RenderOpenFn>(module_symbol(loaded, "glovebake_render_open"));
@@ -45,6 +47,8 @@ const Module& render_module() {
         reinterpret_cast<RenderReadPlateFn>(module_symbol(loaded, "glovebake_render_read_plate"));
     m.encode_preview = reinterpret_cast<RenderEncodePreviewFn>(
         module_symbol(loaded, "glovebake_render_encode_preview"));
+    m.encode_sheet = reinterpret_cast<RenderEncodeSheetFn>(
+        module_symbol(loaded, "glovebake_render_encode_sheet"));
     return m;
   }();
   return module;
@@ -115,6 +119,21 @@ void write_preview_png(const std::filesystem::path& path, const RenderedFrame& f
   if (m.encode_preview(&frame, plate ? &plate->rgb : nullptr, path.filename().c_str(), &png,
                        &error) != 0)
     throw OutputError(path.string(), "cannot encode the preview: " + error);
+  AtomicFile file(path, true);
+  file.stream().write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+  file.commit();
+}
+
+void write_contact_sheet(const std::filesystem::path& path, const ContactSheet& sheet) {
+  const Module& m = loaded_module(path.string());
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(sheet.font, ec))
+    throw OutputError(path.string(), "font " + sheet.font.string() +
+                                         " is missing (Debian: apt-get install fonts-dejavu-core)");
+  std::vector<unsigned char> png;
+  std::string error;
+  if (m.encode_sheet(&sheet, path.filename().c_str(), &png, &error) != 0)
+    throw OutputError(path.string(), "cannot draw the contact sheet: " + error);
   AtomicFile file(path, true);
   file.stream().write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
   file.commit();

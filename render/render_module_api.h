@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "render/contact_sheet.h"
 #include "render/render_frame.h"
 
 namespace glovebake {
@@ -30,6 +31,8 @@ using RenderEncodeExrFn = int (*)(const RenderedFrame*, const ExrHeader*, const 
 // 3: the plate cannot be read or has the wrong size.
 using RenderReadPlateFn = int (*)(const char* path, int width, int height, std::vector<float>*,
                                   std::string*);
+using RenderEncodeSheetFn = int (*)(const ContactSheet*, const char* name,
+                                    std::vector<unsigned char>*, std::string*);
 using RenderEncodePreviewFn = int (*)(const RenderedFrame*, const std::vector<float>* plate,
                                       const char* name, std::vector<unsigned char>*, std::string*);
 

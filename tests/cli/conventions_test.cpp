@@ -21,8 +21,8 @@ using testing::glovebake;
 using testing::Invocation;
 
 const std::vector<std::string> kCommands = {
-    "inspect", "convert", "calibrate", "predict", "evaluate",       "bake", "pose",  "sample",
-    "demo",    "devices", "capture",   "batch",   "blender-script", "view", "render"};
+    "inspect", "convert", "calibrate", "predict", "evaluate",       "bake", "pose",   "sample",
+    "demo",    "devices", "capture",   "batch",   "blender-script", "view", "render", "sheet"};
 
 using testing::contains;
 

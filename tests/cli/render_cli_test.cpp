@@ -240,5 +240,49 @@ TEST_F(RenderCliTest, PlateErrorsNameTheFileAndComeBeforeAnyFrame) {
   }
 }
 
+// glovebake sheet: 12 tiles of 480 × 270 in 4 columns over the sensor strip; the tiles show the
+// hand where it is (the first and the last frame differ), the grey elsewhere.
+TEST_F(RenderCliTest, SheetShowsEvenlySpacedFramesOverTheSensorCurves) {
+  const fs::path png = dir_.path() / "sheet.png";
+  const Invocation r = glovebake("sheet " + shell_quoted(dir_.path() / "model.json") + " " +
+                                 shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " -o " +
+                                 shell_quoted(png));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "12 of 480 frames of fist_to_open (120 Hz), seen from above"))
+      << r.output;
+  auto in = OIIO::ImageInput::open(png.string());
+  ASSERT_TRUE(in);
+  // 12 + 4 (480 + 12) wide; title 40, 3 rows of 270 + 24 + 12, 12, the strip 200, 12.
+  EXPECT_EQ(in->spec().width, 1980);
+  EXPECT_EQ(in->spec().height, 1182);
+  std::vector<unsigned char> pixels(std::size_t(1980) * 1182 * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, pixels.data()));
+  const auto tile = [&](int index) {  // the tile's pixels, row by row
+    const int x0 = 12 + (index % 4) * 492, y0 = 40 + (index / 4) * 306;
+    std::vector<unsigned char> out;
+    for (int y = y0; y < y0 + 270; ++y)
+      out.insert(out.end(), pixels.begin() + (std::ptrdiff_t(y) * 1980 + x0) * 3,
+                 pixels.begin() + (std::ptrdiff_t(y) * 1980 + x0 + 480) * 3);
+    return out;
+  };
+  const std::vector<unsigned char> first = tile(0), last = tile(11);
+  const auto grey = [](const std::vector<unsigned char>& t) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i + 2 < t.size(); i += 3)
+      n += t[i] == 118 && t[i + 1] == 118 && t[i + 2] == 118;
+    return n;
+  };
+  EXPECT_GT(grey(first), first.size() / 3 / 2);  // sRGB of linear 0.18: 118
+  EXPECT_LT(grey(first), first.size() / 3 * 95 / 100);
+  EXPECT_NE(first, last);
+
+  for (const std::string bad : {" --count 0", " --spp 0", " -o x.jpg"}) {
+    const Invocation e = glovebake("sheet " + shell_quoted(dir_.path() / "model.json") + " " +
+                                   shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") +
+                                   (bad == " -o x.jpg" ? bad : " -o " + shell_quoted(png) + bad));
+    EXPECT_EQ(e.exit_code, 2) << bad << "\n" << e.output;
+  }
+}
+
 }  // namespace
 }  // namespace glovebake
