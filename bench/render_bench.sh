@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# glovebake render's speed: the sample's take (seed 1) through its studio camera at 1920 × 1080,
-# 16 samples per pixel, the camera 230 mm from the hand, 20 frames (every 24th), on every core
-# and pinned to one (taskset), EXR
-# writing included; the hand's share of the frame measured from the frames' alpha (oiiotool).
+# glovebake render's speed: the sample's take (seed 1) through its studio camera moved to 230 mm
+# from the hand, 1920 × 1080, 16 samples per pixel, 20 frames (every 24th), on every core and
+# pinned to one (taskset), EXR writing included; the hand's share of the frame measured from the
+# frames' alpha (oiiotool).
 # Median of 3 runs. Rewrites the render-speed block of docs/performance.md.
 #
 #   bench/render_bench.sh [--no-doc]

@@ -22,12 +22,6 @@
 namespace glovebake::cli {
 namespace {
 
-std::string megabytes(std::uintmax_t bytes) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f MB", static_cast<double>(bytes) / 1e6);
-  return text;
-}
-
 int run_render(Args& args) {
   const auto out = args.option("--output", "-o");
   const auto camera_file = args.option("--camera");
@@ -98,7 +92,7 @@ int run_render(Args& args) {
               << result.files.back().filename().string();
   std::cout << "): " << request.camera.width << "x" << request.camera.height << ", "
             << request.render.samples_per_pixel << " spp, " << result.fps << " Hz, "
-            << megabytes(result.bytes) << ", " << std::fixed << std::setprecision(1) << seconds
+            << human_bytes(result.bytes) << ", " << std::fixed << std::setprecision(1) << seconds
             << " s (" << std::setprecision(3) << seconds / double(result.files.size())
             << " s per frame)\n";
   std::cout.unsetf(std::ios::floatfield);

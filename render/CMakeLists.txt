@@ -6,7 +6,7 @@
 find_package(embree 3.13 CONFIG REQUIRED)
 
 add_library(glovebake_render_module MODULE trace_hand.cpp encode_exr.cpp plate_preview.cpp
-                                           draw_sheet.cpp)
+                                           draw_sheet.cpp srgb_png.cpp)
 set_target_properties(glovebake_render_module PROPERTIES OUTPUT_NAME glovebake_render
                                                          CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(glovebake_render_module PRIVATE glovebake::core embree

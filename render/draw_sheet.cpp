@@ -1,7 +1,6 @@
 // The contact sheet of libglovebake_render.so (OpenImageIO): tiles, labels and the sensor strip
 // drawn into one image and encoded as PNG in memory.
 
-#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -14,17 +13,13 @@
 
 #include "render/contact_sheet.h"
 #include "render/render_module_api.h"
+#include "render/srgb_png.h"
 
 namespace glovebake {
 namespace {
 
 constexpr int kGap = 12, kLabel = 24, kTitle = 40, kStrip = 200;
 constexpr float kBackground = 0.06f, kTileGrey = 0.18f;
-
-float linear_to_srgb(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
 
 // A colour per curve, spread around the hue circle (linear RGB).
 void curve_colour(std::size_t i, std::size_t n, float out[3]) {
@@ -100,19 +95,9 @@ void draw(const ContactSheet& sheet, const char* name, std::vector<unsigned char
   for (int y = 0; y < height; ++y) {
     canvas.get_pixels(OIIO::ROI(0, width, y, y + 1), OIIO::TypeDesc::FLOAT, row.data());
     for (std::size_t i = 0; i < row.size(); ++i)
-      pixels[std::size_t(y) * row.size() + i] =
-          static_cast<unsigned char>(std::lround(255.0f * linear_to_srgb(row[i])));
+      pixels[std::size_t(y) * row.size() + i] = srgb_byte(row[i]);
   }
-  OIIO::Filesystem::IOVecOutput memory(png);
-  OIIO::Filesystem::IOProxy* proxy = &memory;
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-  auto out = OIIO::ImageOutput::create("png");
-  if (!out || !out->supports("ioproxy"))
-    throw std::runtime_error("OpenImageIO cannot encode PNG in memory");
-  if (!out->open(name, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) ||
-      !out->close())
-    throw std::runtime_error(out->geterror());
+  encode_rgb_png(width, height, pixels, name, png);
 }
 
 }  // namespace

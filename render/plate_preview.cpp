@@ -1,7 +1,6 @@
 // Plates and comp previews in libglovebake_render.so (OpenImageIO): a plate frame read as linear
 // RGB, and the rendered hand laid over it (or over grey) as an sRGB PNG encoded in memory.
 
-#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -11,17 +10,10 @@
 #include <vector>
 
 #include "render/render_module_api.h"
+#include "render/srgb_png.h"
 
 namespace glovebake {
 namespace {
-
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-float linear_to_srgb(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
 
 // 0, or 3 with the problem in *error (an input problem: the CLI names the file).
 int decode_plate(const char* path, int width, int height, std::vector<float>& rgb,
@@ -68,22 +60,11 @@ void encode_preview(const RenderedFrame& frame, const std::vector<float>* plate,
         const float under = plate ? (*plate)[3 * p + std::size_t(c)] : kGrey;
         // Premultiplied "over", in linear light.
         const float over = hand ? hand->rgba[c] + (1.0f - hand->rgba[3]) * under : under;
-        pixels[3 * p + std::size_t(c)] =
-            static_cast<unsigned char>(std::lround(255.0f * linear_to_srgb(over)));
+        pixels[3 * p + std::size_t(c)] = srgb_byte(over);
       }
     }
   }
-  OIIO::Filesystem::IOVecOutput memory(png);
-  OIIO::Filesystem::IOProxy* proxy = &memory;
-  OIIO::ImageSpec spec(frame.width, frame.height, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  auto out = OIIO::ImageOutput::create("png");
-  if (!out || !out->supports("ioproxy"))
-    throw std::runtime_error("OpenImageIO cannot encode PNG in memory");
-  if (!out->open(name, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) ||
-      !out->close())
-    throw std::runtime_error(out->geterror());
+  encode_rgb_png(frame.width, frame.height, pixels, name, png);
 }
 
 }  // namespace
