@@ -3,12 +3,14 @@
 add_library(glovebake_bake STATIC
   bake_takes.cpp
   batch.cpp
+  collect_examples.cpp
   farm.cpp
   place_root.cpp
   pose_hand.cpp
   predict_markers.cpp
   prepare_take.cpp
   range_check.cpp
+  steady_window.cpp
 )
 add_library(glovebake::bake ALIAS glovebake_bake)
 target_link_libraries(glovebake_bake

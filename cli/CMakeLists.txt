@@ -13,6 +13,7 @@ add_executable(glovebake
   demo.cpp
   devices.cpp
   evaluate.cpp
+  examples.cpp
   inspect.cpp
   pose.cpp
   main.cpp

@@ -13,6 +13,7 @@
 #include "capture/capture_take.h"
 #include "capture/replay_hid_log.h"
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "core/errors.h"
 
 namespace glovebake::cli {
@@ -49,25 +50,6 @@ class StopSignals {
   struct sigaction old_int_ {};
   struct sigaction old_term_ {};
 };
-
-/// "2", "2s", "1.5 s", "500ms" as seconds > 0.
-double parse_seconds(const std::string& option, const std::string& text) {
-  std::string_view s = text;
-  double factor = 1.0;
-  if (s.ends_with("ms")) {
-    factor = 1e-3;
-    s.remove_suffix(2);
-  } else if (s.ends_with("s")) {
-    s.remove_suffix(1);
-  }
-  while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
-  double value = 0.0;
-  auto [end, error] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (error != std::errc() || end != s.data() + s.size() || !(value > 0) || value * factor > 1e7) {
-    throw UsageError(option + " expects a duration such as 2s, 1.5 or 500ms, not '" + text + "'");
-  }
-  return value * factor;
-}
 
 std::vector<fs::path> profile_dirs() {
   std::vector<fs::path> dirs;

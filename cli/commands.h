@@ -29,5 +29,6 @@ extern const Command kCaptureCommand;
 extern const Command kBatchCommand;
 extern const Command kBlenderScriptCommand;
 extern const Command kViewCommand;
+extern const Command kExamplesCommand;
 
 }  // namespace glovebake::cli

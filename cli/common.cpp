@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
+#include <string_view>
 
 #include "core/errors.h"
 #include "core/file_name.h"
@@ -21,6 +23,24 @@ std::filesystem::path blender_draco_library() {
 }
 
 }  // namespace
+
+double parse_seconds(const std::string& option, const std::string& text) {
+  std::string_view s = text;
+  double factor = 1.0;
+  if (s.ends_with("ms")) {
+    factor = 1e-3;
+    s.remove_suffix(2);
+  } else if (s.ends_with("s")) {
+    s.remove_suffix(1);
+  }
+  while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
+  double value = 0.0;
+  auto [end, error] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (error != std::errc() || end != s.data() + s.size() || !(value > 0) || value * factor > 1e7) {
+    throw UsageError(option + " expects a duration such as 2s, 1.5 or 500ms, not '" + text + "'");
+  }
+  return value * factor;
+}
 
 CompletionMethod parse_method_option(const std::optional<std::string>& text,
                                      CompletionMethod fallback) {

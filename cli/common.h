@@ -12,6 +12,10 @@
 
 namespace glovebake::cli {
 
+/// "2", "2s", "1.5 s", "500ms" as seconds > 0 (and at most 1e7 s); UsageError naming `option`
+/// otherwise: what --duration and --hold take.
+double parse_seconds(const std::string& option, const std::string& text);
+
 /// --method value, or `fallback` when absent; UsageError for an unknown name.
 CompletionMethod parse_method_option(const std::optional<std::string>& text,
                                      CompletionMethod fallback);

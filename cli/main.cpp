@@ -27,7 +27,7 @@ constexpr int kExitInternal = 70;
 const Command* const kCommands[] = {
     &kInspectCommand, &kConvertCommand, &kCalibrateCommand,     &kPredictCommand, &kEvaluateCommand,
     &kBakeCommand,    &kPoseCommand,    &kSampleCommand,        &kDemoCommand,    &kDevicesCommand,
-    &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand, &kViewCommand,
+    &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand, &kViewCommand,    &kExamplesCommand,
 };
 
 void print_overview(std::ostream& out) {

@@ -16,6 +16,7 @@ add_library(glovebake_exporter STATIC
   gltf_meshes.cpp
   gltf_nodes.cpp
   write_gltf.cpp
+  write_examples.cpp
   write_glove_csv.cpp
   write_markers.cpp
   write_mesh.cpp

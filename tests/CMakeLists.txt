@@ -121,7 +121,7 @@ glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp cli/world_test.cpp
     cli/plots_test.cpp cli/output_faults_test.cpp cli/first_hour_test.cpp cli/conventions_test.cpp
     cli/take_inputs_test.cpp cli/blender_script_test.cpp cli/readme_tour_test.cpp
-    cli/farm_test.cpp
+    cli/farm_test.cpp cli/examples_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)
@@ -155,7 +155,7 @@ glovebake_test(core_tests
 
 # bake: the pipeline as a library
 glovebake_test(bake_tests
-  SOURCES bake/bake_takes_test.cpp
+  SOURCES bake/bake_takes_test.cpp bake/collect_examples_test.cpp
   LIBS glovebake::bake glovebake::importers glovebake::samples)
 
 # viewer: glovebake view's page in headless chromium (tests/external/view_check.mjs,
