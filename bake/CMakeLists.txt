@@ -3,6 +3,7 @@
 add_library(glovebake_bake STATIC
   bake_takes.cpp
   batch.cpp
+  build_rig.cpp
   collect_examples.cpp
   farm.cpp
   place_root.cpp

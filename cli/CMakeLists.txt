@@ -18,6 +18,7 @@ add_executable(glovebake
   pose.cpp
   main.cpp
   predict.cpp
+  rig.cpp
   sample.cpp
   view.cpp
 )

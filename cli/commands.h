@@ -29,6 +29,7 @@ extern const Command kCaptureCommand;
 extern const Command kBatchCommand;
 extern const Command kBlenderScriptCommand;
 extern const Command kViewCommand;
+extern const Command kRigCommand;
 extern const Command kExamplesCommand;
 
 }  // namespace glovebake::cli

@@ -25,9 +25,10 @@ constexpr int kExitOutput = 4;
 constexpr int kExitInternal = 70;
 
 const Command* const kCommands[] = {
-    &kInspectCommand, &kConvertCommand, &kCalibrateCommand,     &kPredictCommand, &kEvaluateCommand,
-    &kBakeCommand,    &kPoseCommand,    &kSampleCommand,        &kDemoCommand,    &kDevicesCommand,
-    &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand, &kViewCommand,    &kExamplesCommand,
+    &kInspectCommand,       &kConvertCommand, &kCalibrateCommand, &kPredictCommand,
+    &kEvaluateCommand,      &kBakeCommand,    &kPoseCommand,      &kSampleCommand,
+    &kDemoCommand,          &kDevicesCommand, &kCaptureCommand,   &kBatchCommand,
+    &kBlenderScriptCommand, &kViewCommand,    &kRigCommand,       &kExamplesCommand,
 };
 
 void print_overview(std::ostream& out) {

@@ -4,7 +4,9 @@ add_library(glovebake_core STATIC
   base64.cpp
   errors.cpp
   hand.cpp
+  hand_template.cpp
   input_file.cpp
+  marker_spread.cpp
   markers.cpp
   take_stream.cpp
 )

@@ -17,6 +17,7 @@ add_library(glovebake_exporter STATIC
   gltf_nodes.cpp
   write_gltf.cpp
   write_examples.cpp
+  write_hand.cpp
   write_glove_csv.cpp
   write_markers.cpp
   write_mesh.cpp

@@ -1,11 +1,11 @@
 #include "importers/read_hand.h"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <fstream>
 #include <set>
 
 #include "core/errors.h"
+#include "core/marker_spread.h"
 #include "importers/json_reader.h"
 #include "importers/read_glove_csv.h"
 #include "importers/read_markers.h"
@@ -15,19 +15,6 @@ namespace {
 
 using importers::JsonReader;
 using nlohmann::json;
-
-/// Second singular value of the centred points: ~0 for coincident or collinear markers.
-double planar_spread_mm(const std::vector<Eigen::Vector3d>& points) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p;
-  mean /= double(points.size());
-  Eigen::MatrixXd centred(3, points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) centred.col(i) = points[i] - mean;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred);
-  return svd.singularValues()(1) / std::sqrt(double(points.size()));
-}
-
-constexpr double kMinMarkerSpreadMm = 0.5;  // below this the segment's rotation is ill-defined
 
 void sort_parents_first(HandRig& rig, const std::vector<int>& file_index,
                         const JsonReader& reader) {
@@ -193,7 +180,7 @@ HandRig read_hand(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < rig.segments.size(); ++i) {
     std::vector<Eigen::Vector3d> points;
     for (int m : rig.segments[i].markers) points.push_back(rig.reference_mm[m]);
-    const double spread = planar_spread_mm(points);
+    const double spread = marker_spread_mm(points);
     if (spread < kMinMarkerSpreadMm) {
       reader.fail("/segments/" + std::to_string(i) + "/markers",
                   "markers of \"" + rig.segments[i].name +

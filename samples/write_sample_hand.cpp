@@ -6,6 +6,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "exporter/write_glove_csv.h"
+#include "exporter/write_hand.h"
 #include "exporter/write_markers.h"
 #include "exporter/write_mesh.h"
 #include "samples/sample_hand.h"
@@ -82,28 +83,17 @@ HandRig write_sample_hand(const fs::path& dir, const SampleHand& hand) {
     make_dir(dir / sub);
 
   HandRig written = rig;
-  Json segments = Json::array();
   for (std::size_t i = 0; i < rig.segments.size(); ++i) {
-    const Segment& seg = rig.segments[i];
-    const std::string mesh = "meshes/" + seg.name + ".ply";
-    write_mesh(dir / mesh, hand.meshes()[i]);
-    written.segments[i].mesh_path = (dir / mesh).string();
-    Json entry = {{"name", seg.name},
-                  {"parent", seg.parent < 0 ? Json(nullptr) : Json(rig.segments[seg.parent].name)},
-                  {"mesh", mesh}};
-    Json markers = Json::array();
-    for (int m : seg.markers) markers.push_back(rig.marker_names[m]);
-    entry["markers"] = markers;
-    if (seg.sensor >= 0) entry["sensor"] = rig.sensors[seg.sensor];
-    segments.push_back(entry);
+    const fs::path mesh = dir / "meshes" / (rig.segments[i].name + ".ply");
+    write_mesh(mesh, hand.meshes()[i]);
+    written.segments[i].mesh_path = mesh.string();
   }
   write_trc(dir / "reference.trc", hand.reference_capture());
-  write_json(dir / "hand.json", {{"format", "glovebake-hand/1"},
-                                 {"name", rig.name},
-                                 {"units", "mm"},
-                                 {"sensors", rig.sensors},
-                                 {"reference_markers", "reference.trc"},
-                                 {"segments", segments}});
+  {
+    AtomicFile file(dir / "hand.json");
+    file.stream() << hand_json(written, dir / "reference.trc", dir);
+    file.commit();
+  }
 
   Json examples = Json::array();
   for (const SampleExample& ex : hand.examples()) {

@@ -121,7 +121,7 @@ glovebake_test(cli_tests
   SOURCES cli/cli_test.cpp cli/bake_test.cpp cli/batch_test.cpp cli/world_test.cpp
     cli/plots_test.cpp cli/output_faults_test.cpp cli/first_hour_test.cpp cli/conventions_test.cpp
     cli/take_inputs_test.cpp cli/blender_script_test.cpp cli/readme_tour_test.cpp
-    cli/farm_test.cpp cli/examples_test.cpp
+    cli/farm_test.cpp cli/examples_test.cpp cli/rig_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)

@@ -21,8 +21,8 @@ using testing::glovebake;
 using testing::Invocation;
 
 const std::vector<std::string> kCommands = {
-    "inspect", "convert", "calibrate", "predict", "evaluate",       "bake", "pose",    "sample",
-    "demo",    "devices", "capture",   "batch",   "blender-script", "view", "examples"};
+    "inspect", "convert", "calibrate", "predict", "evaluate",       "bake", "pose", "sample",
+    "demo",    "devices", "capture",   "batch",   "blender-script", "view", "rig",  "examples"};
 
 using testing::contains;
 

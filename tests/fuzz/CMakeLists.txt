@@ -25,6 +25,7 @@ glovebake_fuzzer(fuzz_read_hand LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_examples LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_glove_csv LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_model LIBS glovebake::importers)
+glovebake_fuzzer(fuzz_read_sensor_map LIBS glovebake::importers)
 # markers: CSV, TRC, C3D
 glovebake_fuzzer(fuzz_read_marker_csv LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_trc LIBS glovebake::importers)

@@ -285,6 +285,14 @@ def main():
                        capture_output=True)
         write(corpus("read_gltf_motion", name), read(out))
 
+    # --- rig --sensors: sensor maps, one renaming a sensor to another template name.
+    write(corpus("read_sensor_map", "rename.json"),
+          json.dumps({"format": "glovebake-sensors/1",
+                      "sensors": {"thumb_roll": "ThumbRotate", "wrist_flex": "WristPitch"}}) + "\n")
+    write(corpus("read_sensor_map", "swap.json"),
+          json.dumps({"format": "glovebake-sensors/1",
+                      "sensors": {"wrist_flex": "wrist_abd", "wrist_abd": "wrist_flex"}}) + "\n")
+
     # --- Capture: the shipped profiles and the fuzz one; reports for the decoder; a log.
     for name in ("generic", "teensy-flex18"):
         write(corpus("read_glove_profile", name + ".json"),

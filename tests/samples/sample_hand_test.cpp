@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "core/hand_template.h"
 #include "importers/check_mesh.h"
 #include "importers/read_glove_csv.h"
 #include "importers/read_hand.h"
@@ -624,6 +625,30 @@ TEST(SampleHand, WrittenFilesReadBackAsTheSameRigAndExamples) {
   EXPECT_EQ(truth.labels, hand.rig().marker_names);
   EXPECT_EQ(truth.positions_mm, hand.fist_to_open().true_markers.positions_mm);
   EXPECT_EQ(truth.rate_hz, 120.0);
+}
+
+// `glovebake rig` builds a performer's rig from the standard template; the sample hand is it:
+// the same segments in the same order, parents, driving sensors, glove order and marker names.
+TEST(SampleHand, TheRigIsTheStandardTemplate) {
+  const HandRig& rig = sample().rig();
+  const auto segments = template_segments();
+  ASSERT_EQ(rig.segments.size(), segments.size());
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const Segment& s = rig.segments[i];
+    SCOPED_TRACE(s.name);
+    EXPECT_EQ(s.name, segments[i].name);
+    EXPECT_EQ(s.parent < 0 ? std::string() : rig.segments[std::size_t(s.parent)].name,
+              segments[i].parent);
+    EXPECT_EQ(s.sensor < 0 ? std::string() : rig.sensors[std::size_t(s.sensor)],
+              segments[i].sensor);
+    ASSERT_EQ(s.markers.size(), std::size_t(kTemplateMarkersPerSegment));
+    for (int k = 0; k < kTemplateMarkersPerSegment; ++k)
+      EXPECT_EQ(rig.marker_names[std::size_t(s.markers[std::size_t(k)])],
+                s.name + "_" + std::to_string(k + 1));
+  }
+  const auto sensors = template_sensors();
+  ASSERT_EQ(rig.sensors.size(), sensors.size());
+  for (std::size_t k = 0; k < sensors.size(); ++k) EXPECT_EQ(rig.sensors[k], sensors[k]);
 }
 
 }  // namespace
