@@ -41,8 +41,9 @@ SensorMap read_sensor_map(const std::filesystem::path& path,
   // A new name may not be a template name that keeps its place: two sensors of one name.
   for (const auto& [ours, theirs] : map.renamed) {
     if (!is_known(theirs)) continue;
+    const std::string& name = theirs;  // clang 14 (make fuzz) cannot capture a structured binding
     const bool moved = std::any_of(map.renamed.begin(), map.renamed.end(),
-                                   [&](const auto& r) { return r.first == theirs; });
+                                   [&](const auto& r) { return r.first == name; });
     if (!moved)
       reader.fail("/sensors/" + ours, "\"" + theirs +
                                           "\" is already a template sensor the map keeps; "
