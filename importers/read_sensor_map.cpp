@@ -27,8 +27,7 @@ SensorMap read_sensor_map(const std::filesystem::path& path,
       for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
       reader.fail(pointer, "\"" + it.key() + "\" is not a template sensor (" + list + ")");
     }
-    std::string theirs = reader.string(it.value(), pointer);
-    if (theirs.empty()) reader.fail(pointer, "an empty sensor name");
+    std::string theirs = reader.string(it.value(), pointer);  // not empty
     if (theirs == "time")
       reader.fail(pointer, "\"time\" is reserved for the glove CSV's time column");
     for (const auto& [ours, mapped] : map.renamed) {

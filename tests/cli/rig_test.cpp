@@ -101,6 +101,33 @@ TEST_F(RigCliTest, RigFromTheSampleFilesIsTheSampleRig) {
   }
 }
 
+// A performer's files to a baked take with only the commands: rig, examples, calibrate, bake
+// (docs/your-own-hand.md), on the sample's reference capture, meshes and session folder.
+TEST_F(RigCliTest, TheOnboardingCommandsGoFromFilesToABakedTake) {
+  const fs::path hand = out_ / "performer/hand.json", examples = out_ / "performer/examples.json";
+  fs::create_directories(hand.parent_path());
+  for (const std::string& step :
+       {"rig --markers " + q(s("reference.trc")) + " --meshes " + q(s("meshes")) + " -o " + q(hand),
+        "examples " + q(s("examples")) + " --hand " + q(hand) + " -o " + q(examples),
+        "calibrate " + q(hand) + " " + q(examples) + " -o " + q(out_ / "performer/model.json"),
+        "bake " + q(out_ / "performer/model.json") + " " + q(s("takes/fist_to_open.csv")) + " -o " +
+            q(out_ / "performer/fist_to_open.glb")}) {
+    SCOPED_TRACE(step);
+    const Invocation run = glovebake(step);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  EXPECT_TRUE(fs::is_regular_file(out_ / "performer/fist_to_open.glb"));
+  // The manifest names the rig beside it and the sample's files by relative paths.
+  const std::string text = testing::read_text(examples);
+  EXPECT_TRUE(contains(text, "\"hand\": \"hand.json\"")) << text;
+  EXPECT_TRUE(contains(
+      text,
+      "\"glove\": \"" +
+          (s("examples/fist.glove.csv")).lexically_relative(hand.parent_path()).generic_string() +
+          "\""))
+      << text;
+}
+
 // Every missing marker and mesh at once, with the name expected; nothing written.
 TEST_F(RigCliTest, RigNamesEveryMissingMarkerAndMesh) {
   fs::copy(s("meshes"), out_ / "meshes", fs::copy_options::recursive);
