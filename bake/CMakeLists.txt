@@ -3,6 +3,8 @@
 add_library(glovebake_bake STATIC
   bake_takes.cpp
   batch.cpp
+  build_rig.cpp
+  collect_examples.cpp
   farm.cpp
   place_root.cpp
   pose_hand.cpp
@@ -11,6 +13,7 @@ add_library(glovebake_bake STATIC
   range_check.cpp
   render_take.cpp
   take_sheet.cpp
+  steady_window.cpp
 )
 add_library(glovebake::bake ALIAS glovebake_bake)
 target_link_libraries(glovebake_bake

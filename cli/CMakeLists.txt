@@ -13,12 +13,14 @@ add_executable(glovebake
   demo.cpp
   devices.cpp
   evaluate.cpp
+  examples.cpp
   inspect.cpp
   pose.cpp
   main.cpp
   predict.cpp
   render.cpp
   sheet.cpp
+  rig.cpp
   sample.cpp
   view.cpp
 )

@@ -31,5 +31,7 @@ extern const Command kBlenderScriptCommand;
 extern const Command kViewCommand;
 extern const Command kRenderCommand;
 extern const Command kSheetCommand;
+extern const Command kRigCommand;
+extern const Command kExamplesCommand;
 
 }  // namespace glovebake::cli

@@ -4,8 +4,10 @@ add_library(glovebake_core STATIC
   base64.cpp
   errors.cpp
   hand.cpp
+  hand_template.cpp
   input_file.cpp
   load_module.cpp
+  marker_spread.cpp
   markers.cpp
   take_stream.cpp
 )

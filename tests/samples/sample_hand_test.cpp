@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "core/hand_template.h"
 #include "importers/check_mesh.h"
 #include "importers/read_glove_csv.h"
 #include "importers/read_hand.h"
@@ -312,7 +313,7 @@ TEST(SampleHand, WrittenFilesAreByteIdenticalForTheSameSeed) {
   EXPECT_EQ(files, files_under(dir / "b"));
   EXPECT_EQ(files, files_under(dir / "c"));
   for (const char* expected :
-       {"hand.json", "reference.trc", "examples.json", "meshes/forearm.ply",
+       {"hand.json", "camera.json", "reference.trc", "examples.json", "meshes/forearm.ply",
         "meshes/little_dist.ply", "examples/cylinder_50_power.glove.csv",
         "examples/cylinder_50_power.trc", "eval/eval.json", "eval/bottle_60.glove.csv",
         "eval/bottle_60.trc", "takes/fist_to_open.csv", "takes/long_3s.csv",
@@ -320,16 +321,17 @@ TEST(SampleHand, WrittenFilesAreByteIdenticalForTheSameSeed) {
         "truth/fist_to_open_world.trc"}) {
     EXPECT_TRUE(std::find(files.begin(), files.end(), expected) != files.end()) << expected;
   }
-  EXPECT_EQ(files.size(), 3u + 18u + 2u * 16u + 3u + 2u + 2u + 2u);  // ... + root and world truth
+  // ... + root and world truth, + the studio camera
+  EXPECT_EQ(files.size(), 3u + 18u + 2u * 16u + 3u + 2u + 2u + 2u + 1u);
   std::size_t differing = 0;
   for (const std::string& file : files) {
     const std::string text = testing::read_text(dir / "a" / file);
     EXPECT_EQ(text, testing::read_text(dir / "b" / file)) << file;
     if (text != testing::read_text(dir / "c" / file)) ++differing;
   }
-  // Another seed changes every capture and take; only the meshes, the rig JSON and the
-  // manifests (names and paths) stay the same.
-  EXPECT_EQ(differing, files.size() - 18u - 3u);
+  // Another seed changes every capture and take; only the meshes, the rig JSON, the
+  // manifests (names and paths) and the camera stay the same.
+  EXPECT_EQ(differing, files.size() - 18u - 3u - 1u);
 }
 
 TEST(SampleHand, SegmentMarkersAreRigidAcrossPostures) {
@@ -624,6 +626,30 @@ TEST(SampleHand, WrittenFilesReadBackAsTheSameRigAndExamples) {
   EXPECT_EQ(truth.labels, hand.rig().marker_names);
   EXPECT_EQ(truth.positions_mm, hand.fist_to_open().true_markers.positions_mm);
   EXPECT_EQ(truth.rate_hz, 120.0);
+}
+
+// `glovebake rig` builds a performer's rig from the standard template; the sample hand is it:
+// the same segments in the same order, parents, driving sensors, glove order and marker names.
+TEST(SampleHand, TheRigIsTheStandardTemplate) {
+  const HandRig& rig = sample().rig();
+  const auto segments = template_segments();
+  ASSERT_EQ(rig.segments.size(), segments.size());
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const Segment& s = rig.segments[i];
+    SCOPED_TRACE(s.name);
+    EXPECT_EQ(s.name, segments[i].name);
+    EXPECT_EQ(s.parent < 0 ? std::string() : rig.segments[std::size_t(s.parent)].name,
+              segments[i].parent);
+    EXPECT_EQ(s.sensor < 0 ? std::string() : rig.sensors[std::size_t(s.sensor)],
+              segments[i].sensor);
+    ASSERT_EQ(s.markers.size(), std::size_t(kTemplateMarkersPerSegment));
+    for (int k = 0; k < kTemplateMarkersPerSegment; ++k)
+      EXPECT_EQ(rig.marker_names[std::size_t(s.markers[std::size_t(k)])],
+                s.name + "_" + std::to_string(k + 1));
+  }
+  const auto sensors = template_sensors();
+  ASSERT_EQ(rig.sensors.size(), sensors.size());
+  for (std::size_t k = 0; k < sensors.size(); ++k) EXPECT_EQ(rig.sensors[k], sensors[k]);
 }
 
 }  // namespace
