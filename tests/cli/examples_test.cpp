@@ -11,6 +11,7 @@
 
 #include "importers/read_model.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/cli/sample_suite.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -24,14 +25,8 @@ using testing::shell_quoted;
 using testing::TempDir;
 
 // The sample and its shipped model (calibrate's defaults), once for the suite.
-class ExamplesCliTest : public ::testing::Test {
+class ExamplesCliTest : public testing::CalibratedSampleSuite {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    const Invocation data = testing::calibrated_sample(dir_->path());
-    ASSERT_EQ(data.exit_code, 0) << data.output;
-  }
-  static void TearDownTestSuite() { delete dir_; }
   static fs::path s(const std::string& name) { return *dir_ / "s" / name; }
   static std::string q(const fs::path& path) { return shell_quoted(path); }
 
@@ -42,10 +37,8 @@ class ExamplesCliTest : public ::testing::Test {
     return copy;
   }
 
-  static TempDir* dir_;
   TempDir out_;
 };
-TempDir* ExamplesCliTest::dir_ = nullptr;
 
 TEST_F(ExamplesCliTest, ExamplesFromTheSampleSessionCalibrateLikeTheShippedOnes) {
   const fs::path manifest = s("from_session.json");

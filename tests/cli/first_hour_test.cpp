@@ -12,6 +12,7 @@
 
 #include "importers/read_gltf_motion.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/cli/sample_suite.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -26,14 +27,8 @@ using testing::TempDir;
 using testing::contains;
 
 // The sample and its model, once for the suite.
-class FirstHourTest : public ::testing::Test {
+class FirstHourTest : public testing::CalibratedSampleSuite {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    const Invocation data = testing::calibrated_sample(dir_->path());
-    ASSERT_EQ(data.exit_code, 0) << data.output;
-  }
-  static void TearDownTestSuite() { delete dir_; }
   static std::string s(const std::string& name) { return shell_quoted(*dir_ / "s" / name); }
   static std::string model() { return shell_quoted(*dir_ / "model.json"); }
   static std::string take() { return s("takes/fist_to_open.csv"); }
@@ -47,10 +42,8 @@ class FirstHourTest : public ::testing::Test {
     EXPECT_FALSE(contains(run.output, "internal error")) << arguments << "\n" << run.output;
   }
 
-  static TempDir* dir_;
   TempDir out_;
 };
-TempDir* FirstHourTest::dir_ = nullptr;
 
 TEST_F(FirstHourTest, AFolderWhereAFileIsExpectedIsAnInputErrorNamingIt) {
   const fs::path takes = *dir_ / "s/takes", meshes = *dir_ / "s/meshes";

@@ -17,6 +17,7 @@
 #include "importers/read_mesh.h"
 #include "importers/read_model.h"
 #include "tests/cli/run_glovebake.h"
+#include "tests/cli/sample_suite.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -30,21 +31,13 @@ using testing::shell_quoted;
 using testing::TempDir;
 
 // The sample and its shipped model (calibrate's defaults), once for the suite.
-class RigCliTest : public ::testing::Test {
+class RigCliTest : public testing::CalibratedSampleSuite {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    const Invocation data = testing::calibrated_sample(dir_->path());
-    ASSERT_EQ(data.exit_code, 0) << data.output;
-  }
-  static void TearDownTestSuite() { delete dir_; }
   static fs::path s(const std::string& name) { return *dir_ / "s" / name; }
   static std::string q(const fs::path& path) { return shell_quoted(path); }
 
-  static TempDir* dir_;
   TempDir out_;
 };
-TempDir* RigCliTest::dir_ = nullptr;
 
 // The rig built from the sample's reference capture and meshes is the sample's rig: the same
 // segments, parents, sensors, markers, reference positions and meshes; calibrated with the
