@@ -34,6 +34,18 @@ inline std::optional<Eigen::Vector2d> project_world(const StudioCamera& c,
   return project_camera(c, c.world_to_camera.apply(x_world));
 }
 
+/// The derivative of distort() at `p` (2 × 2).
+inline Eigen::Matrix2d distortion_jacobian(const StudioCamera& c, const Eigen::Vector2d& p) {
+  const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+  const double radial = 1 + r2 * (c.k1 + r2 * (c.k2 + r2 * c.k3));
+  const double d_radial = c.k1 + r2 * (2 * c.k2 + 3 * c.k3 * r2);  // d radial / d r²
+  const double off = 2 * x * y * d_radial + 2 * c.p1 * x + 2 * c.p2 * y;
+  Eigen::Matrix2d j;
+  j << radial + 2 * x * x * d_radial + 2 * c.p1 * y + 6 * c.p2 * x, off, off,
+      radial + 2 * y * y * d_radial + 6 * c.p1 * y + 2 * c.p2 * x;
+  return j;
+}
+
 /// The undistorted normalised coordinates seen at pixel (u, v): the ray (x', y', 1) in camera
 /// space. Newton's method on the distortion from `start` (a nearby pixel's answer) or the
 /// distorted point; nothing where it does not converge to 1e-12 (beyond the lens model's valid
@@ -46,15 +58,11 @@ inline std::optional<Eigen::Vector2d> pixel_direction(const StudioCamera& c, dou
   for (int iteration = 0; iteration < 50; ++iteration) {
     const Eigen::Vector2d f = distort(c, p) - target;
     if (f.lpNorm<Eigen::Infinity>() < 1e-12) return p;
-    const double x = p.x(), y = p.y(), r2 = x * x + y * y;
-    const double radial = 1 + r2 * (c.k1 + r2 * (c.k2 + r2 * c.k3));
-    const double d_radial = c.k1 + r2 * (2 * c.k2 + 3 * c.k3 * r2);  // d radial / d r²
-    const double a = radial + 2 * x * x * d_radial + 2 * c.p1 * y + 6 * c.p2 * x;
-    const double b = 2 * x * y * d_radial + 2 * c.p1 * x + 2 * c.p2 * y;
-    const double d = radial + 2 * y * y * d_radial + 6 * c.p1 * y + 2 * c.p2 * x;
-    const double det = a * d - b * b;
+    const Eigen::Matrix2d j = distortion_jacobian(c, p);
+    const double det = j.determinant();
     if (!(std::abs(det) > 1e-12)) return std::nullopt;
-    p -= Eigen::Vector2d(d * f.x() - b * f.y(), a * f.y() - b * f.x()) / det;
+    p -=
+        Eigen::Vector2d(j(1, 1) * f.x() - j(0, 1) * f.y(), j(0, 0) * f.y() - j(1, 0) * f.x()) / det;
     if (!p.allFinite()) return std::nullopt;
   }
   return std::nullopt;

@@ -142,6 +142,24 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
   const int spp = t.settings.samples_per_pixel;
   const Eigen::Matrix3d R = c.world_to_camera.rotation.toRotationMatrix();
   const Eigen::Vector3d origin = -(R.transpose() * c.world_to_camera.translation_mm);
+  // Per segment, rest frame → camera frame at this frame (normals) and at the neighbouring
+  // frames (the motion vectors' points), as matrices: a hit pays matrix products only.
+  struct ToCamera {
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d translation;
+    Eigen::Vector3d operator()(const Eigen::Vector3d& x) const {
+      return rotation * x + translation;
+    }
+  };
+  const auto to_camera = [&](std::span<const RigidMotion> motions) {
+    std::vector<ToCamera> out;
+    for (const RigidMotion& m : motions)
+      out.push_back({R * m.rotation.toRotationMatrix(),
+                     R * m.translation_mm + c.world_to_camera.translation_mm});
+    return out;
+  };
+  const std::vector<ToCamera> current = to_camera(poses.current), next = to_camera(poses.next),
+                              previous = to_camera(poses.previous);
   const Eigen::Vector3d key_light = Eigen::Vector3d(0.4, -0.6, -0.7).normalized();
   const Eigen::Vector3f albedo(0.61f, 0.35f, 0.26f);  // a neutral skin tone, linear
   RTCIntersectContext context;
@@ -158,6 +176,10 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
       // The pixel centre's ray first: its lens inversion starts each sample's, which then
       // converges in a step or two.
       const auto centre = lens::pixel_direction(c, x, y);
+      // Each sample starts from the centre's answer moved by the inverse of the lens's
+      // derivative there: one Newton step ahead.
+      Eigen::Matrix2d step = Eigen::Matrix2d::Identity();
+      if (centre && c.has_distortion()) step = lens::distortion_jacobian(c, *centre).inverse();
       for (int base = 0; base < spp; base += 16) {
         alignas(64) RTCRayHit16 packet;
         alignas(64) int valid[16];
@@ -167,8 +189,12 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
           valid[lane] = 0;
           if (lane >= lanes) continue;
           const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
-          const auto xy = lens::pixel_direction(c, x - 0.5 + o.x(), y - 0.5 + o.y(),
-                                                centre ? &*centre : nullptr);
+          const Eigen::Vector2d start =
+              centre ? Eigen::Vector2d(*centre + step * Eigen::Vector2d((o.x() - 0.5) / c.fx,
+                                                                        (o.y() - 0.5) / c.fy))
+                     : Eigen::Vector2d::Zero();
+          const auto xy =
+              lens::pixel_direction(c, x - 0.5 + o.x(), y - 0.5 + o.y(), centre ? &start : nullptr);
           if (!xy) continue;
           valid[lane] = -1;
           dirs_cam[lane] = Eigen::Vector3d(xy->x(), xy->y(), 1.0);
@@ -208,7 +234,7 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
                                         .cross(g.positions_mm[tri[2]] - g.positions_mm[tri[0]]))
                   : Eigen::Vector3d(b0 * g.normals[tri[0]] + b1 * g.normals[tri[1]] +
                                     b2 * g.normals[tri[2]]);
-          Eigen::Vector3d n = R * (poses.current[std::size_t(s)].rotation * n_rest);
+          Eigen::Vector3d n = current[std::size_t(s)].rotation * n_rest;
           if (n.squaredNorm() > 0) n.normalize();
           if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
           const Eigen::Vector3d view = -dir_cam.normalized();
@@ -217,13 +243,13 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
           Hit hit{s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade), false, false, {},
                   {}};
           if (!poses.next.empty()) {
-            if (const auto p = lens::project_world(c, poses.next[std::size_t(s)].apply(rest))) {
+            if (const auto p = lens::project_camera(c, next[std::size_t(s)](rest))) {
               hit.has_forward = true;
               hit.forward = {p->x() - u, v - p->y()};
             }
           }
           if (!poses.previous.empty()) {
-            if (const auto p = lens::project_world(c, poses.previous[std::size_t(s)].apply(rest))) {
+            if (const auto p = lens::project_camera(c, previous[std::size_t(s)](rest))) {
               hit.has_backward = true;
               hit.backward = {p->x() - u, v - p->y()};
             }
