@@ -104,6 +104,16 @@ PosedTakeForRender pose_take_for_render(const HandModel& model, const std::strin
   return out;
 }
 
+HandScene hand_scene(const HandModel& model, std::span<const TriangleMesh> meshes,
+                     const StudioCamera& camera, RenderSettings settings) {
+  HandScene scene;
+  scene.meshes.assign(meshes.begin(), meshes.end());
+  for (const Segment& s : model.rig.segments) scene.segment_names.push_back(s.name);
+  scene.camera = camera;
+  scene.settings = settings;
+  return scene;
+}
+
 RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> meshes,
                          const RenderRequest& request, const RenderProgressFn& progress) {
   const BakeSettings& settings = request.settings;
@@ -170,14 +180,13 @@ RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> m
   }
 
   // The first plate frame's size now, so a plate of the wrong size stops before any frame.
-  if (with_plate) read_plate(plates.front(), request.camera.width, request.camera.height);
+  std::optional<PlateImage> first_plate;
+  if (with_plate)
+    first_plate = read_plate(plates.front(), request.camera.width, request.camera.height);
 
-  HandScene scene;
-  scene.meshes.assign(meshes.begin(), meshes.end());
-  for (const Segment& s : model.rig.segments) scene.segment_names.push_back(s.name);
-  scene.camera = request.camera;
-  scene.settings = request.render;
-  scene.settings.threads = settings.threads;
+  RenderSettings render = request.render;
+  render.threads = settings.threads;
+  const HandScene scene = hand_scene(model, meshes, request.camera, render);
   const HandRenderer renderer(scene);
 
   ExrFrameInfo info;
@@ -221,10 +230,11 @@ RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> m
     result.bytes += write_frame_exr(file, frame, info);
     result.files.push_back(file);
     if (with_plate || request.preview) {
-      const std::optional<PlateImage> plate =
-          with_plate ? std::optional<PlateImage>(
-                           read_plate(plates[i], request.camera.width, request.camera.height))
-                     : std::nullopt;
+      std::optional<PlateImage> plate;
+      if (i == 0)
+        plate = std::move(first_plate);  // read above for its size
+      else if (with_plate)
+        plate = read_plate(plates[i], request.camera.width, request.camera.height);
       const std::filesystem::path png =
           request.output_dir / frame_file_name(result.take, n, ".png");
       write_preview_png(png, frame, plate ? &*plate : nullptr);

@@ -74,6 +74,10 @@ struct PosedTakeForRender {
 PosedTakeForRender pose_take_for_render(const HandModel& model, const std::string& take,
                                         const std::string& root, const BakeSettings& settings);
 
+/// What render and sheet draw: the rig's segment meshes and names, seen by `camera`.
+HandScene hand_scene(const HandModel& model, std::span<const TriangleMesh> meshes,
+                     const StudioCamera& camera, RenderSettings settings);
+
 /// "<take>.<frame><extension>", the frame zero-padded to 4 digits.
 std::string frame_file_name(const std::string& take, long frame,
                             const std::string& extension = ".exr");

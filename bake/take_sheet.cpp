@@ -89,15 +89,11 @@ SheetResult write_take_sheet(const HandModel& model, std::span<const TriangleMes
   for (int i = 0; i < count; ++i)
     result.frames.push_back(count == 1 ? 0 : long(std::lround(double(i) * last / (count - 1))));
 
-  HandScene scene;
-  scene.meshes.assign(meshes.begin(), meshes.end());
-  for (const Segment& s : model.rig.segments) scene.segment_names.push_back(s.name);
-  scene.camera = request.camera
-                     ? scaled_camera(*request.camera, request.tile_width_px)
+  const StudioCamera camera =
+      request.camera ? scaled_camera(*request.camera, request.tile_width_px)
                      : view_from_above(meshes, posed.track, result.frames, request.tile_width_px);
-  scene.settings.samples_per_pixel = request.samples_per_pixel;
-  scene.settings.threads = request.settings.threads;
-  const HandRenderer renderer(scene);
+  const HandRenderer renderer(
+      hand_scene(model, meshes, camera, {request.samples_per_pixel, request.settings.threads}));
 
   ContactSheet sheet;
   sheet.columns = request.columns;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <string_view>
 
 #include "core/errors.h"
@@ -91,6 +92,15 @@ std::string blender_command(const std::filesystem::path& script, const std::file
     return shell_quoted(std::filesystem::absolute(p).lexically_normal().string());
   };
   return command + "blender --python " + absolute(script) + " -- " + absolute(glb) + " --clear";
+}
+
+int whole_number_option(const std::optional<double>& value, const std::string& option,
+                        const std::string& what, int lo, int hi, int fallback) {
+  if (!value) return fallback;
+  if (*value < lo || *value > hi || *value != std::floor(*value))
+    throw UsageError(option + ": a whole number of " + what + " from " + std::to_string(lo) +
+                     " to " + std::to_string(hi));
+  return int(*value);
 }
 
 }  // namespace glovebake::cli

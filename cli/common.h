@@ -27,6 +27,11 @@ CalibrateOptions default_calibrate_options();
 
 /// UsageError unless `out` ends in one of `extensions` (lower case with the dot, compared
 /// case-insensitively): an output format the command does not write is a usage error (exit 2).
+/// A whole-number option's value in lo..hi, or `fallback` when it was not given; UsageError
+/// "OPTION: a whole number of WHAT from LO to HI" otherwise.
+int whole_number_option(const std::optional<double>& value, const std::string& option,
+                        const std::string& what, int lo, int hi, int fallback);
+
 void require_extension(const std::string& out, std::initializer_list<const char*> extensions);
 
 /// OutputError (exit 4) naming the first of `files` (relative to `dir`) that exists, unless

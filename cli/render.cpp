@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -38,8 +37,8 @@ int run_render(Args& args) {
   if (!out) throw UsageError("missing -o DIR (the folder for the frames)");
   if (!camera_file) throw UsageError("missing --camera camera.json (the studio camera)");
   if (given.roots.size() > 1) throw UsageError("--root: one root file for the one take");
-  if (spp && (*spp < 1 || *spp > 4096 || *spp != std::floor(*spp)))
-    throw UsageError("--spp: a whole number of samples per pixel from 1 to 4096");
+  const int samples = whole_number_option(spp, "--spp", "samples per pixel", 1, 4096,
+                                          RenderSettings{}.samples_per_pixel);
 
   if (!plate && (plate_fps || plate_offset))
     throw UsageError(std::string(plate_fps ? "--plate-fps" : "--plate-offset") +
@@ -59,7 +58,7 @@ int run_render(Args& args) {
   request.settings = std::move(given.settings);
   request.settings.threads = std::max(1u, std::thread::hardware_concurrency());
   if (frames) request.frames = parse_frame_range(*frames, "--frames");
-  if (spp) request.render.samples_per_pixel = int(*spp);
+  request.render.samples_per_pixel = samples;
   request.output_dir = *out;
   std::error_code ec;
   if (std::filesystem::exists(*out, ec) && !std::filesystem::is_directory(*out, ec))

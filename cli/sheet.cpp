@@ -1,7 +1,6 @@
 // glovebake sheet: a take at a glance, as one PNG.
 
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -18,15 +17,6 @@
 
 namespace glovebake::cli {
 namespace {
-
-int whole_number(const std::optional<double>& value, const char* option, int lo, int hi,
-                 int fallback) {
-  if (!value) return fallback;
-  if (*value < lo || *value > hi || *value != std::floor(*value))
-    throw UsageError(std::string(option) + ": a whole number from " + std::to_string(lo) + " to " +
-                     std::to_string(hi));
-  return int(*value);
-}
 
 int run_sheet(Args& args) {
   const auto out = args.option("--output", "-o");
@@ -46,8 +36,9 @@ int run_sheet(Args& args) {
   request.root = given.roots.empty() ? std::string() : given.roots[0];
   request.settings = std::move(given.settings);
   request.settings.threads = std::max(1u, std::thread::hardware_concurrency());
-  request.count = whole_number(count, "--count", 1, 100, request.count);
-  request.samples_per_pixel = whole_number(spp, "--spp", 1, 4096, request.samples_per_pixel);
+  request.count = whole_number_option(count, "--count", "frames", 1, 100, request.count);
+  request.samples_per_pixel =
+      whole_number_option(spp, "--spp", "samples per pixel", 1, 4096, request.samples_per_pixel);
   std::vector<std::filesystem::path> inputs(files.begin(), files.end());
   if (camera) inputs.emplace_back(*camera);
   check_output(*out, inputs);
