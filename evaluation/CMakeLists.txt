@@ -8,6 +8,7 @@ add_library(glovebake_evaluation STATIC
   error_summary.cpp
   evaluate.cpp
   fidelity.cpp
+  hand_family.cpp
   point_joint_model.cpp
   table1.cpp
 )

@@ -11,13 +11,15 @@
 namespace glovebake {
 
 std::vector<DensePosture> dense_postures(const SampleHand& hand, int count, std::uint64_t seed,
-                                         std::uint64_t stream) {
+                                         std::uint64_t stream, PostureDraw draw) {
   assert(count >= 0);
   auto rng = sample_random::stream(seed, stream);
   std::vector<DensePosture> out(static_cast<std::size_t>(count));
   for (DensePosture& p : out) {
-    const HandPosture posture = hand.random_posture(rng);
-    p.phi = hand.glove_counts(posture, rng);
+    const HandPosture posture =
+        draw == PostureDraw::free ? hand.free_posture(rng) : hand.random_posture(rng);
+    const std::vector<double> approach = hand.random_approach(rng);
+    p.phi = hand.glove_counts(posture, rng, approach);
     p.truth_mm = hand.true_markers_mm(posture);
   }
   return out;

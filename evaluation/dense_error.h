@@ -21,12 +21,17 @@ struct DensePosture {
   std::vector<Eigen::Vector3d> truth_mm;  // noise-free markers, one per rig marker, rig frame
 };
 
+/// Which postures a dense set holds: inside the examples' range (SampleHand::random_posture)
+/// or as free takes reach them (SampleHand::free_posture, many beyond it).
+enum class PostureDraw { within_examples, free };
+
 /// `count` postures drawn from one random stream (sample_random::stream(seed, stream), apart
-/// from the generator's streams): per posture SampleHand::random_posture, then
-/// SampleHand::glove_counts of it (noise, 8-bit quantisation), then true_markers_mm.
-/// Deterministic: a function of the hand, count, seed and stream. Precondition: count ≥ 0.
+/// from the generator's streams): per posture one of `draw`, then SampleHand::glove_counts of
+/// it (noise, hysteresis from a random side, 8-bit quantisation), then true_markers_mm.
+/// Deterministic: a function of the hand, count, seed, stream and draw. Precondition: count ≥ 0.
 std::vector<DensePosture> dense_postures(const SampleHand& hand, int count, std::uint64_t seed,
-                                         std::uint64_t stream);
+                                         std::uint64_t stream,
+                                         PostureDraw draw = PostureDraw::within_examples);
 
 /// The errors of every posed rig marker over a dense set.
 struct DenseError {

@@ -11,6 +11,7 @@
 
 #include "evaluation/dense_error.h"
 #include "evaluation/error_summary.h"
+#include "evaluation/hand_family.h"
 #include "samples/sample_hand.h"
 
 namespace glovebake {
@@ -60,6 +61,7 @@ struct FidelitySetting {
 struct FidelityReport {
   int dense_postures = 300;  // per setting
   std::vector<FidelitySetting> settings;
+  std::vector<FamilyResult> families;  // empty when not asked for
 };
 
 /// The report's six sample settings (seeds 1-6 with varied reproduction error, glove noise and
@@ -71,8 +73,10 @@ std::vector<SampleOptions> fidelity_settings();
 /// Deterministic. Precondition: dense_postures ≥ 1.
 FidelitySetting compute_fidelity_setting(const SampleOptions& sample, int dense_postures);
 
-/// Every setting of fidelity_settings(), in order.
-FidelityReport compute_fidelity(int dense_postures = 300);
+/// Every setting of fidelity_settings(), in order, and with family_hands ≥ 1 that many hands
+/// of every hand family (compute_families, on `threads` threads).
+FidelityReport compute_fidelity(int dense_postures = 300, int family_hands = 0,
+                                unsigned threads = 1);
 
 /// The report as Markdown; `command` is the regenerate command quoted in it. Deterministic (no
 /// dates, no timings). Precondition: at least one setting.

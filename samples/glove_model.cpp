@@ -37,28 +37,31 @@ constexpr std::array<bool, kSensorCount> kInverted = {false, false, false, false
 
 }  // namespace
 
-std::array<double, kSensorCount> sensor_angles_deg(const HandPosture& posture) {
+std::array<double, kSensorCount> sensor_angles_deg(const HandPosture& posture,
+                                                   double cross_coupling) {
   const auto& a = posture.angles_deg;
   auto mcp_mean = [&](int f0, int f1) { return 0.5 * (a[f0] + a[f1]); };
+  // c(k): a neighbour's share; c(1) * x is exactly 1 * x, so the sample's glove is unchanged.
+  auto c = [&](double share) { return cross_coupling * share; };
   return {
-      a[kThumbRoll] + 0.10 * a[kThumbAbd],
-      a[kThumbMcp] + 0.05 * a[kThumbRoll],
-      a[kThumbIp] + 0.08 * a[kThumbMcp],
-      a[kIndexMcp] + 0.06 * a[kMiddleMcp] + 0.03 * a[kIndexPip],
-      a[kIndexPip] + 0.08 * a[kIndexMcp] + 0.10 * a[kIndexDip],
-      a[kMiddleMcp] + 0.04 * (a[kIndexMcp] + a[kRingMcp]) + 0.03 * a[kMiddlePip],
-      a[kMiddlePip] + 0.08 * a[kMiddleMcp] + 0.10 * a[kMiddleDip],
-      a[kRingMcp] + 0.04 * (a[kMiddleMcp] + a[kLittleMcp]) + 0.03 * a[kRingPip],
-      a[kRingPip] + 0.08 * a[kRingMcp] + 0.10 * a[kRingDip],
-      a[kLittleMcp] + 0.06 * a[kRingMcp] + 0.03 * a[kLittlePip],
-      a[kLittlePip] + 0.08 * a[kLittleMcp] + 0.10 * a[kLittleDip],
-      a[kThumbAbd] - 0.3 * a[kIndexAbd] + 0.10 * a[kThumbRoll] + 0.04 * a[kIndexMcp],
-      a[kIndexAbd] - a[kMiddleAbd] + 0.05 * mcp_mean(kIndexMcp, kMiddleMcp),
-      a[kMiddleAbd] - a[kRingAbd] + 0.05 * mcp_mean(kMiddleMcp, kRingMcp),
-      a[kRingAbd] - a[kLittleAbd] + 0.05 * mcp_mean(kRingMcp, kLittleMcp),
-      a[kPalmArch] + 0.12 * a[kLittleMcp] + 0.05 * a[kThumbRoll],
-      a[kWristFlex] + 0.05 * a[kWristAbd],
-      a[kWristAbd] + 0.08 * a[kWristFlex],
+      a[kThumbRoll] + c(0.10) * a[kThumbAbd],
+      a[kThumbMcp] + c(0.05) * a[kThumbRoll],
+      a[kThumbIp] + c(0.08) * a[kThumbMcp],
+      a[kIndexMcp] + c(0.06) * a[kMiddleMcp] + c(0.03) * a[kIndexPip],
+      a[kIndexPip] + c(0.08) * a[kIndexMcp] + c(0.10) * a[kIndexDip],
+      a[kMiddleMcp] + c(0.04) * (a[kIndexMcp] + a[kRingMcp]) + c(0.03) * a[kMiddlePip],
+      a[kMiddlePip] + c(0.08) * a[kMiddleMcp] + c(0.10) * a[kMiddleDip],
+      a[kRingMcp] + c(0.04) * (a[kMiddleMcp] + a[kLittleMcp]) + c(0.03) * a[kRingPip],
+      a[kRingPip] + c(0.08) * a[kRingMcp] + c(0.10) * a[kRingDip],
+      a[kLittleMcp] + c(0.06) * a[kRingMcp] + c(0.03) * a[kLittlePip],
+      a[kLittlePip] + c(0.08) * a[kLittleMcp] + c(0.10) * a[kLittleDip],
+      a[kThumbAbd] - 0.3 * a[kIndexAbd] + c(0.10) * a[kThumbRoll] + c(0.04) * a[kIndexMcp],
+      a[kIndexAbd] - a[kMiddleAbd] + c(0.05) * mcp_mean(kIndexMcp, kMiddleMcp),
+      a[kMiddleAbd] - a[kRingAbd] + c(0.05) * mcp_mean(kMiddleMcp, kRingMcp),
+      a[kRingAbd] - a[kLittleAbd] + c(0.05) * mcp_mean(kRingMcp, kLittleMcp),
+      a[kPalmArch] + c(0.12) * a[kLittleMcp] + c(0.05) * a[kThumbRoll],
+      a[kWristFlex] + c(0.05) * a[kWristAbd],
+      a[kWristAbd] + c(0.08) * a[kWristFlex],
   };
 }
 
@@ -68,17 +71,26 @@ double response(const SensorCurve& curve, double angle_deg) {
                                       curve.curvature * angle_deg * std::abs(angle_deg) / 100.0);
 }
 
-std::vector<SensorCurve> make_curves(std::mt19937_64& rng) {
+std::vector<SensorCurve> make_curves(std::mt19937_64& rng, const HandDesign& design) {
   std::vector<SensorCurve> curves(kSensorCount);
   for (int i = 0; i < kSensorCount; ++i) {
     const double lo = kRange[i][0], hi = kRange[i][1];
+    const double reach = std::max(std::abs(lo), std::abs(hi));
     SensorCurve& c = curves[i];
-    c.saturation_deg = 1.3 * std::max(std::abs(lo), std::abs(hi));
+    c.saturation_deg = 1.3 * reach;
     c.curvature = sample_random::uniform(rng, -0.04, 0.04);
+    if (design.sensors == SensorDesign::linear) {
+      c.saturation_deg = 1e6 * reach;  // tanh(a/s)·s = a to rounding
+      c.curvature = 0.0;
+    } else if (design.sensors == SensorDesign::saturating) {
+      c.saturation_deg = sample_random::uniform(rng, 0.55, 0.8) * reach;
+    }
     c.gain = 1.0;
     c.offset = 0.0;
     const double h_lo = response(c, lo), h_hi = response(c, hi);
-    const double magnitude = sample_random::uniform(rng, 0.72, 0.88) * 240.0 / (h_hi - h_lo);
+    const double magnitude =
+        sample_random::uniform(rng, design.range_use_min, design.range_use_max) * 240.0 /
+        (h_hi - h_lo);
     const double margin = sample_random::uniform(rng, 8.0, 25.0);
     c.gain = kInverted[i] ? -magnitude : magnitude;
     c.offset = (kInverted[i] ? 255.0 - margin : margin) - c.gain * h_lo;

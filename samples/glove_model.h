@@ -13,11 +13,14 @@ namespace glovebake::sample_glove {
 inline constexpr int kSensorCount = 18;
 
 /// Per sensor (glove order), the angle it effectively bends through, degrees: its own joint
-/// plus a little of the neighbouring joints (cross-coupling of bend sensors sewn side by side).
-std::array<double, kSensorCount> sensor_angles_deg(const HandPosture& posture);
+/// plus a little of the neighbouring joints (cross-coupling of bend sensors sewn side by side),
+/// that pick-up scaled by `cross_coupling` (1 = the sample's glove).
+std::array<double, kSensorCount> sensor_angles_deg(const HandPosture& posture,
+                                                   double cross_coupling = 1.0);
 
-/// Draws a response curve per sensor that maps the sensor's working range into about 0..255.
-std::vector<SensorCurve> make_curves(std::mt19937_64& rng);
+/// Draws a response curve per sensor, of `design`'s shape, that maps the sensor's working
+/// range into part of 0..255 (design.range_use_min..max of it).
+std::vector<SensorCurve> make_curves(std::mt19937_64& rng, const HandDesign& design);
 
 /// The noise-free, unquantised value of `curve` at `angle_deg`.
 double response(const SensorCurve& curve, double angle_deg);

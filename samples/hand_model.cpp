@@ -105,7 +105,25 @@ JointModel hinge(const Vector3d& centre, const Vector3d& distal, const Vector3d&
   return j;
 }
 
-std::vector<SegmentModel> make_segments() {
+// The sample's joints as `design` asks for them: without slide or twist, or rolling further
+// with an axis that turns.
+void apply_joint_design(JointDesign design, JointModel& joint) {
+  switch (design) {
+    case JointDesign::sliding:
+      return;
+    case JointDesign::hinge:
+      joint.slide_long_mm = joint.slide_palmar_mm = 0.0;
+      joint.twist_per_deg = 0.0;
+      return;
+    case JointDesign::rolling:
+      joint.slide_long_mm *= 2.2;
+      joint.slide_palmar_mm *= 2.2;
+      joint.axis_drift_per_deg = 0.12;
+      return;
+  }
+}
+
+std::vector<SegmentModel> make_segments(const HandDesign& design) {
   std::vector<SegmentModel> segs;
   const Vector3d z = Vector3d::UnitZ();
 
@@ -182,7 +200,9 @@ std::vector<SegmentModel> make_segments() {
   const Vector3d thumb_dir = unit(-0.63, 0.77, -0.08);
   const Vector3d nail =
       (unit(-0.55, 0.0, 0.83) - unit(-0.55, 0.0, 0.83).dot(thumb_dir) * thumb_dir).normalized();
-  const std::array<double, 3> thumb_len = {45.0, 31.0, 27.0};
+  const double thumb_scale = design.digit_length_scale[0];
+  const std::array<double, 3> thumb_len = {45.0 * thumb_scale, 31.0 * thumb_scale,
+                                           27.0 * thumb_scale};
   const Vector3d thumb_mcp = cmc + thumb_len[0] * thumb_dir;
   const Vector3d thumb_ip = thumb_mcp + thumb_len[1] * thumb_dir;
 
@@ -234,7 +254,8 @@ std::vector<SegmentModel> make_segments() {
   static const char* const kPhalanx[3] = {"prox", "mid", "dist"};
   static const char* const kJoint[3] = {"mcp", "pip", "pip"};  // no DIP sensor
   for (int f = 0; f < 4; ++f) {
-    const FingerSpec& spec = kFingers[f];
+    FingerSpec spec = kFingers[f];
+    for (double& length : spec.lengths) length *= design.digit_length_scale[f + 1];
     const Vector3d dir = rotated(Vector3d::UnitY(), z, spec.splay_deg);
     const double w = spec.width, h = spec.thickness;
     const std::array<std::array<double, 4>, 3> size = {{{w, h, 0.88 * w, 0.86 * h},
@@ -267,6 +288,7 @@ std::vector<SegmentModel> make_segments() {
       joint += spec.lengths[k] * dir;
     }
   }
+  for (std::size_t i = 1; i < segs.size(); ++i) apply_joint_design(design.joints, segs[i].joint);
   return segs;
 }
 
@@ -290,9 +312,8 @@ const std::vector<std::string>& sensor_names() {
   return names;
 }
 
-const std::vector<SegmentModel>& segment_models() {
-  static const std::vector<SegmentModel> segments = make_segments();
-  return segments;
+std::vector<SegmentModel> segment_models(const HandDesign& design) {
+  return make_segments(design);
 }
 
 void surface_at(const SegmentShape& shape, double t, double phi, Vector3d& point,
@@ -326,7 +347,11 @@ Vector3d marker_position(const SegmentShape& shape, const MarkerSite& site) {
 Eigen::Isometry3d joint_motion(const JointModel& joint, const HandPosture& posture) {
   const double primary = joint.primary_dof >= 0 ? posture.angles_deg[joint.primary_dof] : 0.0;
   const double secondary = joint.secondary_dof >= 0 ? posture.angles_deg[joint.secondary_dof] : 0.0;
-  const Eigen::Matrix3d r_primary = Eigen::AngleAxisd(primary * kDeg, joint.primary_axis).matrix();
+  const Vector3d axis = joint.axis_drift_per_deg == 0.0
+                            ? joint.primary_axis
+                            : rotated(joint.primary_axis, joint.long_dir,
+                                      joint.axis_drift_per_deg * primary);
+  const Eigen::Matrix3d r_primary = Eigen::AngleAxisd(primary * kDeg, axis).matrix();
   const Eigen::Matrix3d r_secondary =
       Eigen::AngleAxisd(secondary * kDeg, joint.secondary_axis).matrix();
   const Eigen::Matrix3d r_twist =
@@ -351,8 +376,8 @@ Eigen::Isometry3d joint_motion(const JointModel& joint, const HandPosture& postu
   return motion;
 }
 
-std::vector<Eigen::Isometry3d> segment_poses(const HandPosture& posture) {
-  const std::vector<SegmentModel>& segments = segment_models();
+std::vector<Eigen::Isometry3d> segment_poses(const std::vector<SegmentModel>& segments,
+                                             const HandPosture& posture) {
   std::vector<Eigen::Isometry3d> poses(segments.size(), Eigen::Isometry3d::Identity());
   for (std::size_t i = 1; i < segments.size(); ++i) {
     poses[i] = poses[segments[i].parent] * joint_motion(segments[i].joint, posture);

@@ -68,6 +68,7 @@ struct JointModel {
   double slide_long_mm = 0.0;
   double slide_palmar_mm = 0.0;
   double slide_range_deg = 90.0;  // the full slide is reached at this angle
+  double axis_drift_per_deg = 0.0;  // the primary axis turns about long_dir with the primary DOF
 };
 
 struct SegmentModel {
@@ -88,8 +89,10 @@ double spow(double v, double p);
 /// The 18 glove channels, in the glove's order.
 const std::vector<std::string>& sensor_names();
 
-/// The 18 segments, root first, parents before children.
-const std::vector<SegmentModel>& segment_models();
+/// The 18 segments of a right hand of `design`'s anatomy and joints at size 1 (the sample's
+/// own with the default design), root first, parents before children. Mirroring and size are
+/// the caller's (SampleHand's) to apply.
+std::vector<SegmentModel> segment_models(const HandDesign& design);
 
 /// Surface point of `shape` at body parameter t and angle phi around the axis (phi = 90° is the
 /// dorsal midline), and its outward unit normal; rig frame.
@@ -102,8 +105,9 @@ Eigen::Vector3d marker_position(const SegmentShape& shape, const MarkerSite& sit
 /// The joint's motion of the child relative to its parent (pose-0 coordinates).
 Eigen::Isometry3d joint_motion(const JointModel& joint, const HandPosture& posture);
 
-/// World motion from pose 0 of every segment, in segment_models() order.
-std::vector<Eigen::Isometry3d> segment_poses(const HandPosture& posture);
+/// World motion from pose 0 of every segment of `segments`, in their order.
+std::vector<Eigen::Isometry3d> segment_poses(const std::vector<SegmentModel>& segments,
+                                             const HandPosture& posture);
 
 /// The closed triangle mesh of `shape` (with area-weighted vertex normals).
 TriangleMesh build_mesh(const SegmentShape& shape);

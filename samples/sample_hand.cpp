@@ -27,6 +27,7 @@ enum Stream : std::uint64_t {
   kFistStream = 5,
   kLongStream = 6,
   kForearmStream = 7,
+  kGraspStream = 8,
   kExampleStream = 100,  // + example index; the evaluation posture uses index 16
 };
 
@@ -38,6 +39,16 @@ constexpr const char* kDofNames[kDofCount] = {
 
 constexpr const char* kFingers[4] = {"index", "middle", "ring", "little"};
 constexpr int kFingerAbd[4] = {kIndexAbd, kMiddleAbd, kRingAbd, kLittleAbd};
+
+// Anatomical range of each joint, degrees (Dof order): where free_posture stops.
+constexpr std::array<std::array<double, 2>, kDofCount> kDofLimits = {{
+    {-70, 75}, {-30, 20}, {-5, 30},                          // wrist flex, abd; palm arch
+    {-10, 75}, {-20, 50}, {-15, 65}, {-20, 85},              // thumb roll, abd, mcp, ip
+    {-10, 25}, {-25, 95}, {-5, 110}, {-10, 85},              // index abd, mcp, pip, dip
+    {-12, 12}, {-25, 95}, {-5, 110}, {-10, 85},              // middle
+    {-15, 10}, {-25, 95}, {-5, 110}, {-10, 85},              // ring
+    {-30, 10}, {-25, 95}, {-5, 110}, {-10, 85},              // little
+}};
 
 // Physiological tremor (8-12 Hz, a fraction of a degree) plus a slow postural drift per joint.
 struct Tremor {
@@ -103,14 +114,42 @@ RigidMotion random_placement(std::mt19937_64& rng, double max_rotation_deg,
 }
 
 // DIP follows the PIP only loosely: 2/3 of it plus a per-posture variation.
-HandPosture with_dips(HandPosture posture, std::mt19937_64& rng) {
+HandPosture with_dips(HandPosture posture, double variation_deg, std::mt19937_64& rng) {
   for (int abd : kFingerAbd) {
     double& dip = posture.angles_deg[abd + 3];
-    const double variation = uniform(rng, -8.0, 8.0);
+    const double variation = uniform(rng, -variation_deg, variation_deg);
     if (std::isnan(dip)) dip = 2.0 / 3.0 * posture.angles_deg[abd + 2] + variation;
   }
   return posture;
 }
+
+// With hysteresis, the side each sensor's joint last moved toward (+1 flexing): what its
+// reading lags by in a take. Empty (no effect) for a glove without hysteresis.
+class MotionSide {
+ public:
+  explicit MotionSide(const SampleHand& hand)
+      : coupling_(hand.options().design.cross_coupling),
+        active_(hand.options().design.hysteresis_counts > 0.0) {}
+
+  const std::vector<double>& update(const HandPosture& posture) {
+    if (!active_) return side_;
+    const auto angles = sample_glove::sensor_angles_deg(posture, coupling_);
+    if (side_.empty()) {
+      side_.assign(angles.size(), 1.0);
+      previous_.assign(angles.begin(), angles.end());
+    }
+    for (std::size_t s = 0; s < angles.size(); ++s) {
+      if (angles[s] != previous_[s]) side_[s] = angles[s] > previous_[s] ? 1.0 : -1.0;
+      previous_[s] = angles[s];
+    }
+    return side_;
+  }
+
+ private:
+  double coupling_;
+  bool active_;
+  std::vector<double> side_, previous_;
+};
 
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
@@ -126,9 +165,16 @@ std::string_view dof_name(int dof) {
 
 SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
   assert(options.negative_examples >= 0 && options.negative_examples <= 16);
-  const auto& models = sample_model::segment_models();
+  const HandDesign& design = options.design;
+  models_ = std::make_shared<const std::vector<sample_model::SegmentModel>>(
+      sample_model::segment_models(design));
+  const auto& models = *models_;
+  // The left hand is the right one mirrored across the rig's sagittal (y-z) plane.
+  frame_ = Eigen::Vector3d(design.left ? -design.size_scale : design.size_scale,
+                           design.size_scale, design.size_scale)
+               .asDiagonal();
 
-  rig_.name = "sample_right_hand";
+  rig_.name = design.left ? "sample_left_hand" : "sample_right_hand";
   rig_.sensors = sample_model::sensor_names();
   for (const auto& model : models) {
     Segment segment;
@@ -139,10 +185,20 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
     for (int k = 0; k < 3; ++k) {
       segment.markers.push_back(static_cast<int>(rig_.marker_names.size()));
       rig_.marker_names.push_back(model.name + "_" + std::to_string(k + 1));
-      true_reference_.push_back(sample_model::marker_position(model.shape, model.sites[k]));
+      true_reference_.push_back(frame_ *
+                                sample_model::marker_position(model.shape, model.sites[k]));
     }
     rig_.segments.push_back(segment);
-    meshes_.push_back(sample_model::build_mesh(model.shape));
+    TriangleMesh mesh = sample_model::build_mesh(model.shape);
+    if (!frame_.isIdentity(0.0)) {
+      const Eigen::Matrix3f to_rig = frame_.cast<float>();
+      const Eigen::Matrix3f mirror = Eigen::Vector3f(design.left ? -1.f : 1.f, 1.f, 1.f).asDiagonal();
+      for (Eigen::Vector3f& v : mesh.positions_mm) v = to_rig * v;
+      for (Eigen::Vector3f& n : mesh.normals) n = mirror * n;
+      if (design.left)  // a mirror turns the winding: keep the faces outward
+        for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+    }
+    meshes_.push_back(std::move(mesh));
   }
 
   // The reference capture defines the rig frame: pose 0, no placement, only marker noise.
@@ -162,17 +218,32 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
 
   {
     auto rng = sample_random::stream(options_.seed, kCurvesStream);
-    curves_ = sample_glove::make_curves(rng);
+    curves_ = sample_glove::make_curves(rng, design);
   }
 
-  const auto& grasps = sample_grasps::example_grasps();
+  // This performer's own way of each grasp (the sample's performer: exactly as taught).
+  std::vector<sample_grasps::Grasp> grasps = sample_grasps::example_grasps();
+  sample_grasps::Grasp evaluation_grasp = sample_grasps::evaluation_grasp();
+  if (design.grasp_variation_deg > 0.0) {
+    auto rng = sample_random::stream(options_.seed, kGraspStream);
+    grasps.push_back(evaluation_grasp);
+    for (auto& grasp : grasps) {
+      for (int d = 0; d < kDofCount; ++d) {
+        double& angle = grasp.posture.angles_deg[d];
+        angle = std::clamp(angle + design.grasp_variation_deg * normal(rng), kDofLimits[d][0],
+                           kDofLimits[d][1]);  // a NaN DIP (follows the PIP) stays NaN
+      }
+    }
+    evaluation_grasp = grasps.back();
+    grasps.pop_back();
+  }
   std::vector<int> negative_of(grasps.size(), -1);  // finger index per negative example
   {
     auto rng = sample_random::stream(options_.seed, kNegativesStream);
     int chosen = 0;
     while (chosen < options_.negative_examples) {
       const int k = sample_random::uniform_index(rng, static_cast<int>(grasps.size()));
-      const int finger = sample_random::uniform_index(rng, 4);
+      const int finger = sample_random::uniform_index(rng, design.thumb_negatives ? 5 : 4);
       if (negative_of[k] >= 0) continue;
       negative_of[k] = finger;
       ++chosen;
@@ -183,7 +254,7 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
   auto record = [&](const sample_grasps::Grasp& grasp, std::size_t index, int negative_finger) {
     SampleExample ex;
     auto rng = sample_random::stream(options_.seed, kExampleStream + index);
-    ex.glove_posture = with_dips(grasp.posture, dip_rng);
+    ex.glove_posture = with_dips(grasp.posture, design.dip_variation_deg, dip_rng);
     ex.true_phi = true_phi(ex.glove_posture);
 
     // Glove session: a static hold with tremor, 2 s at 100 Hz (both ends included, so the
@@ -192,9 +263,10 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
     const std::size_t glove_frames =
         static_cast<std::size_t>(std::lround(kGloveHoldSeconds * kGloveRateHz)) + 1;
     ex.glove = empty_take(rig_, grasp.name + ".glove", glove_frames, kGloveRateHz);
+    const std::vector<double> approach = random_approach(rng);  // the grasp closes on one side
     for (std::size_t f = 0; f < glove_frames; ++f) {
       const auto counts =
-          glove_counts(glove_tremor.add_to(ex.glove_posture, ex.glove.times_s[f]), rng);
+          glove_counts(glove_tremor.add_to(ex.glove_posture, ex.glove.times_s[f]), rng, approach);
       for (std::size_t s = 0; s < counts.size(); ++s) ex.glove.channel(s)[f] = counts[s];
     }
 
@@ -206,20 +278,23 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
     }
     if (negative_finger >= 0) {
       ex.negative = true;
-      ex.negative_finger = kFingers[negative_finger];
-      const int abd = kFingerAbd[negative_finger];
+      const bool thumb = negative_finger == 4;
+      ex.negative_finger = thumb ? "thumb" : kFingers[negative_finger];
+      // The two flexion joints the finger was grasped differently at, and the one after them
+      // (the DIP, 2/3 of the PIP's offset; none on the thumb).
+      const int first = thumb ? kThumbMcp : kFingerAbd[negative_finger] + 1;
       // Both joints off the same way, so the fingertip ends up clearly elsewhere: a flexed
       // finger was grasped straighter, a straight one more flexed.
       const double flexion =
-          0.5 * (ex.glove_posture.angles_deg[abd + 1] + ex.glove_posture.angles_deg[abd + 2]);
+          0.5 * (ex.glove_posture.angles_deg[first] + ex.glove_posture.angles_deg[first + 1]);
       const double sign = flexion > 45.0 ? -1.0 : 1.0;
       ex.negative_mcp_deg =
           sign * uniform(rng, options_.negative_min_deg, options_.negative_max_deg);
       ex.negative_pip_deg =
           sign * uniform(rng, options_.negative_min_deg, options_.negative_max_deg);
-      ex.marker_posture.angles_deg[abd + 1] += ex.negative_mcp_deg;
-      ex.marker_posture.angles_deg[abd + 2] += ex.negative_pip_deg;
-      ex.marker_posture.angles_deg[abd + 3] += 2.0 / 3.0 * ex.negative_pip_deg;
+      ex.marker_posture.angles_deg[first] += ex.negative_mcp_deg;
+      ex.marker_posture.angles_deg[first + 1] += ex.negative_pip_deg;
+      if (!thumb) ex.marker_posture.angles_deg[first + 2] += 2.0 / 3.0 * ex.negative_pip_deg;
     }
     ex.placement =
         random_placement(rng, options_.placement_rotation_deg, options_.placement_translation_mm);
@@ -246,7 +321,7 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
 
   for (std::size_t k = 0; k < grasps.size(); ++k)
     examples_.push_back(record(grasps[k], k, negative_of[k]));
-  evaluation_ = record(sample_grasps::evaluation_grasp(), grasps.size(), -1);
+  evaluation_ = record(evaluation_grasp, grasps.size(), -1);
 
   range_min_ = range_max_ = examples_.front().glove_posture;
   for (const SampleExample& ex : examples_) {
@@ -264,6 +339,7 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
     const std::size_t frames = static_cast<std::size_t>(std::lround(kTakeSeconds * kTakeRateHz));
     fist_to_open_.glove = empty_take(rig_, "fist_to_open", frames, kTakeRateHz);
     fist_to_open_.true_markers = empty_capture(rig_, frames, kTakeRateHz);
+    MotionSide side(*this);
     for (std::size_t f = 0; f < frames; ++f) {
       const double t = fist_to_open_.glove.times_s[f];
       HandPosture p;
@@ -275,12 +351,35 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
       }
       p = tremor.add_to(p, t);
       fist_to_open_.postures.push_back(p);
-      const auto counts = glove_counts(p, rng);
+      const auto counts = glove_counts(p, rng, side.update(p));
       for (std::size_t s = 0; s < counts.size(); ++s) fist_to_open_.glove.channel(s)[f] = counts[s];
       const auto truth = true_markers_mm(p);
       for (std::size_t m = 0; m < truth.size(); ++m) fist_to_open_.true_markers.at(f, m) = truth[m];
     }
   }
+}
+
+HandPosture SampleHand::free_posture(std::mt19937_64& rng) const {
+  const int n = static_cast<int>(examples_.size());
+  const int a = sample_random::uniform_index(rng, n);
+  int b = sample_random::uniform_index(rng, n - 1);
+  if (b >= a) ++b;
+  const double t = uniform(rng, -0.3, 1.3);
+  HandPosture p;
+  for (int d = 0; d < kDofCount; ++d) {
+    const double from = examples_[a].glove_posture.angles_deg[d];
+    const double to = examples_[b].glove_posture.angles_deg[d];
+    p.angles_deg[d] =
+        std::clamp(from + t * (to - from) + 3.0 * normal(rng), kDofLimits[d][0], kDofLimits[d][1]);
+  }
+  return p;
+}
+
+std::vector<double> SampleHand::random_approach(std::mt19937_64& rng) const {
+  if (options_.design.hysteresis_counts <= 0.0) return {};
+  std::vector<double> approach(rig_.sensors.size());
+  for (double& side : approach) side = uniform(rng) < 0.5 ? -1.0 : 1.0;
+  return approach;
 }
 
 HandPosture SampleHand::random_posture(std::mt19937_64& rng) const {
@@ -299,8 +398,20 @@ HandPosture SampleHand::random_posture(std::mt19937_64& rng) const {
   return p;
 }
 
+std::vector<Eigen::Isometry3d> SampleHand::poses(const HandPosture& posture) const {
+  std::vector<Eigen::Isometry3d> poses = sample_model::segment_poses(*models_, posture);
+  if (frame_.isIdentity(0.0)) return poses;
+  // The model's motions seen in the mirrored, scaled rig frame: A · pose · A⁻¹.
+  const Eigen::Matrix3d inverse = frame_.inverse();
+  for (Eigen::Isometry3d& pose : poses) {
+    pose.linear() = frame_ * pose.linear() * inverse;
+    pose.translation() = frame_ * pose.translation();
+  }
+  return poses;
+}
+
 std::vector<RigidMotion> SampleHand::segment_motions(const HandPosture& posture) const {
-  const auto poses = sample_model::segment_poses(posture);
+  const auto poses = this->poses(posture);
   std::vector<RigidMotion> motions(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
     motions[i].rotation = Eigen::Quaterniond(poses[i].linear()).normalized();
@@ -310,7 +421,7 @@ std::vector<RigidMotion> SampleHand::segment_motions(const HandPosture& posture)
 }
 
 std::vector<Eigen::Vector3d> SampleHand::true_markers_mm(const HandPosture& posture) const {
-  const auto poses = sample_model::segment_poses(posture);
+  const auto poses = this->poses(posture);
   std::vector<Eigen::Vector3d> markers(true_reference_.size());
   for (std::size_t s = 0; s < rig_.segments.size(); ++s) {
     for (int m : rig_.segments[s].markers) markers[m] = poses[s] * true_reference_[m];
@@ -319,18 +430,27 @@ std::vector<Eigen::Vector3d> SampleHand::true_markers_mm(const HandPosture& post
 }
 
 std::vector<double> SampleHand::true_phi(const HandPosture& posture) const {
-  const auto angles = sample_glove::sensor_angles_deg(posture);
+  const auto angles = sample_glove::sensor_angles_deg(posture, options_.design.cross_coupling);
   std::vector<double> phi(angles.size());
   for (std::size_t s = 0; s < angles.size(); ++s)
     phi[s] = sample_glove::response(curves_[s], angles[s]);
   return phi;
 }
 
-std::vector<double> SampleHand::glove_counts(const HandPosture& posture,
-                                             std::mt19937_64& rng) const {
+std::vector<double> SampleHand::glove_counts(const HandPosture& posture, std::mt19937_64& rng,
+                                             const std::vector<double>& approach) const {
   std::vector<double> values = true_phi(posture);
-  for (double& v : values) v = sample_glove::quantise(v, options_.glove_noise_counts, rng);
+  for (std::size_t s = 0; s < values.size(); ++s) {
+    if (!approach.empty()) values[s] += hysteresis_offset(s, approach[s]);
+    values[s] = sample_glove::quantise(values[s], options_.glove_noise_counts, rng);
+  }
   return values;
+}
+
+double SampleHand::hysteresis_offset(std::size_t sensor, double approach) const {
+  // A bend sensor lags its joint: approached by flexing it reads a little less bent.
+  const double toward_flexed = curves_[sensor].gain < 0.0 ? -1.0 : 1.0;
+  return -0.5 * options_.design.hysteresis_counts * approach * toward_flexed;
 }
 
 RigidMotion SampleHand::forearm_motion(double t_s) const {
@@ -386,6 +506,7 @@ SampleTake SampleHand::long_take(double seconds) const {
   SampleTake take;
   take.glove = empty_take(rig_, label, frames, rate);
   const Tremor tremor = Tremor::make(rng, options_.tremor_deg);
+  MotionSide side(*this);
   // Free motion: hold or move between random postures, smoothly, 0.4 to 2 s per move.
   HandPosture from, to = random_posture(rng);
   double start = 0.0, duration = uniform(rng, 0.4, 2.0);
@@ -402,10 +523,12 @@ SampleTake SampleHand::long_take(double seconds) const {
     for (int d = 0; d < kDofCount; ++d)
       p.angles_deg[d] = from.angles_deg[d] + s * (to.angles_deg[d] - from.angles_deg[d]);
     p = tremor.add_to(p, t);
-    const auto angles = sample_glove::sensor_angles_deg(p);
+    const auto angles = sample_glove::sensor_angles_deg(p, options_.design.cross_coupling);
+    const std::vector<double>& approach = side.update(p);
     for (std::size_t c = 0; c < angles.size(); ++c) {
-      take.glove.channel(c)[f] = sample_glove::quantise(
-          sample_glove::response(curves_[c], angles[c]), options_.glove_noise_counts, rng);
+      double value = sample_glove::response(curves_[c], angles[c]);
+      if (!approach.empty()) value += hysteresis_offset(c, approach[c]);
+      take.glove.channel(c)[f] = sample_glove::quantise(value, options_.glove_noise_counts, rng);
     }
   }
   return take;

@@ -7,9 +7,11 @@
 // near the wrist's centre of rotation. The forearm is the root and stays put in the rig frame.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <string>
 #include <string_view>
@@ -23,6 +25,10 @@
 #include "core/motion.h"
 
 namespace glovebake {
+
+namespace sample_model {
+struct SegmentModel;
+}
 
 /// Joint degrees of freedom of the sample hand, degrees. Flexion is positive toward the palm,
 /// abduction positive toward the thumb (radial), palm_arch positive cups the ulnar palm,
@@ -61,8 +67,36 @@ struct HandPosture {
   std::array<double, kDofCount> angles_deg{};  // indexed by Dof
 };
 
+/// How the simulated joints move: the sample's centres that slide with flexion, a fixed hinge
+/// (pure rotation about one axis, the assumption of a point-joint model), or rolling contact
+/// (2.2 x the slide, and a flexion axis that turns with flexion).
+enum class JointDesign { sliding, hinge, rolling };
+
+/// The shape of each bend sensor's response: the sample's gentle tanh with a quadratic term,
+/// a straight line, or one that saturates well inside the working range.
+enum class SensorDesign { curved, linear, saturating };
+
+/// The simulated hand's and glove's design. The defaults are the sample's own; evaluation's
+/// hand families (glovebake-fidelity) vary every field, so accuracy is measured on hands the
+/// methods were not tuned on.
+struct HandDesign {
+  JointDesign joints = JointDesign::sliding;
+  SensorDesign sensors = SensorDesign::curved;
+  double size_scale = 1.0;  // every length of the hand
+  std::array<double, 5> digit_length_scale{1.0, 1.0, 1.0, 1.0, 1.0};  // thumb, index ... little
+  bool left = false;                                                  // the mirror-image hand
+  double dip_variation_deg = 8.0;  // DIP = 2/3 PIP + uniform(±this) per posture; 0 = rigid
+  double cross_coupling = 1.0;     // x each sensor's pick-up of neighbouring joints
+  double hysteresis_counts = 0.0;  // a reading is ± half this, by the side it was approached from
+  double range_use_min = 0.72;     // each sensor's working range spans this fraction of 0..255
+  double range_use_max = 0.88;     // (drawn per sensor): less of it means coarser quantisation
+  double grasp_variation_deg = 0.0;  // sd per joint: this performer's own way of each grasp
+  bool thumb_negatives = false;      // negative examples may be on the thumb too
+};
+
 struct SampleOptions {
   std::uint64_t seed = 1;
+  HandDesign design;
   double reproduction_error_deg = 2.5;  // sd per joint between glove and marker session
                                         // (truncated at 2.5 sd)
   double marker_noise_mm = 0.3;         // sd per coordinate and frame
@@ -139,6 +173,13 @@ class SampleHand {
 
   /// A plausible posture inside the range the 16 examples' glove postures span.
   HandPosture random_posture(std::mt19937_64& rng) const;
+  /// A posture as a free take reaches them: between and beyond two examples' postures (up to
+  /// 30 % past either, plus 3° sd per joint), limited only by the joints' anatomical ranges, so
+  /// that many leave the examples' range as real takes do.
+  HandPosture free_posture(std::mt19937_64& rng) const;
+  /// Per sensor, the side its joint approaches this reading from (+1 flexing, -1 extending),
+  /// drawn from `rng` only when the design has hysteresis (else empty: no effect).
+  std::vector<double> random_approach(std::mt19937_64& rng) const;
   /// Per rig segment, its motion from pose 0 (rig frame), forearm = identity.
   std::vector<RigidMotion> segment_motions(const HandPosture& posture) const;
   /// Noise-free marker positions, one per rig marker, rig frame.
@@ -147,8 +188,10 @@ class SampleHand {
   std::vector<double> true_phi(const HandPosture& posture) const;
   /// The per-sensor response curves (drawn from the seed), one per rig sensor.
   const std::vector<SensorCurve>& sensor_curves() const { return curves_; }
-  /// Raw glove values as the device reports them: noisy, rounded, clamped to 0..255.
-  std::vector<double> glove_counts(const HandPosture& posture, std::mt19937_64& rng) const;
+  /// Raw glove values as the device reports them: noisy, rounded, clamped to 0..255; with
+  /// hysteresis each sensor reads per `approach` (random_approach; empty = no offset).
+  std::vector<double> glove_counts(const HandPosture& posture, std::mt19937_64& rng,
+                                   const std::vector<double>& approach = {}) const;
 
   /// The 16 posture examples, in examples.json order.
   const std::vector<SampleExample>& examples() const { return examples_; }
@@ -168,7 +211,13 @@ class SampleHand {
   MarkerData forearm_track() const;
 
  private:
+  std::vector<Eigen::Isometry3d> poses(const HandPosture& posture) const;
+  double hysteresis_offset(std::size_t sensor, double approach) const;  // counts
+
   SampleOptions options_;
+  // This design's anatomy (right hand, size 1), shared by copies of the hand.
+  std::shared_ptr<const std::vector<sample_model::SegmentModel>> models_;
+  Eigen::Matrix3d frame_ = Eigen::Matrix3d::Identity();  // model -> rig: mirror and size
   HandRig rig_;
   std::vector<TriangleMesh> meshes_;
   MarkerData reference_;

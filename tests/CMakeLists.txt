@@ -79,6 +79,7 @@ glovebake_test(plot_tests
 glovebake_test(samples_tests
   SOURCES
     samples/sample_hand_test.cpp
+    samples/hand_design_test.cpp
   LIBS glovebake::samples)
 
 # evaluation
@@ -89,6 +90,7 @@ glovebake_test(evaluation_tests
     evaluation/error_summary_test.cpp
     evaluation/evaluate_test.cpp
     evaluation/fidelity_test.cpp
+    evaluation/hand_family_test.cpp
     evaluation/point_joint_model_test.cpp
     evaluation/table1_test.cpp
   LIBS glovebake::evaluation)

@@ -1,13 +1,16 @@
-// glovebake-fidelity: dense ground-truth accuracy of every completion method on the sample
-// hand over several seeds and noise settings, negative-example detection precision/recall,
-// and a point-joint baseline, as Markdown (docs/fidelity.md; evaluation/fidelity.h).
-//   glovebake-fidelity [--postures N] [-o FILE]   (FILE "-" = standard output)
+// glovebake-fidelity: dense ground-truth accuracy of the completion methods across families of
+// simulated hands and on the sample hand over several settings, negative-example detection
+// precision/recall, and a point-joint baseline, as Markdown (docs/fidelity.md;
+// evaluation/fidelity.h, evaluation/hand_family.h).
+//   glovebake-fidelity [--postures N] [--hands N] [-o FILE]   (FILE "-" = standard output)
 
+#include <algorithm>
 #include <charconv>
 #include <exception>
 #include <iostream>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -19,8 +22,9 @@ constexpr int kExitUsage = 2;
 constexpr int kExitOutput = 4;
 constexpr int kExitInternal = 70;
 constexpr const char* kUsage =
-    "usage: glovebake-fidelity [--postures N] [-o FILE]\n"
-    "  --postures N  dense ground-truth postures per seed, >= 1 (default 300)\n"
+    "usage: glovebake-fidelity [--postures N] [--hands N] [-o FILE]\n"
+    "  --postures N  dense ground-truth postures per hand, >= 1 (default 300)\n"
+    "  --hands N     hands per hand family, >= 0 (default 30; 0 = the sample settings only)\n"
     "  -o FILE       Markdown output (default docs/fidelity.md; - for standard output)\n";
 
 bool parse_int(std::string_view text, int& value) {
@@ -32,6 +36,7 @@ bool parse_int(std::string_view text, int& value) {
 
 int main(int argc, char** argv) {
   int postures = 300;
+  int hands = 30;
   std::string output = "docs/fidelity.md";
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
@@ -39,7 +44,7 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    const bool known = arg == "--postures" || arg == "-o";
+    const bool known = arg == "--postures" || arg == "--hands" || arg == "-o";
     if (!known || i + 1 >= argc) {
       std::cerr << "glovebake-fidelity: " << (known ? "missing value for " : "unknown argument ")
                 << arg << "\n"
@@ -47,7 +52,9 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
     const std::string_view value = argv[++i];
-    const bool ok = arg == "-o" ? !value.empty() : parse_int(value, postures) && postures >= 1;
+    const bool ok = arg == "-o"        ? !value.empty()
+                    : arg == "--hands" ? parse_int(value, hands) && hands >= 0
+                                       : parse_int(value, postures) && postures >= 1;
     if (arg == "-o") output = value;
     if (!ok) {
       std::cerr << "glovebake-fidelity: bad value for " << arg << ": " << value << "\n" << kUsage;
@@ -55,9 +62,12 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const glovebake::FidelityReport report = glovebake::compute_fidelity(postures);
-    const std::string command =
-        "glovebake-fidelity --postures " + std::to_string(postures) + " -o " + output;
+    // Every hand is independent: one per core (the report is the same for any count).
+    const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    const glovebake::FidelityReport report =
+        glovebake::compute_fidelity(postures, hands, threads);
+    const std::string command = "glovebake-fidelity --postures " + std::to_string(postures) +
+                                " --hands " + std::to_string(hands) + " -o " + output;
     const std::string text = glovebake::format_fidelity_markdown(report, command);
     if (output == "-") {
       std::cout << text;

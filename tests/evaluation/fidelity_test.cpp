@@ -91,8 +91,8 @@ TEST(Fidelity, MarkdownQuotesTheCommandAndEverySetting) {
   const std::string text = format_fidelity_markdown(report, command);
   EXPECT_NE(text.find("```sh\n" + command + "\n```"), std::string::npos);
   EXPECT_NE(text.find("then 20 random postures"), std::string::npos);
-  EXPECT_NE(text.find("## Seed 1: reproduction error 2.5°"), std::string::npos);
-  EXPECT_NE(text.find("## Seed 9:"), std::string::npos);
+  EXPECT_NE(text.find("### Seed 1: reproduction error 2.5°"), std::string::npos);
+  EXPECT_NE(text.find("### Seed 9:"), std::string::npos);
   EXPECT_NE(text.find("| point joint (Kirk et al. 2005) |"), std::string::npos);
   EXPECT_NE(text.find("| linear | 1.00 | 1.00 |"), std::string::npos);  // the baseline row
   EXPECT_EQ(text.find("nan"), std::string::npos);

@@ -15,6 +15,7 @@
 #include "importers/read_hand.h"
 #include "importers/read_markers.h"
 #include "importers/read_mesh.h"
+#include "tests/samples/motion_checks.h"
 #include "tests/temp_dir.h"
 
 namespace glovebake {
@@ -27,55 +28,6 @@ using Eigen::Vector3d;
 const SampleHand& sample() {
   static const SampleHand hand{SampleOptions{}};
   return hand;
-}
-
-// Rigid motion (R, t) minimising Σ |R a_i + t - b_i|² (Kabsch with reflection guard).
-Eigen::Isometry3d fit_rigid(const std::vector<Vector3d>& a, const std::vector<Vector3d>& b) {
-  Vector3d ca = Vector3d::Zero(), cb = Vector3d::Zero();
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    ca += a[i];
-    cb += b[i];
-  }
-  ca /= double(a.size());
-  cb /= double(b.size());
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < a.size(); ++i) h += (a[i] - ca) * (b[i] - cb).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-  motion.linear() = svd.matrixV() * d * svd.matrixU().transpose();
-  motion.translation() = cb - motion.linear() * ca;
-  return motion;
-}
-
-Eigen::Isometry3d isometry(const RigidMotion& m) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = m.rotation.toRotationMatrix();
-  out.translation() = m.translation_mm;
-  return out;
-}
-
-std::vector<Vector3d> pick(const std::vector<Vector3d>& all, const std::vector<int>& which) {
-  std::vector<Vector3d> out;
-  for (int i : which) out.push_back(all[i]);
-  return out;
-}
-
-// The point x that moves least over a set of rigid motions (least squares of |M_k x - x|) and
-// how far the worst motion still moves it, mm. A point joint has a residual of zero.
-double fixed_point_residual_mm(const std::vector<Eigen::Isometry3d>& motions) {
-  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-  Vector3d rhs = Vector3d::Zero();
-  for (const auto& m : motions) {
-    const Eigen::Matrix3d a = m.linear() - Eigen::Matrix3d::Identity();
-    normal += a.transpose() * a;
-    rhs -= a.transpose() * m.translation();
-  }
-  const Vector3d x = normal.ldlt().solve(rhs);
-  double worst = 0.0;
-  for (const auto& m : motions) worst = std::max(worst, (m * x - x).norm());
-  return worst;
 }
 
 std::vector<std::string> files_under(const fs::path& dir) {

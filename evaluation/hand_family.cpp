@@ -1,0 +1,413 @@
+#include "evaluation/hand_family.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "core/motion.h"
+#include "evaluation/dense_error.h"
+#include "posing/calibrate.h"
+#include "posing/pose.h"
+#include "samples/sample_random.h"
+
+namespace glovebake {
+namespace {
+
+constexpr std::uint64_t kFamilyStream = 401;  // + family index: the draw of its hands
+constexpr std::uint64_t kFamilyDenseStream = 302;
+
+using sample_random::uniform;
+
+std::string fixed(double v, int digits = 2) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
+
+// The segments a negative example on `digit` got wrong: the three of a finger, the thumb's two
+// that follow its MCP and IP.
+bool on_digit(const std::string& segment, const std::string& digit) {
+  if (digit == "thumb") return segment == "thumb_prox" || segment == "thumb_dist";
+  return segment.starts_with(digit + "_");
+}
+
+// Per segment, the sensors that drive it and its ancestors.
+std::vector<std::vector<int>> chain_sensors(const HandRig& rig) {
+  std::vector<std::vector<int>> out(rig.segments.size());
+  for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+    for (int k = int(n); k >= 0; k = rig.segments[std::size_t(k)].parent) {
+      if (rig.segments[std::size_t(k)].sensor >= 0)
+        out[n].push_back(rig.segments[std::size_t(k)].sensor);
+    }
+  }
+  return out;
+}
+
+FamilyHand evaluate_hand(const SampleOptions& options, int dense_count) {
+  const SampleHand hand(options);
+  const HandRig& rig = hand.rig();
+  std::vector<PostureExample> examples;
+  for (const SampleExample& e : hand.examples()) examples.push_back(e.example);
+  const std::vector<DensePosture> dense =
+      dense_postures(hand, dense_count, options.seed, kFamilyDenseStream, PostureDraw::free);
+
+  // The examples' range per sensor, and per posture which sensors read outside it.
+  const std::size_t sensors = rig.sensors.size();
+  std::vector<double> lo(sensors, INFINITY), hi(sensors, -INFINITY);
+  for (const PostureExample& e : examples) {
+    for (std::size_t s = 0; s < sensors; ++s) {
+      lo[s] = std::min(lo[s], e.phi[s]);
+      hi[s] = std::max(hi[s], e.phi[s]);
+    }
+  }
+  FamilyHand out;
+  out.sample = options;
+  std::vector<std::vector<bool>> outside(dense.size(), std::vector<bool>(sensors));
+  std::size_t postures_outside = 0;
+  for (std::size_t p = 0; p < dense.size(); ++p) {
+    bool any = false;
+    for (std::size_t s = 0; s < sensors; ++s) {
+      outside[p][s] = dense[p].phi[s] < lo[s] || dense[p].phi[s] > hi[s];
+      any = any || outside[p][s];
+    }
+    postures_outside += any;
+  }
+  out.postures_out_of_range = double(postures_outside) / double(dense.size());
+  const auto chains = chain_sensors(rig);
+
+  std::vector<std::string> negative_digit(examples.size());
+  for (std::size_t k = 0; k < examples.size(); ++k) {
+    if (hand.examples()[k].negative) negative_digit[k] = hand.examples()[k].negative_finger;
+  }
+  out.negatives = std::size_t(std::count_if(negative_digit.begin(), negative_digit.end(),
+                                            [](const std::string& d) { return !d.empty(); }));
+
+  for (std::size_t method = 0; method < kFamilyMethods.size(); ++method) {
+    CalibrateOptions calibration;
+    calibration.method = method == 0 ? CompletionMethod::linear : CompletionMethod::automatic;
+    calibration.reject = method == 2 ? RejectMode::automatic : RejectMode::none;
+    const HandModel model = calibrate(rig, examples, calibration);
+
+    // The digits whose negative example the model still uses (not rejected on that digit).
+    std::vector<std::string> used_negatives;
+    for (std::size_t k = 0; k < examples.size(); ++k) {
+      if (negative_digit[k].empty()) continue;
+      bool rejected = false;
+      for (const NegativeFinding& f : model.rejected) {
+        rejected = rejected || (f.example == k &&
+                                on_digit(rig.segments[std::size_t(f.segment)].name,
+                                         negative_digit[k]));
+      }
+      if (!rejected) used_negatives.push_back(negative_digit[k]);
+    }
+    if (method == 2) {
+      for (std::size_t k = 0; k < examples.size(); ++k) {
+        if (negative_digit[k].empty()) continue;
+        for (const Segment& s : rig.segments) out.true_pairs += on_digit(s.name, negative_digit[k]);
+      }
+      out.flagged = model.rejected.size();
+      for (const NegativeFinding& f : model.rejected) {
+        out.hits += !negative_digit[f.example].empty() &&
+                    on_digit(rig.segments[std::size_t(f.segment)].name, negative_digit[f.example]);
+      }
+    }
+
+    std::vector<double> all, in_range, out_of_range;
+    std::vector<RigidMotion> world(rig.segments.size());
+    double largest = -1.0;
+    FamilyMethodError& result = out.methods[method];
+    for (std::size_t p = 0; p < dense.size(); ++p) {
+      pose_frame(model.completion, dense[p].phi, world);
+      for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+        bool chain_outside = false;
+        for (int s : chains[n]) chain_outside = chain_outside || outside[p][std::size_t(s)];
+        for (int m : rig.segments[n].markers) {
+          const double e = (world[n].apply(rig.reference_mm[std::size_t(m)]) -
+                            dense[p].truth_mm[std::size_t(m)])
+                               .norm();
+          all.push_back(e);
+          (chain_outside ? out_of_range : in_range).push_back(e);
+          if (e > largest) {
+            largest = e;
+            result.max_segment = rig.segments[n].name;
+            result.max_out_of_range = chain_outside;
+            result.max_on_negative =
+                std::any_of(used_negatives.begin(), used_negatives.end(),
+                            [&](const std::string& d) { return on_digit(rig.segments[n].name, d); });
+          }
+        }
+      }
+    }
+    result.all = summarise(all);
+    result.in_range = summarise(in_range);
+    result.out_of_range = summarise(out_of_range);
+  }
+  return out;
+}
+
+const char* joint_name(JointDesign d) {
+  switch (d) {
+    case JointDesign::sliding: return "sliding";
+    case JointDesign::hinge: return "hinge";
+    case JointDesign::rolling: return "rolling";
+  }
+  return "?";
+}
+
+const char* sensor_name(SensorDesign d) {
+  switch (d) {
+    case SensorDesign::curved: return "curved";
+    case SensorDesign::linear: return "linear";
+    case SensorDesign::saturating: return "saturating";
+  }
+  return "?";
+}
+
+double ratio(const ErrorSummary& a, const ErrorSummary& b, double ErrorSummary::*field) {
+  return a.*field / b.*field;
+}
+
+}  // namespace
+
+std::vector<HandFamily> hand_families() {
+  return {
+      {"hinge joints, linear sensors", JointDesign::hinge, SensorDesign::linear},
+      {"hinge joints, saturating sensors", JointDesign::hinge, SensorDesign::saturating},
+      {"sliding joints, curved sensors (the sample's design)", JointDesign::sliding,
+       SensorDesign::curved},
+      {"sliding joints, saturating sensors", JointDesign::sliding, SensorDesign::saturating},
+      {"rolling joints, linear sensors", JointDesign::rolling, SensorDesign::linear},
+      {"rolling joints, curved sensors", JointDesign::rolling, SensorDesign::curved},
+      {"every design drawn per hand", std::nullopt, std::nullopt},
+  };
+}
+
+SampleOptions draw_family_hand(const HandFamily& family, std::size_t family_index, int hand) {
+  assert(hand >= 0);
+  auto rng = sample_random::stream(std::uint64_t(hand) + 1, kFamilyStream + family_index);
+  SampleOptions o;
+  o.seed = 1000 * (family_index + 1) + std::uint64_t(hand);
+  HandDesign& d = o.design;
+  const JointDesign joints[] = {JointDesign::sliding, JointDesign::hinge, JointDesign::rolling};
+  const SensorDesign responses[] = {SensorDesign::curved, SensorDesign::linear,
+                                    SensorDesign::saturating};
+  d.joints = family.joints.value_or(joints[sample_random::uniform_index(rng, 3)]);
+  d.sensors = family.sensors.value_or(responses[sample_random::uniform_index(rng, 3)]);
+  d.size_scale = uniform(rng, 0.85, 1.15);
+  for (double& s : d.digit_length_scale) s = uniform(rng, 0.9, 1.1);
+  d.left = uniform(rng) < 0.5;
+  d.dip_variation_deg = uniform(rng, 0.0, 12.0);
+  d.cross_coupling = uniform(rng, 0.0, 2.0);
+  d.hysteresis_counts = uniform(rng, 0.0, 4.0);
+  d.range_use_min = uniform(rng, 0.35, 0.8);
+  d.range_use_max = d.range_use_min + uniform(rng, 0.05, 0.15);
+  d.grasp_variation_deg = uniform(rng, 0.0, 6.0);
+  d.thumb_negatives = true;
+  o.reproduction_error_deg = uniform(rng, 1.0, 5.0);
+  o.glove_noise_counts = uniform(rng, 0.2, 2.0);
+  o.marker_noise_mm = uniform(rng, 0.0, 1.0);
+  o.tremor_deg = uniform(rng, 0.1, 0.5);
+  o.negative_examples = sample_random::uniform_index(rng, 5);
+  return o;
+}
+
+std::vector<FamilyResult> compute_families(int hands, int dense_count, unsigned threads) {
+  assert(hands >= 1 && dense_count >= 1 && threads >= 1);
+  const std::vector<HandFamily> families = hand_families();
+  std::vector<FamilyResult> out(families.size());
+  std::vector<std::pair<std::size_t, int>> jobs;
+  for (std::size_t f = 0; f < families.size(); ++f) {
+    out[f].family = families[f];
+    out[f].hands.resize(std::size_t(hands));
+    for (int h = 0; h < hands; ++h) jobs.push_back({f, h});
+  }
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t j = next++; j < jobs.size(); j = next++) {
+      const auto [f, h] = jobs[j];
+      out[f].hands[std::size_t(h)] =
+          evaluate_hand(draw_family_hand(families[f], f, h), dense_count);
+    }
+  };
+  std::vector<std::thread> workers;
+  for (unsigned t = 1; t < threads; ++t) workers.emplace_back(work);
+  work();
+  for (std::thread& w : workers) w.join();
+  return out;
+}
+
+std::string format_families_markdown(const std::vector<FamilyResult>& families, int dense_count,
+                                     double sample_worst_mean_ratio,
+                                     double sample_worst_max_ratio) {
+  assert(!families.empty() && !families[0].hands.empty());
+  std::ostringstream out;
+  const std::size_t hands_per_family = families[0].hands.size();
+  out << "## Hand families\n\n"
+      << "Hands of designs the methods were not tuned on (evaluation/hand_family.h): per family "
+         "a joint design (`hinge`: pure rotation about a fixed axis; `sliding`: the sample's "
+         "centres that slide with flexion; `rolling`: 2.2 x the slide and a flexion axis that "
+         "turns with flexion) and a sensor response (`linear`, `curved`: the sample's, "
+         "`saturating`: tanh saturation inside the working range), and per hand, drawn: size "
+         "0.85-1.15, digit lengths ±10 %, left or right, DIP-PIP coupling 0-12°, cross-coupling "
+         "of the sensors 0-2x the sample's, hysteresis 0-4 counts, 35-95 % of the 8-bit range "
+         "used, the performer's own variation of each grasp 0-6°, re-grasp error 1-5°, glove "
+         "noise 0.2-2 counts, marker noise 0-1 mm, tremor 0.1-0.5°, 0-4 negative examples on "
+         "any digit. "
+      << hands_per_family << " hands per family, the 16 examples each calibrated without "
+                             "curation, then "
+      << dense_count
+      << " free postures per hand (`SampleHand::free_posture`: between and up to 30 % beyond "
+         "two examples, 3° sd, within the joints' anatomical ranges), errors over all markers. "
+         "Ratio = the default (`auto --reject auto`) / the paper's `linear` on the same hand; "
+         "per family the mean over its hands and the worst hand.\n\n"
+      << "| family | hands | mean ratio (mean / worst) | p95 ratio (mean / worst) | max ratio "
+         "(mean / worst) | hands ≤ 0.5 mean and max | default mean mm (range) | default max "
+         "mm (range) | postures outside the examples' range |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  double worst_mean = 0, worst_p95 = 0, worst_max = 0;
+  std::string worst_mean_at, worst_max_at;
+  std::size_t all_hands = 0, all_meeting = 0;
+  for (const FamilyResult& f : families) {
+    double sum_mean = 0, sum_p95 = 0, sum_max = 0, fam_mean = 0, fam_p95 = 0, fam_max = 0;
+    double lo_mean = INFINITY, hi_mean = 0, lo_max = INFINITY, hi_max = 0, outside = 0;
+    std::size_t meeting = 0;
+    for (std::size_t h = 0; h < f.hands.size(); ++h) {
+      const FamilyHand& hand = f.hands[h];
+      const ErrorSummary& base = hand.methods[0].all;
+      const ErrorSummary& def = hand.methods[2].all;
+      const double rm = ratio(def, base, &ErrorSummary::mean_mm);
+      const double rp = ratio(def, base, &ErrorSummary::p95_mm);
+      const double rx = ratio(def, base, &ErrorSummary::max_mm);
+      sum_mean += rm, sum_p95 += rp, sum_max += rx;
+      fam_mean = std::max(fam_mean, rm), fam_p95 = std::max(fam_p95, rp);
+      fam_max = std::max(fam_max, rx);
+      const std::string where = f.family.name + ", hand " + std::to_string(h) + " (seed " +
+                                std::to_string(hand.sample.seed) + ")";
+      if (rm > worst_mean) worst_mean = rm, worst_mean_at = where;
+      if (rx > worst_max) worst_max = rx, worst_max_at = where;
+      worst_p95 = std::max(worst_p95, rp);
+      meeting += rm <= 0.5 && rx <= 0.5;
+      lo_mean = std::min(lo_mean, def.mean_mm), hi_mean = std::max(hi_mean, def.mean_mm);
+      lo_max = std::min(lo_max, def.max_mm), hi_max = std::max(hi_max, def.max_mm);
+      outside += hand.postures_out_of_range / double(f.hands.size());
+    }
+    const double n = double(f.hands.size());
+    all_hands += f.hands.size(), all_meeting += meeting;
+    out << "| " << f.family.name << " | " << f.hands.size() << " | " << fixed(sum_mean / n)
+        << " / " << fixed(fam_mean) << " | " << fixed(sum_p95 / n) << " / " << fixed(fam_p95)
+        << " | " << fixed(sum_max / n) << " / " << fixed(fam_max) << " | " << meeting << " | "
+        << fixed(lo_mean, 1) << "-" << fixed(hi_mean, 1) << " | " << fixed(lo_max, 1) << "-"
+        << fixed(hi_max, 1) << " | " << fixed(100.0 * outside, 0) << " % |\n";
+  }
+  out << "| the sample settings below (6, within the examples' range) | 6 | – / "
+      << fixed(sample_worst_mean_ratio) << " | – | – / " << fixed(sample_worst_max_ratio)
+      << " | – | – | – | – |\n\n";
+  out << "**Worst case over all " << all_hands << " hands:** mean ratio " << fixed(worst_mean)
+      << " (" << worst_mean_at << "), p95 ratio " << fixed(worst_p95) << ", max ratio "
+      << fixed(worst_max) << " (" << worst_max_at << "). " << all_meeting << " of " << all_hands
+      << " hands meet the goal (mean and max ≤ 0.5 x `linear`).\n\n";
+
+  // Method comparison: linear / auto / default, means over all hands.
+  out << "### Per method, over all hands\n\n"
+      << "| method | mean ratio (mean / worst) | max ratio (mean / worst) | in-range mean mm | "
+         "out-of-range mean mm |\n|---|---:|---:|---:|---:|\n";
+  for (std::size_t m = 0; m < kFamilyMethods.size(); ++m) {
+    double sm = 0, wm = 0, sx = 0, wx = 0, in = 0, outr = 0, n = 0;
+    for (const FamilyResult& f : families) {
+      for (const FamilyHand& h : f.hands) {
+        const double rm = ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::mean_mm);
+        const double rx = ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::max_mm);
+        sm += rm, sx += rx, wm = std::max(wm, rm), wx = std::max(wx, rx);
+        in += h.methods[m].in_range.mean_mm, outr += h.methods[m].out_of_range.mean_mm, n += 1;
+      }
+    }
+    out << "| " << kFamilyMethods[m] << " | " << fixed(sm / n) << " / " << fixed(wm) << " | "
+        << fixed(sx / n) << " / " << fixed(wx) << " | " << fixed(in / n) << " | "
+        << fixed(outr / n) << " |\n";
+  }
+  out << "\nIn-range / out-of-range: marker samples whose segment's chain of driving sensors "
+         "(its own and its ancestors') all read inside the examples' range in that posture, or "
+         "not; the mean over hands of each hand's mean.\n\n";
+
+  // Where the maxima are.
+  out << "### Where each hand's largest error is\n\n"
+      << "Per method, over all hands: on which segment each hand's largest marker error falls, "
+         "how many of those samples had a sensor of their chain outside the examples' range, "
+         "and how many fell on a digit whose negative example the model still used.\n\n"
+      << "| method | hands | out of range | on a used negative | segments (hands) |\n"
+      << "|---|---:|---:|---:|---|\n";
+  for (std::size_t m = 0; m < kFamilyMethods.size(); ++m) {
+    std::map<std::string, int> at;
+    int n = 0, outside = 0, negative = 0;
+    for (const FamilyResult& f : families) {
+      for (const FamilyHand& h : f.hands) {
+        ++n;
+        ++at[h.methods[m].max_segment];
+        outside += h.methods[m].max_out_of_range;
+        negative += h.methods[m].max_on_negative;
+      }
+    }
+    std::vector<std::pair<int, std::string>> sorted;
+    for (const auto& [segment, count] : at) sorted.push_back({-count, segment});
+    std::sort(sorted.begin(), sorted.end());
+    out << "| " << kFamilyMethods[m] << " | " << n << " | " << outside << " | " << negative
+        << " | ";
+    for (std::size_t i = 0; i < sorted.size(); ++i)
+      out << (i ? ", " : "") << sorted[i].second << " " << -sorted[i].first;
+    out << " |\n";
+  }
+  std::size_t pairs = 0, flagged = 0, hits = 0;
+  for (const FamilyResult& f : families) {
+    for (const FamilyHand& h : f.hands) pairs += h.true_pairs, flagged += h.flagged, hits += h.hits;
+  }
+  out << "\nNegative-example detection over all hands (`--reject auto`): " << hits << " of "
+      << flagged << " flagged pairs true (precision "
+      << (flagged ? fixed(double(hits) / double(flagged)) : std::string("–")) << "), " << hits
+      << " of " << pairs << " true pairs found (recall "
+      << (pairs ? fixed(double(hits) / double(pairs)) : std::string("–")) << ").\n\n";
+  // The hands furthest from the goal, with their designs.
+  struct Worst {
+    double key;
+    const FamilyResult* family;
+    std::size_t hand;
+  };
+  std::vector<Worst> worst;
+  for (const FamilyResult& f : families) {
+    for (std::size_t h = 0; h < f.hands.size(); ++h) {
+      const FamilyHand& hand = f.hands[h];
+      const double rm = ratio(hand.methods[2].all, hand.methods[0].all, &ErrorSummary::mean_mm);
+      const double rx = ratio(hand.methods[2].all, hand.methods[0].all, &ErrorSummary::max_mm);
+      worst.push_back({std::max(rm, rx), &f, h});
+    }
+  }
+  std::stable_sort(worst.begin(), worst.end(),
+                   [](const Worst& a, const Worst& b) { return a.key > b.key; });
+  worst.resize(std::min<std::size_t>(worst.size(), 8));
+  out << "### The hands furthest from the goal\n\n"
+      << "| seed | joints, sensors | hand | size | re-grasp ° | negatives (found pairs) | "
+         "hysteresis | range used | mean ratio | max ratio | default max at |\n"
+      << "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  for (const Worst& w : worst) {
+    const FamilyHand& h = w.family->hands[w.hand];
+    const HandDesign& d = h.sample.design;
+    const FamilyMethodError& def = h.methods[2];
+    out << "| " << h.sample.seed << " | " << joint_name(d.joints) << ", " << sensor_name(d.sensors)
+        << " | " << (d.left ? "left" : "right") << " | " << fixed(d.size_scale) << " | "
+        << fixed(h.sample.reproduction_error_deg, 1) << " | " << h.negatives << " (" << h.hits
+        << " of " << h.true_pairs << ") | " << fixed(d.hysteresis_counts, 1) << " | "
+        << fixed(100.0 * (d.range_use_min + d.range_use_max) / 2.0, 0) << " % | "
+        << fixed(ratio(def.all, h.methods[0].all, &ErrorSummary::mean_mm)) << " | "
+        << fixed(ratio(def.all, h.methods[0].all, &ErrorSummary::max_mm)) << " | "
+        << def.max_segment << (def.max_out_of_range ? ", out of range" : ", in range")
+        << (def.max_on_negative ? ", used negative" : "") << " |\n";
+  }
+  out << "\n";
+  return out.str();
+}
+
+}  // namespace glovebake
