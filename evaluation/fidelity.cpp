@@ -129,13 +129,16 @@ FidelitySetting compute_fidelity_setting(const SampleOptions& sample, int dense_
   return report;
 }
 
-FidelityReport compute_fidelity(int dense_postures_count, int family_hands, unsigned threads) {
+FidelityReport compute_fidelity(int dense_postures_count,
+                                const std::optional<FamilyOptions>& family) {
   FidelityReport report;
   report.dense_postures = dense_postures_count;
   for (const SampleOptions& s : fidelity_settings())
     report.settings.push_back(compute_fidelity_setting(s, dense_postures_count));
-  if (family_hands >= 1)
-    report.families = compute_families(family_hands, dense_postures_count, threads);
+  if (family) {
+    report.family = *family;
+    report.families = compute_families(*family);
+  }
   return report;
 }
 
@@ -149,8 +152,8 @@ std::string format_fidelity_markdown(const FidelityReport& report, std::string_v
     if (seeds[0].rows[i].label == "auto --reject auto") default_row = i;
   double default_worst_mean = 0, default_worst_max = 0;
   for (const FidelitySetting& s : seeds) {
-    default_worst_mean = std::max(
-        default_worst_mean, s.rows[default_row].dense.mean_mm / s.rows[0].dense.mean_mm);
+    default_worst_mean =
+        std::max(default_worst_mean, s.rows[default_row].dense.mean_mm / s.rows[0].dense.mean_mm);
     default_worst_max =
         std::max(default_worst_max, s.rows[default_row].dense.max_mm / s.rows[0].dense.max_mm);
   }
@@ -159,7 +162,7 @@ std::string format_fidelity_markdown(const FidelityReport& report, std::string_v
          "Regenerate from the repository root with\n\n```sh\n"
       << command << "\n```\n\n";
   if (!report.families.empty()) {
-    out << format_families_markdown(report.families, report.dense_postures, default_worst_mean,
+    out << format_families_markdown(report.families, report.family, default_worst_mean,
                                     default_worst_max);
   }
   out << "## The sample hand's settings\n\n"
@@ -190,8 +193,7 @@ std::string format_fidelity_markdown(const FidelityReport& report, std::string_v
          "`--reject none`). The goal — mean and max at most 0.5 x the paper's `linear`, with no "
          "manual curation — "
       << (goal ? "holds" : "does not hold") << " for that row in every one of these settings "
-      << "(worst " << fixed(default_worst_mean) << " and " << fixed(default_worst_max)
-      << ").\n";
+      << "(worst " << fixed(default_worst_mean) << " and " << fixed(default_worst_max) << ").\n";
   // Where the error is: per segment, linear vs auto, mean over settings and worst max.
   out << "\n### Where the error is\n\n"
       << "Per segment (world error of its markers, so a segment inherits its parents' errors), "

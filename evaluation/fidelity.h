@@ -5,6 +5,7 @@
 // point-joint baseline. Feeds tools/fidelity_report.cpp.
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,6 +62,7 @@ struct FidelitySetting {
 struct FidelityReport {
   int dense_postures = 300;  // per setting
   std::vector<FidelitySetting> settings;
+  FamilyOptions family;                // how `families` was computed
   std::vector<FamilyResult> families;  // empty when not asked for
 };
 
@@ -73,10 +75,10 @@ std::vector<SampleOptions> fidelity_settings();
 /// Deterministic. Precondition: dense_postures ≥ 1.
 FidelitySetting compute_fidelity_setting(const SampleOptions& sample, int dense_postures);
 
-/// Every setting of fidelity_settings(), in order, and with family_hands ≥ 1 that many hands
-/// of every hand family (compute_families, on `threads` threads).
-FidelityReport compute_fidelity(int dense_postures = 300, int family_hands = 0,
-                                unsigned threads = 1);
+/// Every setting of fidelity_settings(), in order, with dense_postures postures each, and
+/// when `family` is given the hand families (compute_families; its own dense_postures).
+FidelityReport compute_fidelity(int dense_postures = 300,
+                                const std::optional<FamilyOptions>& family = std::nullopt);
 
 /// The report as Markdown; `command` is the regenerate command quoted in it. Deterministic (no
 /// dates, no timings). Precondition: at least one setting.

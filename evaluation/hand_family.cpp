@@ -20,6 +20,7 @@ namespace {
 
 constexpr std::uint64_t kFamilyStream = 401;  // + family index: the draw of its hands
 constexpr std::uint64_t kFamilyDenseStream = 302;
+constexpr std::uint64_t kFloorStream = 303;  // the exact examples of the floor reference
 
 using sample_random::uniform;
 
@@ -48,7 +49,7 @@ std::vector<std::vector<int>> chain_sensors(const HandRig& rig) {
   return out;
 }
 
-FamilyHand evaluate_hand(const SampleOptions& options, int dense_count) {
+FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floor_examples) {
   const SampleHand hand(options);
   const HandRig& rig = hand.rig();
   std::vector<PostureExample> examples;
@@ -87,21 +88,43 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count) {
   out.negatives = std::size_t(std::count_if(negative_digit.begin(), negative_digit.end(),
                                             [](const std::string& d) { return !d.empty(); }));
 
+  // The references: the same grasps recorded perfectly, and many exact examples.
+  std::vector<PostureExample> clean, exact;
+  {
+    SampleOptions perfect = options;
+    perfect.reproduction_error_deg = 0.0;
+    perfect.negative_examples = 0;
+    perfect.marker_noise_mm = 0.0;
+    const SampleHand recorded_perfectly(perfect);
+    for (const SampleExample& e : recorded_perfectly.examples()) clean.push_back(e.example);
+    auto rng = sample_random::stream(options.seed, kFloorStream);
+    for (int k = 0; k < floor_examples; ++k) {
+      const HandPosture posture = hand.free_posture(rng);
+      PostureExample e;
+      e.name = "exact_" + std::to_string(k);
+      e.phi = hand.glove_counts(posture, rng, hand.random_approach(rng));
+      e.markers_mm = hand.true_markers_mm(posture);
+      exact.push_back(std::move(e));
+    }
+  }
+
   for (std::size_t method = 0; method < kFamilyMethods.size(); ++method) {
     CalibrateOptions calibration;
     calibration.method = method == 0 ? CompletionMethod::linear : CompletionMethod::automatic;
-    calibration.reject = method == 2 ? RejectMode::automatic : RejectMode::none;
-    const HandModel model = calibrate(rig, examples, calibration);
+    calibration.reject = method <= 1 ? RejectMode::none : RejectMode::automatic;
+    const std::vector<PostureExample>& used = method == 3 ? clean : method == 4 ? exact : examples;
+    const HandModel model = calibrate(rig, used, calibration);
+    const bool references = method >= 3;  // no negatives of this hand's examples in them
 
     // The digits whose negative example the model still uses (not rejected on that digit).
     std::vector<std::string> used_negatives;
-    for (std::size_t k = 0; k < examples.size(); ++k) {
+    for (std::size_t k = 0; k < examples.size() && !references; ++k) {
       if (negative_digit[k].empty()) continue;
       bool rejected = false;
       for (const NegativeFinding& f : model.rejected) {
-        rejected = rejected || (f.example == k &&
-                                on_digit(rig.segments[std::size_t(f.segment)].name,
-                                         negative_digit[k]));
+        rejected =
+            rejected || (f.example == k &&
+                         on_digit(rig.segments[std::size_t(f.segment)].name, negative_digit[k]));
       }
       if (!rejected) used_negatives.push_back(negative_digit[k]);
     }
@@ -127,18 +150,18 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count) {
         bool chain_outside = false;
         for (int s : chains[n]) chain_outside = chain_outside || outside[p][std::size_t(s)];
         for (int m : rig.segments[n].markers) {
-          const double e = (world[n].apply(rig.reference_mm[std::size_t(m)]) -
-                            dense[p].truth_mm[std::size_t(m)])
-                               .norm();
+          const double e =
+              (world[n].apply(rig.reference_mm[std::size_t(m)]) - dense[p].truth_mm[std::size_t(m)])
+                  .norm();
           all.push_back(e);
           (chain_outside ? out_of_range : in_range).push_back(e);
           if (e > largest) {
             largest = e;
             result.max_segment = rig.segments[n].name;
             result.max_out_of_range = chain_outside;
-            result.max_on_negative =
-                std::any_of(used_negatives.begin(), used_negatives.end(),
-                            [&](const std::string& d) { return on_digit(rig.segments[n].name, d); });
+            result.max_on_negative = std::any_of(
+                used_negatives.begin(), used_negatives.end(),
+                [&](const std::string& d) { return on_digit(rig.segments[n].name, d); });
           }
         }
       }
@@ -152,18 +175,24 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count) {
 
 const char* joint_name(JointDesign d) {
   switch (d) {
-    case JointDesign::sliding: return "sliding";
-    case JointDesign::hinge: return "hinge";
-    case JointDesign::rolling: return "rolling";
+    case JointDesign::sliding:
+      return "sliding";
+    case JointDesign::hinge:
+      return "hinge";
+    case JointDesign::rolling:
+      return "rolling";
   }
   return "?";
 }
 
 const char* sensor_name(SensorDesign d) {
   switch (d) {
-    case SensorDesign::curved: return "curved";
-    case SensorDesign::linear: return "linear";
-    case SensorDesign::saturating: return "saturating";
+    case SensorDesign::curved:
+      return "curved";
+    case SensorDesign::linear:
+      return "linear";
+    case SensorDesign::saturating:
+      return "saturating";
   }
   return "?";
 }
@@ -216,8 +245,10 @@ SampleOptions draw_family_hand(const HandFamily& family, std::size_t family_inde
   return o;
 }
 
-std::vector<FamilyResult> compute_families(int hands, int dense_count, unsigned threads) {
-  assert(hands >= 1 && dense_count >= 1 && threads >= 1);
+std::vector<FamilyResult> compute_families(const FamilyOptions& options) {
+  const int hands = options.hands;
+  assert(hands >= 1 && options.dense_postures >= 1 && options.floor_examples >= 2 &&
+         options.threads >= 1);
   const std::vector<HandFamily> families = hand_families();
   std::vector<FamilyResult> out(families.size());
   std::vector<std::pair<std::size_t, int>> jobs;
@@ -230,20 +261,21 @@ std::vector<FamilyResult> compute_families(int hands, int dense_count, unsigned 
   auto work = [&] {
     for (std::size_t j = next++; j < jobs.size(); j = next++) {
       const auto [f, h] = jobs[j];
-      out[f].hands[std::size_t(h)] =
-          evaluate_hand(draw_family_hand(families[f], f, h), dense_count);
+      out[f].hands[std::size_t(h)] = evaluate_hand(draw_family_hand(families[f], f, h),
+                                                   options.dense_postures, options.floor_examples);
     }
   };
   std::vector<std::thread> workers;
-  for (unsigned t = 1; t < threads; ++t) workers.emplace_back(work);
+  for (unsigned t = 1; t < options.threads; ++t) workers.emplace_back(work);
   work();
   for (std::thread& w : workers) w.join();
   return out;
 }
 
-std::string format_families_markdown(const std::vector<FamilyResult>& families, int dense_count,
-                                     double sample_worst_mean_ratio,
+std::string format_families_markdown(const std::vector<FamilyResult>& families,
+                                     const FamilyOptions& options, double sample_worst_mean_ratio,
                                      double sample_worst_max_ratio) {
+  const int dense_count = options.dense_postures;
   assert(!families.empty() && !families[0].hands.empty());
   std::ostringstream out;
   const std::size_t hands_per_family = families[0].hands.size();
@@ -258,8 +290,9 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families, 
          "used, the performer's own variation of each grasp 0-6°, re-grasp error 1-5°, glove "
          "noise 0.2-2 counts, marker noise 0-1 mm, tremor 0.1-0.5°, 0-4 negative examples on "
          "any digit. "
-      << hands_per_family << " hands per family, the 16 examples each calibrated without "
-                             "curation, then "
+      << hands_per_family
+      << " hands per family, the 16 examples each calibrated without "
+         "curation, then "
       << dense_count
       << " free postures per hand (`SampleHand::free_posture`: between and up to 30 % beyond "
          "two examples, 3° sd, within the joints' anatomical ranges), errors over all markers. "
@@ -267,14 +300,16 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families, 
          "per family the mean over its hands and the worst hand.\n\n"
       << "| family | hands | mean ratio (mean / worst) | p95 ratio (mean / worst) | max ratio "
          "(mean / worst) | hands ≤ 0.5 mean and max | default mean mm (range) | default max "
-         "mm (range) | postures outside the examples' range |\n"
-      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "mm (range) | postures outside the examples' range | floor: mean / max ratio, worst "
+         "hand |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   double worst_mean = 0, worst_p95 = 0, worst_max = 0;
   std::string worst_mean_at, worst_max_at;
   std::size_t all_hands = 0, all_meeting = 0;
   for (const FamilyResult& f : families) {
     double sum_mean = 0, sum_p95 = 0, sum_max = 0, fam_mean = 0, fam_p95 = 0, fam_max = 0;
     double lo_mean = INFINITY, hi_mean = 0, lo_max = INFINITY, hi_max = 0, outside = 0;
+    double floor_mean = 0, floor_max = 0;  // the 150-exact-examples reference, worst hand
     std::size_t meeting = 0;
     for (std::size_t h = 0; h < f.hands.size(); ++h) {
       const FamilyHand& hand = f.hands[h];
@@ -295,18 +330,27 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families, 
       lo_mean = std::min(lo_mean, def.mean_mm), hi_mean = std::max(hi_mean, def.mean_mm);
       lo_max = std::min(lo_max, def.max_mm), hi_max = std::max(hi_max, def.max_mm);
       outside += hand.postures_out_of_range / double(f.hands.size());
+      floor_mean = std::max(floor_mean, ratio(hand.methods[4].all, base, &ErrorSummary::mean_mm));
+      floor_max = std::max(floor_max, ratio(hand.methods[4].all, base, &ErrorSummary::max_mm));
     }
     const double n = double(f.hands.size());
     all_hands += f.hands.size(), all_meeting += meeting;
-    out << "| " << f.family.name << " | " << f.hands.size() << " | " << fixed(sum_mean / n)
-        << " / " << fixed(fam_mean) << " | " << fixed(sum_p95 / n) << " / " << fixed(fam_p95)
-        << " | " << fixed(sum_max / n) << " / " << fixed(fam_max) << " | " << meeting << " | "
+    out << "| " << f.family.name << " | " << f.hands.size() << " | " << fixed(sum_mean / n) << " / "
+        << fixed(fam_mean) << " | " << fixed(sum_p95 / n) << " / " << fixed(fam_p95) << " | "
+        << fixed(sum_max / n) << " / " << fixed(fam_max) << " | " << meeting << " | "
         << fixed(lo_mean, 1) << "-" << fixed(hi_mean, 1) << " | " << fixed(lo_max, 1) << "-"
-        << fixed(hi_max, 1) << " | " << fixed(100.0 * outside, 0) << " % |\n";
+        << fixed(hi_max, 1) << " | " << fixed(100.0 * outside, 0) << " % | " << fixed(floor_mean)
+        << " / " << fixed(floor_max) << " |\n";
   }
   out << "| the sample settings below (6, within the examples' range) | 6 | – / "
       << fixed(sample_worst_mean_ratio) << " | – | – / " << fixed(sample_worst_max_ratio)
-      << " | – | – | – | – |\n\n";
+      << " | – | – | – | – | – |\n\n"
+      << "Floor: the default calibrated on " << options.floor_examples
+      << " exact examples of the same hand (free postures, their true markers, the glove's "
+         "own noisy reading) against `linear` on the 16: what the default's models reach with "
+         "perfect recordings, the error no better recording or fit of 16 examples removes "
+         "(the unmeasured DIP, cross-coupling, hysteresis, quantisation, saturation). Where a "
+         "hand's floor is above 0.5, that hand cannot meet the goal this way.\n\n";
   out << "**Worst case over all " << all_hands << " hands:** mean ratio " << fixed(worst_mean)
       << " (" << worst_mean_at << "), p95 ratio " << fixed(worst_p95) << ", max ratio "
       << fixed(worst_max) << " (" << worst_max_at << "). " << all_meeting << " of " << all_hands
@@ -327,12 +371,16 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families, 
       }
     }
     out << "| " << kFamilyMethods[m] << " | " << fixed(sm / n) << " / " << fixed(wm) << " | "
-        << fixed(sx / n) << " / " << fixed(wx) << " | " << fixed(in / n) << " | "
-        << fixed(outr / n) << " |\n";
+        << fixed(sx / n) << " / " << fixed(wx) << " | " << fixed(in / n) << " | " << fixed(outr / n)
+        << " |\n";
   }
   out << "\nIn-range / out-of-range: marker samples whose segment's chain of driving sensors "
          "(its own and its ancestors') all read inside the examples' range in that posture, or "
-         "not; the mean over hands of each hand's mean.\n\n";
+         "not; the mean over hands of each hand's mean. The last two rows are references, not "
+         "methods: the default fitted to the same 16 grasps recorded without re-grasp error, "
+         "negatives or marker noise (the gap to the default's row is what the recording's "
+         "errors cost), and to "
+      << options.floor_examples << " exact examples (the floor).\n\n";
 
   // Where the maxima are.
   out << "### Where each hand's largest error is\n\n"

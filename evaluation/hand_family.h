@@ -34,18 +34,22 @@ std::vector<HandFamily> hand_families();
 SampleOptions draw_family_hand(const HandFamily& family, std::size_t family_index, int hand);
 
 /// The methods compared per hand, in order: the paper's method 2 (the ratios' baseline),
-/// `auto` without rejection, and calibrate's default.
-inline constexpr std::array<std::string_view, 3> kFamilyMethods = {"linear", "auto",
-                                                                    "auto --reject auto"};
+/// `auto` without rejection and calibrate's default, all on the hand's 16 examples; then two
+/// references that say what limits the default: the default on the same 16 grasps recorded
+/// without re-grasp error, negatives or marker noise, and on many exact examples (free
+/// postures, their true markers and the glove's own noisy reading): the glove's floor.
+inline constexpr std::array<std::string_view, 5> kFamilyMethods = {
+    "linear", "auto", "auto --reject auto", "default, 16 clean examples",
+    "default, exact examples (the floor)"};
 
 /// One method's dense error on one hand: over all marker samples, and split by whether a
 /// sensor driving the marker's segment or one of its ancestors read outside the examples'
 /// range (min..max over the 16 examples' glove values) in that posture.
 struct FamilyMethodError {
   ErrorSummary all, in_range, out_of_range;
-  std::string max_segment;         // the segment of the largest error
-  bool max_out_of_range = false;   // that sample's chain read outside the examples' range
-  bool max_on_negative = false;    // on a digit with a negative example this method used
+  std::string max_segment;        // the segment of the largest error
+  bool max_out_of_range = false;  // that sample's chain read outside the examples' range
+  bool max_on_negative = false;   // on a digit with a negative example this method used
 };
 
 struct FamilyHand {
@@ -61,15 +65,23 @@ struct FamilyResult {
   std::vector<FamilyHand> hands;
 };
 
-/// `hands` hands of every family of hand_families(), `dense_postures` free postures each, on
-/// `threads` threads (≥ 1). Deterministic: the same for any thread count.
-std::vector<FamilyResult> compute_families(int hands, int dense_postures, unsigned threads);
+struct FamilyOptions {
+  int hands = 30;            // per family, ≥ 1
+  int dense_postures = 300;  // free postures per hand, ≥ 1
+  int floor_examples = 60;   // exact examples of the floor reference, ≥ 2 (its leave-one-out
+                             // selection costs their square: 16 clean ones come within 5 %)
+  unsigned threads = 1;      // ≥ 1
+};
+
+/// options.hands hands of every family of hand_families(). Deterministic: the same for any
+/// thread count.
+std::vector<FamilyResult> compute_families(const FamilyOptions& options);
 
 /// The "Hand families" sections of docs/fidelity.md. `sample_row` = the worst mean and max
 /// ratio of the default over the sample settings (kept as one row of the family table).
 /// Precondition: at least one family with at least one hand.
 std::string format_families_markdown(const std::vector<FamilyResult>& families,
-                                     int dense_postures, double sample_worst_mean_ratio,
+                                     const FamilyOptions& options, double sample_worst_mean_ratio,
                                      double sample_worst_max_ratio);
 
 }  // namespace glovebake

@@ -57,9 +57,12 @@ enum class CompletionMethod {
 
 /// What completion does with a glove value outside the range of the examples' φ (per segment,
 /// the used examples): `extend` lets each method continue as it does (linear its line, idw
-/// evens its weights out, kinematic continues its angle and slide along the tangent at the
-/// range's end: a straight, monotone continuation instead of the polynomial's curve); `clamp`
-/// holds φ at the nearest end of the range, so the pose stops at the last example's.
+/// evens its weights out; the fitted joints, kinematic and coupled, keep turning about their
+/// fitted centre at the joint's mean rate over the examples' range, the chord of the fitted
+/// curve, while the slide stays where the range's end left it: a straight continuation that a
+/// cubic's end tangent, fitted to noisy examples, cannot throw off — on 210 simulated hands this
+/// cut the worst dense error from 1.94x to 1.23x the paper's, docs/fidelity.md); `clamp` holds
+/// φ at the nearest end of the range, so the pose stops at the last example's.
 enum class Extrapolation { extend, clamp };
 std::string_view extrapolation_name(Extrapolation e);  // "extend", "clamp"
 std::optional<Extrapolation> parse_extrapolation(std::string_view text);

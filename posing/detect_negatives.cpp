@@ -61,15 +61,26 @@ std::vector<NegativeFinding> detect_negatives(const HandRig& rig,
       }
     }
 
-    // Leave-one-out under the robust weights; the left-out example's own weight is irrelevant.
-    const std::vector<double> loo = leave_one_out_errors(weighted, robust, probes);
+    // Leave-one-out under the robust weights (the left-out example's own weight is irrelevant),
+    // an end example predicted along the others' end tangent.
+    std::vector<double> weights(count);
+    for (std::size_t k = 0; k < count; ++k) weights[k] = weighted.examples[k].weight;
+    const auto predict_without = [&](std::size_t k) {
+      std::vector<double> rest = weights;
+      rest[k] = 0.0;
+      return complete_kinematic_tangent(fit_kinematic(table.examples, rest, kRobustVariant),
+                                        table.examples[k].phi);
+    };
+    std::vector<double> loo(count, std::nan(""));
+    for (std::size_t k = 0; k < count; ++k) {
+      if (!(table.examples[k].weight > 0.0)) continue;
+      const LocalMotion measured{table.examples[k].q, table.examples[k].t_mm};
+      loo[k] = motion_distance_mm(predict_without(k), measured, table.origin_mm, probes);
+    }
     const double threshold = std::max(options.factor * median(loo), options.floor_mm);
     for (std::size_t k = 0; k < count; ++k) {
       if (!std::isfinite(loo[k]) || loo[k] <= threshold) continue;
-      SegmentExamples rest = weighted;
-      rest.examples[k].weight = 0.0;
-      const LocalMotion predicted =
-          complete_segment(build_candidate_model(rest, -1, robust), table.examples[k].phi);
+      const LocalMotion predicted = predict_without(k);
       NegativeFinding f;
       f.example = k;
       f.example_name = table.examples[k].name;

@@ -5,9 +5,12 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <span>
+#include <string_view>
 
 #include "core/errors.h"
 #include "core/glove_take.h"
+#include "core/hand_template.h"
 #include "core/markers.h"
 
 namespace glovebake {
@@ -147,6 +150,42 @@ std::vector<int> coupled_sensors(const HandRig& rig) {
   return out;
 }
 
+namespace {
+
+// The words of a snake_case name: "thumb_index_abd" -> thumb, index, abd.
+std::vector<std::string_view> words(std::string_view name) {
+  std::vector<std::string_view> out;
+  for (std::size_t start = 0; start <= name.size();) {
+    const std::size_t end = std::min(name.find('_', start), name.size());
+    out.push_back(name.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<int> coupled_sensors(const HandRig& rig, int segment) {
+  std::vector<int> all = coupled_sensors(rig);
+  const std::span<const std::string_view> standard = template_sensors();
+  for (int c : all) {
+    if (std::find(standard.begin(), standard.end(), rig.sensors[std::size_t(c)]) == standard.end())
+      return all;  // a glove of its own: no anatomy to go by, leave-one-out alone chooses
+  }
+  // The standard glove: a digit's joints take the sensors that name the digit (the abductions
+  // beside it), the palms the wrist's. 16 examples let leave-one-out pick a distant sensor
+  // that happens to co-vary in the grasps and then moves the joint wherever that sensor goes
+  // (docs/fidelity.md, "Hand families").
+  const std::string_view digit = words(rig.segments[std::size_t(segment)].name).front();
+  const std::string_view side = digit == "palm" ? std::string_view("wrist") : digit;
+  std::vector<int> out;
+  for (int c : all) {
+    const auto named = words(rig.sensors[std::size_t(c)]);
+    if (std::find(named.begin(), named.end(), side) != named.end()) out.push_back(c);
+  }
+  return out;
+}
+
 std::vector<SegmentExamples> example_transforms(const HandRig& rig,
                                                 std::span<const PostureExample> examples,
                                                 const RegisterOptions& options) {
@@ -169,7 +208,7 @@ std::vector<SegmentExamples> example_transforms(const HandRig& rig,
       table.examples.push_back(example_transform(rig, int(n), example, options));
     }
     if (seg.sensor >= 0) {  // coupled candidates: finite in every example (sizes checked above)
-      for (int c : coupled_sensors(rig)) {
+      for (int c : coupled_sensors(rig, int(n))) {
         const bool finite = std::all_of(
             examples.begin(), examples.end(),
             [&](const PostureExample& e) { return std::isfinite(e.phi[std::size_t(c)]); });

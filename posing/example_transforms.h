@@ -46,6 +46,12 @@ struct SegmentExamples {
 /// which of them a segment uses is chosen per segment by leave-one-out error.
 std::vector<int> coupled_sensors(const HandRig& rig);
 
+/// Those of them segment `segment` may use: with the standard glove (every candidate named as
+/// in template_sensors()) the sensors naming the segment's digit (its first name word;
+/// "wrist" for the palms): index_prox takes thumb_index_abd and index_middle_abd, the palms
+/// wrist_abd. With other sensor names all of coupled_sensors(rig).
+std::vector<int> coupled_sensors(const HandRig& rig, int segment);
+
 /// One posture, one segment. The root is the identity (the glove does not see the arm): its
 /// examples carry q = 1, t = 0, residual 0, phi NaN. q is returned with w ≥ 0 (the sign the
 /// table's hemisphere rule then revises, see align_hemisphere).

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "posing/fit_kinematic.h"
 #include "posing/rotation_vector.h"
 #include "posing/used_phi.h"
 
@@ -270,15 +271,13 @@ LocalMotion complete_coupled(const CoupledModel& model, double phi, std::span<co
     if (extrapolation == Extrapolation::clamp)
       v[j] = std::clamp(v[j], model.v_min[j], model.v_max[j]);
   }
-  // The polynomials beyond the examples' range continue along their tangent (as kinematic).
+  // Beyond the examples' range as kinematic: the primary rotation on at its mean rate over the
+  // range, the slide held at the range's end.
   const double u_end = std::clamp(u, model.u_min, model.u_max);
   Eigen::Vector3d a, da, s, ds;
   polynomial(model.rot, 4, u_end, a, da);
   polynomial(model.slide_mm, 3, u_end, s, ds);
-  if (u != u_end) {
-    a += (u - u_end) * da;
-    s += (u - u_end) * ds;
-  }
+  if (u != u_end) a += (u - u_end) * mean_turn_rate(model.rot, model.u_min, model.u_max);
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (int j = 0; j < model.inputs; ++j) {
     b += v[j] * model.axis_rot[std::size_t(j)];

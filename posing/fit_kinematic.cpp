@@ -124,6 +124,30 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
   return model;
 }
 
+LocalMotion complete_kinematic_tangent(const KinematicModel& model, double phi) {
+  const double u = (phi - model.phi_centre) / model.phi_scale;
+  const double u_end = std::clamp(u, model.u_min, model.u_max);
+  Eigen::Vector3d r, dr, s, ds;
+  polynomial(model.rot, u_end, r, dr);
+  polynomial(model.slide_mm, u_end, s, ds);
+  r += (u - u_end) * dr;
+  s += (u - u_end) * ds;
+  LocalMotion out;
+  out.q = exp_rotation(r) * model.q_mean;
+  out.q.normalize();
+  out.t_mm = model.centre_mm - out.q.toRotationMatrix() * model.centre_mm + s;
+  return out;
+}
+
+Eigen::Vector3d mean_turn_rate(const std::array<Eigen::Vector3d, 4>& rot, double u_min,
+                               double u_max) {
+  if (!(u_max > u_min)) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo, hi, slope;
+  polynomial(rot, u_min, lo, slope);
+  polynomial(rot, u_max, hi, slope);
+  return (hi - lo) / (u_max - u_min);
+}
+
 LocalMotion complete_kinematic(const KinematicModel& model, double phi,
                                Extrapolation extrapolation) {
   double u = (phi - model.phi_centre) / model.phi_scale;
@@ -132,10 +156,8 @@ LocalMotion complete_kinematic(const KinematicModel& model, double phi,
   Eigen::Vector3d r, dr, s, ds;
   polynomial(model.rot, u_end, r, dr);
   polynomial(model.slide_mm, u_end, s, ds);
-  if (u != u_end) {  // extend: the tangent at the range's end
-    r += (u - u_end) * dr;
-    s += (u - u_end) * ds;
-  }
+  // extend: on at the joint's mean rate over the range; the slide stays where the range ends.
+  if (u != u_end) r += (u - u_end) * mean_turn_rate(model.rot, model.u_min, model.u_max);
   LocalMotion out;
   out.q = exp_rotation(r) * model.q_mean;
   out.q.normalize();

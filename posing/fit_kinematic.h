@@ -2,6 +2,8 @@
 // The kinematic completion model (beyond the paper): a joint fitted to one segment's examples.
 // See KinematicModel in posing/complete.h for the model and docs/method.md ("Beyond the paper").
 
+#include <Eigen/Core>
+#include <array>
 #include <span>
 
 #include "posing/complete.h"
@@ -26,8 +28,20 @@ std::span<const KinematicVariant> kinematic_variants();
 KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
                              std::span<const double> weights, int variant);
 
+/// The mean rate of the rotation-vector polynomial Σ rot[i] uⁱ over [u_min, u_max], its chord
+/// (radians per unit u; zero for an empty range): the rate Extrapolation::extend keeps turning
+/// at beyond the range, for the kinematic and coupled models and in the pose kernels alike.
+Eigen::Vector3d mean_turn_rate(const std::array<Eigen::Vector3d, 4>& rot, double u_min,
+                               double u_max);
+
 /// The fitted motion at glove value phi (see Extrapolation for φ outside the examples' range).
 LocalMotion complete_kinematic(const KinematicModel& model, double phi,
                                Extrapolation extrapolation);
+
+/// As complete_kinematic, but beyond the range along the fitted curves' end tangents (the
+/// slide's too): how negative-example detection continues its robust fit, since it asks
+/// whether an end example continues the curve the others trace there, and a strongly curved
+/// joint's mean rate would flag a good one (posing/detect_negatives.cpp).
+LocalMotion complete_kinematic_tangent(const KinematicModel& model, double phi);
 
 }  // namespace glovebake

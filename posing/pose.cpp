@@ -13,6 +13,7 @@
 #include "core/errors.h"
 #include "core/markers.h"
 #include "posing/fit_coupled.h"
+#include "posing/fit_kinematic.h"
 #include "posing/pose_kernel.h"
 
 namespace glovebake {
@@ -173,6 +174,7 @@ void set_joint_model(const SegmentModel& m, pose_kernel::Segment& k) {
   const auto joint = [&](const auto& j, const Eigen::Quaterniond& q_fixed) {
     k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
     for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
+    copy3(mean_turn_rate(j.rot, j.u_min, j.u_max), k.turn_rate);
     for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
     copy3(j.centre_mm, k.centre);
     copy_q(q_fixed, k.q_fixed);

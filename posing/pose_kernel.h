@@ -39,11 +39,13 @@ struct Segment {
   const double* weighted_rows = nullptr;  // count_k · rows (the trailing 1 becomes count_k)
   double fallback_q[4] = {1, 0, 0, 0};    // w x y z, for a combined q of zero length
   // kinematic and coupled (KinematicModel, CoupledModel; `extend` only): u = (φ − phi_centre) /
-  // phi_scale, polynomials continued along their tangent outside [u_min, u_max].
+  // phi_scale; outside [u_min, u_max] the rotation goes on at turn_rate (mean_turn_rate) and
+  // the slide holds its value at the range's end.
   double phi_centre = 0.0, phi_scale = 1.0, u_min = 0.0, u_max = 0.0;
-  double rot[4][3] = {};    // rotation-vector polynomial (coupled: the primary a(u))
-  double slide[3][3] = {};  // slide polynomial, mm
-  double centre[3] = {};    // mm
+  double rot[4][3] = {};     // rotation-vector polynomial (coupled: the primary a(u))
+  double turn_rate[3] = {};  // radians per unit u beyond the range
+  double slide[3][3] = {};   // slide polynomial, mm
+  double centre[3] = {};     // mm
   double q_fixed[4] = {1, 0, 0,
                        0};  // w x y z: kinematic q_mean (q = exp(r) q_mean), coupled q_centre
   // coupled only: v_j = (ψ_j − v_centre[j]) / v_scale[j] on sensor coupled_sensor[j] (0 when ψ_j

@@ -171,8 +171,8 @@ inline void polynomial(const double (*c)[3], V u, V* value, V* slope) {
   }
 }
 
-// The joint models' common part: u, the rotation-vector polynomial r(u) and slide s(u), each
-// continued along its tangent outside [u_min, u_max] (Extrapolation::extend).
+// The joint models' common part: u, the rotation-vector polynomial r(u) and slide s(u);
+// outside [u_min, u_max] r goes on at turn_rate and s holds (Extrapolation::extend).
 inline void joint_polynomials(const Segment& s, V phi, V* r, V* slide) {
   const V u = (phi - s.phi_centre) / s.phi_scale;
   V u_end = u < s.u_min ? splat(s.u_min) : u;
@@ -181,10 +181,7 @@ inline void joint_polynomials(const Segment& s, V phi, V* r, V* slide) {
   polynomial<4>(s.rot, u_end, r, dr);
   polynomial<3>(s.slide, u_end, slide, ds);
   const V du = u - u_end;
-  for (int k = 0; k < 3; ++k) {
-    r[k] += du * dr[k];
-    slide[k] += du * ds[k];
-  }
+  for (int k = 0; k < 3; ++k) r[k] += du * s.turn_rate[k];
 }
 
 // c = (q̂, (I − R(q̂)) centre + slide) from an unnormalised joint rotation q.

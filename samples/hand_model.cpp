@@ -312,9 +312,7 @@ const std::vector<std::string>& sensor_names() {
   return names;
 }
 
-std::vector<SegmentModel> segment_models(const HandDesign& design) {
-  return make_segments(design);
-}
+std::vector<SegmentModel> segment_models(const HandDesign& design) { return make_segments(design); }
 
 void surface_at(const SegmentShape& shape, double t, double phi, Vector3d& point,
                 Vector3d& normal) {
@@ -347,10 +345,10 @@ Vector3d marker_position(const SegmentShape& shape, const MarkerSite& site) {
 Eigen::Isometry3d joint_motion(const JointModel& joint, const HandPosture& posture) {
   const double primary = joint.primary_dof >= 0 ? posture.angles_deg[joint.primary_dof] : 0.0;
   const double secondary = joint.secondary_dof >= 0 ? posture.angles_deg[joint.secondary_dof] : 0.0;
-  const Vector3d axis = joint.axis_drift_per_deg == 0.0
-                            ? joint.primary_axis
-                            : rotated(joint.primary_axis, joint.long_dir,
-                                      joint.axis_drift_per_deg * primary);
+  const Vector3d axis =
+      joint.axis_drift_per_deg == 0.0
+          ? joint.primary_axis
+          : rotated(joint.primary_axis, joint.long_dir, joint.axis_drift_per_deg * primary);
   const Eigen::Matrix3d r_primary = Eigen::AngleAxisd(primary * kDeg, axis).matrix();
   const Eigen::Matrix3d r_secondary =
       Eigen::AngleAxisd(secondary * kDeg, joint.secondary_axis).matrix();

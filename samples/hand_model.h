@@ -67,7 +67,7 @@ struct JointModel {
   Eigen::Vector3d palmar_dir = -Eigen::Vector3d::UnitZ();
   double slide_long_mm = 0.0;
   double slide_palmar_mm = 0.0;
-  double slide_range_deg = 90.0;  // the full slide is reached at this angle
+  double slide_range_deg = 90.0;    // the full slide is reached at this angle
   double axis_drift_per_deg = 0.0;  // the primary axis turns about long_dir with the primary DOF
 };
 

@@ -42,12 +42,12 @@ constexpr int kFingerAbd[4] = {kIndexAbd, kMiddleAbd, kRingAbd, kLittleAbd};
 
 // Anatomical range of each joint, degrees (Dof order): where free_posture stops.
 constexpr std::array<std::array<double, 2>, kDofCount> kDofLimits = {{
-    {-70, 75}, {-30, 20}, {-5, 30},                          // wrist flex, abd; palm arch
-    {-10, 75}, {-20, 50}, {-15, 65}, {-20, 85},              // thumb roll, abd, mcp, ip
-    {-10, 25}, {-25, 95}, {-5, 110}, {-10, 85},              // index abd, mcp, pip, dip
-    {-12, 12}, {-25, 95}, {-5, 110}, {-10, 85},              // middle
-    {-15, 10}, {-25, 95}, {-5, 110}, {-10, 85},              // ring
-    {-30, 10}, {-25, 95}, {-5, 110}, {-10, 85},              // little
+    {-70, 75}, {-30, 20}, {-5, 30},              // wrist flex, abd; palm arch
+    {-10, 75}, {-20, 50}, {-15, 65}, {-20, 85},  // thumb roll, abd, mcp, ip
+    {-10, 25}, {-25, 95}, {-5, 110}, {-10, 85},  // index abd, mcp, pip, dip
+    {-12, 12}, {-25, 95}, {-5, 110}, {-10, 85},  // middle
+    {-15, 10}, {-25, 95}, {-5, 110}, {-10, 85},  // ring
+    {-30, 10}, {-25, 95}, {-5, 110}, {-10, 85},  // little
 }};
 
 // Physiological tremor (8-12 Hz, a fraction of a degree) plus a slow postural drift per joint.
@@ -170,8 +170,8 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
       sample_model::segment_models(design));
   const auto& models = *models_;
   // The left hand is the right one mirrored across the rig's sagittal (y-z) plane.
-  frame_ = Eigen::Vector3d(design.left ? -design.size_scale : design.size_scale,
-                           design.size_scale, design.size_scale)
+  frame_ = Eigen::Vector3d(design.left ? -design.size_scale : design.size_scale, design.size_scale,
+                           design.size_scale)
                .asDiagonal();
 
   rig_.name = design.left ? "sample_left_hand" : "sample_right_hand";
@@ -192,7 +192,8 @@ SampleHand::SampleHand(const SampleOptions& options) : options_(options) {
     TriangleMesh mesh = sample_model::build_mesh(model.shape);
     if (!frame_.isIdentity(0.0)) {
       const Eigen::Matrix3f to_rig = frame_.cast<float>();
-      const Eigen::Matrix3f mirror = Eigen::Vector3f(design.left ? -1.f : 1.f, 1.f, 1.f).asDiagonal();
+      const Eigen::Matrix3f mirror =
+          Eigen::Vector3f(design.left ? -1.f : 1.f, 1.f, 1.f).asDiagonal();
       for (Eigen::Vector3f& v : mesh.positions_mm) v = to_rig * v;
       for (Eigen::Vector3f& n : mesh.normals) n = mirror * n;
       if (design.left)  // a mirror turns the winding: keep the faces outward

@@ -82,7 +82,7 @@ enum class SensorDesign { curved, linear, saturating };
 struct HandDesign {
   JointDesign joints = JointDesign::sliding;
   SensorDesign sensors = SensorDesign::curved;
-  double size_scale = 1.0;  // every length of the hand
+  double size_scale = 1.0;                                            // every length of the hand
   std::array<double, 5> digit_length_scale{1.0, 1.0, 1.0, 1.0, 1.0};  // thumb, index ... little
   bool left = false;                                                  // the mirror-image hand
   double dip_variation_deg = 8.0;  // DIP = 2/3 PIP + uniform(±this) per posture; 0 = rigid

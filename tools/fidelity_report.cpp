@@ -8,6 +8,7 @@
 #include <charconv>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -64,8 +65,9 @@ int main(int argc, char** argv) {
   try {
     // Every hand is independent: one per core (the report is the same for any count).
     const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-    const glovebake::FidelityReport report =
-        glovebake::compute_fidelity(postures, hands, threads);
+    std::optional<glovebake::FamilyOptions> family;
+    if (hands > 0) family = glovebake::FamilyOptions{hands, postures, 60, threads};
+    const glovebake::FidelityReport report = glovebake::compute_fidelity(postures, family);
     const std::string command = "glovebake-fidelity --postures " + std::to_string(postures) +
                                 " --hands " + std::to_string(hands) + " -o " + output;
     const std::string text = glovebake::format_fidelity_markdown(report, command);

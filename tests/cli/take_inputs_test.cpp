@@ -290,11 +290,21 @@ TEST_F(TakeInputsTest, MissingColumnsAreFatalOnlyForSensorsTheModelReads) {
       }
     }
   }
+  ASSERT_FALSE(coupled.empty()) << "the sample's auto model has coupled segments";
+  // The default model reads all 18 sensors; a kinematic one only the 13 driving sensors.
+  const std::string kinematic = (out_ / "kinematic.json").string();
+  const Invocation calibrated =
+      glovebake("calibrate " + path("s/hand.json") + " " + path("s/examples.json") +
+                " --method kinematic -o " + kinematic);
+  ASSERT_EQ(calibrated.exit_code, 0) << calibrated.output;
+  std::set<std::string> driving;
+  for (const auto& segment : m["hand"]["segments"])
+    if (segment.contains("sensor") && segment["sensor"].is_string())
+      driving.insert(segment["sensor"]);
   std::string unread;
   for (const auto& sensor : m["hand"]["sensors"])
-    if (!read.count(sensor) && unread.empty()) unread = sensor;
-  ASSERT_FALSE(coupled.empty()) << "the sample's auto model has coupled segments";
-  ASSERT_FALSE(unread.empty()) << "and a sensor it reads for none";
+    if (!driving.count(sensor) && unread.empty()) unread = sensor;
+  ASSERT_FALSE(unread.empty()) << "a sensor that drives no segment";
   const auto without = [&](const std::string& sensor) {
     const auto& header = (*rows_)[0];
     const std::size_t drop = std::find(header.begin(), header.end(), sensor) - header.begin();
@@ -306,11 +316,11 @@ TEST_F(TakeInputsTest, MissingColumnsAreFatalOnlyForSensorsTheModelReads) {
     }
     return out_.write("no_" + sensor + ".csv", text).string();
   };
-  const Invocation fine = glovebake("predict " + model() + " " + without(unread) + " -o " +
+  const Invocation fine = glovebake("predict " + kinematic + " " + without(unread) + " -o " +
                                     (out_ / "fine.trc").string());
   EXPECT_EQ(fine.exit_code, 0) << fine.output;
   EXPECT_TRUE(contains(fine, "note: no_" + unread + ": no column for sensor '" + unread +
-                                 "', which no segment of the model reads (method auto)"))
+                                 "', which no segment of the model reads (method kinematic)"))
       << fine.output;
   const Invocation fatal = glovebake("predict " + model() + " " + without(coupled) + " -o " +
                                      (out_ / "fatal.trc").string());

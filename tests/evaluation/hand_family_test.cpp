@@ -62,8 +62,10 @@ TEST(HandFamily, EveryVariableVariesWithinAFamilyAndTheFamilysDesignsHold) {
 }
 
 TEST(HandFamily, ResultsAreTheSameOnAnyNumberOfThreads) {
-  const std::vector<FamilyResult> one = compute_families(1, 12, 1);
-  const std::vector<FamilyResult> two = compute_families(1, 12, 2);
+  FamilyOptions options{1, 12, 8, 1};
+  const std::vector<FamilyResult> one = compute_families(options);
+  options.threads = 2;
+  const std::vector<FamilyResult> two = compute_families(options);
   ASSERT_EQ(one.size(), hand_families().size());
   ASSERT_EQ(two.size(), one.size());
   for (std::size_t f = 0; f < one.size(); ++f) {
@@ -93,15 +95,16 @@ TEST(HandFamily, ResultsAreTheSameOnAnyNumberOfThreads) {
 }
 
 TEST(HandFamily, MarkdownNamesEveryFamilyAndTheWorstCase) {
-  const std::vector<FamilyResult> families = compute_families(1, 6, 2);
-  const std::string text = format_families_markdown(families, 6, 0.46, 0.47);
+  const FamilyOptions options{1, 6, 8, 2};
+  const std::vector<FamilyResult> families = compute_families(options);
+  const std::string text = format_families_markdown(families, options, 0.46, 0.47);
   for (const HandFamily& f : hand_families())
     EXPECT_NE(text.find("| " + f.name + " | 1 |"), std::string::npos) << f.name;
   EXPECT_NE(text.find("**Worst case over all 7 hands:**"), std::string::npos);
   EXPECT_NE(text.find("– / 0.46 | – | – / 0.47"), std::string::npos);  // the sample's row
   EXPECT_NE(text.find("| linear | 1.00 / 1.00 | 1.00 / 1.00 |"), std::string::npos);
   EXPECT_EQ(text.find("nan"), std::string::npos);
-  EXPECT_EQ(text, format_families_markdown(families, 6, 0.46, 0.47));
+  EXPECT_EQ(text, format_families_markdown(families, options, 0.46, 0.47));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/glove_take.h"
+#include "core/hand_template.h"
 #include "posing/calibrate.h"
 #include "posing/pose.h"
 #include "posing/select_completion.h"
@@ -52,6 +53,42 @@ TEST(FitCoupled, CouplesToTheSensorsThatDriveNoSegment) {
   for (std::size_t k = 0; k < examples.size(); ++k) {
     EXPECT_EQ(tables[1].examples[k].coupled_phi, std::vector<double>{examples[k].phi[2]});
   }
+}
+
+// The standard 18-segment rig (names only: enough for the candidate lists).
+HandRig template_rig() {
+  HandRig rig;
+  for (std::string_view s : template_sensors()) rig.sensors.emplace_back(s);
+  for (const TemplateSegment& t : template_segments()) {
+    Segment segment;
+    segment.name = std::string(t.name);
+    segment.parent = t.parent.empty() ? -1 : rig.find_segment(std::string(t.parent));
+    segment.sensor = t.sensor.empty() ? -1 : rig.find_sensor(std::string(t.sensor));
+    rig.segments.push_back(segment);
+  }
+  return rig;
+}
+
+std::vector<std::string> candidate_names(const HandRig& rig, const char* segment) {
+  std::vector<std::string> out;
+  for (int c : coupled_sensors(rig, rig.find_segment(segment))) out.push_back(rig.sensors[c]);
+  return out;
+}
+
+TEST(FitCoupled, OnTheStandardGloveADigitCouplesToTheSensorsBesideIt) {
+  HandRig rig = template_rig();
+  using Names = std::vector<std::string>;
+  EXPECT_EQ(coupled_sensors(rig).size(), 5u);  // the four abductions and wrist_abd
+  EXPECT_EQ(candidate_names(rig, "palm"), Names{"wrist_abd"});
+  EXPECT_EQ(candidate_names(rig, "palm_ulnar"), Names{"wrist_abd"});
+  EXPECT_EQ(candidate_names(rig, "thumb_meta"), Names{"thumb_index_abd"});
+  EXPECT_EQ(candidate_names(rig, "index_prox"), (Names{"thumb_index_abd", "index_middle_abd"}));
+  EXPECT_EQ(candidate_names(rig, "middle_dist"), (Names{"index_middle_abd", "middle_ring_abd"}));
+  EXPECT_EQ(candidate_names(rig, "little_mid"), Names{"ring_little_abd"});
+  // A glove of its own naming: no anatomy to go by, every candidate for every segment.
+  rig.sensors[std::size_t(rig.find_sensor("ring_little_abd"))] = "spread_4";
+  EXPECT_EQ(coupled_sensors(rig, rig.find_segment("little_mid")), coupled_sensors(rig));
+  EXPECT_EQ(coupled_sensors(rig, rig.find_segment("palm")), coupled_sensors(rig));
 }
 
 TEST(FitCoupled, ExactTwoAxisRotationIsRecoveredFromTwelveExamples) {

@@ -92,7 +92,7 @@ TEST(FitKinematic, NegatedQuaternionsGiveTheSameCompletion) {
   }
 }
 
-TEST(FitKinematic, ExtrapolationClampHoldsAndExtendContinuesAlongTheTangent) {
+TEST(FitKinematic, ExtrapolationClampHoldsAndExtendTurnsAtTheMeanRateWithTheSlideHeld) {
   const HandRig rig = test::chain_rig();
   std::mt19937 rng(3);
   const test::HingeTruth h = test::hinge_truth(rig, rng, true);
@@ -119,6 +119,20 @@ TEST(FitKinematic, ExtrapolationClampHoldsAndExtendContinuesAlongTheTangent) {
   const Eigen::Quaterniond step1 = q1 * q0.conjugate(), step2 = q2 * q1.conjugate();
   EXPECT_LT(step1.angularDistance(step2), 1e-9);
   EXPECT_GT(step1.angularDistance(Eigen::Quaterniond::Identity()), 0.05);  // it does keep turning
+  // At the joint's mean rate over the range (the chord of its one-axis curve), not the end
+  // tangent: 30 units of φ turn 30/180 of the turn from φ = 10 to 190 ...
+  const Eigen::Quaterniond q_start = complete_segment(extend, 10.0).q;
+  EXPECT_NEAR(step1.angularDistance(Eigen::Quaterniond::Identity()),
+              30.0 / 180.0 * q0.angularDistance(q_start), 1e-9);
+  // ... about the fitted centre, whose image the held slide keeps where the range's end put it.
+  const Eigen::Vector3d centre = extend.kinematic.centre_mm;
+  const auto image = [&](double phi) {
+    const LocalMotion m = complete_segment(extend, phi);
+    return Eigen::Vector3d(m.q * centre + m.t_mm);
+  };
+  EXPECT_LT((image(250.0) - image(190.0)).norm(), 1e-9);
+  EXPECT_LT((image(-60.0) - image(10.0)).norm(), 1e-9);
+  EXPECT_GT((image(190.0) - image(100.0)).norm(), 0.1);  // inside the range it slides
 }
 
 TEST(FitKinematic, PoseTakeEqualsPoseFrameForTheNewMethods) {

@@ -251,7 +251,7 @@ TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
 }
 
 // The fitted joints (kinematic and coupled, both coupled orders) in every kernel: inside the
-// examples' range, far beyond it (the polynomials continue along their tangent, angles of many
+// examples' range, far beyond it (the joints keep turning at their mean rate, angles of many
 // turns), and with the coupled sensor missing (NaN, ±inf: its examples' centre).
 TEST(Pose, JointModelKernelsMatchFrameByFramePosing) {
   const HandRig rig = test::chain_rig();

@@ -109,9 +109,9 @@ TEST(HandDesign, DigitLengthsChangeOnlyTheirDigit) {
   for (std::size_t s = 0; s < rig.segments.size(); ++s) {
     const bool middle = rig.segments[s].name.starts_with("middle_");
     for (int m : rig.segments[s].markers) {
-      const double moved = (longer.true_markers_mm({})[std::size_t(m)] -
-                            base.true_markers_mm({})[std::size_t(m)])
-                               .norm();
+      const double moved =
+          (longer.true_markers_mm({})[std::size_t(m)] - base.true_markers_mm({})[std::size_t(m)])
+              .norm();
       if (!middle) {
         EXPECT_EQ(moved, 0.0) << m;
       } else if (rig.segments[s].name != "middle_prox") {
@@ -204,7 +204,7 @@ TEST(HandDesign, HysteresisOffsetsByTheSideAReadingIsApproachedFrom) {
     EXPECT_GE(std::abs(a[s] - b[s]), 3.0) << s;
     EXPECT_LE(std::abs(a[s] - b[s]), 5.0) << s;
     // Approached by flexing, a sensor reads less bent: lower on one that counts up.
-    EXPECT_EQ(a[s] < b[s], hand.sensor_curves()[s].gain > 0) << s;
+    EXPECT_EQ(a[s]<b[s], hand.sensor_curves()[s].gain> 0) << s;
   }
   const auto approach = hand.random_approach(rng);
   ASSERT_EQ(approach.size(), 18u);

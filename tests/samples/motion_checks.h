@@ -11,7 +11,8 @@
 namespace glovebake {
 
 // Rigid motion (R, t) minimising Σ |R a_i + t - b_i|² (Kabsch with reflection guard).
-inline Eigen::Isometry3d fit_rigid(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+inline Eigen::Isometry3d fit_rigid(const std::vector<Eigen::Vector3d>& a,
+                                   const std::vector<Eigen::Vector3d>& b) {
   Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < a.size(); ++i) {
     ca += a[i];
@@ -37,7 +38,8 @@ inline Eigen::Isometry3d isometry(const RigidMotion& m) {
   return out;
 }
 
-inline std::vector<Eigen::Vector3d> pick(const std::vector<Eigen::Vector3d>& all, const std::vector<int>& which) {
+inline std::vector<Eigen::Vector3d> pick(const std::vector<Eigen::Vector3d>& all,
+                                         const std::vector<int>& which) {
   std::vector<Eigen::Vector3d> out;
   for (int i : which) out.push_back(all[i]);
   return out;
