@@ -6,6 +6,7 @@ add_library(glovebake_bake STATIC
   build_rig.cpp
   collect_examples.cpp
   farm.cpp
+  frame_tables.cpp
   place_root.cpp
   pose_hand.cpp
   predict_markers.cpp

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "animation/reduce_keys.h"
+#include "bake/frame_tables.h"
 #include "bake/prepare_take.h"
 #include "core/errors.h"
 #include "exporter/estimate_pivots.h"
@@ -184,6 +185,7 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   // The node origins: functional joint centres over an even sample of every take's frames
   // (posed first). A reduction must see the origins the file will use.
   std::vector<TakeStream> streams;
+  const SpreadModel spread = spread_model(model);
   for (const PreparedTake& take : prepared) {
     const GloveTake& glove = take.take.uniform;
     const std::span<const RigidMotion> roots = take.root_motions;
@@ -192,7 +194,9 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
         take.take.fps,
         glove.frame_count(),
         [&model, &glove, roots] { return std::make_unique<PosingReader>(model, glove, roots); },
-        {}});
+        {},
+        frame_tables(model, spread, glove, std::max(1u, settings.threads))});
+    result.notes.push_back(spread_note(take.name, streams.back().tables.back()));
   }
   if (streamed) tell({Stage::writing, out.string(), 0, 0, 0, 0});
   const std::vector<Eigen::Vector3d> pivots_mm = estimate_pivots_mm(model.rig, streams);

@@ -27,6 +27,7 @@ TakeStream stream_of(const PoseTrack& track) {
                     track.fps,
                     track.frame_count(),
                     [&track] { return std::make_unique<TrackReader>(track); },
+                    {},
                     {}};
 }
 

@@ -22,6 +22,16 @@ class MotionReader {
   virtual std::span<const RigidMotion> read(std::size_t begin) = 0;
 };
 
+/// Per-frame values a baked file carries beside its animation (docs/formats.md, "glovebake's
+/// extras"): one float per frame and column, frame-major, written as one accessor that the
+/// animation's extras name under `key`.
+struct FrameTable {
+  std::string key;                   // the extras member, "glovebake_sensors", ...
+  std::string unit;                  // "counts", "mm"
+  std::vector<std::string> columns;  // sensor or segment names
+  std::vector<float> values;         // frames × columns.size()
+};
+
 /// A take as the exporter reads it. Frame f is at time f / fps.
 struct TakeStream {
   std::string name;  // the animation's name
@@ -33,6 +43,7 @@ struct TakeStream {
   /// The keys to write, one selection per rig segment (a keyframe reduction's result, see
   /// KeySelection); empty = every frame.
   std::vector<KeySelection> keys;
+  std::vector<FrameTable> tables;  // each with frames × columns values
 };
 
 /// `track` as a TakeStream reading its rows in place (no copy): valid while `track` is.

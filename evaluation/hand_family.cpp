@@ -12,6 +12,7 @@
 #include "core/motion.h"
 #include "evaluation/dense_error.h"
 #include "posing/calibrate.h"
+#include "posing/coverage.h"
 #include "posing/pose.h"
 #include "samples/sample_random.h"
 
@@ -47,6 +48,68 @@ std::vector<std::vector<int>> chain_sensors(const HandRig& rig) {
     }
   }
   return out;
+}
+
+// Ranks 0 .. n − 1 (ties in input order: the values are continuous).
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> order(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) r[order[i]] = double(i);
+  return r;
+}
+
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
+  ma /= double(a.size()), mb /= double(b.size());
+  double ab = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ab += (a[i] - ma) * (b[i] - mb);
+    aa += (a[i] - ma) * (a[i] - ma);
+    bb += (b[i] - mb) * (b[i] - mb);
+  }
+  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
+}
+
+// FamilyHand's spread figures for `model` over the dense postures.
+void spread_against_truth(const HandModel& model, const std::vector<DensePosture>& dense,
+                          FamilyHand& out) {
+  const HandRig& rig = model.rig;
+  const SpreadModel spread = spread_model(model);
+  const std::size_t segments = rig.segments.size();
+  std::vector<std::vector<double>> spread_mm(segments), error_mm(segments);
+  std::vector<RigidMotion> world(segments);
+  std::vector<double> s(segments);
+  for (const DensePosture& p : dense) {
+    pose_frame(model.completion, p.phi, world);
+    completion_spread_mm(spread, model, p.phi, s);
+    for (std::size_t n = 1; n < segments; ++n) {
+      double e = 0.0;
+      for (int m : rig.segments[n].markers)
+        e += (world[n].apply(rig.reference_mm[std::size_t(m)]) - p.truth_mm[std::size_t(m)]).norm();
+      spread_mm[n].push_back(s[n]);
+      error_mm[n].push_back(e / double(rig.segments[n].markers.size()));
+    }
+  }
+  double sum = 0.0;
+  std::vector<std::pair<double, double>> pooled;
+  for (std::size_t n = 1; n < segments; ++n) {
+    sum += correlation(ranks(spread_mm[n]), ranks(error_mm[n]));
+    for (std::size_t i = 0; i < spread_mm[n].size(); ++i)
+      pooled.push_back({spread_mm[n][i], error_mm[n][i]});
+  }
+  out.spread_rank_correlation = sum / double(segments - 1);
+  std::sort(pooled.begin(), pooled.end());
+  const std::size_t quarter = std::max<std::size_t>(1, pooled.size() / 4);
+  double low = 0.0, high = 0.0;
+  for (std::size_t i = 0; i < quarter; ++i) {
+    low += pooled[i].second;
+    high += pooled[pooled.size() - 1 - i].second;
+  }
+  out.spread_quartile_ratio = low > 0.0 ? high / low : 0.0;
 }
 
 FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floor_examples) {
@@ -169,6 +232,7 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
     result.all = summarise(all);
     result.in_range = summarise(in_range);
     result.out_of_range = summarise(out_of_range);
+    if (method == 2) spread_against_truth(model, dense, out);
   }
   return out;
 }
@@ -418,6 +482,25 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families,
       << (flagged ? fixed(double(hits) / double(flagged)) : std::string("–")) << "), " << hits
       << " of " << pairs << " true pairs found (recall "
       << (pairs ? fixed(double(hits) / double(pairs)) : std::string("–")) << ").\n\n";
+  double rank_sum = 0, rank_lo = INFINITY, rank_hi = -INFINITY, ratio_sum = 0;
+  double ratio_lo = INFINITY, ratio_hi = -INFINITY;
+  for (const FamilyResult& f : families) {
+    for (const FamilyHand& h : f.hands) {
+      rank_sum += h.spread_rank_correlation / double(all_hands);
+      ratio_sum += h.spread_quartile_ratio / double(all_hands);
+      rank_lo = std::min(rank_lo, h.spread_rank_correlation);
+      rank_hi = std::max(rank_hi, h.spread_rank_correlation);
+      ratio_lo = std::min(ratio_lo, h.spread_quartile_ratio);
+      ratio_hi = std::max(ratio_hi, h.spread_quartile_ratio);
+    }
+  }
+  out << "Completion spread (the default's, as `bake` writes it per frame: `glovebake_spread`, "
+         "docs/method.md) against the true error, per hand over its postures: the rank "
+         "correlation per segment, averaged over segments, "
+      << fixed(rank_sum) << " (" << fixed(rank_lo) << " to " << fixed(rank_hi)
+      << "); the quarter of (posture, segment) samples with the most spread has "
+      << fixed(ratio_sum, 1) << "x the true error of the quarter with the least ("
+      << fixed(ratio_lo, 1) << "x to " << fixed(ratio_hi, 1) << "x).\n\n";
   // The hands furthest from the goal, with their designs.
   struct Worst {
     double key;

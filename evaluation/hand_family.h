@@ -58,6 +58,12 @@ struct FamilyHand {
   double postures_out_of_range = 0.0;  // fraction of postures with any sensor outside
   std::size_t negatives = 0;           // negative examples of the hand
   std::size_t true_pairs = 0, flagged = 0, hits = 0;  // detection, as FidelitySetting's
+  // The default's completion spread (posing/coverage.h) against its true error, per segment
+  // over the postures (each segment's marker mean): the mean over segments of the rank
+  // correlation, and the mean true error of the quarter of (posture, segment) samples with the
+  // most spread over that of the quarter with the least.
+  double spread_rank_correlation = 0.0;
+  double spread_quartile_ratio = 0.0;
 };
 
 struct FamilyResult {

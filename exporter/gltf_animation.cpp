@@ -55,6 +55,20 @@ class AnimationWriter {
     tinygltf::Value::Object extras;
     extras["fps"] = tinygltf::Value(take.fps);
     extras["frames"] = tinygltf::Value(static_cast<int>(take.frames));
+    // Per-frame tables: one float accessor each, named from here (no glTF object uses them).
+    for (const FrameTable& table : take.tables) {
+      if (table.columns.empty() || table.values.size() != take.frames * table.columns.size())
+        throw std::invalid_argument("frame table " + table.key + ": not frames x columns values");
+      tinygltf::Value::Array columns;
+      for (const std::string& c : table.columns) columns.emplace_back(c);
+      tinygltf::Value::Object entry;
+      entry["accessor"] = tinygltf::Value(writer_.add_accessor(
+          writer_.add_view(table.values.data(), table.values.size() * sizeof(float), 0),
+          TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, table.values.size()));
+      entry["columns"] = tinygltf::Value(columns);
+      entry["unit"] = tinygltf::Value(table.unit);
+      extras[table.key] = tinygltf::Value(entry);
+    }
     animation_.extras = tinygltf::Value(extras);
     for (std::size_t f = 0; f < take.frames; ++f) {
       times_[f] = static_cast<float>(static_cast<double>(f) / take.fps);

@@ -3,6 +3,7 @@
 add_library(glovebake_posing STATIC
   calibrate.cpp
   complete.cpp
+  coverage.cpp
   example_transforms.cpp
   pose.cpp
   pose_kernel_generic.cpp

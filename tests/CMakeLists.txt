@@ -40,6 +40,7 @@ glovebake_test(importers_tests
 glovebake_test(posing_tests
   SOURCES
     posing/calibrate_test.cpp
+    posing/coverage_test.cpp
     posing/complete_test.cpp
     posing/example_transforms_test.cpp
     posing/pose_test.cpp
@@ -91,6 +92,7 @@ glovebake_test(evaluation_tests
     evaluation/evaluate_test.cpp
     evaluation/fidelity_test.cpp
     evaluation/hand_family_test.cpp
+    evaluation/spread_truth_test.cpp
     evaluation/point_joint_model_test.cpp
     evaluation/table1_test.cpp
   LIBS glovebake::evaluation)

@@ -558,6 +558,7 @@ TEST(ReduceKeys, AStreamReadAFewFramesAtATimeGivesTheTracksSelection) {
                     track.fps,
                     track.frame_count(),
                     [&track] { return std::make_unique<FewFramesReader>(track); },
+                    {},
                     {}};
   for (const unsigned threads : {1u, 2u}) {
     expect_same_selection(reduce_keys(stream, rig, pivots, 0.2, {}, {}, threads),

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -171,6 +172,57 @@ TEST_F(BakeTest, SampleTakesAreUniformSoPredictFramesAreBakeKeys) {
     for (std::size_t f = 0; f < glove.frame_count(); ++f) {
       ASSERT_NEAR(glove.times_s[f] - glove.times_s[0], double(f) / take.fps, 1e-9)
           << take.csv << " row " << f;
+    }
+  }
+}
+
+// Each animation's extras name two float accessors (docs/formats.md): the glove stream its keys
+// were posed from, and the completion spread per segment.
+TEST_F(BakeTest, EveryAnimationCarriesItsGloveStreamAndSpreadInItsExtras) {
+  std::ifstream in(path("two.gltf"));
+  const nlohmann::json json = nlohmann::json::parse(in);
+  std::ifstream bin_in(path("two.bin"), std::ios::binary);
+  const std::string bin((std::istreambuf_iterator<char>(bin_in)), std::istreambuf_iterator<char>());
+  const auto table = [&](const nlohmann::json& entry) {
+    const nlohmann::json& accessor = json["accessors"][entry["accessor"].get<std::size_t>()];
+    EXPECT_EQ(accessor["componentType"], 5126);
+    const nlohmann::json& view = json["bufferViews"][accessor["bufferView"].get<std::size_t>()];
+    std::vector<float> values(accessor["count"].get<std::size_t>());
+    std::memcpy(values.data(), bin.data() + view.value("byteOffset", 0), values.size() * 4);
+    return values;
+  };
+  ASSERT_EQ(json["animations"].size(), 2u);
+  for (std::size_t t = 0; t < 2; ++t) {
+    const Take& take = (*takes_)[t];
+    SCOPED_TRACE(take.name);
+    const nlohmann::json& extras = json["animations"][t]["extras"];
+    const std::size_t frames = extras["frames"];
+    const nlohmann::json& sensors = extras["glovebake_sensors"];
+    EXPECT_EQ(sensors["unit"], "counts");
+    EXPECT_EQ(sensors["columns"].get<std::vector<std::string>>(), rig().sensors);
+    const std::vector<float> glove = table(sensors);
+    ASSERT_EQ(glove.size(), frames * rig().sensors.size());
+    // The sample's takes are uniform and clean: the stream is the file's counts.
+    const GloveTake csv = read_glove_csv(take.csv);
+    ASSERT_EQ(csv.frame_count(), frames);
+    for (std::size_t f = 0; f < frames; f += 37) {
+      for (std::size_t s = 0; s < rig().sensors.size(); ++s)
+        EXPECT_EQ(glove[f * rig().sensors.size() + s], float(csv.at(f, s))) << f << " " << s;
+    }
+    const nlohmann::json& spread = extras["glovebake_spread"];
+    EXPECT_EQ(spread["unit"], "mm");
+    ASSERT_EQ(spread["columns"].size(), rig().segments.size());
+    const std::vector<float> mm = table(spread);
+    ASSERT_EQ(mm.size(), frames * rig().segments.size());
+    for (std::size_t f = 0; f < frames; ++f) {
+      const float* row = mm.data() + f * rig().segments.size();
+      EXPECT_EQ(row[0], 0.0f);  // the root follows no glove value
+      for (std::size_t n = 1; n < rig().segments.size(); ++n) {
+        EXPECT_EQ(spread["columns"][n], rig().segments[n].name);
+        EXPECT_TRUE(std::isfinite(row[n]));
+        EXPECT_GE(row[n], row[rig().segments[n].parent]);  // summed along the chain
+        EXPECT_LT(row[n], 50.0f);
+      }
     }
   }
 }

@@ -84,6 +84,10 @@ TEST(HandFamily, ResultsAreTheSameOnAnyNumberOfThreads) {
                 a.methods[m].all.count);
       EXPECT_GT(a.methods[m].all.mean_mm, 0.0);
     }
+    EXPECT_EQ(a.spread_rank_correlation, b.spread_rank_correlation);
+    EXPECT_GE(a.spread_rank_correlation, -1.0);
+    EXPECT_LE(a.spread_rank_correlation, 1.0);
+    EXPECT_GT(a.spread_quartile_ratio, 0.0);
     EXPECT_GE(a.postures_out_of_range, 0.0);
     EXPECT_LE(a.postures_out_of_range, 1.0);
     EXPECT_LE(a.hits, a.flagged);

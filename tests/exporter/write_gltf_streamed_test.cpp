@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -86,6 +88,7 @@ TakeStream stream_of(const PoseTrack& track, std::size_t block, std::size_t bad_
       track.fps,
       track.frame_count(),
       [&track, block, bad_frame] { return std::make_unique<BlockReader>(track, block, bad_frame); },
+      {},
       {}};
 }
 
@@ -255,6 +258,46 @@ TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
                           std::filesystem::directory_iterator()),
             1);
+}
+
+TEST(WriteGltfStreamed, FrameTablesAreAccessorsTheAnimationsExtrasName) {
+  TempDir dir("exporter-frame-tables");
+  SyntheticHand hand = make_synthetic_hand(dir.path());
+  TakeStream stream = stream_of(hand.takes[0], 7);
+  FrameTable table{"glovebake_test", "mm", {"a", "b"}, {}};
+  for (std::size_t i = 0; i < 2 * stream.frames; ++i)
+    table.values.push_back(0.25f * float(i) - 3.0f);
+  stream.tables.push_back(table);
+  const std::vector<TakeStream> streams = {stream};
+  write_gltf_streamed(dir / "hand.gltf", hand.rig, hand.meshes, streams, hand.pivots_mm());
+  std::ifstream in(dir / "hand.gltf");
+  const nlohmann::json json = nlohmann::json::parse(in);
+  const nlohmann::json& entry = json["animations"][0]["extras"]["glovebake_test"];
+  EXPECT_EQ(entry["unit"], "mm");
+  EXPECT_EQ(entry["columns"], nlohmann::json::array({"a", "b"}));
+  const nlohmann::json& accessor = json["accessors"][entry["accessor"].get<std::size_t>()];
+  EXPECT_EQ(accessor["componentType"], 5126);  // FLOAT
+  EXPECT_EQ(accessor["type"], "SCALAR");
+  ASSERT_EQ(accessor["count"], table.values.size());
+  const nlohmann::json& view = json["bufferViews"][accessor["bufferView"].get<std::size_t>()];
+  EXPECT_FALSE(view.contains("target"));  // data, not vertices or indices
+  const std::string bin = bytes_of(dir / "hand.bin");
+  const std::size_t offset =
+      view.value("byteOffset", std::size_t(0)) + accessor.value("byteOffset", std::size_t(0));
+  ASSERT_LE(offset + table.values.size() * sizeof(float), bin.size());
+  std::vector<float> read(table.values.size());
+  std::memcpy(read.data(), bin.data() + offset, read.size() * sizeof(float));
+  EXPECT_EQ(read, table.values);  // exactly: floats in, floats out
+  // The frame rate and count stay beside them.
+  EXPECT_EQ(json["animations"][0]["extras"]["frames"], stream.frames);
+
+  // A table that is not frames x columns is the caller's bug, and nothing is written.
+  stream.tables[0].values.pop_back();
+  const std::vector<TakeStream> short_table = {stream};
+  EXPECT_THROW(
+      write_gltf_streamed(dir / "short.glb", hand.rig, hand.meshes, short_table, hand.pivots_mm()),
+      std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(dir / "short.glb"));
 }
 
 }  // namespace

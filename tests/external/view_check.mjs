@@ -14,7 +14,8 @@
 //
 // Written to OUT_DIR/result.json and printed: {"console": [errors and warnings], "blocked":
 // [requests to anywhere else], ready, error, "takes": [{name, summary, frames, duration,
-// last_frame}], "canvas", "shots": [{frame, png, label, box}], "cameras": [picker entries],
+// last_frame}], "canvas", "shots": [{frame, png, label, box, curves: the sensor panel's lanes
+// and cursor, or null}], "cameras": [picker entries],
 // "camera_shots": [{camera, png, box}] (each of the file's cameras, camera_N.png), "hover",
 // "tooltip", "screenshot"}. Chromium's WebGL runs on SwiftShader (no GPU): ANGLE's SwiftShader
 // backend, which Chromium only uses without a GPU when told it may (--enable-unsafe-swiftshader).
@@ -131,10 +132,10 @@ try {
                                            window.glovebakeView.renders > n, {}, frame, before);
       const shown = await page.evaluate(() => ({
         label: document.getElementById('frame').textContent,
-        box: window.glovebakeView.handBox() }));
+        box: window.glovebakeView.handBox(), curves: window.glovebakeView.curves }));
       const png = join(out_dir, `frame_${frame}.png`);
       await page.screenshot({ path: png, clip: canvas });
-      result.shots.push({ frame, png, label: shown.label,
+      result.shots.push({ frame, png, label: shown.label, curves: shown.curves,
                           box: { x: shown.box.x - canvas.x, y: shown.box.y - canvas.y,
                                  width: shown.box.width, height: shown.box.height } });
     }

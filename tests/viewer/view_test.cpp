@@ -220,8 +220,25 @@ TEST_F(ViewPage, PlaysEveryTakeOfTheFile) {
   EXPECT_GT(change.inside, change.box_pixels / 50)
       << "frames " << a << " and " << b << " look alike";
   EXPECT_EQ(change.outside, 0u) << "pixels changed outside the hand's box";
-  // Hover names a segment of the file.
+  // Under the view, one lane per sensor of the file's glove stream and one for the spread, the
+  // cursor at the slider's frame.
   const GltfMotion motion = read_gltf_motion(glb());
+  for (const nlohmann::json* shot : {&shot_a, &shot_b}) {
+    const nlohmann::json& curves = (*shot)["curves"];
+    ASSERT_TRUE(curves.is_object()) << shot->dump(1);
+    ASSERT_EQ(curves["lanes"].size(), 19u) << curves.dump();
+    EXPECT_EQ(curves["lanes"][0], "thumb_roll");
+    EXPECT_EQ(curves["lanes"][18], "spread (mm)");
+    const double frame = (*shot)["frame"].get<double>();
+    const double expected = curves["plot_x"].get<double>() + (frame + 0.5) /
+                                                                 double(file[0].frames) *
+                                                                 curves["plot_width"].get<double>();
+    EXPECT_NEAR(curves["cursor_x"].get<double>(), expected, 1e-6);
+    EXPECT_EQ(curves["frame"], (*shot)["frame"]);
+  }
+  EXPECT_GT(shot_b["curves"]["cursor_x"].get<double>(),
+            shot_a["curves"]["cursor_x"].get<double>() + 50.0);
+  // Hover names a segment of the file.
   std::set<std::string> names;
   for (const GltfNodeInfo& node : motion.nodes) names.insert(node.name);
   EXPECT_TRUE(names.count(seen["hover"].get<std::string>())) << seen["hover"];

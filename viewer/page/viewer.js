@@ -227,6 +227,123 @@ function pose(t) {
   skinned_bounds_stale = true;
 }
 
+// ---- sensor curves: the take's glove stream under the view ---------------------------------
+
+let curves_image = null;  // {take, width, height, canvas, lanes, x0, plot_width}
+
+/// The per-frame tables an animation's extras name (glovebake_sensors, glovebake_spread;
+/// docs/formats.md), copied out of the file's buffer so the parser can be let go.
+async function read_tables(parser, index) {
+  const extras = (parser.json.animations[index] || {}).extras || {};
+  const tables = {};
+  for (const key of ['glovebake_sensors', 'glovebake_spread']) {
+    const t = extras[key];
+    if (!t || !Array.isArray(t.columns) || !(t.columns.length > 0)) continue;
+    const attribute = await parser.getDependency('accessor', t.accessor);
+    tables[key] = { columns: t.columns.map(String), unit: String(t.unit || ''),
+                    values: new Float32Array(attribute.array) };
+  }
+  return tables;
+}
+
+/// One lane per sensor and one for the largest completion spread of any segment: each pixel
+/// column the min..max of its frames (a plot of every frame, not of a thinned take).
+function build_curves(take, width, height) {
+  const sensors = take.tables.glovebake_sensors;
+  const spread = take.tables.glovebake_spread;
+  const lanes = [];
+  if (sensors) {
+    sensors.columns.forEach((name, c) => lanes.push({
+      name, value: (f) => sensors.values[f * sensors.columns.length + c], color: '#8fb8e8' }));
+  }
+  if (spread) {
+    const n = spread.columns.length;
+    lanes.push({ name: `spread (${spread.unit})`, color: '#f07050', zero: true, value: (f) => {
+      let m = 0;
+      for (let c = 0; c < n; ++c) m = Math.max(m, spread.values[f * n + c]);
+      return m;
+    } });
+  }
+  const canvas = document.createElement('canvas');
+  canvas.width = width;
+  canvas.height = height;
+  const ctx = canvas.getContext('2d');
+  const dpr = window.devicePixelRatio || 1;
+  const x0 = Math.round(118 * dpr);
+  const plot_width = Math.max(1, width - x0 - Math.round(4 * dpr));
+  const lane_height = height / Math.max(1, lanes.length);
+  ctx.font = `${Math.max(8, Math.floor(lane_height * 0.8))}px system-ui, sans-serif`;
+  ctx.textBaseline = 'middle';
+  const frames = take.frames;
+  lanes.forEach((lane, i) => {
+    const top = i * lane_height;
+    let lo = lane.zero ? 0 : Infinity, hi = -Infinity;
+    for (let f = 0; f < frames; ++f) {
+      const v = lane.value(f);
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+    if (!(hi > lo)) hi = lo + 1;
+    ctx.fillStyle = i % 2 ? '#262b33' : '#22262d';
+    ctx.fillRect(0, top, width, lane_height);
+    ctx.fillStyle = '#9aa3ad';
+    ctx.fillText(lane.name, 4 * dpr, top + lane_height / 2);
+    ctx.strokeStyle = lane.color;
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    const y = (v) => top + lane_height - 1 - ((v - lo) / (hi - lo)) * (lane_height - 2);
+    for (let px = 0; px < plot_width; ++px) {
+      const f0 = Math.floor((px * frames) / plot_width);
+      const f1 = Math.max(f0 + 1, Math.floor(((px + 1) * frames) / plot_width));
+      let a = Infinity, b = -Infinity;
+      for (let f = f0; f < Math.min(f1, frames); ++f) {
+        const v = lane.value(f);
+        if (v < a) a = v;
+        if (v > b) b = v;
+      }
+      if (!(b >= a)) continue;
+      ctx.moveTo(x0 + px + 0.5, y(a) + 0.5);
+      ctx.lineTo(x0 + px + 0.5, y(b) - 0.5);
+    }
+    ctx.stroke();
+  });
+  return { take: view.take, width, height, canvas, lanes: lanes.map((l) => l.name), x0,
+           plot_width };
+}
+
+/// The curves with the cursor at the shown frame (the panel hidden for a file without them).
+function draw_curves() {
+  const panel = $('curves-panel');
+  const take = view.takes[view.take];
+  const has = take && take.tables && (take.tables.glovebake_sensors || take.tables.glovebake_spread);
+  if (panel.hidden !== !has) {
+    panel.hidden = !has;
+    resize();
+  }
+  if (!has) {
+    view.curves = null;
+    return;
+  }
+  const c = $('curves');
+  const dpr = window.devicePixelRatio || 1;
+  const width = Math.max(1, Math.round(c.clientWidth * dpr));
+  const height = Math.max(1, Math.round(c.clientHeight * dpr));
+  if (!curves_image || curves_image.take !== view.take || curves_image.width !== width ||
+      curves_image.height !== height) {
+    curves_image = build_curves(take, width, height);
+  }
+  c.width = width;
+  c.height = height;
+  const ctx = c.getContext('2d');
+  ctx.drawImage(curves_image.canvas, 0, 0);
+  const x = curves_image.x0 + ((view.frame + 0.5) / take.frames) * curves_image.plot_width;
+  ctx.fillStyle = '#f0a030';
+  ctx.fillRect(Math.round(x) - Math.max(1, Math.round(dpr / 2)), 0, Math.max(2, Math.round(dpr)),
+               height);
+  view.curves = { lanes: curves_image.lanes, cursor_x: x / dpr, frame: view.frame,
+                  plot_x: curves_image.x0 / dpr, plot_width: curves_image.plot_width / dpr };
+}
+
 /// Shows time t (s): the pose at t, the slider at t's nearest frame.
 function set_time(t) {
   const take = view.takes[view.take];
@@ -236,6 +353,7 @@ function set_time(t) {
   $('slider').value = String(view.frame);
   $('frame').textContent = `frame ${view.frame} / ${take.frames - 1}`;
   $('time').textContent = `${time_s.toFixed(3)} s / ${take.duration.toFixed(3)} s`;
+  draw_curves();
   request_render();
 }
 
@@ -418,6 +536,7 @@ function wire_controls() {
     e.preventDefault();
   });
   new ResizeObserver(resize).observe(canvas);
+  new ResizeObserver(() => { if (view.takes.length) draw_curves(); }).observe($('curves'));
 }
 
 async function start() {
@@ -432,6 +551,8 @@ async function start() {
       node_names.set(object, loaded.parser.json.nodes[association.nodes].name ?? object.name);
     }
   }
+  const tables = [];
+  for (let i = 0; i < loaded.animations.length; ++i) tables.push(await read_tables(loaded.parser, i));
   gltf = { scene: loaded.scene, animations: loaded.animations, cameras: loaded.cameras };
   scene.add(gltf.scene);
   gltf.scene.traverse((object) => {
@@ -442,6 +563,7 @@ async function start() {
     }
   });
   view.takes = gltf.animations.map(take_of);
+  view.takes.forEach((take, i) => { take.tables = tables[i]; });
   const picker = $('take');
   view.takes.forEach((take, i) => picker.add(new Option(take.name, String(i))));
   gltf.cameras.forEach((c, i) => $('camera').add(new Option(c.name || `camera ${i}`, String(i))));
