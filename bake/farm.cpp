@@ -186,29 +186,14 @@ FarmPlan plan_farm(const FarmRequest& request, const HandModel& model) {
   if (!settings.path_map.empty()) {
     // A node elsewhere resolves mesh paths relative to the model it reads (mapped), but reads
     // an absolute one as it is: the map cannot reach inside the model.
-    json stored;
-    try {
-      std::ifstream in(batch.model_path);
-      stored = json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError(batch.model_path, "", e.what());
-    }
     for (std::size_t s = 0; s < model.rig.segments.size(); ++s) {
-      const std::string pointer = "/hand/segments/" + std::to_string(s) + "/mesh";
-      const json* mesh = &stored;
-      for (const char* key : {"hand", "segments"})
-        mesh = mesh->contains(key) ? &(*mesh)[key] : nullptr;
-      if (mesh == nullptr || !mesh->is_array() || s >= mesh->size()) break;
-      const json& segment = (*mesh)[s];
-      if (!segment.contains("mesh") || !segment["mesh"].is_string()) continue;
-      const std::string path = segment["mesh"].get<std::string>();
-      if (fs::path(path).is_absolute()) {
-        throw InputError(batch.model_path, pointer,
-                         "an absolute mesh path ('" + path +
-                             "') is read as it is on every node, which --path-map cannot "
-                             "rewrite: calibrate again (paths relative to the model) or with "
-                             "--embed-meshes");
-      }
+      const Segment& segment = model.rig.segments[s];
+      if (!segment.mesh_path_absolute_in_file) continue;
+      throw InputError(batch.model_path, "/hand/segments/" + std::to_string(s) + "/mesh",
+                       "an absolute mesh path ('" + segment.mesh_path +
+                           "') is read as it is on every node, which --path-map cannot "
+                           "rewrite: calibrate again (paths relative to the model) or with "
+                           "--embed-meshes");
     }
   }
 

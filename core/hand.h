@@ -20,6 +20,9 @@ struct Segment {
   // The mesh itself, in mm, when the model file carries it (calibrate --embed-meshes); then
   // mesh_path is empty and no file is read.
   std::shared_ptr<const TriangleMesh> embedded_mesh;
+  // The rig or model file named mesh_path absolutely (not relative to itself): a farm's
+  // --path-map cannot rewrite it (bake/farm.h).
+  bool mesh_path_absolute_in_file = false;
 };
 
 /// Invariants (established by read_hand): exactly one root, segments[0] is the root, and every

@@ -138,6 +138,8 @@ HandRig read_hand(const std::filesystem::path& path) {
         reader.fail(pointer + "/mesh", "mesh file " + mesh.string() + " does not exist");
       }
       segment.mesh_path = mesh.string();
+      segment.mesh_path_absolute_in_file =
+          std::filesystem::path(object["mesh"].get<std::string>()).is_absolute();
     }
 
     const json& markers =

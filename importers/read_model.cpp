@@ -188,6 +188,8 @@ HandModel read_model(const std::filesystem::path& path) {
     } else if (object.contains("mesh")) {
       // Relative to the model file (an older model's absolute path stays as it is).
       segment.mesh_path = reader.file(object["mesh"], pointer + "/mesh").string();
+      segment.mesh_path_absolute_in_file =
+          std::filesystem::path(object["mesh"].get<std::string>()).is_absolute();
       std::error_code error;
       if (std::filesystem::is_directory(segment.mesh_path, error))
         reader.fail(pointer + "/mesh", "the mesh " + segment.mesh_path + " is a directory");

@@ -256,8 +256,8 @@ HandRig hinge_rig() {
   rig.sensors = {"s"};
   rig.marker_names = {"r1", "r2", "r3", "c1", "c2", "c3"};
   rig.reference_mm = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 20, 0}, {0, 60, 0}, {10, 40, 0}};
-  rig.segments = {{"root", -1, {0, 1, 2}, -1, "", nullptr},
-                  {"child", 0, {3, 4, 5}, 0, "", nullptr}};
+  rig.segments = {{"root", -1, {0, 1, 2}, -1, "", nullptr, false},
+                  {"child", 0, {3, 4, 5}, 0, "", nullptr, false}};
   return rig;
 }
 

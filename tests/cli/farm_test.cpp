@@ -116,6 +116,48 @@ TEST_F(FarmTest, TaskListHasOneSelfContainedCommandPerTake) {
       << again.output;
 }
 
+TEST_F(FarmTest, PathMapRewritesTheTasksPathsAndRefusesAnAbsoluteMeshPath) {
+  const std::string here = dir_.path().string();
+  const fs::path out = dir_.path() / "mapped";
+  const Invocation planned =
+      glovebake("batch " + model() + " " + takes() + " -o " + shell_quoted(out) +
+                " --farm tasks --path-map " + shell_quoted(here + "=/mnt/studio"));
+  ASSERT_EQ(planned.exit_code, 0) << planned.output;
+  std::ifstream list(out / "farm/tasks.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(list, line));
+  const nlohmann::json task = nlohmann::json::parse(line);
+  const auto argv = task.at("argv").get<std::vector<std::string>>();
+  EXPECT_EQ(argv[2], "/mnt/studio/model.json");
+  EXPECT_EQ(argv[3], "/mnt/studio/takes/a.csv");
+  for (const std::string& a : argv) EXPECT_EQ(a.find(here), std::string::npos) << a;
+  EXPECT_EQ(task.at("inputs").at(0), "/mnt/studio/model.json");
+
+  // A model that names a mesh by an absolute path: every node would read that path as it is.
+  nlohmann::json stored;
+  {
+    std::ifstream in(dir_.path() / "model.json");
+    stored = nlohmann::json::parse(in);
+  }
+  const fs::path mesh = dir_.path() / stored["hand"]["segments"][3]["mesh"].get<std::string>();
+  stored["hand"]["segments"][3]["mesh"] = fs::absolute(mesh).lexically_normal().string();
+  const fs::path absolute_model = dir_.path() / "absolute.json";
+  std::ofstream(absolute_model) << stored.dump(1);
+  const fs::path refused_out = dir_.path() / "refused";
+  const Invocation refused = glovebake(
+      "batch " + shell_quoted(absolute_model) + " " + takes() + " -o " + shell_quoted(refused_out) +
+      " --farm tasks --path-map " + shell_quoted(here + "=/mnt/studio"));
+  EXPECT_EQ(refused.exit_code, 3) << refused.output;
+  EXPECT_TRUE(contains(refused.output,
+                       absolute_model.string() + ":/hand/segments/3/mesh: an absolute mesh path"))
+      << refused.output;
+  EXPECT_FALSE(fs::exists(refused_out / "farm/tasks.jsonl"));
+  // Without a map the same model plans: the nodes see the storage where this machine does.
+  const Invocation unmapped = glovebake("batch " + shell_quoted(absolute_model) + " " + takes() +
+                                        " -o " + shell_quoted(refused_out) + " --farm tasks");
+  EXPECT_EQ(unmapped.exit_code, 0) << unmapped.output;
+}
+
 TEST_F(FarmTest, FarmOptionsAreUsageErrorsOutOfPlace) {
   const std::string batch =
       "batch " + model() + " " + takes() + " -o " + shell_quoted(dir_.path() / "x") + " ";

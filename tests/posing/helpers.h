@@ -25,9 +25,9 @@ inline HandRig chain_rig() {
   rig.reference_mm = {{0, 0, 0},  {30, 0, 0}, {0, 40, 0}, {10, 10, 8}, {50, 0, 0},
                       {60, 5, 0}, {55, 0, 6}, {80, 0, 0}, {90, 4, 1},  {85, -2, 6}};
   rig.segments = {
-      {"palm", -1, {0, 1, 2, 3}, -1, "", nullptr},
-      {"proximal", 0, {4, 5, 6}, 0, "", nullptr},
-      {"distal", 1, {7, 8, 9}, 1, "", nullptr},
+      {"palm", -1, {0, 1, 2, 3}, -1, "", nullptr, false},
+      {"proximal", 0, {4, 5, 6}, 0, "", nullptr, false},
+      {"distal", 1, {7, 8, 9}, 1, "", nullptr, false},
   };
   return rig;
 }
