@@ -13,9 +13,10 @@
 namespace glovebake {
 
 /// Frames up to which the spread is computed at every frame; a longer take gets it at this many
-/// evenly spaced frames, linearly interpolated between them (a one-hour take at 120 Hz would
-/// otherwise spend longer on it than on its keys).
-inline constexpr std::size_t kSpreadFrames = 36000;
+/// evenly spaced frames, linearly interpolated between them. The spread moves slowly, and at
+/// every frame it cost a one-hour take (432 000 frames) about 1 s more of its ~2 s bake here;
+/// at 4096 frames it is under 0.2 s.
+inline constexpr std::size_t kSpreadFrames = 4096;
 
 /// "glovebake_sensors" (counts, one column per rig sensor: `uniform`'s rows as posed) and
 /// "glovebake_spread" (mm, one column per rig segment: completion_spread_mm). `uniform` holds

@@ -160,7 +160,7 @@ glovebake_test(core_tests
 
 # bake: the pipeline as a library
 glovebake_test(bake_tests
-  SOURCES bake/bake_takes_test.cpp bake/collect_examples_test.cpp
+  SOURCES bake/bake_takes_test.cpp bake/collect_examples_test.cpp bake/frame_tables_test.cpp
   LIBS glovebake::bake glovebake::importers glovebake::samples)
 
 # viewer: glovebake view's page in headless chromium (tests/external/view_check.mjs,
