@@ -109,7 +109,7 @@ FidelitySetting compute_fidelity_setting(const SampleOptions& sample, int dense_
       if (!e.negative) continue;
       report.negatives.push_back({e.example.name, e.negative_finger});
       for (std::size_t n = 0; n < rig.segments.size(); ++n) {
-        if (rig.segments[n].name.starts_with(e.negative_finger + "_")) truth.push_back({k, int(n)});
+        if (negative_changes(e.negative_finger, rig.segments[n].name)) truth.push_back({k, int(n)});
       }
     }
     report.true_pairs = truth.size();

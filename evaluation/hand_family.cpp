@@ -31,13 +31,6 @@ std::string fixed(double v, int digits = 2) {
   return text;
 }
 
-// The segments a negative example on `digit` got wrong: the three of a finger, the thumb's two
-// that follow its MCP and IP.
-bool on_digit(const std::string& segment, const std::string& digit) {
-  if (digit == "thumb") return segment == "thumb_prox" || segment == "thumb_dist";
-  return segment.starts_with(digit + "_");
-}
-
 // Per segment, the sensors that drive it and its ancestors.
 std::vector<std::vector<int>> chain_sensors(const HandRig& rig) {
   std::vector<std::vector<int>> out(rig.segments.size());
@@ -185,21 +178,23 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
       if (negative_digit[k].empty()) continue;
       bool rejected = false;
       for (const NegativeFinding& f : model.rejected) {
-        rejected =
-            rejected || (f.example == k &&
-                         on_digit(rig.segments[std::size_t(f.segment)].name, negative_digit[k]));
+        rejected = rejected ||
+                   (f.example == k &&
+                    negative_changes(negative_digit[k], rig.segments[std::size_t(f.segment)].name));
       }
       if (!rejected) used_negatives.push_back(negative_digit[k]);
     }
     if (method == 2) {
       for (std::size_t k = 0; k < examples.size(); ++k) {
         if (negative_digit[k].empty()) continue;
-        for (const Segment& s : rig.segments) out.true_pairs += on_digit(s.name, negative_digit[k]);
+        for (const Segment& s : rig.segments)
+          out.true_pairs += negative_changes(negative_digit[k], s.name);
       }
       out.flagged = model.rejected.size();
       for (const NegativeFinding& f : model.rejected) {
-        out.hits += !negative_digit[f.example].empty() &&
-                    on_digit(rig.segments[std::size_t(f.segment)].name, negative_digit[f.example]);
+        out.hits +=
+            !negative_digit[f.example].empty() &&
+            negative_changes(negative_digit[f.example], rig.segments[std::size_t(f.segment)].name);
       }
     }
 
@@ -224,7 +219,7 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
             result.max_out_of_range = chain_outside;
             result.max_on_negative = std::any_of(
                 used_negatives.begin(), used_negatives.end(),
-                [&](const std::string& d) { return on_digit(rig.segments[n].name, d); });
+                [&](const std::string& d) { return negative_changes(d, rig.segments[n].name); });
           }
         }
       }

@@ -72,21 +72,23 @@ std::vector<NegativeFinding> detect_negatives(const HandRig& rig,
                                         table.examples[k].phi);
     };
     std::vector<double> loo(count, std::nan(""));
+    std::vector<LocalMotion> predicted(count);
     for (std::size_t k = 0; k < count; ++k) {
       if (!(table.examples[k].weight > 0.0)) continue;
+      predicted[k] = predict_without(k);
       const LocalMotion measured{table.examples[k].q, table.examples[k].t_mm};
-      loo[k] = motion_distance_mm(predict_without(k), measured, table.origin_mm, probes);
+      loo[k] = motion_distance_mm(predicted[k], measured, table.origin_mm, probes);
     }
     const double threshold = std::max(options.factor * median(loo), options.floor_mm);
     for (std::size_t k = 0; k < count; ++k) {
       if (!std::isfinite(loo[k]) || loo[k] <= threshold) continue;
-      const LocalMotion predicted = predict_without(k);
       NegativeFinding f;
       f.example = k;
       f.example_name = table.examples[k].name;
       f.segment = int(n);
       f.loo_error_mm = loo[k];
-      f.rotation_deg = predicted.q.angularDistance(table.examples[k].q) * 180.0 / std::numbers::pi;
+      f.rotation_deg =
+          predicted[k].q.angularDistance(table.examples[k].q) * 180.0 / std::numbers::pi;
       f.threshold_mm = threshold;
       findings.push_back(f);
     }

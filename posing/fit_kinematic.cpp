@@ -40,6 +40,16 @@ void polynomial(const std::array<T, N>& c, double u, T& value, T& slope) {
   }
 }
 
+// The motion of rotation vector r (about q_mean) and slide s: a turn about the fitted centre.
+LocalMotion motion_at(const KinematicModel& model, const Eigen::Vector3d& r,
+                      const Eigen::Vector3d& s) {
+  LocalMotion out;
+  out.q = exp_rotation(r) * model.q_mean;
+  out.q.normalize();
+  out.t_mm = model.centre_mm - out.q.toRotationMatrix() * model.centre_mm + s;
+  return out;
+}
+
 }  // namespace
 
 std::span<const KinematicVariant> kinematic_variants() { return kVariants; }
@@ -132,11 +142,7 @@ LocalMotion complete_kinematic_tangent(const KinematicModel& model, double phi) 
   polynomial(model.slide_mm, u_end, s, ds);
   r += (u - u_end) * dr;
   s += (u - u_end) * ds;
-  LocalMotion out;
-  out.q = exp_rotation(r) * model.q_mean;
-  out.q.normalize();
-  out.t_mm = model.centre_mm - out.q.toRotationMatrix() * model.centre_mm + s;
-  return out;
+  return motion_at(model, r, s);
 }
 
 Eigen::Vector3d mean_turn_rate(const std::array<Eigen::Vector3d, 4>& rot, double u_min,
@@ -158,11 +164,7 @@ LocalMotion complete_kinematic(const KinematicModel& model, double phi,
   polynomial(model.slide_mm, u_end, s, ds);
   // extend: on at the joint's mean rate over the range; the slide stays where the range ends.
   if (u != u_end) r += (u - u_end) * mean_turn_rate(model.rot, model.u_min, model.u_max);
-  LocalMotion out;
-  out.q = exp_rotation(r) * model.q_mean;
-  out.q.normalize();
-  out.t_mm = model.centre_mm - out.q.toRotationMatrix() * model.centre_mm + s;
-  return out;
+  return motion_at(model, r, s);
 }
 
 }  // namespace glovebake

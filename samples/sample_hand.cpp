@@ -158,6 +158,12 @@ double smoothstep(double x) {
 
 }  // namespace
 
+bool negative_changes(std::string_view digit, std::string_view segment) {
+  if (digit == "thumb") return segment == "thumb_prox" || segment == "thumb_dist";
+  return segment.size() > digit.size() && segment.starts_with(digit) &&
+         segment[digit.size()] == '_';
+}
+
 std::string_view dof_name(int dof) {
   assert(dof >= 0 && dof < kDofCount);
   return kDofNames[dof];

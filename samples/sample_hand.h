@@ -127,6 +127,11 @@ struct SampleExample {
   double negative_pip_deg = 0.0;  // the PIP offset to its DIP) in the marker session
 };
 
+/// Whether a negative example on `digit` ("index" ... "little", or "thumb") has segment
+/// `segment` grasped differently: a finger's three phalanges (its MCP, PIP and DIP were off),
+/// the thumb's prox and dist (its MCP and IP). The truth detection is scored against.
+bool negative_changes(std::string_view digit, std::string_view segment);
+
 /// A glove take with the true motion behind it.
 struct SampleTake {
   GloveTake glove;                    // raw counts
