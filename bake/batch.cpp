@@ -37,6 +37,7 @@ json to_json(const BatchEntry& e) {
     j["max_reduction_error_mm"] = e.max_reduction_error_mm;
     j["notes"] = e.notes;
     j["warnings"] = e.warnings;
+    if (!e.frame_range.empty()) j["frame_range"] = e.frame_range;
   }
   return j;
 }
@@ -66,7 +67,13 @@ std::map<std::string, BatchEntry> previous_entries(const fs::path& report,
   try {
     BatchReport before = read_batch_report(report);
     if (before.settings != signature || before.model != model) return entries;
-    for (BatchEntry& e : before.takes) entries[e.take] = std::move(e);
+    // A take listed more than once (a farm's render in frame ranges, one entry each) is not up
+    // to date as a whole here: it is rendered again.
+    std::set<std::string> repeated;
+    for (BatchEntry& e : before.takes) {
+      if (!entries.emplace(e.take, e).second) repeated.insert(e.take);
+    }
+    for (const std::string& take : repeated) entries.erase(take);
   } catch (const InputError& e) {
     if (events.warning) events.warning(std::string("ignoring ") + e.what() + "; baking every take");
     entries.clear();
@@ -74,27 +81,84 @@ std::map<std::string, BatchEntry> previous_entries(const fs::path& report,
   return entries;
 }
 
+// The newest of the inputs an output must not be older than; false when one is missing.
+bool newest_input(const BatchEntry& entry, const BatchRequest& request,
+                  fs::file_time_type& newest) {
+  std::vector<std::string> files = request.inputs;
+  files.insert(files.end(), {entry.take, request.model_path});
+  if (!entry.root.empty()) files.push_back(entry.root);
+  newest = fs::file_time_type::min();
+  for (const std::string& file : files) {
+    std::error_code ec;
+    const auto time = fs::last_write_time(file, ec);
+    if (ec) return false;
+    newest = std::max(newest, time);
+  }
+  return true;
+}
+
+// A render's output: every frame the previous entry lists (and its preview) is there and not
+// older than the inputs.
+bool frames_up_to_date(const BatchEntry& previous, const BatchEntry& entry,
+                       const BatchRender& render, fs::file_time_type newest) {
+  FrameRange range;
+  try {
+    range = parse_frame_range(previous.frame_range, "frame_range");
+  } catch (const SettingsError&) {
+    return false;
+  }
+  if (render.frames) {  // the frames asked for, their last as rendered (A + k·STEP ≤ B)
+    FrameRange asked = *render.frames;
+    asked.last = asked.first + (asked.last - asked.first) / asked.step * asked.step;
+    if (frame_range_text(asked) != previous.frame_range) return false;
+  }
+  const std::string stem = fs::path(entry.take).stem().string();
+  std::error_code ec;
+  for (long n = range.first; n <= range.last; n += range.step) {
+    for (const char* extension : {".exr", ".png"}) {
+      if (std::string_view(extension) == ".png" && !render.preview) continue;
+      const auto time =
+          fs::last_write_time(fs::path(entry.output) / frame_file_name(stem, n, extension), ec);
+      if (ec || time < newest) return false;
+    }
+  }
+  return true;
+}
+
 // `recorded_root`: entry.root as the previous report would name it.
-bool up_to_date(const BatchEntry* previous, const BatchEntry& entry, const std::string& model,
+bool up_to_date(const BatchEntry* previous, const BatchEntry& entry, const BatchRequest& request,
                 const std::string& recorded_root) {
   if (previous == nullptr || previous->status == "failed") return false;
   if (previous->root != recorded_root) return false;
-  const std::string& take = entry.take;
+  if (previous->frame_range.empty() != !request.render) return false;
+  fs::file_time_type newest;
+  if (!newest_input(entry, request, newest)) return false;
+  if (request.render) return frames_up_to_date(*previous, entry, *request.render, newest);
   std::error_code ec;
   const auto out_time = fs::last_write_time(entry.output, ec);
-  if (ec) return false;
-  if (!entry.root.empty()) {
-    const auto root_time = fs::last_write_time(entry.root, ec);
-    if (ec || root_time > out_time) return false;
-  }
-  const auto take_time = fs::last_write_time(take, ec);
-  if (ec) return false;
-  const auto model_time = fs::last_write_time(model, ec);
-  if (ec) return false;
-  return out_time >= take_time && out_time >= model_time;
+  return !ec && out_time >= newest;
 }
 
 }  // namespace
+
+std::string frame_range_text(const FrameRange& range) {
+  return std::to_string(range.first) + ":" + std::to_string(range.last) + ":" +
+         std::to_string(range.step);
+}
+
+std::string render_signature(const BatchRender& render) {
+  std::string text = " --render";
+  if (render.frames) text += " --frames " + frame_range_text(*render.frames);
+  text += " --spp " + std::to_string(render.render.samples_per_pixel);
+  if (render.preview) text += " --preview";
+  return text;
+}
+
+std::string settings_signature(const BatchRequest& request) {
+  if (!request.render) return request.signature;
+  const std::string text = request.signature + render_signature(*request.render);
+  return request.signature.empty() ? text.substr(1) : text;
+}
 
 void write_batch_report(const fs::path& path, const BatchReport& report) {
   json j = {{"format", kBatchReportFormat},
@@ -152,6 +216,7 @@ BatchReport read_batch_report(const fs::path& path) {
       e.max_reduction_error_mm =
           reader.number(take["max_reduction_error_mm"], pointer + "/max_reduction_error_mm");
     }
+    if (take.contains("frame_range")) e.frame_range = text(take, pointer, "frame_range");
     for (auto [key, list] : {std::pair{"notes", &e.notes}, std::pair{"warnings", &e.warnings}}) {
       if (!take.contains(key)) continue;
       const std::string list_pointer = pointer + "/" + key;
@@ -203,6 +268,37 @@ std::vector<std::string> find_takes(const std::string& where) {
 
 namespace {
 
+// One take of a render batch into its folder (entry.output): render_take's frames, and its
+// figures in the entry. `threads`: the render's share of the cores (the frames are the same on
+// any number).
+void render_one(const HandModel& model, std::span<const TriangleMesh> meshes,
+                const BatchRequest& request, unsigned threads, BatchEntry& entry) {
+  const auto start = std::chrono::steady_clock::now();
+  const BatchRender& render = *request.render;
+  RenderRequest one;
+  one.take = entry.take;
+  one.root = entry.root;
+  one.output_dir = entry.output;
+  one.settings = request.settings;
+  one.settings.threads = threads;
+  one.camera = render.camera;
+  one.render = render.render;
+  one.frames = render.frames;
+  one.preview = render.preview;
+  std::error_code ec;
+  fs::create_directories(one.output_dir, ec);
+  if (ec) throw OutputError(one.output_dir, "cannot create the take's folder: " + ec.message());
+  const RenderResult result = render_take(model, meshes, one);
+  entry.frames = result.files.size();
+  entry.bytes = result.bytes;
+  entry.notes = result.notes;
+  entry.warnings = result.warnings;
+  const std::vector<long>& frames = result.frames;
+  const long step = render.frames ? render.frames->step : 1;
+  entry.frame_range = frame_range_text({frames.front(), frames.back(), step});
+  entry.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 fs::path report_path(const BatchRequest& request) {
   return request.report.empty() ? request.out_dir / "batch-report.json" : request.report;
 }
@@ -222,8 +318,9 @@ std::vector<BatchEntry> batch_entries(const BatchRequest& request) {
         // Reported when the take is baked (it fails, the others go on).
       }
     }
+    const std::string stem = fs::path(takes[i]).stem().string();
     entries[i].output =
-        (request.out_dir / (fs::path(takes[i]).stem().string() + request.extension)).string();
+        (request.out_dir / (request.render ? stem : stem + request.extension)).string();
     if (!outputs.insert(entries[i].output).second) {
       throw InputError(
           takes[i], "name",
@@ -239,10 +336,11 @@ std::vector<bool> up_to_date_takes(const BatchRequest& request, const BatchEvent
     return recorded ? recorded(text) : text;
   };
   // The signature's tokens (options and values, each after a space) as the report records them.
+  const std::string given = settings_signature(request);
   std::string signature;
   for (std::size_t start = 0;;) {
-    const std::size_t end = request.signature.find(' ', start);
-    signature += as_recorded(request.signature.substr(start, end - start));
+    const std::size_t end = given.find(' ', start);
+    signature += as_recorded(given.substr(start, end - start));
     if (end == std::string::npos) break;
     signature += ' ';
     start = end + 1;
@@ -254,9 +352,8 @@ std::vector<bool> up_to_date_takes(const BatchRequest& request, const BatchEvent
   std::vector<bool> done(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const auto it = previous.find(as_recorded(entries[i].take));
-    done[i] =
-        up_to_date(it == previous.end() ? nullptr : &it->second, entries[i], request.model_path,
-                   entries[i].root.empty() ? std::string() : as_recorded(entries[i].root));
+    done[i] = up_to_date(it == previous.end() ? nullptr : &it->second, entries[i], request,
+                         entries[i].root.empty() ? std::string() : as_recorded(entries[i].root));
   }
   return done;
 }
@@ -280,9 +377,10 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
                         "cannot create the report's folder: " + ec.message());
     }
   }
-  const auto previous = request.force ? std::map<std::string, BatchEntry>{}
-                                      : previous_entries(result.report, request.signature,
-                                                         request.model_path, events);
+  const std::string signature = settings_signature(request);
+  const auto previous =
+      request.force ? std::map<std::string, BatchEntry>{}
+                    : previous_entries(result.report, signature, request.model_path, events);
 
   // Work left, weighted by input size for the ETA.
   std::vector<std::size_t> todo;
@@ -290,7 +388,7 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
   for (std::size_t i = 0; i < takes.size(); ++i) {
     const auto it = previous.find(takes[i]);
     const BatchEntry* before = it == previous.end() ? nullptr : &it->second;
-    if (up_to_date(before, entries[i], request.model_path, entries[i].root)) {
+    if (up_to_date(before, entries[i], request, entries[i].root)) {
       // The previous entry (same take and root) with its figures; the output as named now.
       const std::string output = entries[i].output;
       entries[i] = *before;
@@ -307,10 +405,11 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
   std::size_t finished = 0, failed = 0;
   std::uintmax_t bytes_done = 0;
   const auto write_report = [&] {
-    write_batch_report(result.report, {request.model_path, request.signature, entries, {}});
+    write_batch_report(result.report, {request.model_path, signature, entries, {}});
   };
   const unsigned workers = unsigned(
       std::min<std::size_t>(std::max(1u, request.jobs), std::max<std::size_t>(todo.size(), 1)));
+  const unsigned render_threads = std::max(1u, std::thread::hardware_concurrency() / workers);
   if (events.started) events.started(entries, todo.size(), workers);
   write_report();
 
@@ -319,12 +418,15 @@ BatchResult run_batch(const HandModel& model, std::span<const TriangleMesh> mesh
     for (std::size_t n = next++; n < todo.size(); n = next++) {
       BatchEntry entry = entries[todo[n]];
       try {
-        BakeRequest bake{{entry.take}, entry.output, request.settings, {}};
-        if (!request.root_dir.empty()) {
-          if (entry.root.empty()) entry.root = find_root_file(request.root_dir, entry.take);
-          bake.roots = {entry.root};
+        if (!request.root_dir.empty() && entry.root.empty())
+          entry.root = find_root_file(request.root_dir, entry.take);
+        if (request.render) {
+          render_one(model, meshes, request, render_threads, entry);
+        } else {
+          BakeRequest bake{{entry.take}, entry.output, request.settings, {}};
+          if (!entry.root.empty()) bake.roots = {entry.root};
+          set_stats(bake_takes(model, meshes, bake), entry);
         }
-        set_stats(bake_takes(model, meshes, bake), entry);
         entry.status = "ok";
       } catch (const std::exception& e) {  // InputError, OutputError, or a bug: the others go on
         entry.status = "failed";

@@ -1,18 +1,21 @@
 #pragma once
-// Batch bakes: every take of a folder or glob into its own file, in parallel and resumably. A
-// take whose output is newer than the take and the model, baked with the same settings (the
-// folder's batch-report.json), is skipped; a take that fails is reported and the others go on.
+// Batch bakes: every take of a folder or glob into its own file (or, with render, its own folder
+// of frames), in parallel and resumably. A take whose output is newer than the take and the
+// model, made with the same settings (the folder's batch-report.json), is skipped; a take that
+// fails is reported and the others go on.
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "bake/bake_takes.h"
+#include "bake/render_take.h"
 #include "core/version.h"
 
 namespace glovebake {
@@ -27,6 +30,23 @@ std::vector<std::string> find_takes(const std::string& where);
 /// is not the take itself; InputError naming the candidates when there is none.
 std::string find_root_file(const std::filesystem::path& root_dir, const std::string& take);
 
+/// `batch --render`: every take rendered as `render` does (bake/render_take.h), into
+/// <out_dir>/<stem>/<stem>.<frame>.exr, instead of baked. No plate: plates are per take.
+struct BatchRender {
+  StudioCamera camera;
+  RenderSettings render;
+  std::optional<FrameRange> frames;  // absent: every frame of each take
+  bool preview = false;              // also <stem>.<frame>.png over grey
+};
+
+/// " --render --frames A:B:STEP --spp N --preview" (the parts that apply): how a report's
+/// settings name a render (the options in canonical form, as BatchRequest::signature names the
+/// others).
+std::string render_signature(const BatchRender& render);
+
+/// "A:B:STEP".
+std::string frame_range_text(const FrameRange& range);
+
 struct BatchRequest {
   std::string model_path;          // recorded in the report; its time stamp decides up to date
   std::vector<std::string> takes;  // find_takes
@@ -39,17 +59,25 @@ struct BatchRequest {
   /// that exists; settings.root reads it). Empty: roots at the reference pose.
   std::filesystem::path root_dir;
   /// The settings as given, compared with the previous report's: other settings → bake again.
+  /// Without the render's: settings_signature adds those.
   std::string signature;
   /// Where the report goes (and the previous one is read from); empty: <out_dir>/batch-report.json.
   /// A farm task writes its own part (bake/farm.h).
   std::filesystem::path report;
+  std::optional<BatchRender> render;  // render instead of bake
+  /// Other files the settings name (--camera, --columns, --root-transform): an output older
+  /// than one of them is made again.
+  std::vector<std::string> inputs;
 };
+
+/// What the report records as the request's settings: signature, then render_signature.
+std::string settings_signature(const BatchRequest& request);
 
 /// One take of a batch, as the report lists it.
 struct BatchEntry {
   std::string take;
-  std::string root;  // its root file (BatchRequest::root_dir), or empty
-  std::string output;
+  std::string root;                // its root file (BatchRequest::root_dir), or empty
+  std::string output;              // the baked file, or the folder of rendered frames
   std::string status = "pending";  // pending, ok, up to date, failed
   std::string error;
   /// frames, keys, keys_full, bytes, seconds, max_reduction_error_mm, notes, warnings of the
@@ -58,6 +86,8 @@ struct BatchEntry {
   std::size_t frames = 0, keys = 0, keys_full = 0;
   std::uintmax_t bytes = 0;
   double seconds = 0.0, max_reduction_error_mm = 0.0;
+  /// A render: the frames it wrote, "A:B:STEP" (frames = how many); empty for a bake.
+  std::string frame_range;
 };
 
 /// A batch-report.json as read back: the model and settings it was baked with, and its takes

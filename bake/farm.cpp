@@ -11,12 +11,16 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 
+#include "bake/prepare_take.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/shell_words.h"
@@ -49,25 +53,35 @@ struct Ran {
   int exit_code = -1;
   int error = 0;
   std::string output;
+  std::string errors;  // its standard error, when kept apart
   rusage usage{};
 };
 
 // Runs `argv` (looked up on PATH) and waits for it, its standard output captured; its errors are
-// shown, dropped, or captured with the output.
-enum class Errors { shown, dropped, captured };
-Ran run_process(const std::vector<std::string>& argv, Errors errors = Errors::shown) {
+// dropped, captured with the output, or kept apart (in a scratch file, so neither pipe can fill
+// while the other is read).
+enum class Errors { dropped, captured, kept };
+Ran run_process(const std::vector<std::string>& argv, Errors errors) {
   Ran ran;
   int pipe_fds[2];
   if (::pipe(pipe_fds) != 0) {
     ran.error = errno;
     return ran;
   }
+  int errors_fd = -1;
+  if (errors == Errors::kept) {
+    char name[] = "/tmp/glovebake-stderr-XXXXXX";
+    errors_fd = ::mkstemp(name);
+    if (errors_fd >= 0) ::unlink(name);
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
   if (errors == Errors::captured)
     posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDERR_FILENO);
-  if (errors == Errors::dropped)
+  if (errors == Errors::kept && errors_fd >= 0)
+    posix_spawn_file_actions_adddup2(&actions, errors_fd, STDERR_FILENO);
+  if (errors == Errors::dropped || (errors == Errors::kept && errors_fd < 0))
     posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
   pid_t pid = 0;
@@ -77,6 +91,7 @@ Ran run_process(const std::vector<std::string>& argv, Errors errors = Errors::sh
   ::close(pipe_fds[1]);
   if (ran.error != 0) {
     ::close(pipe_fds[0]);
+    if (errors_fd >= 0) ::close(errors_fd);
     return ran;
   }
   char buffer[4096];
@@ -87,26 +102,112 @@ Ran run_process(const std::vector<std::string>& argv, Errors errors = Errors::sh
   while (::wait4(pid, &status, 0, &ran.usage) < 0 && errno == EINTR) {
   }
   ran.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (errors_fd >= 0) {
+    ::lseek(errors_fd, 0, SEEK_SET);
+    for (ssize_t n; (n = ::read(errors_fd, buffer, sizeof buffer)) > 0;)
+      ran.errors.append(buffer, std::size_t(n));
+    ::close(errors_fd);
+  }
   return ran;
 }
 
-// The command of one take's batch: the same resumable batch a user runs, of that take alone,
-// into `out_dir` with its report at `report` (paths as this machine sees them).
-std::vector<std::string> task_argv(const FarmRequest& request, const std::string& take,
+// The command of one task: the same resumable batch a user runs, of its take alone (a render:
+// of its frames), into `out_dir` with its report at `report` (paths as this machine sees them).
+std::vector<std::string> task_argv(const FarmRequest& request, const FarmTask& task,
                                    const fs::path& out_dir, const fs::path& report) {
-  std::vector<std::string> argv = {request.program,
-                                   "batch",
-                                   request.batch.model_path,
-                                   take,
-                                   "-o",
-                                   out_dir.string(),
-                                   "-j",
-                                   "1",
-                                   "--report",
-                                   report.string()};
+  std::vector<std::string> argv = request.program;
+  argv.insert(argv.end(), {"batch", request.batch.model_path, task.take, "-o", out_dir.string(),
+                           "-j", "1", "--report", report.string()});
   if (request.batch.force) argv.push_back("--force");
   argv.insert(argv.end(), request.task_options.begin(), request.task_options.end());
+  if (task.frames) argv.insert(argv.end(), {"--frames", frame_range_text(*task.frames)});
   return argv;
+}
+
+// The batch one task runs, as a local batch of its take (and frames) would see it.
+BatchRequest task_batch(const FarmRequest& request, const FarmTask& task, const fs::path& part) {
+  BatchRequest one = request.batch;
+  one.takes = {task.take};
+  one.report = part;
+  if (one.render) one.render->frames = task.frames;
+  return one;
+}
+
+// The frames a render task covers: `range` cut into runs of `per_task` output frames.
+std::vector<FrameRange> frame_chunks(const FrameRange& range, std::size_t per_task) {
+  std::vector<FrameRange> chunks;
+  const long span = long(per_task) * range.step;
+  for (long first = range.first; first <= range.last; first += span)
+    chunks.push_back({first, std::min(range.last, first + span - range.step), range.step});
+  return chunks;
+}
+
+// The tasks (not yet mapped): per take, or per range of a render's frames. A take that cannot be
+// read to count its frames is one task, which reports why it fails.
+std::vector<FarmTask> farm_tasks(const FarmRequest& request, const HandModel& model) {
+  const BatchRequest& batch = request.batch;
+  std::vector<FarmTask> tasks;
+  for (const std::string& take : batch.takes) {
+    FarmTask task;
+    task.take = take;
+    std::optional<FrameRange> range;
+    if (batch.render) range = batch.render->frames;
+    if (batch.render && request.frames_per_task > 0 && !range) {
+      try {
+        const PreparedTake prepared =
+            prepare_take(model, take, batch.settings.stream, batch.settings.rezero_example,
+                         batch.settings.threads, batch.settings.reading);
+        const long frames = long(prepared.take.uniform.frame_count());
+        if (frames > 0) range = FrameRange{0, frames - 1, 1};
+      } catch (const InputError&) {
+        // The take's task reads it again and reports why it fails.
+      }
+    }
+    if (range && request.frames_per_task > 0) {
+      for (const FrameRange& chunk : frame_chunks(*range, request.frames_per_task)) {
+        task.frames = chunk;
+        task.frame_count = std::size_t((chunk.last - chunk.first) / chunk.step + 1);
+        task.index = tasks.size();
+        tasks.push_back(task);
+      }
+      continue;
+    }
+    task.frames = range;
+    if (range) task.frame_count = std::size_t((range->last - range->first) / range->step + 1);
+    task.index = tasks.size();
+    tasks.push_back(task);
+  }
+  return tasks;
+}
+
+// Blocks until Slurm's job `id` has ended; its exit code (a job that did not complete and says
+// 0: 1). Polled with scontrol every second rather than `sbatch --wait`, whose polls back off to
+// half a minute. A job whose record is gone (it ended longer than MinJobAge ago) counts as 0:
+// the merge's report says the rest.
+int wait_for_job(const std::string& id) {
+  for (int polls = 0;; ++polls) {
+    const Ran shown = run_process({"scontrol", "-o", "show", "job", id}, Errors::dropped);
+    if (shown.exit_code != 0) return 0;
+    const auto field = [&](const std::string& key) {
+      const std::size_t at = shown.output.find(" " + key + "=");
+      if (at == std::string::npos) return std::string();
+      const std::size_t start = at + key.size() + 2;
+      return shown.output.substr(start, shown.output.find_first_of(" \n", start) - start);
+    };
+    const std::string state = field("JobState");
+    static const std::set<std::string> kWaiting = {
+        "PENDING",      "CONFIGURING", "RUNNING",  "COMPLETING", "SUSPENDED", "REQUEUED",
+        "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING", "SIGNALING",  "STAGE_OUT"};
+    if (!state.empty() && !kWaiting.count(state)) {
+      const std::string exit = field("ExitCode");  // CODE:SIGNAL
+      const int code = std::atoi(exit.c_str());
+      const std::size_t colon = exit.find(':');
+      const int signal = colon == std::string::npos ? 0 : std::atoi(exit.c_str() + colon + 1);
+      if (signal != 0) return 128 + signal;
+      return state == "COMPLETED" || code != 0 ? code : 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(polls < 10 ? 200 : 1000));
+  }
 }
 
 // Slurm's time limit: whole minutes, at least one.
@@ -120,6 +221,27 @@ void write_script(const fs::path& path, const std::string& text) {
   file.commit();
   ::chmod(path.c_str(), 0755);
 }
+
+}  // namespace
+
+std::string program_version(const std::vector<std::string>& program, std::string& error) {
+  std::vector<std::string> argv = program;
+  argv.push_back("--version");
+  const Ran ran = run_process(argv, Errors::captured);
+  if (ran.exit_code != 0) {
+    error = ran.exit_code < 0 ? std::string(std::strerror(ran.error))
+                              : "exit " + std::to_string(ran.exit_code) + ": " + ran.output;
+    return {};
+  }
+  std::string line = ran.output.substr(0, ran.output.find('\n'));
+  if (line.rfind("glovebake ", 0) != 0) {
+    error = "it printed '" + line + "', not glovebake's version";
+    return {};
+  }
+  return line;
+}
+
+namespace {
 
 std::string trimmed(std::string text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' '))
@@ -172,6 +294,7 @@ FarmPlan plan_farm(const FarmRequest& request, const HandModel& model) {
   const FarmSettings& settings = request.settings;
   FarmPlan plan;
   plan.paths = farm_paths(batch.out_dir);
+  plan.render = batch.render.has_value();
   const auto absolute = [&](const std::string& path, const std::string& what) {
     const std::string seen = mapped(path, settings);
     if (!fs::path(seen).is_absolute()) {
@@ -180,7 +303,8 @@ FarmPlan plan_farm(const FarmRequest& request, const HandModel& model) {
     }
     return seen;
   };
-  absolute(request.program, "the program");
+  if (request.program.empty()) throw InputError("", "farm", "no program for the tasks to run");
+  absolute(request.program[0], "the program");
   absolute(batch.model_path, "the model");
   absolute(batch.out_dir.string(), "the output folder");
   if (!settings.path_map.empty()) {
@@ -198,34 +322,37 @@ FarmPlan plan_farm(const FarmRequest& request, const HandModel& model) {
   }
 
   const std::vector<BatchEntry> entries = batch_entries(batch);
-  for (std::size_t i = 0; i < batch.takes.size(); ++i) {
-    FarmTask task;
-    task.index = i;
-    task.take = batch.takes[i];
-    absolute(task.take, "a take");
-    for (const std::string& a : task_argv(request, task.take, batch.out_dir, plan.paths.part(i)))
+  for (const std::string& take : batch.takes) absolute(take, "a take");
+  std::size_t take_index = 0;
+  for (FarmTask task : farm_tasks(request, model)) {
+    const std::size_t i = task.index;
+    while (batch.takes[take_index] != task.take) ++take_index;
+    const BatchEntry& entry = entries[take_index];
+    for (const std::string& a : task_argv(request, task, batch.out_dir, plan.paths.part(i)))
       task.argv.push_back(mapped(a, settings));
     task.inputs = {mapped(batch.model_path, settings), mapped(task.take, settings)};
-    task.outputs = {mapped(entries[i].output, settings),
-                    mapped(plan.paths.part(i).string(), settings)};
-    plan.tasks.push_back(std::move(task));
+    if (!entry.root.empty()) task.inputs.push_back(mapped(entry.root, settings));
+    for (const std::string& input : batch.inputs) task.inputs.push_back(mapped(input, settings));
+    task.outputs = {mapped(entry.output, settings), mapped(plan.paths.part(i).string(), settings)};
 
     // Up to date as the task's own part says (it names paths as the farm saw them).
-    BatchRequest one = batch;
-    one.takes = {batch.takes[i]};
-    one.report = plan.paths.part(i);
     const auto recorded = [&settings](const std::string& path) { return mapped(path, settings); };
-    if (!up_to_date_takes(one, {}, recorded)[0]) plan.pending.push_back(i);
+    if (!up_to_date_takes(task_batch(request, task, plan.paths.part(i)), {}, recorded)[0])
+      plan.pending.push_back(i);
+    plan.tasks.push_back(std::move(task));
   }
-  plan.merge_argv = {mapped(request.program, settings),
-                     "batch",
-                     mapped(batch.model_path, settings),
-                     mapped(request.takes_argument, settings),
-                     "-o",
-                     mapped(batch.out_dir.string(), settings),
-                     "--farm",
-                     "merge"};
+  for (const std::string& word : request.program) plan.merge_argv.push_back(mapped(word, settings));
+  plan.merge_argv.insert(
+      plan.merge_argv.end(),
+      {"batch", mapped(batch.model_path, settings), mapped(request.takes_argument, settings), "-o",
+       mapped(batch.out_dir.string(), settings), "--farm", "merge"});
   for (const std::string& a : request.task_options) plan.merge_argv.push_back(mapped(a, settings));
+  if (batch.render && batch.render->frames)
+    plan.merge_argv.insert(plan.merge_argv.end(),
+                           {"--frames", frame_range_text(*batch.render->frames)});
+  if (request.frames_per_task > 0)
+    plan.merge_argv.insert(plan.merge_argv.end(),
+                           {"--frames-per-task", std::to_string(request.frames_per_task)});
   return plan;
 }
 
@@ -236,14 +363,14 @@ TaskMeasure measure_task(const FarmRequest& request, const FarmTask& task) {
   fs::remove_all(scratch, ec);
   fs::create_directories(scratch, ec);
   if (ec) throw OutputError(scratch, "cannot create a scratch folder: " + ec.message());
-  const std::vector<std::string> argv =
-      task_argv(request, task.take, scratch, scratch / "part.json");
+  const std::vector<std::string> argv = task_argv(request, task, scratch, scratch / "part.json");
   const auto start = std::chrono::steady_clock::now();
   const Ran ran = run_process(argv, Errors::captured);
   if (ran.exit_code < 0) {
     fs::remove_all(scratch, ec);
     throw OutputError(argv[0], "cannot run the first task here to measure it: " +
-                                   std::string(std::strerror(ran.error)));
+                                   std::string(std::strerror(ran.error)) +
+                                   " (give --mem-mib and --time to submit without measuring)");
   }
   TaskMeasure measure;
   measure.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -262,18 +389,21 @@ FarmSettings task_resources(const FarmRequest& request, const FarmPlan& plan,
     resources.memory_mib = std::max<std::size_t>(256, (twice + 63) / 64 * 64);
   }
   if (resources.time_limit_s <= 0.0) {
+    // A render's time goes with its frames, a bake's with its take's size.
+    const FarmTask* first = plan.pending.empty() ? nullptr : &plan.tasks[plan.pending[0]];
+    const bool by_frames = first && first->frame_count > 0 &&
+                           std::all_of(plan.tasks.begin(), plan.tasks.end(),
+                                       [](const FarmTask& t) { return t.frame_count > 0; });
     std::error_code ec;
-    std::uintmax_t largest = 1, measured_bytes = 1;
-    for (const FarmTask& task : plan.tasks) {
-      const std::uintmax_t size = fs::file_size(task.take, ec);
-      if (!ec) largest = std::max(largest, size);
-    }
-    if (!plan.pending.empty()) {
-      measured_bytes =
-          std::max<std::uintmax_t>(1, fs::file_size(plan.tasks[plan.pending[0]].take, ec));
-    }
-    const double per_byte = measured.wall_s / double(measured_bytes);
-    resources.time_limit_s = std::max(60.0, 4.0 * per_byte * double(largest));
+    const auto size = [&](const FarmTask& task) -> double {
+      if (by_frames) return double(task.frame_count);
+      const std::uintmax_t bytes = fs::file_size(task.take, ec);
+      return ec ? 1.0 : double(std::max<std::uintmax_t>(1, bytes));
+    };
+    double largest = 1.0;
+    for (const FarmTask& task : plan.tasks) largest = std::max(largest, size(task));
+    const double per_unit = measured.wall_s / (first ? size(*first) : 1.0);
+    resources.time_limit_s = std::max(60.0, 4.0 * per_unit * largest);
   }
   return resources;
 }
@@ -313,15 +443,17 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
 
   std::ostringstream array;
   array << "#!/bin/bash\n"
-        << "# Written by glovebake batch --farm slurm (docs/farm.md): one array task per take,\n"
-        << "# numbered as the batch orders its takes; each is the resumable batch of its take.\n"
-        << "#SBATCH --job-name=glovebake-bake\n"
+        << "# Written by glovebake batch --farm slurm (docs/farm.md): one array task per take\n"
+        << "# (a render: per range of its frames), numbered as the batch orders its takes; each\n"
+        << "# is the resumable batch of its take.\n"
+        << "#SBATCH --job-name=glovebake-" << (plan.render ? "render" : "bake") << "\n"
         << "#SBATCH --output=" << logs << "/task-%a.log\n"
         << header.str() << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
   for (const FarmTask& task : plan.tasks)
     array << "  " << task.index << ") exec " << shell_command(task.argv) << " ;;\n";
   array << "  *) echo \"glovebake farm: no task $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n";
-  const fs::path array_script = plan.paths.dir / "bake-array.sh";
+  const fs::path array_script =
+      plan.paths.dir / (plan.render ? "render-array.sh" : "bake-array.sh");
   write_script(array_script, array.str());
 
   std::ostringstream merge;
@@ -340,20 +472,29 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
   const auto sbatch = [&](std::vector<std::string> argv, const fs::path& script) {
     argv.insert(argv.begin(), {"sbatch", "--parsable"});
     argv.push_back(mapped(script.string(), resources));
-    const Ran ran = run_process(argv);
+    const Ran ran = run_process(argv, Errors::kept);
     if (ran.exit_code < 0)
       throw OutputError("sbatch", "cannot run sbatch (is Slurm installed and on PATH?)");
+    // What sbatch said: its warnings when it took the job, its reasons in the error when not.
+    if (ran.exit_code == 0 && !ran.errors.empty()) std::fputs(ran.errors.c_str(), stderr);
+    std::string said = trimmed(ran.errors);
+    for (std::size_t at; (at = said.find('\n')) != std::string::npos;) said.replace(at, 1, "; ");
     const std::string output = trimmed(ran.output);
-    return std::pair{ran.exit_code, output.substr(0, output.find(';'))};
+    struct Submitted {
+      int code;
+      std::string id, said;
+    };
+    return Submitted{ran.exit_code, output.substr(0, output.find(';')), said};
+  };
+  const auto refused = [](const char* what, int code, const std::string& said) {
+    return std::string("sbatch refused the ") + what + " (exit " + std::to_string(code) + ")" +
+           (said.empty() ? std::string() : ": " + said);
   };
   if (!plan.pending.empty()) {
     std::string list;
     for (std::size_t i : plan.pending) list += (list.empty() ? "" : ",") + std::to_string(i);
-    const auto [code, id] = sbatch({"--array=" + list}, array_script);
-    if (code != 0 || id.empty()) {
-      throw OutputError(array_script,
-                        "sbatch refused the bake array (exit " + std::to_string(code) + ")");
-    }
+    const auto [code, id, said] = sbatch({"--array=" + list}, array_script);
+    if (code != 0 || id.empty()) throw OutputError(array_script, refused("task array", code, said));
     submission.array_job = id;
   }
   {
@@ -366,14 +507,10 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
   std::vector<std::string> merge_options;
   if (!submission.array_job.empty())
     merge_options.push_back("--dependency=afterany:" + submission.array_job);
-  if (wait) merge_options.push_back("--wait");
-  const auto [code, id] = sbatch(merge_options, merge_script);
-  if (id.empty()) {
-    throw OutputError(merge_script,
-                      "sbatch refused the merge job (exit " + std::to_string(code) + ")");
-  }
+  const auto [code, id, said] = sbatch(merge_options, merge_script);
+  if (code != 0 || id.empty()) throw OutputError(merge_script, refused("merge job", code, said));
   submission.merge_job = id;
-  submission.merge_exit_code = code;
+  if (wait) submission.merge_exit_code = wait_for_job(id);
   return submission;
 }
 
@@ -404,14 +541,17 @@ Submission last_submission(const FarmPaths& paths) {
 
 }  // namespace
 
-BatchResult merge_farm_reports(const FarmRequest& request) {
+BatchResult merge_farm_reports(const FarmRequest& request, const HandModel& model) {
   const BatchRequest& batch = request.batch;
   const FarmPaths paths = farm_paths(batch.out_dir);
   const Submission submission = last_submission(paths);
   BatchResult result;
   const std::vector<BatchEntry> entries = batch_entries(batch);
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    BatchEntry entry = entries[i];
+  std::size_t take_index = 0;
+  for (const FarmTask& task : farm_tasks(request, model)) {
+    const std::size_t i = task.index;
+    while (batch.takes[take_index] != task.take) ++take_index;
+    BatchEntry entry = entries[take_index];
     const fs::path part = paths.part(i);
     const fs::path log = paths.log(i);
     std::error_code ec;
@@ -424,7 +564,7 @@ BatchResult merge_farm_reports(const FarmRequest& request) {
       try {
         const BatchReport report = read_batch_report(part);
         if (report.takes.size() == 1 && report.takes[0].take == entry.take &&
-            report.settings == batch.signature) {
+            report.settings == settings_signature(task_batch(request, task, part))) {
           entry = report.takes[0];
           if (entry.status == "failed") entry.error += " (log: " + log.string() + ")";
           if (entry.status == "ok" && old_part) entry.status = "up to date";  // as batch says
@@ -463,7 +603,8 @@ BatchResult merge_farm_reports(const FarmRequest& request) {
     result.entries.push_back(std::move(entry));
   }
   result.report = batch.out_dir / "batch-report.json";
-  write_batch_report(result.report, {batch.model_path, batch.signature, result.entries, {}});
+  write_batch_report(result.report,
+                     {batch.model_path, settings_signature(batch), result.entries, {}});
   return result;
 }
 

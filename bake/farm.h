@@ -1,12 +1,14 @@
 #pragma once
-// Batch bakes on a farm (docs/farm.md): one task per take, each task the same resumable local
-// batch of its one take (`glovebake batch MODEL TAKE -o OUT -j 1 --report PART`), writing its
-// own report part; a merge (`… --farm merge`) that makes OUT/batch-report.json of the parts.
+// Batch bakes and renders on a farm (docs/farm.md): one task per take (a render: per range of
+// its frames), each task the same resumable local batch of its one take (`glovebake batch MODEL
+// TAKE -o OUT -j 1 --report PART [--frames A:B:STEP]`), writing its own report part; a merge
+// (`… --farm merge`) that makes OUT/batch-report.json of the parts.
 // Slurm runs the tasks as a job array and the merge as a job after all of them; `tasks` writes
 // the commands as JSON lines for any other farm manager. No scheduling of our own.
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,27 +39,36 @@ struct FarmSettings {
 /// One task: the command a farm node runs (paths as the farm sees them).
 struct FarmTask {
   std::size_t index = 0;
-  std::string take;               // as this machine sees it
+  std::string take;  // as this machine sees it
+  /// A render's frames for this task (absent: the batch's, all of the take by default).
+  std::optional<FrameRange> frames;
+  std::size_t frame_count = 0;    // how many frames that is, when known (0: not known)
   std::vector<std::string> argv;  // as the farm sees it
   std::vector<std::string> inputs, outputs;
 };
 
 struct FarmPlan {
   FarmPaths paths;
-  std::vector<FarmTask> tasks;       // one per take, in the batch's take order
+  std::vector<FarmTask> tasks;       // per take (a render: per range), in the batch's take order
   std::vector<std::size_t> pending;  // tasks that are not up to date (what a farm must run)
   std::vector<std::string> merge_argv;
+  bool render = false;  // the tasks render (batch --render) rather than bake
 };
 
 /// What a farm batch is given: the batch itself (absolute paths), the program every task runs
-/// (an absolute path, or a container's command), and the batch's own option tokens for the
-/// tasks (bake options with absolute paths; no -o, -j, --report or --farm options).
+/// (its words: an absolute path to glovebake, or a container's command whose first word is an
+/// absolute path, e.g. /usr/bin/apptainer exec /images/glovebake-0.1.0.sif glovebake), and the
+/// batch's own option tokens for the tasks (bake and render options with absolute paths; no -o,
+/// -j, --report, --frames or farm options).
 struct FarmRequest {
   BatchRequest batch;
-  std::string program;
+  std::vector<std::string> program;
   std::string takes_argument;  // the batch's TAKES_DIR_OR_GLOB, absolute, for the merge
   std::vector<std::string> task_options;
   FarmSettings settings;
+  /// A render's frames per task (0: one task per take). Needs the takes' frame counts unless
+  /// batch.render->frames says which: each take is read through the stream stage to count them.
+  std::size_t frames_per_task = 0;
 };
 
 /// The tasks of `request`. InputError when a path a task needs is not absolute once mapped, or
@@ -98,6 +109,11 @@ SlurmSubmission submit_slurm(const FarmPlan& plan, const FarmSettings& resources
 /// The merge: every task's part as its entry in OUT_DIR/batch-report.json, in task order ("up
 /// to date" for a part older than the last Slurm submission); a task without a part is
 /// "cancelled" (its log or the scheduler says so) or "missing" (it did not run).
-BatchResult merge_farm_reports(const FarmRequest& request);
+/// `model`: for the tasks' frame ranges, as plan_farm makes them.
+BatchResult merge_farm_reports(const FarmRequest& request, const HandModel& model);
+
+/// The version line `program --version` prints ("glovebake 0.1.0"); empty when it cannot be run
+/// here, with `error` saying why (what it printed).
+std::string program_version(const std::vector<std::string>& program, std::string& error);
 
 }  // namespace glovebake

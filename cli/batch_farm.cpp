@@ -8,6 +8,7 @@
 
 #include "bake/farm.h"
 #include "cli/bake_options.h"
+#include "core/shell_words.h"
 
 namespace glovebake::cli {
 namespace {
@@ -60,9 +61,11 @@ double parse_slurm_time(const std::string& text) {
 
 // Options a farm task does not inherit from the batch that plans it: the task sets its own
 // output, workers and report, and the farm options are the planner's.
-const std::set<std::string> kNotForTasks = {"--output",    "--jobs",   "--farm",  "--wait",
-                                            "--partition", "--time",   "--cpus",  "--mem-mib",
-                                            "--path-map",  "--report", "--force", "--format"};
+// (--frames: each task has its own range of the render's frames.)
+const std::set<std::string> kNotForTasks = {
+    "--output", "--jobs",   "--farm",    "--wait",     "--partition",
+    "--time",   "--cpus",   "--mem-mib", "--path-map", "--report",
+    "--force",  "--format", "--program", "--frames",   "--frames-per-task"};
 // Options whose values are paths: absolute in the tasks, which run from anywhere.
 const std::set<std::string> kPathOptions = {"--camera", "--columns", "--root-transform",
                                             "--root-dir"};
@@ -111,6 +114,10 @@ const char* const kFarmUsage =
     "  --cpus N          a task's CPUs (default 1)\n"
     "  --mem-mib N       a task's memory in MiB (default: twice the measured peak, >= 256)\n"
     "  --path-map FROM=TO  the farm's nodes see path prefix FROM as TO (repeatable)\n"
+    "  --program CMD     the command every task runs glovebake as, its first word an absolute\n"
+    "                    path: a pinned install or a container, e.g. '/usr/bin/apptainer exec\n"
+    "                    /images/glovebake-0.1.0.sif glovebake' (default: this glovebake)\n"
+    "  --frames-per-task K  --render: a task per K output frames of a take (default: per take)\n"
     "  --report FILE     where the report goes (default OUT_DIR/batch-report.json)\n";
 
 FarmOptions read_farm_options(Args& args) {
@@ -122,11 +129,25 @@ FarmOptions read_farm_options(Args& args) {
   farm.cpus = args.number("--cpus");
   farm.memory_mib = args.number("--mem-mib");
   farm.path_map = args.options("--path-map");
+  farm.program = args.option("--program");
+  farm.frames_per_task = args.number("--frames-per-task");
   if (farm.mode && *farm.mode != "slurm" && *farm.mode != "tasks" && *farm.mode != "merge")
     throw UsageError("--farm expects slurm, tasks or merge, got '" + *farm.mode + "'");
   const bool planning = farm.mode && *farm.mode != "merge";
   if (!planning && (farm.time || farm.cpus || farm.memory_mib || !farm.path_map.empty()))
     throw UsageError("--time, --cpus, --mem-mib and --path-map apply to --farm slurm|tasks");
+  if (farm.program && !planning) throw UsageError("--program applies to --farm slurm|tasks");
+  if (farm.frames_per_task && !farm.mode)
+    throw UsageError("--frames-per-task applies to --farm (a local batch renders a take at once)");
+  if (farm.frames_per_task &&
+      (*farm.frames_per_task < 1 || *farm.frames_per_task != std::floor(*farm.frames_per_task)))
+    throw UsageError("--frames-per-task expects a whole number >= 1");
+  if (farm.program) {
+    const auto words = split_shell_words(*farm.program);
+    if (!words || words->empty() || (*words)[0].empty() || (*words)[0][0] != '/')
+      throw UsageError("--program expects a command whose first word is an absolute path, got '" +
+                       *farm.program + "'" + (words ? "" : " (a quote is not closed)"));
+  }
   if ((farm.wait || farm.partition) && !(farm.mode && *farm.mode == "slurm"))
     throw UsageError("--wait and --partition apply to --farm slurm");
   if (farm.cpus && (*farm.cpus < 1 || *farm.cpus != std::floor(*farm.cpus)))
@@ -146,7 +167,11 @@ FarmOptions read_farm_options(Args& args) {
 int run_farm(const Args& args, const FarmOptions& farm, BatchRequest request,
              const std::string& takes_argument, const HandModel& model) {
   FarmRequest farm_request;
-  farm_request.program = fs::canonical("/proc/self/exe").string();
+  if (farm.program)
+    farm_request.program = *split_shell_words(*farm.program);
+  else
+    farm_request.program = {fs::canonical("/proc/self/exe").string()};
+  if (farm.frames_per_task) farm_request.frames_per_task = std::size_t(*farm.frames_per_task);
   farm_request.takes_argument = fs::absolute(takes_argument).lexically_normal().string();
   farm_request.task_options = task_options(args, request.extension);
   // The tasks read their options again, with absolute paths: their signature is the one the
@@ -158,6 +183,7 @@ int run_farm(const Args& args, const FarmOptions& farm, BatchRequest request,
   if (!request.root_dir.empty())
     request.root_dir = fs::absolute(request.root_dir).lexically_normal();
   for (std::string& take : request.takes) take = fs::absolute(take).lexically_normal().string();
+  for (std::string& input : request.inputs) input = fs::absolute(input).lexically_normal().string();
   farm_request.batch = request;
   FarmSettings& settings = farm_request.settings;
   if (farm.partition) settings.partition = *farm.partition;
@@ -170,7 +196,7 @@ int run_farm(const Args& args, const FarmOptions& farm, BatchRequest request,
   }
 
   if (*farm.mode == "merge") {
-    const BatchResult merged = merge_farm_reports(farm_request);
+    const BatchResult merged = merge_farm_reports(farm_request, model);
     print_entries(merged);
     std::cout << "batch: merged " << merged.entries.size() << " tasks: " << merged.baked
               << " baked, " << merged.up_to_date << " up to date, " << merged.failed
@@ -179,9 +205,21 @@ int run_farm(const Args& args, const FarmOptions& farm, BatchRequest request,
   }
 
   const FarmPlan plan = plan_farm(farm_request, model);
-  std::cout << "batch: " << plan.tasks.size() << (plan.tasks.size() == 1 ? " take, " : " takes, ")
-            << plan.pending.size() << " to bake on the farm, "
+  const std::size_t takes = request.takes.size();
+  std::cout << "batch: " << takes << (takes == 1 ? " take, " : " takes, ");
+  if (plan.tasks.size() != takes) std::cout << plan.tasks.size() << " tasks, ";
+  std::cout << plan.pending.size() << (plan.render ? " to render" : " to bake") << " on the farm, "
             << plan.tasks.size() - plan.pending.size() << " up to date\n";
+  std::string why;
+  const std::string version = program_version(farm_request.program, why);
+  if (version.empty()) {
+    std::cerr << "glovebake batch: warning: the tasks' program does not run here ("
+              << shell_command(farm_request.program) << " --version: " << why
+              << "); the report parts will name the version the nodes ran\n";
+  } else {
+    std::cout << "batch: the tasks run " << shell_command(farm_request.program) << " (" << version
+              << ")\n";
+  }
   TaskMeasure measured;
   if (!plan.pending.empty() && (settings.memory_mib == 0 || settings.time_limit_s <= 0)) {
     const FarmTask& first = plan.tasks[plan.pending[0]];
@@ -208,8 +246,9 @@ int run_farm(const Args& args, const FarmOptions& farm, BatchRequest request,
   }
   const SlurmSubmission submitted = submit_slurm(plan, resources, farm.wait);
   if (!submitted.array_job.empty())
-    std::cout << "batch: submitted bake array job " << submitted.array_job << " ("
-              << plan.pending.size() << (plan.pending.size() == 1 ? " task)\n" : " tasks)\n");
+    std::cout << "batch: submitted " << (plan.render ? "render" : "bake") << " array job "
+              << submitted.array_job << " (" << plan.pending.size()
+              << (plan.pending.size() == 1 ? " task)\n" : " tasks)\n");
   std::cout << "batch: submitted merge job " << submitted.merge_job
             << (submitted.array_job.empty() ? "" : " (after the array)") << "; logs in "
             << (plan.paths.dir / "logs").string() << "\n";
@@ -224,9 +263,10 @@ int run_farm(const Args& args, const FarmOptions& farm, BatchRequest request,
     result.entries.push_back(e);
   }
   print_entries(result);
-  std::cout << "batch: " << ok << " baked, " << up_to_date << " up to date, " << failed
-            << " failed, cancelled or missing (merge job exit " << submitted.merge_exit_code
-            << "); report " << (request.out_dir / "batch-report.json").string() << "\n";
+  std::cout << "batch: " << ok << (plan.render ? " rendered, " : " baked, ") << up_to_date
+            << " up to date, " << failed << " failed, cancelled or missing (merge job exit "
+            << submitted.merge_exit_code << "); report "
+            << (request.out_dir / "batch-report.json").string() << "\n";
   return failed || submitted.merge_exit_code != 0 ? 3 : 0;
 }
 

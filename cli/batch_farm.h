@@ -16,6 +16,8 @@ struct FarmOptions {
   std::optional<std::string> partition, time;
   std::optional<double> cpus, memory_mib;
   std::vector<std::string> path_map;
+  std::optional<std::string> program;     // the tasks' command line (default: this glovebake)
+  std::optional<double> frames_per_task;  // --render: frames per task
 };
 FarmOptions read_farm_options(Args& args);
 

@@ -155,7 +155,7 @@ add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-f
 
 # core: atomic output files, output checks, interrupt clean-up
 glovebake_test(core_tests
-  SOURCES core/atomic_file_test.cpp core/input_file_test.cpp
+  SOURCES core/atomic_file_test.cpp core/input_file_test.cpp core/shell_words_test.cpp
   LIBS glovebake::core)
 
 # bake: the pipeline as a library

@@ -34,8 +34,12 @@ inline bool in_ci() {
   return ci != nullptr && std::string(ci) == "true";
 }
 
-/// Single-quoted for the shell (test paths have no quotes in them).
-inline std::string shell_quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+/// Single-quoted for the shell, each ' written as '\''.
+inline std::string shell_quoted(const std::filesystem::path& p) {
+  std::string out = "'";
+  for (char c : p.string()) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
 
 /// Runs a shell command; returns its exit status (-1 when it did not exit normally) and puts
 /// stdout and stderr together into `output`.

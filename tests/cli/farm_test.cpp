@@ -1,7 +1,9 @@
 // batch --farm on a real scheduler: a single-node Slurm (Debian's slurm-wlm and munge) started
 // for the test, the sample's takes baked as a job array, a cancelled task reported by the merge
-// job and redone by the same command again, the outputs byte for byte those of a local batch.
-// Also the task list for other farm managers and the farm options' usage errors.
+// job and redone by the same command again, the outputs byte for byte those of a local batch;
+// sbatch's refusal in the error; a render as an array of frame ranges. Also the task list for
+// other farm managers (bakes and renders), a pinned --program, and the farm options' usage
+// errors.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -116,6 +118,131 @@ TEST_F(FarmTest, TaskListHasOneSelfContainedCommandPerTake) {
       << again.output;
 }
 
+// The tasks' JSON lines.
+std::vector<nlohmann::json> task_lines(const fs::path& out) {
+  std::ifstream list(out / "farm/tasks.jsonl");
+  std::vector<nlohmann::json> tasks;
+  for (std::string line; std::getline(list, line);) tasks.push_back(nlohmann::json::parse(line));
+  return tasks;
+}
+
+// What a farm node does with a task line: runs its argv; the exit code.
+int run_task(const nlohmann::json& task, std::string& output) {
+  std::string command;
+  for (const std::string& a : task.at("argv").get<std::vector<std::string>>())
+    command += shell_quoted(a) + " ";
+  int code = -1;
+  output = run(command, &code);
+  return code;
+}
+
+// A render on the farm: a task per range of frames, each the resumable batch of its take and
+// frames; merged, the frames those of a local batch --render, byte for byte but the date.
+TEST_F(FarmTest, RenderTasksCoverEachTakesFramesInRanges) {
+  const std::string render = " --render --camera " + shell_quoted(dir_.path() / "s/camera.json") +
+                             " --spp 4 --frames 0:200:100";
+  const fs::path out = dir_.path() / "farm", local = dir_.path() / "local";
+  const std::string farm = "batch " + model() + " " + takes() + " -o " + shell_quoted(out) +
+                           render + " --frames-per-task 2";
+  const Invocation planned = glovebake(farm + " --farm tasks");
+  ASSERT_EQ(planned.exit_code, 0) << planned.output;
+  EXPECT_TRUE(contains(planned.output, "batch: 4 takes, 8 tasks, 8 to render on the farm"))
+      << planned.output;
+  const std::vector<nlohmann::json> tasks = task_lines(out);
+  ASSERT_EQ(tasks.size(), 8u);
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    SCOPED_TRACE(i);
+    const auto argv = tasks[i].at("argv").get<std::vector<std::string>>();
+    const std::string take = std::string(1, char('a' + i / 2));
+    EXPECT_EQ(argv[3], (dir_.path() / "takes" / (take + ".csv")).string());
+    ASSERT_GE(argv.size(), 2u);
+    EXPECT_EQ(argv[argv.size() - 2], "--frames");
+    EXPECT_EQ(argv.back(), i % 2 == 0 ? "0:100:100" : "200:200:100");
+    EXPECT_EQ(tasks[i].at("outputs").at(0), (out / take).string());
+    EXPECT_EQ(tasks[i].at("inputs").back(), (dir_.path() / "s/camera.json").string());
+    std::string ran;
+    ASSERT_EQ(run_task(tasks[i], ran), 0) << ran;
+  }
+  const Invocation merged = glovebake(farm + " --farm merge");
+  ASSERT_EQ(merged.exit_code, 0) << merged.output;
+  EXPECT_TRUE(contains(merged.output, "merged 8 tasks: 8 baked")) << merged.output;
+  std::ifstream report_file(out / "batch-report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  ASSERT_EQ(report.at("takes").size(), 8u);
+  EXPECT_EQ(report.at("takes").at(1).at("frame_range"), "200:200:100");
+  EXPECT_EQ(report.at("takes").at(1).at("frames"), 1);
+
+  const Invocation baked = glovebake("batch " + model() + " " + takes() + " -o " +
+                                     shell_quoted(local) + render + " -j 2");
+  ASSERT_EQ(baked.exit_code, 0) << baked.output;
+  for (const char* take : {"a", "b", "c", "d"})
+    for (const char* frame : {"0000", "0100", "0200"}) {
+      const std::string name = std::string(take) + "/" + take + "." + frame + ".exr";
+      SCOPED_TRACE(name);
+      ASSERT_TRUE(fs::exists(out / name));
+      EXPECT_TRUE(testing::exr_without_date(out / name) == testing::exr_without_date(local / name));
+    }
+  // Planned again: every range is up to date; a lost frame makes its range's task pending.
+  fs::remove(out / "c/c.0200.exr");
+  const Invocation again = glovebake(farm + " --farm tasks");
+  EXPECT_TRUE(contains(again.output, "8 tasks, 1 to render on the farm, 7 up to date"))
+      << again.output;
+  ASSERT_EQ(task_lines(out).size(), 1u);
+  EXPECT_EQ(task_lines(out)[0].at("index"), 5);
+
+  // Without --frames the ranges come from each take's frame count (a: 480 frames at 120 Hz).
+  const fs::path whole = dir_.path() / "whole";
+  const Invocation counted = glovebake(
+      "batch " + model() + " " + shell_quoted(dir_.path() / "takes/a.csv") + " -o " +
+      shell_quoted(whole) + " --render --camera " + shell_quoted(dir_.path() / "s/camera.json") +
+      " --frames-per-task 200 --farm tasks --mem-mib 512 --time 5");
+  ASSERT_EQ(counted.exit_code, 0) << counted.output;
+  std::vector<std::string> ranges;
+  for (const nlohmann::json& t : task_lines(whole))
+    ranges.push_back(t.at("argv").back().get<std::string>());
+  EXPECT_EQ(ranges, (std::vector<std::string>{"0:199:1", "200:399:1", "400:479:1"}));
+}
+
+// --program: the tasks run a pinned command (here env in front of this glovebake, as a
+// container's runtime would be), and the plan says which version it is.
+TEST_F(FarmTest, ProgramPinsTheCommandEveryTaskRuns) {
+  const fs::path out = dir_.path() / "pinned";
+  const std::string program = "/usr/bin/env " + std::string(GLOVEBAKE_PROGRAM);
+  const Invocation planned =
+      glovebake("batch " + model() + " " + takes() + " -o " + shell_quoted(out) +
+                " --farm tasks --program " + shell_quoted(program) + " --mem-mib 512 --time 5");
+  ASSERT_EQ(planned.exit_code, 0) << planned.output;
+  EXPECT_TRUE(contains(planned.output, "batch: the tasks run '/usr/bin/env' '" +
+                                           std::string(GLOVEBAKE_PROGRAM) + "' (glovebake "))
+      << planned.output;
+  const std::vector<nlohmann::json> tasks = task_lines(out);
+  ASSERT_EQ(tasks.size(), 4u);
+  const auto argv = tasks[0].at("argv").get<std::vector<std::string>>();
+  EXPECT_EQ(argv[0], "/usr/bin/env");
+  EXPECT_EQ(argv[1], GLOVEBAKE_PROGRAM);
+  EXPECT_EQ(argv[2], "batch");
+  std::string ran;
+  EXPECT_EQ(run_task(tasks[0], ran), 0) << ran;
+  EXPECT_TRUE(fs::exists(out / "a.glb"));
+
+  for (const std::string bad : {"glovebake", "'/usr/bin/env", ""}) {
+    SCOPED_TRACE(bad);
+    const Invocation r = glovebake("batch " + model() + " " + takes() + " -o " + shell_quoted(out) +
+                                   " --farm tasks --program " + shell_quoted(bad));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "--program expects a command whose first word is an absolute"))
+        << r.output;
+  }
+  // A program that does not run here is a warning (the nodes may have it), not an error.
+  const Invocation elsewhere = glovebake(
+      "batch " + model() + " " + takes() + " -o " + shell_quoted(dir_.path() / "elsewhere") +
+      " --farm tasks --mem-mib 512 --time 5 --program " +
+      shell_quoted("/opt/not-here/bin/apptainer exec /images/glovebake.sif glovebake"));
+  EXPECT_EQ(elsewhere.exit_code, 0) << elsewhere.output;
+  EXPECT_TRUE(contains(elsewhere.output, "warning: the tasks' program does not run here"))
+      << elsewhere.output;
+}
+
 TEST_F(FarmTest, PathMapRewritesTheTasksPathsAndRefusesAnAbsoluteMeshPath) {
   const std::string here = dir_.path().string();
   const fs::path out = dir_.path() / "mapped";
@@ -172,82 +299,25 @@ TEST_F(FarmTest, FarmOptionsAreUsageErrorsOutOfPlace) {
   EXPECT_FALSE(fs::exists(dir_.path() / "x"));
 }
 
-// A single-node Slurm of its own (ports, state and spool in a temporary folder), for one test.
+// A single-node Slurm of its own (scripts/slurm-single-node.sh: ports, state and spool in a
+// temporary folder), for one test.
 class SlurmCluster {
  public:
   explicit SlurmCluster(const fs::path& dir) : dir_(dir) {}
   ~SlurmCluster() {
-    std::error_code ec;
-    if (!started_) {
-      if (!spool_.empty()) fs::remove_all(spool_, ec);
-      return;
-    }
-    run("timeout 30 scontrol shutdown 2>&1");
-    for (int i = 0; i < 50 && run("pgrep -f " + shell_quoted(conf_.string()) + " || true") != "";
-         ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    script("stop");
     ::unsetenv("SLURM_CONF");
-    fs::remove_all(spool_, ec);
   }
   // "" when it runs, else why not.
   std::string start() {
-    if (::geteuid() != 0) return "not root (slurmd runs as root)";
-    if (!testing::have_command("slurmctld") || !testing::have_command("munged"))
-      return "slurm-wlm and munge are not installed (scripts/install-deps.sh --test)";
-    // A socket left by a munged that died does not answer: ask for a credential instead.
-    if (!munge_answers()) {
-      run("mkdir -p /run/munge && chown munge:munge /run/munge 2>&1");
-      if (!fs::exists("/etc/munge/munge.key")) run("timeout 30 mungekey --create 2>&1");
-      const std::string started = run("timeout 30 munged --force </dev/null 2>&1");
-      if (!munge_answers()) return "munged did not start: " + started;
-    }
-    for (const char* sub : {"state", "log"}) fs::create_directories(dir_ / sub);
-    // slurmstepd's sockets live in the spool folder, and a socket's path has at most 107 bytes.
-    char spool[] = "/tmp/gbslurm-XXXXXX";
-    if (::mkdtemp(spool) == nullptr) return "cannot create a spool folder in /tmp";
-    spool_ = spool;
-    conf_ = dir_ / "slurm.conf";
-    // Named localhost at 127.0.0.1, not by the machine's host name: that name need not resolve,
-    // and a daemon looking it up waits on the resolver.
-    std::ofstream conf(conf_);
-    conf << "ClusterName=glovebake-test\nSlurmctldHost=localhost(127.0.0.1)\nSlurmUser=root\n"
-         << "AuthType=auth/munge\nProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\n"
-         << "SchedulerType=sched/backfill\nSelectType=select/cons_tres\n"
-         << "SelectTypeParameters=CR_Core\nMpiDefault=none\nJobAcctGatherType=jobacct_gather/none\n"
-         << "ReturnToService=2\nSlurmctldPort=16817\nSlurmdPort=16818\n"
-         << "StateSaveLocation=" << (dir_ / "state").string() << "\n"
-         << "SlurmdSpoolDir=" << spool_.string() << "\n"
-         << "SlurmctldPidFile=" << (dir_ / "slurmctld.pid").string() << "\n"
-         << "SlurmdPidFile=" << (dir_ / "slurmd.pid").string() << "\n"
-         << "SlurmctldLogFile=" << (dir_ / "log/slurmctld.log").string() << "\n"
-         << "SlurmdLogFile=" << (dir_ / "log/slurmd.log").string() << "\n"
-         << "MinJobAge=600\n"
-         << "NodeName=" << kNode << " NodeHostname=localhost NodeAddr=127.0.0.1 CPUs=2 "
-         << "RealMemory=2000 State=UNKNOWN\n"
-         << "PartitionName=farm Nodes=" << kNode << " Default=YES MaxTime=INFINITE State=UP\n";
-    conf.close();
-    ::setenv("SLURM_CONF", conf_.c_str(), 1);
-    started_ = true;
-    // Bounded: a daemon that cannot reach munge or its peer waits in the foreground for ever.
-    const std::string conf_arg = " -f " + shell_quoted(conf_) + " </dev/null 2>&1";
-    int code = 0;
-    const std::string ctld = run("timeout 60 slurmctld" + conf_arg, &code);
-    if (code != 0)
-      return "slurmctld did not start (exit " + std::to_string(code) + "): " + ctld + logs();
-    const std::string slurmd = run("timeout 60 slurmd -N " + std::string(kNode) + conf_arg, &code);
-    if (code != 0)
-      return "slurmd did not start (exit " + std::to_string(code) + "): " + slurmd + logs();
-    for (int i = 0; i < 100; ++i) {
-      if (contains(run("timeout 10 sinfo -h -o %T 2>&1"), "idle")) return "";
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    }
-    return "the node did not come up: " + run("timeout 10 sinfo 2>&1") + logs();
+    int code = -1;
+    const std::string why = script("start", &code);
+    if (code != 0) return why;
+    ::setenv("SLURM_CONF", (dir_ / "slurm.conf").c_str(), 1);
+    return "";
   }
   // The daemons' last lines: why a job did not launch.
-  std::string logs() const {
-    return run("tail -n 15 " + shell_quoted(dir_ / "log/slurmctld.log") + " " +
-               shell_quoted(dir_ / "log/slurmd.log") + " 2>&1");
-  }
+  std::string logs() const { return script("logs"); }
   // Waits until no job is queued or running; false after two minutes.
   bool drain() const {
     for (int i = 0; i < 600; ++i) {
@@ -258,14 +328,11 @@ class SlurmCluster {
   }
 
  private:
-  static bool munge_answers() {
-    int code = -1;
-    run("timeout 10 munge -n </dev/null | timeout 10 unmunge >/dev/null 2>&1", &code);
-    return code == 0;
+  std::string script(const std::string& command, int* code = nullptr) const {
+    const fs::path script = fs::path(GLOVEBAKE_SOURCE_DIR) / "scripts/slurm-single-node.sh";
+    return run(shell_quoted(script) + " " + command + " " + shell_quoted(dir_) + " 2", code);
   }
-  static constexpr const char* kNode = "gbnode";
-  fs::path dir_, conf_, spool_;
-  bool started_ = false;
+  fs::path dir_;
 };
 
 std::string bytes_of(const fs::path& file) { return testing::read_text(file); }
@@ -320,6 +387,38 @@ TEST_F(FarmTest, SlurmBakesEqualALocalBatchAndRedoesACancelledTask) {
     ASSERT_TRUE(fs::exists(farm / name));
     EXPECT_TRUE(bytes_of(farm / name) == bytes_of(local / name));  // byte for byte
   }
+
+  // What sbatch says when it refuses is in the error.
+  const Invocation refused = glovebake(batch + " --force --partition nosuch");
+  EXPECT_EQ(refused.exit_code, 4) << refused.output;
+  EXPECT_TRUE(contains(refused.output, "sbatch refused the task array (exit 1): sbatch: error: "))
+      << refused.output;
+  EXPECT_TRUE(contains(refused.output, "partition")) << refused.output;
+
+  // A render as an array of frame ranges: the frames those of a local batch --render.
+  const std::string render = " --render --camera " + shell_quoted(dir_.path() / "s/camera.json") +
+                             " --spp 4 --frames 0:200:100";
+  const fs::path frames = dir_.path() / "frames", local_frames = dir_.path() / "local_frames";
+  const Invocation rendered =
+      glovebake("batch " + model() + " " + takes() + " -o " + shell_quoted(frames) + render +
+                    " --frames-per-task 2 --farm slurm --wait",
+                std::chrono::minutes(5));
+  ASSERT_EQ(rendered.exit_code, 0) << rendered.output << slurm.logs();
+  EXPECT_TRUE(contains(rendered.output, "submitted render array job ")) << rendered.output;
+  EXPECT_TRUE(contains(rendered.output, "(8 tasks)")) << rendered.output;
+  EXPECT_TRUE(contains(rendered.output, "batch: 8 rendered, 0 up to date, 0 failed"))
+      << rendered.output;
+  const Invocation local_render = glovebake("batch " + model() + " " + takes() + " -o " +
+                                            shell_quoted(local_frames) + render + " -j 2");
+  ASSERT_EQ(local_render.exit_code, 0) << local_render.output;
+  for (const char* take : {"a", "b", "c", "d"})
+    for (const char* frame : {"0000", "0100", "0200"}) {
+      const std::string name = std::string(take) + "/" + take + "." + frame + ".exr";
+      SCOPED_TRACE(name);
+      ASSERT_TRUE(fs::exists(frames / name));
+      EXPECT_TRUE(testing::exr_without_date(frames / name) ==
+                  testing::exr_without_date(local_frames / name));
+    }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::contains;
+using testing::exr_without_date;
 using testing::glovebake;
 using testing::Invocation;
 using testing::shell_quoted;
@@ -105,6 +107,90 @@ TEST_F(RenderCliTest, ErrorsComeBeforeAnyFrame) {
       EXPECT_TRUE(fs::is_empty(out));
     }
   }
+}
+
+// batch --render: every take into its own folder, the frames those render writes; resumed
+// frame by frame (a missing frame or a newer camera renders the take again).
+TEST_F(RenderCliTest, BatchRendersEveryTakeAsRenderDoesAndResumes) {
+  const fs::path takes = dir_.path() / "takes";
+  fs::create_directories(takes);
+  fs::copy_file(dir_.path() / "s/takes/fist_to_open.csv", takes / "fist_to_open.csv");
+  {  // b: the first half of the take
+    std::ifstream in(dir_.path() / "s/takes/fist_to_open.csv");
+    std::ofstream b(takes / "b.csv");
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    for (std::size_t i = 0; i < lines.size() / 2; ++i) b << lines[i] << "\n";
+  }
+  const fs::path out = dir_.path() / "batch";
+  const std::string batch = "batch " + shell_quoted(dir_.path() / "model.json") + " " +
+                            shell_quoted(takes) + " -o " + shell_quoted(out) + " --render " +
+                            camera() + " --frames 0:200:100 --spp 4 -j 2";
+  const Invocation first = glovebake(batch);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_TRUE(contains(first.output, "batch: 2 takes, 2 to render, 0 up to date, 2 workers"))
+      << first.output;
+  EXPECT_TRUE(contains(first.output, "(3 frames, frames 0:200:100, ")) << first.output;
+  EXPECT_TRUE(contains(first.output, "batch: 2 rendered, 0 up to date, 0 failed")) << first.output;
+  const Invocation alone = glovebake(render(camera() + " -o " + shell_quoted(dir_.path() / "one") +
+                                            " --frames 0:200:100 --spp 4"));
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  for (const char* frame : {"0000", "0100", "0200"}) {
+    SCOPED_TRACE(frame);
+    const std::string name = std::string("fist_to_open.") + frame + ".exr";
+    ASSERT_TRUE(fs::exists(out / "fist_to_open" / name));
+    ASSERT_TRUE(fs::exists(out / "b" / (std::string("b.") + frame + ".exr")));
+    // Byte for byte render's frame (on one core per worker here, every core there).
+    EXPECT_TRUE(exr_without_date(out / "fist_to_open" / name) ==
+                exr_without_date(dir_.path() / "one" / name));
+  }
+  std::ifstream report_file(out / "batch-report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  ASSERT_EQ(report.at("takes").size(), 2u);
+  for (const nlohmann::json& take : report.at("takes")) {
+    EXPECT_EQ(take.at("status"), "ok");
+    EXPECT_EQ(take.at("frames"), 3);
+    EXPECT_EQ(take.at("frame_range"), "0:200:100");
+  }
+  EXPECT_TRUE(
+      contains(report.at("settings").get<std::string>(), "--render --frames 0:200:100 --spp 4"));
+
+  const Invocation again = glovebake(batch);
+  EXPECT_TRUE(contains(again.output, "2 takes, 0 to render, 2 up to date")) << again.output;
+  fs::remove(out / "b/b.0100.exr");
+  const Invocation missing = glovebake(batch);
+  EXPECT_TRUE(contains(missing.output, "2 takes, 1 to render, 1 up to date")) << missing.output;
+  EXPECT_TRUE(fs::exists(out / "b/b.0100.exr"));
+  fs::last_write_time(dir_.path() / "s/camera.json", fs::file_time_type::clock::now());
+  const Invocation moved = glovebake(batch);
+  EXPECT_TRUE(contains(moved.output, "2 takes, 2 to render, 0 up to date")) << moved.output;
+  const Invocation other = glovebake(batch + " --preview");
+  EXPECT_TRUE(contains(other.output, "2 takes, 2 to render, 0 up to date")) << other.output;
+  EXPECT_TRUE(fs::exists(out / "fist_to_open/fist_to_open.0200.png"));
+}
+
+TEST_F(RenderCliTest, BatchRenderOptionsAreUsageErrorsOutOfPlace) {
+  const std::string batch = "batch " + shell_quoted(dir_.path() / "model.json") + " " +
+                            shell_quoted(dir_.path() / "s/takes") + " -o " +
+                            shell_quoted(dir_.path() / "x") + " ";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--frames 0:10", "--frames is for --render"},
+      {"--spp 4", "--spp is for --render"},
+      {"--preview", "--preview is for --render"},
+      {"--render", "--render needs --camera camera.json"},
+      {"--render " + camera() + " --tolerance-mm 0.5", "--tolerance-mm is for bakes"},
+      {"--render " + camera() + " --draco", "--draco is for bakes"},
+      {"--render " + camera() + " --frames-per-task 4", "--frames-per-task applies to --farm"},
+      {"--frames-per-task 4 --farm tasks", "--frames-per-task is for --render"},
+      {"--render " + camera() + " --farm tasks --frames-per-task 0", "a whole number >= 1"},
+  };
+  for (const auto& [options, message] : cases) {
+    SCOPED_TRACE(options);
+    const Invocation r = glovebake(batch + options);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, message)) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir_.path() / "x"));
 }
 
 // A plate frame: a vertical gradient, 8-bit PNG (sRGB-encoded), `width` × `height`.

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tests/external_tools.h"
+#include "tests/temp_dir.h"
 
 namespace glovebake::testing {
 
@@ -38,6 +39,18 @@ inline Invocation calibrated_sample(const std::filesystem::path& dir) {
   return glovebake("calibrate " + shell_quoted(dir / "s/hand.json") + " " +
                    shell_quoted(dir / "s/examples.json") + " -o " +
                    shell_quoted(dir / "model.json"));
+}
+
+/// A rendered frame's bytes with its EXR header's capDate (OpenImageIO's DateTime: when the
+/// frame was written) blanked: the one thing two renders of the same frame differ in.
+inline std::string exr_without_date(const std::filesystem::path& file) {
+  std::string bytes = read_text(file);
+  const std::string key("capDate\0string\0", 15);
+  const std::size_t at = bytes.find(key);
+  const std::size_t start = at + key.size() + 4;  // after the value's 4-byte length
+  if (at != std::string::npos && start + 19 <= bytes.size())
+    for (std::size_t i = start; i < start + 19; ++i) bytes[i] = '-';
+  return bytes;
 }
 
 }  // namespace glovebake::testing
