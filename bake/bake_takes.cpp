@@ -11,6 +11,7 @@
 #include "animation/reduce_keys.h"
 #include "bake/frame_tables.h"
 #include "bake/prepare_take.h"
+#include "bake/render_take.h"
 #include "core/errors.h"
 #include "exporter/estimate_pivots.h"
 #include "importers/read_mesh.h"
@@ -195,8 +196,14 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
         glove.frame_count(),
         [&model, &glove, roots] { return std::make_unique<PosingReader>(model, glove, roots); },
         {},
-        frame_tables(model, spread, glove, std::max(1u, settings.threads))});
+        frame_tables(model, spread, glove, std::max(1u, settings.threads)),
+        {}});
     result.notes.push_back(spread_note(take.name, streams.back().tables.back()));
+    if (gltf.camera && gltf.camera->track) {  // on the take's own clock, as root files
+      for (std::size_t k = 0; k < glove.frame_count(); ++k)
+        streams.back().camera_poses.push_back(camera_pose_for_frame(
+            *gltf.camera, take.take.start_s + double(k) / take.take.fps, long(k)));
+    }
   }
   if (streamed) tell({Stage::writing, out.string(), 0, 0, 0, 0});
   const std::vector<Eigen::Vector3d> pivots_mm = estimate_pivots_mm(model.rig, streams);

@@ -93,6 +93,31 @@ std::string plate_file(const std::string& pattern, long frame) {
   return out;
 }
 
+std::vector<RigidMotion> seen_from(const StudioCamera& camera, const RigidMotion& at,
+                                   std::span<const RigidMotion> motions) {
+  // D = C0⁻¹ ∘ C_t:  x ↦ R0ᵀ (R_t x + t_t − t0).
+  const Eigen::Quaterniond inverse = camera.world_to_camera.rotation.conjugate();
+  const Eigen::Quaterniond d_rotation = (inverse * at.rotation).normalized();
+  const Eigen::Vector3d d_translation =
+      inverse * (at.translation_mm - camera.world_to_camera.translation_mm);
+  std::vector<RigidMotion> out(motions.size());
+  for (std::size_t s = 0; s < motions.size(); ++s) {
+    out[s].rotation = (d_rotation * motions[s].rotation).normalized();
+    out[s].translation_mm = d_rotation * motions[s].translation_mm + d_translation;
+  }
+  return out;
+}
+
+RigidMotion camera_pose_for_frame(const StudioCamera& camera, double t_s, long frame) {
+  if (const auto pose = camera_pose_at(camera, t_s)) return *pose;
+  const CameraTrack& track = *camera.track;
+  std::ostringstream why;
+  why << "frame " << frame << " is at take time " << t_s << " s, outside the camera track "
+      << track.source << " (" << track.times_s.front() << " to " << track.times_s.back()
+      << " s on the take's clock)";
+  throw SettingsError(why.str());
+}
+
 PosedTakeForRender pose_take_for_render(const HandModel& model, const std::string& take,
                                         const std::string& root, const BakeSettings& settings) {
   PosedTakeForRender out;
@@ -214,15 +239,29 @@ RenderResult render_take(const HandModel& model, std::span<const TriangleMesh> m
     }
     return out;
   };
+  // A moving camera: its pose at every output frame (on the take's own clock, as root files),
+  // checked before the first frame; the neighbours' where the track has them, for the motion
+  // vectors (else the frame's own: no camera motion that way).
+  const double clock_s = prepared.take.start_s;
+  std::vector<RigidMotion> cameras;
+  for (long n : result.frames)
+    cameras.push_back(camera_pose_for_frame(request.camera, clock_s + time_of(n), n));
+  const auto seen = [&](std::vector<RigidMotion> motions, const RigidMotion& camera_pose) {
+    return request.camera.track ? seen_from(request.camera, camera_pose, motions) : motions;
+  };
   if (progress) progress({0, result.frames.size()});
   for (std::size_t i = 0; i < result.frames.size(); ++i) {
     const long n = result.frames[i];
     const double t = time_of(n);
-    const std::vector<RigidMotion> current = motions_at(t);
+    const auto neighbour = [&](long m) {
+      return camera_pose_at(request.camera, clock_s + time_of(m)).value_or(cameras[i]);
+    };
+    const std::vector<RigidMotion> current = seen(motions_at(t), cameras[i]);
     std::vector<RigidMotion> previous, next;
-    if (within(time_of(n - 1))) previous = motions_at(time_of(n - 1));
-    if (within(time_of(n + 1))) next = motions_at(time_of(n + 1));
+    if (within(time_of(n - 1))) previous = seen(motions_at(time_of(n - 1)), neighbour(n - 1));
+    if (within(time_of(n + 1))) next = seen(motions_at(time_of(n + 1)), neighbour(n + 1));
     const RenderedFrame frame = renderer.render({previous, current, next});
+    info.camera.world_to_camera = cameras[i];
     result.rays += frame.rays;
     info.frame = n;
     info.time_s = t;

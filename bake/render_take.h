@@ -78,6 +78,16 @@ PosedTakeForRender pose_take_for_render(const HandModel& model, const std::strin
 HandScene hand_scene(const HandModel& model, std::span<const TriangleMesh> meshes,
                      const StudioCamera& camera, RenderSettings settings);
 
+/// World motions `motions` moved so that the scene's still camera (camera.world_to_camera)
+/// sees them as the camera at `at` (a moving camera's pose at a frame) sees the originals: each
+/// composed with camera.world_to_camera⁻¹ ∘ at. How render and sheet follow a camera track.
+std::vector<RigidMotion> seen_from(const StudioCamera& camera, const RigidMotion& at,
+                                   std::span<const RigidMotion> motions);
+
+/// The camera's pose at take time `t_s` (camera_pose_at); SettingsError naming the camera
+/// track, the frame's time and the track's span when it lies outside.
+RigidMotion camera_pose_for_frame(const StudioCamera& camera, double t_s, long frame);
+
 /// "<take>.<frame><extension>", the frame zero-padded to 4 digits.
 std::string frame_file_name(const std::string& take, long frame,
                             const std::string& extension = ".exr");

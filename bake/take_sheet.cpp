@@ -104,10 +104,21 @@ SheetResult write_take_sheet(const HandModel& model, std::span<const TriangleMes
         << double(last) / result.fps << " s";
   sheet.title = title.str();
   const std::size_t n = posed.track.segment_count;
-  for (long f : result.frames) {
+  // A moving camera: the tiles as it saw each frame (its pose on the take's own clock).
+  std::vector<RigidMotion> cameras;
+  if (request.camera && request.camera->track) {
+    for (long f : result.frames)
+      cameras.push_back(camera_pose_for_frame(
+          *request.camera, posed.prepared.take.start_s + double(f) / result.fps, f));
+  }
+  for (std::size_t i = 0; i < result.frames.size(); ++i) {
+    const long f = result.frames[i];
     SheetTile tile;
-    tile.frame = renderer.render(
-        {{}, std::span<const RigidMotion>(&posed.track.motions[std::size_t(f) * n], n), {}});
+    const std::span<const RigidMotion> motions(&posed.track.motions[std::size_t(f) * n], n);
+    const std::vector<RigidMotion> moved =
+        cameras.empty() ? std::vector<RigidMotion>(motions.begin(), motions.end())
+                        : seen_from(camera, cameras[i], motions);
+    tile.frame = renderer.render({{}, moved, {}});
     tile.label = label(f, result.fps);
     tile.take_frame = f;
     sheet.tiles.push_back(std::move(tile));

@@ -2,6 +2,7 @@
 add_library(glovebake_core STATIC
   atomic_file.cpp
   base64.cpp
+  camera.cpp
   errors.cpp
   hand.cpp
   hand_template.cpp

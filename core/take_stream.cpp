@@ -28,6 +28,7 @@ TakeStream stream_of(const PoseTrack& track) {
                     track.frame_count(),
                     [&track] { return std::make_unique<TrackReader>(track); },
                     {},
+                    {},
                     {}};
 }
 

@@ -44,6 +44,9 @@ struct TakeStream {
   /// KeySelection); empty = every frame.
   std::vector<KeySelection> keys;
   std::vector<FrameTable> tables;  // each with frames × columns values
+  /// A moving studio camera's world→camera at every frame (rig frame, mm): the camera node's
+  /// keys in this take's animation. Empty: the camera (if any) stays where it is.
+  std::vector<RigidMotion> camera_poses;
 };
 
 /// `track` as a TakeStream reading its rows in place (no copy): valid while `track` is.

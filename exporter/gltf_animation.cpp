@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "exporter/gltf_nodes.h"
+
 namespace glovebake::detail {
 namespace {
 
@@ -155,6 +157,34 @@ class AnimationWriter {
     }
   }
 
+  /// The camera node's translation and rotation at every frame: a moving camera's poses.
+  void camera(const RigPlacement& placement, const std::vector<RigidMotion>& poses) {
+    if (poses.size() != take_.frames)
+      throw std::invalid_argument("camera poses: not one per frame of " + take_.name);
+    int node = -1;
+    for (std::size_t n = 0; n < model_.nodes.size(); ++n)
+      if (model_.nodes[n].camera >= 0) node = static_cast<int>(n);
+    if (node < 0) throw std::invalid_argument("camera poses without a camera node");
+    std::vector<float> translations, rotations;
+    translations.reserve(3 * poses.size());
+    rotations.reserve(4 * poses.size());
+    Eigen::Vector4d previous = Eigen::Vector4d::Zero();
+    for (const RigidMotion& pose : poses) {
+      const CameraNodeTrs trs = camera_node_trs(placement, pose);
+      Eigen::Vector4d q = trs.rotation_xyzw;
+      if (q.dot(previous) < 0) q = -q;  // one hemisphere: LINEAR keys take the short way
+      previous = q;
+      for (int c = 0; c < 3; ++c) translations.push_back(static_cast<float>(trs.translation_m[c]));
+      for (int c = 0; c < 4; ++c) rotations.push_back(static_cast<float>(q[c]));
+    }
+    add_channel(node, "translation",
+                writer_.add_view(translations.data(), translations.size() * sizeof(float), 0),
+                false, TINYGLTF_TYPE_VEC3, every_frame_);
+    add_channel(node, "rotation",
+                writer_.add_view(rotations.data(), rotations.size() * sizeof(float), 0), false,
+                TINYGLTF_TYPE_VEC4, every_frame_);
+  }
+
   /// Adds the animation to the model; glTF needs at least one channel: a take in which no
   /// segment moves keeps the root at rest.
   void finish() {
@@ -272,6 +302,7 @@ TakeKeys write_animation(tinygltf::Model& model, BufferWriter& writer,
     animation.translation(static_cast<int>(s), selected, k);
     animation.rotation(static_cast<int>(s), selected, k);
   }
+  if (!take.camera_poses.empty()) animation.camera(placement, take.camera_poses);
   animation.finish();
   return keys;
 }

@@ -44,6 +44,15 @@ void write_scene(tinygltf::Model& model, const HandRig& rig) {
   model.defaultScene = 0;
 }
 
+CameraNodeTrs camera_node_trs(const RigPlacement& placement, const RigidMotion& world_to_camera) {
+  // Camera → world: x_world = Rᵀ (x_cv − t); glTF camera axes = OpenCV's with y, z negated.
+  const Eigen::Matrix3d r = world_to_camera.rotation.toRotationMatrix();
+  const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Eigen::Quaterniond q(Eigen::Matrix3d(placement.axes * r.transpose() * flip));
+  return {kMmToM * (placement.axes * (-(r.transpose() * world_to_camera.translation_mm))),
+          q.normalized().coeffs()};
+}
+
 void write_camera(tinygltf::Model& model, const RigPlacement& placement,
                   const StudioCamera& camera) {
   tinygltf::Camera gltf_camera;
@@ -74,17 +83,12 @@ void write_camera(tinygltf::Model& model, const RigPlacement& placement,
   gltf_camera.extras = tinygltf::Value(extras);
   model.cameras.push_back(gltf_camera);
 
-  // Camera → world: x_world = Rᵀ (x_cv − t); glTF camera axes = OpenCV's with y, z negated.
-  const Eigen::Matrix3d r = camera.world_to_camera.rotation.toRotationMatrix();
-  const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  const Eigen::Quaterniond q(Eigen::Matrix3d(placement.axes * r.transpose() * flip));
-  const Eigen::Vector3d t =
-      kMmToM * (placement.axes * (-(r.transpose() * camera.world_to_camera.translation_mm)));
+  const CameraNodeTrs trs = camera_node_trs(placement, camera.world_to_camera);
   tinygltf::Node node;
   node.name = "camera";
   node.camera = static_cast<int>(model.cameras.size() - 1);
-  node.translation = {t[0], t[1], t[2]};
-  const Eigen::Vector4d c = q.normalized().coeffs();  // x y z w
+  node.translation = {trs.translation_m[0], trs.translation_m[1], trs.translation_m[2]};
+  const Eigen::Vector4d& c = trs.rotation_xyzw;
   node.rotation = {c[0], c[1], c[2], c[3]};
   model.nodes.push_back(node);
   model.scenes[0].nodes.push_back(static_cast<int>(model.nodes.size() - 1));

@@ -20,6 +20,14 @@ void write_pose(tinygltf::Model& model, const RigPlacement& placement, const Tak
 /// The one scene, named after the rig, default, with the root segment node.
 void write_scene(tinygltf::Model& model, const HandRig& rig);
 
+/// The camera node's glTF translation (metres) and rotation (x y z w) for an OpenCV
+/// world→camera pose (rig frame, mm): camera → world with y and z negated.
+struct CameraNodeTrs {
+  Eigen::Vector3d translation_m;
+  Eigen::Vector4d rotation_xyzw;
+};
+CameraNodeTrs camera_node_trs(const RigPlacement& placement, const RigidMotion& world_to_camera);
+
 /// The studio camera: camera 0 and a scene-root node "camera" that carries it (glTF cameras look
 /// down −Z with +Y up; OpenCV's down +Z with +Y down). After write_scene.
 void write_camera(tinygltf::Model& model, const RigPlacement& placement,

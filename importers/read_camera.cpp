@@ -3,21 +3,60 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/errors.h"
 #include "core/markers.h"
 #include "importers/json_reader.h"
 #include "importers/json_rotation.h"
 #include "importers/read_root.h"
 
 namespace glovebake {
+namespace {
+
+// "track": {"file": CSV relative to camera.json, "offset_s": track time − take time}: the
+// camera's poses (camera → world, a rigid-body CSV) as world→camera on the take's clock.
+void read_track(const importers::JsonReader& reader, const importers::json& value,
+                const std::filesystem::path& path, StudioCamera& camera) {
+  const importers::json& track = reader.object(value, "/track");
+  reader.only_keys(track, "/track", {"file", "offset_s"});
+  const std::string name = reader.string(reader.member(track, "/track", "file"), "/track/file");
+  double offset_s = 0.0;
+  if (track.contains("offset_s")) {
+    offset_s = reader.number(track["offset_s"], "/track/offset_s");
+    if (!std::isfinite(offset_s)) reader.fail("/track/offset_s", "not a finite number");
+  }
+  const std::filesystem::path file = std::filesystem::path(name).is_absolute()
+                                         ? std::filesystem::path(name)
+                                         : path.parent_path() / name;
+  const RootTrack poses = read_rigid_body_csv(file, "");
+  CameraTrack out;
+  out.source = file.string();
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (!poses.tracked[k]) {
+      throw InputError(file.string(), "time " + std::to_string(poses.times_s[k]) + " s",
+                       "no pose: a camera track needs the camera's pose on every row");
+    }
+    const RigidMotion& to_world = poses.motions[k];
+    RigidMotion to_camera;
+    to_camera.rotation = to_world.rotation.conjugate();
+    to_camera.translation_mm = -(to_camera.rotation * to_world.translation_mm);
+    out.times_s.push_back(poses.times_s[k] - offset_s);
+    out.world_to_camera.push_back(to_camera);
+  }
+  if (out.times_s.empty()) throw InputError(file.string(), "", "the camera track has no rows");
+  camera.world_to_camera = out.world_to_camera.front();
+  camera.track = std::move(out);
+}
+
+}  // namespace
 
 StudioCamera read_camera(const std::filesystem::path& path) {
   using importers::json;
   const importers::JsonReader reader(path);
   const json root = reader.parse();
   reader.format(root, "glovebake-camera/1");
-  reader.only_keys(
-      root, "",
-      {"format", "width", "height", "fx", "fy", "cx", "cy", "distortion", "world_to_camera"});
+  reader.only_keys(root, "",
+                   {"format", "width", "height", "fx", "fy", "cx", "cy", "distortion",
+                    "world_to_camera", "track"});
   StudioCamera camera;
   camera.source = path.string();
   const auto number = [&](const json& object, const std::string& pointer, const char* key) {
@@ -57,6 +96,12 @@ StudioCamera read_camera(const std::filesystem::path& path) {
     camera.p1 = term("p1");
     camera.p2 = term("p2");
     camera.k3 = term("k3");
+  }
+  if (root.contains("track")) {
+    if (root.contains("world_to_camera"))
+      reader.fail("/track", "a moving camera's poses are its track's: drop /world_to_camera");
+    read_track(reader, root["track"], path, camera);
+    return camera;
   }
   const std::string w = "/world_to_camera";
   const json& pose = reader.object(reader.member(root, "", "world_to_camera"), w);

@@ -559,6 +559,7 @@ TEST(ReduceKeys, AStreamReadAFewFramesAtATimeGivesTheTracksSelection) {
                     track.frame_count(),
                     [&track] { return std::make_unique<FewFramesReader>(track); },
                     {},
+                    {},
                     {}};
   for (const unsigned threads : {1u, 2u}) {
     expect_same_selection(reduce_keys(stream, rig, pivots, 0.2, {}, {}, threads),

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -150,6 +151,34 @@ TEST_F(BlenderImportTest, MakesTheStudioCameraTheSceneCamera) {
   // principal point; OpenCV's image centre is at ((w − 1) / 2, (h − 1) / 2)); vertical angle
   // 2 atan(540 / 1500). RendersTheSilhouetteGlovebakeRenderDoes checks it in a picture.
   EXPECT_TRUE(contains(report, "CHECK CAMERA 1920 1080 -0.089352 -0.049537 0.691111")) << report;
+}
+
+// A moving camera (camera.json's track): Blender plays the camera node's keys, so the scene
+// camera is where the track puts it at each frame.
+TEST_F(BlenderImportTest, PlaysAMovingCamerasTrack) {
+  const fs::path camera = dir_.path() / "moving.json";
+  std::ofstream(camera) << R"({"format": "glovebake-camera/1", "width": 1920, "height": 1080,
+    "fx": 1500.0, "fy": 1500.0, "cx": 959.5, "cy": 539.5, "track": {"file": "track.csv"}})";
+  // The camera centre from (−22, 0, 380) mm to (80, 0, 380) mm over the take's 4 s.
+  const double h = std::sqrt(0.5);
+  std::ofstream(dir_.path() / "track.csv") << "# units: mm\ntime,x,y,z,qw,qx,qy,qz\n"
+                                           << "0,-22,0,380,0," << h << "," << h << ",0\n"
+                                           << "4,80,0,380,0," << h << "," << h << ",0\n";
+  const fs::path glb = dir_.path() / "moving.glb";
+  const testing::Invocation bake =
+      glovebake("bake " + shell_quoted(dir_.path() / "model.json") + " " +
+                shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " --camera " +
+                shell_quoted(camera) + " -o " + shell_quoted(glb));
+  ASSERT_EQ(bake.exit_code, 0) << bake.output;
+  // The camera's world position (Blender: z up, metres, as the rig) at frames 0, 240 and 479.
+  const std::string at =
+      "[tuple(round(v, 4) + 0.0 for v in (s.frame_set(f), s.camera.matrix_world)[1]"
+      ".translation) for f in (0, 240, 479)]";
+  const std::string report = import(glb, "--clear", at);
+  EXPECT_TRUE(contains(report,
+                       "CHECK [(-0.022, 0.0, 0.38), (0.029, 0.0, 0.38), (0.0798, 0.0, "
+                       "0.38)]"))
+      << report;
 }
 
 // The same frame seen by Blender (the baked file with its camera, imported by the script and

@@ -223,6 +223,119 @@ std::vector<float> channels_of(const fs::path& file, const std::vector<std::stri
   return out;
 }
 
+// A moving camera (camera.json's "track"): the sample's camera sliding 30 mm along world x over
+// the take's 4 s. Frame 240 (2 s) is seen as by a still camera halfway; its motion vectors carry
+// the camera's motion on top of the hand's. The bake animates the glTF camera node.
+TEST_F(RenderCliTest, AMovingCameraIsFollowedFrameByFrame) {
+  const fs::path dir = dir_.path();
+  // The sample camera: world→camera rotation [[0,1,0],[1,0,0],[0,0,-1]] (its own transpose, a
+  // half turn about (1, 1, 0)), centre (−22, 0, 380) mm.
+  const double h = std::sqrt(0.5);
+  std::ofstream(dir / "track.csv") << "# units: mm\ntime,x,y,z,qw,qx,qy,qz\n"
+                                   << "0,-22,0,380,0," << h << "," << h << ",0\n"
+                                   << "4,8,0,380,0," << h << "," << h << ",0\n";
+  nlohmann::json camera;
+  {
+    std::ifstream in(dir / "s/camera.json");
+    camera = nlohmann::json::parse(in);
+  }
+  nlohmann::json moving = camera, halfway = camera;
+  moving.erase("world_to_camera");
+  moving["track"] = {{"file", "track.csv"}};
+  halfway["world_to_camera"]["translation"] = {0.0, 7.0, 380.0};  // −R · (−7, 0, 380)
+  std::ofstream(dir / "moving.json") << moving.dump(1);
+  std::ofstream(dir / "halfway.json") << halfway.dump(1);
+
+  const auto frame_with = [&](const std::string& camera_file, const std::string& folder) {
+    const Invocation r = glovebake(render("--camera " + shell_quoted(dir / camera_file) + " -o " +
+                                          shell_quoted(dir / folder) + " --frames 240 --spp 4"));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return dir / folder / "fist_to_open.0240.exr";
+  };
+  const fs::path moved = frame_with("moving.json", "moving");
+  const fs::path still = frame_with("halfway.json", "halfway");
+  const std::vector<float> a = channels_of(moved, {"A", "Z", "forward.u", "forward.v"});
+  const std::vector<float> b = channels_of(still, {"A", "Z", "forward.u", "forward.v"});
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t covered = 0, alpha_differs = 0;
+  double depth_error = 0, du = 0, dv = 0;
+  for (std::size_t p = 0; p < a.size(); p += 4) {
+    alpha_differs += std::abs(a[p] - b[p]) > 1e-3f;
+    if (!(a[p] == 1 && b[p] == 1)) continue;
+    ++covered;
+    depth_error = std::max(depth_error, double(std::abs(a[p + 1] - b[p + 1])));
+    // The camera's own flow at this depth: it moves 7.5 mm/s along its own y (down), 1/120 s
+    // a frame, so a still point goes up by fy · 0.0625 mm / Z (v is up; the lens's distortion
+    // near the centre changes it by under 1 %).
+    const double camera_flow_px = 1500.0 * 0.0625 / (1000.0 * a[p + 1]);
+    du += a[p + 2] - b[p + 2];
+    dv += (a[p + 3] - b[p + 3]) - camera_flow_px;
+  }
+  ASSERT_GT(covered, 10000u);
+  // As the still camera halfway sees it (the poses differ only in rounding) ...
+  EXPECT_LE(alpha_differs, covered / 1000) << alpha_differs << " of " << covered;
+  EXPECT_LT(depth_error, 1e-5) << "m";
+  // ... with the camera's motion added to the hand's in the motion vectors.
+  EXPECT_NEAR(du / double(covered), 0.0, 0.005);
+  EXPECT_NEAR(dv / double(covered), 0.0, 0.005);
+
+  // Outside the track: a usage error naming the track, before any frame.
+  std::ofstream(dir / "short.csv") << "# units: mm\ntime,x,y,z,qw,qx,qy,qz\n"
+                                   << "0,-22,0,380,0," << h << "," << h << ",0\n"
+                                   << "1,8,0,380,0," << h << "," << h << ",0\n";
+  moving["track"] = {{"file", "short.csv"}};
+  std::ofstream(dir / "short.json") << moving.dump(1);
+  const Invocation outside =
+      glovebake(render("--camera " + shell_quoted(dir / "short.json") + " -o " +
+                       shell_quoted(dir / "outside") + " --frames 100:140:20"));
+  EXPECT_EQ(outside.exit_code, 2) << outside.output;
+  EXPECT_TRUE(contains(outside.output,
+                       "frame 140 is at take time 1.16667 s, outside the camera "
+                       "track " +
+                           (dir / "short.csv").string() + " (0 to 1 s"))
+      << outside.output;
+  EXPECT_TRUE(!fs::exists(dir / "outside") || fs::is_empty(dir / "outside"));
+
+  // The bake: the camera node keyed at every frame, first at the track's start.
+  const fs::path gltf = dir / "moving.gltf";
+  const Invocation baked =
+      glovebake("bake " + shell_quoted(dir / "model.json") + " " +
+                shell_quoted(dir / "s/takes/fist_to_open.csv") + " --camera " +
+                shell_quoted(dir / "moving.json") + " -o " + shell_quoted(gltf));
+  ASSERT_EQ(baked.exit_code, 0) << baked.output;
+  nlohmann::json file;
+  {
+    std::ifstream in(gltf);
+    file = nlohmann::json::parse(in);
+  }
+  int camera_node = -1;
+  for (std::size_t n = 0; n < file["nodes"].size(); ++n)
+    if (file["nodes"][n].contains("camera")) camera_node = int(n);
+  ASSERT_GE(camera_node, 0);
+  const nlohmann::json& animation = file["animations"][0];
+  std::vector<std::string> paths;
+  for (const nlohmann::json& channel : animation["channels"]) {
+    if (channel["target"]["node"] != camera_node) continue;
+    paths.push_back(channel["target"]["path"]);
+    const nlohmann::json& sampler = animation["samplers"][channel["sampler"].get<int>()];
+    EXPECT_EQ(file["accessors"][sampler["output"].get<int>()]["count"], 480);
+  }
+  EXPECT_EQ(paths, (std::vector<std::string>{"translation", "rotation"}));
+  // The node at rest is the track's first pose: the centre (−22, 0, 380) mm, z up → glTF y up.
+  const nlohmann::json& t = file["nodes"][camera_node]["translation"];
+  EXPECT_NEAR(t[0].get<double>(), -0.022, 1e-9);
+  EXPECT_NEAR(t[1].get<double>(), 0.380, 1e-9);
+  EXPECT_NEAR(t[2].get<double>(), 0.0, 1e-9);
+  if (testing::have_validator()) {
+    std::string report;
+    EXPECT_EQ(testing::run_command("node " + shell_quoted(testing::kExternal / "validate.mjs") +
+                                       " " + shell_quoted(gltf),
+                                   report),
+              0)
+        << report;
+  }
+}
+
 // With a plate the output frames are the plate's: plate frame n is at take time S + n / fps, so
 // plate frame 12 at 24 Hz with S = 0.5 s is the take's frame 120 (1 s at 120 Hz): the same
 // picture. Its comp preview shows the plate unchanged where the hand is not.

@@ -89,6 +89,7 @@ TakeStream stream_of(const PoseTrack& track, std::size_t block, std::size_t bad_
       track.frame_count(),
       [&track, block, bad_frame] { return std::make_unique<BlockReader>(track, block, bad_frame); },
       {},
+      {},
       {}};
 }
 

@@ -43,6 +43,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       GLOVEBAKE_FUZZ_CHECK(c.width >= 1 && c.height >= 1 && c.fx > 0 && c.fy > 0);
       GLOVEBAKE_FUZZ_CHECK(c.cx >= 0 && c.cx <= c.width && c.cy >= 0 && c.cy <= c.height);
       check_motion(c.world_to_camera);
+      if (c.track) {
+        for (const glovebake::RigidMotion& m : c.track->world_to_camera) check_motion(m);
+      }
     }
   } catch (const glovebake::InputError& error) {
     glovebake::fuzz::refused(error);
