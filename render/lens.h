@@ -5,7 +5,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 #include <optional>
+#include <vector>
 
 #include "core/camera.h"
 
@@ -67,5 +69,53 @@ inline std::optional<Eigen::Vector2d> pixel_direction(const StudioCamera& c, dou
   }
   return std::nullopt;
 }
+
+/// The lens inverted once per pixel corner of the image, (width + 1) × (height + 1) exact
+/// pixel_direction()s, and a sample's ray inside a pixel interpolated bilinearly between its
+/// four corners: the inverse distortion is smooth, so across one pixel that is within 2e-5
+/// pixels of Newton's answer for the sample itself with the sample's camera (about what a float
+/// ray direction resolves) and within 5e-4 pixels for a strong lens at a short focal length
+/// (LensTest.PixelCorners*), at a fraction of the cost. Built for a camera with distortion only
+/// (without, the inverse is exact and cheap anyway).
+class PixelCorners {
+ public:
+  PixelCorners() = default;
+  /// Rows first to last − 1 of corners (for building on several threads); build() does all.
+  explicit PixelCorners(const StudioCamera& c)
+      : width_(c.width),
+        height_(c.height),
+        corners_(std::size_t(c.width + 1) * std::size_t(c.height + 1)) {}
+  void build_rows(const StudioCamera& c, int first, int last) {
+    const Eigen::Vector2d none =
+        Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    for (int j = first; j < last && j <= height_; ++j) {
+      std::optional<Eigen::Vector2d> previous;
+      for (int i = 0; i <= width_; ++i) {
+        const auto d = pixel_direction(c, i - 0.5, j - 0.5, previous ? &*previous : nullptr);
+        corners_[std::size_t(j) * std::size_t(width_ + 1) + std::size_t(i)] = d ? *d : none;
+        previous = d;
+      }
+    }
+  }
+  bool empty() const { return corners_.empty(); }
+  int rows() const { return height_ + 1; }
+
+  /// The ray (x', y') at offset (ox, oy) ∈ [0, 1]² from pixel (x, y)'s top-left corner; nothing
+  /// when a corner is beyond the lens model's valid field (then invert the sample itself).
+  std::optional<Eigen::Vector2d> direction(int x, int y, double ox, double oy) const {
+    const std::size_t stride = std::size_t(width_ + 1);
+    const std::size_t k = std::size_t(y) * stride + std::size_t(x);
+    const Eigen::Vector2d &c00 = corners_[k], &c10 = corners_[k + 1];
+    const Eigen::Vector2d &c01 = corners_[k + stride], &c11 = corners_[k + stride + 1];
+    const Eigen::Vector2d d =
+        (1 - oy) * ((1 - ox) * c00 + ox * c10) + oy * ((1 - ox) * c01 + ox * c11);
+    if (!d.allFinite()) return std::nullopt;
+    return d;
+  }
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::vector<Eigen::Vector2d> corners_;
+};
 
 }  // namespace glovebake::lens

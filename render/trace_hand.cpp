@@ -38,6 +38,7 @@ struct Tracer {
   std::vector<float> crypto_ids;
   StudioCamera camera;
   RenderSettings settings;
+  lens::PixelCorners corners;  // a distorting lens inverted at every pixel corner, once
 
   ~Tracer() {
     for (SegmentGeometry& s : segments) {
@@ -131,8 +132,18 @@ struct Hit {
   double depth_mm;
   Eigen::Vector3f normal_cam;
   float shade;
-  bool has_forward, has_backward;
-  Eigen::Vector2d forward, backward;
+};
+
+// A pixel's samples on one segment: how many (its Cryptomatte coverage), and the means of their
+// surface points (rest frame) and sample positions, whose projections at the neighbouring
+// frames are the motion vectors. A segment moves rigidly, so projecting the mean point instead
+// of every sample's differs only by the projection's curvature across a pixel's footprint
+// (far below 1e-3 pixels), at two projections per segment and pixel instead of per sample.
+struct SegmentSamples {
+  int segment;
+  int count;
+  Eigen::Vector3d rest_sum;
+  Eigen::Vector2d uv_sum;
 };
 
 // Rows worker, worker + workers, ... of the window; returns the rays traced.
@@ -167,19 +178,33 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // a pixel's samples: neighbouring rays
   std::vector<Eigen::Vector2d> offsets;
   std::vector<Hit> hits;
-  std::vector<std::pair<int, int>> counts;  // segment, samples
+  std::vector<SegmentSamples> samples;
   std::size_t rays = 0;
   for (int y = w.y0 + int(worker); y < w.y1; y += int(workers)) {
     for (int x = w.x0; x < w.x1; ++x) {
       sample_positions(spp, std::uint64_t(y) * std::uint64_t(c.width) + std::uint64_t(x), offsets);
       hits.clear();
-      // The pixel centre's ray first: its lens inversion starts each sample's, which then
-      // converges in a step or two.
-      const auto centre = lens::pixel_direction(c, x, y);
-      // Each sample starts from the centre's answer moved by the inverse of the lens's
-      // derivative there: one Newton step ahead.
+      samples.clear();
+      // Exact per sample where the corner table cannot help (no distortion: cheap anyway; a
+      // corner beyond the lens's field): the pixel centre's ray first, its lens inversion
+      // moved by the inverse of the lens's derivative there starts each sample's (one Newton
+      // step ahead), which then converges in a step or two.
+      std::optional<Eigen::Vector2d> centre;
       Eigen::Matrix2d step = Eigen::Matrix2d::Identity();
-      if (centre && c.has_distortion()) step = lens::distortion_jacobian(c, *centre).inverse();
+      bool centre_known = false;
+      const auto exact_direction = [&](const Eigen::Vector2d& o) {
+        if (!centre_known) {
+          centre = lens::pixel_direction(c, x, y);
+          if (centre && c.has_distortion()) step = lens::distortion_jacobian(c, *centre).inverse();
+          centre_known = true;
+        }
+        const Eigen::Vector2d start =
+            centre ? Eigen::Vector2d(*centre + step * Eigen::Vector2d((o.x() - 0.5) / c.fx,
+                                                                      (o.y() - 0.5) / c.fy))
+                   : Eigen::Vector2d::Zero();
+        return lens::pixel_direction(c, x - 0.5 + o.x(), y - 0.5 + o.y(),
+                                     centre ? &start : nullptr);
+      };
       for (int base = 0; base < spp; base += 16) {
         alignas(64) RTCRayHit16 packet;
         alignas(64) int valid[16];
@@ -189,12 +214,9 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
           valid[lane] = 0;
           if (lane >= lanes) continue;
           const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
-          const Eigen::Vector2d start =
-              centre ? Eigen::Vector2d(*centre + step * Eigen::Vector2d((o.x() - 0.5) / c.fx,
-                                                                        (o.y() - 0.5) / c.fy))
-                     : Eigen::Vector2d::Zero();
-          const auto xy =
-              lens::pixel_direction(c, x - 0.5 + o.x(), y - 0.5 + o.y(), centre ? &start : nullptr);
+          std::optional<Eigen::Vector2d> xy;
+          if (!t.corners.empty()) xy = t.corners.direction(x, y, o.x(), o.y());
+          if (!xy) xy = exact_direction(o);
           if (!xy) continue;
           valid[lane] = -1;
           dirs_cam[lane] = Eigen::Vector3d(xy->x(), xy->y(), 1.0);
@@ -240,21 +262,16 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
           const Eigen::Vector3d view = -dir_cam.normalized();
           const double shade =
               0.12 + 0.58 * std::max(0.0, n.dot(view)) + 0.30 * std::max(0.0, n.dot(key_light));
-          Hit hit{s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade), false, false, {},
-                  {}};
-          if (!poses.next.empty()) {
-            if (const auto p = lens::project_camera(c, next[std::size_t(s)](rest))) {
-              hit.has_forward = true;
-              hit.forward = {p->x() - u, v - p->y()};
-            }
+          hits.push_back({s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade)});
+          auto it = std::find_if(samples.begin(), samples.end(),
+                                 [&](const SegmentSamples& e) { return e.segment == s; });
+          if (it == samples.end()) {
+            samples.push_back({s, 0, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero()});
+            it = samples.end() - 1;
           }
-          if (!poses.previous.empty()) {
-            if (const auto p = lens::project_camera(c, previous[std::size_t(s)](rest))) {
-              hit.has_backward = true;
-              hit.backward = {p->x() - u, v - p->y()};
-            }
-          }
-          hits.push_back(hit);
+          ++it->count;
+          it->rest_sum += rest;
+          it->uv_sum += Eigen::Vector2d(u, v);
         }
       }
       RenderedFrame::Pixel& px =
@@ -265,19 +282,27 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
       Eigen::Vector2d forward = Eigen::Vector2d::Zero(), backward = Eigen::Vector2d::Zero();
       int n_forward = 0, n_backward = 0;
       double nearest = std::numeric_limits<double>::infinity();
-      counts.clear();
       for (const Hit& h : hits) {
         color += (albedo * h.shade).cast<double>();
         normal += h.normal_cam.cast<double>();
         nearest = std::min(nearest, h.depth_mm);
-        if (h.has_forward) forward += h.forward, ++n_forward;
-        if (h.has_backward) backward += h.backward, ++n_backward;
-        auto it = std::find_if(counts.begin(), counts.end(),
-                               [&](const auto& e) { return e.first == h.segment; });
-        if (it == counts.end())
-          counts.emplace_back(h.segment, 1);
-        else
-          ++it->second;
+      }
+      for (const SegmentSamples& e : samples) {
+        const Eigen::Vector3d rest = e.rest_sum / e.count;
+        const Eigen::Vector2d uv = e.uv_sum / e.count;
+        const std::size_t s = std::size_t(e.segment);
+        if (!poses.next.empty()) {
+          if (const auto p = lens::project_camera(c, next[s](rest))) {
+            forward += e.count * Eigen::Vector2d(p->x() - uv.x(), uv.y() - p->y());
+            n_forward += e.count;
+          }
+        }
+        if (!poses.previous.empty()) {
+          if (const auto p = lens::project_camera(c, previous[s](rest))) {
+            backward += e.count * Eigen::Vector2d(p->x() - uv.x(), uv.y() - p->y());
+            n_backward += e.count;
+          }
+        }
       }
       for (int i = 0; i < 3; ++i) px.rgba[i] = float(color[i] / spp);
       px.rgba[3] = float(double(hits.size()) / spp);
@@ -288,12 +313,12 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
       if (n_backward) backward /= n_backward;
       for (int i = 0; i < 2; ++i)
         px.forward[i] = float(forward[i]), px.backward[i] = float(backward[i]);
-      std::sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) {
-        return a.second != b.second ? a.second > b.second : a.first < b.first;
+      std::sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) {
+        return a.count != b.count ? a.count > b.count : a.segment < b.segment;
       });
-      for (std::size_t r = 0; r < counts.size() && r < RenderedFrame::kCryptoRanks; ++r) {
-        px.crypto[2 * r] = t.crypto_ids[std::size_t(counts[r].first)];
-        px.crypto[2 * r + 1] = float(double(counts[r].second) / spp);
+      for (std::size_t r = 0; r < samples.size() && r < RenderedFrame::kCryptoRanks; ++r) {
+        px.crypto[2 * r] = t.crypto_ids[std::size_t(samples[r].segment)];
+        px.crypto[2 * r + 1] = float(double(samples[r].count) / spp);
       }
     }
   }
@@ -315,6 +340,17 @@ std::unique_ptr<Tracer> open_tracer(const RenderModuleScene& in) {
   auto t = std::make_unique<Tracer>();
   t->camera = scene.camera;
   t->settings = scene.settings;
+  if (t->camera.has_distortion()) {
+    t->corners = lens::PixelCorners(t->camera);
+    const unsigned workers = t->settings.threads
+                                 ? t->settings.threads
+                                 : std::max(1u, std::thread::hardware_concurrency());
+    const int rows = t->corners.rows(), per = (rows + int(workers) - 1) / int(workers);
+    std::vector<std::jthread> threads;
+    for (unsigned k = 0; k < workers; ++k)
+      threads.emplace_back(
+          [&t, k, per] { t->corners.build_rows(t->camera, int(k) * per, int(k + 1) * per); });
+  }
   t->crypto_ids = in.crypto_ids;
   t->device = rtcNewDevice(nullptr);
   if (!t->device) throw std::runtime_error("Embree: cannot create a device");

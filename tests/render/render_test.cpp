@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -218,6 +219,46 @@ TEST(LensTest, ProjectionIsOpenCVsFormulaAndThePixelRayItsInverse) {
     EXPECT_NEAR(ray->y(), x_cam.y() / x_cam.z(), 1e-10);
   }
   EXPECT_FALSE(lens::project_world(c, Eigen::Vector3d(0, 0, -100)));  // behind the camera
+}
+
+// The renderer inverts the lens once per pixel corner and interpolates a sample's ray between
+// its pixel's four corners: over the whole image within 5e-5 pixels of the sample's own Newton
+// inversion for the sample hand's camera (1500 px focal length: about what a float ray
+// direction resolves there), and within 1e-3 pixels for a strongly distorting lens (k1 = −0.25)
+// at a 300 px focal length, whose pixels span five times the angle.
+TEST(LensTest, PixelCornersInterpolateTheInverseToAThousandthOfAPixel) {
+  StudioCamera sample_camera;
+  sample_camera.width = 1920, sample_camera.height = 1080;
+  sample_camera.fx = sample_camera.fy = 1500, sample_camera.cx = 959.5, sample_camera.cy = 539.5;
+  sample_camera.k1 = -0.05, sample_camera.k2 = 0.01;
+  for (const auto& [c, bound_px] : {std::pair{distorted(), 1e-3}, std::pair{sample_camera, 5e-5}}) {
+    lens::PixelCorners corners(c);
+    corners.build_rows(c, 0, corners.rows());
+    double worst_px = 0;
+    std::size_t checked = 0;
+    std::uint64_t h = 12345;
+    const auto next = [&h] {
+      h = h * 6364136223846793005ULL + 1442695040888963407ULL;
+      return double(h >> 11) / double(1ULL << 53);
+    };
+    for (int k = 0; k < 20000; ++k) {
+      const int x = int(next() * c.width), y = int(next() * c.height);
+      const double ox = next(), oy = next();
+      const auto exact = lens::pixel_direction(c, x - 0.5 + ox, y - 0.5 + oy);
+      const auto fast = corners.direction(x, y, ox, oy);
+      ASSERT_EQ(exact.has_value(), fast.has_value()) << x << " " << y;
+      if (!exact) continue;
+      // In pixels: the two rays' distorted images differ by this much.
+      const Eigen::Vector2d a = lens::distort(c, *exact), b = lens::distort(c, *fast);
+      worst_px = std::max(worst_px,
+                          std::max(std::abs(a.x() - b.x()) * c.fx, std::abs(a.y() - b.y()) * c.fy));
+      ++checked;
+    }
+    EXPECT_GT(checked, 19000u);
+    EXPECT_LT(worst_px, bound_px) << c.width << "x" << c.height;
+    std::cout << c.width << "x" << c.height << " k1 " << c.k1 << ": worst " << worst_px
+              << " px over " << checked << " samples\n";
+  }
 }
 
 TEST(RenderTest, ThroughALensEverySampleProjectsBackToItsPixel) {
