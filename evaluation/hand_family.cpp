@@ -67,25 +67,18 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
   return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
 }
 
-// FamilyHand's spread figures for `model` over the dense postures.
+// FamilyHand's spread figures for `model` over the dense postures, against `error_mm`: per
+// segment (from 1, the root has none) and posture, its markers' mean error as posed.
 void spread_against_truth(const HandModel& model, const std::vector<DensePosture>& dense,
-                          FamilyHand& out) {
+                          const std::vector<std::vector<double>>& error_mm, FamilyHand& out) {
   const HandRig& rig = model.rig;
   const SpreadModel spread = spread_model(model);
   const std::size_t segments = rig.segments.size();
-  std::vector<std::vector<double>> spread_mm(segments), error_mm(segments);
-  std::vector<RigidMotion> world(segments);
+  std::vector<std::vector<double>> spread_mm(segments);
   std::vector<double> s(segments);
   for (const DensePosture& p : dense) {
-    pose_frame(model.completion, p.phi, world);
     completion_spread_mm(spread, model, p.phi, s);
-    for (std::size_t n = 1; n < segments; ++n) {
-      double e = 0.0;
-      for (int m : rig.segments[n].markers)
-        e += (world[n].apply(rig.reference_mm[std::size_t(m)]) - p.truth_mm[std::size_t(m)]).norm();
-      spread_mm[n].push_back(s[n]);
-      error_mm[n].push_back(e / double(rig.segments[n].markers.size()));
-    }
+    for (std::size_t n = 1; n < segments; ++n) spread_mm[n].push_back(s[n]);
   }
   double sum = 0.0;
   std::vector<std::pair<double, double>> pooled;
@@ -202,15 +195,18 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
     std::vector<RigidMotion> world(rig.segments.size());
     double largest = -1.0;
     FamilyMethodError& result = out.methods[method];
+    std::vector<std::vector<double>> segment_error_mm(rig.segments.size());  // for the spread
     for (std::size_t p = 0; p < dense.size(); ++p) {
       pose_frame(model.completion, dense[p].phi, world);
       for (std::size_t n = 0; n < rig.segments.size(); ++n) {
         bool chain_outside = false;
         for (int s : chains[n]) chain_outside = chain_outside || outside[p][std::size_t(s)];
+        double segment_sum = 0.0;
         for (int m : rig.segments[n].markers) {
           const double e =
               (world[n].apply(rig.reference_mm[std::size_t(m)]) - dense[p].truth_mm[std::size_t(m)])
                   .norm();
+          segment_sum += e;
           all.push_back(e);
           (chain_outside ? out_of_range : in_range).push_back(e);
           if (e > largest) {
@@ -222,12 +218,14 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
                 [&](const std::string& d) { return negative_changes(d, rig.segments[n].name); });
           }
         }
+        if (n > 0)
+          segment_error_mm[n].push_back(segment_sum / double(rig.segments[n].markers.size()));
       }
     }
     result.all = summarise(all);
     result.in_range = summarise(in_range);
     result.out_of_range = summarise(out_of_range);
-    if (method == 2) spread_against_truth(model, dense, out);
+    if (method == 2) spread_against_truth(model, dense, segment_error_mm, out);
   }
   return out;
 }

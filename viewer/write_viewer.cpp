@@ -62,13 +62,6 @@ ViewerPage write_viewer(const std::filesystem::path& glb, const std::filesystem:
   check_output(html, std::span(&glb, 1));
   ViewerPage page;
   page.glb = read_glb_info(glb);
-  for (const std::string& extension : page.glb.extensions_required) {
-    if (extension == "KHR_draco_mesh_compression") {
-      throw InputError(glb.string(), "/extensionsRequired",
-                       "KHR_draco_mesh_compression: the viewer does not decode Draco meshes; "
-                       "bake without --draco to view the take");
-    }
-  }
   page.inlined = options.inline_glb && page.glb.bytes <= options.inline_limit_bytes;
   if (!page.inlined) {
     namespace fs = std::filesystem;

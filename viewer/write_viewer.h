@@ -28,8 +28,8 @@ struct ViewerPage {
 /// Writes the page `html` for `glb` (atomically). The page names the .glb by its path relative
 /// to the page's folder, so both must stay where they are when the .glb is not inlined.
 /// Throws OutputError before any work when `html` cannot be written (check_output), InputError
-/// (file, place, what) when `glb` is missing or not a .glb, or needs an extension the page
-/// cannot decode (KHR_draco_mesh_compression).
+/// (file, place, what) when `glb` is missing or not a .glb. Draco meshes (bake --draco) are
+/// decoded by the page (three's decoder, inlined).
 ViewerPage write_viewer(const std::filesystem::path& glb, const std::filesystem::path& html,
                         const ViewerOptions& options = {});
 

@@ -27,8 +27,6 @@ using testing::TempDir;
 // The sample and its shipped model (calibrate's defaults), once for the suite.
 class ExamplesCliTest : public testing::CalibratedSampleSuite {
  protected:
-  static fs::path s(const std::string& name) { return *dir_ / "s" / name; }
-  static std::string q(const fs::path& path) { return shell_quoted(path); }
 
   // A copy of the sample's session folder (its examples/) to break.
   fs::path session_copy() const {

@@ -29,9 +29,8 @@ using testing::contains;
 // The sample and its model, once for the suite.
 class FirstHourTest : public testing::CalibratedSampleSuite {
  protected:
-  static std::string s(const std::string& name) { return shell_quoted(*dir_ / "s" / name); }
   static std::string model() { return shell_quoted(*dir_ / "model.json"); }
-  static std::string take() { return s("takes/fist_to_open.csv"); }
+  static std::string take() { return q(s("takes/fist_to_open.csv")); }
 
   // Exit 3, the path named with "is a directory", never an internal error.
   static void expect_directory_error(const std::string& arguments, const fs::path& folder) {
@@ -51,10 +50,10 @@ TEST_F(FirstHourTest, AFolderWhereAFileIsExpectedIsAnInputErrorNamingIt) {
   // On the command line: every command that reads files.
   expect_directory_error("bake " + model() + " " + shell_quoted(takes) + " -o " + glb, takes);
   expect_directory_error("bake " + shell_quoted(meshes) + " " + take() + " -o " + glb, meshes);
-  expect_directory_error("calibrate " + shell_quoted(*dir_ / "s") + " " + s("examples.json") +
+  expect_directory_error("calibrate " + shell_quoted(*dir_ / "s") + " " + q(s("examples.json")) +
                              " -o " + shell_quoted(out_ / "m.json"),
                          *dir_ / "s");
-  expect_directory_error("calibrate " + s("hand.json") + " " + shell_quoted(takes) + " -o " +
+  expect_directory_error("calibrate " + q(s("hand.json")) + " " + shell_quoted(takes) + " -o " +
                              shell_quoted(out_ / "m.json"),
                          takes);
   expect_directory_error(
@@ -65,7 +64,7 @@ TEST_F(FirstHourTest, AFolderWhereAFileIsExpectedIsAnInputErrorNamingIt) {
   expect_directory_error("convert " + shell_quoted(meshes) + " -o " + shell_quoted(out_ / "m.trc"),
                          meshes);
   expect_directory_error("inspect " + shell_quoted(meshes), meshes);
-  expect_directory_error("evaluate " + shell_quoted(meshes) + " " + s("examples.json") + " --loo",
+  expect_directory_error("evaluate " + shell_quoted(meshes) + " " + q(s("examples.json")) + " --loo",
                          meshes);
   EXPECT_TRUE(fs::is_empty(out_.path()));
 
@@ -252,9 +251,9 @@ TEST_F(FirstHourTest, OneExitCodeRule) {
   const fs::path c3d = out_ / "p.c3d";
   expect("predict " + model() + " " + take() + " -o " + shell_quoted(c3d), 2, "must end in .trc",
          c3d);
-  expect("convert " + s("reference.trc") + " -o " + shell_quoted(c3d), 2, "must end in .trc", c3d);
+  expect("convert " + q(s("reference.trc")) + " -o " + shell_quoted(c3d), 2, "must end in .trc", c3d);
   const fs::path yaml = out_ / "m.yaml";
-  expect("calibrate " + s("hand.json") + " " + s("examples.json") + " -o " + shell_quoted(yaml), 2,
+  expect("calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) + " -o " + shell_quoted(yaml), 2,
          "must end in .json", yaml);
   const fs::path glb = out_ / "x.glb";
   expect("pose " + model() + " --frame " + take() + ":480 -o " + shell_quoted(glb), 3,
@@ -267,7 +266,7 @@ TEST_F(FirstHourTest, OneExitCodeRule) {
     expect("bake " + model() + " " + take() + " -o " + shell_quoted(glb) + " " + draco_only, 2,
            "applies with --draco only", glb);
   }
-  expect("batch " + model() + " " + s("takes") + " -o " + shell_quoted(out_ / "b") +
+  expect("batch " + model() + " " + q(s("takes")) + " -o " + shell_quoted(out_ / "b") +
              " --position-bits 12",
          2, "--position-bits applies with --draco only", out_ / "b");
   expect("bake " + model() + " " + take() + " -o " + shell_quoted(out_ / "y.glb") + " -o " +
@@ -297,7 +296,7 @@ TEST_F(FirstHourTest, EmbeddedMeshesMakeAModelThatTravelsAlone) {
   const fs::path alone = out_ / "farm/node7/model.json";
   fs::create_directories(alone.parent_path());
   const Invocation embedded =
-      glovebake("calibrate " + s("hand.json") + " " + s("examples.json") + " --embed-meshes -o " +
+      glovebake("calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) + " --embed-meshes -o " +
                 shell_quoted(out_ / "embedded.json"));
   ASSERT_EQ(embedded.exit_code, 0) << embedded.output;
   fs::copy_file(out_ / "embedded.json", alone);
@@ -311,7 +310,7 @@ TEST_F(FirstHourTest, EmbeddedMeshesMakeAModelThatTravelsAlone) {
   ASSERT_EQ(travelled.exit_code, 0) << travelled.output;
   EXPECT_EQ(testing::read_text(out_ / "travelled.glb"), testing::read_text(out_ / "reference.glb"));
 
-  const Invocation usage = glovebake("calibrate --embed-meshes " + s("hand.json"));
+  const Invocation usage = glovebake("calibrate --embed-meshes " + q(s("hand.json")));
   EXPECT_EQ(usage.exit_code, 2) << usage.output;
 }
 
@@ -397,12 +396,12 @@ namespace {
 // with that posture held out gives.
 TEST_F(FirstHourTest, EvaluateTakesACalibratedModel) {
   const fs::path linear = out_ / "linear.json";
-  ASSERT_EQ(glovebake("calibrate " + s("hand.json") + " " + s("examples.json") +
+  ASSERT_EQ(glovebake("calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) +
                       " --method linear --reject none -o " + shell_quoted(linear))
                 .exit_code,
             0);
   const Invocation as_model =
-      glovebake("evaluate " + shell_quoted(linear) + " " + s("eval/eval.json") + " --json " +
+      glovebake("evaluate " + shell_quoted(linear) + " " + q(s("eval/eval.json")) + " --json " +
                 shell_quoted(out_ / "model_eval.json"));
   ASSERT_EQ(as_model.exit_code, 0) << as_model.output;
   EXPECT_TRUE(contains(as_model.output, "on 1 posture of ")) << as_model.output;
@@ -419,7 +418,7 @@ TEST_F(FirstHourTest, EvaluateTakesACalibratedModel) {
   std::ofstream(combined) << all.dump(1);
   const std::string held = eval["examples"][0]["name"];
   const Invocation refit =
-      glovebake("evaluate " + s("hand.json") + " " + shell_quoted(combined) + " --holdout " + held +
+      glovebake("evaluate " + q(s("hand.json")) + " " + shell_quoted(combined) + " --holdout " + held +
                 " --methods linear --json " + shell_quoted(out_ / "refit.json"));
   ASSERT_EQ(refit.exit_code, 0) << refit.output;
   const nlohmann::json a = nlohmann::json::parse(testing::read_text(out_ / "model_eval.json"));
@@ -432,7 +431,7 @@ TEST_F(FirstHourTest, EvaluateTakesACalibratedModel) {
   EXPECT_TRUE(a["per_posture_mm"].contains(held));
 
   // Options that choose what a fit uses do not apply to a fitted model.
-  const Invocation loo = glovebake("evaluate " + model() + " " + s("eval/eval.json") + " --loo");
+  const Invocation loo = glovebake("evaluate " + model() + " " + q(s("eval/eval.json")) + " --loo");
   EXPECT_EQ(loo.exit_code, 2) << loo.output;
   EXPECT_TRUE(contains(loo.output, "--loo does not apply to a calibrated model")) << loo.output;
 }

@@ -33,8 +33,6 @@ using testing::TempDir;
 // The sample and its shipped model (calibrate's defaults), once for the suite.
 class RigCliTest : public testing::CalibratedSampleSuite {
  protected:
-  static fs::path s(const std::string& name) { return *dir_ / "s" / name; }
-  static std::string q(const fs::path& path) { return shell_quoted(path); }
 
   TempDir out_;
 };

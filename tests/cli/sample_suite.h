@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <string>
+
 #include "tests/cli/run_glovebake.h"
 #include "tests/temp_dir.h"
 
@@ -20,6 +23,10 @@ class CalibratedSampleSuite : public ::testing::Test {
     delete dir_;
     dir_ = nullptr;
   }
+
+  /// A file of the sample (DIR/s/name), and a path quoted for the shell.
+  static std::filesystem::path s(const std::string& name) { return *dir_ / "s" / name; }
+  static std::string q(const std::filesystem::path& path) { return shell_quoted(path); }
 
   inline static TempDir* dir_ = nullptr;  // the suite's folder
 };

@@ -364,16 +364,43 @@ TEST_F(ViewPage, ErrorsNameTheFile) {
   // Output that cannot be written: exit 4 before any work.
   run = glovebake("view " + shell_quoted(glb()) + " -o " + shell_quoted(d / "no/such/x.html"));
   EXPECT_EQ(run.exit_code, 4) << run.output;
-  // Draco meshes are refused with the reason.
-  run = glovebake("bake " + shell_quoted(d / "model.json") + " " + shell_quoted((*takes_)[0]) +
-                  " --draco -o " + shell_quoted(d / "draco.glb"));
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  run = glovebake("view " + shell_quoted(d / "draco.glb") + " -o " + shell_quoted(d / "x.html"));
-  EXPECT_EQ(run.exit_code, 3) << run.output;
-  EXPECT_NE(run.output.find("draco.glb:/extensionsRequired: KHR_draco_mesh_compression"),
-            std::string::npos)
-      << run.output;
-  EXPECT_FALSE(fs::exists(d / "x.html"));
+}
+
+// A file baked with --draco: the page decodes its meshes with three's Draco decoder, from the
+// page itself (nothing fetched), and shows the hand where the same take without Draco is.
+TEST_F(ViewPage, PlaysADracoFile) {
+  REQUIRE_TOOL(have_browser(), "chromium with node and puppeteer-core (tests/external)");
+  const fs::path& d = dir();
+  for (const char* name : {"plain", "draco"}) {
+    const std::string draco = std::string(name) == "draco" ? " --draco" : "";
+    Invocation run =
+        glovebake("bake " + shell_quoted(d / "model.json") + " " + shell_quoted((*takes_)[0]) +
+                  draco + " -o " + shell_quoted(d / (std::string(name) + ".glb")));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    run = glovebake("view " + shell_quoted(d / (std::string(name) + ".glb")) + " -o " +
+                    shell_quoted(d / (std::string(name) + ".html")));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  EXPECT_NE(glb_json(d / "draco.glb").dump().find("KHR_draco_mesh_compression"), std::string::npos);
+  const std::vector<FileTake> file = file_takes(d / "draco.glb");
+  ASSERT_EQ(file.size(), 1u);
+  const std::string frames = "--frames 0," + std::to_string(file[0].frames / 2);
+  const nlohmann::json draco = check(d / "draco.html", d / "draco_check", frames);
+  const nlohmann::json plain = check(d / "plain.html", d / "plain_check", frames);
+  expect_takes_shown(draco, file);
+  ASSERT_EQ(draco["shots"].size(), 2u) << draco.dump(1);
+  ASSERT_EQ(plain["shots"].size(), 2u) << plain.dump(1);
+  const PixelChange change = changed_pixels(draco["shots"][0], draco["shots"][1]);
+  EXPECT_GT(change.inside, change.box_pixels / 50);
+  EXPECT_EQ(change.outside, 0u);
+  // The hand's screen box as without Draco (its 14-bit positions move it by under a pixel).
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (const char* key : {"x", "y", "width", "height"}) {
+      SCOPED_TRACE(std::string(key) + " of shot " + std::to_string(i));
+      EXPECT_NEAR(draco["shots"][i]["box"][key].get<double>(),
+                  plain["shots"][i]["box"][key].get<double>(), 1.5);
+    }
+  }
 }
 
 }  // namespace

@@ -4,10 +4,13 @@
 //
 //   node assemble.mjs --page DIR --three DIR --out viewer_page.inc --depfile viewer_page.d
 //
-// three.js's ES modules (three, and the GLTFLoader and OrbitControls add-ons with what they
-// import) become an import map of data: URLs, so a page opened from disk needs no server and
-// no network. Relative imports inside three's files are rewritten to the map's names; nothing
-// else in them changes.
+// three.js's ES modules (three, and the GLTFLoader, DRACOLoader and OrbitControls add-ons with
+// what they import) become an import map of data: URLs, so a page opened from disk needs no
+// server and no network. Relative imports inside three's files are rewritten to the map's
+// names, and DRACOLoader's decoder URLs (`new URL(file, import.meta.url)`, which a data: URL
+// cannot resolve) to the bare file names: the page gives it those files itself, from the map's
+// module glovebake/draco-decoder (three's own copy of the Draco decoder for glTF, its WASM
+// build). Nothing else in them changes.
 
 import { readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, relative, resolve } from 'node:path';
@@ -40,7 +43,8 @@ function fail(what) {
 // ---- three.js as an import map -------------------------------------------------------------
 
 const kEntries = ['build/three.module.js', 'examples/jsm/loaders/GLTFLoader.js',
-                  'examples/jsm/controls/OrbitControls.js'];
+                  'examples/jsm/loaders/DRACOLoader.js', 'examples/jsm/controls/OrbitControls.js'];
+const kDecoderUrl = /new URL\(\s*'([^']+)',\s*import\.meta\.url\s*\)\.toString\(\)/g;
 
 /// The import map's name of one of three's files (relative to the package).
 function module_name(file) {
@@ -57,7 +61,10 @@ const pending = [...kEntries];
 while (pending.length) {
   const file = pending.pop();
   if (modules.has(file)) continue;
-  const source = read(join(three_dir, file));
+  let source = read(join(three_dir, file));
+  if (file === 'examples/jsm/loaders/DRACOLoader.js') {
+    source = source.replace(kDecoderUrl, (all, path) => `'${path.split('/').pop()}'`);
+  }
   if (/\bimport\s*\(|import\.meta/.test(source)) fail(`${file}: dynamic import or import.meta`);
   const rewritten = source.replace(kImport, (all, start, head, quote, specifier) => {
     if (specifier === 'three') return all;
@@ -73,6 +80,14 @@ for (const [file, source] of [...modules].sort()) {
   imports[module_name(file)] =
       'data:text/javascript;base64,' + Buffer.from(source, 'utf8').toString('base64');
 }
+// The Draco decoder (WASM and its wrapper), loaded by the page only for a Draco file.
+const draco_dir = join(three_dir, 'examples/jsm/libs/draco/gltf');
+const wasm_path = join(draco_dir, 'draco_decoder.wasm');
+inputs.push(wasm_path);
+const decoder = `export const wasm_wrapper = ${JSON.stringify(read(join(draco_dir, 'draco_wasm_wrapper.js')))};\n` +
+                `export const wasm_base64 = "${readFileSync(wasm_path).toString('base64')}";\n`;
+imports['glovebake/draco-decoder'] =
+    'data:text/javascript;base64,' + Buffer.from(decoder, 'utf8').toString('base64');
 const three_version = JSON.parse(read(join(three_dir, 'package.json'))).version;
 
 // ---- the page ------------------------------------------------------------------------------

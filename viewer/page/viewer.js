@@ -13,6 +13,7 @@
 
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const $ = (id) => document.getElementById(id);
@@ -543,7 +544,16 @@ async function start() {
   wire_controls();
   use_camera(orbit_camera);
   const bytes = await glb_bytes();
-  const loaded = await new GLTFLoader().parseAsync(bytes, '');
+  // Draco meshes (bake --draco): three's decoder, from the page itself (no fetch), only
+  // loaded when the file has one; its workers end once the file is parsed.
+  const draco = new DRACOLoader();  // its WebAssembly build (the default where there is one)
+  draco._loadLibrary = async (url) => {
+    const { wasm_wrapper, wasm_base64 } = await import('glovebake/draco-decoder');
+    if (!url.endsWith('.wasm')) return wasm_wrapper;
+    return Uint8Array.from(atob(wasm_base64), (c) => c.charCodeAt(0)).buffer;
+  };
+  const loaded = await new GLTFLoader().setDRACOLoader(draco).parseAsync(bytes, '');
+  draco.dispose();
   // Keep what the page uses, not the parser: it holds the file's bytes (a one-hour take's
   // ~200 MB, twice), while the tracks hold only their own keys.
   for (const [object, association] of loaded.parser.associations) {
