@@ -27,7 +27,6 @@ using testing::TempDir;
 // The sample and its shipped model (calibrate's defaults), once for the suite.
 class ExamplesCliTest : public testing::CalibratedSampleSuite {
  protected:
-
   // A copy of the sample's session folder (its examples/) to break.
   fs::path session_copy() const {
     const fs::path copy = out_ / "session";

@@ -64,8 +64,8 @@ TEST_F(FirstHourTest, AFolderWhereAFileIsExpectedIsAnInputErrorNamingIt) {
   expect_directory_error("convert " + shell_quoted(meshes) + " -o " + shell_quoted(out_ / "m.trc"),
                          meshes);
   expect_directory_error("inspect " + shell_quoted(meshes), meshes);
-  expect_directory_error("evaluate " + shell_quoted(meshes) + " " + q(s("examples.json")) + " --loo",
-                         meshes);
+  expect_directory_error(
+      "evaluate " + shell_quoted(meshes) + " " + q(s("examples.json")) + " --loo", meshes);
   EXPECT_TRUE(fs::is_empty(out_.path()));
 
   // Named inside a file: a mesh, the reference markers, an example's markers, a model's mesh.
@@ -251,10 +251,12 @@ TEST_F(FirstHourTest, OneExitCodeRule) {
   const fs::path c3d = out_ / "p.c3d";
   expect("predict " + model() + " " + take() + " -o " + shell_quoted(c3d), 2, "must end in .trc",
          c3d);
-  expect("convert " + q(s("reference.trc")) + " -o " + shell_quoted(c3d), 2, "must end in .trc", c3d);
+  expect("convert " + q(s("reference.trc")) + " -o " + shell_quoted(c3d), 2, "must end in .trc",
+         c3d);
   const fs::path yaml = out_ / "m.yaml";
-  expect("calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) + " -o " + shell_quoted(yaml), 2,
-         "must end in .json", yaml);
+  expect(
+      "calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) + " -o " + shell_quoted(yaml),
+      2, "must end in .json", yaml);
   const fs::path glb = out_ / "x.glb";
   expect("pose " + model() + " --frame " + take() + ":480 -o " + shell_quoted(glb), 3,
          (*dir_ / "s/takes/fist_to_open.csv").string() + ":row 480: no such row", glb);
@@ -296,8 +298,8 @@ TEST_F(FirstHourTest, EmbeddedMeshesMakeAModelThatTravelsAlone) {
   const fs::path alone = out_ / "farm/node7/model.json";
   fs::create_directories(alone.parent_path());
   const Invocation embedded =
-      glovebake("calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) + " --embed-meshes -o " +
-                shell_quoted(out_ / "embedded.json"));
+      glovebake("calibrate " + q(s("hand.json")) + " " + q(s("examples.json")) +
+                " --embed-meshes -o " + shell_quoted(out_ / "embedded.json"));
   ASSERT_EQ(embedded.exit_code, 0) << embedded.output;
   fs::copy_file(out_ / "embedded.json", alone);
   EXPECT_FALSE(contains(testing::read_text(alone), "\"mesh\":"));
@@ -418,8 +420,8 @@ TEST_F(FirstHourTest, EvaluateTakesACalibratedModel) {
   std::ofstream(combined) << all.dump(1);
   const std::string held = eval["examples"][0]["name"];
   const Invocation refit =
-      glovebake("evaluate " + q(s("hand.json")) + " " + shell_quoted(combined) + " --holdout " + held +
-                " --methods linear --json " + shell_quoted(out_ / "refit.json"));
+      glovebake("evaluate " + q(s("hand.json")) + " " + shell_quoted(combined) + " --holdout " +
+                held + " --methods linear --json " + shell_quoted(out_ / "refit.json"));
   ASSERT_EQ(refit.exit_code, 0) << refit.output;
   const nlohmann::json a = nlohmann::json::parse(testing::read_text(out_ / "model_eval.json"));
   const nlohmann::json b = nlohmann::json::parse(testing::read_text(out_ / "refit.json"));

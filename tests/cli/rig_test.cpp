@@ -33,7 +33,6 @@ using testing::TempDir;
 // The sample and its shipped model (calibrate's defaults), once for the suite.
 class RigCliTest : public testing::CalibratedSampleSuite {
  protected:
-
   TempDir out_;
 };
 
