@@ -13,6 +13,7 @@
 #include "core/marker_spread.h"
 #include "exporter/write_hand.h"
 #include "importers/read_hand.h"
+#include "importers/read_marker_map.h"
 #include "importers/read_markers.h"
 #include "importers/read_mesh.h"
 #include "importers/read_sensor_map.h"
@@ -129,6 +130,23 @@ RigResult build_rig(const RigRequest& request) {
           theirs;
   }
 
+  // The template's name of each capture label (the marker map's, else the label itself).
+  std::vector<std::string_view> segment_names;
+  for (const TemplateSegment& t : segments) segment_names.push_back(t.name);
+  MarkerMap marker_map;
+  if (!request.marker_map.empty()) marker_map = read_marker_map(request.marker_map, segment_names);
+  const auto template_name = [&](const std::string& label) -> std::string {
+    for (const auto& [ours, theirs] : marker_map.renamed)
+      if (theirs == label) return ours;
+    return label;
+  };
+  // A template marker as the capture should label it.
+  const auto expected_label = [&](const std::string& name) -> std::string {
+    for (const auto& [ours, theirs] : marker_map.renamed)
+      if (ours == name) return theirs + " (" + name + ")";
+    return name;
+  };
+
   const MarkerData reference = read_markers(request.reference_markers);
   const std::vector<Eigen::Vector3d> mean = mean_positions(reference);
   const std::string capture = request.reference_markers.string();
@@ -152,7 +170,7 @@ RigResult build_rig(const RigRequest& request) {
     // Markers: every <segment>_<k> of the capture, by k.
     std::vector<std::pair<int, std::size_t>> labels;
     for (std::size_t m = 0; m < reference.marker_count(); ++m) {
-      if (const int k = marker_number(reference.labels[m], t.name)) {
+      if (const int k = marker_number(template_name(reference.labels[m]), t.name)) {
         labels.emplace_back(k, m);
         matched[m] = true;
       }
@@ -161,7 +179,7 @@ RigResult build_rig(const RigRequest& request) {
     std::vector<std::string> missing, never_seen;
     for (int k = 1; k <= kTemplateMarkersPerSegment; ++k) {
       if (std::none_of(labels.begin(), labels.end(), [&](const auto& l) { return l.first == k; }))
-        missing.push_back(segment.name + "_" + std::to_string(k));
+        missing.push_back(expected_label(segment.name + "_" + std::to_string(k)));
     }
     std::vector<Eigen::Vector3d> points;
     for (const auto& [k, m] : labels) {
@@ -177,8 +195,11 @@ RigResult build_rig(const RigRequest& request) {
           capture, "labels",
           "segment \"" + segment.name + "\" has " +
               (labels.empty() ? std::string("no markers") : "only " + joined(report.markers)) +
-              ": missing " + joined(missing) + " (3 markers per segment, labelled <segment>_1, " +
-              "_2, _3)");
+              ": missing " + joined(missing) +
+              (marker_map.renamed.empty()
+                   ? " (3 markers per segment, labelled <segment>_1, _2, _3)"
+                   : " (3 markers per segment, <segment>_1, _2, _3 or the labels " +
+                         marker_map.source + " gives them)"));
     }
     for (const std::string& label : never_seen)
       result.problems.emplace_back(capture, "marker \"" + label + "\"", "missing in every frame");

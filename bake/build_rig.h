@@ -1,8 +1,9 @@
 #pragma once
 // A performer's rig from the standard template (`glovebake rig`): the 18-segment tree and its
 // driving sensors (core/hand_template.h), the reference capture's markers matched to segments
-// by name (`<segment>_1`, `_2`, `_3`, ...), a mesh per segment by file name
-// (`<segment>.ply|.obj|.stl|.off`), and an optional sensor map renaming the sensors.
+// by name (`<segment>_1`, `_2`, `_3`, ..., or the labels a marker map gives them), a mesh per
+// segment by file name (`<segment>.ply|.obj|.stl|.off`), and an optional sensor map renaming
+// the sensors.
 
 #include <filesystem>
 #include <string>
@@ -23,6 +24,10 @@ struct RigRequest {
   std::filesystem::path sensor_map;         // glovebake-sensors/1; empty: the template's names
   double mesh_units_to_mm = 1.0;            // the meshes' unit: 1 (mm) or 1000 (m)
   std::string name;                         // the rig's name; empty: "right hand" / "left hand"
+  /// glovebake-markers/1: the template's marker names → the capture's labels, for a marker
+  /// set named its own way; empty: the capture is labelled <segment>_<k>. The rig keeps the
+  /// capture's labels (the posture sessions' captures use them too).
+  std::filesystem::path marker_map;
 };
 
 struct RigSegmentReport {

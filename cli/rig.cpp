@@ -21,6 +21,7 @@ int run_rig(Args& args) {
   auto side = args.option("--template");
   auto sensors = args.option("--sensors");
   auto units = args.option("--mesh-units");
+  auto marker_map = args.option("--marker-map");
   auto rest = args.positionals();
   args.finish();
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
@@ -43,8 +44,10 @@ int run_rig(Args& args) {
                      *units + "'");
   }
   if (sensors) request.sensor_map = *sensors;
+  if (marker_map) request.marker_map = *marker_map;
   std::vector<std::filesystem::path> inputs = {request.reference_markers};
   if (sensors) inputs.push_back(*sensors);
+  if (marker_map) inputs.push_back(*marker_map);
   check_output(*out, inputs);
 
   const RigResult result = build_rig(request);
@@ -87,10 +90,12 @@ int run_rig(Args& args) {
 const Command kRigCommand = {
     "rig", "build hand.json from the 18-segment template, reference markers and meshes",
     "usage: glovebake rig --markers REFERENCE.trc --meshes DIR -o HAND.json\n"
-    "                     [--template right|left] [--sensors MAP.json] [--mesh-units mm|m]\n\n"
+    "                     [--template right|left] [--sensors MAP.json] [--marker-map MAP.json]\n"
+    "                     [--mesh-units mm|m]\n\n"
     "Builds the rig from the standard 18-segment template (the sample hand's tree and driving\n"
     "sensors: docs/your-own-hand.md): each segment's markers are the reference capture's\n"
-    "labels <segment>_1, <segment>_2, <segment>_3 (more allowed), its mesh DIR/<segment>.ply\n"
+    "labels <segment>_1, <segment>_2, <segment>_3 (more allowed; or a marker set's own labels\n"
+    "through --marker-map), its mesh DIR/<segment>.ply\n"
     "(or .obj, .stl, .off). Checks what inspect checks (the rig as read_hand reads it, every\n"
     "mesh with CGAL), that markers lie on their meshes and that the hand is the template's\n"
     "side; names every missing marker and mesh with the name expected, and writes nothing then.\n\n"
@@ -101,6 +106,8 @@ const Command kRigCommand = {
     "  --template T    right (default) or left (the mirror image: same names, tree, sensors)\n"
     "  --sensors FILE  a sensor map (glovebake-sensors/1, docs/formats.md): the template's\n"
     "                  sensor names → the glove's\n"
+    "  --marker-map FILE  a marker map (glovebake-markers/1, docs/formats.md): the template's\n"
+    "                  marker names → the capture's labels (the rig keeps the capture's)\n"
     "  --mesh-units U  the meshes' unit: mm (default) or m\n\n"
     "example: glovebake rig --markers reference.trc --meshes meshes -o hand.json\n",
     run_rig};

@@ -17,6 +17,7 @@ add_library(glovebake_importers STATIC
   # rig, examples, glove CSV, the model file
   read_glove_csv.cpp
   read_hand.cpp
+  read_marker_map.cpp
   read_sensor_map.cpp
   read_model.cpp
   # markers: TRC, CSV, C3D

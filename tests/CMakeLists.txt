@@ -24,7 +24,7 @@ glovebake_test(importers_tests
     importers/model_file_test.cpp
     importers/model_file_weights_test.cpp
     importers/read_hand_test.cpp
-    importers/read_sensor_map_test.cpp
+    importers/read_marker_map_test.cpp importers/read_sensor_map_test.cpp
     # markers: TRC, CSV, C3D
     importers/read_c3d_test.cpp
     importers/read_marker_csv_test.cpp

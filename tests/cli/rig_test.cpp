@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "exporter/write_markers.h"
@@ -222,6 +224,79 @@ TEST_F(RigCliTest, ASensorMapRenamesTheSensors) {
                                      q(s("meshes")) + " --sensors " + q(map) + " -o " + q(hand));
   EXPECT_EQ(clash.exit_code, 3) << clash.output;
   EXPECT_TRUE(contains(clash.output, "\"palm_arch\" is already a template sensor")) << clash.output;
+}
+
+// A marker set labelled its own way (here Vicon-style "Hand:<name>"): a marker map matches its
+// labels to the template, and the rig is the sample's with the capture's labels.
+TEST_F(RigCliTest, AMarkerMapMatchesAStudiosLabels) {
+  const HandRig sample = read_hand(s("hand.json"));
+  // The reference capture with every label renamed in its Frame# line.
+  std::istringstream in(testing::read_text(s("reference.trc")));
+  const fs::path renamed = out_ / "studio.trc";
+  {
+    std::ofstream trc(renamed);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("Frame#", 0) == 0) {
+        std::string out_line, cell;
+        std::istringstream cells(line);
+        bool first = true;
+        while (std::getline(cells, cell, '\t')) {
+          const bool marker = std::find(sample.marker_names.begin(), sample.marker_names.end(),
+                                        cell) != sample.marker_names.end();
+          out_line += (first ? "" : "\t") + (marker ? "Hand:" + cell : cell);
+          first = false;
+        }
+        line = out_line;
+      }
+      trc << line << "\n";
+    }
+  }
+  nlohmann::json markers = nlohmann::json::object();
+  for (const std::string& name : sample.marker_names) markers[name] = "Hand:" + name;
+  const fs::path map = out_ / "markers.json";
+  std::ofstream(map) << nlohmann::json{
+      {"format", "glovebake-markers/1"},
+      {"markers", markers}}.dump(1);
+  const fs::path hand = out_ / "studio_hand.json";
+  const Invocation run = glovebake("rig --markers " + q(renamed) + " --meshes " + q(s("meshes")) +
+                                   " --marker-map " + q(map) + " -o " + q(hand));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_FALSE(contains(run.output, "warning")) << run.output;
+  const HandRig rig = read_hand(hand);
+  ASSERT_EQ(rig.marker_names.size(), sample.marker_names.size());
+  for (std::size_t m = 0; m < rig.marker_names.size(); ++m)
+    EXPECT_EQ(rig.marker_names[m], "Hand:" + sample.marker_names[m]);
+  EXPECT_EQ(rig.reference_mm, sample.reference_mm);
+  for (std::size_t i = 0; i < rig.segments.size(); ++i)
+    EXPECT_EQ(rig.segments[i].markers, sample.segments[i].markers);
+
+  // Without the map nothing matches; with a label the capture lacks, it is named both ways.
+  const Invocation unmapped = glovebake("rig --markers " + q(renamed) + " --meshes " +
+                                        q(s("meshes")) + " -o " + q(out_ / "x.json"));
+  EXPECT_EQ(unmapped.exit_code, 3) << unmapped.output;
+  EXPECT_TRUE(contains(unmapped.output, "segment \"forearm\" has no markers: missing forearm_1"))
+      << unmapped.output;
+  markers["forearm_2"] = "Hand:forearm_two";
+  std::ofstream(map) << nlohmann::json{
+      {"format", "glovebake-markers/1"},
+      {"markers", markers}}.dump(1);
+  const Invocation lacking =
+      glovebake("rig --markers " + q(renamed) + " --meshes " + q(s("meshes")) + " --marker-map " +
+                q(map) + " -o " + q(out_ / "x.json"));
+  EXPECT_EQ(lacking.exit_code, 3) << lacking.output;
+  EXPECT_TRUE(contains(lacking.output,
+                       "missing Hand:forearm_two (forearm_2) (3 markers per "
+                       "segment, <segment>_1, _2, _3 or the labels " +
+                           map.string() + " gives them)"))
+      << lacking.output;
+  EXPECT_FALSE(fs::exists(out_ / "x.json"));
+  std::ofstream(map) << R"({"format": "glovebake-markers/1", "markers": {"forarm_1": "A"}})";
+  const Invocation typo = glovebake("rig --markers " + q(renamed) + " --meshes " + q(s("meshes")) +
+                                    " --marker-map " + q(map) + " -o " + q(out_ / "x.json"));
+  EXPECT_EQ(typo.exit_code, 3) << typo.output;
+  EXPECT_TRUE(contains(typo.output,
+                       map.string() + ":/markers/forarm_1: \"forarm_1\" is not a template marker"))
+      << typo.output;
 }
 
 TEST_F(RigCliTest, RigUsageErrors) {
