@@ -545,7 +545,9 @@ async function start() {
   use_camera(orbit_camera);
   const bytes = await glb_bytes();
   // Draco meshes (bake --draco): three's decoder, from the page itself (no fetch), only
-  // loaded when the file has one; its workers end once the file is parsed.
+  // loaded when the file has one; its workers end once the file is parsed. _loadLibrary is
+  // DRACOLoader's private fetch of its decoder files (three is pinned; ViewPage.PlaysADracoFile
+  // fails if an update renames it).
   const draco = new DRACOLoader();  // its WebAssembly build (the default where there is one)
   draco._loadLibrary = async (url) => {
     const { wasm_wrapper, wasm_base64 } = await import('glovebake/draco-decoder');
