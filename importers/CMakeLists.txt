@@ -18,6 +18,7 @@ add_library(glovebake_importers STATIC
   read_glove_csv.cpp
   read_hand.cpp
   read_marker_map.cpp
+  read_renames.cpp
   read_sensor_map.cpp
   read_model.cpp
   # markers: TRC, CSV, C3D
