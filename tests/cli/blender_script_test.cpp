@@ -90,6 +90,13 @@ class BlenderImportTest : public BlenderScriptTest {
     return report + checked;
   }
 
+  // The sample's take baked with `camera` (bake --camera) into `glb`.
+  testing::Invocation bake_with_camera(const fs::path& camera, const fs::path& glb) const {
+    return glovebake("bake " + shell_quoted(dir_.path() / "model.json") + " " +
+                     shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " --camera " +
+                     shell_quoted(camera) + " -o " + shell_quoted(glb));
+  }
+
   fs::path script_;
 };
 
@@ -135,10 +142,7 @@ TEST_F(BlenderImportTest, MakesTheStudioCameraTheSceneCamera) {
     "fx": 1500.0, "fy": 1500.0, "cx": 1056.0, "cy": 486.0,
     "world_to_camera": {"rotation": [[1,0,0],[0,1,0],[0,0,1]], "translation": [0,0,700], "unit": "mm"}})";
   const fs::path glb = dir_.path() / "camera.glb";
-  const testing::Invocation bake =
-      glovebake("bake " + shell_quoted(dir_.path() / "model.json") + " " +
-                shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " --camera " +
-                shell_quoted(camera) + " -o " + shell_quoted(glb));
+  const testing::Invocation bake = bake_with_camera(camera, glb);
   ASSERT_EQ(bake.exit_code, 0) << bake.output;
   const std::string report =
       import(glb, "--clear",
@@ -165,10 +169,7 @@ TEST_F(BlenderImportTest, PlaysAMovingCamerasTrack) {
                                            << "0,-22,0,380,0," << h << "," << h << ",0\n"
                                            << "4,80,0,380,0," << h << "," << h << ",0\n";
   const fs::path glb = dir_.path() / "moving.glb";
-  const testing::Invocation bake =
-      glovebake("bake " + shell_quoted(dir_.path() / "model.json") + " " +
-                shell_quoted(dir_.path() / "s/takes/fist_to_open.csv") + " --camera " +
-                shell_quoted(camera) + " -o " + shell_quoted(glb));
+  const testing::Invocation bake = bake_with_camera(camera, glb);
   ASSERT_EQ(bake.exit_code, 0) << bake.output;
   // The camera's world position (Blender: z up, metres, as the rig) at frames 0, 240 and 479.
   const std::string at =
@@ -192,8 +193,7 @@ TEST_F(BlenderImportTest, RendersTheSilhouetteGlovebakeRenderDoes) {
   const std::string take = shell_quoted(dir_.path() / "s/takes/fist_to_open.csv");
   const std::string model = shell_quoted(dir_.path() / "model.json");
   const fs::path glb = dir_.path() / "camera.glb";
-  const testing::Invocation bake = glovebake("bake " + model + " " + take + " --camera " +
-                                             shell_quoted(camera) + " -o " + shell_quoted(glb));
+  const testing::Invocation bake = bake_with_camera(camera, glb);
   ASSERT_EQ(bake.exit_code, 0) << bake.output;
   const testing::Invocation render =
       glovebake("render " + model + " " + take + " --camera " + shell_quoted(camera) + " -o " +

@@ -136,6 +136,19 @@ int run_task(const nlohmann::json& task, std::string& output) {
   return code;
 }
 
+// A render of the four takes' frames 0, 100 and 200 (--frames 0:200:100) in `farm`, each frame
+// present and byte for byte `local`'s but the header's date.
+void expect_same_frames(const fs::path& farm, const fs::path& local) {
+  for (const char* take : {"a", "b", "c", "d"})
+    for (const char* frame : {"0000", "0100", "0200"}) {
+      const std::string name = std::string(take) + "/" + take + "." + frame + ".exr";
+      SCOPED_TRACE(name);
+      ASSERT_TRUE(fs::exists(farm / name));
+      EXPECT_TRUE(testing::exr_without_date(farm / name) ==
+                  testing::exr_without_date(local / name));
+    }
+}
+
 // A render on the farm: a task per range of frames, each the resumable batch of its take and
 // frames; merged, the frames those of a local batch --render, byte for byte but the date.
 TEST_F(FarmTest, RenderTasksCoverEachTakesFramesInRanges) {
@@ -175,13 +188,7 @@ TEST_F(FarmTest, RenderTasksCoverEachTakesFramesInRanges) {
   const Invocation baked = glovebake("batch " + model() + " " + takes() + " -o " +
                                      shell_quoted(local) + render + " -j 2");
   ASSERT_EQ(baked.exit_code, 0) << baked.output;
-  for (const char* take : {"a", "b", "c", "d"})
-    for (const char* frame : {"0000", "0100", "0200"}) {
-      const std::string name = std::string(take) + "/" + take + "." + frame + ".exr";
-      SCOPED_TRACE(name);
-      ASSERT_TRUE(fs::exists(out / name));
-      EXPECT_TRUE(testing::exr_without_date(out / name) == testing::exr_without_date(local / name));
-    }
+  expect_same_frames(out, local);
   // Planned again: every range is up to date; a lost frame makes its range's task pending.
   fs::remove(out / "c/c.0200.exr");
   const Invocation again = glovebake(farm + " --farm tasks");
@@ -411,14 +418,7 @@ TEST_F(FarmTest, SlurmBakesEqualALocalBatchAndRedoesACancelledTask) {
   const Invocation local_render = glovebake("batch " + model() + " " + takes() + " -o " +
                                             shell_quoted(local_frames) + render + " -j 2");
   ASSERT_EQ(local_render.exit_code, 0) << local_render.output;
-  for (const char* take : {"a", "b", "c", "d"})
-    for (const char* frame : {"0000", "0100", "0200"}) {
-      const std::string name = std::string(take) + "/" + take + "." + frame + ".exr";
-      SCOPED_TRACE(name);
-      ASSERT_TRUE(fs::exists(frames / name));
-      EXPECT_TRUE(testing::exr_without_date(frames / name) ==
-                  testing::exr_without_date(local_frames / name));
-    }
+  expect_same_frames(frames, local_frames);
 }
 
 }  // namespace
