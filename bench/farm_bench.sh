@@ -29,13 +29,7 @@ while (($#)); do
   esac
 done
 
-if [[ ! -f "$build/CMakeCache.txt" ]]; then
-  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF >/dev/null
-fi
-type=$(sed -n 's/^CMAKE_BUILD_TYPE:STRING=//p' "$build/CMakeCache.txt")
-echo "farm_bench: $type build in $build"
-cmake --build "$build" -j"$(nproc)" --target glovebake >/dev/null
-glovebake=$build/cli/glovebake
+bench_build farm_bench "$root" "$build"
 cores=$(nproc)
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/glovebake-farm-bench-XXXXXX")

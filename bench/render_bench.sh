@@ -24,13 +24,7 @@ for tool in taskset oiiotool; do
   command -v "$tool" >/dev/null || { echo "render_bench: $tool is missing" >&2; exit 1; }
 done
 
-if [[ ! -f "$build/CMakeCache.txt" ]]; then
-  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF >/dev/null
-fi
-type=$(sed -n 's/^CMAKE_BUILD_TYPE:STRING=//p' "$build/CMakeCache.txt")
-echo "render_bench: $type build in $build"
-cmake --build "$build" -j"$(nproc)" --target glovebake >/dev/null
-glovebake=$build/cli/glovebake
+bench_build render_bench "$root" "$build"
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/glovebake-render-bench-XXXXXX")
 trap 'rm -rf "$work"' EXIT
