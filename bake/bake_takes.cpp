@@ -11,7 +11,7 @@
 #include "animation/reduce_keys.h"
 #include "bake/frame_tables.h"
 #include "bake/prepare_take.h"
-#include "bake/render_take.h"
+#include "core/camera.h"
 #include "core/errors.h"
 #include "exporter/estimate_pivots.h"
 #include "importers/read_mesh.h"

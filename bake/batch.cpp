@@ -113,10 +113,11 @@ bool frames_up_to_date(const BatchEntry& previous, const BatchEntry& entry,
     if (frame_range_text(asked) != previous.frame_range) return false;
   }
   const std::string stem = fs::path(entry.take).stem().string();
+  std::vector<std::string> extensions = {".exr"};
+  if (render.preview) extensions.push_back(".png");
   std::error_code ec;
   for (long n = range.first; n <= range.last; n += range.step) {
-    for (const char* extension : {".exr", ".png"}) {
-      if (std::string_view(extension) == ".png" && !render.preview) continue;
+    for (const std::string& extension : extensions) {
       const auto time =
           fs::last_write_time(fs::path(entry.output) / frame_file_name(stem, n, extension), ec);
       if (ec || time < newest) return false;

@@ -147,8 +147,10 @@ std::vector<FrameRange> frame_chunks(const FrameRange& range, std::size_t per_ta
 std::vector<FarmTask> farm_tasks(const FarmRequest& request, const HandModel& model) {
   const BatchRequest& batch = request.batch;
   std::vector<FarmTask> tasks;
-  for (const std::string& take : batch.takes) {
+  for (std::size_t t = 0; t < batch.takes.size(); ++t) {
+    const std::string& take = batch.takes[t];
     FarmTask task;
+    task.take_index = t;
     task.take = take;
     std::optional<FrameRange> range;
     if (batch.render) range = batch.render->frames;
@@ -323,11 +325,9 @@ FarmPlan plan_farm(const FarmRequest& request, const HandModel& model) {
 
   const std::vector<BatchEntry> entries = batch_entries(batch);
   for (const std::string& take : batch.takes) absolute(take, "a take");
-  std::size_t take_index = 0;
   for (FarmTask task : farm_tasks(request, model)) {
     const std::size_t i = task.index;
-    while (batch.takes[take_index] != task.take) ++take_index;
-    const BatchEntry& entry = entries[take_index];
+    const BatchEntry& entry = entries[task.take_index];
     for (const std::string& a : task_argv(request, task, batch.out_dir, plan.paths.part(i)))
       task.argv.push_back(mapped(a, settings));
     task.inputs = {mapped(batch.model_path, settings), mapped(task.take, settings)};
@@ -547,11 +547,9 @@ BatchResult merge_farm_reports(const FarmRequest& request, const HandModel& mode
   const Submission submission = last_submission(paths);
   BatchResult result;
   const std::vector<BatchEntry> entries = batch_entries(batch);
-  std::size_t take_index = 0;
   for (const FarmTask& task : farm_tasks(request, model)) {
     const std::size_t i = task.index;
-    while (batch.takes[take_index] != task.take) ++take_index;
-    BatchEntry entry = entries[take_index];
+    BatchEntry entry = entries[task.take_index];
     const fs::path part = paths.part(i);
     const fs::path log = paths.log(i);
     std::error_code ec;

@@ -39,7 +39,8 @@ struct FarmSettings {
 /// One task: the command a farm node runs (paths as the farm sees them).
 struct FarmTask {
   std::size_t index = 0;
-  std::string take;  // as this machine sees it
+  std::size_t take_index = 0;  // its take's place in the batch
+  std::string take;            // as this machine sees it
   /// A render's frames for this task (absent: the batch's, all of the take by default).
   std::optional<FrameRange> frames;
   std::size_t frame_count = 0;    // how many frames that is, when known (0: not known)

@@ -108,16 +108,6 @@ std::vector<RigidMotion> seen_from(const StudioCamera& camera, const RigidMotion
   return out;
 }
 
-RigidMotion camera_pose_for_frame(const StudioCamera& camera, double t_s, long frame) {
-  if (const auto pose = camera_pose_at(camera, t_s)) return *pose;
-  const CameraTrack& track = *camera.track;
-  std::ostringstream why;
-  why << "frame " << frame << " is at take time " << t_s << " s, outside the camera track "
-      << track.source << " (" << track.times_s.front() << " to " << track.times_s.back()
-      << " s on the take's clock)";
-  throw SettingsError(why.str());
-}
-
 PosedTakeForRender pose_take_for_render(const HandModel& model, const std::string& take,
                                         const std::string& root, const BakeSettings& settings) {
   PosedTakeForRender out;

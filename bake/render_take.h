@@ -84,10 +84,6 @@ HandScene hand_scene(const HandModel& model, std::span<const TriangleMesh> meshe
 std::vector<RigidMotion> seen_from(const StudioCamera& camera, const RigidMotion& at,
                                    std::span<const RigidMotion> motions);
 
-/// The camera's pose at take time `t_s` (camera_pose_at); SettingsError naming the camera
-/// track, the frame's time and the track's span when it lies outside.
-RigidMotion camera_pose_for_frame(const StudioCamera& camera, double t_s, long frame);
-
 /// "<take>.<frame><extension>", the frame zero-padded to 4 digits.
 std::string frame_file_name(const std::string& take, long frame,
                             const std::string& extension = ".exr");

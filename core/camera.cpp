@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <iterator>
+#include <sstream>
+
+#include "core/errors.h"
 
 namespace glovebake {
 
@@ -28,6 +31,16 @@ std::optional<RigidMotion> camera_pose_at(const StudioCamera& camera, double t_s
   out.rotation = m0.rotation.slerp(a, m1.rotation).normalized();
   out.translation_mm = -(out.rotation * ((1 - a) * c0 + a * c1));
   return out;
+}
+
+RigidMotion camera_pose_for_frame(const StudioCamera& camera, double t_s, long frame) {
+  if (const auto pose = camera_pose_at(camera, t_s)) return *pose;
+  const CameraTrack& track = *camera.track;
+  std::ostringstream why;
+  why << "frame " << frame << " is at take time " << t_s << " s, outside the camera track "
+      << track.source << " (" << track.times_s.front() << " to " << track.times_s.back()
+      << " s on the take's clock)";
+  throw SettingsError(why.str());
 }
 
 }  // namespace glovebake

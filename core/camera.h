@@ -37,4 +37,8 @@ struct StudioCamera {
 /// absent outside the track's times.
 std::optional<RigidMotion> camera_pose_at(const StudioCamera& camera, double t_s);
 
+/// The same for output frame `frame` at `t_s`; SettingsError naming the camera track, the
+/// frame, its time and the track's span when it lies outside.
+RigidMotion camera_pose_for_frame(const StudioCamera& camera, double t_s, long frame);
+
 }  // namespace glovebake
