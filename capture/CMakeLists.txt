@@ -1,5 +1,6 @@
-# Live capture from a HID glove: device profiles, report decoding, the raw report log,
-# crash-safe take files, replay. hidapi (hidraw backend) is used in hid_device_hidapi.cpp only.
+# Live capture from a HID or serial glove: device profiles, report decoding, serial packet
+# framing, the raw log, crash-safe take files, replay. hidapi (hidraw backend) is used in
+# hid_device_hidapi.cpp only; termios in serial_port.cpp.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 find_package(Threads REQUIRED)
@@ -12,7 +13,9 @@ add_library(glovebake_capture STATIC
   hid_device.cpp
   hid_device_hidapi.cpp
   hid_log.cpp
+  packet_framer.cpp
   replay_hid_log.cpp
+  serial_port.cpp
   take_files.cpp
 )
 add_library(glovebake::capture ALIAS glovebake_capture)

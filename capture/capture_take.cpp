@@ -36,7 +36,7 @@ struct Handover {
   std::string error;
 };
 
-void read_reports(HidDevice& device, Clock::time_point start,
+void read_reports(RecordSource& device, Clock::time_point start,
                   std::optional<std::chrono::nanoseconds> duration, const std::atomic<bool>& quit,
                   Handover& handover) {
   std::vector<std::uint8_t> report;
@@ -80,13 +80,23 @@ struct ReaderThread {
 
 CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
                            const CaptureOptions& options) {
+  HidLogHeader header;
+  header.device = device.info();
+  return capture_take(device, header, profile, options);
+}
+
+CaptureResult capture_take(RecordSource& device, HidLogHeader log_header,
+                           const GloveProfile& profile, const CaptureOptions& options) {
   CaptureResult result;
   TakeFiles files;
-  create_take_files(options.csv_path, true, files);
+  create_take_files(options.csv_path, true, files, profile.transport);
   result.paths = files.paths;
 
   TakeEncoder encoder(profile);
-  files.hidlog.append(encode_hid_log_header({device.info(), options.profile_name, utc_now()}));
+  log_header.transport = profile.transport;
+  log_header.profile = options.profile_name;
+  log_header.started_utc = utc_now();
+  files.log.append(encode_hid_log_header(log_header));
   files.csv.append(encoder.csv_header());
   files.csv.sync_directory();
 
@@ -98,6 +108,7 @@ CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
   ReaderThread reader;
   reader.thread = std::thread(read_reports, std::ref(device), start, duration,
                               std::cref(reader.quit), std::ref(handover));
+  device.start();
 
   std::string batch;
   std::string csv;
@@ -118,7 +129,7 @@ CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
     }
     if (!batch.empty()) {
       // Log first: after a crash the log holds at least what the CSV holds.
-      files.hidlog.append(batch);
+      files.log.append(batch);
       csv.clear();
       for_each_hid_log_record(batch,
                               [&](std::uint64_t time_ns, std::span<const std::uint8_t> report) {
@@ -150,9 +161,11 @@ CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
     }
   }
   result.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
-  files.hidlog.sync();
+  if (result.end != CaptureEnd::kDisconnected) device.stop();
+  encoder.finish();
+  files.log.sync();
   files.csv.sync();
-  files.hidlog.close();
+  files.log.close();
   files.csv.close();
   result.stats = encoder.stats();
   return result;

@@ -1,8 +1,9 @@
 #pragma once
-// Live capture of a glove take: a reader thread takes reports from the device and stamps them
-// with the monotonic clock; the calling thread appends them to the raw log and the take CSV
-// at least every kFlushInterval, so a crash keeps all but the last moments. Not written via
-// AtomicFile on purpose: a temporary renamed at the end would lose the whole take on a crash.
+// Live capture of a glove take: a reader thread takes records (HID reports, or serial bytes)
+// from the device and stamps them with the monotonic clock; the calling thread appends them to the
+// raw log and the take CSV at least every kFlushInterval, so a crash keeps all but the last
+// moments. Not written via AtomicFile on purpose: a temporary renamed at the end would lose the
+// whole take on a crash.
 
 #include <atomic>
 #include <chrono>
@@ -13,6 +14,8 @@
 
 #include "capture/glove_profile.h"
 #include "capture/hid_device.h"
+#include "capture/hid_log.h"
+#include "capture/record_source.h"
 #include "capture/take_files.h"
 
 namespace glovebake {
@@ -38,13 +41,20 @@ enum class CaptureEnd { kStopped, kDuration, kDisconnected };
 struct CaptureResult {
   TakePaths paths;
   CaptureEnd end = CaptureEnd::kStopped;
-  std::string disconnect_error;  // hidapi's words when end == kDisconnected
+  std::string disconnect_error;  // the device's words when end == kDisconnected
   double elapsed_s = 0.0;
   TakeStats stats;
 };
 
 /// Records until `stop`, the duration or a disconnect, then syncs and closes both files.
-/// Throws OutputError when a file cannot be written (the reader thread is stopped first).
+/// `log_header` describes the device (its profile and start time are filled in here); the log
+/// is a serial one when the profile's transport is serial. Throws OutputError when a file
+/// cannot be written, InputError when the device cannot be started (the reader thread is
+/// stopped first).
+CaptureResult capture_take(RecordSource& source, HidLogHeader log_header,
+                           const GloveProfile& profile, const CaptureOptions& options);
+
+/// A HID glove: the log header describes `device`.
 CaptureResult capture_take(HidDevice& device, const GloveProfile& profile,
                            const CaptureOptions& options);
 

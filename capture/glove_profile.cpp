@@ -1,9 +1,12 @@
 #include "capture/glove_profile.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <string_view>
 
 #include "capture/hid_device.h"
+#include "capture/serial_port.h"
 #include "core/errors.h"
 #include "importers/json_reader.h"
 
@@ -13,7 +16,8 @@ namespace {
 using importers::json;
 using importers::JsonReader;
 
-constexpr const char* kFormat = "glovebake-glove-profile/1";
+constexpr const char* kFormatV1 = "glovebake-glove-profile/1";
+constexpr const char* kFormatV2 = "glovebake-glove-profile/2";
 
 int integer(const JsonReader& reader, const json& value, const std::string& pointer, int min,
             int max) {
@@ -97,6 +101,171 @@ bool overlaps(const ReportField& a, const ReportField& b) {
   return a.first_bit() < b.first_bit() + b.bits && b.first_bit() < a.first_bit() + a.bits;
 }
 
+// "24 0a 03" or "240a03": hexadecimal bytes, spaces between them optional.
+std::vector<std::uint8_t> hex_bytes(const JsonReader& reader, const json& value,
+                                    const std::string& pointer, bool allow_empty) {
+  const std::string text = value.is_string() ? value.get<std::string>() : std::string();
+  if (!value.is_string())
+    reader.fail(pointer, "expected a string of hexadecimal bytes such as \"24 0a\", found " +
+                             std::string(value.type_name()));
+  std::string digits;
+  for (char c : text) {
+    if (c == ' ') continue;
+    if (!std::isxdigit(static_cast<unsigned char>(c)))
+      reader.fail(pointer, "\"" + text + "\" is not hexadecimal bytes (such as \"24 0a\")");
+    digits += c;
+  }
+  if (digits.size() % 2 != 0)
+    reader.fail(pointer, "\"" + text + "\" has an odd number of hexadecimal digits");
+  if (digits.empty() && !allow_empty) reader.fail(pointer, "needs at least one byte");
+  std::vector<std::uint8_t> bytes;
+  for (std::size_t i = 0; i < digits.size(); i += 2)
+    bytes.push_back(static_cast<std::uint8_t>(std::stoi(digits.substr(i, 2), nullptr, 16)));
+  return bytes;
+}
+
+std::vector<std::vector<std::uint8_t>> commands(const JsonReader& reader, const json& value,
+                                                const std::string& pointer) {
+  const json& list = reader.array(value, pointer);
+  std::vector<std::vector<std::uint8_t>> out;
+  for (std::size_t i = 0; i < list.size(); ++i)
+    out.push_back(hex_bytes(reader, list[i], pointer + "/" + std::to_string(i), false));
+  return out;
+}
+
+// "8N1": data bits 5-8, parity N/E/O, stop bits 1 or 2.
+void line_framing(const JsonReader& reader, const json& value, const std::string& pointer,
+                  SerialSettings& serial) {
+  const std::string text = reader.string(value, pointer);
+  const bool ok = text.size() == 3 && text[0] >= '5' && text[0] <= '8' &&
+                  std::string_view("NEO").find(text[1]) != std::string_view::npos &&
+                  (text[2] == '1' || text[2] == '2');
+  if (!ok)
+    reader.fail(pointer,
+                "expected data bits, parity and stop bits such as \"8N1\", found \"" + text + "\"");
+  serial.data_bits = text[0] - '0';
+  serial.parity = text[1] == 'N' ? Parity::kNone : text[1] == 'E' ? Parity::kEven : Parity::kOdd;
+  serial.stop_bits = text[2] - '0';
+}
+
+SerialPacket read_packet(const JsonReader& reader, const json& object, const std::string& pointer) {
+  reader.only_keys(object, pointer, {"sync", "size", "length", "end", "checksum", "match"});
+  SerialPacket packet;
+  packet.sync = hex_bytes(reader, reader.member(object, pointer, "sync"), pointer + "/sync", false);
+  const bool has_size = object.contains("size");
+  const bool has_length = object.contains("length");
+  if (has_size == has_length)
+    reader.fail(pointer, "give the packet's \"size\" or a \"length\" field, one of them");
+  if (auto it = object.find("end"); it != object.end())
+    packet.end = hex_bytes(reader, *it, pointer + "/end", true);
+  if (auto it = object.find("checksum"); it != object.end()) {
+    const std::string at = pointer + "/checksum";
+    const json& c = reader.object(*it, at);
+    reader.only_keys(c, at, {"type", "from", "at"});
+    PacketChecksum checksum;
+    const std::string type = reader.string(reader.member(c, at, "type"), at + "/type");
+    if (type != "sum8" && type != "xor8")
+      reader.fail(at + "/type", "expected \"sum8\" or \"xor8\", found \"" + type + "\"");
+    checksum.kind = type == "sum8" ? ChecksumKind::kSum8 : ChecksumKind::kXor8;
+    if (auto f = c.find("from"); f != c.end())
+      checksum.from = integer(reader, *f, at + "/from", 0, kMaxReportBytes - 1);
+    checksum.at = integer(reader, reader.member(c, at, "at"), at + "/at", -kMaxReportBytes, -1);
+    if (-checksum.at <= static_cast<int>(packet.end.size()))
+      reader.fail(at + "/at", "the check byte falls in the packet's end bytes");
+    packet.checksum = checksum;
+  }
+  if (has_size) {
+    packet.size = integer(reader, object.at("size"), pointer + "/size", 1, kMaxReportBytes);
+  } else {
+    const std::string at = pointer + "/length";
+    const json& l = reader.object(object.at("length"), at);
+    reader.only_keys(l, at, {"byte", "bit", "bits", "endian", "add"});
+    reader.member(l, at, "byte");
+    reader.member(l, at, "bits");
+    FieldDefaults f;
+    read_field_keys(reader, l, at, false, f);
+    if (f.field.bits > 16) reader.fail(at + "/bits", "a length field has at most 16 bits");
+    PacketLength length{f.field, 0};
+    if (auto a = l.find("add"); a != l.end())
+      length.add = integer(reader, *a, at + "/add", -kMaxReportBytes, kMaxReportBytes);
+    if (static_cast<int>(length.field.end_byte()) > kMaxReportBytes)
+      reader.fail(at, "field ends past byte " + std::to_string(kMaxReportBytes));
+    if (length.field.byte < static_cast<int>(packet.sync.size()))
+      reader.fail(at + "/byte", "the length field overlaps the sync bytes");
+    packet.length = length;
+  }
+  if (packet.min_size() > packet.max_size())
+    reader.fail(pointer, "no packet size holds the sync, length, check and end bytes (at least " +
+                             std::to_string(packet.min_size()) + " bytes, at most " +
+                             std::to_string(packet.max_size()) + ")");
+  if (auto it = object.find("match"); it != object.end()) {
+    const json& list = reader.array(*it, pointer + "/match");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string at = pointer + "/match/" + std::to_string(i);
+      const json& m = reader.object(list[i], at);
+      reader.only_keys(m, at, {"byte", "value"});
+      PacketMatch match;
+      match.byte =
+          integer(reader, reader.member(m, at, "byte"), at + "/byte", 0, kMaxReportBytes - 1);
+      match.value = static_cast<std::uint8_t>(
+          integer(reader, reader.member(m, at, "value"), at + "/value", 0, 255));
+      packet.match.push_back(match);
+    }
+  }
+  return packet;
+}
+
+SerialSettings read_serial_transport(const JsonReader& reader, const json& object,
+                                     const std::string& pointer) {
+  reader.only_keys(object, pointer,
+                   {"type", "baud", "framing", "start", "stop", "command_gap_ms", "packet"});
+  SerialSettings serial;
+  const json& baud = reader.member(object, pointer, "baud");
+  serial.baud = integer(reader, baud, pointer + "/baud", 1, 4000000);
+  if (!is_standard_baud(serial.baud))
+    reader.fail(pointer + "/baud", std::to_string(serial.baud) +
+                                       " is not a standard serial speed (" + standard_bauds_text() +
+                                       ")");
+  if (auto it = object.find("framing"); it != object.end())
+    line_framing(reader, *it, pointer + "/framing", serial);
+  if (auto it = object.find("start"); it != object.end())
+    serial.start_commands = commands(reader, *it, pointer + "/start");
+  if (auto it = object.find("stop"); it != object.end())
+    serial.stop_commands = commands(reader, *it, pointer + "/stop");
+  if (auto it = object.find("command_gap_ms"); it != object.end())
+    serial.command_gap_ms = integer(reader, *it, pointer + "/command_gap_ms", 0, 10000);
+  serial.packet = read_packet(
+      reader, reader.object(reader.member(object, pointer, "packet"), pointer + "/packet"),
+      pointer + "/packet");
+  return serial;
+}
+
+// Fixed bytes of the packet a channel may not take: the sync and the length field, and with a
+// fixed size also the check and end bytes.
+void check_packet_bytes(const JsonReader& reader, const SerialPacket& packet,
+                        const ReportField& field, const std::string& pointer) {
+  const int first = field.byte;
+  const int last = static_cast<int>(field.end_byte()) - 1;
+  auto taken = [&](int from, int to, const char* what) {  // bytes [from, to]
+    if (first <= to && from <= last)
+      reader.fail(pointer, std::string("overlaps the packet's ") + what);
+  };
+  taken(0, static_cast<int>(packet.sync.size()) - 1, "sync bytes");
+  if (packet.length)
+    taken(packet.length->field.byte, static_cast<int>(packet.length->field.end_byte()) - 1,
+          "length field");
+  for (const PacketMatch& m : packet.match) taken(m.byte, m.byte, "match byte");
+  if (packet.size) {
+    const int size = *packet.size;
+    if (last >= size)
+      reader.fail(pointer, "ends past the packet's " + std::to_string(size) + " bytes");
+    if (!packet.end.empty())
+      taken(size - static_cast<int>(packet.end.size()), size - 1, "end bytes");
+    if (packet.checksum)
+      taken(size + packet.checksum->at, size + packet.checksum->at, "check byte");
+  }
+}
+
 }  // namespace
 
 std::size_t GloveProfile::report_size() const {
@@ -104,6 +273,26 @@ std::size_t GloveProfile::report_size() const {
   if (sequence) size = std::max(size, sequence->end_byte());
   for (const auto& c : channels) size = std::max(size, c.field.end_byte());
   return size;
+}
+
+int SerialPacket::min_size() const {
+  int size = static_cast<int>(sync.size() + end.size()) + (checksum ? 1 : 0);
+  if (length) size = std::max(size, static_cast<int>(length->field.end_byte()));
+  if (checksum) size = std::max(size, checksum->from - checksum->at);
+  for (const PacketMatch& m : match) size = std::max(size, m.byte + 1);
+  return this->size ? std::max(size, *this->size) : size;
+}
+
+int SerialPacket::max_size() const {
+  if (size) return *size;
+  const long long largest = (1LL << length->field.bits) - 1 + length->add;
+  return static_cast<int>(std::min<long long>(largest, kMaxReportBytes));
+}
+
+std::string SerialSettings::line_settings() const {
+  const char parity_letter = parity == Parity::kNone ? 'N' : parity == Parity::kEven ? 'E' : 'O';
+  return std::to_string(baud) + " " + std::to_string(data_bits) + parity_letter +
+         std::to_string(stop_bits);
 }
 
 std::vector<std::string> GloveProfile::channel_names() const {
@@ -115,13 +304,44 @@ std::vector<std::string> GloveProfile::channel_names() const {
 GloveProfile read_glove_profile(const std::filesystem::path& path) {
   const JsonReader reader(path);
   const json root = reader.parse();
-  reader.format(root, kFormat);
-  reader.only_keys(root, "",
-                   {"format", "name", "device", "report_id", "sequence", "defaults", "channels"});
+  const std::string format =
+      reader.string(reader.member(reader.object(root, ""), "", "format"), "/format");
+  if (format != kFormatV1 && format != kFormatV2) {
+    reader.fail("/format", "expected \"" + std::string(kFormatV1) + "\" or \"" + kFormatV2 +
+                               "\", found \"" + format + "\"");
+  }
+  const bool v2 = format == kFormatV2;
+  if (v2) {
+    reader.only_keys(
+        root, "",
+        {"format", "name", "transport", "device", "report_id", "sequence", "defaults", "channels"});
+  } else {
+    reader.only_keys(root, "",
+                     {"format", "name", "device", "report_id", "sequence", "defaults", "channels"});
+  }
 
   GloveProfile profile;
   profile.source = path.string();
   profile.name = reader.string(reader.member(root, "", "name"), "/name");
+  if (v2) {
+    const json& transport = reader.object(reader.member(root, "", "transport"), "/transport");
+    const std::string type =
+        reader.string(reader.member(transport, "/transport", "type"), "/transport/type");
+    if (type == "hid") {
+      reader.only_keys(transport, "/transport", {"type"});
+    } else if (type == "serial") {
+      profile.transport = Transport::kSerial;
+      profile.serial = read_serial_transport(reader, transport, "/transport");
+      if (root.contains("device"))
+        reader.fail("/device", "a serial glove is named by its port (--serial), not USB ids");
+      if (auto it = root.find("report_id"); it != root.end() && !it->is_null())
+        reader.fail(
+            "/report_id",
+            "report ids are for HID; a serial packet is selected by transport/packet/match");
+    } else {
+      reader.fail("/transport/type", "expected \"hid\" or \"serial\", found \"" + type + "\"");
+    }
+  }
 
   if (auto it = root.find("device"); it != root.end()) {
     const json& device = reader.object(*it, "/device");
@@ -147,6 +367,7 @@ GloveProfile read_glove_profile(const std::filesystem::path& path) {
     FieldDefaults f;
     read_field_keys(reader, sequence, "/sequence", false, f);
     check_fits(reader, f.field, "/sequence");
+    if (profile.serial) check_packet_bytes(reader, profile.serial->packet, f.field, "/sequence");
     profile.sequence = f.field;
   }
   FieldDefaults defaults;
@@ -186,6 +407,7 @@ GloveProfile read_glove_profile(const std::filesystem::path& path) {
     if (profile.report_id && channel.field.byte == 0) {
       reader.fail(pointer + "/byte", "byte 0 holds the report id");
     }
+    if (profile.serial) check_packet_bytes(reader, profile.serial->packet, channel.field, pointer);
     if (profile.sequence && overlaps(channel.field, *profile.sequence)) {
       reader.fail(pointer, "overlaps the sequence counter");
     }

@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "capture/record_source.h"
+
 namespace glovebake {
 
 struct HidDeviceInfo {
@@ -24,18 +26,10 @@ struct HidDeviceInfo {
   std::string path;           // e.g. /dev/hidraw3; what --path takes
 };
 
-enum class ReadStatus { kReport, kTimeout, kDisconnected };
-
-class HidDevice {
+/// A record is one input report, report id first when the device numbers its reports.
+class HidDevice : public RecordSource {
  public:
-  virtual ~HidDevice() = default;
   virtual const HidDeviceInfo& info() const = 0;
-  /// Waits up to `timeout_ms` for one input report. kReport: `report` holds it, report id
-  /// first when the device numbers its reports. kDisconnected: the device is gone (unplugged
-  /// or failing) and `error` says how; no later call will return a report. Never throws.
-  /// Called by one thread at a time.
-  virtual ReadStatus read(std::vector<std::uint8_t>& report, int timeout_ms,
-                          std::string& error) = 0;
 };
 
 /// Which device to open: a path, or vendor/product id with an optional USB interface.

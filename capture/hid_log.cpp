@@ -14,7 +14,8 @@
 namespace glovebake {
 namespace {
 
-constexpr char kMagic[8] = {'G', 'B', 'H', 'I', 'D', 'L', 'O', 'G'};
+constexpr char kHidMagic[8] = {'G', 'B', 'H', 'I', 'D', 'L', 'O', 'G'};
+constexpr char kSerialMagic[8] = {'G', 'B', 'S', 'E', 'R', 'L', 'O', 'G'};
 constexpr std::uint32_t kVersion = 1;
 constexpr std::uint32_t kMaxHeaderBytes = 65536;
 
@@ -87,6 +88,8 @@ void parse_header_text(const std::string& text, HidLogHeader& header, const std:
       std::from_chars(value.data(), value.data() + value.size(), header.device.interface_number);
     else if (key == "profile")
       header.profile = value;
+    else if (key == "line")
+      header.line_settings = value;
     else if (key == "started_utc")
       header.started_utc = value;
   }
@@ -103,21 +106,25 @@ std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
 
 std::string encode_hid_log_header(const HidLogHeader& header) {
   const HidDeviceInfo& d = header.device;
+  const bool serial = header.transport == Transport::kSerial;
   std::string text;
   text += "clock: monotonic, record times in ns since the start of the capture\n";
   text += "path: " + one_line(d.path) + "\n";
-  text += "vendor_id: " + hex4(d.vendor_id) + "\n";
-  text += "product_id: " + hex4(d.product_id) + "\n";
-  text += "manufacturer: " + one_line(d.manufacturer) + "\n";
-  text += "product: " + one_line(d.product) + "\n";
-  text += "serial: " + one_line(d.serial) + "\n";
-  text += "usage_page: " + hex4(d.usage_page) + "\n";
-  text += "usage: " + hex4(d.usage) + "\n";
-  text += "interface: " + std::to_string(d.interface_number) + "\n";
+  if (serial) text += "line: " + one_line(header.line_settings) + "\n";
+  if (!serial) {
+    text += "vendor_id: " + hex4(d.vendor_id) + "\n";
+    text += "product_id: " + hex4(d.product_id) + "\n";
+    text += "manufacturer: " + one_line(d.manufacturer) + "\n";
+    text += "product: " + one_line(d.product) + "\n";
+    text += "serial: " + one_line(d.serial) + "\n";
+    text += "usage_page: " + hex4(d.usage_page) + "\n";
+    text += "usage: " + hex4(d.usage) + "\n";
+    text += "interface: " + std::to_string(d.interface_number) + "\n";
+  }
   text += "profile: " + one_line(header.profile) + "\n";
   text += "started_utc: " + one_line(header.started_utc) + "\n";
   assert(text.size() <= kMaxHeaderBytes);
-  std::string out(kMagic, sizeof kMagic);
+  std::string out(serial ? kSerialMagic : kHidMagic, 8);
   put(out, kVersion, 4);
   put(out, text.size(), 4);
   return out + text;
@@ -141,18 +148,20 @@ HidLog read_hid_log(const std::filesystem::path& path) {
   if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
     throw InputError(source, "", "not a regular file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(source, "", "cannot open HID log");
+  if (!in) throw InputError(source, "", "cannot open the raw log");
   const std::string file{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   const auto* data = reinterpret_cast<const std::uint8_t*>(file.data());
   const std::size_t size = file.size();
 
-  if (size < 16 || std::memcmp(data, kMagic, sizeof kMagic) != 0) {
-    throw InputError(source, "byte 0", "not a glovebake HID log (no GBHIDLOG header)");
+  const bool hid = size >= 16 && std::memcmp(data, kHidMagic, 8) == 0;
+  const bool serial = size >= 16 && std::memcmp(data, kSerialMagic, 8) == 0;
+  if (!hid && !serial) {
+    throw InputError(source, "byte 0", "not a glovebake raw log (no GBHIDLOG or GBSERLOG header)");
   }
   const auto version = static_cast<std::uint32_t>(get(data + 8, 4));
   if (version != kVersion) {
     throw InputError(source, "byte 8",
-                     "HID log version " + std::to_string(version) + " (this glovebake reads 1)");
+                     "raw log version " + std::to_string(version) + " (this glovebake reads 1)");
   }
   const auto header_bytes = static_cast<std::uint32_t>(get(data + 12, 4));
   if (header_bytes > kMaxHeaderBytes || 16 + header_bytes > size) {
@@ -160,6 +169,7 @@ HidLog read_hid_log(const std::filesystem::path& path) {
                      "header length " + std::to_string(header_bytes) + " runs past the file");
   }
   HidLog log;
+  log.header.transport = serial ? Transport::kSerial : Transport::kHid;
   parse_header_text(file.substr(16, header_bytes), log.header, source);
 
   std::size_t at = 16 + header_bytes;

@@ -1,6 +1,7 @@
 #pragma once
-// The raw report log of a take (TAKE.hidlog): every input report as received, with its time,
-// so a take can be decoded again later with a corrected profile. Layout (docs/formats.md):
+// The raw log of a take (TAKE.hidlog): every input report as received, with its time, so a
+// take can be decoded again later with a corrected profile. A serial glove's log (TAKE.serlog)
+// is the same with "GBSERLOG": each record is the bytes of one read. Layout (docs/formats.md):
 //   "GBHIDLOG", u32 version = 1, u32 header length H, H bytes of "key: value\n" text,
 //   then records: u64 time_ns, u16 size, size bytes, u32 CRC-32 of the previous fields.
 // All integers little endian. A torn last record (crash, power loss) is detected and dropped.
@@ -12,14 +13,17 @@
 #include <string>
 #include <vector>
 
+#include "capture/glove_profile.h"
 #include "capture/hid_device.h"
 
 namespace glovebake {
 
 struct HidLogHeader {
-  HidDeviceInfo device;
-  std::string profile;      // name of the profile used live (information only)
-  std::string started_utc;  // wall clock at the start, ISO 8601 (information only)
+  Transport transport = Transport::kHid;  // the file's magic: GBHIDLOG or GBSERLOG
+  HidDeviceInfo device;                   // a serial log has only the path
+  std::string line_settings;              // serial: "230400 8N1"
+  std::string profile;                    // name of the profile used live (information only)
+  std::string started_utc;                // wall clock at the start, ISO 8601 (information only)
 };
 
 struct HidLogRecord {

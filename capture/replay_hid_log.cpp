@@ -1,10 +1,19 @@
 #include "capture/replay_hid_log.h"
 
+#include "core/errors.h"
+
 namespace glovebake {
 
 ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProfile& profile,
                             const std::filesystem::path& csv) {
   const HidLog log = read_hid_log(hidlog);
+  if (log.header.transport != profile.transport) {
+    const bool serial = log.header.transport == Transport::kSerial;
+    throw InputError(profile.source, "/transport",
+                     std::string("the log ") + hidlog.string() + " holds " +
+                         (serial ? "a serial glove's bytes" : "HID reports") +
+                         ", but this profile is for a " + (serial ? "HID" : "serial") + " glove");
+  }
   ReplayResult result;
   result.header = log.header;
   result.torn_tail_bytes = log.torn_tail_bytes;
@@ -22,6 +31,7 @@ ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProf
       text.clear();
     }
   }
+  encoder.finish();
   files.csv.append(text);
   files.csv.sync();
   files.csv.close();

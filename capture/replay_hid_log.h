@@ -17,8 +17,9 @@ struct ReplayResult {
   TakeStats stats;
 };
 
-/// Decodes every record of `hidlog` into a new take CSV at `csv` (never overwriting: see
-/// create_take_files). InputError for a damaged log, OutputError when it cannot write.
+/// Decodes every record of `hidlog` (a HID or a serial log) into a new take CSV at `csv` (never
+/// overwriting: see create_take_files). InputError for a damaged log or a profile of the other
+/// transport, OutputError when it cannot write.
 ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProfile& profile,
                             const std::filesystem::path& csv);
 

@@ -24,27 +24,32 @@ void truncate_to(const std::filesystem::path& path, std::uintmax_t size) {
 
 }  // namespace
 
-TakePaths take_paths(const std::filesystem::path& requested, int number) {
+const char* raw_log_extension(Transport transport) {
+  return transport == Transport::kSerial ? ".serlog" : ".hidlog";
+}
+
+TakePaths take_paths(const std::filesystem::path& requested, int number, Transport transport) {
   const std::string name = requested.filename().string();
   assert(ends_with(name, ".csv") && number >= 1);
   const std::string suffix = ends_with(name, ".glove.csv") ? ".glove" : "";
   std::string base = name.substr(0, name.size() - 4 - suffix.size());
   if (number > 1) base += "-" + std::to_string(number);
   return {requested.parent_path() / (base + suffix + ".csv"),
-          requested.parent_path() / (base + suffix + ".hidlog")};
+          requested.parent_path() / (base + suffix + raw_log_extension(transport))};
 }
 
-void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files) {
+void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files,
+                       Transport transport) {
   constexpr int kMaxNumber = 9999;
   for (int number = 1; number <= kMaxNumber; ++number) {
-    const TakePaths paths = take_paths(requested, number);
+    const TakePaths paths = take_paths(requested, number, transport);
     std::error_code error;
     if (std::filesystem::exists(paths.csv, error) ||
-        (with_log && std::filesystem::exists(paths.hidlog, error))) {
+        (with_log && std::filesystem::exists(paths.log, error))) {
       continue;
     }
     if (!files.csv.create_new(paths.csv)) continue;
-    if (with_log && !files.hidlog.create_new(paths.hidlog)) {
+    if (with_log && !files.log.create_new(paths.log)) {
       // Lost a race for the log name: give back the empty CSV just made, try the next number.
       files.csv.close();
       std::filesystem::remove(paths.csv, error);
@@ -59,6 +64,7 @@ void create_take_files(const std::filesystem::path& requested, bool with_log, Ta
 
 TakeEncoder::TakeEncoder(const GloveProfile& profile)
     : profile_(&profile), decoder_(profile), values_(profile.channels.size()) {
+  if (profile.serial) framer_.emplace(profile.serial->packet);
   stats_.ranges.resize(profile.channels.size());
 }
 
@@ -68,12 +74,31 @@ std::string TakeEncoder::csv_header() const {
   return header + "\n";
 }
 
-ReportKind TakeEncoder::add(std::uint64_t time_ns, std::span<const std::uint8_t> report,
-                            std::string& csv) {
-  ++stats_.reports;
+std::size_t TakeEncoder::add(std::uint64_t time_ns, std::span<const std::uint8_t> record,
+                             std::string& csv) {
+  if (!framer_) {
+    ++stats_.reports;
+    return add_report(time_ns, record, csv);
+  }
+  framer_->feed(record);
+  std::size_t rows = 0;
+  while (auto packet = framer_->next()) rows += add_report(time_ns, *packet, csv);
+  stats_.framing = framer_->stats();
+  stats_.reports = stats_.framing.packets;
+  return rows;
+}
+
+void TakeEncoder::finish() {
+  if (!framer_) return;
+  framer_->finish();
+  stats_.framing = framer_->stats();
+}
+
+std::size_t TakeEncoder::add_report(std::uint64_t time_ns, std::span<const std::uint8_t> report,
+                                    std::string& csv) {
   const ReportKind kind = decoder_.decode(report, values_);
   stats_.decode = decoder_.stats();
-  if (kind != ReportKind::kDecoded) return kind;
+  if (kind != ReportKind::kDecoded) return 0;
   csv += text::format_exact(static_cast<double>(time_ns) / 1e9);
   for (std::size_t c = 0; c < values_.size(); ++c) {
     const double v = values_[c];
@@ -84,7 +109,7 @@ ReportKind TakeEncoder::add(std::uint64_t time_ns, std::span<const std::uint8_t>
     if (!(range.max >= v)) range.max = v;
   }
   csv += '\n';
-  return kind;
+  return 1;
 }
 
 RecoverResult recover_take(const std::filesystem::path& csv) {
@@ -102,13 +127,16 @@ RecoverResult recover_take(const std::filesystem::path& csv) {
   }
   const std::string name = csv.filename().string();
   if (ends_with(name, ".csv")) {
-    const auto hidlog = csv.parent_path() / (name.substr(0, name.size() - 4) + ".hidlog");
-    std::error_code error;
-    if (std::filesystem::exists(hidlog, error)) {
+    for (Transport transport : {Transport::kHid, Transport::kSerial}) {
+      const auto path =
+          csv.parent_path() / (name.substr(0, name.size() - 4) + raw_log_extension(transport));
+      std::error_code error;
+      if (!std::filesystem::exists(path, error)) continue;
       result.has_hidlog = true;
-      const HidLog log = read_hid_log(hidlog);
+      const HidLog log = read_hid_log(path);
       result.hidlog_bytes_cut = log.torn_tail_bytes;
-      if (log.torn_tail_bytes) truncate_to(hidlog, log.valid_bytes);
+      if (log.torn_tail_bytes) truncate_to(path, log.valid_bytes);
+      break;
     }
   }
   return result;

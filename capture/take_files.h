@@ -1,12 +1,13 @@
 #pragma once
 // The files of a recorded take: naming (a take is never overwritten), creation, the CSV rows
-// decoded from reports (shared by live capture and replay, so both write the same bytes),
-// and trimming a torn tail after a crash.
+// decoded from reports or serial packets (shared by live capture and replay, so both write the
+// same bytes), and trimming a torn tail after a crash.
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -14,28 +15,35 @@
 #include "capture/append_file.h"
 #include "capture/decode_report.h"
 #include "capture/glove_profile.h"
+#include "capture/packet_framer.h"
 
 namespace glovebake {
 
 struct TakePaths {
   std::filesystem::path csv;
-  std::filesystem::path hidlog;
+  std::filesystem::path log;  // NAME.hidlog (HID reports) or NAME.serlog (serial bytes)
 };
+
+/// ".hidlog" or ".serlog".
+const char* raw_log_extension(Transport transport);
 
 /// Take `number` of `requested` (which ends in ".csv"): 1 is `requested` itself with the log
 /// NAME.hidlog beside NAME.csv; 2, 3, ... are NAME-2.csv / NAME-2.hidlog, .... A ".glove.csv"
 /// suffix stays whole: cup.glove.csv, cup-2.glove.csv (log cup.glove.hidlog, cup-2.glove.hidlog).
-TakePaths take_paths(const std::filesystem::path& requested, int number);
+/// A serial glove's log is NAME.serlog.
+TakePaths take_paths(const std::filesystem::path& requested, int number,
+                     Transport transport = Transport::kHid);
 
 struct TakeFiles {
   TakePaths paths;
   AppendFile csv;
-  AppendFile hidlog;  // not opened when created without a log
+  AppendFile log;  // not opened when created without a log
 };
 
 /// Creates the first numbered take whose CSV (and, with a log, the log) does not exist yet,
 /// with O_EXCL, so that an existing take is never overwritten, also not by a concurrent run.
-void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files);
+void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files,
+                       Transport transport = Transport::kHid);
 
 struct ChannelRange {
   double min = std::numeric_limits<double>::quiet_NaN();  // NaN until a report is decoded
@@ -43,27 +51,36 @@ struct ChannelRange {
 };
 
 struct TakeStats {
-  std::size_t reports = 0;  // every report received (each is in the log)
+  std::size_t reports = 0;  // every HID report received, or every serial packet framed
   DecodeStats decode;
+  FramingStats framing;              // serial gloves only
   std::vector<ChannelRange> ranges;  // per profile channel, over decoded reports
 };
 
-/// Report -> CSV row. Live capture and replay both go through this, in report order.
+/// Record -> CSV rows. Live capture and replay both go through this, in record order. A HID
+/// record is one report; a serial record is bytes as read, and a packet gets the time of the
+/// record that completed it.
 class TakeEncoder {
  public:
   explicit TakeEncoder(const GloveProfile& profile);
 
   /// "time,<channel>,...\n".
   std::string csv_header() const;
-  /// Decodes one report received `time_ns` after the start; appends its row ("time,v,...\n",
-  /// time in seconds) to `csv` when it is glove data.
-  ReportKind add(std::uint64_t time_ns, std::span<const std::uint8_t> report, std::string& csv);
+  /// Decodes one record received `time_ns` after the start; appends a row ("time,v,...\n",
+  /// time in seconds) to `csv` for each glove-data report or packet in it. Returns the rows.
+  std::size_t add(std::uint64_t time_ns, std::span<const std::uint8_t> record, std::string& csv);
+  /// At the end of the take: counts a serial packet that never completed.
+  void finish();
 
   const TakeStats& stats() const { return stats_; }
 
  private:
+  std::size_t add_report(std::uint64_t time_ns, std::span<const std::uint8_t> report,
+                         std::string& csv);
+
   const GloveProfile* profile_;
   ReportDecoder decoder_;
+  std::optional<PacketFramer> framer_;
   std::vector<double> values_;
   TakeStats stats_;
 };
@@ -80,8 +97,8 @@ struct RecoverResult {
 };
 
 /// Cuts what a crash may leave at the end of a take: the CSV after its last newline, the log
-/// (TAKE.hidlog beside TAKE.csv, if there) after its last good record. InputError when the log
-/// is damaged elsewhere; OutputError when a file cannot be truncated.
+/// (TAKE.hidlog or TAKE.serlog beside TAKE.csv, if there) after its last good record. InputError
+/// when the log is damaged elsewhere; OutputError when a file cannot be truncated.
 RecoverResult recover_take(const std::filesystem::path& csv);
 
 // --- implementation

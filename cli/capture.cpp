@@ -12,6 +12,7 @@
 
 #include "capture/capture_take.h"
 #include "capture/replay_hid_log.h"
+#include "capture/serial_port.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "core/errors.h"
@@ -79,12 +80,26 @@ std::string short_number(double value) {
   return buffer;
 }
 
-std::string counts_line(const TakeStats& stats) {
+std::string counts_line(const GloveProfile& profile, const TakeStats& stats) {
   const DecodeStats& d = stats.decode;
-  return std::to_string(stats.reports) + " reports: " + std::to_string(d.decoded) + " decoded, " +
-         std::to_string(d.dropped) + " dropped, " + std::to_string(d.out_of_sequence) +
-         " out of sequence, " + std::to_string(d.malformed) + " malformed (too short), " +
-         std::to_string(d.other_reports) + " with another report id";
+  std::string line;
+  if (profile.serial) {
+    const FramingStats& f = stats.framing;
+    line = std::to_string(f.packets) + " packets: " + std::to_string(d.decoded) + " decoded, " +
+           std::to_string(f.bad_checksum) + " with a bad check byte, " +
+           std::to_string(f.bad_framing) + " torn or misframed, " +
+           std::to_string(f.other_packets) + " of another kind, " + std::to_string(d.malformed) +
+           " malformed (too short), " + std::to_string(f.skipped_bytes) + " bytes outside packets";
+  } else {
+    line = std::to_string(stats.reports) + " reports: " + std::to_string(d.decoded) + " decoded, " +
+           std::to_string(d.malformed) + " malformed (too short), " +
+           std::to_string(d.other_reports) + " with another report id";
+  }
+  if (profile.sequence) {
+    line += ", " + std::to_string(d.dropped) + " dropped, " + std::to_string(d.out_of_sequence) +
+            " out of sequence";
+  }
+  return line;
 }
 
 std::vector<std::string> range_lines(const GloveProfile& profile, const TakeStats& stats,
@@ -117,12 +132,20 @@ class ProgressDisplay {
 
   void operator()(const CaptureProgress& p) {
     const DecodeStats& d = p.stats->decode;
+    const FramingStats& f = p.stats->framing;
     char head[256];
-    std::snprintf(
-        head, sizeof head,
-        "%s %7.1f s  %7.1f reports/s  %zu reports  dropped %zu  out of sequence %zu  malformed %zu",
-        take_.c_str(), p.elapsed_s, p.rate_hz, p.stats->reports, d.dropped, d.out_of_sequence,
-        d.malformed);
+    if (profile_.serial) {
+      std::snprintf(head, sizeof head,
+                    "%s %7.1f s  %7.1f packets/s  %zu packets  bad check %zu  torn %zu  other %zu",
+                    take_.c_str(), p.elapsed_s, p.rate_hz, p.stats->reports, f.bad_checksum,
+                    f.bad_framing, f.other_packets);
+    } else {
+      std::snprintf(head, sizeof head,
+                    "%s %7.1f s  %7.1f reports/s  %zu reports  dropped %zu  out of sequence %zu  "
+                    "malformed %zu",
+                    take_.c_str(), p.elapsed_s, p.rate_hz, p.stats->reports, d.dropped,
+                    d.out_of_sequence, d.malformed);
+    }
     if (!tty_) {
       if (p.elapsed_s >= next_plain_s_) {
         std::cerr << "capture: " << head << "\n";
@@ -154,7 +177,7 @@ void require_csv(const std::string& out) {
 }
 
 void print_summary(std::ostream& out, const GloveProfile& profile, const TakeStats& stats) {
-  out << "  " << counts_line(stats) << "\n";
+  out << "  " << counts_line(profile, stats) << "\n";
   for (const auto& l : range_lines(profile, stats, 3)) out << l << "\n";
 }
 
@@ -197,60 +220,9 @@ int run_recover(const std::string& csv) {
   return 0;
 }
 
-int run_capture(Args& args) {
-  auto profile_arg = args.option("--profile");
-  auto device_arg = args.option("--device");
-  auto path_arg = args.option("--path");
-  auto out = args.option("--output", "-o");
-  auto duration_arg = args.option("--duration");
-  auto hold_arg = args.option("--hold");
-  auto examples_arg = args.option("--examples");
-  auto name_arg = args.option("--name");
-  auto replay_arg = args.option("--replay");
-  auto recover_arg = args.option("--recover");
-  auto rest = args.positionals();
-  args.finish();
-  if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
-
-  if (recover_arg) {
-    if (profile_arg || device_arg || path_arg || out || duration_arg || hold_arg || replay_arg ||
-        examples_arg || name_arg) {
-      throw UsageError("--recover takes no other option");
-    }
-    return run_recover(*recover_arg);
-  }
-  if (!profile_arg)
-    throw UsageError(
-        "missing --profile (a profile file, or the name of a shipped one such as 'generic')");
-  if (!out) throw UsageError("missing -o TAKE.csv");
-  require_csv(*out);
-
-  if (replay_arg) {
-    if (device_arg || path_arg || duration_arg || hold_arg || examples_arg || name_arg) {
-      throw UsageError(
-          "--replay decodes a log: --device, --path, --duration and --hold do not apply");
-    }
-    const GloveProfile profile = load_profile(*profile_arg);
-    const ReplayResult r = replay_hid_log(*replay_arg, profile, *out);
-    std::cout << "replayed " << *replay_arg << " with profile '" << profile.name << "' into "
-              << r.csv.string() << (r.csv != fs::path(*out) ? " (" + *out + " exists)" : "")
-              << "\n";
-    if (r.torn_tail_bytes)
-      std::cout << "  ignored a torn last record (" << r.torn_tail_bytes << " bytes)\n";
-    print_summary(std::cout, profile, r.stats);
-    return 0;
-  }
-
-  if (device_arg && path_arg) throw UsageError("give --device or --path, not both");
-  if (duration_arg && hold_arg) throw UsageError("give --duration or --hold, not both");
-  if ((examples_arg || name_arg) && !hold_arg)
-    throw UsageError("--examples and --name go with --hold");
-  std::optional<double> duration_s;
-  if (duration_arg) duration_s = parse_seconds("--duration", *duration_arg);
-  if (hold_arg) duration_s = parse_seconds("--hold", *hold_arg);
-
-  // Everything that can be wrong with the input is found before a file is created.
-  const GloveProfile profile = load_profile(*profile_arg);
+DeviceSelector hid_selector(const GloveProfile& profile,
+                            const std::optional<std::string>& device_arg,
+                            const std::optional<std::string>& path_arg) {
   DeviceSelector selector;
   if (path_arg) {
     selector.path = *path_arg;
@@ -273,8 +245,75 @@ int run_capture(Args& args) {
     throw UsageError("no device: give --device VID:PID or --path PATH (profile '" + profile.name +
                      "' names none)");
   }
-  const auto device = open_hid_device(selector);
+  return selector;
+}
 
+int run_capture(Args& args) {
+  auto profile_arg = args.option("--profile");
+  auto device_arg = args.option("--device");
+  auto path_arg = args.option("--path");
+  auto serial_arg = args.option("--serial");
+  auto out = args.option("--output", "-o");
+  auto duration_arg = args.option("--duration");
+  auto hold_arg = args.option("--hold");
+  auto examples_arg = args.option("--examples");
+  auto name_arg = args.option("--name");
+  auto replay_arg = args.option("--replay");
+  auto recover_arg = args.option("--recover");
+  auto rest = args.positionals();
+  args.finish();
+  if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
+
+  if (recover_arg) {
+    if (profile_arg || device_arg || path_arg || serial_arg || out || duration_arg || hold_arg ||
+        replay_arg || examples_arg || name_arg) {
+      throw UsageError("--recover takes no other option");
+    }
+    return run_recover(*recover_arg);
+  }
+  if (!profile_arg)
+    throw UsageError(
+        "missing --profile (a profile file, or the name of a shipped one such as 'generic')");
+  if (!out) throw UsageError("missing -o TAKE.csv");
+  require_csv(*out);
+
+  if (replay_arg) {
+    if (device_arg || path_arg || serial_arg || duration_arg || hold_arg || examples_arg ||
+        name_arg) {
+      throw UsageError(
+          "--replay decodes a log: --device, --path, --serial, --duration and --hold do not "
+          "apply");
+    }
+    const GloveProfile profile = load_profile(*profile_arg);
+    const ReplayResult r = replay_hid_log(*replay_arg, profile, *out);
+    std::cout << "replayed " << *replay_arg << " with profile '" << profile.name << "' into "
+              << r.csv.string() << (r.csv != fs::path(*out) ? " (" + *out + " exists)" : "")
+              << "\n";
+    if (r.torn_tail_bytes)
+      std::cout << "  ignored a torn last record (" << r.torn_tail_bytes << " bytes)\n";
+    print_summary(std::cout, profile, r.stats);
+    return 0;
+  }
+
+  if ((device_arg ? 1 : 0) + (path_arg ? 1 : 0) + (serial_arg ? 1 : 0) > 1)
+    throw UsageError("give one of --device, --path and --serial");
+  if (duration_arg && hold_arg) throw UsageError("give --duration or --hold, not both");
+  if ((examples_arg || name_arg) && !hold_arg)
+    throw UsageError("--examples and --name go with --hold");
+  std::optional<double> duration_s;
+  if (duration_arg) duration_s = parse_seconds("--duration", *duration_arg);
+  if (hold_arg) duration_s = parse_seconds("--hold", *hold_arg);
+
+  // Everything that can be wrong with the input is found before a file is created.
+  const GloveProfile profile = load_profile(*profile_arg);
+  if (profile.serial && !serial_arg) {
+    throw UsageError("profile '" + profile.name +
+                     "' is for a serial glove: give its port, e.g. --serial /dev/ttyUSB0");
+  }
+  if (serial_arg && !profile.serial) {
+    throw UsageError("--serial needs a serial glove's profile (such as vmg30 or cyberglove-18); '" +
+                     profile.name + "' is for a HID glove");
+  }
   CaptureOptions options;
   options.csv_path = *out;
   options.duration_s = duration_s;
@@ -282,19 +321,32 @@ int run_capture(Args& args) {
   options.profile_name = profile.name;
   ProgressDisplay display(profile, *out);
   options.on_progress = [&display](const CaptureProgress& p) { display(p); };
+  const std::string until =
+      duration_s ? "for " + short_number(*duration_s) + " s" : std::string("until Ctrl-C");
 
-  std::cerr << "capture: " << format_vid_pid(device->info().vendor_id, device->info().product_id)
-            << " " << device->info().path << " with profile '" << profile.name << "'; "
-            << (duration_s ? "for " + short_number(*duration_s) + " s"
-                           : std::string("until Ctrl-C"))
-            << "\n";
+  std::unique_ptr<RecordSource> source;
+  HidLogHeader log_header;
+  if (serial_arg) {
+    source = SerialPort::open(*serial_arg, *profile.serial);
+    log_header.device.path = *serial_arg;
+    log_header.line_settings = profile.serial->line_settings();
+    std::cerr << "capture: " << *serial_arg << " at " << log_header.line_settings
+              << " with profile '" << profile.name << "'; " << until << "\n";
+  } else {
+    auto device = open_hid_device(hid_selector(profile, device_arg, path_arg));
+    log_header.device = device->info();
+    std::cerr << "capture: " << format_vid_pid(device->info().vendor_id, device->info().product_id)
+              << " " << device->info().path << " with profile '" << profile.name << "'; " << until
+              << "\n";
+    source = std::move(device);
+  }
   CaptureResult result;
   {
     StopSignals signals;
-    result = capture_take(*device, profile, options);
+    result = capture_take(*source, log_header, profile, options);
   }
-  std::cout << "take " << result.paths.csv.string()
-            << " (raw reports: " << result.paths.hidlog.string() << "), "
+  std::cout << "take " << result.paths.csv.string() << " (raw "
+            << (profile.serial ? "bytes" : "reports") << ": " << result.paths.log.string() << "), "
             << short_number(result.elapsed_s) << " s"
             << (result.paths.csv != fs::path(*out)
                     ? "; " + *out + " exists, so this take got the next number"
@@ -302,11 +354,12 @@ int run_capture(Args& args) {
             << "\n";
   print_summary(std::cout, profile, result.stats);
   if (result.stats.decode.decoded == 0) {
-    std::cout << "  warning: no report was decoded: the CSV has no samples (wrong profile? replay "
-                 "the log with a fixed one)\n";
+    std::cout << "  warning: no " << (profile.serial ? "packet" : "report")
+              << " was decoded: the CSV has no samples (wrong profile? replay the log with a "
+                 "fixed one)\n";
   }
   if (result.end == CaptureEnd::kDisconnected) {
-    throw InputError(device->info().path, "after " + short_number(result.elapsed_s) + " s",
+    throw InputError(log_header.device.path, "after " + short_number(result.elapsed_s) + " s",
                      "device disconnected (" + result.disconnect_error +
                          "); the take up to then is saved in " + result.paths.csv.string());
   }
@@ -326,34 +379,38 @@ int run_capture(Args& args) {
 }  // namespace
 
 const Command kCaptureCommand = {
-    "capture", "record a glove take from a HID device (or decode a raw report log)",
+    "capture", "record a glove take from a HID or serial glove (or decode a raw log)",
     "usage: glovebake capture --profile P [--device VID:PID | --path PATH] -o TAKE.csv [--duration "
     "S]\n"
-    "       glovebake capture --profile P [--device VID:PID | --path PATH] --hold S -o "
-    "NAME.glove.csv\n"
-    "                         [--examples examples.json] [--name NAME]\n"
-    "       glovebake capture --replay TAKE.hidlog --profile P -o TAKE.csv\n"
+    "       glovebake capture --profile P --serial PORT -o TAKE.csv [--duration S]\n"
+    "       glovebake capture --profile P [--device VID:PID | --path PATH | --serial PORT] --hold "
+    "S\n"
+    "                         -o NAME.glove.csv [--examples examples.json] [--name NAME]\n"
+    "       glovebake capture --replay TAKE.hidlog|TAKE.serlog --profile P -o TAKE.csv\n"
     "       glovebake capture --recover TAKE.csv\n\n"
-    "Records the glove's input reports until Ctrl-C, SIGTERM, --duration or an unplug, into the\n"
-    "take CSV (time in seconds from the start, one column per profile channel) and TAKE.hidlog,\n"
-    "the raw reports with their times (docs/formats.md). Both are written as the take goes, at\n"
-    "least every 100 ms, so a crash loses at most the last moments. An existing take is never\n"
+    "Records the glove's input reports (HID) or packets (serial) until Ctrl-C, SIGTERM,\n"
+    "--duration or an unplug, into the take CSV (time in seconds from the start, one column per\n"
+    "profile channel) and a raw log with their times: TAKE.hidlog (reports) or TAKE.serlog (the\n"
+    "serial bytes as received; docs/formats.md). Both are written as the take goes, at least\n"
+    "every 100 ms, so a crash loses at most the last moments. An existing take is never\n"
     "overwritten: the take becomes TAKE-2.csv, TAKE-3.csv, ... (printed).\n\n"
     "options:\n"
-    "  -o, --output TAKE.csv  the take to write (TAKE.hidlog beside it)\n"
-    "  --profile   a device profile file, or the name of one in the profile folders (generic, "
-    "...)\n"
+    "  -o, --output TAKE.csv  the take to write (the raw log beside it)\n"
+    "  --profile   a device profile file, or the name of one in the profile folders (generic,\n"
+    "              vmg30, cyberglove-18, ...)\n"
     "  --device    vendor:product id in hex as `glovebake devices` shows; default: the profile's\n"
     "  --path      the device path from `glovebake devices`, e.g. /dev/hidraw3\n"
+    "  --serial    a serial glove's port, e.g. /dev/ttyUSB0 (speed and framing from the profile)\n"
     "  --duration  stop after this long (2, 2s, 500ms)\n"
     "  --hold      record a static hold of this length for a posture example, and print the\n"
     "              entry for the examples manifest\n"
     "  --examples  with --hold: the examples manifest the entry's paths are relative to\n"
     "  --name      with --hold: the example's name in the entry\n"
-    "  --replay    decode a raw report log with the profile instead of capturing\n"
+    "  --replay    decode a raw log with the profile instead of capturing\n"
     "  --recover   cut a torn last line / record that a crash may have left in a take\n"
     "A device that disconnects ends the take (saved) with exit code 3.\n\n"
-    "example: glovebake capture --profile generic --duration 10s -o takes/grasp.csv\n",
+    "example: glovebake capture --profile generic --duration 10s -o takes/grasp.csv\n"
+    "         glovebake capture --profile vmg30 --serial /dev/ttyUSB0 -o takes/grasp.csv\n",
     run_capture};
 
 }  // namespace glovebake::cli

@@ -143,6 +143,8 @@ glovebake_test(capture_tests
     capture/devices_cli_test.cpp
     capture/glove_profile_test.cpp
     capture/hid_log_test.cpp
+    capture/packet_framer_test.cpp
+    capture/serial_capture_test.cpp
   LIBS glovebake::capture)
 # devices_cli_test runs the real program (hidapi enumeration, errors before files).
 add_dependencies(capture_tests glovebake)

@@ -58,10 +58,10 @@ TEST(CaptureTake, UnplugKeepsEveryReportInCsvAndLog) {
   EXPECT_EQ(result.end, CaptureEnd::kDisconnected);
   EXPECT_EQ(result.disconnect_error, "fake device unplugged");
   EXPECT_EQ(result.paths.csv, dir / "take.csv");
-  EXPECT_EQ(result.paths.hidlog, dir / "take.hidlog");
+  EXPECT_EQ(result.paths.log, dir / "take.hidlog");
 
   // The log holds every report exactly as the device sent it, in order.
-  const HidLog log = read_hid_log(result.paths.hidlog);
+  const HidLog log = read_hid_log(result.paths.log);
   EXPECT_EQ(log.torn_tail_bytes, 0u);
   EXPECT_EQ(log.header.device.product, "fake glove");
   EXPECT_EQ(log.header.profile, profile.name);
@@ -101,14 +101,14 @@ TEST(CaptureTake, ReplayReproducesTheCsvExactly) {
   CaptureOptions options;
   options.csv_path = dir / "take.csv";
   const CaptureResult live = capture_take(device, profile, options);
-  const ReplayResult replay = replay_hid_log(live.paths.hidlog, profile, dir / "replayed.csv");
+  const ReplayResult replay = replay_hid_log(live.paths.log, profile, dir / "replayed.csv");
   EXPECT_EQ(replay.csv, dir / "replayed.csv");
   EXPECT_EQ(read_text(replay.csv), read_text(live.paths.csv));
   EXPECT_EQ(replay.stats.decode.decoded, live.stats.decode.decoded);
   EXPECT_EQ(replay.stats.decode.dropped, live.stats.decode.dropped);
   EXPECT_EQ(replay.stats.decode.malformed, live.stats.decode.malformed);
   // Replaying onto the live take's name never overwrites it.
-  const ReplayResult again = replay_hid_log(live.paths.hidlog, profile, live.paths.csv);
+  const ReplayResult again = replay_hid_log(live.paths.log, profile, live.paths.csv);
   EXPECT_EQ(again.csv, dir / "take-2.csv");
 }
 
@@ -130,7 +130,7 @@ TEST(CaptureTake, StopFlagEndsTheTakeWithEverythingOnDisk) {
   const CaptureResult result = capture_take(device, profile, options);
   EXPECT_EQ(result.end, CaptureEnd::kStopped);
   EXPECT_EQ(read_glove_csv(result.paths.csv).frame_count(), 40u);
-  EXPECT_EQ(read_hid_log(result.paths.hidlog).records.size(), 40u);
+  EXPECT_EQ(read_hid_log(result.paths.log).records.size(), 40u);
   EXPECT_GE(progress_calls, 1u) << "the final state is always reported";
 }
 
@@ -144,7 +144,7 @@ TEST(CaptureTake, DurationEndsTheTake) {
   options.duration_s = 0.2;
   const CaptureResult result = capture_take(device, profile, options);
   EXPECT_EQ(result.end, CaptureEnd::kDuration);
-  EXPECT_EQ(result.paths.hidlog, dir / "hold.glove.hidlog");
+  EXPECT_EQ(result.paths.log, dir / "hold.glove.hidlog");
   const GloveTake take = read_glove_csv(result.paths.csv);
   EXPECT_EQ(take.frame_count(), 10u);
   for (double t : take.times_s) EXPECT_LT(t, 0.2);
@@ -161,17 +161,17 @@ TEST(CaptureTake, NeverOverwritesATake) {
   options.csv_path = dir / "t.csv";
   const CaptureResult result = capture_take(device, profile, options);
   EXPECT_EQ(result.paths.csv, dir / "t-3.csv");
-  EXPECT_EQ(result.paths.hidlog, dir / "t-3.hidlog");
+  EXPECT_EQ(result.paths.log, dir / "t-3.hidlog");
   EXPECT_EQ(read_text(dir / "t.csv"), "time,a\n0,1\n");
   EXPECT_EQ(read_text(dir / "t-2.hidlog"), "a log without its CSV");
   EXPECT_FALSE(std::filesystem::exists(dir / "t-2.csv"));
 }
 
 TEST(TakePaths, NumbersBeforeTheSuffix) {
-  EXPECT_EQ(take_paths("a/b.csv", 1).hidlog, std::filesystem::path("a/b.hidlog"));
+  EXPECT_EQ(take_paths("a/b.csv", 1).log, std::filesystem::path("a/b.hidlog"));
   EXPECT_EQ(take_paths("a/b.csv", 4).csv, std::filesystem::path("a/b-4.csv"));
   EXPECT_EQ(take_paths("cup.glove.csv", 2).csv, std::filesystem::path("cup-2.glove.csv"));
-  EXPECT_EQ(take_paths("cup.glove.csv", 2).hidlog, std::filesystem::path("cup-2.glove.hidlog"));
+  EXPECT_EQ(take_paths("cup.glove.csv", 2).log, std::filesystem::path("cup-2.glove.hidlog"));
 }
 
 TEST(RecoverTake, CutsTornTails) {

@@ -42,6 +42,8 @@ TEST(DevicesCommand, ListsOrSaysNone) {
         std::regex_search(r.output, std::regex(R"(\n  [0-9a-f]{4}:[0-9a-f]{4}  manufacturer )")))
         << r.output;
   }
+  const std::regex serial_line(R"(\n(no serial ports found \(.*\)|[0-9]+ serial ports?:)\n)");
+  EXPECT_TRUE(std::regex_search(r.output, serial_line)) << r.output;
 }
 
 TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
@@ -52,6 +54,29 @@ TEST(CaptureCommand, MissingDeviceIsAnErrorBeforeAnyFile) {
       run_program("capture --profile generic --device ffff:fffe -o '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("ffff:fffe: no such HID device"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(CaptureCommand, SerialPortErrorsComeBeforeAnyFile) {
+  testing::TempDir dir;
+  const auto out = dir / "take.csv";
+  ProgramRun r = run_program("capture --profile vmg30 --serial /nonexistent/ttyUSB9 -o '" +
+                             out.string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/ttyUSB9: cannot open the serial port"), std::string::npos)
+      << r.output;
+  r = run_program("capture --profile vmg30 -o '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is for a serial glove: give its port, e.g. --serial /dev/ttyUSB0"),
+            std::string::npos)
+      << r.output;
+  r = run_program("capture --profile generic --serial /dev/ttyUSB0 -o '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--serial needs a serial glove's profile"), std::string::npos)
+      << r.output;
+  r = run_program("capture --profile vmg30 --serial /dev/ttyUSB0 --path /dev/hidraw0 -o '" +
+                  out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 

@@ -96,7 +96,8 @@ TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
                     R"("device": {"vendor_id": 5824, "product_id": "1"}, )"),
        "/device/vendor_id", "hexadecimal"},
       {profile_json(""), "/channels", "at least one channel"},
-      {R"({"format": "glovebake-hand/1"})", "/format", "expected \"glovebake-glove-profile/1\""},
+      {R"({"format": "glovebake-hand/1"})", "/format",
+       "expected \"glovebake-glove-profile/1\" or \"glovebake-glove-profile/2\""},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
@@ -121,6 +122,134 @@ TEST(ReadGloveProfile, NumberOverflowIsAnInputError) {
   TempDir dir;
   const auto path = dir.write("big.json", profile_json(R"({"name": "a", "byte": 1e999})"));
   EXPECT_INPUT_ERROR(read_glove_profile(path), "big.json:byte ", "number overflow");
+}
+
+std::string serial_json(const std::string& packet, const std::string& channels,
+                        const std::string& transport_extra = "", const std::string& extra = "") {
+  return R"({"format": "glovebake-glove-profile/2", "name": "s", )" + extra +
+         R"("transport": {"type": "serial", "baud": 115200, )" + transport_extra + R"("packet": )" +
+         packet + R"(}, "channels": [)" + channels + "]}";
+}
+
+TEST(ReadGloveProfile, SerialTransportReadsEveryKey) {
+  TempDir dir;
+  const auto path = dir.write(
+      "s.json",
+      serial_json(
+          R"({"sync": "aa 55", "length": {"byte": 2, "bits": 8, "add": 4}, "end": "0d0a",
+              "checksum": {"type": "xor8", "from": 2, "at": -3}, "match": [{"byte": 3, "value": 7}]})",
+          R"({"name": "a", "byte": 4, "bits": 16, "endian": "big"})",
+          R"("framing": "7E2", "start": ["01 02", "03"], "stop": ["ff"], "command_gap_ms": 5, )"));
+  const GloveProfile p = read_glove_profile(path);
+  EXPECT_EQ(p.transport, Transport::kSerial);
+  ASSERT_TRUE(p.serial);
+  const SerialSettings& s = *p.serial;
+  EXPECT_EQ(s.baud, 115200);
+  EXPECT_EQ(s.data_bits, 7);
+  EXPECT_EQ(s.parity, Parity::kEven);
+  EXPECT_EQ(s.stop_bits, 2);
+  EXPECT_EQ(s.line_settings(), "115200 7E2");
+  EXPECT_EQ(s.start_commands, (std::vector<std::vector<std::uint8_t>>{{1, 2}, {3}}));
+  EXPECT_EQ(s.stop_commands, (std::vector<std::vector<std::uint8_t>>{{0xff}}));
+  EXPECT_EQ(s.command_gap_ms, 5);
+  EXPECT_EQ(s.packet.sync, (std::vector<std::uint8_t>{0xaa, 0x55}));
+  ASSERT_TRUE(s.packet.length);
+  EXPECT_EQ(s.packet.length->field.byte, 2);
+  EXPECT_EQ(s.packet.length->add, 4);
+  EXPECT_EQ(s.packet.end, (std::vector<std::uint8_t>{0x0d, 0x0a}));
+  ASSERT_TRUE(s.packet.checksum);
+  EXPECT_EQ(s.packet.checksum->kind, ChecksumKind::kXor8);
+  EXPECT_EQ(s.packet.checksum->from, 2);
+  EXPECT_EQ(s.packet.checksum->at, -3);
+  ASSERT_EQ(s.packet.match.size(), 1u);
+  EXPECT_EQ(s.packet.match[0].value, 7);
+  EXPECT_EQ(s.packet.min_size(), 5);  // sync 2 + end 2 + check 1
+  EXPECT_EQ(s.packet.max_size(), 259);
+}
+
+TEST(ReadGloveProfile, Version2HidIsVersion1WithATransport) {
+  TempDir dir;
+  const auto path = dir.write(
+      "h.json",
+      R"({"format": "glovebake-glove-profile/2", "name": "h", "transport": {"type": "hid"},
+                   "report_id": 1, "channels": [{"name": "a", "byte": 1, "bits": 8}]})");
+  const GloveProfile p = read_glove_profile(path);
+  EXPECT_EQ(p.transport, Transport::kHid);
+  EXPECT_FALSE(p.serial);
+  EXPECT_EQ(p.report_id, 1);
+}
+
+TEST(ReadGloveProfile, SerialErrorsNameFileAndPointer) {
+  TempDir dir;
+  const std::string a = R"({"name": "a", "byte": 2, "bits": 8})";
+  const std::string fixed = R"({"sync": "53", "size": 20, "end": "00"})";
+  struct Case {
+    std::string json;
+    std::string pointer;
+    std::string what;
+  };
+  const std::vector<Case> cases = {
+      {R"({"format": "glovebake-glove-profile/2", "name": "s", "channels": [)" + a + "]}", "/",
+       "missing \"transport\""},
+      {R"({"format": "glovebake-glove-profile/1", "name": "s", "transport": {"type": "hid"},
+          "channels": [)" +
+           a + "]}",
+       "/transport", "unknown key"},
+      {R"({"format": "glovebake-glove-profile/2", "name": "s", "transport": {"type": "usb"},
+          "channels": [)" +
+           a + "]}",
+       "/transport/type", "\"hid\" or \"serial\""},
+      {R"({"format": "glovebake-glove-profile/2", "name": "s", "transport": {"type": "serial",
+          "baud": 12345, "packet": {"sync": "53", "size": 20}}, "channels": [)" +
+           a + "]}",
+       "/transport/baud", "not a standard serial speed"},
+      {serial_json(fixed, a, R"("framing": "9N1", )"), "/transport/framing", "\"8N1\""},
+      {serial_json(R"({"sync": "5g", "size": 20})", a), "/transport/packet/sync",
+       "not hexadecimal"},
+      {serial_json(R"({"sync": "", "size": 20})", a), "/transport/packet/sync", "at least one"},
+      {serial_json(R"({"sync": "535", "size": 20})", a), "/transport/packet/sync", "odd number"},
+      {serial_json(R"({"sync": "53"})", a), "/transport/packet", "\"size\" or a \"length\""},
+      {serial_json(R"({"sync": "53", "size": 20, "length": {"byte": 1, "bits": 8}})", a),
+       "/transport/packet", "one of them"},
+      {serial_json(
+           R"({"sync": "53", "size": 20, "end": "00", "checksum": {"type": "sum8", "at": -1}})", a),
+       "/transport/packet/checksum/at", "end bytes"},
+      {serial_json(R"({"sync": "53", "size": 20, "checksum": {"type": "crc16", "at": -1}})", a),
+       "/transport/packet/checksum/type", "sum8"},
+      {serial_json(R"({"sync": "53", "length": {"byte": 0, "bits": 8}})", a),
+       "/transport/packet/length/byte", "sync"},
+      {serial_json(R"({"sync": "53", "size": 2, "end": "00 00"})", a), "/transport/packet",
+       "no packet size"},
+      {serial_json(R"({"sync": "53", "size": 20, "match": [{"byte": 1, "value": 256}]})", a),
+       "/transport/packet/match/0/value", "out of range"},
+      {serial_json(fixed, R"({"name": "a", "byte": 0, "bits": 8})"), "/channels/0", "sync bytes"},
+      {serial_json(fixed, R"({"name": "a", "byte": 19, "bits": 8})"), "/channels/0", "end bytes"},
+      {serial_json(fixed, R"({"name": "a", "byte": 19, "bits": 16})"), "/channels/0",
+       "past the packet's 20 bytes"},
+      {serial_json(fixed, a, "", R"("device": {"vendor_id": "1", "product_id": "2"}, )"), "/device",
+       "--serial"},
+      {serial_json(fixed, a, "", R"("report_id": 1, )"), "/report_id", "match"},
+      {serial_json(fixed, a, R"("start": ["zz"], )"), "/transport/start/0", "not hexadecimal"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
+    SCOPED_TRACE(cases[i].json);
+    const std::string file = path.string();
+    const std::string pointer = ":" + cases[i].pointer + ":";
+    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(),
+                       cases[i].what.c_str());
+  }
+}
+
+TEST(ReadGloveProfile, ShippedSerialProfilesSayTheyAreUnverified) {
+  for (const char* name : {"vmg30", "vmg30-raw", "cyberglove-18"}) {
+    SCOPED_TRACE(name);
+    const std::vector<std::filesystem::path> dirs = {kSourceProfiles};
+    const GloveProfile p = read_glove_profile(find_glove_profile(name, dirs));
+    EXPECT_EQ(p.transport, Transport::kSerial);
+    EXPECT_NE(p.name.find("not verified on hardware"), std::string::npos);
+    EXPECT_GE(p.channels.size(), 16u);
+  }
 }
 
 TEST(ReadGloveProfile, ShippedProfilesReadAndFitTheSampleGlove) {

@@ -125,7 +125,7 @@ TEST(HidLog, TimeGoingBackIsAnError) {
 TEST(HidLog, BadHeadersAreErrors) {
   TempDir dir;
   EXPECT_INPUT_ERROR(read_hid_log(dir.write("a.hidlog", "time,a\n0,1\n")), "a.hidlog:byte 0",
-                     "not a glovebake HID log");
+                     "not a glovebake raw log");
   std::string log = sample_log();
   EXPECT_INPUT_ERROR(read_hid_log(dir.write("h.hidlog", log.substr(0, 40))), "h.hidlog:byte 12",
                      "runs past");

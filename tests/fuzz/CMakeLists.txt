@@ -37,9 +37,10 @@ glovebake_fuzzer(fuzz_read_mesh_ply LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_mesh_obj LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_mesh_stl LIBS glovebake::importers)
 glovebake_fuzzer(fuzz_read_mesh_off LIBS glovebake::importers)
-# capture: device profiles, report decoding, the raw report log
+# capture: device profiles, report decoding, serial packet framing, the raw log
 glovebake_fuzzer(fuzz_read_glove_profile LIBS glovebake::capture)
 glovebake_fuzzer(fuzz_decode_report LIBS glovebake::capture)
+glovebake_fuzzer(fuzz_frame_packets LIBS glovebake::capture)
 glovebake_fuzzer(fuzz_read_hid_log LIBS glovebake::capture)
 # glTF (read back for round-trip checks)
 glovebake_fuzzer(fuzz_read_gltf_motion LIBS glovebake::importers)

@@ -65,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string csv = encoder.csv_header();
   std::size_t rows = 0;
   for (const auto& record : log.records) {
-    if (encoder.add(record.time_ns, record.bytes, csv) == glovebake::ReportKind::kDecoded) ++rows;
+    rows += encoder.add(record.time_ns, record.bytes, csv);
   }
   if (rows == 0) return 0;
   const auto take_path = scratch.dir() / "take.csv";

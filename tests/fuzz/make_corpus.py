@@ -294,7 +294,7 @@ def main():
                       "sensors": {"wrist_flex": "wrist_abd", "wrist_abd": "wrist_flex"}}) + "\n")
 
     # --- Capture: the shipped profiles and the fuzz one; reports for the decoder; a log.
-    for name in ("generic", "teensy-flex18"):
+    for name in ("generic", "teensy-flex18", "vmg30", "cyberglove-18"):
         write(corpus("read_glove_profile", name + ".json"),
               read(os.path.join(ROOT, "profiles", name + ".json")))
     write(corpus("read_glove_profile", "mixed.json"), read(fixture("profiles/mixed.json")))
@@ -318,6 +318,20 @@ def main():
         log += record + struct.pack("<I", zlib.crc32(record))
     write(corpus("read_hid_log", "take.hidlog"), log)
     write(corpus("read_hid_log", "torn.hidlog"), log[:-7])
+
+    # Serial streams for the framer: selector byte, piece size, bytes (tests/capture/pty_glove.h).
+    def vmg30(kind, payload):
+        p = bytes([0x24, kind, len(payload) + 2]) + payload
+        return p + bytes([sum(p) % 256, 0x23])
+    sample = vmg30(0x0a, bytes([1]) + bytes(range(0x20, 0x20 + 86)))
+    bad_sum = bytearray(sample)
+    bad_sum[40] ^= 1
+    write(corpus("frame_packets", "vmg30"),
+          bytes([0, 7]) + b"VMG\r\n" + sample + bytes(bad_sum) + sample[:30] + sample +
+          vmg30(0x13, bytes([1, 2, 3])) + sample[:50])
+    record = b"S" + bytes(range(70, 88)) + b"\0"
+    write(corpus("frame_packets", "cyberglove"),
+          bytes([1, 3]) + record + record[:9] + record + record)
 
     shutil.rmtree(tmp)
     total = 0
