@@ -7,6 +7,7 @@ add_library(glovebake_bake STATIC
   collect_examples.cpp
   farm.cpp
   frame_tables.cpp
+  live_preview.cpp
   place_root.cpp
   pose_hand.cpp
   predict_markers.cpp
@@ -22,5 +23,7 @@ target_link_libraries(glovebake_bake
          glovebake::importers  # read_glove_csv.h's options in prepare_take.h
          glovebake::render     # render_take.h, take_sheet.h
          glovebake::plot       # take_sheet.cpp: the plots' font
+         glovebake::capture    # live_preview.h: the glove profile, records decoded as captured
+         glovebake::viewer     # live_preview.h: the preview server
   PRIVATE nlohmann_json::nlohmann_json)
 glovebake_defaults(glovebake_bake)

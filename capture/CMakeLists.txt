@@ -14,6 +14,7 @@ add_library(glovebake_capture STATIC
   hid_device_hidapi.cpp
   hid_log.cpp
   packet_framer.cpp
+  record_decoder.cpp
   replay_hid_log.cpp
   serial_port.cpp
   take_files.cpp

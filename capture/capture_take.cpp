@@ -38,7 +38,7 @@ struct Handover {
 
 void read_reports(RecordSource& device, Clock::time_point start,
                   std::optional<std::chrono::nanoseconds> duration, const std::atomic<bool>& quit,
-                  Handover& handover) {
+                  const CaptureOptions& options, Handover& handover) {
   std::vector<std::uint8_t> report;
   std::string error;
   CaptureEnd end = CaptureEnd::kStopped;
@@ -56,6 +56,7 @@ void read_reports(RecordSource& device, Clock::time_point start,
     if (status == ReadStatus::kTimeout) continue;
     const auto time_ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(elapsed).count());
+    if (options.on_record) options.on_record(time_ns, report);
     std::lock_guard lock(handover.mutex);
     append_hid_log_record(handover.records, time_ns, report);
   }
@@ -107,7 +108,7 @@ CaptureResult capture_take(RecordSource& device, HidLogHeader log_header,
   Handover handover;
   ReaderThread reader;
   reader.thread = std::thread(read_reports, std::ref(device), start, duration,
-                              std::cref(reader.quit), std::ref(handover));
+                              std::cref(reader.quit), std::cref(options), std::ref(handover));
   device.start();
 
   std::string batch;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "capture/glove_profile.h"
@@ -34,6 +35,9 @@ struct CaptureOptions {
   const std::atomic<bool>* stop = nullptr;  // polled; a signal handler may set it
   std::string profile_name;                 // for the log header
   std::function<void(const CaptureProgress&)> on_progress;  // about 4 times a second
+  /// Called by the reader thread with each record as it arrives, before it is written: for a
+  /// live preview. Must return at once (copy and hand over, never wait on anything slow).
+  std::function<void(std::uint64_t time_ns, std::span<const std::uint8_t> record)> on_record;
 };
 
 enum class CaptureEnd { kStopped, kDuration, kDisconnected };

@@ -1,5 +1,8 @@
 #include "capture/replay_hid_log.h"
 
+#include <chrono>
+#include <thread>
+
 #include "core/errors.h"
 
 namespace glovebake {
@@ -37,6 +40,23 @@ ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProf
   files.csv.close();
   result.stats = encoder.stats();
   return result;
+}
+
+void play_hid_log(const HidLog& log,
+                  const std::function<void(std::uint64_t time_ns,
+                                           std::span<const std::uint8_t> record)>& on_record,
+                  const std::atomic<bool>* stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  for (const HidLogRecord& record : log.records) {
+    const auto due = start + std::chrono::nanoseconds(record.time_ns);
+    while (Clock::now() < due) {
+      if (stop && stop->load()) return;
+      std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
+    }
+    if (stop && stop->load()) return;
+    on_record(record.time_ns, record.bytes);
+  }
 }
 
 }  // namespace glovebake

@@ -62,11 +62,7 @@ void create_take_files(const std::filesystem::path& requested, bool with_log, Ta
                     "takes 1 to " + std::to_string(kMaxNumber) + " of this name all exist");
 }
 
-TakeEncoder::TakeEncoder(const GloveProfile& profile)
-    : profile_(&profile), decoder_(profile), values_(profile.channels.size()) {
-  if (profile.serial) framer_.emplace(profile.serial->packet);
-  stats_.ranges.resize(profile.channels.size());
-}
+TakeEncoder::TakeEncoder(const GloveProfile& profile) : profile_(&profile), decoder_(profile) {}
 
 std::string TakeEncoder::csv_header() const {
   std::string header = "time";
@@ -76,40 +72,15 @@ std::string TakeEncoder::csv_header() const {
 
 std::size_t TakeEncoder::add(std::uint64_t time_ns, std::span<const std::uint8_t> record,
                              std::string& csv) {
-  if (!framer_) {
-    ++stats_.reports;
-    return add_report(time_ns, record, csv);
-  }
-  framer_->feed(record);
-  std::size_t rows = 0;
-  while (auto packet = framer_->next()) rows += add_report(time_ns, *packet, csv);
-  stats_.framing = framer_->stats();
-  stats_.reports = stats_.framing.packets;
-  return rows;
-}
-
-void TakeEncoder::finish() {
-  if (!framer_) return;
-  framer_->finish();
-  stats_.framing = framer_->stats();
-}
-
-std::size_t TakeEncoder::add_report(std::uint64_t time_ns, std::span<const std::uint8_t> report,
-                                    std::string& csv) {
-  const ReportKind kind = decoder_.decode(report, values_);
-  stats_.decode = decoder_.stats();
-  if (kind != ReportKind::kDecoded) return 0;
-  csv += text::format_exact(static_cast<double>(time_ns) / 1e9);
-  for (std::size_t c = 0; c < values_.size(); ++c) {
-    const double v = values_[c];
-    csv += ',';
-    csv += text::format_exact(v);
-    ChannelRange& range = stats_.ranges[c];
-    if (!(range.min <= v)) range.min = v;  // also replaces the initial NaN
-    if (!(range.max >= v)) range.max = v;
-  }
-  csv += '\n';
-  return 1;
+  const std::string time = text::format_exact(static_cast<double>(time_ns) / 1e9);
+  return decoder_.decode(record, [&](std::span<const double> values) {
+    csv += time;
+    for (const double v : values) {
+      csv += ',';
+      csv += text::format_exact(v);
+    }
+    csv += '\n';
+  });
 }
 
 RecoverResult recover_take(const std::filesystem::path& csv) {

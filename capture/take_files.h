@@ -6,8 +6,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <limits>
-#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -15,7 +13,7 @@
 #include "capture/append_file.h"
 #include "capture/decode_report.h"
 #include "capture/glove_profile.h"
-#include "capture/packet_framer.h"
+#include "capture/record_decoder.h"
 
 namespace glovebake {
 
@@ -45,18 +43,6 @@ struct TakeFiles {
 void create_take_files(const std::filesystem::path& requested, bool with_log, TakeFiles& files,
                        Transport transport = Transport::kHid);
 
-struct ChannelRange {
-  double min = std::numeric_limits<double>::quiet_NaN();  // NaN until a report is decoded
-  double max = std::numeric_limits<double>::quiet_NaN();
-};
-
-struct TakeStats {
-  std::size_t reports = 0;  // every HID report received, or every serial packet framed
-  DecodeStats decode;
-  FramingStats framing;              // serial gloves only
-  std::vector<ChannelRange> ranges;  // per profile channel, over decoded reports
-};
-
 /// Record -> CSV rows. Live capture and replay both go through this, in record order. A HID
 /// record is one report; a serial record is bytes as read, and a packet gets the time of the
 /// record that completed it.
@@ -70,19 +56,13 @@ class TakeEncoder {
   /// time in seconds) to `csv` for each glove-data report or packet in it. Returns the rows.
   std::size_t add(std::uint64_t time_ns, std::span<const std::uint8_t> record, std::string& csv);
   /// At the end of the take: counts a serial packet that never completed.
-  void finish();
+  void finish() { decoder_.finish(); }
 
-  const TakeStats& stats() const { return stats_; }
+  const TakeStats& stats() const { return decoder_.stats(); }
 
  private:
-  std::size_t add_report(std::uint64_t time_ns, std::span<const std::uint8_t> report,
-                         std::string& csv);
-
   const GloveProfile* profile_;
-  ReportDecoder decoder_;
-  std::optional<PacketFramer> framer_;
-  std::vector<double> values_;
-  TakeStats stats_;
+  RecordDecoder decoder_;
 };
 
 /// Calls `record(time_ns, report)` for each record of hid_log.h's encoding in `records`

@@ -9,13 +9,16 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include "bake/live_preview.h"
 #include "capture/capture_take.h"
 #include "capture/replay_hid_log.h"
 #include "capture/serial_port.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "core/errors.h"
+#include "importers/read_model.h"
 
 namespace glovebake::cli {
 namespace {
@@ -248,6 +251,115 @@ DeviceSelector hid_selector(const GloveProfile& profile,
   return selector;
 }
 
+// --live PORT --model MODEL [--live-bind ADDR]: the preview server, started before the take.
+struct LiveRequest {
+  std::optional<double> port;
+  std::optional<std::string> model;
+  std::optional<std::string> bind;
+};
+
+std::unique_ptr<LivePreview> start_live(const LiveRequest& live, const GloveProfile& profile,
+                                        const std::string& title, const std::string& mode,
+                                        std::optional<HandModel>& model) {
+  if (!live.port) {
+    if (live.model || live.bind) throw UsageError("--model and --live-bind go with --live PORT");
+    return nullptr;
+  }
+  if (!live.model)
+    throw UsageError("--live needs --model MODEL.json (the calibrated hand to pose)");
+  LivePreviewOptions options;
+  options.server.port =
+      whole_number_option(live.port, "--live", "port (0: any free one)", 0, 65535, 0);
+  if (live.bind) options.server.bind_address = *live.bind;
+  options.title = title;
+  options.mode = mode;
+  model.emplace(read_model(*live.model));
+  auto preview = std::make_unique<LivePreview>(*model, profile, std::move(options));
+  std::cerr << "capture: live preview at " << preview->url() << " (open it in a browser)\n";
+  if (live.bind && *live.bind != "127.0.0.1" && *live.bind != "localhost" && *live.bind != "::1") {
+    std::cerr << "warning: the live preview listens on " << *live.bind
+              << ": anyone who can reach this machine there can watch the hand (it serves the "
+                 "page and the hand only, no files)\n";
+  }
+  return preview;
+}
+
+std::string take_title(const std::string& path) {
+  std::string stem = fs::path(path).filename().string();
+  for (const char* suffix : {".csv", ".glove", ".hidlog", ".serlog"}) {
+    if (stem.size() > std::string_view(suffix).size() && stem.ends_with(suffix))
+      stem.resize(stem.size() - std::string_view(suffix).size());
+  }
+  return stem;
+}
+
+void print_live_summary(std::ostream& out, const LivePreviewStats& s) {
+  out << "  live preview: " << s.samples << " samples, " << s.posed << " shown (the newest each "
+      << "time), " << s.server.sent << " frames sent to pages, " << s.server.skipped
+      << " skipped by slow pages, " << s.dropped_records << " records dropped"
+      << (s.server.refused_requests + s.server.refused_clients
+              ? ", " + std::to_string(s.server.refused_requests + s.server.refused_clients) +
+                    " requests refused"
+              : "")
+      << "\n";
+}
+
+struct args_check {
+  bool capture_only = false;  // device, path, serial, hold, examples, name
+  bool has_out = false;
+  std::optional<std::string> duration;
+};
+
+// --replay LOG --live PORT: the log at its recorded pace to the preview, then the last pose
+// stays up until Ctrl-C (or --duration, from the start).
+int run_live_replay(const std::string& log_path, const std::string& profile_arg,
+                    const LiveRequest& live, const args_check& check) {
+  if (check.capture_only)
+    throw UsageError("--replay decodes a log: --device, --path, --serial and --hold do not apply");
+  if (check.has_out)
+    throw UsageError(
+        "--replay with --live plays the log to the preview; without --live it "
+        "decodes it to -o");
+  std::optional<double> duration_s;
+  if (check.duration) duration_s = parse_seconds("--duration", *check.duration);
+  const GloveProfile profile = load_profile(profile_arg);
+  const HidLog log = read_hid_log(log_path);
+  if (log.header.transport != profile.transport) {
+    throw InputError(profile.source, "/transport",
+                     "the log " + log_path + " is for a " +
+                         (log.header.transport == Transport::kSerial ? "serial" : "HID") +
+                         " glove, this profile is not");
+  }
+  std::optional<HandModel> model;
+  const auto preview = start_live(live, profile, take_title(log_path), "replay", model);
+  const double log_s =
+      log.records.empty() ? 0.0 : static_cast<double>(log.records.back().time_ns) / 1e9;
+  std::cerr << "capture: replaying " << log_path << " (" << short_number(log_s) << " s, "
+            << log.records.size() << " records) at its recorded pace; Ctrl-C to stop\n";
+  StopSignals signals;
+  const auto start = std::chrono::steady_clock::now();
+  auto out_of_time = [&] {
+    return duration_s &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >=
+               *duration_s;
+  };
+  // --duration ends the replay too: a watcher raises the same flag Ctrl-C does.
+  std::thread watcher([&] {
+    while (!g_stop && !out_of_time()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    g_stop = true;
+  });
+  play_hid_log(
+      log, [&](std::uint64_t t, std::span<const std::uint8_t> r) { preview->on_record(t, r); },
+      &g_stop);
+  if (!g_stop) {
+    std::cerr << "capture: the log has ended; the preview shows its last pose until Ctrl-C\n";
+  }
+  watcher.join();
+  std::cout << "replayed " << log_path << " to the live preview\n";
+  print_live_summary(std::cout, preview->stats());
+  return 0;
+}
+
 int run_capture(Args& args) {
   auto profile_arg = args.option("--profile");
   auto device_arg = args.option("--device");
@@ -260,13 +372,14 @@ int run_capture(Args& args) {
   auto name_arg = args.option("--name");
   auto replay_arg = args.option("--replay");
   auto recover_arg = args.option("--recover");
+  LiveRequest live{args.number("--live"), args.option("--model"), args.option("--live-bind")};
   auto rest = args.positionals();
   args.finish();
   if (!rest.empty()) throw UsageError("unexpected argument '" + rest[0] + "'");
 
   if (recover_arg) {
     if (profile_arg || device_arg || path_arg || serial_arg || out || duration_arg || hold_arg ||
-        replay_arg || examples_arg || name_arg) {
+        replay_arg || examples_arg || name_arg || live.port || live.model || live.bind) {
       throw UsageError("--recover takes no other option");
     }
     return run_recover(*recover_arg);
@@ -274,12 +387,17 @@ int run_capture(Args& args) {
   if (!profile_arg)
     throw UsageError(
         "missing --profile (a profile file, or the name of a shipped one such as 'generic')");
+  if (replay_arg && live.port)
+    return run_live_replay(
+        *replay_arg, *profile_arg, live,
+        args_check{device_arg || path_arg || serial_arg || hold_arg || examples_arg || name_arg,
+                   out.has_value(), duration_arg});
   if (!out) throw UsageError("missing -o TAKE.csv");
   require_csv(*out);
 
   if (replay_arg) {
     if (device_arg || path_arg || serial_arg || duration_arg || hold_arg || examples_arg ||
-        name_arg) {
+        name_arg || live.model || live.bind) {
       throw UsageError(
           "--replay decodes a log: --device, --path, --serial, --duration and --hold do not "
           "apply");
@@ -324,6 +442,14 @@ int run_capture(Args& args) {
   const std::string until =
       duration_s ? "for " + short_number(*duration_s) + " s" : std::string("until Ctrl-C");
 
+  std::optional<HandModel> model;
+  const auto preview = start_live(live, profile, take_title(*out), "capture", model);
+  if (preview) {
+    options.on_record = [&preview](std::uint64_t time_ns, std::span<const std::uint8_t> record) {
+      preview->on_record(time_ns, record);
+    };
+  }
+
   std::unique_ptr<RecordSource> source;
   HidLogHeader log_header;
   if (serial_arg) {
@@ -353,6 +479,7 @@ int run_capture(Args& args) {
                     : "")
             << "\n";
   print_summary(std::cout, profile, result.stats);
+  if (preview) print_live_summary(std::cout, preview->stats());
   if (result.stats.decode.decoded == 0) {
     std::cout << "  warning: no " << (profile.serial ? "packet" : "report")
               << " was decoded: the CSV has no samples (wrong profile? replay the log with a "
@@ -387,6 +514,7 @@ const Command kCaptureCommand = {
     "S\n"
     "                         -o NAME.glove.csv [--examples examples.json] [--name NAME]\n"
     "       glovebake capture --replay TAKE.hidlog|TAKE.serlog --profile P -o TAKE.csv\n"
+    "       glovebake capture --replay TAKE.hidlog|TAKE.serlog --profile P --live PORT --model M\n"
     "       glovebake capture --recover TAKE.csv\n\n"
     "Records the glove's input reports (HID) or packets (serial) until Ctrl-C, SIGTERM,\n"
     "--duration or an unplug, into the take CSV (time in seconds from the start, one column per\n"
@@ -406,11 +534,19 @@ const Command kCaptureCommand = {
     "              entry for the examples manifest\n"
     "  --examples  with --hold: the examples manifest the entry's paths are relative to\n"
     "  --name      with --hold: the example's name in the entry\n"
-    "  --replay    decode a raw log with the profile instead of capturing\n"
+    "  --replay    decode a raw log with the profile instead of capturing; with --live, play it\n"
+    "              to the live preview at its recorded pace instead (until Ctrl-C or --duration)\n"
+    "  --live      serve a live preview on this port (0: any free one; the address is printed):\n"
+    "              the viewer page, the hand posed from each sample as it arrives\n"
+    "  --model     with --live: the calibrated model (calibrate's model.json) to pose\n"
+    "  --live-bind with --live: the address to listen on (default 127.0.0.1, this machine only;\n"
+    "              another one is reachable from the network: a warning says so)\n"
     "  --recover   cut a torn last line / record that a crash may have left in a take\n"
-    "A device that disconnects ends the take (saved) with exit code 3.\n\n"
+    "A device that disconnects ends the take (saved) with exit code 3. The live preview never\n"
+    "holds the take up: a slow or closed page misses preview frames, never recorded ones.\n\n"
     "example: glovebake capture --profile generic --duration 10s -o takes/grasp.csv\n"
-    "         glovebake capture --profile vmg30 --serial /dev/ttyUSB0 -o takes/grasp.csv\n",
+    "         glovebake capture --profile vmg30 --serial /dev/ttyUSB0 -o takes/grasp.csv\n"
+    "         glovebake capture --profile generic --live 8080 --model model.json -o takes/a.csv\n",
     run_capture};
 
 }  // namespace glovebake::cli

@@ -204,4 +204,27 @@ GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig
   return write_file(out, rig, meshes, {}, pivots_mm, &stream, options, {});
 }
 
+std::vector<NodeTrs> gltf_node_pose(const HandRig& rig, std::span<const RigidMotion> world,
+                                    std::span<const Eigen::Vector3d> pivots_mm,
+                                    GltfOptions::UpAxis rig_up) {
+  assert(world.size() == rig.segments.size() && pivots_mm.size() == rig.segments.size());
+  RigPlacement placement{rig, rig_to_y_up(rig_up), std::vector<Eigen::Vector3d>(pivots_mm.size())};
+  for (std::size_t s = 0; s < pivots_mm.size(); ++s)
+    placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
+  PoseTrack pose;
+  pose.name = "pose";
+  pose.fps = 1.0;
+  pose.segment_count = rig.segments.size();
+  pose.motions.assign(world.begin(), world.end());
+  const detail::TakeKeys local =
+      detail::node_keys(rig, stream_of(pose), placement.axes, placement.pivots_m,
+                        detail::kUnitQuaternionTolerance, 1);
+  std::vector<NodeTrs> nodes(rig.segments.size());
+  for (std::size_t s = 0; s < nodes.size(); ++s) {
+    nodes[s].translation_m = local.nodes[s].first_translation;
+    nodes[s].rotation_xyzw = local.nodes[s].first_rotation.coeffs().normalized();
+  }
+  return nodes;
+}
+
 }  // namespace glovebake

@@ -133,6 +133,19 @@ GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig
                             std::span<const Eigen::Vector3d> pivots_mm,
                             const GltfOptions& options = {});
 
+/// One node's own TRS as glTF stores it: translation in metres, rotation x y z w.
+struct NodeTrs {
+  Eigen::Vector3d translation_m;
+  Eigen::Vector4d rotation_xyzw;
+};
+
+/// Every segment node's own TRS (rig segment order) for one pose, exactly as write_gltf_pose
+/// writes it: what moves the nodes of a file written with the same rig, pivots and up axis
+/// (the live preview poses the page's rest-pose file with it). Throws as write_gltf_pose.
+std::vector<NodeTrs> gltf_node_pose(const HandRig& rig, std::span<const RigidMotion> world,
+                                    std::span<const Eigen::Vector3d> pivots_mm,
+                                    GltfOptions::UpAxis rig_up = GltfOptions::UpAxis::z_up);
+
 /// C above as a homogeneous matrix: rig millimetres → glTF metres.
 Eigen::Matrix4d rig_to_gltf(GltfOptions::UpAxis rig_up);
 

@@ -14,6 +14,7 @@ build_packages=(
   libeigen3-dev libopenmesh-dev libcgal-dev libtinygltf-dev libdraco-dev libhidapi-dev
   libopenimageio-dev openimageio-tools nlohmann-json3-dev libstb-dev
   libembree-dev  # render/: the ray tracer of glovebake render
+  libcpp-httplib-dev  # viewer/live_server.cpp: capture --preview's web server
   fonts-dejavu-core  # plot/write_plot.cpp: DejaVuSans.ttf for plot text
   libgtest-dev libbenchmark-dev
 )

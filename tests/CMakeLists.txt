@@ -163,14 +163,19 @@ glovebake_test(core_tests
 # bake: the pipeline as a library
 glovebake_test(bake_tests
   SOURCES bake/bake_takes_test.cpp bake/collect_examples_test.cpp bake/frame_tables_test.cpp
-  LIBS glovebake::bake glovebake::importers glovebake::samples)
+          bake/live_preview_test.cpp
+  LIBS glovebake::bake glovebake::importers glovebake::samples nlohmann_json::nlohmann_json)
 
 # viewer: glovebake view's page in headless chromium (tests/external/view_check.mjs,
 # puppeteer-core), screenshots read back with OpenImageIO
 glovebake_test(viewer_tests
   SOURCES viewer/view_test.cpp
-  LIBS glovebake::importers nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+  LIBS glovebake::importers glovebake::capture nlohmann_json::nlohmann_json
+       OpenImageIO::OpenImageIO)
 add_dependencies(viewer_tests glovebake)
+glovebake_test(live_server_tests
+  SOURCES viewer/live_server_test.cpp
+  LIBS glovebake::viewer)
 target_compile_definitions(viewer_tests PRIVATE GLOVEBAKE_PROGRAM="$<TARGET_FILE:glovebake>")
 
 # render: the ray tracer against known answers, the EXRs read back with OpenImageIO

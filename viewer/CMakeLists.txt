@@ -22,7 +22,13 @@ add_custom_command(
   COMMENT "viewer: the page with three.js inlined (viewer_page.inc)"
   VERBATIM)
 
+# The live preview's server (live_server.cpp): cpp-httplib, Debian's libcpp-httplib-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Threads REQUIRED)
+
 add_library(glovebake_viewer STATIC
+  live_server.cpp
   write_viewer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.inc
 )
@@ -30,5 +36,5 @@ add_library(glovebake::viewer ALIAS glovebake_viewer)
 target_include_directories(glovebake_viewer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(glovebake_viewer
   PUBLIC glovebake::core glovebake::importers
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads)
 glovebake_defaults(glovebake_viewer)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string_view>
 #include <vector>
 
@@ -23,17 +24,21 @@ void write_pieces(std::ostream& out, const std::string_view (&pieces)[N]) {
 }
 
 /// The page's config (#glovebake-config): JSON that cannot end its <script> element early.
+std::string config_text(const nlohmann::json& config) {
+  std::string text = config.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  for (std::size_t at = 0; (at = text.find("</", at)) != std::string::npos; at += 3) {
+    text.replace(at, 2, "<\\/");  // a JSON escape of '/'
+  }
+  return text;
+}
+
 std::string config_json(const std::filesystem::path& glb, const ViewerPage& page) {
   nlohmann::json config;
   config["name"] = glb.filename().string();
   config["file"] = page.glb_reference;
   config["bytes"] = page.glb.bytes;
   config["inline"] = page.inlined;
-  std::string text = config.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  for (std::size_t at = 0; (at = text.find("</", at)) != std::string::npos; at += 3) {
-    text.replace(at, 2, "<\\/");  // a JSON escape of '/'
-  }
-  return text;
+  return config_text(config);
 }
 
 /// The .glb as base64 (no line breaks), read and encoded a block at a time.
@@ -82,6 +87,21 @@ ViewerPage write_viewer(const std::filesystem::path& glb, const std::filesystem:
   file.commit();
   page.page_bytes = std::filesystem::file_size(html);
   return page;
+}
+
+std::string live_viewer_page(const std::string& name, std::uintmax_t glb_bytes) {
+  nlohmann::json config;
+  config["name"] = name;
+  config["file"] = "hand.glb";
+  config["bytes"] = glb_bytes;
+  config["inline"] = false;
+  config["live"] = "stream";  // the event stream, beside the page
+  std::ostringstream out;
+  write_pieces(out, kPageHead);
+  out << config_text(config);
+  write_pieces(out, kPageMiddle);
+  write_pieces(out, kPageTail);
+  return out.str();
 }
 
 }  // namespace glovebake

@@ -33,4 +33,8 @@ struct ViewerPage {
 ViewerPage write_viewer(const std::filesystem::path& glb, const std::filesystem::path& html,
                         const ViewerOptions& options = {});
 
+/// The same page for a live preview (viewer/live_server.h): it loads hand.glb from the server
+/// it came from and poses it with the frames of its event stream; `name` is its title.
+std::string live_viewer_page(const std::string& name, std::uintmax_t glb_bytes);
+
 }  // namespace glovebake

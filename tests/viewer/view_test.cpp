@@ -6,7 +6,11 @@
 // there: docs/images/viewer.png is made that way (docs/viewer.md).
 
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -19,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "capture/hid_log.h"
+#include "importers/read_glove_csv.h"
 #include "importers/read_gltf_motion.h"
 #include "tests/cli/run_glovebake.h"
 #include "tests/png_image.h"
@@ -401,6 +407,99 @@ TEST_F(ViewPage, PlaysADracoFile) {
                   plain["shots"][i]["box"][key].get<double>(), 1.5);
     }
   }
+}
+
+// --- capture --live: the same page, served, posing the hand from a capture as it happens.
+
+/// A raw report log of `take` as profiles/generic.json's glove would have sent it (report 1, an
+/// 8-bit counter, 18 little-endian u16 values), played `repeats` times in a row.
+void write_generic_log(const fs::path& take_csv, int repeats, const fs::path& log) {
+  const GloveTake take = read_glove_csv(take_csv);
+  HidLogHeader header;
+  header.device.path = "/dev/hidraw-test";
+  header.profile = "generic";
+  std::string bytes = encode_hid_log_header(header);
+  const double period = take.times_s.back() + (take.times_s[1] - take.times_s[0]);
+  std::size_t counter = 0;
+  for (int r = 0; r < repeats; ++r) {
+    for (std::size_t f = 0; f < take.frame_count(); ++f) {
+      std::vector<std::uint8_t> report = {1, static_cast<std::uint8_t>(counter++ & 0xFF)};
+      for (std::size_t s = 0; s < take.sensors.size(); ++s) {
+        const auto v = static_cast<std::uint16_t>(std::lround(take.at(f, s)));
+        report.push_back(static_cast<std::uint8_t>(v & 0xFF));
+        report.push_back(static_cast<std::uint8_t>(v >> 8));
+      }
+      const double t = r * period + take.times_s[f];
+      append_hid_log_record(bytes, static_cast<std::uint64_t>(t * 1e9), report);
+    }
+  }
+  std::ofstream(log, std::ios::binary) << bytes;
+}
+
+TEST_F(ViewPage, LivePreviewFollowsTheCapture) {
+  REQUIRE_TOOL(have_browser(), "chromium with node and puppeteer-core (tests/external)");
+  const fs::path log = dir() / "live.hidlog";
+  write_generic_log((*takes_)[1], 6, log);  // the 5 s take six times: 30 s at its pace
+  const fs::path output = dir() / "live-capture.txt";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int out = ::open(output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, STDOUT_FILENO);
+    ::dup2(out, STDERR_FILENO);
+    const std::string model = (dir() / "model.json").string();
+    ::execl(GLOVEBAKE_PROGRAM, GLOVEBAKE_PROGRAM, "capture", "--replay", log.c_str(), "--profile",
+            "generic", "--live", "0", "--model", model.c_str(), "--duration", "120s",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::string url;
+  for (int i = 0; i < 6000 && url.empty(); ++i) {  // up to a minute for the server to start
+    const std::string text = testing::read_text(output);
+    const auto at = text.find("live preview at http://");
+    if (at != std::string::npos) url = text.substr(at + 16, text.find(' ', at + 16) - at - 16);
+    if (url.empty()) ::usleep(10000);
+  }
+  ASSERT_FALSE(url.empty()) << testing::read_text(output);
+
+  const fs::path out = dir() / "live";
+  fs::create_directories(out);
+  std::string check_output;
+  const int status =
+      testing::run_command("node " + shell_quoted(testing::kExternal / "live_check.mjs") + " " +
+                               shell_quoted(url) + " " + shell_quoted(out),
+                           check_output);
+  ::kill(pid, SIGINT);  // Ctrl-C: the capture command ends cleanly and prints its summary
+  int exit_status = 0;
+  ::waitpid(pid, &exit_status, 0);
+  const std::string printed = testing::read_text(output);
+  EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0) << printed;
+  ASSERT_EQ(status, 0) << check_output;
+  const nlohmann::json seen = nlohmann::json::parse(testing::read_text(out / "result.json"));
+  EXPECT_EQ(seen["error"], nullptr) << seen.dump(1) << printed;
+  EXPECT_TRUE(seen["ready"].get<bool>()) << seen.dump(1);
+  EXPECT_TRUE(seen["console"].empty()) << seen["console"].dump(1);
+  EXPECT_GT(seen["live"]["received"].get<int>(), 120) << seen.dump(1);
+  // The browser's side of the latency (a frame's arrival to the image with it drawn), under
+  // SwiftShader: information, not asserted (docs/viewer.md).
+  if (seen["live"].contains("drawn_ms"))
+    RecordProperty("browser_drawn_median_ms", seen["live"]["drawn_ms"]["median"].dump());
+  EXPECT_NE(seen["summary"].get<std::string>().find("live replay: live"), std::string::npos)
+      << seen["summary"];
+  // Two moments of the capture a second apart: the hand moved inside its box, nowhere else.
+  ASSERT_EQ(seen["shots"].size(), 2u) << seen.dump(1) << printed;
+  EXPECT_GE(seen["shots"][1]["frame"].get<int>(), seen["shots"][0]["frame"].get<int>() + 120);
+  const PixelChange change = changed_pixels(seen["shots"][0], seen["shots"][1]);
+  EXPECT_GT(change.inside, change.box_pixels / 50) << "the hand did not move";
+  EXPECT_EQ(change.outside, 0u) << "pixels changed outside the hand's box";
+  // The sensors of the last seconds under the view, one lane each.
+  ASSERT_TRUE(seen["curves"].is_object()) << seen.dump(1);
+  EXPECT_EQ(seen["curves"]["lanes"].size(), 18u);
+  // Another origin's page could not read the stream: refused, closed, never opened.
+  EXPECT_FALSE(seen["cross_origin"]["opened"].get<bool>()) << seen["cross_origin"];
+  EXPECT_EQ(seen["cross_origin"]["state"], 2) << seen["cross_origin"];  // EventSource.CLOSED
+  EXPECT_NE(printed.find("live preview: "), std::string::npos) << printed;
+  EXPECT_NE(printed.find("requests refused"), std::string::npos) << printed;
 }
 
 }  // namespace

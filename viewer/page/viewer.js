@@ -9,6 +9,10 @@
 // evaluates each track's interpolant at the current time (a cached key search, so scrubbing
 // a one-hour take costs the same as a short one) and sets the nodes directly.
 //
+// Live (config.live, the page served by `capture --live`): the .glb is the rest-pose hand from
+// the server, and the frames of its event stream (config.live) set the segment nodes' own
+// translation and rotation as they come; the curves panel shows the last seconds of sensors.
+//
 // window.glovebakeView is the page's state for tests and the console (tests/external/view_check.mjs).
 
 import * as THREE from 'three';
@@ -30,6 +34,7 @@ const view = {
   renders: 0,          // images drawn so far
   hover: '',           // the segment under the pointer
   handBox: () => null, // the hand's box on the screen, CSS px: {x, y, width, height}
+  live: null,          // live mode: {connected, hello, received, frame, time_s, rate_hz}
 };
 window.glovebakeView = view;
 
@@ -113,6 +118,11 @@ async function glb_bytes() {
   }
   const url = config.file.split('/').map(encodeURIComponent).join('/');
   show_message(`loading ${config.name} (${size})…`);
+  if (config.live) {
+    const response = await fetch(url);
+    if (!response.ok) throw new Error(`the preview server did not send the hand (${response.status})`);
+    return response.arrayBuffer();
+  }
   const response = await fetch(url).catch(() => null);
   if (response && response.ok) return response.arrayBuffer();
   return ask_for_file(`${config.name} (${size}) was not found beside this page.`);
@@ -163,7 +173,9 @@ function request_render() {
 function render(now) {
   render_pending = false;
   if (playing) advance(now);
+  if (config.live) draw_live_curves();
   renderer.render(scene, camera);
+  if (config.live) note_live_drawn();
   view.renderedFrame = view.frame;
   view.renders += 1;
   if (playing) request_render();
@@ -498,6 +510,150 @@ function frame_hand() {
   request_render();
 }
 
+// ---- live: frames from the capture's event stream -------------------------------------------
+
+const kLiveSeconds = 5;  // the curves panel's window
+let live_nodes = [];     // segment index -> object
+let live_sensors = null; // {names, history: Float32Array ring of kept samples, count, next}
+
+function start_live() {
+  view.live = { connected: false, hello: null, received: 0, frame: -1, time_s: 0, rate_hz: 0,
+                paused: false };
+  // ❚❚ / ▶: follow the capture, or hold the hand where it is (frames still counted).
+  const play = $('play');
+  play.disabled = false;
+  play.title = 'follow the capture / hold the pose shown (space)';
+  play.innerHTML = '&#10074;&#10074;';
+  const toggle = () => {
+    view.live.paused = !view.live.paused;
+    play.innerHTML = view.live.paused ? '&#9654;' : '&#10074;&#10074;';
+  };
+  play.addEventListener('click', toggle);
+  window.addEventListener('keydown', (e) => {
+    if (e.key !== ' ' || e.target instanceof HTMLButtonElement) return;
+    toggle();
+    e.preventDefault();
+  });
+  const arrivals = [];
+  $('summary').textContent = 'live: connecting…';
+  $('frame').textContent = 'frame –';
+  $('time').textContent = '– s';
+  const stream = new EventSource(config.live);
+  stream.addEventListener('open', () => { view.live.connected = true; });
+  stream.addEventListener('error', () => {
+    view.live.connected = false;
+    $('summary').textContent = 'live: the capture is not reachable; trying again…';
+  });
+  stream.addEventListener('hello', (e) => {
+    const hello = JSON.parse(e.data);
+    view.live.hello = hello;
+    const by_name = new Map();
+    for (const [object, name] of node_names) by_name.set(name, object);
+    live_nodes = hello.segments.map((name) => by_name.get(name) || null);
+    const names = hello.sensors;
+    const keep = Math.max(2, Math.round(kLiveSeconds * 240));
+    live_sensors = { names, keep, history: new Float32Array(keep * names.length), count: 0, next: 0 };
+    $('summary').textContent = `live ${hello.mode}: ${hello.title} · ${hello.profile}`;
+  });
+  stream.addEventListener('pose', (e) => {
+    const frame = JSON.parse(e.data);
+    const now = performance.now();
+    arrivals.push(now);
+    while (arrivals.length > 2 && now - arrivals[0] > 1000) arrivals.shift();
+    const span_s = (arrivals[arrivals.length - 1] - arrivals[0]) / 1000;
+    view.live.received += 1;
+    view.live.rate_hz = span_s > 0 ? (arrivals.length - 1) / span_s : 0;
+    if (view.live.paused) {
+      // The hand stays; the label says how far the capture has gone meanwhile.
+      $('frame').textContent = `frame ${view.live.frame} (held; live ${frame.frame})`;
+      return;
+    }
+    frame.nodes.forEach((trs, n) => {
+      const object = live_nodes[n];
+      if (!object) return;
+      object.position.set(trs[0], trs[1], trs[2]);
+      object.quaternion.set(trs[3], trs[4], trs[5], trs[6]);
+    });
+    skinned_bounds_stale = true;
+    if (live_pending_since === null) live_pending_since = now;
+    Object.assign(view.live, { frame: frame.frame, time_s: frame.time });
+    view.frame = frame.frame;
+    $('frame').textContent = `frame ${frame.frame}`;
+    $('time').textContent = `${frame.time.toFixed(3)} s`;
+    if (live_sensors && frame.sensors.length === live_sensors.names.length) {
+      const n = live_sensors.names.length;
+      live_sensors.history.set(frame.sensors, live_sensors.next * n);
+      live_sensors.next = (live_sensors.next + 1) % live_sensors.keep;
+      live_sensors.count = Math.min(live_sensors.count + 1, live_sensors.keep);
+    }
+    live_curves_stale = true;
+    request_render();
+  });
+}
+
+let live_curves_stale = false;
+let live_pending_since = null;  // when the oldest frame not yet drawn arrived
+const live_draw_ms = [];        // arrival of a frame -> the image with it drawn, the last 240
+
+/// The browser's side of the latency: a frame's arrival to the end of the render that shows it.
+function note_live_drawn() {
+  if (live_pending_since === null) return;
+  live_draw_ms.push(performance.now() - live_pending_since);
+  live_pending_since = null;
+  if (live_draw_ms.length > 240) live_draw_ms.shift();
+  const sorted = live_draw_ms.slice().sort((a, b) => a - b);
+  view.live.drawn_ms = { median: sorted[Math.floor(sorted.length / 2)],
+                         max: sorted[sorted.length - 1], frames: sorted.length };
+}
+
+/// The last samples of every sensor, one lane each, newest at the right (drawn once per
+/// image, not per frame received).
+function draw_live_curves() {
+  if (!live_sensors || !live_curves_stale) return;
+  live_curves_stale = false;
+  const panel = $('curves-panel');
+  if (panel.hidden) {
+    panel.hidden = false;
+    resize();
+  }
+  const c = $('curves');
+  const dpr = window.devicePixelRatio || 1;
+  c.width = Math.max(1, Math.round(c.clientWidth * dpr));
+  c.height = Math.max(1, Math.round(c.clientHeight * dpr));
+  const ctx = c.getContext('2d');
+  const { names, keep, history, count, next } = live_sensors;
+  const n = names.length;
+  const lane_height = c.height / Math.max(1, n);
+  const x0 = Math.round(118 * dpr);
+  const plot_width = Math.max(1, c.width - x0 - Math.round(4 * dpr));
+  ctx.font = `${Math.max(8, Math.floor(lane_height * 0.8))}px system-ui, sans-serif`;
+  ctx.textBaseline = 'middle';
+  const sample = (k, s) => history[((next - count + k + keep) % keep) * n + s];
+  for (let s = 0; s < n; ++s) {
+    const top = s * lane_height;
+    let lo = Infinity, hi = -Infinity;
+    for (let k = 0; k < count; ++k) {
+      const v = sample(k, s);
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+    if (!(hi > lo)) hi = lo + 1;
+    ctx.fillStyle = s % 2 ? '#262b33' : '#22262d';
+    ctx.fillRect(0, top, c.width, lane_height);
+    ctx.fillStyle = '#9aa3ad';
+    ctx.fillText(names[s], 4 * dpr, top + lane_height / 2);
+    ctx.strokeStyle = '#8fb8e8';
+    ctx.beginPath();
+    for (let k = 0; k < count; ++k) {
+      const x = x0 + plot_width - (count - 1 - k) * (plot_width / (keep - 1));
+      const y = top + lane_height - 1 - ((sample(k, s) - lo) / (hi - lo)) * (lane_height - 2);
+      if (k === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    }
+    ctx.stroke();
+  }
+  view.curves = { lanes: names.slice(), samples: count };
+}
+
 // ---- start ---------------------------------------------------------------------------------
 
 function wire_controls() {
@@ -537,7 +693,13 @@ function wire_controls() {
     e.preventDefault();
   });
   new ResizeObserver(resize).observe(canvas);
-  new ResizeObserver(() => { if (view.takes.length) draw_curves(); }).observe($('curves'));
+  new ResizeObserver(() => {
+    if (view.takes.length) draw_curves();
+    if (config.live) {
+      live_curves_stale = true;
+      request_render();
+    }
+  }).observe($('curves'));
 }
 
 async function start() {
@@ -574,13 +736,15 @@ async function start() {
       segments.push(object);
     }
   });
-  view.takes = gltf.animations.map(take_of);
+  view.takes = config.live ? [] : gltf.animations.map(take_of);
   view.takes.forEach((take, i) => { take.tables = tables[i]; });
   const picker = $('take');
   view.takes.forEach((take, i) => picker.add(new Option(take.name, String(i))));
   gltf.cameras.forEach((c, i) => $('camera').add(new Option(c.name || `camera ${i}`, String(i))));
   $('camera').disabled = gltf.cameras.length === 0;
-  if (view.takes.length) {
+  if (config.live) {
+    start_live();
+  } else if (view.takes.length) {
     select_take(0);
     for (const id of ['play', 'slider', 'take']) $(id).disabled = false;
   } else {
