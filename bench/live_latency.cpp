@@ -46,7 +46,7 @@ class PacedGlove final : public HidDevice {
       error = "end of the bench";
       return ReadStatus::kDisconnected;
     }
-    const auto due = start_ + period_ * next_;
+    const auto due = start_ + period_ * static_cast<long long>(next_);  // signed: late is negative
     if (due - Clock::now() > std::chrono::milliseconds(timeout_ms)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
       return ReadStatus::kTimeout;
