@@ -55,7 +55,7 @@ void append_number(std::string& out, double value) {
 }  // namespace
 
 struct LivePreview::State {
-  const HandModel& model;
+  HandModel model;
   std::vector<std::size_t> channel_of_sensor;  // model sensor -> profile channel
   std::vector<Eigen::Vector3d> pivots_mm;
   RecordDecoder decoder;
@@ -73,7 +73,7 @@ struct LivePreview::State {
   LivePreviewStats stats;
   std::thread thread;
 
-  State(const HandModel& m, const GloveProfile& profile) : model(m), decoder(profile) {}
+  State(HandModel m, const GloveProfile& profile) : model(std::move(m)), decoder(profile) {}
   void run();
   std::string frame_event(std::size_t frame, double time_s, std::span<const double> phi);
 };
@@ -148,10 +148,11 @@ void LivePreview::State::run() {
   }
 }
 
-LivePreview::LivePreview(const HandModel& model, const GloveProfile& profile,
+LivePreview::LivePreview(HandModel hand_model, const GloveProfile& profile,
                          LivePreviewOptions options)
-    : state_(std::make_unique<State>(model, profile)) {
+    : state_(std::make_unique<State>(std::move(hand_model), profile)) {
   State& s = *state_;
+  const HandModel& model = s.model;
   const std::vector<std::string> channels = profile.channel_names();
   for (const std::string& sensor : model.rig.sensors) {
     const auto it = std::find(channels.begin(), channels.end(), sensor);

@@ -38,7 +38,7 @@ class LivePreview {
   /// Builds the rest-pose hand the page loads (the model's meshes; node origins as `pose`
   /// writes them) and starts the server. InputError (profile file, /channels) when the profile
   /// has no channel for one of the model's sensors; OutputError when the server cannot listen.
-  LivePreview(const HandModel& model, const GloveProfile& profile, LivePreviewOptions options);
+  LivePreview(HandModel model, const GloveProfile& profile, LivePreviewOptions options);
   ~LivePreview();
   LivePreview(const LivePreview&) = delete;
   LivePreview& operator=(const LivePreview&) = delete;

@@ -259,8 +259,7 @@ struct LiveRequest {
 };
 
 std::unique_ptr<LivePreview> start_live(const LiveRequest& live, const GloveProfile& profile,
-                                        const std::string& title, const std::string& mode,
-                                        std::optional<HandModel>& model) {
+                                        const std::string& title, const std::string& mode) {
   if (!live.port) {
     if (live.model || live.bind) throw UsageError("--model and --live-bind go with --live PORT");
     return nullptr;
@@ -273,8 +272,8 @@ std::unique_ptr<LivePreview> start_live(const LiveRequest& live, const GloveProf
   if (live.bind) options.server.bind_address = *live.bind;
   options.title = title;
   options.mode = mode;
-  model.emplace(read_model(*live.model));
-  auto preview = std::make_unique<LivePreview>(*model, profile, std::move(options));
+  auto preview =
+      std::make_unique<LivePreview>(read_model(*live.model), profile, std::move(options));
   std::cerr << "capture: live preview at " << preview->url() << " (open it in a browser)\n";
   if (live.bind && *live.bind != "127.0.0.1" && *live.bind != "localhost" && *live.bind != "::1") {
     std::cerr << "warning: the live preview listens on " << *live.bind
@@ -304,8 +303,9 @@ void print_live_summary(std::ostream& out, const LivePreviewStats& s) {
       << "\n";
 }
 
-struct args_check {
-  bool capture_only = false;  // device, path, serial, hold, examples, name
+// What run_live_replay needs to know of the rest of the command line.
+struct ReplayArguments {
+  bool capture_only = false;  // device, path, serial, hold, examples or name was given
   bool has_out = false;
   std::optional<std::string> duration;
 };
@@ -313,7 +313,7 @@ struct args_check {
 // --replay LOG --live PORT: the log at its recorded pace to the preview, then the last pose
 // stays up until Ctrl-C (or --duration, from the start).
 int run_live_replay(const std::string& log_path, const std::string& profile_arg,
-                    const LiveRequest& live, const args_check& check) {
+                    const LiveRequest& live, const ReplayArguments& check) {
   if (check.capture_only)
     throw UsageError("--replay decodes a log: --device, --path, --serial and --hold do not apply");
   if (check.has_out)
@@ -330,8 +330,7 @@ int run_live_replay(const std::string& log_path, const std::string& profile_arg,
                          (log.header.transport == Transport::kSerial ? "serial" : "HID") +
                          " glove, this profile is not");
   }
-  std::optional<HandModel> model;
-  const auto preview = start_live(live, profile, take_title(log_path), "replay", model);
+  const auto preview = start_live(live, profile, take_title(log_path), "replay");
   const double log_s =
       log.records.empty() ? 0.0 : static_cast<double>(log.records.back().time_ns) / 1e9;
   std::cerr << "capture: replaying " << log_path << " (" << short_number(log_s) << " s, "
@@ -387,11 +386,12 @@ int run_capture(Args& args) {
   if (!profile_arg)
     throw UsageError(
         "missing --profile (a profile file, or the name of a shipped one such as 'generic')");
-  if (replay_arg && live.port)
-    return run_live_replay(
-        *replay_arg, *profile_arg, live,
-        args_check{device_arg || path_arg || serial_arg || hold_arg || examples_arg || name_arg,
-                   out.has_value(), duration_arg});
+  if (replay_arg && live.port) {
+    const ReplayArguments rest_of_line{
+        device_arg || path_arg || serial_arg || hold_arg || examples_arg || name_arg,
+        out.has_value(), duration_arg};
+    return run_live_replay(*replay_arg, *profile_arg, live, rest_of_line);
+  }
   if (!out) throw UsageError("missing -o TAKE.csv");
   require_csv(*out);
 
@@ -442,8 +442,7 @@ int run_capture(Args& args) {
   const std::string until =
       duration_s ? "for " + short_number(*duration_s) + " s" : std::string("until Ctrl-C");
 
-  std::optional<HandModel> model;
-  const auto preview = start_live(live, profile, take_title(*out), "capture", model);
+  const auto preview = start_live(live, profile, take_title(*out), "capture");
   if (preview) {
     options.on_record = [&preview](std::uint64_t time_ns, std::span<const std::uint8_t> record) {
       preview->on_record(time_ns, record);

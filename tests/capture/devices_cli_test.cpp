@@ -80,6 +80,25 @@ TEST(CaptureCommand, SerialPortErrorsComeBeforeAnyFile) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
+TEST(CaptureCommand, LiveOptionsGoTogether) {
+  testing::TempDir dir;
+  const std::string out = " -o '" + (dir / "take.csv").string() + "'";
+  ProgramRun r = run_program("capture --profile generic --device ffff:fffe --live 0" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--live needs --model MODEL.json"), std::string::npos) << r.output;
+  r = run_program("capture --profile generic --device ffff:fffe --model m.json" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--model and --live-bind go with --live PORT"), std::string::npos)
+      << r.output;
+  r = run_program("capture --profile generic --device ffff:fffe --live 70000 --model m.json" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = run_program("capture --replay x.hidlog --profile generic --live 0 --model m.json" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--replay with --live plays the log to the preview"), std::string::npos)
+      << r.output;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
 TEST(CaptureCommand, BadProfileIsAnInputErrorWithPointer) {
   testing::TempDir dir;
   const auto profile = dir.write(

@@ -479,7 +479,8 @@ TEST_F(ViewPage, LivePreviewFollowsTheCapture) {
   EXPECT_EQ(seen["error"], nullptr) << seen.dump(1) << printed;
   EXPECT_TRUE(seen["ready"].get<bool>()) << seen.dump(1);
   EXPECT_TRUE(seen["console"].empty()) << seen["console"].dump(1);
-  EXPECT_GT(seen["live"]["received"].get<int>(), 120) << seen.dump(1);
+  // Frames arrived (a busy page skips to the newest, so not necessarily every one).
+  EXPECT_GT(seen["live"]["received"].get<int>(), 10) << seen.dump(1);
   // The browser's side of the latency (a frame's arrival to the image with it drawn), under
   // SwiftShader: information, not asserted (docs/viewer.md).
   if (seen["live"].contains("drawn_ms"))
