@@ -120,11 +120,12 @@ def main():
     if len(sys.argv) != 2:
         raise SystemExit(__doc__)
     glovebake = os.path.abspath(sys.argv[1])
-    # Inputs the fuzzers found (finding-*, kept as regression seeds) survive a regeneration.
+    # Inputs the fuzzers found (finding-*, kept as regression seeds) and the seeds' own
+    # documentation (corpus/SOURCES.md) survive a regeneration.
     findings = {}
     for folder, _, files in os.walk(os.path.join(FUZZ, "corpus")):
         for f in files:
-            if f.startswith("finding-"):
+            if f.startswith("finding-") or f == "SOURCES.md":
                 findings[os.path.join(folder, f)] = read(os.path.join(folder, f))
     for folder in ("corpus", "fixtures/sample", "fixtures/mesh"):
         shutil.rmtree(os.path.join(FUZZ, folder), ignore_errors=True)
@@ -318,6 +319,22 @@ def main():
         log += record + struct.pack("<I", zlib.crc32(record))
     write(corpus("read_hid_log", "take.hidlog"), log)
     write(corpus("read_hid_log", "torn.hidlog"), log[:-7])
+
+    # --- World placement and the camera (fuzz_read_root): the first byte picks the reader.
+    write(corpus("read_root", "body.csv"),
+          b"\x00# units: m\ntime,x,y,z,qw,qx,qy,qz\n0,0.1,0.2,0.3,1,0,0,0\n0.01,,,,,,,\n"
+          b"0.02,0.1,0.2,0.3,0.7071068,0,0,0.7071068\n")
+    write(corpus("read_root", "transform_matrix.json"),
+          b'\x01{"format": "glovebake-transform/1", "unit": "m", "matrix": '
+          b'[[0,-1,0,1],[1,0,0,2],[0,0,1,3],[0,0,0,1]]}\n')
+    write(corpus("read_root", "transform_quaternion.json"),
+          b'\x01{"format": "glovebake-transform/1", "unit": "mm", "rotation": '
+          b'{"w": 1, "x": 0, "y": 0, "z": 0}, "translation": [1, 2, 3]}\n')
+    write(corpus("read_root", "camera.json"),
+          b'\x02{"format": "glovebake-camera/1", "width": 1920, "height": 1080, "fx": 1500.0, '
+          b'"fy": 1500.0, "cx": 967.5, "cy": 535.8, "distortion": {"k1": -0.25, "k2": 0.08, '
+          b'"p1": 0.001, "p2": -0.0015, "k3": 0.0}, "world_to_camera": {"rotation": '
+          b'[[1,0,0],[0,1,0],[0,0,1]], "translation": [0,0,700], "unit": "mm"}}\n')
 
     # Serial streams for the framer: selector byte, piece size, bytes (tests/capture/pty_glove.h).
     def vmg30(kind, payload):
