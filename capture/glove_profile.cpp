@@ -89,7 +89,7 @@ void read_field_keys(const JsonReader& reader, const json& object, const std::st
 void check_fits(const JsonReader& reader, const ReportField& field, const std::string& pointer) {
   if (field.end_byte() > static_cast<std::size_t>(kMaxReportBytes)) {
     reader.fail(pointer, "field ends past byte " + std::to_string(kMaxReportBytes) +
-                             " (the largest HID report)");
+                             " (the largest HID report or serial packet)");
   }
 }
 

@@ -89,7 +89,7 @@ TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
                     R"("sequence": {"byte": 1, "bits": 8}, )"),
        "/channels/0", "sequence"},
       {profile_json(R"({"name": "a", "byte": 4095, "bits": 16})"), "/channels/0",
-       "largest HID report"},
+       "largest HID report or serial packet"},
       {profile_json(R"({"name": "a", "byte": 1, "bits": 8})", R"("report_id": 0, )"), "/report_id",
        "out of range"},
       {profile_json(R"({"name": "a", "byte": 1, "bits": 8})",
