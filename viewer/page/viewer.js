@@ -519,6 +519,9 @@ let live_sensors = null; // {names, history: Float32Array ring of kept samples, 
 function start_live() {
   view.live = { connected: false, hello: null, received: 0, frame: -1, time_s: 0, rate_hz: 0,
                 paused: false };
+  // A capture has no timeline to scrub, takes to pick or speed to set.
+  $('slider').hidden = true;
+  for (const id of ['take', 'speed']) $(id).closest('label').hidden = true;
   // ❚❚ / ▶: follow the capture, or hold the hand where it is (frames still counted).
   const play = $('play');
   play.disabled = false;
@@ -551,8 +554,9 @@ function start_live() {
     for (const [object, name] of node_names) by_name.set(name, object);
     live_nodes = hello.segments.map((name) => by_name.get(name) || null);
     const names = hello.sensors;
-    const keep = Math.max(2, Math.round(kLiveSeconds * 240));
-    live_sensors = { names, keep, history: new Float32Array(keep * names.length), count: 0, next: 0 };
+    const keep = Math.round(kLiveSeconds * 1000);  // up to a 1 kHz glove's five seconds
+    live_sensors = { names, keep, history: new Float32Array(keep * names.length),
+                     times: new Float64Array(keep), count: 0, next: 0 };
     $('summary').textContent = `live ${hello.mode}: ${hello.title} · ${hello.profile}`;
   });
   stream.addEventListener('pose', (e) => {
@@ -583,6 +587,7 @@ function start_live() {
     if (live_sensors && frame.sensors.length === live_sensors.names.length) {
       const n = live_sensors.names.length;
       live_sensors.history.set(frame.sensors, live_sensors.next * n);
+      live_sensors.times[live_sensors.next] = frame.time;
       live_sensors.next = (live_sensors.next + 1) % live_sensors.keep;
       live_sensors.count = Math.min(live_sensors.count + 1, live_sensors.keep);
     }
@@ -621,18 +626,23 @@ function draw_live_curves() {
   c.width = Math.max(1, Math.round(c.clientWidth * dpr));
   c.height = Math.max(1, Math.round(c.clientHeight * dpr));
   const ctx = c.getContext('2d');
-  const { names, keep, history, count, next } = live_sensors;
+  const { names, keep, history, times, count, next } = live_sensors;
   const n = names.length;
   const lane_height = c.height / Math.max(1, n);
   const x0 = Math.round(118 * dpr);
   const plot_width = Math.max(1, c.width - x0 - Math.round(4 * dpr));
   ctx.font = `${Math.max(8, Math.floor(lane_height * 0.8))}px system-ui, sans-serif`;
   ctx.textBaseline = 'middle';
-  const sample = (k, s) => history[((next - count + k + keep) % keep) * n + s];
+  const slot = (k) => (next - count + k + keep) % keep;
+  const sample = (k, s) => history[slot(k) * n + s];
+  // x by the samples' own times: the newest at the right edge, five seconds before it at the left.
+  const newest = count ? times[slot(count - 1)] : 0;
+  const x_of = (k) => x0 + plot_width * (1 - (newest - times[slot(k)]) / kLiveSeconds);
   for (let s = 0; s < n; ++s) {
     const top = s * lane_height;
     let lo = Infinity, hi = -Infinity;
     for (let k = 0; k < count; ++k) {
+      if (x_of(k) < x0) continue;
       const v = sample(k, s);
       if (v < lo) lo = v;
       if (v > hi) hi = v;
@@ -644,10 +654,13 @@ function draw_live_curves() {
     ctx.fillText(names[s], 4 * dpr, top + lane_height / 2);
     ctx.strokeStyle = '#8fb8e8';
     ctx.beginPath();
+    let started = false;
     for (let k = 0; k < count; ++k) {
-      const x = x0 + plot_width - (count - 1 - k) * (plot_width / (keep - 1));
+      const x = x_of(k);
+      if (x < x0) continue;
       const y = top + lane_height - 1 - ((sample(k, s) - lo) / (hi - lo)) * (lane_height - 2);
-      if (k === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+      if (started) ctx.lineTo(x, y); else ctx.moveTo(x, y);
+      started = true;
     }
     ctx.stroke();
   }
