@@ -7,16 +7,20 @@
 
 namespace glovebake {
 
+void require_log_transport(const HidLog& log, const std::filesystem::path& path,
+                           const GloveProfile& profile) {
+  if (log.header.transport == profile.transport) return;
+  const bool serial = log.header.transport == Transport::kSerial;
+  throw InputError(profile.source, "/transport",
+                   std::string("the log ") + path.string() + " holds " +
+                       (serial ? "a serial glove's bytes" : "HID reports") +
+                       ", but this profile is for a " + (serial ? "HID" : "serial") + " glove");
+}
+
 ReplayResult replay_hid_log(const std::filesystem::path& hidlog, const GloveProfile& profile,
                             const std::filesystem::path& csv) {
   const HidLog log = read_hid_log(hidlog);
-  if (log.header.transport != profile.transport) {
-    const bool serial = log.header.transport == Transport::kSerial;
-    throw InputError(profile.source, "/transport",
-                     std::string("the log ") + hidlog.string() + " holds " +
-                         (serial ? "a serial glove's bytes" : "HID reports") +
-                         ", but this profile is for a " + (serial ? "HID" : "serial") + " glove");
-  }
+  require_log_transport(log, hidlog, profile);
   ReplayResult result;
   result.header = log.header;
   result.torn_tail_bytes = log.torn_tail_bytes;

@@ -21,6 +21,11 @@ struct ReplayResult {
   TakeStats stats;
 };
 
+/// InputError (the profile, /transport) unless `log` (read from `path`) is of the profile's
+/// transport: a HID profile cannot decode a serial glove's bytes, nor the other way round.
+void require_log_transport(const HidLog& log, const std::filesystem::path& path,
+                           const GloveProfile& profile);
+
 /// Decodes every record of `hidlog` (a HID or a serial log) into a new take CSV at `csv` (never
 /// overwriting: see create_take_files). InputError for a damaged log or a profile of the other
 /// transport, OutputError when it cannot write.

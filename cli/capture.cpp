@@ -324,12 +324,7 @@ int run_live_replay(const std::string& log_path, const std::string& profile_arg,
   if (check.duration) duration_s = parse_seconds("--duration", *check.duration);
   const GloveProfile profile = load_profile(profile_arg);
   const HidLog log = read_hid_log(log_path);
-  if (log.header.transport != profile.transport) {
-    throw InputError(profile.source, "/transport",
-                     "the log " + log_path + " is for a " +
-                         (log.header.transport == Transport::kSerial ? "serial" : "HID") +
-                         " glove, this profile is not");
-  }
+  require_log_transport(log, log_path, profile);
   const auto preview = start_live(live, profile, take_title(log_path), "replay");
   const double log_s =
       log.records.empty() ? 0.0 : static_cast<double>(log.records.back().time_ns) / 1e9;

@@ -99,16 +99,36 @@ std::vector<TakeKeys> write_animations(tinygltf::Model& model, BufferWriter& wri
   return take_keys;
 }
 
+// The rig → glTF axes and the node origins in metres: C · pivot_mm (write_gltf.h).
+RigPlacement placement_of(const HandRig& rig, GltfOptions::UpAxis rig_up,
+                          std::span<const Eigen::Vector3d> pivots_mm) {
+  RigPlacement placement{rig, rig_to_y_up(rig_up), std::vector<Eigen::Vector3d>(pivots_mm.size())};
+  for (std::size_t s = 0; s < pivots_mm.size(); ++s) {
+    assert(pivots_mm[s].allFinite());
+    placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
+  }
+  return placement;
+}
+
+// A static pose as a take of one frame, named "pose" (how errors about it name it).
+PoseTrack one_frame_track(std::span<const RigidMotion> world) {
+  PoseTrack pose;
+  pose.name = "pose";
+  pose.fps = 1.0;
+  pose.segment_count = world.size();
+  pose.motions.assign(world.begin(), world.end());
+  return pose;
+}
+
 // write_gltf and write_gltf_streamed (pose == nullptr: rest = pose 0), and write_gltf_pose (one
 // frame, no takes: the nodes' own transforms are that frame). pivots_mm: one per segment.
 GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
                        std::span<const TriangleMesh> meshes, std::span<const TakeStream> takes,
                        std::span<const Eigen::Vector3d> pivots_mm, const TakeStream* pose,
                        const GltfOptions& options, const KeyProgressFn& key_progress) {
-  const std::size_t segments = rig.segments.size();
-  assert(segments > 0);
-  assert(meshes.size() == segments);
-  assert(pivots_mm.size() == segments);
+  assert(!rig.segments.empty());
+  assert(meshes.size() == rig.segments.size());
+  assert(pivots_mm.size() == rig.segments.size());
   assert(!options.draco ||
          (options.position_bits >= 1 && options.position_bits <= 30 && options.normal_bits >= 1 &&
           options.normal_bits <= 30 && options.uv_bits >= 1 && options.uv_bits <= 30 &&
@@ -116,11 +136,7 @@ GltfSummary write_file(const std::filesystem::path& out, const HandRig& rig,
   const bool binary = detail::is_glb(out);
 
   GltfSummary summary;
-  RigPlacement placement{rig, rig_to_y_up(options.rig_up), std::vector<Eigen::Vector3d>(segments)};
-  for (std::size_t s = 0; s < segments; ++s) {
-    assert(pivots_mm[s].allFinite());
-    placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
-  }
+  const RigPlacement placement = placement_of(rig, options.rig_up, pivots_mm);
 
   tinygltf::Model model;
   model.asset.version = "2.0";
@@ -195,11 +211,7 @@ GltfSummary write_gltf_pose(const std::filesystem::path& out, const HandRig& rig
                             std::span<const Eigen::Vector3d> pivots_mm,
                             const GltfOptions& options) {
   assert(world.size() == rig.segments.size());
-  PoseTrack pose;
-  pose.name = "pose";
-  pose.fps = 1.0;
-  pose.segment_count = rig.segments.size();
-  pose.motions.assign(world.begin(), world.end());
+  const PoseTrack pose = one_frame_track(world);
   const TakeStream stream = stream_of(pose);
   return write_file(out, rig, meshes, {}, pivots_mm, &stream, options, {});
 }
@@ -208,14 +220,8 @@ std::vector<NodeTrs> gltf_node_pose(const HandRig& rig, std::span<const RigidMot
                                     std::span<const Eigen::Vector3d> pivots_mm,
                                     GltfOptions::UpAxis rig_up) {
   assert(world.size() == rig.segments.size() && pivots_mm.size() == rig.segments.size());
-  RigPlacement placement{rig, rig_to_y_up(rig_up), std::vector<Eigen::Vector3d>(pivots_mm.size())};
-  for (std::size_t s = 0; s < pivots_mm.size(); ++s)
-    placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
-  PoseTrack pose;
-  pose.name = "pose";
-  pose.fps = 1.0;
-  pose.segment_count = rig.segments.size();
-  pose.motions.assign(world.begin(), world.end());
+  const RigPlacement placement = placement_of(rig, rig_up, pivots_mm);
+  const PoseTrack pose = one_frame_track(world);
   const detail::TakeKeys local =
       detail::node_keys(rig, stream_of(pose), placement.axes, placement.pivots_m,
                         detail::kUnitQuaternionTolerance, 1);

@@ -53,14 +53,28 @@ TEST(ReadGloveProfile, ReadsEveryKey) {
   EXPECT_EQ(p.channel_names(), (std::vector<std::string>{"a", "b"}));
 }
 
-TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
+// A profile that must be refused: its text, the JSON pointer the error names, and what it says.
+struct BadProfile {
+  std::string json;
+  std::string pointer;
+  std::string what;
+};
+
+void expect_profile_errors(const std::vector<BadProfile>& cases) {
   TempDir dir;
-  struct Case {
-    std::string json;
-    std::string pointer;
-    std::string what;
-  };
-  const std::vector<Case> cases = {
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
+    SCOPED_TRACE(cases[i].json);
+    // Named strings: the macro keeps only their c_str() pointers.
+    const std::string file = path.string();
+    const std::string pointer = ":" + cases[i].pointer + ":";
+    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(),
+                       cases[i].what.c_str());
+  }
+}
+
+TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
+  const std::vector<BadProfile> cases = {
       {profile_json(R"({"name": "a", "byte": 1, "bitz": 8})"), "/channels/0/bitz", "unknown key"},
       {profile_json(R"({"name": "a", "byte": 1, "bits": 8}, {"name": "b", "byte": 2, "bits": 33})"),
        "/channels/1/bits", "out of range"},
@@ -99,15 +113,7 @@ TEST(ReadGloveProfile, ErrorsNameFileAndPointer) {
       {R"({"format": "glovebake-hand/1"})", "/format",
        "expected \"glovebake-glove-profile/1\" or \"glovebake-glove-profile/2\""},
   };
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
-    SCOPED_TRACE(cases[i].json);
-    // Named strings: the macro keeps only their c_str() pointers.
-    const std::string file = path.string();
-    const std::string pointer = ":" + cases[i].pointer + ":";
-    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(),
-                       cases[i].what.c_str());
-  }
+  expect_profile_errors(cases);
 }
 
 TEST(ReadGloveProfile, InvalidJsonNamesTheByte) {
@@ -180,15 +186,9 @@ TEST(ReadGloveProfile, Version2HidIsVersion1WithATransport) {
 }
 
 TEST(ReadGloveProfile, SerialErrorsNameFileAndPointer) {
-  TempDir dir;
   const std::string a = R"({"name": "a", "byte": 2, "bits": 8})";
   const std::string fixed = R"({"sync": "53", "size": 20, "end": "00"})";
-  struct Case {
-    std::string json;
-    std::string pointer;
-    std::string what;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<BadProfile> cases = {
       {R"({"format": "glovebake-glove-profile/2", "name": "s", "channels": [)" + a + "]}", "/",
        "missing \"transport\""},
       {R"({"format": "glovebake-glove-profile/1", "name": "s", "transport": {"type": "hid"},
@@ -231,14 +231,7 @@ TEST(ReadGloveProfile, SerialErrorsNameFileAndPointer) {
       {serial_json(fixed, a, "", R"("report_id": 1, )"), "/report_id", "match"},
       {serial_json(fixed, a, R"("start": ["zz"], )"), "/transport/start/0", "not hexadecimal"},
   };
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const auto path = dir.write("bad" + std::to_string(i) + ".json", cases[i].json);
-    SCOPED_TRACE(cases[i].json);
-    const std::string file = path.string();
-    const std::string pointer = ":" + cases[i].pointer + ":";
-    EXPECT_INPUT_ERROR(read_glove_profile(path), file.c_str(), pointer.c_str(),
-                       cases[i].what.c_str());
-  }
+  expect_profile_errors(cases);
 }
 
 TEST(ReadGloveProfile, ShippedSerialProfilesSayTheyAreUnverified) {
