@@ -17,6 +17,7 @@ add_executable(glovebake
   inspect.cpp
   pose.cpp
   main.cpp
+  plan.cpp
   predict.cpp
   render.cpp
   sheet.cpp

@@ -33,5 +33,6 @@ extern const Command kRenderCommand;
 extern const Command kSheetCommand;
 extern const Command kRigCommand;
 extern const Command kExamplesCommand;
+extern const Command kPlanCommand;
 
 }  // namespace glovebake::cli

@@ -5,6 +5,7 @@ add_library(glovebake_core STATIC
   camera.cpp
   errors.cpp
   hand.cpp
+  grasp_library.cpp
   hand_template.cpp
   input_file.cpp
   load_module.cpp

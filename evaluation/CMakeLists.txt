@@ -9,6 +9,7 @@ add_library(glovebake_evaluation STATIC
   evaluate.cpp
   fidelity.cpp
   hand_family.cpp
+  plan_examples.cpp
   point_joint_model.cpp
   table1.cpp
 )

@@ -6,20 +6,6 @@
 #include "posing/select_completion.h"
 
 namespace glovebake {
-namespace {
-
-// The candidate a built segment model is (its method, variant and coupled sensors).
-CompletionCandidate candidate_of(const SegmentModel& m) {
-  CompletionCandidate c{m.method, -1, {-1, -1}};
-  if (m.method == CompletionMethod::kinematic) c.variant = m.kinematic.variant;
-  if (m.method == CompletionMethod::coupled) {
-    c.variant = m.coupled.variant;
-    for (int j = 0; j < m.coupled.inputs; ++j) c.coupled_slots[std::size_t(j)] = m.coupled.slot[j];
-  }
-  return c;
-}
-
-}  // namespace
 
 SpreadModel spread_model(const HandModel& model) {
   const HandRig& rig = model.rig;

@@ -10,6 +10,16 @@
 
 namespace glovebake {
 
+CompletionCandidate candidate_of(const SegmentModel& m) {
+  CompletionCandidate c{m.method, -1, {-1, -1}};
+  if (m.method == CompletionMethod::kinematic) c.variant = m.kinematic.variant;
+  if (m.method == CompletionMethod::coupled) {
+    c.variant = m.coupled.variant;
+    for (int j = 0; j < m.coupled.inputs; ++j) c.coupled_slots[std::size_t(j)] = m.coupled.slot[j];
+  }
+  return c;
+}
+
 std::vector<CompletionCandidate> completion_candidates(CompletionMethod method) {
   std::vector<CompletionCandidate> out;
   if (method == CompletionMethod::automatic) {

@@ -22,6 +22,9 @@ struct CompletionCandidate {
   std::array<int, CoupledModel::kMaxInputs> coupled_slots{-1, -1};
 };
 
+/// The candidate a built segment model is: its method, variant and coupled sensors.
+CompletionCandidate candidate_of(const SegmentModel& model);
+
 /// What `method` chooses from: kinematic its variants; automatic linear and the kinematic
 /// variants (in that order: ties go to the earlier); coupled the kinematic variants (its
 /// fallback); any other method itself. The coupled candidates depend on the table: see

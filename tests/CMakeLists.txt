@@ -92,10 +92,11 @@ glovebake_test(evaluation_tests
     evaluation/evaluate_test.cpp
     evaluation/fidelity_test.cpp
     evaluation/hand_family_test.cpp
+    evaluation/plan_examples_test.cpp
     evaluation/spread_truth_test.cpp
     evaluation/point_joint_model_test.cpp
     evaluation/table1_test.cpp
-  LIBS glovebake::evaluation)
+  LIBS glovebake::evaluation glovebake::importers)
 # GCC 12 at exactly -O1 with -fsanitize=address,undefined (make test-asan) gives
 # Table1.NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors a garbage rig size and no
 # sanitizer report; -O0, -O2, either sanitizer alone, valgrind on the normal build and an added
@@ -127,6 +128,7 @@ glovebake_test(cli_tests
     cli/plots_test.cpp cli/output_faults_test.cpp cli/first_hour_test.cpp cli/conventions_test.cpp
     cli/take_inputs_test.cpp cli/blender_script_test.cpp cli/readme_tour_test.cpp
     cli/farm_test.cpp cli/render_cli_test.cpp cli/examples_test.cpp cli/rig_test.cpp
+    cli/plan_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)

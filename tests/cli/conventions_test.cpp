@@ -21,9 +21,9 @@ using testing::glovebake;
 using testing::Invocation;
 
 const std::vector<std::string> kCommands = {
-    "inspect",        "convert", "calibrate", "predict", "evaluate", "bake",
-    "pose",           "sample",  "demo",      "devices", "capture",  "batch",
-    "blender-script", "view",    "render",    "sheet",   "rig",      "examples"};
+    "inspect", "convert", "calibrate", "predict",  "evaluate", "bake",           "pose",
+    "sample",  "demo",    "devices",   "capture",  "batch",    "blender-script", "view",
+    "render",  "sheet",   "rig",       "examples", "plan"};
 
 using testing::contains;
 

@@ -93,7 +93,7 @@ TEST_F(RigCliTest, RigFromTheSampleFilesIsTheSampleRig) {
   }
 }
 
-// A performer's files to a baked take with only the commands: rig, examples, calibrate, bake
+// A performer's files to a baked take with only the commands: rig, examples, calibrate, plan, bake
 // (docs/your-own-hand.md), on the sample's reference capture, meshes and session folder.
 TEST_F(RigCliTest, TheOnboardingCommandsGoFromFilesToABakedTake) {
   const fs::path hand = out_ / "performer/hand.json", examples = out_ / "performer/examples.json";
@@ -102,6 +102,8 @@ TEST_F(RigCliTest, TheOnboardingCommandsGoFromFilesToABakedTake) {
        {"rig --markers " + q(s("reference.trc")) + " --meshes " + q(s("meshes")) + " -o " + q(hand),
         "examples " + q(s("examples")) + " --hand " + q(hand) + " -o " + q(examples),
         "calibrate " + q(hand) + " " + q(examples) + " -o " + q(out_ / "performer/model.json"),
+        "plan " + q(out_ / "performer/model.json") + " " + q(s("takes/fist_to_open.csv")) +
+            " --plot " + q(out_ / "performer/plan.png"),
         "bake " + q(out_ / "performer/model.json") + " " + q(s("takes/fist_to_open.csv")) + " -o " +
             q(out_ / "performer/fist_to_open.glb")}) {
     SCOPED_TRACE(step);
@@ -109,6 +111,7 @@ TEST_F(RigCliTest, TheOnboardingCommandsGoFromFilesToABakedTake) {
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   EXPECT_TRUE(fs::is_regular_file(out_ / "performer/fist_to_open.glb"));
+  EXPECT_TRUE(fs::is_regular_file(out_ / "performer/plan.png"));
   // The manifest names the rig beside it and the sample's files by relative paths.
   const std::string text = testing::read_text(examples);
   EXPECT_TRUE(contains(text, "\"hand\": \"hand.json\"")) << text;
