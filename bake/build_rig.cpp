@@ -151,7 +151,8 @@ RigResult build_rig(const RigRequest& request) {
   const std::vector<Eigen::Vector3d> mean = mean_positions(reference);
   const std::string capture = request.reference_markers.string();
   std::vector<bool> matched(reference.marker_count(), false);
-  const auto files = mesh_files(request.meshes_dir);
+  const auto files = request.meshes_dir.empty() ? std::map<std::string, std::vector<fs::path>>()
+                                                : mesh_files(request.meshes_dir);
   std::vector<bool> mesh_used;
   std::vector<TriangleMesh> meshes(segments.size());
 
@@ -219,7 +220,9 @@ RigResult build_rig(const RigRequest& request) {
     const auto found = files.find(segment.name);
     const std::string expected = segment.name + ".ply, " + segment.name + ".obj, " + segment.name +
                                  ".stl or " + segment.name + ".off";
-    if (found == files.end()) {
+    if (request.meshes_dir.empty()) {
+      // No meshes yet (glovebake segment makes them from a scan).
+    } else if (found == files.end()) {
       result.problems.emplace_back(request.meshes_dir.string(), "segment \"" + segment.name + "\"",
                                    "no mesh: expected " + expected);
     } else if (found->second.size() > 1) {

@@ -19,7 +19,8 @@ enum class HandSide { right, left };
 
 struct RigRequest {
   std::filesystem::path reference_markers;  // the static open-hand capture (TRC, CSV, C3D)
-  std::filesystem::path meshes_dir;         // one mesh per segment, named after it
+  std::filesystem::path meshes_dir;         // one mesh per segment, named after it; empty:
+                                            // no meshes (segment makes them from a scan)
   HandSide side = HandSide::right;          // the template: a left hand is the mirror image
   std::filesystem::path sensor_map;         // glovebake-sensors/1; empty: the template's names
   double mesh_units_to_mm = 1.0;            // the meshes' unit: 1 (mm) or 1000 (m)

@@ -23,12 +23,14 @@ add_executable(glovebake
   sheet.cpp
   rig.cpp
   sample.cpp
+  segment.cpp
   view.cpp
 )
 target_link_libraries(glovebake PRIVATE glovebake::bake glovebake::importers glovebake::posing glovebake::animation glovebake::exporter glovebake::samples nlohmann_json::nlohmann_json)
 target_link_libraries(glovebake PRIVATE glovebake::evaluation glovebake::plot)  # evaluate, demo
 target_link_libraries(glovebake PRIVATE glovebake::viewer)  # view
 target_link_libraries(glovebake PRIVATE glovebake::render)  # render
+target_link_libraries(glovebake PRIVATE glovebake::scan)  # segment
 # demo prints a Blender command line with the Draco decoder the build makes (`make demo` builds
 # it), when it is still there.
 target_compile_definitions(glovebake PRIVATE

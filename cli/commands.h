@@ -34,5 +34,6 @@ extern const Command kSheetCommand;
 extern const Command kRigCommand;
 extern const Command kExamplesCommand;
 extern const Command kPlanCommand;
+extern const Command kSegmentCommand;
 
 }  // namespace glovebake::cli

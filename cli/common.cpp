@@ -103,4 +103,10 @@ int whole_number_option(const std::optional<double>& value, const std::string& o
   return int(*value);
 }
 
+HandSide template_side_option(const std::optional<std::string>& text) {
+  if (!text || *text == "right") return HandSide::right;
+  if (*text == "left") return HandSide::left;
+  throw UsageError("--template expects right or left, got '" + *text + "'");
+}
+
 }  // namespace glovebake::cli

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "bake/build_rig.h"
 #include "cli/args.h"
 #include "posing/calibrate.h"
 
@@ -33,6 +34,9 @@ int whole_number_option(const std::optional<double>& value, const std::string& o
                         const std::string& what, int lo, int hi, int fallback);
 
 void require_extension(const std::string& out, std::initializer_list<const char*> extensions);
+
+/// --template right|left (rig, segment); right when absent, UsageError otherwise.
+HandSide template_side_option(const std::optional<std::string>& text);
 
 /// OutputError (exit 4) naming the first of `files` (relative to `dir`) that exists, unless
 /// `overwrite`: `sample` and `demo` never replace a data set silently.

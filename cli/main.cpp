@@ -28,7 +28,7 @@ const Command* const kCommands[] = {
     &kInspectCommand, &kConvertCommand, &kCalibrateCommand,     &kPredictCommand, &kEvaluateCommand,
     &kBakeCommand,    &kPoseCommand,    &kSampleCommand,        &kDemoCommand,    &kDevicesCommand,
     &kCaptureCommand, &kBatchCommand,   &kBlenderScriptCommand, &kViewCommand,    &kRenderCommand,
-    &kSheetCommand,   &kRigCommand,     &kExamplesCommand,      &kPlanCommand,
+    &kSheetCommand,   &kRigCommand,     &kExamplesCommand,      &kPlanCommand,    &kSegmentCommand,
 };
 
 void print_overview(std::ostream& out) {

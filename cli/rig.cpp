@@ -32,11 +32,7 @@ int run_rig(Args& args) {
   RigRequest request;
   request.reference_markers = *markers;
   request.meshes_dir = *meshes;
-  if (side && *side == "left") {
-    request.side = HandSide::left;
-  } else if (side && *side != "right") {
-    throw UsageError("--template expects right or left, got '" + *side + "'");
-  }
+  request.side = template_side_option(side);
   if (units && *units == "m") {
     request.mesh_units_to_mm = 1000.0;
   } else if (units && *units != "mm") {

@@ -24,6 +24,7 @@ SampleOptions sample_options(Args& args) {
     if (*rate <= 0) throw UsageError("--long-take-rate expects Hz > 0");
     options.long_take_rate_hz = *rate;
   }
+  options.scan = args.flag("--scan");
   return options;
 }
 
@@ -52,7 +53,7 @@ int run_sample(Args& args) {
 const Command kSampleCommand = {
     "sample", "write the deterministic sample hand data set",
     "usage: glovebake sample -o DIR [--seed N] [--long-take SECONDS [--long-take-rate HZ]] "
-    "[--overwrite]\n\n"
+    "[--scan] [--overwrite]\n\n"
     "Writes an 18-segment measured right hand with an 18-sensor glove: hand.json, reference.trc,\n"
     "meshes/, 16 posture examples (2 of them negative), an evaluation posture (eval/), the\n"
     "fist_to_open take and its ground truth (truth/). Same seed, same bytes.\n\n"
@@ -61,6 +62,8 @@ const Command kSampleCommand = {
     "  --seed N               the random seed (default 1)\n"
     "  --long-take SECONDS    also write takes/long_<SECONDS>s.csv, for benchmarks\n"
     "  --long-take-rate HZ    the long take's rate (default 120)\n"
+    "  --scan                 also write scan/: the hand as one fused scan in a scanner's frame\n"
+    "                         (metres) and its markers picked on it, for glovebake segment\n"
     "  --overwrite            replace a data set already in DIR (without it, an existing\n"
     "                         hand.json or examples.json is an error)\n\n"
     "example: glovebake sample -o hand\n",

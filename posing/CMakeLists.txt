@@ -7,6 +7,7 @@ add_library(glovebake_posing STATIC
   example_transforms.cpp
   pose.cpp
   pose_kernel_generic.cpp
+  joint_centres.cpp
   register_points.cpp
   track_root.cpp
   # beyond the paper: kinematic / coupled / automatic completion, negative-example detection

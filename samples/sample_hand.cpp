@@ -28,6 +28,7 @@ enum Stream : std::uint64_t {
   kLongStream = 6,
   kForearmStream = 7,
   kGraspStream = 8,
+  // 9: the picking error of `sample --scan`'s markers (fused_scan.cpp)
   kExampleStream = 100,  // + example index; the evaluation posture uses index 16
 };
 

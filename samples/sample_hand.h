@@ -109,6 +109,7 @@ struct SampleOptions {
   double placement_translation_mm = 15.0;  // (random rigid motion up to these; 0 = rig frame)
   double long_take_seconds = 0.0;          // > 0: write_sample_hand also writes takes/long_<s>s.csv
   double long_take_rate_hz = 120.0;
+  bool scan = false;  // write_sample_hand also writes scan/ (samples/fused_scan.h)
 };
 
 /// One reference-object grasp, recorded in a glove session and, again, in a marker session.

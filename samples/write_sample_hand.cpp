@@ -9,6 +9,7 @@
 #include "exporter/write_hand.h"
 #include "exporter/write_markers.h"
 #include "exporter/write_mesh.h"
+#include "samples/fused_scan.h"
 #include "samples/sample_hand.h"
 
 namespace glovebake {
@@ -89,6 +90,13 @@ HandRig write_sample_hand(const fs::path& dir, const SampleHand& hand) {
     written.segments[i].mesh_path = mesh.string();
   }
   write_trc(dir / "reference.trc", hand.reference_capture());
+  if (hand.options().scan) {
+    // The hand as a scanner gives it, for `glovebake segment` (docs/your-own-hand.md, step 3).
+    make_dir(dir / "scan");
+    const ScannerFiles files = scanner_files(hand, fused_scan(hand));
+    write_mesh(dir / "scan" / "hand_scan.ply", files.scan_m);
+    write_trc(dir / "scan" / "picked_markers.trc", files.picked);
+  }
   // A studio camera for `glovebake render`: 380 mm above the hand at rest, looking down (-Z),
   // the fingers (+Y) to the right of the image, with a little barrel distortion.
   write_json(dir / "camera.json",

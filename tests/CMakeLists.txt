@@ -49,6 +49,7 @@ glovebake_test(posing_tests
     posing/markley_test.cpp
     posing/fit_coupled_test.cpp
     posing/track_root_test.cpp
+    posing/joint_centres_test.cpp
     posing/numeric_edges_test.cpp
   LIBS glovebake::posing glovebake::evaluation)  # select_completion_test measures by evaluate()
 
@@ -81,7 +82,13 @@ glovebake_test(samples_tests
   SOURCES
     samples/sample_hand_test.cpp
     samples/hand_design_test.cpp
+    samples/fused_scan_test.cpp
   LIBS glovebake::samples)
+
+# scan: glovebake segment's split of the sample's fused scan
+glovebake_test(scan_tests
+  SOURCES scan/segment_scan_test.cpp
+  LIBS glovebake::scan glovebake::samples)
 
 # evaluation
 glovebake_test(evaluation_tests
@@ -128,7 +135,7 @@ glovebake_test(cli_tests
     cli/plots_test.cpp cli/output_faults_test.cpp cli/first_hour_test.cpp cli/conventions_test.cpp
     cli/take_inputs_test.cpp cli/blender_script_test.cpp cli/readme_tour_test.cpp
     cli/farm_test.cpp cli/render_cli_test.cpp cli/examples_test.cpp cli/rig_test.cpp
-    cli/plan_test.cpp
+    cli/plan_test.cpp cli/segment_test.cpp
   LIBS glovebake::importers glovebake::posing glovebake::exporter nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 add_dependencies(cli_tests glovebake)

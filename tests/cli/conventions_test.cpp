@@ -23,7 +23,7 @@ using testing::Invocation;
 const std::vector<std::string> kCommands = {
     "inspect", "convert", "calibrate", "predict",  "evaluate", "bake",           "pose",
     "sample",  "demo",    "devices",   "capture",  "batch",    "blender-script", "view",
-    "render",  "sheet",   "rig",       "examples", "plan"};
+    "render",  "sheet",   "rig",       "examples", "plan",     "segment"};
 
 using testing::contains;
 
