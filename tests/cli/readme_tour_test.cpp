@@ -47,7 +47,8 @@ TEST(ReadmeTour, EveryCommandRunsAsWritten) {
   for (const char* made : {"model.json", "hand.glb", "placed.glb", "hand-skin.glb", "small.glb",
                            "baked/batch-report.json", "mid.obj", "Eb015pi.trc",
                            "glovebake_import.py", "travels.json", "plots/errors.png", "hand.html",
-                           "frames/fist_to_open.0240.exr", "frames/fist_to_open.0240.png"}) {
+                           "frames/fist_to_open.0240.exr", "frames/fist_to_open.0240.png",
+                           "my/meshes/palm.ply", "my/model.json", "plan.png", "my/take.glb"}) {
     EXPECT_TRUE(fs::exists(dir / made)) << made << "\n" << output;
   }
 }

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include "core/errors.h"
@@ -160,6 +161,53 @@ TEST(PlaceScan, FindsTheUnitAndTheScannersFrame) {
   std::vector<Eigen::Vector3d> far = rig.reference_mm;
   for (Eigen::Vector3d& p : far) p += Eigen::Vector3d(500.0, 0.0, 0.0);
   EXPECT_THROW(place_scan(scan.mesh, far, rig, "picked.trc"), InputError);
+}
+
+TEST(SegmentScan, OverlappingShellsStayWhole) {
+  // The sample's 18 segment meshes as they are, overlapping at the joints: a scanner that gives
+  // a shell per part. Each shell goes whole to its own segment and needs no cap.
+  const SampleHand hand{SampleOptions{}};
+  FusedScan shells;
+  for (std::size_t n = 0; n < hand.meshes().size(); ++n) {
+    const TriangleMesh& m = hand.meshes()[n];
+    const auto base = std::uint32_t(shells.mesh.positions_mm.size());
+    shells.mesh.positions_mm.insert(shells.mesh.positions_mm.end(), m.positions_mm.begin(),
+                                    m.positions_mm.end());
+    for (const auto& t : m.triangles) {
+      shells.mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+      shells.labels.push_back(std::uint8_t(n));
+    }
+  }
+  const SegmentedScan result = segment_scan(shells.mesh, hand.rig(), examples_of(hand), "shells");
+  EXPECT_GE(right_share(shells, result), 0.999);
+  for (std::size_t n = 0; n < result.pieces.size(); ++n) {
+    SCOPED_TRACE(hand.rig().segments[n].name);
+    EXPECT_TRUE(result.pieces[n].closed && result.pieces[n].outward &&
+                !result.pieces[n].self_intersecting);
+  }
+}
+
+TEST(SegmentScan, AnOpenScanCutAtTheForearm) {
+  // A scanner's view ends partway up the forearm: the forearm piece gets one cap more.
+  const SampleHand hand{SampleOptions{}};
+  const FusedScan fused = fused_scan(hand);
+  FusedScan open;
+  open.mesh.positions_mm = fused.mesh.positions_mm;
+  for (std::size_t t = 0; t < fused.mesh.triangles.size(); ++t) {
+    const auto& tri = fused.mesh.triangles[t];
+    if (fused.mesh.positions_mm[tri[0]].y() < -70.0f) continue;
+    open.mesh.triangles.push_back(tri);
+    open.labels.push_back(fused.labels[t]);
+  }
+  ASSERT_FALSE(check_mesh(open.mesh).closed);
+  const SegmentedScan result = segment_scan(open.mesh, hand.rig(), examples_of(hand), "open");
+  std::printf("open at the forearm: %.2f %%\n", 100.0 * right_share(open, result));
+  EXPECT_GE(right_share(open, result), 0.97);
+  for (std::size_t n = 0; n < result.pieces.size(); ++n) {
+    SCOPED_TRACE(hand.rig().segments[n].name);
+    EXPECT_TRUE(result.pieces[n].closed && result.pieces[n].outward &&
+                !result.pieces[n].self_intersecting);
+  }
 }
 
 }  // namespace
