@@ -74,10 +74,13 @@ struct SegmentedScan {
 /// normal of the segment's markers), then from the examples' relative motions (joint_centres)
 /// when `examples` are given. Bones: from a segment's joint to each child's joint; a leaf's
 /// continues its parent's direction past its joint, the root's runs from its child's joint back
-/// through its markers. A triangle goes to the segment with the nearest bone; pieces of a
-/// segment apart from its largest join the segment around them; each segment's triangles are
-/// then closed by triangulated, refined caps (CGAL). InputError naming `source` for a scan
-/// without triangles or a segment that gets none.
+/// through its markers. A triangle walks down the tree into a child past the child's joint
+/// plane when the child's subtree has the nearest bone (a segment hinged along its own length,
+/// beside its parent, has no plane); the cuts then move onto the creases beside them
+/// (snap_cuts_to_creases); stray bits, zigzag teeth and pinches are cleaned up; each segment's
+/// triangles are closed by caps (CGAL), the first way that passes check_mesh as written in
+/// float (docs/method.md, "Splitting a scan"). InputError naming `source` for a scan without
+/// triangles or a segment that gets none.
 SegmentedScan segment_scan(const TriangleMesh& scan, const HandRig& rig,
                            std::span<const PostureExample> examples, const std::string& source,
                            const SegmentScanOptions& options = {});
