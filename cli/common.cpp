@@ -4,6 +4,9 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
 #include <string_view>
 
 #include "core/errors.h"
@@ -101,6 +104,16 @@ int whole_number_option(const std::optional<double>& value, const std::string& o
     throw UsageError(option + ": a whole number of " + what + " from " + std::to_string(lo) +
                      " to " + std::to_string(hi));
   return int(*value);
+}
+
+void print_problems(std::span<const InputError> problems) {
+  for (const InputError& problem : problems) std::cerr << "glovebake: " << problem.what() << "\n";
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
 }
 
 HandSide template_side_option(const std::optional<std::string>& text) {

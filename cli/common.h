@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "bake/build_rig.h"
 #include "cli/args.h"
+#include "core/errors.h"
 #include "posing/calibrate.h"
 
 namespace glovebake::cli {
@@ -34,6 +36,13 @@ int whole_number_option(const std::optional<double>& value, const std::string& o
                         const std::string& what, int lo, int hi, int fallback);
 
 void require_extension(const std::string& out, std::initializer_list<const char*> extensions);
+
+/// Each problem on its own line of stderr, as main prints an error: what rig, examples and
+/// segment show before refusing to write anything.
+void print_problems(std::span<const InputError> problems);
+
+/// `v` with `digits` digits after the point ("3.14").
+std::string fixed(double v, int digits);
 
 /// --template right|left (rig, segment); right when absent, UsageError otherwise.
 HandSide template_side_option(const std::optional<std::string>& text);

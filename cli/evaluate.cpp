@@ -14,6 +14,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/json_number.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/file_name.h"
@@ -26,10 +27,6 @@ namespace glovebake::cli {
 namespace {
 
 using nlohmann::ordered_json;
-
-ordered_json number_or_null(double v) {
-  return std::isfinite(v) ? ordered_json(v) : ordered_json();
-}
 
 void print_table(const HandRig& rig, const std::vector<MethodEvaluation>& results,
                  std::ostream& out) {

@@ -15,12 +15,6 @@
 namespace glovebake::cli {
 namespace {
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
 int run_examples(Args& args) {
   auto out = args.option("--output", "-o");
   ExamplesRequest request;
@@ -61,9 +55,7 @@ int run_examples(Args& args) {
               << g.motion_marker << ", frame " << g.motion_frame << ")\n";
   }
   if (!result.problems.empty()) {
-    // Every problem on its own line, as main prints an error, then what came of it (exit 3).
-    for (const InputError& problem : result.problems)
-      std::cerr << "glovebake: " << problem.what() << "\n";
+    print_problems(result.problems);  // then what came of it (exit 3)
     throw InputError(*out, "",
                      "not written: " + std::to_string(result.problems.size()) + " of " +
                          std::to_string(result.grasps.size() + result.problems.size()) +

@@ -14,6 +14,7 @@
 #include "cli/bake_options.h"
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/json_number.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/grasp_library.h"
@@ -26,18 +27,10 @@ namespace {
 
 using nlohmann::ordered_json;
 
-std::string fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
+// A table cell: "-" where there is no value.
+std::string shown(double v, int digits) { return std::isfinite(v) ? fixed(v, digits) : "-"; }
 
-std::string range_text(double lo, double hi) { return fixed(lo, 1) + ".." + fixed(hi, 1); }
-
-ordered_json number_or_null(double v) {
-  return std::isfinite(v) ? ordered_json(v) : ordered_json();
-}
+std::string range_text(double lo, double hi) { return shown(lo, 1) + ".." + shown(hi, 1); }
 
 void print_plan(const ExamplePlan& plan, std::ostream& out) {
   out << std::left << std::setw(18) << "sensor" << std::setw(16) << "reach" << std::setw(16)
@@ -47,13 +40,13 @@ void print_plan(const ExamplePlan& plan, std::ostream& out) {
       << "wanted\n";
   for (const SensorPlan& s : plan.sensors) {
     const std::string gap = range_text(s.widest_gap.lo, s.widest_gap.hi) + " (" +
-                            fixed(100.0 * s.widest_gap.frame_fraction, 0) + " %)";
+                            shown(100.0 * s.widest_gap.frame_fraction, 0) + " %)";
     out << std::left << std::setw(18) << s.name << std::setw(16)
         << range_text(s.reach_min, s.reach_max) << std::setw(16)
         << range_text(s.examples.front(), s.examples.back()) << std::right << std::setw(7)
-        << fixed(100.0 * s.outside_fraction, 1) << " %" << std::setw(10) << fixed(s.loo_mm, 2)
-        << std::setw(13) << fixed(s.expected_mm, 2) << "  " << std::left << std::setw(24) << gap
-        << (s.wanted_gain_mm > 0.0 ? fixed(s.wanted, 1) : std::string("-")) << "\n";
+        << shown(100.0 * s.outside_fraction, 1) << " %" << std::setw(10) << shown(s.loo_mm, 2)
+        << std::setw(13) << shown(s.expected_mm, 2) << "  " << std::left << std::setw(24) << gap
+        << (s.wanted_gain_mm > 0.0 ? shown(s.wanted, 1) : std::string("-")) << "\n";
   }
   out << std::right;
 }
@@ -64,12 +57,12 @@ void print_suggestions(const ExamplePlan& plan, std::ostream& out) {
         << (plan.from_takes ? "takes reach" : "examples span") << "\n";
     return;
   }
-  out << "record next (expected error " << fixed(plan.expected_mm, 2) << " mm, "
-      << fixed(plan.expected_after_mm, 2) << " mm with all " << plan.suggestions.size() << "):\n";
+  out << "record next (expected error " << shown(plan.expected_mm, 2) << " mm, "
+      << shown(plan.expected_after_mm, 2) << " mm with all " << plan.suggestions.size() << "):\n";
   int rank = 0;
   for (const GraspSuggestion& g : plan.suggestions) {
     out << "  " << ++rank << ". " << std::left << std::setw(20) << g.name << std::right << "-"
-        << fixed(g.gain_mm, 2) << " mm  " << g.object << "\n";
+        << shown(g.gain_mm, 2) << " mm  " << g.object << "\n";
     // The sensors it helps most, with where it should read.
     std::vector<std::size_t> order;
     for (std::size_t i = 0; i < g.gains_mm.size(); ++i)
@@ -80,7 +73,7 @@ void print_suggestions(const ExamplePlan& plan, std::ostream& out) {
     out << "       ";
     for (std::size_t k = 0; k < order.size(); ++k) {
       const SensorPlan& s = plan.sensors[order[k]];
-      out << (k ? ", " : "") << s.name << " near " << fixed(g.values[order[k]], 1);
+      out << (k ? ", " : "") << s.name << " near " << shown(g.values[order[k]], 1);
     }
     out << "\n";
   }
@@ -241,7 +234,7 @@ int run_plan(Args& args) {
             << "\n\n";
   print_plan(plan, std::cout);
   std::cout << "expected mm: each sensor's part of the expected error, "
-            << fixed(plan.expected_mm, 2)
+            << shown(plan.expected_mm, 2)
             << " mm: the mean over the segments and the samples of the error expected along each\n"
                "segment's chain from the distance to the nearest example (docs/method.md)\n\n";
   print_suggestions(plan, std::cout);

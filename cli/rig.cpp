@@ -69,8 +69,7 @@ int run_rig(Args& args) {
   }
   for (const std::string& w : result.warnings) std::cerr << "glovebake: warning: " << w << "\n";
   if (!result.problems.empty()) {
-    for (const InputError& problem : result.problems)
-      std::cerr << "glovebake: " << problem.what() << "\n";
+    print_problems(result.problems);
     throw InputError(*out, "",
                      "not written: " + std::to_string(result.problems.size()) +
                          (result.problems.size() == 1 ? " problem" : " problems") + " (above)");

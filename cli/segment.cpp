@@ -24,12 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
 ordered_json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // The rig: hand.json as it is (its meshes ignored), or the template over a reference capture.
@@ -48,8 +42,7 @@ HandRig rig_for(const std::optional<std::string>& hand, const std::optional<std:
   if (map) request.marker_map = *map;
   RigResult result = build_rig(request);
   if (!result.problems.empty()) {
-    for (const InputError& problem : result.problems)
-      std::cerr << "glovebake: " << problem.what() << "\n";
+    print_problems(result.problems);
     throw InputError(*markers, "",
                      "no rig: " + std::to_string(result.problems.size()) +
                          (result.problems.size() == 1 ? " problem" : " problems") + " (above)");
@@ -92,16 +85,9 @@ int run_segment(Args& args) {
     throw UsageError(
         "--mesh-units is for a scan already in the rig's frame; with --scan-markers "
         "the unit is found from the picked markers");
-  double units_to_mm = 1.0;
-  if (units) {
-    if (*units == "cm") {
-      units_to_mm = 10.0;
-    } else if (*units == "m") {
-      units_to_mm = 1000.0;
-    } else if (*units != "mm") {
-      throw UsageError("--mesh-units expects mm, cm or m, got '" + *units + "'");
-    }
-  }
+  if (units && *units != "mm" && *units != "cm" && *units != "m")
+    throw UsageError("--mesh-units expects mm, cm or m, got '" + *units + "'");
+  const double units_to_mm = units ? millimetres_per(*units) : 1.0;
   if (fs::exists(*out) && !fs::is_directory(*out))
     throw OutputError(*out, "is not a folder (expected the segment meshes' folder)");
 

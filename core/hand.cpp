@@ -23,4 +23,12 @@ int HandRig::find_marker(std::string_view name) const {
   return index_of(marker_names, name, [](const std::string& s) -> const std::string& { return s; });
 }
 
+std::vector<Eigen::Vector3d> present_reference_mm(const HandRig& rig, int segment) {
+  std::vector<Eigen::Vector3d> out;
+  for (int m : rig.segments[std::size_t(segment)].markers)
+    if (rig.reference_mm[std::size_t(m)].allFinite())
+      out.push_back(rig.reference_mm[std::size_t(m)]);
+  return out;
+}
+
 }  // namespace glovebake

@@ -40,4 +40,8 @@ struct HandRig {
   int find_marker(std::string_view name) const;
 };
 
+/// The reference positions (mm, pose 0) of a segment's markers that are present (finite), in the
+/// segment's marker order: the points its motion is measured on.
+std::vector<Eigen::Vector3d> present_reference_mm(const HandRig& rig, int segment);
+
 }  // namespace glovebake

@@ -49,11 +49,7 @@ double rate_through_origin(std::span<const double> e, std::span<const double> d)
 
 SegmentCoverage segment_coverage(const HandModel& model, int n) {
   const SegmentExamples& table = model.tables[std::size_t(n)];
-  std::vector<Eigen::Vector3d> probes;
-  for (int m : model.rig.segments[std::size_t(n)].markers) {
-    if (model.rig.reference_mm[std::size_t(m)].allFinite())
-      probes.push_back(model.rig.reference_mm[std::size_t(m)]);
-  }
+  const std::vector<Eigen::Vector3d> probes = present_reference_mm(model.rig, n);
   const std::vector<double> loo =
       leave_one_out_errors(table, candidate_of(model.completion.segments[std::size_t(n)]), probes);
 
@@ -160,28 +156,42 @@ Eigen::Vector3d flexion_axis(const SegmentExamples& table, std::size_t joint) {
   return sign * axis;
 }
 
-// Where on the sensor the joint reaches `angle_deg`: the model's curve sampled beyond the reach
-// and the examples, the crossing nearest the examples' middle; NaN when the curve never gets
-// there (a clamped model beyond its range, or an angle past what it extrapolates to).
-double place_angle(const SegmentModel& model, const Eigen::Vector3d& axis, double lo, double hi,
-                   double middle, double angle_deg) {
+// A sensor's joint as the model turns it: the angle about its flexion axis (degrees) at evenly
+// spaced glove values from half the span below [lo, hi] (the reach and the examples) to half
+// above, sampled once for every grasp placed on it.
+struct JointCurve {
+  std::vector<double> phi, angle_deg;
+  double middle = 0.0;  // the examples' mean value
+};
+
+JointCurve joint_curve(const SegmentModel& model, const Eigen::Vector3d& axis, double lo, double hi,
+                       double middle) {
   const double span = hi > lo ? hi - lo : 1.0;
   const double from = lo - kCurveMargin * span, to = hi + kCurveMargin * span;
-  double best = kNaN;
-  double previous_phi = from, previous_angle = kNaN;
+  JointCurve curve;
+  curve.middle = middle;
   for (int i = 0; i <= kCurveSteps; ++i) {
     const double phi = from + (to - from) * i / kCurveSteps;
     const LocalMotion motion = complete_segment(model, phi);
-    const double angle =
-        rotation_vector::log_rotation(motion.q).dot(axis) * 180.0 / std::numbers::pi;
-    if (std::isfinite(previous_angle) && angle != previous_angle &&
-        (previous_angle - angle_deg) * (angle - angle_deg) <= 0.0) {
-      const double at = previous_phi + (angle_deg - previous_angle) / (angle - previous_angle) *
-                                           (phi - previous_phi);
-      if (!std::isfinite(best) || std::abs(at - middle) < std::abs(best - middle)) best = at;
-    }
-    previous_phi = phi;
-    previous_angle = angle;
+    curve.phi.push_back(phi);
+    curve.angle_deg.push_back(rotation_vector::log_rotation(motion.q).dot(axis) * 180.0 /
+                              std::numbers::pi);
+  }
+  return curve;
+}
+
+// Where on the sensor the joint reaches `angle_deg`: the crossing of the curve nearest the
+// examples' middle; NaN when the curve never gets there (a clamped model beyond its range, or
+// an angle past what it extrapolates to).
+double place_angle(const JointCurve& curve, double angle_deg) {
+  double best = kNaN;
+  for (std::size_t i = 1; i < curve.phi.size(); ++i) {
+    const double a = curve.angle_deg[i - 1], b = curve.angle_deg[i];
+    if (!std::isfinite(a) || b == a || !((a - angle_deg) * (b - angle_deg) <= 0.0)) continue;
+    const double at =
+        curve.phi[i - 1] + (angle_deg - a) / (b - a) * (curve.phi[i] - curve.phi[i - 1]);
+    if (!std::isfinite(best) || std::abs(at - curve.middle) < std::abs(best - curve.middle))
+      best = at;
   }
   return best;
 }
@@ -290,13 +300,34 @@ ExamplePlan plan_examples(const HandModel& model, std::span<const GloveTake> tak
     plan.sensors.push_back(std::move(sp));
     states.push_back(std::move(state));
   }
+  // Per sensor, the library joint it measures and the model's curve of it (none: no library
+  // angle, or a joint its examples do not turn).
+  const auto joints = grasp_joints();
+  std::vector<std::size_t> joint_of(plan.sensors.size(), joints.size());
+  std::vector<JointCurve> curves(plan.sensors.size());
+  for (std::size_t i = 0; i < plan.sensors.size(); ++i) {
+    const SensorPlan& sp = plan.sensors[i];
+    const std::string& segment = rig.segments[std::size_t(sp.joint_segment)].name;
+    const auto j = std::find(joints.begin(), joints.end(), segment);
+    if (j == joints.end()) continue;
+    const std::size_t joint = std::size_t(j - joints.begin());
+    const Eigen::Vector3d axis = flexion_axis(model.tables[std::size_t(sp.joint_segment)], joint);
+    if (axis.isZero()) continue;
+    joint_of[i] = joint;
+    double middle = 0.0;
+    for (double x : sp.examples) middle += x;
+    middle /= double(sp.examples.size());
+    curves[i] = joint_curve(model.completion.segments[std::size_t(sp.joint_segment)], axis,
+                            std::min(sp.reach_min, sp.examples.front()),
+                            std::max(sp.reach_max, sp.examples.back()), middle);
+  }
+
   // Every library grasp not yet recorded, placed on each sensor.
   struct Candidate {
     const ReferenceGrasp* grasp;
     std::vector<double> values;
   };
   std::vector<Candidate> candidates;
-  const auto joints = grasp_joints();
   for (const ReferenceGrasp& g : reference_grasps()) {
     if (recorded.count(std::string(g.name))) {
       plan.recorded.emplace_back(g.name);
@@ -305,21 +336,8 @@ ExamplePlan plan_examples(const HandModel& model, std::span<const GloveTake> tak
     Candidate c{&g, std::vector<double>(plan.sensors.size(), kNaN)};
     bool placed = false;
     for (std::size_t i = 0; i < plan.sensors.size(); ++i) {
-      const SensorPlan& sp = plan.sensors[i];
-      const std::string& segment = rig.segments[std::size_t(sp.joint_segment)].name;
-      const auto j = std::find(joints.begin(), joints.end(), segment);
-      if (j == joints.end()) continue;
-      const std::size_t joint = std::size_t(j - joints.begin());
-      const SegmentExamples& table = model.tables[std::size_t(sp.joint_segment)];
-      const Eigen::Vector3d axis = flexion_axis(table, joint);
-      if (axis.isZero()) continue;
-      const double lo = std::min(sp.reach_min, sp.examples.front());
-      const double hi = std::max(sp.reach_max, sp.examples.back());
-      double middle = 0.0;
-      for (double x : sp.examples) middle += x;
-      middle /= double(sp.examples.size());
-      c.values[i] = place_angle(model.completion.segments[std::size_t(sp.joint_segment)], axis, lo,
-                                hi, middle, g.angles_deg[joint]);
+      if (joint_of[i] == joints.size()) continue;
+      c.values[i] = place_angle(curves[i], g.angles_deg[joint_of[i]]);
       placed = placed || std::isfinite(c.values[i]);
     }
     if (placed) {

@@ -372,12 +372,8 @@ CompletionModel build_completion_model(const HandRig& rig, std::span<const Segme
   model.extrapolation = extrapolation;
   model.sensor_count = rig.sensors.size();
   model.segments.reserve(tables.size());
-  std::vector<Eigen::Vector3d> probes;
   for (std::size_t n = 0; n < tables.size(); ++n) {
-    probes.clear();
-    for (int m : rig.segments[n].markers) {
-      if (rig.reference_mm[m].allFinite()) probes.push_back(rig.reference_mm[m]);
-    }
+    const std::vector<Eigen::Vector3d> probes = present_reference_mm(rig, int(n));
     model.segments.push_back(
         build_segment_model(tables[n], rig.segments[n].parent, method, extrapolation, probes));
   }

@@ -18,10 +18,7 @@ SpreadModel spread_model(const HandModel& model) {
     s.origin_mm = table.origin_mm;
     s.coupled_sensors = table.coupled_sensors;
     if (table.sensor < 0) continue;
-    for (int m : rig.segments[n].markers) {
-      if (rig.reference_mm[std::size_t(m)].allFinite())
-        s.probes.push_back(rig.reference_mm[std::size_t(m)]);
-    }
+    s.probes = present_reference_mm(rig, int(n));
     const SegmentModel& full = model.completion.segments[n];
     const CompletionCandidate candidate = candidate_of(full);
     int used = 0;

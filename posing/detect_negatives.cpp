@@ -33,10 +33,7 @@ std::vector<NegativeFinding> detect_negatives(const HandRig& rig,
   for (std::size_t n = 0; n < tables.size(); ++n) {
     const SegmentExamples& table = tables[n];
     if (table.sensor < 0) continue;
-    std::vector<Eigen::Vector3d> probes;
-    for (int m : rig.segments[n].markers) {
-      if (rig.reference_mm[m].allFinite()) probes.push_back(rig.reference_mm[m]);
-    }
+    const std::vector<Eigen::Vector3d> probes = present_reference_mm(rig, int(n));
     const std::size_t count = table.examples.size();
     int used = 0;
     for (const ExampleTransform& e : table.examples) used += e.weight > 0.0;

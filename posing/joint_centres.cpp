@@ -13,13 +13,10 @@ std::vector<JointCentre> joint_centres(const HandRig& rig, std::span<const Segme
                                        double prior_weight) {
   std::vector<Eigen::Vector3d> own_markers_mm(rig.segments.size(), Eigen::Vector3d::Zero());
   for (std::size_t n = 0; n < rig.segments.size(); ++n) {
-    int count = 0;
-    for (int m : rig.segments[n].markers) {
-      if (!rig.reference_mm[std::size_t(m)].allFinite()) continue;
-      own_markers_mm[n] += rig.reference_mm[std::size_t(m)];
-      ++count;
-    }
-    own_markers_mm[n] = count > 0 ? Eigen::Vector3d(own_markers_mm[n] / count) : prior_mm[n];
+    const std::vector<Eigen::Vector3d> present = present_reference_mm(rig, int(n));
+    for (const Eigen::Vector3d& p : present) own_markers_mm[n] += p;
+    own_markers_mm[n] =
+        present.empty() ? prior_mm[n] : Eigen::Vector3d(own_markers_mm[n] / double(present.size()));
   }
   std::vector<JointCentre> out(rig.segments.size());
   const double min_turn = kMinJointTurnDeg * std::numbers::pi / 180.0;
@@ -28,17 +25,14 @@ std::vector<JointCentre> joint_centres(const HandRig& rig, std::span<const Segme
     if (rig.segments[n].parent < 0) continue;
     const SegmentExamples& table = tables[n];
     const Eigen::Vector3d& origin = table.origin_mm;
-    // Unknown y = c − O:  (I − R_k) y = t_k for every example, and √w (y − y_prior) = 0.
-    Eigen::Matrix3d normal = prior_weight * Eigen::Matrix3d::Identity();
-    Eigen::Vector3d rhs = prior_weight * (prior_mm[n] - origin);
+    // Unknown y = c − O:  (I − R_k) y = t_k for every example (normal equations
+    // motion_only · y = motion_rhs), and √w (y − y_prior) = 0 for the pull toward the prior.
     Eigen::Matrix3d motion_only = Eigen::Matrix3d::Zero();
     Eigen::Vector3d motion_rhs = Eigen::Vector3d::Zero();
     for (const ExampleTransform& e : table.examples) {
       if (Eigen::AngleAxisd(e.q).angle() < min_turn) continue;
       const Eigen::Matrix3d a = Eigen::Matrix3d::Identity() - e.q.toRotationMatrix();
-      normal += a.transpose() * a;
       motion_only += a.transpose() * a;
-      rhs += a.transpose() * e.t_mm;
       motion_rhs += a.transpose() * e.t_mm;
       ++out[n].examples;
     }
@@ -48,7 +42,9 @@ std::vector<JointCentre> joint_centres(const HandRig& rig, std::span<const Segme
     out[n].observed = ev(2) > 0.0 ? std::sqrt(ev(0) / ev(2)) : 0.0;
     Eigen::Vector3d y;
     if (out[n].observed >= kObservedJoint) {
-      y = normal.ldlt().solve(rhs);
+      y = (motion_only + prior_weight * Eigen::Matrix3d::Identity())
+              .ldlt()
+              .solve(motion_rhs + prior_weight * (prior_mm[n] - origin));
     } else {
       // A hinge: the least-squares centre across its axis; along the axis, where it passes
       // closest to the way from the parent's joint to the segment's own markers (a finger's

@@ -14,13 +14,13 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <numeric>
 #include <unordered_map>
 
 #include "core/errors.h"
 #include "importers/check_mesh.h"
 #include "posing/example_transforms.h"
 #include "posing/register_points.h"
+#include "scan/mesh_edges.h"
 #include "scan/snap_cuts.h"
 
 namespace glovebake {
@@ -34,21 +34,16 @@ namespace pmp = CGAL::Polygon_mesh_processing;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Eigen::Vector3d marker_centroid(const HandRig& rig, int segment) {
+  const std::vector<Eigen::Vector3d> p = present_reference_mm(rig, segment);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (int m : rig.segments[std::size_t(segment)].markers) {
-    if (!rig.reference_mm[std::size_t(m)].allFinite()) continue;
-    sum += rig.reference_mm[std::size_t(m)];
-    ++count;
-  }
-  return count > 0 ? Eigen::Vector3d(sum / count) : Eigen::Vector3d::Constant(std::nan(""));
+  for (const Eigen::Vector3d& x : p) sum += x;
+  return p.empty() ? Eigen::Vector3d::Constant(std::nan(""))
+                   : Eigen::Vector3d(sum / double(p.size()));
 }
 
 // The unit normal of a segment's marker plane (its first three present markers).
 Eigen::Vector3d marker_normal(const HandRig& rig, int segment) {
-  std::vector<Eigen::Vector3d> p;
-  for (int m : rig.segments[std::size_t(segment)].markers)
-    if (rig.reference_mm[std::size_t(m)].allFinite()) p.push_back(rig.reference_mm[std::size_t(m)]);
+  const std::vector<Eigen::Vector3d> p = present_reference_mm(rig, segment);
   if (p.size() < 3) return Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
   return n.norm() > 0.0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
@@ -144,16 +139,8 @@ std::vector<Bone> bones_of(const HandRig& rig, std::span<const Eigen::Vector3d> 
 
 // Triangles sharing an edge, per triangle (up to 3; more on a non-manifold edge).
 std::vector<std::vector<std::uint32_t>> triangle_neighbours(const TriangleMesh& mesh) {
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_edge;
-  by_edge.reserve(mesh.triangles.size() * 2);
-  const auto key = [](std::uint32_t a, std::uint32_t b) {
-    return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
-  };
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (int e = 0; e < 3; ++e)
-      by_edge[key(mesh.triangles[t][e], mesh.triangles[t][(e + 1) % 3])].push_back(t);
   std::vector<std::vector<std::uint32_t>> out(mesh.triangles.size());
-  for (const auto& [edge, ts] : by_edge)
+  for (const auto& [edge, ts] : triangles_by_edge(mesh))
     for (std::uint32_t a : ts)
       for (std::uint32_t b : ts)
         if (a != b) out[a].push_back(b);
@@ -393,9 +380,9 @@ ScanPiece close_piece(const TriangleMesh& scan, std::span<const std::uint32_t> t
 }  // namespace
 
 double template_joint_fraction(const std::string& segment) {
-  // The sample hand's functional joints (SegmentScanTest prints them), its markers mid-segment
-  // on the back: a digit's joints lie about three quarters of the way, the palm's halfway from
-  // the forearm's markers, the ulnar palm's near the carpus.
+  // The sample hand's functional joints (joint_centres over its examples), its markers
+  // mid-segment on the back: a digit's joints lie about three quarters of the way, the palm's
+  // halfway from the forearm's markers, the ulnar palm's near the carpus.
   const auto ends = [&](std::string_view suffix) {
     return segment.size() >= suffix.size() &&
            segment.compare(segment.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -499,7 +486,8 @@ SegmentedScan segment_scan(const TriangleMesh& scan, const HandRig& rig,
   SegmentedScan out;
   const std::size_t segments = rig.segments.size();
 
-  // Priors: the template's proportion between the marker centroids, in the scan's middle.
+  // Priors: the template's proportion along the way from the parent's prior to the segment's
+  // marker centroid, moved to the middle of the scan's thickness there.
   out.priors_mm.resize(segments);
   for (std::size_t n = 0; n < segments; ++n) {
     const int parent = rig.segments[n].parent;
@@ -560,43 +548,28 @@ SegmentedScan segment_scan(const TriangleMesh& scan, const HandRig& rig,
     centroid[t] = (position(scan, tri[0]) + position(scan, tri[1]) + position(scan, tri[2])) / 3.0;
     area[t] = triangle_area(scan, tri);
   }
-  // A segment's surface lies its own thickness from its bone (the median distance of its
-  // triangles from it, measured on a first split without): sides meet where the surfaces do.
-  std::vector<double> thickness(segments, 0.0);
   out.labels.assign(scan.triangles.size(), 0);
-  for (int pass = 0; pass < 1; ++pass) {
-    std::vector<std::vector<double>> reach(segments);
-    for (std::size_t t = 0; t < scan.triangles.size(); ++t) {
-      const Eigen::Vector3d& c = centroid[t];
-      int at = 0;
-      double own = kInf;
-      for (;;) {
-        own = kInf;
-        for (const Bone& b : bones)
-          if (b.segment == at) own = std::min(own, distance_to(b, c));
-        double best = own - thickness[std::size_t(at)];
-        int next = at;
-        for (int child : children[std::size_t(at)]) {
-          if (!beside[std::size_t(child)] &&
-              (c - joint[std::size_t(child)]).dot(facing[std::size_t(child)]) <= 0.0)
-            continue;
-          for (int b : subtree_bones[std::size_t(child)]) {
-            const double d = distance_to(bones[std::size_t(b)], c) -
-                             thickness[std::size_t(bones[std::size_t(b)].segment)];
-            if (d < best) best = d, next = child;
-          }
+  for (std::size_t t = 0; t < scan.triangles.size(); ++t) {
+    const Eigen::Vector3d& c = centroid[t];
+    int at = 0;
+    for (;;) {
+      double best = kInf;
+      for (const Bone& b : bones)
+        if (b.segment == at) best = std::min(best, distance_to(b, c));
+      int next = at;
+      for (int child : children[std::size_t(at)]) {
+        if (!beside[std::size_t(child)] &&
+            (c - joint[std::size_t(child)]).dot(facing[std::size_t(child)]) <= 0.0)
+          continue;
+        for (int b : subtree_bones[std::size_t(child)]) {
+          const double d = distance_to(bones[std::size_t(b)], c);
+          if (d < best) best = d, next = child;
         }
-        if (next == at) break;
-        at = next;
       }
-      out.labels[t] = at;
-      reach[std::size_t(at)].push_back(own);
+      if (next == at) break;
+      at = next;
     }
-    for (std::size_t n = 0; n < segments; ++n) {
-      if (reach[n].empty()) continue;
-      std::nth_element(reach[n].begin(), reach[n].begin() + reach[n].size() / 2, reach[n].end());
-      thickness[n] = reach[n][reach[n].size() / 2];
-    }
+    out.labels[t] = at;
   }
   out.snapped = snap_cuts_to_creases(scan, out.labels);
   const std::vector<std::vector<std::uint32_t>> neighbours = triangle_neighbours(scan);

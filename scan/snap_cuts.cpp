@@ -6,10 +6,10 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <map>
 #include <queue>
 #include <set>
-#include <unordered_map>
+
+#include "scan/mesh_edges.h"
 
 namespace glovebake {
 namespace {
@@ -126,20 +126,12 @@ std::size_t snap_cuts_to_creases(const TriangleMesh& mesh, std::vector<int>& lab
   }
 
   // Neighbours across manifold edges, with the cost of cutting there.
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_edge;
-  const auto key = [](std::uint32_t a, std::uint32_t b) {
-    return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
-  };
-  for (std::uint32_t t = 0; t < triangles; ++t)
-    for (int e = 0; e < 3; ++e)
-      by_edge[key(mesh.triangles[t][std::size_t(e)], mesh.triangles[t][std::size_t((e + 1) % 3)])]
-          .push_back(t);
   std::vector<std::vector<Neighbour>> neighbours(triangles);
-  for (const auto& [edge, ts] : by_edge) {
+  for (const auto& [edge, ts] : triangles_by_edge(mesh)) {
     if (ts.size() != 2) continue;
     const std::uint32_t a = ts[0], b = ts[1];
-    const Eigen::Vector3d p = at(mesh, std::uint32_t(edge >> 32)),
-                          q = at(mesh, std::uint32_t(edge & 0xffffffffu));
+    const auto [u, v] = edge_vertices(edge);
+    const Eigen::Vector3d p = at(mesh, u), q = at(mesh, v);
     const Eigen::Vector3d step = centroid[b] - centroid[a];
     const double step2 = std::max(step.squaredNorm(), 1e-12);
     const double curvature = (face_normal[b] - face_normal[a]).dot(step) / step2;  // < 0 concave
