@@ -49,10 +49,10 @@ try {
       // The button's click, from the page itself (a mouse click waits on the compositor, which
       // a held page does not keep busy); every wait polls on a timer, not on animation frames.
       await page.$eval('#play', (b) => b.click());  // hold
-      await page.waitForFunction(() => window.glovebakeView.live.paused, { polling: 50 });
-      const before = await page.evaluate(() => window.glovebakeView.renders);
-      await page.evaluate(() => window.dispatchEvent(new Event('resize')));
-      await page.waitForFunction((n) => window.glovebakeView.renders > n, { polling: 50 }, before);
+      // Held, and the pose it holds drawn (a held page ignores new frames, so this lasts).
+      await page.waitForFunction(() => window.glovebakeView.live.paused &&
+                                     window.glovebakeView.renderedFrame === window.glovebakeView.live.frame,
+                                 { polling: 50 });
       // The canvas as it is now: the sensor panel under it appears with the first frames.
       const canvas = await page.$eval('#canvas', (c) => {
         const r = c.getBoundingClientRect();

@@ -449,7 +449,7 @@ TEST_F(ViewPage, LivePreviewFollowsTheCapture) {
     ::dup2(out, STDERR_FILENO);
     const std::string model = (dir() / "model.json").string();
     ::execl(GLOVEBAKE_PROGRAM, GLOVEBAKE_PROGRAM, "capture", "--replay", log.c_str(), "--profile",
-            "generic", "--live", "0", "--model", model.c_str(), "--duration", "120s",
+            "generic", "--live", "0", "--model", model.c_str(), "--duration", "600s",
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
