@@ -17,6 +17,9 @@ namespace glovebake {
 struct RenderSettings {
   int samples_per_pixel = 16;  // a square number gives a jittered n × n grid, others n-rooks
   unsigned threads = 0;        // 0: every core
+  // Every sample only where the pixel's neighbourhood of centre rays disagrees (segment,
+  // coverage, a depth step, a crease); elsewhere the centre ray's passes (docs/render.md).
+  bool adaptive = true;
 };
 
 /// What is drawn: one mesh per segment (rig frame, mm; an empty one is not drawn), named as in
@@ -39,11 +42,11 @@ struct FramePoses {
 struct RenderedFrame {
   static constexpr int kCryptoRanks = 6;  // the standard's suggested 6 levels: 3 layers
   struct Pixel {
-    float rgba[4] = {0, 0, 0, 0};         // premultiplied, linear Rec.709
-    float depth_m = 0;                    // camera z of the nearest sample's surface; +inf: none
-    float normal[3] = {0, 0, 0};          // camera space (x right, y down, z forward), unit or 0
-    float forward[2] = {0, 0};            // pixels to where the surface is at the next frame (v up)
-    float backward[2] = {0, 0};           // pixels to where it was at the previous frame (v up)
+    float rgba[4] = {0, 0, 0, 0};  // premultiplied, linear Rec.709
+    float depth_m = 0;            // camera z of the nearest sample (inside: the centre); +inf: none
+    float normal[3] = {0, 0, 0};  // camera space (x right, y down, z forward), unit or 0
+    float forward[2] = {0, 0};    // pixels to where the surface is at the next frame (v up)
+    float backward[2] = {0, 0};   // pixels to where it was at the previous frame (v up)
     float crypto[2 * kCryptoRanks] = {};  // (ID, coverage) pairs, coverage descending
   };
   int width = 0, height = 0;

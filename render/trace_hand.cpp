@@ -64,26 +64,30 @@ std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser: a deterministic
 double unit(std::uint64_t h) { return double(h >> 11) * 0x1.0p-53; }
 
 // The sub-pixel positions of one pixel's samples, in [0, 1)²: a jittered n × n grid when the
-// count is a square, else n-rooks; the same for a pixel in every frame (deterministic).
+// count is a square, else n-rooks; the same for a pixel in every frame (deterministic). Each
+// sample's jitter is its own hash of (pixel, sample), not a chain through the previous one, so
+// the samples are computed side by side.
 void sample_positions(int spp, std::uint64_t pixel, std::vector<Eigen::Vector2d>& out) {
   out.resize(std::size_t(spp));
   const int n = int(std::lround(std::sqrt(double(spp))));
-  std::uint64_t h = mix(pixel * 0x100000001b3ull + 17);
+  const std::uint64_t seed = mix(pixel * 0x100000001b3ull + 17);
+  const auto jitter = [seed](int k, int axis) {
+    return unit(mix(seed + 2 * std::uint64_t(k) + std::uint64_t(axis)));
+  };
   if (n * n == spp) {
-    for (int k = 0; k < spp; ++k) {
-      const double jx = unit(h = mix(h)), jy = unit(h = mix(h));
-      out[std::size_t(k)] = {(k % n + jx) / n, (k / n + jy) / n};
-    }
+    const double cell = 1.0 / n;
+    for (int k = 0; k < spp; ++k)
+      out[std::size_t(k)] = {(k % n + jitter(k, 0)) * cell, (k / n + jitter(k, 1)) * cell};
     return;
   }
   std::vector<int> rows(static_cast<std::size_t>(spp));
   for (int k = 0; k < spp; ++k) rows[std::size_t(k)] = k;
+  std::uint64_t h = seed;
   for (int k = spp - 1; k > 0; --k)
     std::swap(rows[std::size_t(k)], rows[std::size_t(mix(h = mix(h)) % std::uint64_t(k + 1))]);
-  for (int k = 0; k < spp; ++k) {
-    const double jx = unit(h = mix(h)), jy = unit(h = mix(h));
-    out[std::size_t(k)] = {(k + jx) / spp, (rows[std::size_t(k)] + jy) / spp};
-  }
+  const double cell = 1.0 / spp;
+  for (int k = 0; k < spp; ++k)
+    out[std::size_t(k)] = {(k + jitter(k, 0)) * cell, (rows[std::size_t(k)] + jitter(k, 1)) * cell};
 }
 
 // The pixels the hand can cover: the pinhole bounds of every posed vertex (exact for
@@ -127,11 +131,13 @@ Window hand_window(const Tracer& t, std::span<const RigidMotion> world) {
   return w;
 }
 
-struct Hit {
-  int segment;
-  double depth_mm;
-  Eigen::Vector3f normal_cam;
-  float shade;
+// One ray's surface: which segment, where on its rest mesh, and how it is seen.
+struct Surface {
+  int segment = -1;  // -1: no surface
+  double depth_mm = 0;
+  Eigen::Vector3d rest_mm = Eigen::Vector3d::Zero();  // the point on the rest mesh
+  Eigen::Vector3f normal_cam = Eigen::Vector3f::Zero();
+  float shade = 0;
 };
 
 // A pixel's samples on one segment: how many (its Cryptomatte coverage), and the means of their
@@ -146,15 +152,67 @@ struct SegmentSamples {
   Eigen::Vector2d uv_sum;
 };
 
-// Rows worker, worker + workers, ... of the window; returns the rays traced.
-std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w, unsigned worker,
-                       unsigned workers, RenderedFrame& out) {
-  const StudioCamera& c = t.camera;
-  const int spp = t.settings.samples_per_pixel;
-  const Eigen::Matrix3d R = c.world_to_camera.rotation.toRotationMatrix();
-  const Eigen::Vector3d origin = -(R.transpose() * c.world_to_camera.translation_mm);
-  // Per segment, rest frame → camera frame at this frame (normals) and at the neighbouring
-  // frames (the motion vectors' points), as matrices: a hit pays matrix products only.
+// Where a pixel's 3 × 3 neighbourhood of centre rays disagrees, the pixel is sampled in full:
+// another segment or none (coverage and Cryptomatte change inside it), a depth step (an edge of
+// the segment over itself) or a crease (shading changes). Elsewhere its passes are those of
+// its centre ray: alpha 1, one ID, and depth, normal, shading and motion that do not change
+// inside the pixel.
+constexpr double kDepthStep = 0.02;   // of the depth, between neighbouring centres
+constexpr float kCreaseCos = 0.985f;  // normals more than 10° apart
+constexpr unsigned kPacket = 16;      // rays per Embree packet
+
+// One frame's tracing: the scene posed, its per-segment transforms to the camera.
+class FrameTracer {
+ public:
+  FrameTracer(const Tracer& t, const FramePoses& poses, const Window& w)
+      : t_(t), c_(t.camera), poses_(poses), w_(w) {
+    R_ = c_.world_to_camera.rotation.toRotationMatrix();
+    origin_ = -(R_.transpose() * c_.world_to_camera.translation_mm);
+    current_ = to_camera(poses.current);
+    next_ = to_camera(poses.next);
+    previous_ = to_camera(poses.previous);
+    probes_.resize(std::size_t(w.x1 - w.x0) * std::size_t(w.y1 - w.y0));
+  }
+
+  // The centre rays of rows worker, worker + workers, ...
+  std::size_t probe_rows(unsigned worker, unsigned workers) {
+    std::size_t rays = 0;
+    for (int y = w_.y0 + int(worker); y < w_.y1; y += int(workers)) {
+      for (int x0 = w_.x0; x0 < w_.x1; x0 += int(kPacket)) {
+        const int lanes = std::min(int(kPacket), w_.x1 - x0);
+        Surface surfaces[kPacket];
+        rays += trace(lanes, surfaces, [&](int lane) {
+          if (!t_.corners.empty())
+            if (auto d = t_.corners.direction(x0 + lane, y, 0.5, 0.5)) return d;
+          return lens::pixel_direction(c_, x0 + lane, y);
+        });
+        for (int lane = 0; lane < lanes; ++lane) probe(x0 + lane, y) = surfaces[lane];
+      }
+    }
+    return rays;
+  }
+
+  // The pixels of rows worker, worker + workers, ..., after every row's centre rays.
+  std::size_t shade_rows(unsigned worker, unsigned workers, RenderedFrame& out) const {
+    Scratch scratch;
+    std::size_t rays = 0;
+    for (int y = w_.y0 + int(worker); y < w_.y1; y += int(workers)) {
+      for (int x = w_.x0; x < w_.x1; ++x) {
+        RenderedFrame::Pixel& px = out.pixels[std::size_t(y - w_.y0) * std::size_t(w_.x1 - w_.x0) +
+                                              std::size_t(x - w_.x0)];
+        px.depth_m = std::numeric_limits<float>::infinity();
+        const Surface& centre = probe(x, y);
+        if (t_.settings.adaptive && uniform(x, y)) {
+          if (centre.segment >= 0) shade_from_centre(centre, x, y, px);
+        } else {
+          rays += sample_pixel(x, y, scratch, px);
+        }
+      }
+    }
+    return rays;
+  }
+
+ private:
   struct ToCamera {
     Eigen::Matrix3d rotation;
     Eigen::Vector3d translation;
@@ -162,168 +220,244 @@ std::size_t trace_rows(const Tracer& t, const FramePoses& poses, const Window& w
       return rotation * x + translation;
     }
   };
-  const auto to_camera = [&](std::span<const RigidMotion> motions) {
+  std::vector<ToCamera> to_camera(std::span<const RigidMotion> motions) const {
     std::vector<ToCamera> out;
     for (const RigidMotion& m : motions)
-      out.push_back({R * m.rotation.toRotationMatrix(),
-                     R * m.translation_mm + c.world_to_camera.translation_mm});
+      out.push_back({R_ * m.rotation.toRotationMatrix(),
+                     R_ * m.translation_mm + c_.world_to_camera.translation_mm});
     return out;
+  }
+
+  struct Scratch {  // a worker's own
+    std::vector<Eigen::Vector2d> offsets;
+    std::vector<SegmentSamples> samples;
   };
-  const std::vector<ToCamera> current = to_camera(poses.current), next = to_camera(poses.next),
-                              previous = to_camera(poses.previous);
-  const Eigen::Vector3d key_light = Eigen::Vector3d(0.4, -0.6, -0.7).normalized();
-  const Eigen::Vector3f albedo(0.61f, 0.35f, 0.26f);  // a neutral skin tone, linear
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // a pixel's samples: neighbouring rays
-  std::vector<Eigen::Vector2d> offsets;
-  std::vector<Hit> hits;
-  std::vector<SegmentSamples> samples;
-  std::size_t rays = 0;
-  for (int y = w.y0 + int(worker); y < w.y1; y += int(workers)) {
-    for (int x = w.x0; x < w.x1; ++x) {
-      sample_positions(spp, std::uint64_t(y) * std::uint64_t(c.width) + std::uint64_t(x), offsets);
-      hits.clear();
-      samples.clear();
-      // Exact per sample where the corner table cannot help (no distortion: cheap anyway; a
-      // corner beyond the lens's field): the pixel centre's ray first, its lens inversion
-      // moved by the inverse of the lens's derivative there starts each sample's (one Newton
-      // step ahead), which then converges in a step or two.
-      std::optional<Eigen::Vector2d> centre;
-      Eigen::Matrix2d step = Eigen::Matrix2d::Identity();
-      bool centre_known = false;
-      const auto exact_direction = [&](const Eigen::Vector2d& o) {
-        if (!centre_known) {
-          centre = lens::pixel_direction(c, x, y);
-          if (centre && c.has_distortion()) step = lens::distortion_jacobian(c, *centre).inverse();
-          centre_known = true;
-        }
-        const Eigen::Vector2d start =
-            centre ? Eigen::Vector2d(*centre + step * Eigen::Vector2d((o.x() - 0.5) / c.fx,
-                                                                      (o.y() - 0.5) / c.fy))
-                   : Eigen::Vector2d::Zero();
-        return lens::pixel_direction(c, x - 0.5 + o.x(), y - 0.5 + o.y(),
-                                     centre ? &start : nullptr);
-      };
-      for (int base = 0; base < spp; base += 16) {
-        alignas(64) RTCRayHit16 packet;
-        alignas(64) int valid[16];
-        Eigen::Vector3d dirs_cam[16];
-        const int lanes = std::min(16, spp - base);
-        for (int lane = 0; lane < 16; ++lane) {
-          valid[lane] = 0;
-          if (lane >= lanes) continue;
-          const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
-          std::optional<Eigen::Vector2d> xy;
-          if (!t.corners.empty()) xy = t.corners.direction(x, y, o.x(), o.y());
-          if (!xy) xy = exact_direction(o);
-          if (!xy) continue;
-          valid[lane] = -1;
-          dirs_cam[lane] = Eigen::Vector3d(xy->x(), xy->y(), 1.0);
-          const Eigen::Vector3d dir = R.transpose() * dirs_cam[lane];
-          packet.ray.org_x[lane] = float(origin.x());
-          packet.ray.org_y[lane] = float(origin.y());
-          packet.ray.org_z[lane] = float(origin.z());
-          packet.ray.dir_x[lane] = float(dir.x());
-          packet.ray.dir_y[lane] = float(dir.y());
-          packet.ray.dir_z[lane] = float(dir.z());
-          packet.ray.tnear[lane] = 0.0f;
-          packet.ray.tfar[lane] = std::numeric_limits<float>::infinity();
-          packet.ray.time[lane] = 0.0f;
-          packet.ray.mask[lane] = ~0u;
-          packet.ray.id[lane] = unsigned(lane);
-          packet.ray.flags[lane] = 0;
-          packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-          packet.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-          ++rays;
-        }
-        rtcIntersect16(valid, t.top, &context, &packet);
-        for (int lane = 0; lane < lanes; ++lane) {
-          if (!valid[lane] || packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-          const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
-          const Eigen::Vector3d& dir_cam = dirs_cam[lane];
-          const double u = x - 0.5 + o.x(), v = y - 0.5 + o.y();
-          const int s = int(packet.hit.instID[0][lane]);
-          const SegmentGeometry& g = t.segments[std::size_t(s)];
-          const auto& tri = g.triangles[packet.hit.primID[lane]];
-          const double b1 = packet.hit.u[lane], b2 = packet.hit.v[lane], b0 = 1.0 - b1 - b2;
-          // The surface point on the rest mesh: where it is at the neighbouring frames.
-          const Eigen::Vector3d rest = b0 * g.positions_mm[tri[0]] + b1 * g.positions_mm[tri[1]] +
-                                       b2 * g.positions_mm[tri[2]];
-          const Eigen::Vector3d n_rest =
-              g.normals.empty()
-                  ? Eigen::Vector3d((g.positions_mm[tri[1]] - g.positions_mm[tri[0]])
-                                        .cross(g.positions_mm[tri[2]] - g.positions_mm[tri[0]]))
-                  : Eigen::Vector3d(b0 * g.normals[tri[0]] + b1 * g.normals[tri[1]] +
-                                    b2 * g.normals[tri[2]]);
-          Eigen::Vector3d n = current[std::size_t(s)].rotation * n_rest;
-          if (n.squaredNorm() > 0) n.normalize();
-          if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
-          const Eigen::Vector3d view = -dir_cam.normalized();
-          const double shade =
-              0.12 + 0.58 * std::max(0.0, n.dot(view)) + 0.30 * std::max(0.0, n.dot(key_light));
-          hits.push_back({s, double(packet.ray.tfar[lane]), n.cast<float>(), float(shade)});
-          auto it = std::find_if(samples.begin(), samples.end(),
-                                 [&](const SegmentSamples& e) { return e.segment == s; });
-          if (it == samples.end()) {
-            samples.push_back({s, 0, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero()});
-            it = samples.end() - 1;
-          }
-          ++it->count;
-          it->rest_sum += rest;
-          it->uv_sum += Eigen::Vector2d(u, v);
-        }
-      }
-      RenderedFrame::Pixel& px =
-          out.pixels[std::size_t(y - w.y0) * std::size_t(w.x1 - w.x0) + std::size_t(x - w.x0)];
-      px.depth_m = std::numeric_limits<float>::infinity();
-      if (hits.empty()) continue;
-      Eigen::Vector3d color = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
-      Eigen::Vector2d forward = Eigen::Vector2d::Zero(), backward = Eigen::Vector2d::Zero();
-      int n_forward = 0, n_backward = 0;
-      double nearest = std::numeric_limits<double>::infinity();
-      for (const Hit& h : hits) {
-        color += (albedo * h.shade).cast<double>();
-        normal += h.normal_cam.cast<double>();
-        nearest = std::min(nearest, h.depth_mm);
-      }
-      for (const SegmentSamples& e : samples) {
-        const Eigen::Vector3d rest = e.rest_sum / e.count;
-        const Eigen::Vector2d uv = e.uv_sum / e.count;
-        const std::size_t s = std::size_t(e.segment);
-        if (!poses.next.empty()) {
-          if (const auto p = lens::project_camera(c, next[s](rest))) {
-            forward += e.count * Eigen::Vector2d(p->x() - uv.x(), uv.y() - p->y());
-            n_forward += e.count;
-          }
-        }
-        if (!poses.previous.empty()) {
-          if (const auto p = lens::project_camera(c, previous[s](rest))) {
-            backward += e.count * Eigen::Vector2d(p->x() - uv.x(), uv.y() - p->y());
-            n_backward += e.count;
-          }
-        }
-      }
-      for (int i = 0; i < 3; ++i) px.rgba[i] = float(color[i] / spp);
-      px.rgba[3] = float(double(hits.size()) / spp);
-      px.depth_m = float(nearest / 1000.0);
-      if (normal.squaredNorm() > 0) normal.normalize();
-      for (int i = 0; i < 3; ++i) px.normal[i] = float(normal[i]);
-      if (n_forward) forward /= n_forward;
-      if (n_backward) backward /= n_backward;
-      for (int i = 0; i < 2; ++i)
-        px.forward[i] = float(forward[i]), px.backward[i] = float(backward[i]);
-      std::sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) {
-        return a.count != b.count ? a.count > b.count : a.segment < b.segment;
-      });
-      for (std::size_t r = 0; r < samples.size() && r < RenderedFrame::kCryptoRanks; ++r) {
-        px.crypto[2 * r] = t.crypto_ids[std::size_t(samples[r].segment)];
-        px.crypto[2 * r + 1] = float(double(samples[r].count) / spp);
+
+  std::size_t index(int x, int y) const {
+    return std::size_t(y - w_.y0) * std::size_t(w_.x1 - w_.x0) + std::size_t(x - w_.x0);
+  }
+  Surface& probe(int x, int y) { return probes_[index(x, y)]; }
+  const Surface& probe(int x, int y) const { return probes_[index(x, y)]; }
+  const Surface* probe_or_none(int x, int y) const {
+    if (x < w_.x0 || y < w_.y0 || x >= w_.x1 || y >= w_.y1) return nullptr;
+    return &probe(x, y);
+  }
+
+  // True when the pixel's centre ray stands for the whole pixel (see kDepthStep).
+  bool uniform(int x, int y) const {
+    const Surface& p = probe(x, y);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const Surface* q = probe_or_none(x + dx, y + dy);
+        const int segment = q ? q->segment : -1;
+        if (segment != p.segment) return false;
+        if (segment < 0) continue;
+        if (std::abs(q->depth_mm - p.depth_mm) > kDepthStep * p.depth_mm) return false;
+        if (q->normal_cam.dot(p.normal_cam) < kCreaseCos) return false;
       }
     }
+    return true;
   }
-  return rays;
-}
+
+  // Traces up to kPacket rays through camera-plane directions direction(lane) (nullopt: no
+  // ray), the sample positions uv; fills each lane's surface. Returns the rays traced.
+  template <typename Direction>
+  std::size_t trace(int lanes, Surface* surfaces, Direction&& direction) const {
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[kPacket];
+    Eigen::Vector3d dirs_cam[kPacket];
+    std::size_t rays = 0;
+    for (int lane = 0; lane < int(kPacket); ++lane) {
+      valid[lane] = 0;
+      if (lane >= lanes) continue;
+      const std::optional<Eigen::Vector2d> xy = direction(lane);
+      if (!xy) continue;
+      valid[lane] = -1;
+      dirs_cam[lane] = Eigen::Vector3d(xy->x(), xy->y(), 1.0);
+      const Eigen::Vector3d dir = R_.transpose() * dirs_cam[lane];
+      packet.ray.org_x[lane] = float(origin_.x());
+      packet.ray.org_y[lane] = float(origin_.y());
+      packet.ray.org_z[lane] = float(origin_.z());
+      packet.ray.dir_x[lane] = float(dir.x());
+      packet.ray.dir_y[lane] = float(dir.y());
+      packet.ray.dir_z[lane] = float(dir.z());
+      packet.ray.tnear[lane] = 0.0f;
+      packet.ray.tfar[lane] = std::numeric_limits<float>::infinity();
+      packet.ray.time[lane] = 0.0f;
+      packet.ray.mask[lane] = ~0u;
+      packet.ray.id[lane] = unsigned(lane);
+      packet.ray.flags[lane] = 0;
+      packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+      ++rays;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring rays
+    rtcIntersect16(valid, t_.top, &context, &packet);
+    for (int lane = 0; lane < lanes; ++lane) {
+      surfaces[lane] = Surface{};
+      if (!valid[lane] || packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+      const int s = int(packet.hit.instID[0][lane]);
+      const SegmentGeometry& g = t_.segments[std::size_t(s)];
+      const auto& tri = g.triangles[packet.hit.primID[lane]];
+      const double b1 = packet.hit.u[lane], b2 = packet.hit.v[lane], b0 = 1.0 - b1 - b2;
+      const Eigen::Vector3d& dir_cam = dirs_cam[lane];
+      Surface& out = surfaces[lane];
+      out.segment = s;
+      out.depth_mm = packet.ray.tfar[lane];  // the direction's z is 1: t is the camera depth
+      out.rest_mm =
+          b0 * g.positions_mm[tri[0]] + b1 * g.positions_mm[tri[1]] + b2 * g.positions_mm[tri[2]];
+      const Eigen::Vector3d n_rest =
+          g.normals.empty()
+              ? Eigen::Vector3d((g.positions_mm[tri[1]] - g.positions_mm[tri[0]])
+                                    .cross(g.positions_mm[tri[2]] - g.positions_mm[tri[0]]))
+              : Eigen::Vector3d(b0 * g.normals[tri[0]] + b1 * g.normals[tri[1]] +
+                                b2 * g.normals[tri[2]]);
+      Eigen::Vector3d n = current_[std::size_t(s)].rotation * n_rest;
+      if (n.squaredNorm() > 0) n.normalize();
+      if (n.dot(dir_cam) > 0) n = -n;  // the side the camera sees
+      const Eigen::Vector3d view = -dir_cam.normalized();
+      out.normal_cam = n.cast<float>();
+      out.shade =
+          float(0.12 + 0.58 * std::max(0.0, n.dot(view)) + 0.30 * std::max(0.0, n.dot(key_light_)));
+    }
+    return rays;
+  }
+
+  // Pixels of the surface's segment where its rest point is at the neighbouring frames, minus
+  // the sample position uv (v up); nullopt when the point is behind the camera there.
+  std::optional<Eigen::Vector2d> motion(const std::vector<ToCamera>& to, int segment,
+                                        const Eigen::Vector3d& rest,
+                                        const Eigen::Vector2d& uv) const {
+    const auto p = lens::project_camera(c_, to[std::size_t(segment)](rest));
+    if (!p) return std::nullopt;
+    return Eigen::Vector2d(p->x() - uv.x(), uv.y() - p->y());
+  }
+
+  void shade_from_centre(const Surface& s, int x, int y, RenderedFrame::Pixel& px) const {
+    for (int i = 0; i < 3; ++i) px.rgba[i] = albedo_[i] * s.shade;
+    px.rgba[3] = 1.0f;
+    px.depth_m = float(s.depth_mm / 1000.0);
+    for (int i = 0; i < 3; ++i) px.normal[i] = s.normal_cam[i];
+    const Eigen::Vector2d uv(x, y);
+    if (!poses_.next.empty())
+      if (const auto m = motion(next_, s.segment, s.rest_mm, uv))
+        px.forward[0] = float(m->x()), px.forward[1] = float(m->y());
+    if (!poses_.previous.empty())
+      if (const auto m = motion(previous_, s.segment, s.rest_mm, uv))
+        px.backward[0] = float(m->x()), px.backward[1] = float(m->y());
+    px.crypto[0] = t_.crypto_ids[std::size_t(s.segment)];
+    px.crypto[1] = 1.0f;
+  }
+
+  // Every sample of the pixel (settings' count); returns the rays traced.
+  std::size_t sample_pixel(int x, int y, Scratch& scratch, RenderedFrame::Pixel& px) const {
+    const int spp = t_.settings.samples_per_pixel;
+    std::vector<Eigen::Vector2d>& offsets = scratch.offsets;
+    std::vector<SegmentSamples>& samples = scratch.samples;
+    sample_positions(spp, std::uint64_t(y) * std::uint64_t(c_.width) + std::uint64_t(x), offsets);
+    samples.clear();
+    // Exact per sample where the corner table cannot help (no distortion: cheap anyway; a
+    // corner beyond the lens's field): the pixel centre's ray first, its lens inversion
+    // moved by the inverse of the lens's derivative there starts each sample's (one Newton
+    // step ahead), which then converges in a step or two.
+    std::optional<Eigen::Vector2d> centre;
+    Eigen::Matrix2d step = Eigen::Matrix2d::Identity();
+    bool centre_known = false;
+    const auto exact_direction = [&](const Eigen::Vector2d& o) {
+      if (!centre_known) {
+        centre = lens::pixel_direction(c_, x, y);
+        if (centre && c_.has_distortion()) step = lens::distortion_jacobian(c_, *centre).inverse();
+        centre_known = true;
+      }
+      const Eigen::Vector2d start =
+          centre ? Eigen::Vector2d(*centre + step * Eigen::Vector2d((o.x() - 0.5) / c_.fx,
+                                                                    (o.y() - 0.5) / c_.fy))
+                 : Eigen::Vector2d::Zero();
+      return lens::pixel_direction(c_, x - 0.5 + o.x(), y - 0.5 + o.y(), centre ? &start : nullptr);
+    };
+    std::size_t rays = 0;
+    int hits = 0;
+    Eigen::Vector3d color = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int base = 0; base < spp; base += int(kPacket)) {
+      const int lanes = std::min(int(kPacket), spp - base);
+      Surface surfaces[kPacket];
+      rays += trace(lanes, surfaces, [&](int lane) {
+        const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
+        std::optional<Eigen::Vector2d> xy;
+        if (!t_.corners.empty()) xy = t_.corners.direction(x, y, o.x(), o.y());
+        if (!xy) xy = exact_direction(o);
+        return xy;
+      });
+      for (int lane = 0; lane < lanes; ++lane) {
+        const Surface& h = surfaces[lane];
+        if (h.segment < 0) continue;
+        const Eigen::Vector2d& o = offsets[std::size_t(base + lane)];
+        ++hits;
+        color += (albedo_ * h.shade).cast<double>();
+        normal += h.normal_cam.cast<double>();
+        nearest = std::min(nearest, h.depth_mm);
+        auto it = std::find_if(samples.begin(), samples.end(),
+                               [&](const SegmentSamples& e) { return e.segment == h.segment; });
+        if (it == samples.end()) {
+          samples.push_back({h.segment, 0, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero()});
+          it = samples.end() - 1;
+        }
+        ++it->count;
+        it->rest_sum += h.rest_mm;
+        it->uv_sum += Eigen::Vector2d(x - 0.5 + o.x(), y - 0.5 + o.y());
+      }
+    }
+    if (hits == 0) return rays;
+    Eigen::Vector2d forward = Eigen::Vector2d::Zero(), backward = Eigen::Vector2d::Zero();
+    int n_forward = 0, n_backward = 0;
+    for (const SegmentSamples& e : samples) {
+      const Eigen::Vector3d rest = e.rest_sum / e.count;
+      const Eigen::Vector2d uv = e.uv_sum / e.count;
+      if (!poses_.next.empty())
+        if (const auto m = motion(next_, e.segment, rest, uv)) {
+          forward += e.count * *m;
+          n_forward += e.count;
+        }
+      if (!poses_.previous.empty())
+        if (const auto m = motion(previous_, e.segment, rest, uv)) {
+          backward += e.count * *m;
+          n_backward += e.count;
+        }
+    }
+    for (int i = 0; i < 3; ++i) px.rgba[i] = float(color[i] / spp);
+    px.rgba[3] = float(double(hits) / spp);
+    px.depth_m = float(nearest / 1000.0);
+    if (normal.squaredNorm() > 0) normal.normalize();
+    for (int i = 0; i < 3; ++i) px.normal[i] = float(normal[i]);
+    if (n_forward) forward /= n_forward;
+    if (n_backward) backward /= n_backward;
+    for (int i = 0; i < 2; ++i)
+      px.forward[i] = float(forward[i]), px.backward[i] = float(backward[i]);
+    std::sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) {
+      return a.count != b.count ? a.count > b.count : a.segment < b.segment;
+    });
+    for (std::size_t r = 0; r < samples.size() && r < RenderedFrame::kCryptoRanks; ++r) {
+      px.crypto[2 * r] = t_.crypto_ids[std::size_t(samples[r].segment)];
+      px.crypto[2 * r + 1] = float(double(samples[r].count) / spp);
+    }
+    return rays;
+  }
+
+  const Tracer& t_;
+  const StudioCamera& c_;
+  const FramePoses& poses_;
+  const Window w_;
+  Eigen::Matrix3d R_;
+  Eigen::Vector3d origin_;
+  std::vector<ToCamera> current_, next_, previous_;
+  const Eigen::Vector3d key_light_ = Eigen::Vector3d(0.4, -0.6, -0.7).normalized();
+  const Eigen::Vector3f albedo_{0.61f, 0.35f, 0.26f};  // a neutral skin tone, linear
+  std::vector<Surface> probes_;  // the window's centre rays, shared by every worker
+};
 
 void set_transform(RTCGeometry instance, const RigidMotion& m) {
   const Eigen::Matrix3d r = m.rotation.toRotationMatrix();
@@ -409,10 +543,17 @@ RenderedFrame trace_frame(Tracer& t, const FramePoses& poses) {
   const unsigned workers =
       t.settings.threads ? t.settings.threads : std::max(1u, std::thread::hardware_concurrency());
   std::vector<std::size_t> rays(workers, 0);
+  FrameTracer tracer(t, poses, w);
   {
     std::vector<std::jthread> threads;
     for (unsigned k = 0; k < workers; ++k)
-      threads.emplace_back([&, k] { rays[k] = trace_rows(t, poses, w, k, workers, out); });
+      threads.emplace_back(
+          [&, k] { rays[k] = t.settings.adaptive ? tracer.probe_rows(k, workers) : 0; });
+  }
+  {
+    std::vector<std::jthread> threads;
+    for (unsigned k = 0; k < workers; ++k)
+      threads.emplace_back([&, k] { rays[k] += tracer.shade_rows(k, workers, out); });
   }
   for (std::size_t r : rays) out.rays += r;
   if (rtcGetDeviceError(t.device) != RTC_ERROR_NONE)

@@ -261,6 +261,82 @@ TEST(LensTest, PixelCornersInterpolateTheInverseToAThousandthOfAPixel) {
   }
 }
 
+// A UV sphere of `radius` mm around `centre`, with its unit normals: a smooth surface.
+TriangleMesh sphere(const Eigen::Vector3f& centre, float radius) {
+  TriangleMesh m;
+  constexpr int kRings = 48, kSlices = 96;
+  for (int i = 0; i <= kRings; ++i) {
+    const double theta = M_PI * i / kRings;
+    for (int j = 0; j < kSlices; ++j) {
+      const double phi = 2 * M_PI * j / kSlices;
+      const Eigen::Vector3f n(float(std::sin(theta) * std::cos(phi)),
+                              float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)));
+      m.positions_mm.push_back(centre + radius * n);
+      m.normals.push_back(n);
+    }
+  }
+  const auto at = [](int i, int j) { return std::uint32_t(i * kSlices + (j % kSlices)); };
+  for (int i = 0; i < kRings; ++i) {
+    for (int j = 0; j < kSlices; ++j) {
+      m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  }
+  return m;
+}
+
+TEST(RenderTest, AdaptiveSamplingGivesTheUniformSamplesPasses) {
+  // A smooth sphere in front of the box's edge and corner (two IDs, creases, a silhouette over
+  // another surface), through a distorting lens: every pass of the adaptive frame against
+  // every sample everywhere.
+  HandScene scene = box_scene(distorted(), 16);
+  scene.meshes.push_back(sphere({55, 25, 370}, 22));
+  scene.segment_names.push_back("sphere");
+  const std::vector<RigidMotion> rest(2);
+  std::vector<RigidMotion> next = rest;
+  next[1].translation_mm = {3, -2, 1};
+  const RenderedFrame adaptive = HandRenderer(scene).render({{}, rest, next});
+  scene.settings.adaptive = false;
+  const RenderedFrame uniform = HandRenderer(scene).render({{}, rest, next});
+  ASSERT_EQ(adaptive.pixels.size(), uniform.pixels.size());
+  ASSERT_EQ(adaptive.x0, uniform.x0);
+  ASSERT_EQ(adaptive.y0, uniform.y0);
+  std::size_t covered = 0, alpha_changed = 0, id_changed = 0;
+  double alpha_error = 0, worst_color = 0, worst_depth_mm = 0, worst_motion_px = 0;
+  for (std::size_t i = 0; i < uniform.pixels.size(); ++i) {
+    const RenderedFrame::Pixel& a = adaptive.pixels[i];
+    const RenderedFrame::Pixel& u = uniform.pixels[i];
+    if (u.rgba[3] == 0 && a.rgba[3] == 0) continue;
+    ++covered;
+    alpha_error += std::abs(a.rgba[3] - u.rgba[3]);
+    alpha_changed += a.rgba[3] != u.rgba[3];
+    id_changed += a.crypto[0] != u.crypto[0];
+    if (u.rgba[3] < 1 || a.rgba[3] < 1) continue;  // an edge: sampled the same way
+    for (int c = 0; c < 3; ++c)
+      worst_color = std::max(worst_color, double(std::abs(a.rgba[c] - u.rgba[c])));
+    worst_depth_mm = std::max(worst_depth_mm, 1000.0 * std::abs(a.depth_m - u.depth_m));
+    worst_motion_px =
+        std::max(worst_motion_px,
+                 double(std::hypot(a.forward[0] - u.forward[0], a.forward[1] - u.forward[1])));
+  }
+  std::cout << covered << " pixels covered: alpha differs in " << alpha_changed << " (mean "
+            << alpha_error / double(covered) << "), the first ID in " << id_changed
+            << "; inside: colour " << worst_color << ", depth " << worst_depth_mm << " mm, motion "
+            << worst_motion_px << " px; rays " << adaptive.rays << " against " << uniform.rays
+            << "\n";
+  EXPECT_GT(covered, 5000u);
+  // Coverage and IDs: the same samples wherever they can change.
+  EXPECT_EQ(alpha_changed, 0u);
+  EXPECT_EQ(id_changed, 0u);
+  // Inside a segment the centre ray stands for the pixel: its shading within a pixel's change of
+  // angle, its depth within the pixel's depth step (the nearest sample's against the centre's),
+  // its motion the same point's.
+  EXPECT_LT(worst_color, 0.01);
+  EXPECT_LT(worst_depth_mm, 2.0);
+  EXPECT_LT(worst_motion_px, 0.05);
+  EXPECT_LT(adaptive.rays, uniform.rays / 4);
+}
+
 TEST(RenderTest, ThroughALensEverySampleProjectsBackToItsPixel) {
   // A still frame's motion to an identical next pose is the projection of the traced point
   // minus the sample's own position: zero when the rays and the projection agree.
