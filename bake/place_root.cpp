@@ -69,7 +69,7 @@ RootTrack read_root_track(const HandRig& rig, const std::string& path, const Roo
     RootTrack poses = read_rigid_body_csv(file, settings.units);
     if (settings.transform) {
       for (std::size_t i = 0; i < poses.size(); ++i)
-        poses.motions[i] = compose(*settings.transform, poses.motions[i]);
+        poses.motions[i] = *settings.transform * poses.motions[i];
     }
     return relative_to_rest(std::move(poses), *settings.rest_s, root_pivot_mm(rig));
   }

@@ -182,7 +182,7 @@ std::vector<double> rezero_reference(const HandModel& model,
     for (std::size_t k = 0; k < first.size(); ++k) {
       double total = 0.0;
       for (const SegmentExamples& table : model.tables)
-        total += Eigen::AngleAxisd(table.examples[k].q).angle();
+        total += Eigen::AngleAxisd(table.examples[k].motion.rotation).angle();
       if (total < best) best = total, pick = k;
     }
   }

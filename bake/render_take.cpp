@@ -95,16 +95,9 @@ std::string plate_file(const std::string& pattern, long frame) {
 
 std::vector<RigidMotion> seen_from(const StudioCamera& camera, const RigidMotion& at,
                                    std::span<const RigidMotion> motions) {
-  // D = C0⁻¹ ∘ C_t:  x ↦ R0ᵀ (R_t x + t_t − t0).
-  const Eigen::Quaterniond inverse = camera.world_to_camera.rotation.conjugate();
-  const Eigen::Quaterniond d_rotation = (inverse * at.rotation).normalized();
-  const Eigen::Vector3d d_translation =
-      inverse * (at.translation_mm - camera.world_to_camera.translation_mm);
+  const RigidMotion d = camera.world_to_camera.inverse() * at;  // D = C0⁻¹ ∘ C_t
   std::vector<RigidMotion> out(motions.size());
-  for (std::size_t s = 0; s < motions.size(); ++s) {
-    out[s].rotation = (d_rotation * motions[s].rotation).normalized();
-    out[s].translation_mm = d_rotation * motions[s].translation_mm + d_translation;
-  }
+  for (std::size_t s = 0; s < motions.size(); ++s) out[s] = d * motions[s];
   return out;
 }
 

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Refactoring guard (issue 13): builds glovebake at a baseline revision and at the working tree,
 # runs the same jobs with both on the deterministic sample and compares what they write.
-#   bench/compare_baseline.sh [--base REV] [--bound] [--keep]
+#   bench/compare_baseline.sh [--base REV] [--bound] [--keep] [--programs BASE CURRENT]
 # Default: every output byte-identical (a pure refactor), model.json up to its absolute paths.
 # --bound: outputs may differ in floating-point rounding; then predicted markers must stay
 # within 1e-6 mm of the baseline's and baked files within 1e-6 mm at every vertex and frame
 # (bench/gltf_motion_error), as the issue allows for changes that reorder operations.
 # The baseline is the tag arch-baseline (0043160, the tree before the redesign) unless --base.
+# --programs BASE CURRENT: compare two glovebake programs already built (any build type, the
+# same for both) instead of building the revisions; --bound then uses the gltf_motion_error
+# of CURRENT's build tree (bench/gltf_motion_error beside its cli/).
 # Exit 0 when everything matches, 1 otherwise, 2 on usage errors.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,42 +17,58 @@ base=arch-baseline
 base_fallback=0043160
 bound=0
 keep=0
+programs=()
 while (($#)); do
   case "$1" in
     --base) base=$2; shift 2 ;;
     --bound) bound=1; shift ;;
     --keep) keep=1; shift ;;
-    *) echo "usage: bench/compare_baseline.sh [--base REV] [--bound] [--keep]" >&2; exit 2 ;;
+    --programs) programs=("$(realpath "$2")" "$(realpath "$3")"); shift 3 ;;
+    *) echo "usage: bench/compare_baseline.sh [--base REV] [--bound] [--keep] [--programs BASE CURRENT]" >&2; exit 2 ;;
   esac
 done
 cd "$root"
-if ! rev=$(git rev-parse --verify -q "$base^{commit}"); then
-  if [[ "$base" == arch-baseline ]] && rev=$(git rev-parse --verify -q "$base_fallback^{commit}"); then
-    echo "compare_baseline: no tag arch-baseline here; using its commit $base_fallback"
-  else
-    echo "compare_baseline: unknown revision '$base'" >&2
-    exit 2
+if ((${#programs[@]})); then
+  work=$root/build/baseline
+  mkdir -p "$work"
+  label="the base program"
+  base_program=${programs[0]}
+  current_program=${programs[1]}
+  motion_error=$(dirname "$current_program")/../bench/gltf_motion_error
+  echo "compare_baseline: $base_program against $current_program"
+else
+  if ! rev=$(git rev-parse --verify -q "$base^{commit}"); then
+    if [[ "$base" == arch-baseline ]] && rev=$(git rev-parse --verify -q "$base_fallback^{commit}"); then
+      echo "compare_baseline: no tag arch-baseline here; using its commit $base_fallback"
+    else
+      echo "compare_baseline: unknown revision '$base'" >&2
+      exit 2
+    fi
   fi
-fi
 
-work=$root/build/baseline
-mkdir -p "$work"
-src=$work/src-$rev
-if [[ ! -d "$src" ]]; then
-  git worktree add -q --detach "$src" "$rev"
+  work=$root/build/baseline
+  mkdir -p "$work"
+  src=$work/src-$rev
+  if [[ ! -d "$src" ]]; then
+    git worktree add -q --detach "$src" "$rev"
+  fi
+  echo "compare_baseline: baseline ${rev:0:10} in $src"
+  build_one() {  # SOURCE BUILD_DIR TARGETS...
+    local source=$1 dir=$2
+    shift 2
+    cmake -S "$source" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF \
+      -DGLOVEBAKE_BENCH=$([[ $bound == 1 ]] && echo ON || echo OFF) >/dev/null
+    cmake --build "$dir" -j"$(nproc)" --target "$@" >/dev/null
+  }
+  targets=(glovebake)
+  [[ $bound == 1 ]] && targets+=(gltf_motion_error)
+  build_one "$src" "$work/build-$rev" glovebake
+  build_one "$root" "$work/build-current" "${targets[@]}"
+  label=${rev:0:10}
+  base_program=$work/build-$rev/cli/glovebake
+  current_program=$work/build-current/cli/glovebake
+  motion_error=$work/build-current/bench/gltf_motion_error
 fi
-echo "compare_baseline: baseline ${rev:0:10} in $src"
-build_one() {  # SOURCE BUILD_DIR TARGETS...
-  local source=$1 dir=$2
-  shift 2
-  cmake -S "$source" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF \
-    -DGLOVEBAKE_BENCH=$([[ $bound == 1 ]] && echo ON || echo OFF) >/dev/null
-  cmake --build "$dir" -j"$(nproc)" --target "$@" >/dev/null
-}
-targets=(glovebake)
-[[ $bound == 1 ]] && targets+=(gltf_motion_error)
-build_one "$src" "$work/build-$rev" glovebake
-build_one "$root" "$work/build-current" "${targets[@]}"
 
 # run SIDE PROGRAM: the same jobs in $work/out/SIDE, paths relative to it.
 run() {
@@ -72,8 +91,8 @@ run() {
   rm -f batch/batch-report.json  # holds times
   cd "$root"
 }
-run baseline "$work/build-$rev/cli/glovebake"
-run current "$work/build-current/cli/glovebake"
+run baseline "$base_program"
+run current "$current_program"
 
 # model files name their meshes by absolute path: compare them with the side's folder removed.
 status=0
@@ -92,7 +111,7 @@ while IFS= read -r file; do
     continue
   fi
   if [[ $bound == 1 && "$rel" == *.glb ]]; then
-    err=$("$work/build-current/bench/gltf_motion_error" "$a" "$b" 120 | sed -n 's/.*max \([0-9.e+-]*\) mm.*/\1/p')
+    err=$("$motion_error" "$a" "$b" 120 | sed -n 's/.*max \([0-9.e+-]*\) mm.*/\1/p')
     if awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 1e-6) }'; then
       echo "  within bound: $rel (max $err mm)"; continue
     fi
@@ -120,9 +139,9 @@ if ! diff -rq baseline/hand current/hand >/dev/null; then
 fi
 cd "$root"
 if ((status == 0)); then
-  echo "compare_baseline: $compared outputs and the sample identical to ${rev:0:10}$([[ $bound == 1 ]] && echo " (or within 1e-6 mm)")"
+  echo "compare_baseline: $compared outputs and the sample identical to $label$([[ $bound == 1 ]] && echo " (or within 1e-6 mm)")"
   ((keep)) || rm -rf "$work/out"
 else
-  echo "compare_baseline: outputs differ from ${rev:0:10}; both sides are in $work/out"
+  echo "compare_baseline: outputs differ from $label; both sides are in $work/out"
 fi
 exit $status

@@ -25,8 +25,7 @@ std::optional<RigidMotion> camera_pose_at(const StudioCamera& camera, double t_s
   const RigidMotion& m1 = track.world_to_camera[k + 1];
   // The camera's centre moves in a straight line between rows (not x ↦ R x + t's t, which
   // would swing it about the world origin as it turns).
-  const Eigen::Vector3d c0 = -(m0.rotation.conjugate() * m0.translation_mm);
-  const Eigen::Vector3d c1 = -(m1.rotation.conjugate() * m1.translation_mm);
+  const Eigen::Vector3d c0 = m0.inverse().translation_mm, c1 = m1.inverse().translation_mm;
   RigidMotion out;
   out.rotation = m0.rotation.slerp(a, m1.rotation).normalized();
   out.translation_mm = -(out.rotation * ((1 - a) * c0 + a * c1));

@@ -11,13 +11,34 @@
 
 namespace glovebake {
 
-/// x ↦ rotation · x + translation_mm, millimetres, rig frame. For a posed segment: its motion
-/// from reference pose 0 to the pose, in world coordinates (markers_posed = motion(p_0)).
+/// x ↦ rotation · x + translation_mm, millimetres: the one rigid-transform value of the scalar
+/// code. For a posed segment: its motion from reference pose 0 to the pose, in world
+/// coordinates (markers_posed = motion(p_0)); for a segment relative to its parent (the paper's
+/// eq. 5, p' = R (p_0 − O) + t + O about the origin O): about(R, t, O). The SIMD kernel keeps
+/// its structure-of-arrays form (posing/block_motion.h).
 struct RigidMotion {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
 
+  /// x ↦ q (x − origin) + t + origin: a rotation about `origin`, then t.
+  static RigidMotion about(const Eigen::Quaterniond& q, const Eigen::Vector3d& t_mm,
+                           const Eigen::Vector3d& origin_mm) {
+    return {q, t_mm + origin_mm - q * origin_mm};
+  }
+
   Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return rotation * x + translation_mm; }
+
+  /// (this ∘ b)(x) = this(b(x)): b first. The product's rotation is renormalised, so chains
+  /// stay unit.
+  RigidMotion operator*(const RigidMotion& b) const {
+    return {(rotation * b.rotation).normalized(), rotation * b.translation_mm + translation_mm};
+  }
+
+  /// x ↦ rotation⁻¹ (x − translation_mm).
+  RigidMotion inverse() const {
+    const Eigen::Quaterniond back = rotation.conjugate();
+    return {back, -(back * translation_mm)};
+  }
 };
 
 /// A baked take: per frame, per segment world motion from pose 0. Frame f is at time f / fps.

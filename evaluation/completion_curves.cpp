@@ -33,7 +33,7 @@ SegmentCurves segment_curves(const HandRig& rig, const SegmentExamples& table,
     }
     lo = std::min(lo, e.phi);
     hi = std::max(hi, e.phi);
-    reference += e.q.coeffs();
+    reference += e.motion.rotation.coeffs();
   }
   const double span = all_hi > all_lo ? all_hi - all_lo : 1.0;
   const double x0 = all_lo - options.margin * span, x1 = all_hi + options.margin * span;
@@ -52,12 +52,13 @@ SegmentCurves segment_curves(const HandRig& rig, const SegmentExamples& table,
     for (int i = 0; i < options.samples; ++i) {
       const double phi = x0 + (x1 - x0) * i / (options.samples - 1);
       curve.phi.push_back(phi);
-      curve.q_wxyz.push_back(wxyz_in_hemisphere(complete_segment(sm, phi).q, reference));
+      curve.q_wxyz.push_back(wxyz_in_hemisphere(complete_segment(sm, phi).rotation, reference));
     }
     out.curves.push_back(std::move(curve));
   }
   for (const ExampleTransform& e : table.examples) {
-    out.examples.push_back({e.name, e.phi, wxyz_in_hemisphere(e.q, reference), e.weight == 0.0});
+    out.examples.push_back(
+        {e.name, e.phi, wxyz_in_hemisphere(e.motion.rotation, reference), e.weight == 0.0});
   }
   return out;
 }

@@ -124,7 +124,7 @@ Eigen::Vector3d flexion_axis(const SegmentExamples& table, std::size_t joint) {
   std::vector<double> library_deg;
   for (const ExampleTransform& e : table.examples) {
     if (!(e.weight > 0.0)) continue;
-    const Eigen::Vector3d r = rotation_vector::log_rotation(e.q);
+    const Eigen::Vector3d r = rotation_vector::log_rotation(e.motion.rotation);
     scatter += r * r.transpose();
     turns.push_back(r);
     double angle = kNaN;
@@ -174,7 +174,7 @@ JointCurve joint_curve(const SegmentModel& model, const Eigen::Vector3d& axis, d
     const double phi = from + (to - from) * i / kCurveSteps;
     const LocalMotion motion = complete_segment(model, phi);
     curve.phi.push_back(phi);
-    curve.angle_deg.push_back(rotation_vector::log_rotation(motion.q).dot(axis) * 180.0 /
+    curve.angle_deg.push_back(rotation_vector::log_rotation(motion.rotation).dot(axis) * 180.0 /
                               std::numbers::pi);
   }
   return curve;

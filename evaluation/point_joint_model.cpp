@@ -27,14 +27,14 @@ CompletionModel point_joint_model(const HandRig& rig, std::span<const SegmentExa
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     double lo = INFINITY, hi = -INFINITY;
     for (const ExampleTransform& e : table.examples) {
-      Eigen::AngleAxisd aa(e.q);
+      Eigen::AngleAxisd aa(e.motion.rotation);
       double angle = aa.angle();
       if (angle > M_PI) angle -= 2 * M_PI;
       r.push_back(angle * aa.axis());
       moment += r.back() * r.back().transpose();
-      const Eigen::Matrix3d a = Eigen::Matrix3d::Identity() - e.q.toRotationMatrix();
+      const Eigen::Matrix3d a = Eigen::Matrix3d::Identity() - e.motion.rotation.toRotationMatrix();
       normal += a.transpose() * a;
-      rhs += a.transpose() * e.t_mm;
+      rhs += a.transpose() * e.motion.translation_mm;
       lo = std::min(lo, e.phi);
       hi = std::max(hi, e.phi);
     }

@@ -96,8 +96,10 @@ void write_model(const std::filesystem::path& path, const HandModel& model) {
     for (const ExampleTransform& e : table.examples) {
       json example = {{"name", e.name},
                       {"phi", optional_number(e.phi)},
-                      {"q", {e.q.w(), e.q.x(), e.q.y(), e.q.z()}},
-                      {"t_mm", vec3(e.t_mm)},
+                      {"q",
+                       {e.motion.rotation.w(), e.motion.rotation.x(), e.motion.rotation.y(),
+                        e.motion.rotation.z()}},
+                      {"t_mm", vec3(e.motion.translation_mm)},
                       {"residual_mm", e.residual_mm}};
       if (e.weight != 1.0) example["weight"] = e.weight;  // rejected (calibrate --reject)
       if (!table.coupled_sensors.empty()) example["coupled_phi"] = e.coupled_phi;

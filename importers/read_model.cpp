@@ -260,10 +260,11 @@ HandModel read_model(const std::filesystem::path& path) {
       const json& phi = reader.member(e, ep, "phi");
       if (n > 0) t.phi = reader.number(phi, ep + "/phi");
       const auto q = reader.numbers<4>(reader.member(e, ep, "q"), ep + "/q");
-      t.q = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-      if (std::abs(t.q.norm() - 1.0) > 1e-6) reader.fail(ep + "/q", "not a unit quaternion");
+      t.motion.rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+      if (std::abs(t.motion.rotation.norm() - 1.0) > 1e-6)
+        reader.fail(ep + "/q", "not a unit quaternion");
       const auto tm = reader.numbers<3>(reader.member(e, ep, "t_mm"), ep + "/t_mm");
-      t.t_mm = {tm[0], tm[1], tm[2]};
+      t.motion.translation_mm = {tm[0], tm[1], tm[2]};
       t.residual_mm = reader.number(reader.member(e, ep, "residual_mm"), ep + "/residual_mm");
       if (e.contains("weight")) {
         t.weight = reader.number(e["weight"], ep + "/weight");

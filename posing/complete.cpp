@@ -29,14 +29,14 @@ inline LocalMotion from_components(const double* c, const SegmentModel& model) {
   const double n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
   if (n2 > kMinSquaredNorm && n2 <= kMaxSquaredNorm) [[likely]] {
     const double inv = 1.0 / std::sqrt(n2);
-    out.q = Eigen::Quaterniond(c[0] * inv, c[1] * inv, c[2] * inv, c[3] * inv);
+    out.rotation = Eigen::Quaterniond(c[0] * inv, c[1] * inv, c[2] * inv, c[3] * inv);
   } else if (n2 > kMaxSquaredNorm) {
     const double m = std::max({std::fabs(c[0]), std::fabs(c[1]), std::fabs(c[2]), std::fabs(c[3])});
-    out.q = Eigen::Quaterniond(c[0] / m, c[1] / m, c[2] / m, c[3] / m).normalized();
+    out.rotation = Eigen::Quaterniond(c[0] / m, c[1] / m, c[2] / m, c[3] / m).normalized();
   } else {
-    out.q = model.fallback_q;
+    out.rotation = model.fallback_q;
   }
-  out.t_mm = Eigen::Vector3d(c[4], c[5], c[6]);
+  out.translation_mm = Eigen::Vector3d(c[4], c[5], c[6]);
   return out;
 }
 
@@ -116,8 +116,8 @@ LocalMotion complete_markley(const SegmentModel& model, double phi_s) {
   Eigen::Vector4d q = eigen.eigenvectors().col(3);  // largest eigenvalue (ascending order)
   if (q[0] < 0) q = -q;                             // w >= 0, as the tables
   LocalMotion out;
-  out.q = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
-  out.t_mm = t / w_sum;
+  out.rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  out.translation_mm = t / w_sum;
   return out;
 }
 
@@ -190,10 +190,11 @@ SegmentModel build_paper_model(const SegmentExamples& table, int parent, Complet
   assert(k_count > 0);
 
   std::vector<Eigen::Quaterniond> q(k_count);
-  for (std::size_t k = 0; k < k_count; ++k) q[k] = table.examples[k].q;
+  for (std::size_t k = 0; k < k_count; ++k) q[k] = table.examples[k].motion.rotation;
   align_hemisphere(q);
   auto component = [&](std::size_t k, int c) {
-    return c < 4 ? (c == 0 ? q[k].w() : q[k].vec()[c - 1]) : table.examples[k].t_mm[c - 4];
+    return c < 4 ? (c == 0 ? q[k].w() : q[k].vec()[c - 1])
+                 : table.examples[k].motion.translation_mm[c - 4];
   };
 
   Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
@@ -284,11 +285,12 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
     std::vector<Eigen::Quaterniond> q(aligned.examples.size());
     std::vector<double> weights(aligned.examples.size());
     for (std::size_t k = 0; k < aligned.examples.size(); ++k) {
-      q[k] = aligned.examples[k].q;
+      q[k] = aligned.examples[k].motion.rotation;
       weights[k] = std::max(0.0, aligned.examples[k].weight);
     }
     align_hemisphere(q);
-    for (std::size_t k = 0; k < aligned.examples.size(); ++k) aligned.examples[k].q = q[k];
+    for (std::size_t k = 0; k < aligned.examples.size(); ++k)
+      aligned.examples[k].motion.rotation = q[k];
     int slots[CoupledModel::kMaxInputs];
     int inputs = 0;
     for (int s : candidate.coupled_slots) {
@@ -307,11 +309,11 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
     std::vector<Eigen::Quaterniond> q(examples.size());
     std::vector<double> weights(examples.size());
     for (std::size_t k = 0; k < examples.size(); ++k) {
-      q[k] = examples[k].q;
+      q[k] = examples[k].motion.rotation;
       weights[k] = std::max(0.0, examples[k].weight);
     }
     align_hemisphere(q);
-    for (std::size_t k = 0; k < examples.size(); ++k) examples[k].q = q[k];
+    for (std::size_t k = 0; k < examples.size(); ++k) examples[k].motion.rotation = q[k];
     model.kinematic = fit_kinematic(examples, weights, candidate.variant);
     model.fallback_q = model.kinematic.q_mean;
   } else if (all_used) {

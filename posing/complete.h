@@ -124,11 +124,10 @@ std::string_view method_name(CompletionMethod method);  // "idw1", ...
 bool selects_per_segment(CompletionMethod method);
 std::optional<CompletionMethod> parse_completion_method(std::string_view text);
 
-/// Relative motion of a segment about its origin O_n (mm):  x ↦ q·(x − O_n) + t_mm + O_n.
-struct LocalMotion {
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d t_mm = Eigen::Vector3d::Zero();
-};
+/// A segment's motion relative to its parent, about its origin O_n (the paper's eq. 5, mm, in
+/// the parent's reference frame): x ↦ rotation·(x − O_n) + translation_mm + O_n. As a plain
+/// motion: RigidMotion::about(rotation, translation_mm, O_n).
+using LocalMotion = RigidMotion;
 
 /// Per-segment data precomputed at calibration so completing a frame does no allocation and no
 /// search beyond one pass over the examples.

@@ -46,7 +46,7 @@ std::vector<NegativeFinding> detect_negatives(const HandRig& rig,
       std::vector<double> residual(count, std::nan(""));
       for (std::size_t k = 0; k < count; ++k) {
         if (!(table.examples[k].weight > 0.0)) continue;
-        const LocalMotion measured{table.examples[k].q, table.examples[k].t_mm};
+        const LocalMotion measured = table.examples[k].motion;
         residual[k] = motion_distance_mm(complete_segment(model, table.examples[k].phi), measured,
                                          table.origin_mm, probes);
       }
@@ -73,7 +73,7 @@ std::vector<NegativeFinding> detect_negatives(const HandRig& rig,
     for (std::size_t k = 0; k < count; ++k) {
       if (!(table.examples[k].weight > 0.0)) continue;
       predicted[k] = predict_without(k);
-      const LocalMotion measured{table.examples[k].q, table.examples[k].t_mm};
+      const LocalMotion measured = table.examples[k].motion;
       loo[k] = motion_distance_mm(predicted[k], measured, table.origin_mm, probes);
     }
     const double threshold = std::max(options.factor * median(loo), options.floor_mm);
@@ -84,8 +84,8 @@ std::vector<NegativeFinding> detect_negatives(const HandRig& rig,
       f.example_name = table.examples[k].name;
       f.segment = int(n);
       f.loo_error_mm = loo[k];
-      f.rotation_deg =
-          predicted[k].q.angularDistance(table.examples[k].q) * 180.0 / std::numbers::pi;
+      f.rotation_deg = predicted[k].rotation.angularDistance(table.examples[k].motion.rotation) *
+                       180.0 / std::numbers::pi;
       f.threshold_mm = threshold;
       findings.push_back(f);
     }

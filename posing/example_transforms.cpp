@@ -132,8 +132,8 @@ ExampleTransform example_transform(const HandRig& rig, int segment, const Postur
   origin /= count;  // count >= 3: the parent registration above succeeded
 
   // R p0 + c = R (p0 − O) + t + O  ⇒  t = c + R O − O.
-  out.q = canonical_sign(Eigen::Quaterniond(fit.rotation).normalized());
-  out.t_mm = fit.translation_mm + fit.rotation * origin - origin;
+  out.motion.rotation = canonical_sign(Eigen::Quaterniond(fit.rotation).normalized());
+  out.motion.translation_mm = fit.translation_mm + fit.rotation * origin - origin;
   out.residual_mm = fit.rms_mm;
   return out;
 }
@@ -219,9 +219,9 @@ std::vector<SegmentExamples> example_transforms(const HandRig& rig,
           table.examples[k].coupled_phi.push_back(examples[k].phi[std::size_t(c)]);
       }
     }
-    for (std::size_t k = 0; k < examples.size(); ++k) q[k] = table.examples[k].q;
+    for (std::size_t k = 0; k < examples.size(); ++k) q[k] = table.examples[k].motion.rotation;
     align_hemisphere(q);
-    for (std::size_t k = 0; k < examples.size(); ++k) table.examples[k].q = q[k];
+    for (std::size_t k = 0; k < examples.size(); ++k) table.examples[k].motion.rotation = q[k];
   }
   return tables;
 }

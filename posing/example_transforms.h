@@ -11,6 +11,7 @@
 
 #include "core/examples.h"
 #include "core/hand.h"
+#include "core/motion.h"
 #include "posing/register_points.h"
 
 namespace glovebake {
@@ -21,8 +22,8 @@ namespace glovebake {
 struct ExampleTransform {
   std::string name;                                       // posture name
   double phi = std::numeric_limits<double>::quiet_NaN();  // Φ_k[sensor]; NaN for the root
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // R_kn, unit, (w, x, y, z)
-  Eigen::Vector3d t_mm = Eigen::Vector3d::Zero();         // t_kn, mm, parent reference frame
+  // (R_kn, t_kn) about O_n (a LocalMotion): R_kn unit, t_kn in mm in the parent's reference frame
+  RigidMotion motion;
   double residual_mm = 0.0;         // rms of the rigid fit of n's markers (0 for the root)
   double weight = 1.0;              // completion weight: 1 used, 0 rejected (calibrate --reject)
   std::vector<double> coupled_phi;  // Φ_k at SegmentExamples::coupled_sensors, same order

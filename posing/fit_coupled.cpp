@@ -121,7 +121,7 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
       v[k * kMaxInputs + j] =
           (examples[k].coupled_phi[std::size_t(slots[j])] - model.v_centre[j]) / model.v_scale[j];
     }
-    r[k] = log_rotation(q_mean.conjugate() * examples[k].q);  // body side of the mean
+    r[k] = log_rotation(q_mean.conjugate() * examples[k].motion.rotation);  // body side of the mean
   }
 
   // Start: linear least squares of the rotation vectors on 1, u, .. uᵈ, v_1, v_2 (exact when
@@ -173,7 +173,7 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
       const Eigen::Quaterniond q =
           rotation_at(params, layout, model.outer, q_mean, u[k], &v[k * kMaxInputs]);
       out.segment<3>(3 * int(i)) =
-          std::sqrt(weights[k]) * log_rotation(q.conjugate() * examples[k].q);
+          std::sqrt(weights[k]) * log_rotation(q.conjugate() * examples[k].motion.rotation);
     }
     for (int i = 0; i < p; ++i) {
       const bool frozen = i >= layout.axis(0) && !varies[std::size_t((i - layout.axis(0)) / 3)];
@@ -234,7 +234,7 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
   Eigen::VectorXd tr = Eigen::VectorXd::Zero(nt);
   for (std::size_t k : used) {
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3, nt);
-    a.leftCols<3>() = Eigen::Matrix3d::Identity() - examples[k].q.toRotationMatrix();
+    a.leftCols<3>() = Eigen::Matrix3d::Identity() - examples[k].motion.rotation.toRotationMatrix();
     for (int i = 0; i <= slide_degree; ++i)
       a.block<3, 3>(0, 3 + 3 * i) = power(u[k], i) * Eigen::Matrix3d::Identity();
     for (int j = 0; j < layout.inputs; ++j) {
@@ -242,7 +242,7 @@ CoupledModel fit_coupled(const SegmentExamples& table, std::span<const double> w
           v[k * kMaxInputs + j] * Eigen::Matrix3d::Identity();
     }
     tn += weights[k] * a.transpose() * a;
-    tr += weights[k] * a.transpose() * examples[k].t_mm;
+    tr += weights[k] * a.transpose() * examples[k].motion.translation_mm;
   }
   for (int j = 0; j < nt; ++j) {
     const int term = j < 3 ? -1 : (j - 3) / 3;  // slide terms 0..d, then the coupled ones
@@ -284,10 +284,10 @@ LocalMotion complete_coupled(const CoupledModel& model, double phi, std::span<co
     s += v[j] * model.coupled_slide_mm[std::size_t(j)];
   }
   LocalMotion out;
-  out.q = model.outer ? exp_rotation(b) * model.q_centre * exp_rotation(a)
-                      : exp_rotation(a) * model.q_centre * exp_rotation(b);
-  out.q.normalize();
-  out.t_mm = model.centre_mm - out.q.toRotationMatrix() * model.centre_mm + s;
+  out.rotation = model.outer ? exp_rotation(b) * model.q_centre * exp_rotation(a)
+                             : exp_rotation(a) * model.q_centre * exp_rotation(b);
+  out.rotation.normalize();
+  out.translation_mm = model.centre_mm - out.rotation.toRotationMatrix() * model.centre_mm + s;
   return out;
 }
 

@@ -44,9 +44,9 @@ void polynomial(const std::array<T, N>& c, double u, T& value, T& slope) {
 LocalMotion motion_at(const KinematicModel& model, const Eigen::Vector3d& r,
                       const Eigen::Vector3d& s) {
   LocalMotion out;
-  out.q = exp_rotation(r) * model.q_mean;
-  out.q.normalize();
-  out.t_mm = model.centre_mm - out.q.toRotationMatrix() * model.centre_mm + s;
+  out.rotation = exp_rotation(r) * model.q_mean;
+  out.rotation.normalize();
+  out.translation_mm = model.centre_mm - out.rotation.toRotationMatrix() * model.centre_mm + s;
   return out;
 }
 
@@ -82,7 +82,7 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
   std::vector<double> u(examples.size(), 0.0);
   for (std::size_t k = 0; k < examples.size(); ++k) {
     if (!(weights[k] > 0.0)) continue;
-    r[k] = log_rotation(examples[k].q * model.q_mean.conjugate());
+    r[k] = log_rotation(examples[k].motion.rotation * model.q_mean.conjugate());
     u[k] = (examples[k].phi - model.phi_centre) / model.phi_scale;
   }
 
@@ -118,11 +118,11 @@ KinematicModel fit_kinematic(std::span<const ExampleTransform> examples,
   for (std::size_t k = 0; k < examples.size(); ++k) {
     if (!(weights[k] > 0.0)) continue;
     Eigen::MatrixXd a(3, nt);
-    a.leftCols<3>() = Eigen::Matrix3d::Identity() - examples[k].q.toRotationMatrix();
+    a.leftCols<3>() = Eigen::Matrix3d::Identity() - examples[k].motion.rotation.toRotationMatrix();
     for (int i = 0; i <= slide_degree; ++i)
       a.block<3, 3>(0, 3 + 3 * i) = power(u[k], i) * Eigen::Matrix3d::Identity();
     tn += weights[k] * a.transpose() * a;
-    tr += weights[k] * a.transpose() * examples[k].t_mm;
+    tr += weights[k] * a.transpose() * examples[k].motion.translation_mm;
   }
   for (int j = 0; j < nt; ++j) {
     const int term = j < 3 ? -1 : (j - 3) / 3;

@@ -30,10 +30,10 @@ std::vector<JointCentre> joint_centres(const HandRig& rig, std::span<const Segme
     Eigen::Matrix3d motion_only = Eigen::Matrix3d::Zero();
     Eigen::Vector3d motion_rhs = Eigen::Vector3d::Zero();
     for (const ExampleTransform& e : table.examples) {
-      if (Eigen::AngleAxisd(e.q).angle() < min_turn) continue;
-      const Eigen::Matrix3d a = Eigen::Matrix3d::Identity() - e.q.toRotationMatrix();
+      if (Eigen::AngleAxisd(e.motion.rotation).angle() < min_turn) continue;
+      const Eigen::Matrix3d a = Eigen::Matrix3d::Identity() - e.motion.rotation.toRotationMatrix();
       motion_only += a.transpose() * a;
-      motion_rhs += a.transpose() * e.t_mm;
+      motion_rhs += a.transpose() * e.motion.translation_mm;
       ++out[n].examples;
     }
     if (out[n].examples == 0) continue;
@@ -68,8 +68,8 @@ std::vector<JointCentre> joint_centres(const HandRig& rig, std::span<const Segme
     out[n].centre_mm = origin + y;
     double sum = 0.0;
     for (const ExampleTransform& e : table.examples) {
-      if (Eigen::AngleAxisd(e.q).angle() < min_turn) continue;
-      sum += (e.q * y + e.t_mm - y).squaredNorm();
+      if (Eigen::AngleAxisd(e.motion.rotation).angle() < min_turn) continue;
+      sum += (e.motion.rotation * y + e.motion.translation_mm - y).squaredNorm();
     }
     out[n].residual_mm = std::sqrt(sum / out[n].examples);
   }

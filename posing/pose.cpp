@@ -37,13 +37,14 @@ inline void compose(const RigidMotion& parent, const LocalMotion& local,
                     const Eigen::Vector3d& origin, RigidMotion& out) {
   const double o[3] = {origin.x(), origin.y(), origin.z()};
   double qo[3];
-  rotate(local.q, o, qo);
-  const double offset[3] = {local.t_mm.x() + o[0] - qo[0], local.t_mm.y() + o[1] - qo[1],
-                            local.t_mm.z() + o[2] - qo[2]};
+  rotate(local.rotation, o, qo);
+  const double offset[3] = {local.translation_mm.x() + o[0] - qo[0],
+                            local.translation_mm.y() + o[1] - qo[1],
+                            local.translation_mm.z() + o[2] - qo[2]};
   double moved[3];
   rotate(parent.rotation, offset, moved);
   const Eigen::Quaterniond& a = parent.rotation;
-  const Eigen::Quaterniond& b = local.q;
+  const Eigen::Quaterniond& b = local.rotation;
   const Eigen::Quaterniond product(a.w() * b.w() - a.x() * b.x() - a.y() * b.y() - a.z() * b.z(),
                                    a.w() * b.x() + a.x() * b.w() + a.y() * b.z() - a.z() * b.y(),
                                    a.w() * b.y() - a.x() * b.z() + a.y() * b.w() + a.z() * b.x(),
@@ -312,11 +313,11 @@ struct TakePoser::State {
       } else {
         local = complete_segment(m, phi[f]);
       }
-      c[0][f] = local.q.w();
-      c[1][f] = local.q.x();
-      c[2][f] = local.q.y();
-      c[3][f] = local.q.z();
-      for (int i = 0; i < 3; ++i) c[4 + i][f] = local.t_mm[i];
+      c[0][f] = local.rotation.w();
+      c[1][f] = local.rotation.x();
+      c[2][f] = local.rotation.y();
+      c[3][f] = local.rotation.z();
+      for (int i = 0; i < 3; ++i) c[4 + i][f] = local.translation_mm[i];
     }
   }
 };

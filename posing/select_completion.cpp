@@ -39,11 +39,11 @@ double motion_distance_mm(const LocalMotion& a, const LocalMotion& b,
                           const Eigen::Vector3d& origin_mm,
                           std::span<const Eigen::Vector3d> probe_mm) {
   if (probe_mm.empty()) return 0.0;
-  const Eigen::Matrix3d ra = a.q.normalized().toRotationMatrix();
-  const Eigen::Matrix3d rb = b.q.normalized().toRotationMatrix();
+  const Eigen::Matrix3d ra = a.rotation.normalized().toRotationMatrix();
+  const Eigen::Matrix3d rb = b.rotation.normalized().toRotationMatrix();
   double sum = 0.0;
   for (const Eigen::Vector3d& p : probe_mm) {
-    const Eigen::Vector3d d = (ra - rb) * (p - origin_mm) + a.t_mm - b.t_mm;
+    const Eigen::Vector3d d = (ra - rb) * (p - origin_mm) + a.translation_mm - b.translation_mm;
     sum += d.squaredNorm();
   }
   return std::sqrt(sum / double(probe_mm.size()));
@@ -74,7 +74,7 @@ std::vector<double> leave_one_out_errors(const SegmentExamples& table,
     const SegmentModel model = build_candidate_model(rest, -1, candidate);
     rest.examples[k].weight = table.examples[k].weight;
     const LocalMotion predicted = complete_at_example(model, table.examples[k]);
-    const LocalMotion measured{table.examples[k].q, table.examples[k].t_mm};
+    const LocalMotion measured = table.examples[k].motion;
     out[k] = motion_distance_mm(predicted, measured, table.origin_mm, probe_mm);
   }
   return out;

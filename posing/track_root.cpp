@@ -10,20 +10,6 @@
 
 namespace glovebake {
 
-RigidMotion compose(const RigidMotion& a, const RigidMotion& b) {
-  RigidMotion out;
-  out.rotation = (a.rotation * b.rotation).normalized();
-  out.translation_mm = a.rotation * b.translation_mm + a.translation_mm;
-  return out;
-}
-
-RigidMotion inverse(const RigidMotion& m) {
-  RigidMotion out;
-  out.rotation = m.rotation.conjugate();
-  out.translation_mm = -(out.rotation * m.translation_mm);
-  return out;
-}
-
 RigidMotion blend_about(const RigidMotion& a, const RigidMotion& b, double u,
                         const Eigen::Vector3d& pivot_mm) {
   const Eigen::Vector3d pa = a.apply(pivot_mm), pb = b.apply(pivot_mm);
@@ -126,9 +112,9 @@ RootTrack relative_to_rest(RootTrack poses, double rest_s, const Eigen::Vector3d
     const double u = (rest_s - t[before]) / (t[after] - t[before]);
     rest = blend_about(poses.motions[before], poses.motions[after], u, Eigen::Vector3d::Zero());
   }
-  const RigidMotion from_rest = inverse(rest);
+  const RigidMotion from_rest = rest.inverse();
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    if (poses.tracked[i]) poses.motions[i] = compose(poses.motions[i], from_rest);
+    if (poses.tracked[i]) poses.motions[i] = poses.motions[i] * from_rest;
   }
   return poses;
 }

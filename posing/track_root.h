@@ -18,10 +18,6 @@ namespace glovebake {
 RigidMotion blend_about(const RigidMotion& a, const RigidMotion& b, double u,
                         const Eigen::Vector3d& pivot_mm);
 
-/// A ∘ B (apply B, then A).
-RigidMotion compose(const RigidMotion& a, const RigidMotion& b);
-RigidMotion inverse(const RigidMotion& m);
-
 /// The root segment's reference markers (rig segment 0) registered onto `markers` frame by frame,
 /// as the examples are (register_points). `labels`: the file's labels of the root's markers, in
 /// the order of the root segment's markers; empty = the rig's own marker names. `source` names

@@ -42,7 +42,8 @@ inline Eigen::Quaterniond weighted_mean_rotation(std::span<const ExampleTransfor
   Eigen::Matrix4d scatter = Eigen::Matrix4d::Zero();
   for (std::size_t k = 0; k < examples.size(); ++k) {
     if (weights[k] > 0.0)
-      scatter += weights[k] * examples[k].q.coeffs() * examples[k].q.coeffs().transpose();
+      scatter += weights[k] * examples[k].motion.rotation.coeffs() *
+                 examples[k].motion.rotation.coeffs().transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(scatter);
   Eigen::Vector4d top = solver.eigenvectors().col(3);

@@ -70,8 +70,8 @@ TEST_F(ExamplesCliTest, ExamplesFromTheSampleSessionCalibrateLikeTheShippedOnes)
       const auto it =
           std::find_if(a.begin(), a.end(), [&](const auto& e) { return e.name == b[k].name; });
       ASSERT_NE(it, a.end());
-      EXPECT_NEAR(it->q.angularDistance(b[k].q), 0.0, 1e-9);
-      EXPECT_NEAR((it->t_mm - b[k].t_mm).norm(), 0.0, 1e-9);
+      EXPECT_NEAR(it->motion.rotation.angularDistance(b[k].motion.rotation), 0.0, 1e-9);
+      EXPECT_NEAR((it->motion.translation_mm - b[k].motion.translation_mm).norm(), 0.0, 1e-9);
       EXPECT_LE(std::abs(it->phi - b[k].phi), 1.5);
     }
   }

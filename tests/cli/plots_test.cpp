@@ -120,7 +120,8 @@ TEST_F(PlotsTest, ExamplesAreDotsAtTheirPhiAndQ0AndRejectedOnesCrosses) {
       const ExampleTransform& e = table.examples[k];
       EXPECT_EQ(examples[k]["name"], e.name);
       EXPECT_DOUBLE_EQ(examples[k]["phi"].get<double>(), e.phi);
-      EXPECT_NEAR(std::abs(examples[k]["q0"].get<double>()), std::abs(e.q.w()), 1e-12);
+      EXPECT_NEAR(std::abs(examples[k]["q0"].get<double>()), std::abs(e.motion.rotation.w()),
+                  1e-12);
       EXPECT_EQ(examples[k]["rejected"].get<bool>(), e.weight == 0.0)
           << e.name << " " << plot["segment"];
       rejected_total += e.weight == 0.0;

@@ -86,8 +86,10 @@ TEST_F(RigCliTest, RigFromTheSampleFilesIsTheSampleRig) {
       EXPECT_EQ(a.tables[n].examples[k].name, b.tables[n].examples[k].name);
       const double pa = a.tables[n].examples[k].phi, pb = b.tables[n].examples[k].phi;
       EXPECT_TRUE(pa == pb || (std::isnan(pa) && std::isnan(pb))) << pa << " " << pb;  // root: NaN
-      EXPECT_EQ(a.tables[n].examples[k].q.coeffs(), b.tables[n].examples[k].q.coeffs());
-      EXPECT_EQ(a.tables[n].examples[k].t_mm, b.tables[n].examples[k].t_mm);
+      EXPECT_EQ(a.tables[n].examples[k].motion.rotation.coeffs(),
+                b.tables[n].examples[k].motion.rotation.coeffs());
+      EXPECT_EQ(a.tables[n].examples[k].motion.translation_mm,
+                b.tables[n].examples[k].motion.translation_mm);
       EXPECT_EQ(a.tables[n].examples[k].weight, b.tables[n].examples[k].weight);
     }
   }

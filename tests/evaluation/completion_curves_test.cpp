@@ -108,7 +108,7 @@ TEST(CompletionCurves, NegatedExamplesNegateThePictureAsAWhole) {
       build_completion_model(c.rig, c.tables, CompletionMethod::idw1)};
   const std::vector<SegmentCurves> a = completion_curves(c.rig, c.tables, models);
   for (SegmentExamples& t : c.tables) {
-    for (ExampleTransform& e : t.examples) e.q.coeffs() = -e.q.coeffs();
+    for (ExampleTransform& e : t.examples) e.motion.rotation.coeffs() = -e.motion.rotation.coeffs();
   }
   const std::vector<CompletionModel> flipped = {
       build_completion_model(c.rig, c.tables, CompletionMethod::idw1)};

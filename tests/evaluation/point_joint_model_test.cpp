@@ -64,14 +64,14 @@ TEST(PointJointModel, RecoversAHingeAboutAKnownPoint) {
     // The motion at every glove value of the range, between the examples too.
     for (double phi : {0.0, 7.5, 33.3, 50.0, 71.0, 80.0}) {
       const LocalMotion m = complete_segment(s, phi);
-      EXPECT_LT(test::angle_between(m.q, c.truth.q(n, phi)), 1e-9) << phi;
-      EXPECT_LT((m.t_mm - c.truth.t(c.rig, n, phi)).norm(), kToleranceMm) << phi;
+      EXPECT_LT(test::angle_between(m.rotation, c.truth.q(n, phi)), 1e-9) << phi;
+      EXPECT_LT((m.translation_mm - c.truth.t(c.rig, n, phi)).norm(), kToleranceMm) << phi;
     }
   }
   // The root is as build_completion_model leaves it: the identity.
   const LocalMotion root = complete_segment(model.segments[0], 0.0);
-  EXPECT_LT(test::angle_between(root.q, Eigen::Quaterniond::Identity()), 1e-12);
-  EXPECT_LT(root.t_mm.norm(), 1e-12);
+  EXPECT_LT(test::angle_between(root.rotation, Eigen::Quaterniond::Identity()), 1e-12);
+  EXPECT_LT(root.translation_mm.norm(), 1e-12);
 
   // Posed root to leaf, every marker of unseen postures lands on the truth.
   std::vector<DensePosture> postures;
@@ -89,15 +89,16 @@ TEST(PointJointModel, TheExamplesQuaternionSignsDoNotMatter) {
   std::vector<SegmentExamples> tables = example_transforms(c.rig, c.examples);
   const CompletionModel a = point_joint_model(c.rig, tables);
   for (SegmentExamples& t : tables) {
-    for (ExampleTransform& e : t.examples) e.q.coeffs() = -e.q.coeffs();  // same rotations
+    for (ExampleTransform& e : t.examples)
+      e.motion.rotation.coeffs() = -e.motion.rotation.coeffs();  // same rotations
   }
   const CompletionModel b = point_joint_model(c.rig, tables);
   for (int n = 1; n < int(c.rig.segments.size()); ++n) {
     for (double phi : {5.0, 40.0, 77.0}) {
       const LocalMotion ma = complete_segment(a.segments[n], phi);
       const LocalMotion mb = complete_segment(b.segments[n], phi);
-      EXPECT_LT(test::angle_between(ma.q, mb.q), 1e-9);
-      EXPECT_LT((ma.t_mm - mb.t_mm).norm(), 1e-9);
+      EXPECT_LT(test::angle_between(ma.rotation, mb.rotation), 1e-9);
+      EXPECT_LT((ma.translation_mm - mb.translation_mm).norm(), 1e-9);
     }
   }
 }
@@ -111,7 +112,7 @@ TEST(PointJointModel, ASlidingJointIsNotFittedExactly) {
   for (int n = 1; n < int(c.rig.segments.size()); ++n) {
     for (double phi : {0.0, 40.0, 80.0}) {
       const LocalMotion m = complete_segment(model.segments[n], phi);
-      worst_mm = std::max(worst_mm, (m.t_mm - c.truth.t(c.rig, n, phi)).norm());
+      worst_mm = std::max(worst_mm, (m.translation_mm - c.truth.t(c.rig, n, phi)).norm());
     }
   }
   EXPECT_GT(worst_mm, 0.05);

@@ -114,17 +114,7 @@ inline void write_bmp(const std::filesystem::path& path) {
 }
 
 inline RigidMotion about(const Eigen::Vector3d& joint, const Eigen::Quaterniond& r) {
-  RigidMotion m;
-  m.rotation = r;
-  m.translation_mm = joint - r * joint;
-  return m;
-}
-
-inline RigidMotion compose(const RigidMotion& a, const RigidMotion& b) {  // a ∘ b
-  RigidMotion m;
-  m.rotation = (a.rotation * b.rotation).normalized();
-  m.translation_mm = a.rotation * b.translation_mm + a.translation_mm;
-  return m;
+  return RigidMotion::about(r, Eigen::Vector3d::Zero(), joint);
 }
 
 inline Eigen::Quaterniond turn(double angle, Eigen::Vector3d axis) {
@@ -201,9 +191,8 @@ inline SyntheticHand make_synthetic_hand(const std::filesystem::path& texture_di
       std::vector<RigidMotion> world(n);
       for (std::size_t s = 0; s < n; ++s) {
         const RigidMotion local = local_motion(s, u);
-        world[s] = specs[s].parent < 0
-                       ? local
-                       : compose(world[static_cast<std::size_t>(specs[s].parent)], local);
+        world[s] =
+            specs[s].parent < 0 ? local : world[static_cast<std::size_t>(specs[s].parent)] * local;
         take.motions.push_back(world[s]);
       }
     }

@@ -82,8 +82,8 @@ TEST(ModelFile, RoundTripGivesTheSameModelAndPoses) {
         const auto& b = back.tables[n].examples[k];
         EXPECT_EQ(a.name, b.name);
         EXPECT_EQ(a.phi, b.phi);
-        EXPECT_EQ(a.q.coeffs(), b.q.coeffs());
-        EXPECT_EQ(a.t_mm, b.t_mm);
+        EXPECT_EQ(a.motion.rotation.coeffs(), b.motion.rotation.coeffs());
+        EXPECT_EQ(a.motion.translation_mm, b.motion.translation_mm);
         EXPECT_EQ(a.residual_mm, b.residual_mm);
       }
     }

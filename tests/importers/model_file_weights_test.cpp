@@ -55,8 +55,8 @@ TEST(ModelFileWeights, RoundTripKeepsMethodPolicyWeightsAndCompletion) {
              {-40.0, 0.0, 33.0, 101.0, 199.0, 260.0}) {  // exact: same tables, same fit
           const LocalMotion a = complete_segment(model.completion.segments[n], phi);
           const LocalMotion b = complete_segment(back.completion.segments[n], phi);
-          EXPECT_EQ(a.q.coeffs(), b.q.coeffs());
-          EXPECT_EQ(a.t_mm, b.t_mm);
+          EXPECT_EQ(a.rotation.coeffs(), b.rotation.coeffs());
+          EXPECT_EQ(a.translation_mm, b.translation_mm);
         }
       }
     }

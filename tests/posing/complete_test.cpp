@@ -29,8 +29,8 @@ SegmentExamples make_table(const std::vector<Row>& rows, int sensor = 0) {
     ExampleTransform e;
     e.name = "k" + std::to_string(k++);
     e.phi = r.phi;
-    e.q = r.q;
-    e.t_mm = r.t;
+    e.motion.rotation = r.q;
+    e.motion.translation_mm = r.t;
     table.examples.push_back(e);
   }
   return table;
@@ -59,9 +59,9 @@ TEST(Complete, LinearReproducesExactlyLinearComponents) {
   }
   for (double phi : {-0.5, 0.0, 0.22, 0.6, 1.0, 2.5}) {  // unseen, inside and outside the range
     const LocalMotion m = complete_segment(model, phi);
-    expect_same_rotation(m.q, from_vector((a * phi + b).normalized()), 1e-12);
-    EXPECT_LT((m.t_mm - (c * phi + d)).norm(), 1e-9);
-    EXPECT_NEAR(m.q.norm(), 1.0, 1e-15);
+    expect_same_rotation(m.rotation, from_vector((a * phi + b).normalized()), 1e-12);
+    EXPECT_LT((m.translation_mm - (c * phi + d)).norm(), 1e-9);
+    EXPECT_NEAR(m.rotation.norm(), 1.0, 1e-15);
   }
 }
 
@@ -74,16 +74,16 @@ TEST(Complete, LinearDegenerateCasesGiveTheMean) {
       make_table({{0.5, q1, {1, 0, 0}}, {0.5, q2, {3, 0, 0}}}), 0, CompletionMethod::linear);
   for (double phi : {-10.0, 0.5, 7.0}) {
     const LocalMotion m = complete_segment(same_phi, phi);
-    expect_same_rotation(m.q, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())),
-                         1e-15);
-    EXPECT_LT((m.t_mm - Eigen::Vector3d(2, 0, 0)).norm(), 1e-15);
+    expect_same_rotation(
+        m.rotation, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())), 1e-15);
+    EXPECT_LT((m.translation_mm - Eigen::Vector3d(2, 0, 0)).norm(), 1e-15);
   }
   const SegmentModel single =
       build_segment_model(make_table({{0.5, q2, {3, 1, 2}}}), 0, CompletionMethod::linear);
   for (double phi : {-10.0, 0.5, 7.0}) {
     const LocalMotion m = complete_segment(single, phi);
-    expect_same_rotation(m.q, q2, 1e-15);
-    EXPECT_EQ(m.t_mm, Eigen::Vector3d(3, 1, 2));
+    expect_same_rotation(m.rotation, q2, 1e-15);
+    EXPECT_EQ(m.translation_mm, Eigen::Vector3d(3, 1, 2));
   }
 }
 
@@ -100,8 +100,8 @@ TEST(Complete, IdwExactHitReturnsThatExample) {
     const SegmentModel model = build_segment_model(make_table(rows), 0, method);
     for (const Row& r : rows) {
       const LocalMotion m = complete_segment(model, r.phi);
-      expect_same_rotation(m.q, r.q, 1e-15);
-      EXPECT_LT((m.t_mm - r.t).cwiseAbs().maxCoeff(), 1e-15);
+      expect_same_rotation(m.rotation, r.q, 1e-15);
+      EXPECT_LT((m.translation_mm - r.t).cwiseAbs().maxCoeff(), 1e-15);
     }
   }
 }
@@ -112,12 +112,13 @@ TEST(Complete, IdwNearHitDoesNotOverflow) {
   for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2}) {
     const SegmentModel model = build_segment_model(make_table(rows), 0, method);
     const LocalMotion m = complete_segment(model, 0.6 + 1e-15);  // 1/d² ≈ 1e30, (d/d_min)² fine
-    ASSERT_TRUE(m.t_mm.allFinite());
-    expect_same_rotation(m.q, rows[1].q, 1e-12);
-    EXPECT_LT((m.t_mm - rows[1].t).norm(), 1e-12);
+    ASSERT_TRUE(m.translation_mm.allFinite());
+    expect_same_rotation(m.rotation, rows[1].q, 1e-12);
+    EXPECT_LT((m.translation_mm - rows[1].t).norm(), 1e-12);
     const SegmentModel tiny = build_segment_model(
         make_table({{0.0, rows[0].q, rows[0].t}, {1e-300, rows[1].q, rows[1].t}}), 0, method);
-    EXPECT_TRUE(complete_segment(tiny, 5e-301).t_mm.allFinite());  // 1/d² alone would be inf
+    EXPECT_TRUE(
+        complete_segment(tiny, 5e-301).translation_mm.allFinite());  // 1/d² alone would be inf
   }
 }
 
@@ -132,13 +133,14 @@ TEST(Complete, TiesReturnTheirMeanAndWeighAsTheirCount) {
     EXPECT_EQ(model.phi.size() % SegmentModel::kChunk, 0u);
     const LocalMotion hit = complete_segment(model, 0.5);
     expect_same_rotation(
-        hit.q, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), 1e-15);
-    EXPECT_LT((hit.t_mm - Eigen::Vector3d(0.5, 1.5, 0)).norm(), 1e-15);
+        hit.rotation, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), 1e-15);
+    EXPECT_LT((hit.translation_mm - Eigen::Vector3d(0.5, 1.5, 0)).norm(), 1e-15);
     // At 0.75 all three are 0.25 away: equal weights 1/3 each, for either power.
     const LocalMotion mid = complete_segment(model, 0.75);
-    EXPECT_LT((mid.t_mm - Eigen::Vector3d(1.0 / 3, 1.0, 3.0)).norm(), 1e-14);
-    expect_same_rotation(
-        mid.q, Eigen::Quaterniond((q1.coeffs() + q2.coeffs() + q3.coeffs()).normalized()), 1e-15);
+    EXPECT_LT((mid.translation_mm - Eigen::Vector3d(1.0 / 3, 1.0, 3.0)).norm(), 1e-14);
+    expect_same_rotation(mid.rotation,
+                         Eigen::Quaterniond((q1.coeffs() + q2.coeffs() + q3.coeffs()).normalized()),
+                         1e-15);
   }
 }
 
@@ -155,17 +157,17 @@ TEST(Complete, IdwWeightsForTwoExamples) {
   // Midpoint: 1/1 : 1/1 for both powers.
   for (const SegmentModel* m : {&idw1, &idw2}) {
     const LocalMotion mid = complete_segment(*m, 3.0);
-    EXPECT_LT((mid.t_mm - 0.5 * (t1 + t2)).norm(), 1e-14);
-    expect_same_rotation(mid.q, mix(0.5), 1e-15);
+    EXPECT_LT((mid.translation_mm - 0.5 * (t1 + t2)).norm(), 1e-14);
+    expect_same_rotation(mid.rotation, mix(0.5), 1e-15);
   }
   // A quarter of the way: distances 0.5, 1.5 → idw1 3:1 (0.75, 0.25), idw2 9:1 (0.9, 0.1).
   const LocalMotion a = complete_segment(idw1, 2.5), b = complete_segment(idw2, 2.5);
-  EXPECT_LT((a.t_mm - (0.75 * t1 + 0.25 * t2)).norm(), 1e-14);
-  EXPECT_LT((b.t_mm - (0.9 * t1 + 0.1 * t2)).norm(), 1e-14);
-  expect_same_rotation(a.q, mix(0.75), 1e-15);
-  expect_same_rotation(b.q, mix(0.9), 1e-15);
+  EXPECT_LT((a.translation_mm - (0.75 * t1 + 0.25 * t2)).norm(), 1e-14);
+  EXPECT_LT((b.translation_mm - (0.9 * t1 + 0.1 * t2)).norm(), 1e-14);
+  expect_same_rotation(a.rotation, mix(0.75), 1e-15);
+  expect_same_rotation(b.rotation, mix(0.9), 1e-15);
   // Far outside the examples the weights even out.
-  EXPECT_LT((complete_segment(idw1, 1e12).t_mm - 0.5 * (t1 + t2)).norm(), 1e-9);
+  EXPECT_LT((complete_segment(idw1, 1e12).translation_mm - 0.5 * (t1 + t2)).norm(), 1e-9);
 }
 
 TEST(Complete, NegatedQuaternionInputsGiveTheSameRotation) {
@@ -180,9 +182,9 @@ TEST(Complete, NegatedQuaternionInputsGiveTheSameRotation) {
     const SegmentModel b = build_segment_model(make_table(flipped), 0, method);
     for (double phi : {-0.3, 0.1, 0.2, 0.33, 0.9, 1.4}) {
       const LocalMotion ma = complete_segment(a, phi), mb = complete_segment(b, phi);
-      EXPECT_LT((ma.q.coeffs() - mb.q.coeffs()).cwiseAbs().maxCoeff(), 1e-15)
+      EXPECT_LT((ma.rotation.coeffs() - mb.rotation.coeffs()).cwiseAbs().maxCoeff(), 1e-15)
           << method_name(method) << " at " << phi;
-      EXPECT_LT((ma.t_mm - mb.t_mm).cwiseAbs().maxCoeff(), 1e-15);
+      EXPECT_LT((ma.translation_mm - mb.translation_mm).cwiseAbs().maxCoeff(), 1e-15);
     }
   }
 }
@@ -201,10 +203,10 @@ TEST(Complete, WholeModelUsesEachSegmentsSensorAndRootIdentity) {
   const std::vector<double> phi = {0.3, 1.7, -100.0};
   std::vector<LocalMotion> local(3);
   complete(model, phi, local);
-  EXPECT_EQ(local[0].q.coeffs(), Eigen::Quaterniond::Identity().coeffs());
-  EXPECT_EQ(local[0].t_mm, Eigen::Vector3d::Zero());
-  EXPECT_EQ(local[1].t_mm, complete_segment(model.segments[1], 0.3).t_mm);
-  EXPECT_EQ(local[2].t_mm, complete_segment(model.segments[2], 1.7).t_mm);
+  EXPECT_EQ(local[0].rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+  EXPECT_EQ(local[0].translation_mm, Eigen::Vector3d::Zero());
+  EXPECT_EQ(local[1].translation_mm, complete_segment(model.segments[1], 0.3).translation_mm);
+  EXPECT_EQ(local[2].translation_mm, complete_segment(model.segments[2], 1.7).translation_mm);
 }
 
 TEST(Complete, MethodNamesRoundTrip) {

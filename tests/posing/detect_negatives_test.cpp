@@ -69,7 +69,7 @@ TEST(DetectNegatives, CalibrateRejectAutoDropsThePairAndRestoresTheFit) {
   const double phi = 200.0 * 9 / 13.0;
   const auto error = [&](const HandModel& m) {
     const LocalMotion c = complete_segment(m.completion.segments[1], phi);
-    return c.q.angularDistance(h.q(1, phi));
+    return c.rotation.angularDistance(h.q(1, phi));
   };
   EXPECT_LT(error(cleaned), 0.5 * error(plain));
 }

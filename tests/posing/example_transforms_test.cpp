@@ -49,11 +49,11 @@ TEST(ExampleTransforms, RecoversKnownSlideAboutParentCentroid) {
     const ExampleTransform e = example_transform(rig, n, example);
     EXPECT_EQ(e.name, "grip");
     EXPECT_EQ(e.phi, example.phi[rig.segments[n].sensor]);
-    EXPECT_LT(angle_between(e.q, truth.q[n]), 1e-9) << "segment " << n;
-    EXPECT_LT((e.t_mm - truth.t[n]).norm(), 1e-9) << "segment " << n;
+    EXPECT_LT(angle_between(e.motion.rotation, truth.q[n]), 1e-9) << "segment " << n;
+    EXPECT_LT((e.motion.translation_mm - truth.t[n]).norm(), 1e-9) << "segment " << n;
     EXPECT_LT(e.residual_mm, 1e-9);
-    EXPECT_NEAR(e.q.norm(), 1.0, 1e-15);
-    EXPECT_GE(e.q.w(), 0.0);
+    EXPECT_NEAR(e.motion.rotation.norm(), 1.0, 1e-15);
+    EXPECT_GE(e.motion.rotation.w(), 0.0);
   }
   // The origin O_n is the parent's reference centroid: the same rotation about the segment's
   // own centroid would need a different t, so check the table's origin explicitly.
@@ -71,8 +71,8 @@ TEST(ExampleTransforms, RootIsIdentity) {
   const PostureExample example{
       "grip", {0.25, 0.75, 9.0}, posed(rig, truth.q, truth.t, placement(2.0, {5, 5, 5})), {}};
   const ExampleTransform root = example_transform(rig, 0, example);
-  EXPECT_EQ(root.q.coeffs(), Eigen::Quaterniond::Identity().coeffs());
-  EXPECT_EQ(root.t_mm, Eigen::Vector3d::Zero());
+  EXPECT_EQ(root.motion.rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+  EXPECT_EQ(root.motion.translation_mm, Eigen::Vector3d::Zero());
   EXPECT_TRUE(std::isnan(root.phi));
   EXPECT_EQ(root.residual_mm, 0.0);
 }
@@ -86,8 +86,8 @@ TEST(ExampleTransforms, IndependentOfWherePostureWasCaptured) {
       "b", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(-2.5, {300, 1, -7})), {}};
   for (int n = 1; n < 3; ++n) {
     const ExampleTransform ea = example_transform(rig, n, a), eb = example_transform(rig, n, b);
-    EXPECT_LT(angle_between(ea.q, eb.q), 1e-9);
-    EXPECT_LT((ea.t_mm - eb.t_mm).norm(), 1e-9);
+    EXPECT_LT(angle_between(ea.motion.rotation, eb.motion.rotation), 1e-9);
+    EXPECT_LT((ea.motion.translation_mm - eb.motion.translation_mm).norm(), 1e-9);
   }
 }
 
@@ -110,8 +110,8 @@ TEST(ExampleTransforms, MissingMarkerOfAFourMarkerParentIsSkipped) {
       "gap", {0.1, 0.2, 0.0}, posed(rig, truth.q, truth.t, placement(0.7, {1, 2, 3})), {}};
   example.markers_mm[3] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   const ExampleTransform e = example_transform(rig, 1, example);
-  EXPECT_LT(angle_between(e.q, truth.q[1]), 1e-9);
-  EXPECT_LT((e.t_mm - truth.t[1]).norm(), 1e-9);
+  EXPECT_LT(angle_between(e.motion.rotation, truth.q[1]), 1e-9);
+  EXPECT_LT((e.motion.translation_mm - truth.t[1]).norm(), 1e-9);
 }
 
 template <class F>
@@ -219,7 +219,7 @@ TEST(ExampleTransforms, TableQuaternionsShareAHemisphere) {
   for (int n = 1; n < 3; ++n) {
     for (const ExampleTransform& a : tables[n].examples) {
       for (const ExampleTransform& b : tables[n].examples) {
-        EXPECT_GT(a.q.coeffs().dot(b.q.coeffs()), 0.0);
+        EXPECT_GT(a.motion.rotation.coeffs().dot(b.motion.rotation.coeffs()), 0.0);
       }
     }
   }

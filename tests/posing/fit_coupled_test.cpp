@@ -158,11 +158,11 @@ TEST(FitCoupled, MissingCoupledValuePosesTheExamplesCentre) {
   const double centre = s.coupled.v_centre[0];
   const LocalMotion missing = complete_segment(s, std::vector<double>{90.0, 10.0, NAN});
   const LocalMotion at_centre = complete_segment(s, std::vector<double>{90.0, 10.0, centre});
-  EXPECT_LT(missing.q.angularDistance(at_centre.q), 1e-12);
-  EXPECT_LT((missing.t_mm - at_centre.t_mm).norm(), 1e-9);
+  EXPECT_LT(missing.rotation.angularDistance(at_centre.rotation), 1e-12);
+  EXPECT_LT((missing.translation_mm - at_centre.translation_mm).norm(), 1e-9);
   // The single-value overload takes the coupled sensor at its centre too.
   const LocalMotion single = complete_segment(s, 90.0);
-  EXPECT_LT(single.q.angularDistance(at_centre.q), 1e-12);
+  EXPECT_LT(single.rotation.angularDistance(at_centre.rotation), 1e-12);
 }
 
 TEST(FitCoupled, PoseTakeMatchesPoseFrame) {

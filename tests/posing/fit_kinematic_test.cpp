@@ -20,7 +20,7 @@ double marker_error_mm(const HandRig& rig, int n, const LocalMotion& m, const Ei
   double worst = 0.0;
   for (int k : rig.segments[n].markers) {
     const Eigen::Vector3d p = rig.reference_mm[k] - origin;
-    worst = std::max(worst, (m.q * p + m.t_mm - (q * p + t)).norm());
+    worst = std::max(worst, (m.rotation * p + m.translation_mm - (q * p + t)).norm());
   }
   return worst;
 }
@@ -73,7 +73,8 @@ TEST(FitKinematic, NegatedQuaternionsGiveTheSameCompletion) {
   const std::vector<SegmentExamples> tables = example_transforms(rig, examples);
   std::vector<SegmentExamples> flipped = tables;
   for (SegmentExamples& t : flipped) {
-    for (std::size_t k = 0; k < t.examples.size(); k += 2) t.examples[k].q.coeffs() *= -1.0;
+    for (std::size_t k = 0; k < t.examples.size(); k += 2)
+      t.examples[k].motion.rotation.coeffs() *= -1.0;
   }
   for (CompletionMethod method : {CompletionMethod::kinematic, CompletionMethod::automatic}) {
     const CompletionModel a = build_completion_model(rig, tables, method);
@@ -82,11 +83,11 @@ TEST(FitKinematic, NegatedQuaternionsGiveTheSameCompletion) {
       for (double phi : {-20.0, 0.0, 42.0, 130.0, 250.0}) {
         const LocalMotion ma = complete_segment(a.segments[n], phi),
                           mb = complete_segment(b.segments[n], phi);
-        EXPECT_LT(std::min((ma.q.coeffs() - mb.q.coeffs()).norm(),
-                           (ma.q.coeffs() + mb.q.coeffs()).norm()),
+        EXPECT_LT(std::min((ma.rotation.coeffs() - mb.rotation.coeffs()).norm(),
+                           (ma.rotation.coeffs() + mb.rotation.coeffs()).norm()),
                   1e-12)
             << method_name(method) << " segment " << n << " at " << phi;
-        EXPECT_LT((ma.t_mm - mb.t_mm).norm(), 1e-9);
+        EXPECT_LT((ma.translation_mm - mb.translation_mm).norm(), 1e-9);
       }
     }
   }
@@ -105,30 +106,36 @@ TEST(FitKinematic, ExtrapolationClampHoldsAndExtendTurnsAtTheMeanRateWithTheSlid
   EXPECT_EQ(clamp.phi_min, 10.0);
   EXPECT_EQ(clamp.phi_max, 190.0);
   for (double beyond : {191.0, 260.0}) {
-    EXPECT_LT((complete_segment(clamp, beyond).t_mm - complete_segment(clamp, 190.0).t_mm).norm(),
+    EXPECT_LT((complete_segment(clamp, beyond).translation_mm -
+               complete_segment(clamp, 190.0).translation_mm)
+                  .norm(),
               1e-12);
   }
-  EXPECT_LT((complete_segment(clamp, -50.0).t_mm - complete_segment(clamp, 10.0).t_mm).norm(),
-            1e-12);
+  EXPECT_LT(
+      (complete_segment(clamp, -50.0).translation_mm - complete_segment(clamp, 10.0).translation_mm)
+          .norm(),
+      1e-12);
   // Inside the range both agree; outside, extend turns at a constant rate about one axis.
-  EXPECT_LT((complete_segment(clamp, 77.0).t_mm - complete_segment(extend, 77.0).t_mm).norm(),
-            1e-12);
-  const Eigen::Quaterniond q0 = complete_segment(extend, 190.0).q,
-                           q1 = complete_segment(extend, 220.0).q,
-                           q2 = complete_segment(extend, 250.0).q;
+  EXPECT_LT(
+      (complete_segment(clamp, 77.0).translation_mm - complete_segment(extend, 77.0).translation_mm)
+          .norm(),
+      1e-12);
+  const Eigen::Quaterniond q0 = complete_segment(extend, 190.0).rotation,
+                           q1 = complete_segment(extend, 220.0).rotation,
+                           q2 = complete_segment(extend, 250.0).rotation;
   const Eigen::Quaterniond step1 = q1 * q0.conjugate(), step2 = q2 * q1.conjugate();
   EXPECT_LT(step1.angularDistance(step2), 1e-9);
   EXPECT_GT(step1.angularDistance(Eigen::Quaterniond::Identity()), 0.05);  // it does keep turning
   // At the joint's mean rate over the range (the chord of its one-axis curve), not the end
   // tangent: 30 units of φ turn 30/180 of the turn from φ = 10 to 190 ...
-  const Eigen::Quaterniond q_start = complete_segment(extend, 10.0).q;
+  const Eigen::Quaterniond q_start = complete_segment(extend, 10.0).rotation;
   EXPECT_NEAR(step1.angularDistance(Eigen::Quaterniond::Identity()),
               30.0 / 180.0 * q0.angularDistance(q_start), 1e-9);
   // ... about the fitted centre, whose image the held slide keeps where the range's end put it.
   const Eigen::Vector3d centre = extend.kinematic.centre_mm;
   const auto image = [&](double phi) {
     const LocalMotion m = complete_segment(extend, phi);
-    return Eigen::Vector3d(m.q * centre + m.t_mm);
+    return Eigen::Vector3d(m.rotation * centre + m.translation_mm);
   };
   EXPECT_LT((image(250.0) - image(190.0)).norm(), 1e-9);
   EXPECT_LT((image(-60.0) - image(10.0)).norm(), 1e-9);

@@ -23,8 +23,9 @@ SegmentExamples about_z(const std::vector<double>& phi, const std::vector<double
     ExampleTransform e;
     e.name = "e" + std::to_string(k);
     e.phi = phi[k];
-    e.q = Eigen::Quaterniond(Eigen::AngleAxisd(angle_deg[k] * kDeg, Eigen::Vector3d::UnitZ()));
-    e.t_mm = Eigen::Vector3d(double(k), 2.0 * double(k), 0.0);
+    e.motion.rotation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(angle_deg[k] * kDeg, Eigen::Vector3d::UnitZ()));
+    e.motion.translation_mm = Eigen::Vector3d(double(k), 2.0 * double(k), 0.0);
     table.examples.push_back(e);
   }
   return table;
@@ -47,14 +48,15 @@ TEST(Markley, AboutOneAxisItIsTheCircularMeanOfTheAngles) {
         const double w = method == CompletionMethod::markley1 ? 1.0 / d : 1.0 / (d * d);
         s += w * std::sin(angles[k] * kDeg);
         c += w * std::cos(angles[k] * kDeg);
-        t += w * table.examples[k].t_mm;
+        t += w * table.examples[k].motion.translation_mm;
         wt += w;
       }
       const LocalMotion got = complete_segment(model, phi_s);
-      EXPECT_NEAR(angle_about_z(got.q), std::atan2(s, c), 1e-9)
+      EXPECT_NEAR(angle_about_z(got.rotation), std::atan2(s, c), 1e-9)
           << method_name(method) << " at " << phi_s;
-      EXPECT_NEAR((got.q.vec() - got.q.vec().z() * Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
-      EXPECT_LT((got.t_mm - t / wt).norm(), 1e-9);
+      EXPECT_NEAR((got.rotation.vec() - got.rotation.vec().z() * Eigen::Vector3d::UnitZ()).norm(),
+                  0.0, 1e-12);
+      EXPECT_LT((got.translation_mm - t / wt).norm(), 1e-9);
     }
   }
 }
@@ -62,13 +64,13 @@ TEST(Markley, AboutOneAxisItIsTheCircularMeanOfTheAngles) {
 TEST(Markley, SignsOfTheExamplesQuaternionsDoNotMatter) {
   const SegmentExamples table = about_z({0.0, 30.0, 60.0, 90.0}, {0.0, 60.0, 120.0, 175.0});
   SegmentExamples flipped = table;
-  flipped.examples[1].q.coeffs() *= -1.0;
-  flipped.examples[3].q.coeffs() *= -1.0;
+  flipped.examples[1].motion.rotation.coeffs() *= -1.0;
+  flipped.examples[3].motion.rotation.coeffs() *= -1.0;
   const SegmentModel a = build_segment_model(table, -1, CompletionMethod::markley2);
   const SegmentModel b = build_segment_model(flipped, -1, CompletionMethod::markley2);
   for (double phi_s = -20.0; phi_s <= 110.0; phi_s += 3.7) {
     const LocalMotion qa = complete_segment(a, phi_s), qb = complete_segment(b, phi_s);
-    EXPECT_NEAR(std::abs(qa.q.dot(qb.q)), 1.0, 1e-12) << phi_s;
+    EXPECT_NEAR(std::abs(qa.rotation.dot(qb.rotation)), 1.0, 1e-12) << phi_s;
   }
 }
 
@@ -77,8 +79,8 @@ TEST(Markley, AnExamplesOwnSensorValueGivesThatExample) {
   const SegmentModel model = build_segment_model(table, -1, CompletionMethod::markley1);
   for (const ExampleTransform& e : table.examples) {
     const LocalMotion got = complete_segment(model, e.phi);
-    EXPECT_NEAR(std::abs(got.q.dot(e.q)), 1.0, 1e-12);
-    EXPECT_LT((got.t_mm - e.t_mm).norm(), 1e-12);
+    EXPECT_NEAR(std::abs(got.rotation.dot(e.motion.rotation)), 1.0, 1e-12);
+    EXPECT_LT((got.translation_mm - e.motion.translation_mm).norm(), 1e-12);
   }
   EXPECT_EQ(parse_completion_method("markley1"), CompletionMethod::markley1);
   EXPECT_EQ(method_name(CompletionMethod::markley2), "markley2");

@@ -44,8 +44,9 @@ TEST(Pose, KnownAnswerForRotationAboutParentCentroid) {
   model.segments[2].parent = 1;
   model.segments[2].origin_mm = test::parent_centroid(rig, 2);
   std::vector<LocalMotion> local(3);
-  local[1].q = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
-  local[2].t_mm = Eigen::Vector3d(0, 0, 1);  // a pure slide of the distal, in proximal's frame
+  local[1].rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  local[2].translation_mm =
+      Eigen::Vector3d(0, 0, 1);  // a pure slide of the distal, in proximal's frame
   RigidMotion root;
   root.translation_mm = Eigen::Vector3d(100, 0, 0);
   std::vector<RigidMotion> world(3);
@@ -74,7 +75,7 @@ TEST(Pose, ExampleTransformsPoseTheExampleMarkersBack) {
     const std::vector<SegmentExamples> tables = example_transforms(rig, std::vector{example});
 
     std::vector<LocalMotion> local(3);
-    for (int n = 0; n < 3; ++n) local[n] = {tables[n].examples[0].q, tables[n].examples[0].t_mm};
+    for (int n = 0; n < 3; ++n) local[n] = tables[n].examples[0].motion;
     const CompletionModel model = single_example_model(rig, tables);
     std::vector<RigidMotion> world(3), world_frame(3);
     pose(model, local, world, to_motion(placement));
@@ -188,9 +189,8 @@ TEST(Pose, TakeMatchesFrameByFramePosing) {
       }
       // Frame 5 hits examples 1 (proximal) and 2 (distal) exactly.
       const std::vector<SegmentExamples> tables = example_transforms(fx.rig, fx.examples);
-      std::vector<LocalMotion> local = {{},
-                                        {tables[1].examples[1].q, tables[1].examples[1].t_mm},
-                                        {tables[2].examples[2].q, tables[2].examples[2].t_mm}};
+      std::vector<LocalMotion> local = {
+          {}, tables[1].examples[1].motion, tables[2].examples[2].motion};
       pose(model, local, world, roots[5]);
       if (method != CompletionMethod::linear) {
         EXPECT_LT((track.at(5, 2).translation_mm - world[2].translation_mm).norm(), 1e-11);

@@ -82,7 +82,7 @@ TEST(SelectCompletion, LeaveOneOutErrorsOfExactDataVanishForTheKinematicModel) {
 
 TEST(SelectCompletion, MotionDistanceIsTheRmsOverProbes) {
   LocalMotion a, b;
-  b.t_mm = Eigen::Vector3d(3, 4, 0);
+  b.translation_mm = Eigen::Vector3d(3, 4, 0);
   const std::vector<Eigen::Vector3d> probes = {{0, 0, 0}, {10, 0, 0}};
   EXPECT_DOUBLE_EQ(motion_distance_mm(a, b, Eigen::Vector3d::Zero(), probes), 5.0);
   b = {Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),

@@ -89,7 +89,7 @@ TEST(TrackRoot, RigidBodyPosesRelativeToTheRestMomentAreTheRootsMotion) {
   RootTrack body;
   body.source = "body.csv";
   body.times_s = {0.0, 1.0, 2.0};
-  for (const RigidMotion& mi : m) body.motions.push_back(compose(mi, b0));
+  for (const RigidMotion& mi : m) body.motions.push_back(mi * b0);
   body.tracked = {1, 1, 1};
   const RootTrack root = relative_to_rest(body, 1.0, Eigen::Vector3d(1, 2, 3));
   for (std::size_t i = 0; i < 3; ++i)
