@@ -171,12 +171,13 @@ class FrameTracer {
     current_ = to_camera(poses.current);
     next_ = to_camera(poses.next);
     previous_ = to_camera(poses.previous);
-    probes_.resize(std::size_t(w.x1 - w.x0) * std::size_t(w.y1 - w.y0));
+    if (t.settings.adaptive) probes_.resize(std::size_t(w.x1 - w.x0) * std::size_t(w.y1 - w.y0));
   }
 
-  // The centre rays of rows worker, worker + workers, ...
+  // The centre rays of rows worker, worker + workers, ... (none without adaptive sampling).
   std::size_t probe_rows(unsigned worker, unsigned workers) {
     std::size_t rays = 0;
+    if (!t_.settings.adaptive) return rays;
     for (int y = w_.y0 + int(worker); y < w_.y1; y += int(workers)) {
       for (int x0 = w_.x0; x0 < w_.x1; x0 += int(kPacket)) {
         const int lanes = std::min(int(kPacket), w_.x1 - x0);
@@ -198,14 +199,12 @@ class FrameTracer {
     std::size_t rays = 0;
     for (int y = w_.y0 + int(worker); y < w_.y1; y += int(workers)) {
       for (int x = w_.x0; x < w_.x1; ++x) {
-        RenderedFrame::Pixel& px = out.pixels[std::size_t(y - w_.y0) * std::size_t(w_.x1 - w_.x0) +
-                                              std::size_t(x - w_.x0)];
+        RenderedFrame::Pixel& px = out.pixels[index(x, y)];
         px.depth_m = std::numeric_limits<float>::infinity();
-        const Surface& centre = probe(x, y);
-        if (t_.settings.adaptive && uniform(x, y)) {
-          if (centre.segment >= 0) shade_from_centre(centre, x, y, px);
-        } else {
+        if (!t_.settings.adaptive || !uniform(x, y)) {
           rays += sample_pixel(x, y, scratch, px);
+        } else if (probe(x, y).segment >= 0) {
+          shade_from_centre(probe(x, y), x, y, px);
         }
       }
     }
@@ -260,8 +259,8 @@ class FrameTracer {
     return true;
   }
 
-  // Traces up to kPacket rays through camera-plane directions direction(lane) (nullopt: no
-  // ray), the sample positions uv; fills each lane's surface. Returns the rays traced.
+  // Traces up to kPacket rays through the camera-plane directions direction(lane) (nullopt: no
+  // ray); fills each lane's surface. Returns the rays traced.
   template <typename Direction>
   std::size_t trace(int lanes, Surface* surfaces, Direction&& direction) const {
     alignas(64) RTCRayHit16 packet;
@@ -544,17 +543,13 @@ RenderedFrame trace_frame(Tracer& t, const FramePoses& poses) {
       t.settings.threads ? t.settings.threads : std::max(1u, std::thread::hardware_concurrency());
   std::vector<std::size_t> rays(workers, 0);
   FrameTracer tracer(t, poses, w);
-  {
+  // Every row's centre ray before any pixel compares its neighbours': two passes, each joined.
+  const auto on_every_worker = [&](const auto& pass) {
     std::vector<std::jthread> threads;
-    for (unsigned k = 0; k < workers; ++k)
-      threads.emplace_back(
-          [&, k] { rays[k] = t.settings.adaptive ? tracer.probe_rows(k, workers) : 0; });
-  }
-  {
-    std::vector<std::jthread> threads;
-    for (unsigned k = 0; k < workers; ++k)
-      threads.emplace_back([&, k] { rays[k] += tracer.shade_rows(k, workers, out); });
-  }
+    for (unsigned k = 0; k < workers; ++k) threads.emplace_back([&, k] { rays[k] += pass(k); });
+  };
+  on_every_worker([&](unsigned k) { return tracer.probe_rows(k, workers); });
+  on_every_worker([&](unsigned k) { return tracer.shade_rows(k, workers, out); });
   for (std::size_t r : rays) out.rays += r;
   if (rtcGetDeviceError(t.device) != RTC_ERROR_NONE)
     throw std::runtime_error(device_problem(t.device, "tracing"));
