@@ -28,9 +28,9 @@ while (($#)); do
   esac
 done
 cd "$root"
+work=$root/build/baseline
+mkdir -p "$work"
 if ((${#programs[@]})); then
-  work=$root/build/baseline
-  mkdir -p "$work"
   label="the base program"
   base_program=${programs[0]}
   current_program=${programs[1]}
@@ -46,8 +46,6 @@ else
     fi
   fi
 
-  work=$root/build/baseline
-  mkdir -p "$work"
   src=$work/src-$rev
   if [[ ! -d "$src" ]]; then
     git worktree add -q --detach "$src" "$rev"
