@@ -61,8 +61,9 @@ std::vector<int> sensor_readers(const HandModel& model) {
   for (std::size_t n = 0; n < model.rig.segments.size(); ++n) mark(model.rig.segments[n].sensor, n);
   for (std::size_t n = 0; n < model.completion.segments.size(); ++n) {
     const SegmentModel& segment = model.completion.segments[n];
-    if (segment.method != CompletionMethod::coupled) continue;
-    for (int j = 0; j < segment.coupled.inputs; ++j) mark(segment.coupled.sensor[j], n);
+    if (const CoupledModel* coupled = segment.coupled()) {
+      for (int j = 0; j < coupled->inputs; ++j) mark(coupled->sensor[j], n);
+    }
   }
   return reader;
 }

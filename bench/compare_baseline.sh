@@ -80,6 +80,13 @@ run() {
     "$g" bake model.json "$take" -o "$(basename "$take" .csv).glb" >/dev/null
   done
   "$g" bake linear.json hand/takes/fist_to_open.csv -o linear.glb >/dev/null
+  # Every completion method's path (the vector kernels and the scalar one), clamp included.
+  for method in idw1 idw2 markley2 kinematic coupled; do
+    "$g" calibrate hand/hand.json hand/examples.json --method $method -o $method.json >/dev/null
+    "$g" predict $method.json hand/takes/fist_to_open.csv -o $method.trc >/dev/null
+  done
+  "$g" calibrate hand/hand.json hand/examples.json --extrapolation clamp -o clamp.json >/dev/null
+  "$g" bake clamp.json hand/takes/fist_to_open.csv -o clamp.glb >/dev/null
   "$g" bake model.json hand/takes/*.csv --rig skin --draco -o skin_draco.glb >/dev/null
   "$g" bake model.json hand/takes/*.csv --smooth 4,0.01 --tolerance-mm 0.5 -o reduced.glb >/dev/null
   "$g" bake model.json hand/takes/fist_to_open.csv --trim 0.5:3 --up y -o trim_up.gltf >/dev/null

@@ -23,6 +23,7 @@
 #include "importers/read_mesh.h"
 #include "importers/read_model.h"
 #include "importers/read_root.h"
+#include "posing/select_completion.h"
 
 namespace glovebake::cli {
 namespace {
@@ -201,14 +202,14 @@ ordered_json inspect_model(const std::filesystem::path& path) {
         {"parent", s.parent < 0 ? ordered_json() : ordered_json(rig.segments[s.parent].name)}};
     if (s.parent >= 0) {
       entry["sensor"] = rig.sensors[std::size_t(s.sensor)];
-      entry["method"] = std::string(method_name(m.method));
-      if (m.method == CompletionMethod::kinematic) entry["variant"] = m.kinematic.variant;
-      if (m.method == CompletionMethod::coupled) {
-        entry["variant"] = m.coupled.variant;
-        ordered_json coupled = ordered_json::array();
-        for (int j = 0; j < m.coupled.inputs; ++j)
-          coupled.push_back(rig.sensors[std::size_t(m.coupled.sensor[std::size_t(j)])]);
-        entry["coupled_sensors"] = coupled;
+      const CompletionCandidate choice = candidate_of(m);
+      entry["method"] = std::string(method_name(choice.method));
+      if (choice.variant >= 0) entry["variant"] = choice.variant;
+      if (const CoupledModel* coupled = m.coupled()) {
+        ordered_json sensors = ordered_json::array();
+        for (int j = 0; j < coupled->inputs; ++j)
+          sensors.push_back(rig.sensors[std::size_t(coupled->sensor[std::size_t(j)])]);
+        entry["coupled_sensors"] = sensors;
       }
       entry["loo_error_mm"] =
           std::isfinite(m.loo_error_mm) ? ordered_json(m.loo_error_mm) : ordered_json();

@@ -46,7 +46,7 @@ SegmentCurves segment_curves(const HandRig& rig, const SegmentExamples& table,
     const SegmentModel& sm = model.segments[n];
     CompletionCurve curve;
     curve.method = model.method;
-    curve.segment_method = sm.method;
+    curve.segment_method = sm.method();
     curve.phi.reserve(std::size_t(options.samples));
     curve.q_wxyz.reserve(std::size_t(options.samples));
     for (int i = 0; i < options.samples; ++i) {

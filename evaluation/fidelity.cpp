@@ -11,6 +11,7 @@
 #include "posing/calibrate.h"
 #include "posing/detect_negatives.h"
 #include "posing/example_transforms.h"
+#include "posing/select_completion.h"
 
 namespace glovebake {
 namespace {
@@ -25,12 +26,13 @@ std::string fixed(double v, int digits = 2) {
 
 // "kinematic#v" / "coupled#v(sensor+sensor)" / the method name: what auto chose for segment n.
 std::string candidate_name(const HandRig& rig, const SegmentModel& s) {
-  std::string c(method_name(s.method));
-  if (s.method == CompletionMethod::kinematic) c += "#" + std::to_string(s.kinematic.variant);
-  if (s.method == CompletionMethod::coupled) {
-    c += "#" + std::to_string(s.coupled.variant) + "(";
-    for (int j = 0; j < s.coupled.inputs; ++j)
-      c += (j ? "+" : "") + rig.sensors[std::size_t(s.coupled.sensor[j])];
+  const CompletionCandidate choice = candidate_of(s);
+  std::string c(method_name(choice.method));
+  if (choice.variant >= 0) c += "#" + std::to_string(choice.variant);
+  if (const CoupledModel* coupled = s.coupled()) {
+    c += "(";
+    for (int j = 0; j < coupled->inputs; ++j)
+      c += (j ? "+" : "") + rig.sensors[std::size_t(coupled->sensor[j])];
     c += ")";
   }
   return c;

@@ -20,7 +20,6 @@ CompletionModel point_joint_model(const HandRig& rig, std::span<const SegmentExa
     if (table.sensor < 0) continue;
     assert(!table.examples.empty());
     SegmentModel& s = model.segments[n];
-    s.method = CompletionMethod::kinematic;
     KinematicModel k;
     std::vector<Eigen::Vector3d> r;
     Eigen::Matrix3d moment = Eigen::Matrix3d::Zero(), normal = Eigen::Matrix3d::Zero();
@@ -56,7 +55,7 @@ CompletionModel point_joint_model(const HandRig& rig, std::span<const SegmentExa
     k.rot[1] = slope * axis;
     normal += 1e-6 * Eigen::Matrix3d::Identity();
     k.centre_mm = normal.ldlt().solve(rhs);
-    s.kinematic = k;
+    s.fit = k;
     s.phi_min = lo;
     s.phi_max = hi;
   }

@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/base64.h"
+#include "posing/select_completion.h"
 
 namespace glovebake {
 namespace {
@@ -73,12 +74,14 @@ json rig_json(const HandRig& rig, const std::filesystem::path& model_dir) {
 }
 
 json choice_json(const SegmentModel& m) {
-  json choice = {{"method", std::string(method_name(m.method))}};
-  if (m.method == CompletionMethod::kinematic) choice["variant"] = m.kinematic.variant;
-  if (m.method == CompletionMethod::coupled) {
-    choice["variant"] = m.coupled.variant;
+  const CompletionCandidate c = candidate_of(m);
+  json choice = {{"method", std::string(method_name(c.method))}};
+  if (c.variant >= 0) choice["variant"] = c.variant;
+  if (c.method == CompletionMethod::coupled) {
     json slots = json::array();
-    for (int j = 0; j < m.coupled.inputs; ++j) slots.push_back(m.coupled.slot[std::size_t(j)]);
+    for (int slot : c.coupled_slots) {
+      if (slot >= 0) slots.push_back(slot);
+    }
     choice["coupled_slots"] = slots;
   }
   choice["loo_error_mm"] = optional_number(m.loo_error_mm);

@@ -14,17 +14,17 @@
 namespace glovebake {
 namespace {
 
-constexpr int kRow = SegmentModel::kRow;
+constexpr int kRow = WeightedMeanModel::kRow;
 // Below this squared length a combined quaternion is treated as zero (see fallback_q).
 constexpr double kMinSquaredNorm = 1e-24;
 
-constexpr int kChunk = SegmentModel::kChunk;
+constexpr int kChunk = WeightedMeanModel::kChunk;
 
 // Above this squared length (|q| > 1e150: linear far outside the examples) q is scaled before
 // normalising, since |q|² would overflow.
 constexpr double kMaxSquaredNorm = 1e300;
 
-inline LocalMotion from_components(const double* c, const SegmentModel& model) {
+inline LocalMotion from_components(const double* c, const Eigen::Quaterniond& fallback_q) {
   LocalMotion out;
   const double n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
   if (n2 > kMinSquaredNorm && n2 <= kMaxSquaredNorm) [[likely]] {
@@ -34,7 +34,7 @@ inline LocalMotion from_components(const double* c, const SegmentModel& model) {
     const double m = std::max({std::fabs(c[0]), std::fabs(c[1]), std::fabs(c[2]), std::fabs(c[3])});
     out.rotation = Eigen::Quaterniond(c[0] / m, c[1] / m, c[2] / m, c[3] / m).normalized();
   } else {
-    out.rotation = model.fallback_q;
+    out.rotation = fallback_q;
   }
   out.translation_mm = Eigen::Vector3d(c[4], c[5], c[6]);
   return out;
@@ -43,7 +43,7 @@ inline LocalMotion from_components(const double* c, const SegmentModel& model) {
 // Fixed-width inner loops over kChunk examples: the compiler turns them into SIMD at -O2, and
 // the padding (φ = +∞, count 0) keeps them free of remainders.
 template <bool kSquared>
-LocalMotion complete_idw(const SegmentModel& model, double phi_s) {
+LocalMotion complete_idw(const WeightedMeanModel& model, double phi_s) {
   const std::size_t k_count = model.phi.size();
   const double* phi = model.phi.data();
   const double* count = model.count.data();
@@ -64,7 +64,7 @@ LocalMotion complete_idw(const SegmentModel& model, double phi_s) {
   if (d_min == 0.0) [[unlikely]] {  // exact hit: that example (the mean of its ties)
     std::size_t k = 0;
     while (phi[k] != phi_s) ++k;
-    return from_components(rows + k * kRow, model);
+    return from_components(rows + k * kRow, model.fallback_q);
   }
 
   double acc[kRow] = {};
@@ -81,13 +81,13 @@ LocalMotion complete_idw(const SegmentModel& model, double phi_s) {
   }
   const double inv_sum = 1.0 / acc[7];
   for (int c = 4; c < 7; ++c) acc[c] *= inv_sum;  // q is normalised anyway
-  return from_components(acc, model);
+  return from_components(acc, model.fallback_q);
 }
 
 // idw weights, Markley's weighted average for the rotation. The rows hold hemisphere-aligned
 // q (ties merged to their normalised mean), but Σ w q qᵀ does not depend on those signs.
 template <bool kSquared>
-LocalMotion complete_markley(const SegmentModel& model, double phi_s) {
+LocalMotion complete_markley(const WeightedMeanModel& model, double phi_s) {
   const std::size_t k_count = std::size_t(model.distinct);
   const double* phi = model.phi.data();
   const double* rows = model.rows.data();
@@ -96,7 +96,7 @@ LocalMotion complete_markley(const SegmentModel& model, double phi_s) {
   if (d_min == 0.0) [[unlikely]] {
     std::size_t k = 0;
     while (phi[k] != phi_s) ++k;
-    return from_components(rows + k * kRow, model);
+    return from_components(rows + k * kRow, model.fallback_q);
   }
   Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
@@ -121,10 +121,10 @@ LocalMotion complete_markley(const SegmentModel& model, double phi_s) {
   return out;
 }
 
-LocalMotion complete_linear(const SegmentModel& model, double phi_s) {
+LocalMotion complete_linear(const LinearModel& model, double phi_s) {
   double c[7];
   for (int i = 0; i < 7; ++i) c[i] = model.slope[i] * phi_s + model.intercept[i];
-  return from_components(c, model);
+  return from_components(c, model.fallback_q);
 }
 
 }  // namespace
@@ -178,10 +178,9 @@ std::optional<Extrapolation> parse_extrapolation(std::string_view text) {
 
 namespace {
 
-// The paper's three methods on a table whose examples are all used.
+// The paper's methods (and Markley's) on a table whose examples are all used.
 SegmentModel build_paper_model(const SegmentExamples& table, int parent, CompletionMethod method) {
   SegmentModel model;
-  model.method = method;
   model.parent = parent;
   model.sensor = table.sensor;
   model.origin_mm = table.origin_mm;
@@ -197,47 +196,57 @@ SegmentModel build_paper_model(const SegmentExamples& table, int parent, Complet
                  : table.examples[k].motion.translation_mm[c - 4];
   };
 
+  Eigen::Quaterniond fallback_q = Eigen::Quaterniond::Identity();
   Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
   for (const Eigen::Quaterniond& r : q) q_sum += r.coeffs();
-  if (q_sum.squaredNorm() > kMinSquaredNorm) {
-    model.fallback_q = Eigen::Quaterniond(q_sum.normalized());
-  }
+  if (q_sum.squaredNorm() > kMinSquaredNorm) fallback_q = Eigen::Quaterniond(q_sum.normalized());
 
-  // idw: sort by φ (stable, so ties keep input order), merge equal φ into their mean.
-  std::vector<std::size_t> order(k_count);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return table.examples[a].phi < table.examples[b].phi;
-  });
-  for (std::size_t i = 0; i < k_count;) {
-    const double phi = table.examples[order[i]].phi;
-    assert(std::isfinite(phi));
-    std::size_t j = i;
-    double sum[7] = {};
-    for (; j < k_count && table.examples[order[j]].phi == phi; ++j) {
-      for (int c = 0; c < 7; ++c) sum[c] += component(order[j], c);
+  if (method != CompletionMethod::linear) {
+    // idw, Markley: sort by φ (stable, so ties keep input order), merge equal φ into their mean.
+    WeightedMeanModel& fit = model.fit.emplace<WeightedMeanModel>();
+    fit.power = method == CompletionMethod::idw2 || method == CompletionMethod::markley2 ? 2 : 1;
+    fit.markley = method == CompletionMethod::markley1 || method == CompletionMethod::markley2;
+    fit.fallback_q = fallback_q;
+    std::vector<std::size_t> order(k_count);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return table.examples[a].phi < table.examples[b].phi;
+    });
+    for (std::size_t i = 0; i < k_count;) {
+      const double phi = table.examples[order[i]].phi;
+      assert(std::isfinite(phi));
+      std::size_t j = i;
+      double sum[7] = {};
+      for (; j < k_count && table.examples[order[j]].phi == phi; ++j) {
+        for (int c = 0; c < 7; ++c) sum[c] += component(order[j], c);
+      }
+      const double n = double(j - i);
+      fit.phi.push_back(phi);
+      fit.count.push_back(n);
+      for (int c = 0; c < 7; ++c) fit.rows.push_back(sum[c] / n);
+      fit.rows.push_back(1.0);
+      i = j;
     }
-    const double n = double(j - i);
-    model.phi.push_back(phi);
-    model.count.push_back(n);
-    for (int c = 0; c < 7; ++c) model.rows.push_back(sum[c] / n);
-    model.rows.push_back(1.0);
-    i = j;
-  }
-  model.distinct = int(model.phi.size());
-  while (model.phi.size() % kChunk) {
-    model.phi.push_back(std::numeric_limits<double>::infinity());
-    model.count.push_back(0.0);
-    for (int c = 0; c < kRow; ++c) model.rows.push_back(0.0);
+    fit.distinct = int(fit.phi.size());
+    while (fit.phi.size() % kChunk) {
+      fit.phi.push_back(std::numeric_limits<double>::infinity());
+      fit.count.push_back(0.0);
+      for (int c = 0; c < kRow; ++c) fit.rows.push_back(0.0);
+    }
+    return model;
   }
 
   // linear: least-squares line per component, y = a φ + b.
+  LinearModel& fit = model.fit.emplace<LinearModel>();
+  fit.fallback_q = fallback_q;
   double phi_mean = 0.0;
   for (const ExampleTransform& e : table.examples) phi_mean += e.phi;
   phi_mean /= double(k_count);
   double sxx = 0.0;
   for (const ExampleTransform& e : table.examples) sxx += (e.phi - phi_mean) * (e.phi - phi_mean);
-  const bool one_phi = model.distinct == 1;  // all examples at the same φ (or only one)
+  const bool one_phi =  // all examples at the same φ (or only one)
+      std::all_of(table.examples.begin(), table.examples.end(),
+                  [&](const ExampleTransform& e) { return e.phi == table.examples[0].phi; });
   for (int c = 0; c < 7; ++c) {
     double y_mean = 0.0;
     for (std::size_t k = 0; k < k_count; ++k) y_mean += component(k, c);
@@ -247,8 +256,8 @@ SegmentModel build_paper_model(const SegmentExamples& table, int parent, Complet
       sxy += (table.examples[k].phi - phi_mean) * (component(k, c) - y_mean);
     }
     const double slope = one_phi ? 0.0 : sxy / sxx;
-    model.slope[c] = slope;
-    model.intercept[c] = y_mean - slope * phi_mean;
+    fit.slope[c] = slope;
+    fit.intercept[c] = y_mean - slope * phi_mean;
   }
   return model;
 }
@@ -269,7 +278,6 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
                                    Extrapolation extrapolation) {
   SegmentModel model;
   if (table.sensor < 0) {
-    model.method = candidate.method;
     model.parent = parent;
     model.origin_mm = table.origin_mm;
     return model;
@@ -277,7 +285,6 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
   const bool all_used = std::all_of(table.examples.begin(), table.examples.end(),
                                     [](const ExampleTransform& e) { return e.weight != 0.0; });
   if (candidate.method == CompletionMethod::coupled) {
-    model.method = CompletionMethod::coupled;
     model.parent = parent;
     model.sensor = table.sensor;
     model.origin_mm = table.origin_mm;
@@ -297,11 +304,9 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
       if (s >= 0) slots[inputs++] = s;
     }
     assert(inputs > 0);
-    model.coupled = fit_coupled(aligned, weights, std::span<const int>(slots, std::size_t(inputs)),
-                                candidate.variant);
-    model.fallback_q = Eigen::Quaterniond::Identity();
+    model.fit = fit_coupled(aligned, weights, std::span<const int>(slots, std::size_t(inputs)),
+                            candidate.variant);
   } else if (candidate.method == CompletionMethod::kinematic) {
-    model.method = CompletionMethod::kinematic;
     model.parent = parent;
     model.sensor = table.sensor;
     model.origin_mm = table.origin_mm;
@@ -314,8 +319,7 @@ SegmentModel build_candidate_model(const SegmentExamples& table, int parent,
     }
     align_hemisphere(q);
     for (std::size_t k = 0; k < examples.size(); ++k) examples[k].motion.rotation = q[k];
-    model.kinematic = fit_kinematic(examples, weights, candidate.variant);
-    model.fallback_q = model.kinematic.q_mean;
+    model.fit = fit_kinematic(examples, weights, candidate.variant);
   } else if (all_used) {
     model = build_paper_model(table, parent, candidate.method);
   } else {
@@ -382,44 +386,56 @@ CompletionModel build_completion_model(const HandRig& rig, std::span<const Segme
   return model;
 }
 
+CompletionMethod SegmentModel::method() const {
+  struct Name {
+    CompletionMethod operator()(std::monostate) const { return CompletionMethod::linear; }
+    CompletionMethod operator()(const WeightedMeanModel& m) const {
+      if (m.markley) return m.power == 2 ? CompletionMethod::markley2 : CompletionMethod::markley1;
+      return m.power == 2 ? CompletionMethod::idw2 : CompletionMethod::idw1;
+    }
+    CompletionMethod operator()(const LinearModel&) const { return CompletionMethod::linear; }
+    CompletionMethod operator()(const KinematicModel&) const { return CompletionMethod::kinematic; }
+    CompletionMethod operator()(const CoupledModel&) const { return CompletionMethod::coupled; }
+  };
+  return std::visit(Name{}, fit);
+}
+
 LocalMotion complete_segment(const SegmentModel& model, double phi) {
   if (model.sensor < 0) return {};
   if (model.extrapolation == Extrapolation::clamp)
     phi = std::clamp(phi, model.phi_min, model.phi_max);
-  switch (model.method) {
-    case CompletionMethod::idw1:
-      return complete_idw<false>(model, phi);
-    case CompletionMethod::idw2:
-      return complete_idw<true>(model, phi);
-    case CompletionMethod::linear:
-      return complete_linear(model, phi);
-    case CompletionMethod::kinematic:
-      return complete_kinematic(model.kinematic, phi, model.extrapolation);
-    case CompletionMethod::coupled: {
-      const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
-      return complete_coupled(model.coupled, phi, centre, model.extrapolation);
+  struct Complete {
+    double phi;
+    Extrapolation extrapolation;
+    LocalMotion operator()(std::monostate) const { return {}; }
+    LocalMotion operator()(const WeightedMeanModel& m) const {
+      if (m.markley)
+        return m.power == 2 ? complete_markley<true>(m, phi) : complete_markley<false>(m, phi);
+      return m.power == 2 ? complete_idw<true>(m, phi) : complete_idw<false>(m, phi);
     }
-    case CompletionMethod::markley1:
-      return complete_markley<false>(model, phi);
-    case CompletionMethod::markley2:
-      return complete_markley<true>(model, phi);
-    case CompletionMethod::automatic:
-      break;  // never a segment's own method
-  }
-  return {};
+    LocalMotion operator()(const LinearModel& m) const { return complete_linear(m, phi); }
+    LocalMotion operator()(const KinematicModel& m) const {
+      return complete_kinematic(m, phi, extrapolation);
+    }
+    LocalMotion operator()(const CoupledModel& m) const {
+      const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
+      return complete_coupled(m, phi, centre, extrapolation);
+    }
+  };
+  return std::visit(Complete{phi, model.extrapolation}, model.fit);
 }
 
 LocalMotion complete_segment(const SegmentModel& model, std::span<const double> glove) {
   if (model.sensor < 0) return {};
   const double phi = glove[std::size_t(model.sensor)];
-  if (model.method != CompletionMethod::coupled) return complete_segment(model, phi);
+  const CoupledModel* coupled = model.coupled();
+  if (!coupled) return complete_segment(model, phi);
   double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-  for (int j = 0; j < model.coupled.inputs; ++j)
-    psi[j] = glove[std::size_t(model.coupled.sensor[j])];
+  for (int j = 0; j < coupled->inputs; ++j) psi[j] = glove[std::size_t(coupled->sensor[j])];
   const double clamped = model.extrapolation == Extrapolation::clamp
                              ? std::clamp(phi, model.phi_min, model.phi_max)
                              : phi;
-  return complete_coupled(model.coupled, clamped, psi, model.extrapolation);
+  return complete_coupled(*coupled, clamped, psi, model.extrapolation);
 }
 
 void complete(const CompletionModel& model, std::span<const double> phi,

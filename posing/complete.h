@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "core/hand.h"
@@ -129,45 +130,58 @@ std::optional<CompletionMethod> parse_completion_method(std::string_view text);
 /// motion: RigidMotion::about(rotation, translation_mm, O_n).
 using LocalMotion = RigidMotion;
 
-/// Per-segment data precomputed at calibration so completing a frame does no allocation and no
-/// search beyond one pass over the examples.
-struct SegmentModel {
-  static constexpr int kRow = 8;  // row layout: q.w q.x q.y q.z t.x t.y t.z 1
+/// idw1, idw2 (eq. 8, 9), markley1, markley2: the examples as a table sorted by φ. Examples
+/// with exactly equal φ are merged into one row holding their mean, with `count` = how many
+/// (that keeps eq. 9 exact, since equal φ get equal weights, and makes an exact hit on a tie
+/// return the mean of the ties). Padding rows after the first `distinct` have φ = +∞ and
+/// count 0, so their weight is 0.
+struct WeightedMeanModel {
+  static constexpr int kRow = 8;    // row layout: q.w q.x q.y q.z t.x t.y t.z 1
+  static constexpr int kChunk = 4;  // the tables are padded to a multiple of this (SIMD)
+  int power = 1;                    // w_k ∝ 1/|φ − φ_k|^power (1 or 2)
+  bool markley = false;             // the rotation by Markley's average, not the component sum
+  int distinct = 0;                 // K', the number of distinct example φ
+  std::vector<double> phi;          // size K' rounded up to kChunk
+  std::vector<double> count;        // same size
+  std::vector<double> rows;         // [k * kRow + c]; the trailing 1 makes Σ w fall out of the sum
+  // For a combined q of (numerically) zero length: the examples' mean rotation.
+  Eigen::Quaterniond fallback_q = Eigen::Quaterniond::Identity();
+};
 
-  CompletionMethod method = CompletionMethod::linear;
+/// linear (eq. 10): component c (q.w q.x q.y q.z t.x t.y t.z) = slope[c] · φ + intercept[c].
+/// All examples at one φ (or a single example) give slope 0 and the mean.
+struct LinearModel {
+  std::array<double, 7> slope{};
+  std::array<double, 7> intercept{};
+  // For a q of (numerically) zero length, which needs a line through the origin of R⁴: the
+  // examples' mean rotation.
+  Eigen::Quaterniond fallback_q = Eigen::Quaterniond::Identity();
+};
+
+/// One segment's fitted completion, one type per method; std::monostate: the identity (the
+/// root, or a segment without a driving sensor).
+using SegmentFit =
+    std::variant<std::monostate, WeightedMeanModel, LinearModel, KinematicModel, CoupledModel>;
+
+/// A segment's completion, precomputed at calibration so completing a frame does no allocation
+/// and no search beyond one pass over the examples.
+struct SegmentModel {
   int parent = -1;  // HandRig::segments index; -1 for the root
   int sensor = -1;  // driving sensor; -1: always the identity (root)
   Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();
-
-  static constexpr int kChunk = 4;  // idw tables are padded to a multiple of this (SIMD)
-
-  // idw tables: the distinct example φ ascending; examples with exactly equal φ are merged
-  // into one row holding their mean, with `count` = how many (that keeps eq. 9 exact, since
-  // equal φ get equal weights, and makes an exact hit on a tie return the mean of the ties).
-  // Padding rows after the first `distinct` have φ = +∞ and count 0, so their weight is 0.
-  int distinct = 0;           // K', the number of distinct example φ
-  std::vector<double> phi;    // size K' rounded up to kChunk
-  std::vector<double> count;  // same size
-  std::vector<double> rows;   // [k * kRow + c]; the trailing 1 makes Σ w fall out of the sum
-
-  // linear: component c (row order, c < 7) = slope[c] · φ + intercept[c]. All examples at one φ
-  // (or a single example) give slope 0 and the mean.
-  std::array<double, 7> slope{};
-  std::array<double, 7> intercept{};
-
-  // Used only if a combined q has (numerically) zero length, which needs a linear
-  // extrapolation through the origin of R⁴; the examples' mean rotation.
-  Eigen::Quaterniond fallback_q = Eigen::Quaterniond::Identity();
-
-  // Beyond the paper. The examples' φ range (used ones), the policy outside it, and the
-  // kinematic joint (when method == kinematic). For the paper's methods with `extend` none of
-  // this changes a result.
+  SegmentFit fit;
+  // Beyond the paper: the examples' φ range (used ones) and the policy outside it. For the
+  // paper's methods with `extend` neither changes a result.
   double phi_min = 0.0, phi_max = 0.0;
   Extrapolation extrapolation = Extrapolation::extend;
-  KinematicModel kinematic;
-  CoupledModel coupled;                                            // when method == coupled
-  double loo_error_mm = std::numeric_limits<double>::quiet_NaN();  // auto/kinematic: the chosen
-                                                                   // candidate's LOO error
+  double loo_error_mm = std::numeric_limits<double>::quiet_NaN();  // auto/kinematic/coupled: the
+                                                                   // chosen candidate's LOO error
+
+  /// The method of the fit (never automatic); the identity reads as linear (it is every
+  /// method's root).
+  CompletionMethod method() const;
+  /// The coupled model, or null.
+  const CoupledModel* coupled() const { return std::get_if<CoupledModel>(&fit); }
 };
 
 /// All segments (HandRig::segments order: parents precede children).

@@ -140,68 +140,34 @@ const Kernel* find_kernel(std::string_view name) {
   return nullptr;
 }
 
-pose_kernel::Kind vector_kind(const SegmentModel& m) {
-  if (m.parent < 0) return pose_kernel::Kind::root;
-  if (m.extrapolation != Extrapolation::extend) return pose_kernel::Kind::scalar;
-  switch (m.method) {
-    case CompletionMethod::linear:
-      return pose_kernel::Kind::linear;
-    case CompletionMethod::idw1:
-      return pose_kernel::Kind::idw1;
-    case CompletionMethod::idw2:
-      return pose_kernel::Kind::idw2;
-    case CompletionMethod::kinematic:
-      return pose_kernel::Kind::kinematic;
-    case CompletionMethod::coupled:
-      return pose_kernel::Kind::coupled;
-    default:
-      return pose_kernel::Kind::scalar;
-  }
+void copy3(const Eigen::Vector3d& v, double* out) {
+  for (int i = 0; i < 3; ++i) out[i] = v[i];
 }
 
-// pose_kernel::Segment's joint fields from the kinematic or coupled model.
-void set_joint_model(const SegmentModel& m, pose_kernel::Segment& k) {
-  static_assert(CoupledModel::kMaxInputs == 2 &&
-                std::tuple_size_v<decltype(m.kinematic.rot)> == 4 &&
-                std::tuple_size_v<decltype(m.kinematic.slide_mm)> == 3 &&
-                std::tuple_size_v<decltype(m.coupled.rot)> == 4);
-  const auto copy3 = [](const Eigen::Vector3d& v, double* out) {
-    for (int i = 0; i < 3; ++i) out[i] = v[i];
-  };
-  const auto copy_q = [](const Eigen::Quaterniond& q, double* out) {
-    out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
-  };
-  // The fields both joint models have.
-  const auto joint = [&](const auto& j, const Eigen::Quaterniond& q_fixed) {
-    k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
-    for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
-    copy3(mean_turn_rate(j.rot, j.u_min, j.u_max), k.turn_rate);
-    for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
-    copy3(j.centre_mm, k.centre);
-    copy_q(q_fixed, k.q_fixed);
-  };
-  if (m.method == CompletionMethod::kinematic) joint(m.kinematic, m.kinematic.q_mean);
-  if (m.method != CompletionMethod::coupled) return;
-  const CoupledModel& j = m.coupled;
-  joint(j, j.q_centre);
-  k.inputs = j.inputs;
-  k.outer = j.outer;
-  for (int i = 0; i < j.inputs; ++i) {
-    k.coupled_sensor[i] = j.sensor[std::size_t(i)];
-    k.v_centre[i] = j.v_centre[std::size_t(i)];
-    k.v_scale[i] = j.v_scale[std::size_t(i)];
-    copy3(j.axis_rot[std::size_t(i)], k.axis_rot[i]);
-    copy3(j.coupled_slide_mm[std::size_t(i)], k.coupled_slide[i]);
-  }
+void copy_wxyz(const Eigen::Quaterniond& q, double* out) {
+  out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
+}
+
+// The joint fields both fitted joints (kinematic, coupled) have.
+template <typename Joint>
+void set_joint(const Joint& j, const Eigen::Quaterniond& q_fixed, pose_kernel::Segment& k) {
+  static_assert(std::tuple_size_v<decltype(j.rot)> == 4 &&
+                std::tuple_size_v<decltype(j.slide_mm)> == 3);
+  k.phi_centre = j.phi_centre, k.phi_scale = j.phi_scale, k.u_min = j.u_min, k.u_max = j.u_max;
+  for (int i = 0; i < 4; ++i) copy3(j.rot[std::size_t(i)], k.rot[i]);
+  copy3(mean_turn_rate(j.rot, j.u_min, j.u_max), k.turn_rate);
+  for (int i = 0; i < 3; ++i) copy3(j.slide_mm[std::size_t(i)], k.slide[i]);
+  copy3(j.centre_mm, k.centre);
+  copy_wxyz(q_fixed, k.q_fixed);
 }
 
 // pose_kernel::Segment::n2 and p from the linear model: q O q* is the quadratic form
 // B(q, q) with B(x, y) = (x_w y_w − x_u·y_u) O + (x_u·O) y_u + (y_u·O) x_u + x_w (y_u × O) + y_w
 // (x_u × O), so at q = aφ + b it is B(a,a) φ² + 2 B(a,b) φ + B(b,b).
-void set_linear_quadratics(const SegmentModel& m, pose_kernel::Segment& k) {
+void set_linear_quadratics(const LinearModel& m, const Eigen::Vector3d& o,
+                           pose_kernel::Segment& k) {
   const Eigen::Vector4d a(m.slope[0], m.slope[1], m.slope[2], m.slope[3]);
   const Eigen::Vector4d b(m.intercept[0], m.intercept[1], m.intercept[2], m.intercept[3]);
-  const Eigen::Vector3d& o = m.origin_mm;
   const auto form = [&](const Eigen::Vector4d& x, const Eigen::Vector4d& y) -> Eigen::Vector3d {
     const Eigen::Vector3d xu = x.tail<3>(), yu = y.tail<3>();
     return (x[0] * y[0] - xu.dot(yu)) * o + xu.dot(o) * yu + yu.dot(o) * xu + x[0] * yu.cross(o) +
@@ -216,6 +182,72 @@ void set_linear_quadratics(const SegmentModel& m, pose_kernel::Segment& k) {
   k.n2[0] = a.squaredNorm();
   k.n2[1] = 2.0 * a.dot(b);
   k.n2[2] = b.squaredNorm();
+}
+
+// The one translation of a segment's model into the kernel's plain form. Segments the vector
+// kernels do not complete (`clamp`, Markley's average, the identity off the root) are
+// Kind::scalar: complete_segment per frame. weighted_rows: storage for an idw table's
+// count-weighted rows, which k points into.
+pose_kernel::Segment kernel_segment(const SegmentModel& m, std::vector<double>& weighted_rows) {
+  using pose_kernel::Kind;
+  pose_kernel::Segment k;
+  k.parent = m.parent;
+  k.sensor = m.sensor;
+  copy3(m.origin_mm, k.origin);
+  struct Fill {
+    const SegmentModel& m;
+    pose_kernel::Segment& k;
+    std::vector<double>& weighted;
+    Kind operator()(std::monostate) const { return Kind::scalar; }
+    Kind operator()(const LinearModel& line) const {
+      for (int i = 0; i < 7; ++i) {
+        k.slope[i] = line.slope[i];
+        k.intercept[i] = line.intercept[i];
+      }
+      set_linear_quadratics(line, m.origin_mm, k);
+      copy_wxyz(line.fallback_q, k.fallback_q);
+      return Kind::linear;
+    }
+    Kind operator()(const WeightedMeanModel& table) const {
+      k.k_count = std::size_t(table.distinct);  // the padding is for complete.cpp's SIMD
+      k.phi = table.phi.data();
+      k.count = table.count.data();
+      k.rows = table.rows.data();
+      weighted = table.rows;
+      for (std::size_t row = 0; row < table.count.size(); ++row) {
+        for (int i = 0; i < WeightedMeanModel::kRow; ++i)
+          weighted[row * WeightedMeanModel::kRow + i] *= table.count[row];
+      }
+      k.weighted_rows = weighted.data();
+      copy_wxyz(table.fallback_q, k.fallback_q);
+      if (table.markley) return Kind::scalar;
+      return table.power == 2 ? Kind::idw2 : Kind::idw1;
+    }
+    Kind operator()(const KinematicModel& joint) const {
+      set_joint(joint, joint.q_mean, k);
+      return Kind::kinematic;
+    }
+    Kind operator()(const CoupledModel& joint) const {
+      static_assert(CoupledModel::kMaxInputs == 2);
+      set_joint(joint, joint.q_centre, k);
+      k.inputs = joint.inputs;
+      k.outer = joint.outer;
+      for (int i = 0; i < joint.inputs; ++i) {
+        k.coupled_sensor[i] = joint.sensor[std::size_t(i)];
+        k.v_centre[i] = joint.v_centre[std::size_t(i)];
+        k.v_scale[i] = joint.v_scale[std::size_t(i)];
+        copy3(joint.axis_rot[std::size_t(i)], k.axis_rot[i]);
+        copy3(joint.coupled_slide_mm[std::size_t(i)], k.coupled_slide[i]);
+      }
+      return Kind::coupled;
+    }
+  };
+  k.kind = std::visit(Fill{m, k, weighted_rows}, m.fit);
+  if (m.parent < 0)
+    k.kind = Kind::root;
+  else if (m.extrapolation != Extrapolation::extend)
+    k.kind = Kind::scalar;
+  return k;
 }
 
 }  // namespace
@@ -260,34 +292,11 @@ struct TakePoser::State {
         tail(m.sensor_count * kFrames, 0.0),
         world(m.segments.size()) {
     for (const SegmentModel& s : m.segments) {
-      pose_kernel::Segment k;
-      k.kind = vector_kind(s);
-      k.parent = s.parent;
-      k.sensor = s.sensor;
-      for (int i = 0; i < 3; ++i) k.origin[i] = s.origin_mm[i];
-      for (int i = 0; i < 7; ++i) {
-        k.slope[i] = s.slope[i];
-        k.intercept[i] = s.intercept[i];
-      }
-      set_linear_quadratics(s, k);
-      set_joint_model(s, k);
-      k.k_count = std::size_t(s.distinct);  // the padding is for complete.cpp's SIMD over examples
-      k.phi = s.phi.data();
-      k.count = s.count.data();
-      k.rows = s.rows.data();
-      std::vector<double>& weighted = weighted_rows.emplace_back(s.rows);
-      for (std::size_t row = 0; row < s.count.size(); ++row) {
-        for (int i = 0; i < SegmentModel::kRow; ++i)
-          weighted[row * SegmentModel::kRow + i] *= s.count[row];
-      }
-      k.weighted_rows = weighted.data();
-      const double fallback[4] = {s.fallback_q.w(), s.fallback_q.x(), s.fallback_q.y(),
-                                  s.fallback_q.z()};
-      for (int i = 0; i < 4; ++i) k.fallback_q[i] = fallback[i];
-      segments.push_back(k);
+      segments.push_back(kernel_segment(s, weighted_rows.emplace_back()));
       if (s.sensor >= 0) driving[std::size_t(s.sensor)] = read[std::size_t(s.sensor)] = 1;
-      if (s.method != CompletionMethod::coupled) continue;
-      for (int j = 0; j < s.coupled.inputs; ++j) read[std::size_t(s.coupled.sensor[j])] = 1;
+      if (const CoupledModel* coupled = s.coupled()) {
+        for (int j = 0; j < coupled->inputs; ++j) read[std::size_t(coupled->sensor[j])] = 1;
+      }
     }
     plan = {segments.data(), segments.size(), &State::complete_scalar, this};
   }
@@ -303,13 +312,13 @@ struct TakePoser::State {
     const double* phi = cols[m.sensor];
     for (std::size_t f = 0; f < kFrames; ++f) {
       LocalMotion local;
-      if (m.method == CompletionMethod::coupled) {
+      if (const CoupledModel* coupled = m.coupled()) {
         double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-        for (int j = 0; j < m.coupled.inputs; ++j) psi[j] = cols[m.coupled.sensor[j]][f];
+        for (int j = 0; j < coupled->inputs; ++j) psi[j] = cols[coupled->sensor[j]][f];
         const double p = m.extrapolation == Extrapolation::clamp
                              ? std::clamp(phi[f], m.phi_min, m.phi_max)
                              : phi[f];
-        local = complete_coupled(m.coupled, p, psi, m.extrapolation);
+        local = complete_coupled(*coupled, p, psi, m.extrapolation);
       } else {
         local = complete_segment(m, phi[f]);
       }

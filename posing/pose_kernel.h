@@ -31,7 +31,7 @@ struct Segment {
   // q O q* = p[c][0] φ² + p[c][1] φ + p[c][2] (c = x y z), so q̂ O q̂* = (q O q*) / |q|².
   double n2[3] = {};
   double p[3][3] = {};
-  // idw: k_count rows (the distinct example φ, ascending) of SegmentModel::kRow values
+  // idw: k_count rows (the distinct example φ, ascending) of WeightedMeanModel::kRow values
   std::size_t k_count = 0;
   const double* phi = nullptr;
   const double* count = nullptr;

@@ -11,11 +11,11 @@
 namespace glovebake {
 
 CompletionCandidate candidate_of(const SegmentModel& m) {
-  CompletionCandidate c{m.method, -1, {-1, -1}};
-  if (m.method == CompletionMethod::kinematic) c.variant = m.kinematic.variant;
-  if (m.method == CompletionMethod::coupled) {
-    c.variant = m.coupled.variant;
-    for (int j = 0; j < m.coupled.inputs; ++j) c.coupled_slots[std::size_t(j)] = m.coupled.slot[j];
+  CompletionCandidate c{m.method(), -1, {-1, -1}};
+  if (const auto* kinematic = std::get_if<KinematicModel>(&m.fit)) c.variant = kinematic->variant;
+  if (const CoupledModel* coupled = m.coupled()) {
+    c.variant = coupled->variant;
+    for (int j = 0; j < coupled->inputs; ++j) c.coupled_slots[std::size_t(j)] = coupled->slot[j];
   }
   return c;
 }
@@ -50,14 +50,14 @@ double motion_distance_mm(const LocalMotion& a, const LocalMotion& b,
 }
 
 LocalMotion complete_at_example(const SegmentModel& model, const ExampleTransform& e) {
-  if (model.method != CompletionMethod::coupled) return complete_segment(model, e.phi);
+  const CoupledModel* coupled = model.coupled();
+  if (!coupled) return complete_segment(model, e.phi);
   const double phi = model.extrapolation == Extrapolation::clamp
                          ? std::clamp(e.phi, model.phi_min, model.phi_max)
                          : e.phi;
   double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-  for (int j = 0; j < model.coupled.inputs; ++j)
-    psi[j] = e.coupled_phi[std::size_t(model.coupled.slot[j])];
-  return complete_coupled(model.coupled, phi, psi, model.extrapolation);
+  for (int j = 0; j < coupled->inputs; ++j) psi[j] = e.coupled_phi[std::size_t(coupled->slot[j])];
+  return complete_coupled(*coupled, phi, psi, model.extrapolation);
 }
 
 std::vector<double> leave_one_out_errors(const SegmentExamples& table,

@@ -53,17 +53,17 @@ TEST(PointJointModel, RecoversAHingeAboutAKnownPoint) {
   ASSERT_EQ(model.segments.size(), c.rig.segments.size());
   for (int n = 1; n < int(c.rig.segments.size()); ++n) {
     SCOPED_TRACE(c.rig.segments[n].name);
-    const SegmentModel& s = model.segments[n];
-    EXPECT_EQ(s.method, CompletionMethod::kinematic);
+    ASSERT_EQ(model.segments[n].method(), CompletionMethod::kinematic);
+    const KinematicModel& s = std::get<KinematicModel>(model.segments[n].fit);
     const Eigen::Vector3d& axis = c.truth.axis[n];
     // The axis and the centre: on the true joint axis (any point of it is the same hinge).
-    EXPECT_LT(s.kinematic.rot[1].normalized().cross(axis).norm(), 1e-9);
+    EXPECT_LT(s.rot[1].normalized().cross(axis).norm(), 1e-9);
     const Eigen::Vector3d centre = c.truth.centre[n] - test::parent_centroid(c.rig, n);
-    EXPECT_LT((s.kinematic.centre_mm - centre).cross(axis).norm(), kToleranceMm);
-    EXPECT_EQ(s.kinematic.slide_mm[0], Eigen::Vector3d::Zero());
+    EXPECT_LT((s.centre_mm - centre).cross(axis).norm(), kToleranceMm);
+    EXPECT_EQ(s.slide_mm[0], Eigen::Vector3d::Zero());
     // The motion at every glove value of the range, between the examples too.
     for (double phi : {0.0, 7.5, 33.3, 50.0, 71.0, 80.0}) {
-      const LocalMotion m = complete_segment(s, phi);
+      const LocalMotion m = complete_segment(model.segments[n], phi);
       EXPECT_LT(test::angle_between(m.rotation, c.truth.q(n, phi)), 1e-9) << phi;
       EXPECT_LT((m.translation_mm - c.truth.t(c.rig, n, phi)).norm(), kToleranceMm) << phi;
     }

@@ -10,6 +10,7 @@
 #include "exporter/write_model.h"
 #include "importers/read_model.h"
 #include "posing/pose.h"
+#include "posing/select_completion.h"
 #include "tests/posing/helpers.h"
 #include "tests/temp_dir.h"
 
@@ -119,7 +120,7 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
   CalibrateOptions options;
   options.method = CompletionMethod::coupled;
   const HandModel model = calibrate(rig, examples, options);
-  ASSERT_EQ(model.completion.segments[1].method, CompletionMethod::coupled);
+  ASSERT_EQ(model.completion.segments[1].method(), CompletionMethod::coupled);
   TempDir dir;
   write_model(dir / "model.json", model);
   const HandModel back = read_model(dir / "model.json");
@@ -140,7 +141,7 @@ TEST(ModelFile, CoupledSensorsRoundTripAndOldFilesStillRead) {
   }
   const HandModel old = read_model(dir.write("old.json", root.dump()));
   EXPECT_TRUE(old.tables[1].coupled_sensors.empty());
-  EXPECT_NE(old.completion.segments[1].method, CompletionMethod::coupled);
+  EXPECT_NE(old.completion.segments[1].method(), CompletionMethod::coupled);
   // Damaged coupled data is an input error with its place.
   root = nlohmann::json::parse(testing::read_text(dir / "model.json"));
   root["tables"][1]["coupled_sensors"][0] = "s_nope";
@@ -166,13 +167,13 @@ TEST(ModelFile, PerSegmentChoicesAreKeptAndRead) {
     for (std::size_t n = 1; n < 3; ++n) {
       ASSERT_TRUE(root["tables"][n].contains("choice"));
       EXPECT_EQ(root["tables"][n]["choice"]["method"],
-                method_name(model.completion.segments[n].method));
+                method_name(model.completion.segments[n].method()));
     }
     const HandModel back = read_model(dir / "model.json");
     for (std::size_t n = 0; n < 3; ++n) {
-      EXPECT_EQ(back.completion.segments[n].method, model.completion.segments[n].method);
-      EXPECT_EQ(back.completion.segments[n].kinematic.variant,
-                model.completion.segments[n].kinematic.variant);
+      EXPECT_EQ(back.completion.segments[n].method(), model.completion.segments[n].method());
+      EXPECT_EQ(candidate_of(back.completion.segments[n]).variant,
+                candidate_of(model.completion.segments[n]).variant);
       const double loo = model.completion.segments[n].loo_error_mm;
       if (std::isnan(loo)) {
         EXPECT_TRUE(std::isnan(back.completion.segments[n].loo_error_mm));
@@ -184,9 +185,9 @@ TEST(ModelFile, PerSegmentChoicesAreKeptAndRead) {
     // The file's choice is what is used (not a new selection).
     root["tables"][2]["choice"] = {{"method", "idw2"}, {"loo_error_mm", 1.5}};
     const HandModel chosen = read_model(dir.write("chosen.json", root.dump()));
-    EXPECT_EQ(chosen.completion.segments[2].method, CompletionMethod::idw2);
+    EXPECT_EQ(chosen.completion.segments[2].method(), CompletionMethod::idw2);
     EXPECT_EQ(chosen.completion.segments[2].loo_error_mm, 1.5);
-    EXPECT_EQ(chosen.completion.segments[1].method, model.completion.segments[1].method);
+    EXPECT_EQ(chosen.completion.segments[1].method(), model.completion.segments[1].method());
 
     root["tables"][2]["choice"] = {{"method", "kinematic"}, {"variant", 99}, {"loo_error_mm", 1.0}};
     EXPECT_INPUT_ERROR(read_model(dir.write("bad1.json", root.dump())), "/tables/2/choice/variant",

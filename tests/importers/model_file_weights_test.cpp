@@ -50,7 +50,7 @@ TEST(ModelFileWeights, RoundTripKeepsMethodPolicyWeightsAndCompletion) {
         for (std::size_t k = 0; k < model.tables[n].examples.size(); ++k) {
           EXPECT_EQ(back.tables[n].examples[k].weight, model.tables[n].examples[k].weight);
         }
-        EXPECT_EQ(back.completion.segments[n].method, model.completion.segments[n].method);
+        EXPECT_EQ(back.completion.segments[n].method(), model.completion.segments[n].method());
         for (double phi :
              {-40.0, 0.0, 33.0, 101.0, 199.0, 260.0}) {  // exact: same tables, same fit
           const LocalMotion a = complete_segment(model.completion.segments[n], phi);

@@ -78,7 +78,7 @@ TEST(Calibrate, ModelHoldsTheUsedExamplesRangesAndResiduals) {
   ASSERT_EQ(model.tables.size(), 3u);
   ASSERT_EQ(model.tables[1].examples.size(), 3u);
   EXPECT_EQ(model.tables[1].examples[1].name, "ball");
-  const SegmentModel& proximal = model.completion.segments[1];
+  const auto& proximal = std::get<WeightedMeanModel>(model.completion.segments[1].fit);
   ASSERT_EQ(proximal.distinct, 3);
   EXPECT_EQ(std::vector<double>(proximal.phi.begin(), proximal.phi.begin() + 3),
             (std::vector<double>{0.1, 0.7, 0.95}));

@@ -54,8 +54,8 @@ TEST(Complete, LinearReproducesExactlyLinearComponents) {
     rows.push_back({phi, from_vector(a * phi + b), c * phi + d});
   const SegmentModel model = build_segment_model(make_table(rows), 0, CompletionMethod::linear);
   for (int i = 0; i < 4; ++i) {
-    EXPECT_NEAR(model.slope[i], a[i], 1e-12);
-    EXPECT_NEAR(model.intercept[i], b[i], 1e-12);
+    EXPECT_NEAR(std::get<LinearModel>(model.fit).slope[i], a[i], 1e-12);
+    EXPECT_NEAR(std::get<LinearModel>(model.fit).intercept[i], b[i], 1e-12);
   }
   for (double phi : {-0.5, 0.0, 0.22, 0.6, 1.0, 2.5}) {  // unseen, inside and outside the range
     const LocalMotion m = complete_segment(model, phi);
@@ -129,8 +129,9 @@ TEST(Complete, TiesReturnTheirMeanAndWeighAsTheirCount) {
   const std::vector<Row> rows = {{0.5, q1, {1, 0, 0}}, {1.0, q3, {0, 0, 9}}, {0.5, q2, {0, 3, 0}}};
   for (CompletionMethod method : {CompletionMethod::idw1, CompletionMethod::idw2}) {
     const SegmentModel model = build_segment_model(make_table(rows), 0, method);
-    ASSERT_EQ(model.distinct, 2);  // the two at 0.5 merged
-    EXPECT_EQ(model.phi.size() % SegmentModel::kChunk, 0u);
+    const WeightedMeanModel& table = std::get<WeightedMeanModel>(model.fit);
+    ASSERT_EQ(table.distinct, 2);  // the two at 0.5 merged
+    EXPECT_EQ(table.phi.size() % WeightedMeanModel::kChunk, 0u);
     const LocalMotion hit = complete_segment(model, 0.5);
     expect_same_rotation(
         hit.rotation, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), 1e-15);

@@ -107,16 +107,16 @@ TEST(FitCoupled, ExactTwoAxisRotationIsRecoveredFromTwelveExamples) {
     ASSERT_EQ(coupled_variants()[variant].outer, outer);
     const SegmentModel fitted =
         build_candidate_model(tables[1], 0, {CompletionMethod::coupled, variant, {0, -1}});
-    ASSERT_EQ(fitted.method, CompletionMethod::coupled);
-    EXPECT_EQ(fitted.coupled.sensor[0], 2);
+    ASSERT_EQ(fitted.method(), CompletionMethod::coupled);
+    EXPECT_EQ(fitted.coupled()->sensor[0], 2);
     // The coupled method (choice by leave-one-out) and auto both find it and pose within 0.01 mm
     // over new glove vectors inside the examples' range.
     for (CompletionMethod method : {CompletionMethod::coupled, CompletionMethod::automatic}) {
       CalibrateOptions options;
       options.method = method;
       const HandModel model = calibrate(rig, examples, options);
-      EXPECT_EQ(model.completion.segments[1].method, CompletionMethod::coupled);
-      EXPECT_EQ(model.completion.segments[1].coupled.outer, outer);
+      EXPECT_EQ(model.completion.segments[1].method(), CompletionMethod::coupled);
+      EXPECT_EQ(model.completion.segments[1].coupled()->outer, outer);
       std::mt19937 probe(5);
       for (int i = 0; i < 20; ++i) {
         std::vector<double> phi = test::random_glove(probe);
@@ -143,7 +143,7 @@ TEST(FitCoupled, WithoutAVaryingCoupledSensorAutoStaysSingleSensor) {
   const std::vector<Eigen::Vector3d> probes = {{50, 0, 0}, {60, 5, 0}, {55, 0, 6}};
   EXPECT_TRUE(std::isinf(select_coupled(tables[1], probes).loo_error_mm));
   const HandModel model = calibrate(rig, examples, {});
-  EXPECT_NE(model.completion.segments[1].method, CompletionMethod::coupled);
+  EXPECT_NE(model.completion.segments[1].method(), CompletionMethod::coupled);
 }
 
 TEST(FitCoupled, MissingCoupledValuePosesTheExamplesCentre) {
@@ -154,8 +154,8 @@ TEST(FitCoupled, MissingCoupledValuePosesTheExamplesCentre) {
   options.method = CompletionMethod::coupled;
   const HandModel model = calibrate(rig, examples, options);
   const SegmentModel& s = model.completion.segments[1];
-  ASSERT_EQ(s.method, CompletionMethod::coupled);
-  const double centre = s.coupled.v_centre[0];
+  ASSERT_EQ(s.method(), CompletionMethod::coupled);
+  const double centre = s.coupled()->v_centre[0];
   const LocalMotion missing = complete_segment(s, std::vector<double>{90.0, 10.0, NAN});
   const LocalMotion at_centre = complete_segment(s, std::vector<double>{90.0, 10.0, centre});
   EXPECT_LT(missing.rotation.angularDistance(at_centre.rotation), 1e-12);
@@ -173,7 +173,7 @@ TEST(FitCoupled, PoseTakeMatchesPoseFrame) {
     CalibrateOptions options;
     options.extrapolation = extrapolation;
     const HandModel model = calibrate(rig, examples, options);
-    ASSERT_EQ(model.completion.segments[1].method, CompletionMethod::coupled);
+    ASSERT_EQ(model.completion.segments[1].method(), CompletionMethod::coupled);
     GloveTake take;
     take.name = "t";
     take.sensors = rig.sensors;

@@ -51,7 +51,7 @@ TEST(FitKinematic, ExactHingeWithSlideIsRecoveredFromEightExamples) {
     options.method = CompletionMethod::kinematic;
     const HandModel model = calibrate(rig, hinge_examples(rig, h, phis, rng), options);
     for (int n = 1; n < 3; ++n) {
-      ASSERT_EQ(model.completion.segments[n].method, CompletionMethod::kinematic);
+      ASSERT_EQ(model.completion.segments[n].method(), CompletionMethod::kinematic);
       double worst = 0.0;
       for (double phi = 1.5; phi < 200.0; phi += 3.9) {  // unseen values across the range
         const double x = n == 1 ? phi : 200.0 - phi;
@@ -132,7 +132,7 @@ TEST(FitKinematic, ExtrapolationClampHoldsAndExtendTurnsAtTheMeanRateWithTheSlid
   EXPECT_NEAR(step1.angularDistance(Eigen::Quaterniond::Identity()),
               30.0 / 180.0 * q0.angularDistance(q_start), 1e-9);
   // ... about the fitted centre, whose image the held slide keeps where the range's end put it.
-  const Eigen::Vector3d centre = extend.kinematic.centre_mm;
+  const Eigen::Vector3d centre = std::get<KinematicModel>(extend.fit).centre_mm;
   const auto image = [&](double phi) {
     const LocalMotion m = complete_segment(extend, phi);
     return Eigen::Vector3d(m.rotation * centre + m.translation_mm);

@@ -223,7 +223,7 @@ TEST(Pose, KernelEdgeCasesMatchFrameByFramePosing) {
          {CompletionMethod::idw1, CompletionMethod::idw2, CompletionMethod::linear}) {
       CompletionModel model = fx.model(method);
       if (method == CompletionMethod::linear) {  // q = (φ − 0.5, 0, 0, 0): zero length at φ = 0.5
-        SegmentModel& s = model.segments[1];
+        LinearModel& s = std::get<LinearModel>(model.segments[1].fit);
         s.slope = {1.0, 0.0, 0.0, 0.0, 0.1, 0.2, 0.3};
         s.intercept = {-0.5, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0};
         s.fallback_q = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
@@ -295,11 +295,11 @@ TEST(Pose, JointModelKernelsMatchFrameByFramePosing) {
     }
     const CompletionModel model =
         build_completion_model(rig, example_transforms(rig, examples), c.method);
-    ASSERT_EQ(model.segments[1].method, c.method);
-    ASSERT_EQ(model.segments[2].method,
+    ASSERT_EQ(model.segments[1].method(), c.method);
+    ASSERT_EQ(model.segments[2].method(),
               c.method == CompletionMethod::coupled ? CompletionMethod::coupled : c.method);
     if (c.method == CompletionMethod::coupled) {
-      ASSERT_EQ(model.segments[1].coupled.outer, c.outer);
+      ASSERT_EQ(model.segments[1].coupled()->outer, c.outer);
     }
     for (std::string_view kernel : kernels.names) {
       ASSERT_TRUE(use_pose_kernel(kernel));
