@@ -20,8 +20,7 @@
 namespace glovebake {
 namespace {
 
-constexpr double kUnitQuaternionTolerance = 1e-6;  // as the exporter
-constexpr double kConstantMm = 1e-6;               // the exporter's 1e-9 m
+constexpr double kConstantMm = 1e-6;  // the exporter's 1e-9 m
 constexpr double kConstantQuaternion = 1e-9;
 // First-pass budget of one channel: this share of the tolerance over sqrt(channels on the
 // longest chain through it). Errors of different channels rarely add up in full, so this is
@@ -212,14 +211,9 @@ struct FrameValues {
 void convert_frame(const Take& t, const RigidMotion* rows, std::size_t k, FrameValues& out) {
   for (std::size_t s = 0; s < t.segments; ++s) {
     const RigidMotion& m = rows[s];
-    if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-      throw InputError(t.name, "frame " + std::to_string(k),
-                       "segment '" + t.rig->segments[s].name + "': motion is not finite");
-    }
-    if (std::abs(m.rotation.norm() - 1.0) > kUnitQuaternionTolerance) {
-      throw InputError(
-          t.name, "frame " + std::to_string(k),
-          "segment '" + t.rig->segments[s].name + "': rotation is not a unit quaternion");
+    if (!bakeable(m)) [[unlikely]] {
+      throw InputError("take '" + t.name + "'", "frame " + std::to_string(k),
+                       motion_problem(m, t.rig->segments[s].name));
     }
     const Eigen::Quaterniond r = m.rotation.normalized();
     out.world_rotation[s] = r;

@@ -87,8 +87,8 @@ inline constexpr std::size_t kReduceWindowFrames = 2048;
 /// frames). Preconditions: the stream's rows have rig.segments.size() motions per frame,
 /// pivots_mm one finite point per segment (rig frame, pose 0, mm: GltfSummary::pivots_mm or
 /// estimate_pivots_mm), tolerance_mm either <= 0 or >= 1e-6.
-/// Throws InputError(take.name, "frame <f>") for the take's first non-finite motion or rotation
-/// that is not a unit quaternion (within 1e-6), and passes on what the reader throws.
+/// Throws InputError("take '<name>'", "frame <f>") for the take's first motion that is not
+/// bakeable (core/motion.h: the exporter's check and text), and passes on what the reader throws.
 /// `progress` (may be empty; called from the calling thread) is told the steps done of the
 /// steps there are (each window twice: its statistics, its selection), for a progress bar.
 /// `threads` (≥ 1) windows are reduced at once; the result does not depend on it.

@@ -11,6 +11,7 @@ add_library(glovebake_core STATIC
   load_module.cpp
   marker_spread.cpp
   markers.cpp
+  motion.cpp
   take_stream.cpp
 )
 add_library(glovebake::core ALIAS glovebake_core)

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace glovebake {
@@ -53,6 +54,25 @@ struct PoseTrack {
     return motions[frame * segment_count + segment];
   }
 };
+
+/// A posed motion's rotation may be this far from unit length (|q| within 1 ± this) before
+/// baking it is an error; within it, it is normalised.
+inline constexpr double kUnitRotationTolerance = 1e-6;
+/// The same bound on |q|², as the vector loops compare it.
+inline constexpr double kMinUnitSquaredNorm =
+    (1.0 - kUnitRotationTolerance) * (1.0 - kUnitRotationTolerance);
+inline constexpr double kMaxUnitSquaredNorm =
+    (1.0 + kUnitRotationTolerance) * (1.0 + kUnitRotationTolerance);
+
+/// Whether a posed motion can be baked: finite, its rotation unit within kUnitRotationTolerance.
+inline bool bakeable(const RigidMotion& m) {
+  const double n2 = m.rotation.coeffs().squaredNorm();  // NaN fails the range
+  return n2 >= kMinUnitSquaredNorm && n2 <= kMaxUnitSquaredNorm && m.translation_mm.allFinite();
+}
+
+/// What is wrong with segment `segment`'s posed motion, for the error that names its frame
+/// (the exporter's and the reducer's one text); empty when it is bakeable.
+std::string motion_problem(const RigidMotion& m, std::string_view segment);
 
 /// The keys of one segment (node) as the exporter writes them: ascending frame indices into the
 /// track and, per key, its value. A channel with several keys always has the first and the

@@ -292,10 +292,9 @@ TakeKeys write_animation(tinygltf::Model& model, BufferWriter& writer,
     selection_has_values = selection_has_values && !(*selection)[s].rotations.empty() &&
                            !(*selection)[s].translations_mm.empty();
   }
-  TakeKeys keys = selection_has_values
-                      ? TakeKeys{}
-                      : node_keys(placement.rig, take, placement.axes, placement.pivots_m,
-                                  kUnitQuaternionTolerance, threads, progress);
+  TakeKeys keys = selection_has_values ? TakeKeys{}
+                                       : node_keys(placement.rig, take, placement.axes,
+                                                   placement.pivots_m, threads, progress);
   for (std::size_t s = 0; s < segments; ++s) {
     const KeySelection* selected = selection ? &(*selection)[s] : nullptr;
     const NodeKeys* k = selection_has_values ? nullptr : &keys.nodes[s];

@@ -14,8 +14,6 @@
 namespace glovebake::detail {
 
 inline constexpr double kMmToM = 0.001;
-// A motion's quaternion may be this far from unit length before it is an error (then normalised).
-inline constexpr double kUnitQuaternionTolerance = 1e-6;
 inline constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
 
 /// The rig as the file places it (write_gltf.h: C = kMmToM · axes).

@@ -59,14 +59,8 @@ inline void rotate(const Lanes* q, const Lanes* v, Lanes* r) {
 class RunConverter {
  public:
   RunConverter(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-               std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance, TakeKeys& keys)
-      : rig_(rig),
-        take_(take),
-        pivots_m_(pivots_m),
-        lo_((1.0 - unit_tolerance) * (1.0 - unit_tolerance)),
-        hi_((1.0 + unit_tolerance) * (1.0 + unit_tolerance)),
-        keys_(keys),
-        world_(rig.segments.size()) {
+               std::span<const Eigen::Vector3d> pivots_m, TakeKeys& keys)
+      : rig_(rig), take_(take), pivots_m_(pivots_m), keys_(keys), world_(rig.segments.size()) {
     // The axes are a signed permutation: (axes · v)[k] = sign[k] · v[from[k]], exactly.
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j < 3; ++j) {
@@ -114,17 +108,9 @@ class RunConverter {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t s = 0; s < segments; ++s) {
         const RigidMotion& m = rows[i * segments + s];
-        const std::string place = "frame " + std::to_string(f0 + i);
-        if (!m.rotation.coeffs().allFinite() || !m.translation_mm.allFinite()) {
-          throw InputError(take_source(take_), place,
-                           "segment " + std::to_string(s) + " has a non-finite motion");
-        }
-        const double n2 = m.rotation.coeffs().squaredNorm();
-        if (n2 < lo_ || n2 > hi_) {
-          throw InputError(take_source(take_), place,
-                           "segment " + std::to_string(s) +
-                               " rotation is not a unit quaternion (norm " +
-                               std::to_string(std::sqrt(n2)) + ")");
+        if (!bakeable(m)) {
+          throw InputError(take_source(take_), "frame " + std::to_string(f0 + i),
+                           motion_problem(m, rig_.segments[s].name));
         }
       }
     }
@@ -145,7 +131,8 @@ class RunConverter {
         const RigidMotion& m = rows[std::min(i, n - 1) * segments + s];
         const double* q = m.rotation.coeffs().data();  // x y z w
         const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-        fine = fine && n2 >= lo_ && n2 <= hi_ && m.translation_mm.allFinite();
+        fine = fine && n2 >= kMinUnitSquaredNorm && n2 <= kMaxUnitSquaredNorm &&
+               m.translation_mm.allFinite();
         const double inv = 1.0 / std::sqrt(n2);
         for (int k = 0; k < 3; ++k) {
           w.q[k][i] = sign_[k] * q[from_[k]] * inv;
@@ -231,7 +218,6 @@ class RunConverter {
   const HandRig& rig_;
   const TakeStream& take_;
   std::span<const Eigen::Vector3d> pivots_m_;
-  double lo_, hi_;  // the range of |q|² within the unit tolerance
   TakeKeys& keys_;
   int from_[3] = {0, 1, 2};
   double sign_[3] = {1, 1, 1};
@@ -250,8 +236,8 @@ bool within(const Vec& lo, const Vec& first, const Vec& hi) {
 std::string take_source(const TakeStream& take) { return "take '" + take.name + "'"; }
 
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance,
-                   unsigned threads, const std::function<void(std::size_t)>& progress) {
+                   std::span<const Eigen::Vector3d> pivots_m, unsigned threads,
+                   const std::function<void(std::size_t)>& progress) {
   const std::size_t segments = rig.segments.size();
   const std::size_t frames = take.frames;
   assert(frames > 0 && pivots_m.size() == segments);
@@ -272,7 +258,7 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
     try {
       // The calling thread (run 0) reports for all.
       const std::function<void(std::size_t)>* report = r == 0 && progress ? &progress : nullptr;
-      RunConverter(rig, take, axes, pivots_m, unit_tolerance, keys)
+      RunConverter(rig, take, axes, pivots_m, keys)
           .convert(bounds[r], bounds[r + 1], ends[r], done, report);
     } catch (...) {
       errors[r] = std::current_exception();

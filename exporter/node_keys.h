@@ -44,11 +44,12 @@ std::string take_source(const TakeStream& take);
 /// axes (`axes`, a signed permutation, times 0.001), then local = parent W_k⁻¹ · W_k.
 /// `threads` runs of frames are read and converted at once (the result does not depend on it).
 /// Throws InputError("take '<name>'", "frame <f>") for the first non-finite motion or rotation
-/// farther than `unit_tolerance` from unit length, and whatever a reader throws (the first
+/// farther than kUnitRotationTolerance from unit length (motion_problem, core/motion.h), and
+/// whatever a reader throws (the first
 /// run's, by frame, when several fail).
 /// `progress` (may be empty) is called from the calling thread with the frames done so far.
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, double unit_tolerance,
-                   unsigned threads, const std::function<void(std::size_t)>& progress = {});
+                   std::span<const Eigen::Vector3d> pivots_m, unsigned threads,
+                   const std::function<void(std::size_t)>& progress = {});
 
 }  // namespace glovebake::detail

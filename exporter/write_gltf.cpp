@@ -223,8 +223,7 @@ std::vector<NodeTrs> gltf_node_pose(const HandRig& rig, std::span<const RigidMot
   const RigPlacement placement = placement_of(rig, rig_up, pivots_mm);
   const PoseTrack pose = one_frame_track(world);
   const detail::TakeKeys local =
-      detail::node_keys(rig, stream_of(pose), placement.axes, placement.pivots_m,
-                        detail::kUnitQuaternionTolerance, 1);
+      detail::node_keys(rig, stream_of(pose), placement.axes, placement.pivots_m, 1);
   std::vector<NodeTrs> nodes(rig.segments.size());
   for (std::size_t s = 0; s < nodes.size(); ++s) {
     nodes[s].translation_m = local.nodes[s].first_translation;

@@ -254,6 +254,8 @@ TEST(WriteGltfStreamed, AReaderErrorNamesTheFirstBadFrameAndWritesNothing) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "take 'long_grip'");
     EXPECT_EQ(e.place(), "frame 4321");
+    // The reducer's text for the same check (core/motion.h motion_problem).
+    EXPECT_EQ(e.detail(), "segment '" + hand.rig.segments[2].name + "': motion is not finite");
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "hand.glb"));
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
