@@ -58,6 +58,8 @@ class AnimationWriter {
     extras["fps"] = tinygltf::Value(take.fps);
     extras["frames"] = tinygltf::Value(static_cast<int>(take.frames));
     // Per-frame tables: one float accessor each, named from here (no glTF object uses them).
+    // Referenced where they are, as the keys (two floats per sensor and segment per frame: a
+    // copy would cost a long take 60 MiB and the buffer's growth twice that).
     for (const FrameTable& table : take.tables) {
       if (table.columns.empty() || table.values.size() != take.frames * table.columns.size())
         throw std::invalid_argument("frame table " + table.key + ": not frames x columns values");
@@ -65,7 +67,7 @@ class AnimationWriter {
       for (const std::string& c : table.columns) columns.emplace_back(c);
       tinygltf::Value::Object entry;
       entry["accessor"] = tinygltf::Value(writer_.add_accessor(
-          writer_.add_view(table.values.data(), table.values.size() * sizeof(float), 0),
+          writer_.add_external_view(table.values.data(), table.values.size() * sizeof(float), 0),
           TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, table.values.size()));
       entry["columns"] = tinygltf::Value(columns);
       entry["unit"] = tinygltf::Value(table.unit);

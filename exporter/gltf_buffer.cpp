@@ -1,6 +1,7 @@
 #include "exporter/gltf_buffer.h"
 
 #include <algorithm>
+#include <memory>
 #include <utility>
 
 namespace glovebake::detail {
@@ -10,19 +11,18 @@ BufferWriter::BufferWriter(tinygltf::Model& model) : model_(model) {
 }
 
 int BufferWriter::add_view(const void* data, std::size_t size, int target) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  const std::size_t at = owned_.size();
-  owned_.insert(owned_.end(), bytes, bytes + size);
-  return add(Slice{nullptr, at, size}, target);
+  // A copy of its own: one growing array would reallocate, holding up to twice the copies.
+  auto& copy = owned_.emplace_back(std::make_unique_for_overwrite<unsigned char[]>(size));
+  std::copy_n(static_cast<const unsigned char*>(data), size, copy.get());
+  return add(Slice{copy.get(), size}, target);
 }
 
 int BufferWriter::add_external_view(const void* data, std::size_t size, int target) {
-  return add(Slice{static_cast<const unsigned char*>(data), 0, size}, target);
+  return add(Slice{static_cast<const unsigned char*>(data), size}, target);
 }
 
 const unsigned char* BufferWriter::view_data(std::size_t view) const {
-  const Slice& slice = slices_.at(view);
-  return slice.external != nullptr ? slice.external : owned_.data() + slice.owned_at;
+  return slices_.at(view).data;
 }
 
 std::span<const unsigned char> BufferWriter::view_bytes(int view) const {

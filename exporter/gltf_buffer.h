@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <ostream>
 #include <span>
 #include <vector>
@@ -68,8 +69,7 @@ class BufferWriter {
 
  private:
   struct Slice {
-    const unsigned char* external;  // else owned_ from owned_at
-    std::size_t owned_at;
+    const unsigned char* data;  // the caller's (external) or one of owned_
     std::size_t size;
   };
 
@@ -77,7 +77,7 @@ class BufferWriter {
   const unsigned char* view_data(std::size_t view) const;
 
   tinygltf::Model& model_;
-  std::vector<unsigned char> owned_;
+  std::vector<std::unique_ptr<unsigned char[]>> owned_;  // the copied views
   std::vector<Slice> slices_;
   std::size_t size_ = 0;
 };
