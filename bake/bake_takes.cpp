@@ -186,7 +186,8 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
   // The node origins: functional joint centres over an even sample of every take's frames
   // (posed first). A reduction must see the origins the file will use.
   std::vector<TakeStream> streams;
-  const SpreadModel spread = spread_model(model);
+  const std::optional<SpreadModel> spread =
+      settings.frame_tables ? std::optional(spread_model(model)) : std::nullopt;
   for (const PreparedTake& take : prepared) {
     const GloveTake& glove = take.take.uniform;
     const std::span<const RigidMotion> roots = take.root_motions;
@@ -196,9 +197,10 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
         glove.frame_count(),
         [&model, &glove, roots] { return std::make_unique<PosingReader>(model, glove, roots); },
         {},
-        frame_tables(model, spread, glove, std::max(1u, settings.threads)),
+        spread ? frame_tables(model, *spread, glove, std::max(1u, settings.threads))
+               : std::vector<FrameTable>{},
         {}});
-    result.notes.push_back(spread_note(take.name, streams.back().tables.back()));
+    if (spread) result.notes.push_back(spread_note(take.name, streams.back().tables.back()));
     if (gltf.camera && gltf.camera->track) {  // on the take's own clock, as root files
       for (std::size_t k = 0; k < glove.frame_count(); ++k)
         streams.back().camera_poses.push_back(camera_pose_for_frame(

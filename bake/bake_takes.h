@@ -29,6 +29,10 @@ struct BakeSettings {
   StreamOptions stream;                       // repair, re-zero, trim, key rate, smoothing
   std::optional<std::string> rezero_example;  // absent: the example closest to pose 0
   double tolerance_mm = 0.0;                  // keyframe reduction; 0 = every frame
+  /// Each animation's per-frame tables (the glove stream and the completion spread,
+  /// bake/frame_tables.h) and the spread note; without them a file is about 0.14 KiB per
+  /// frame smaller (an hour's: 60 MiB) and the viewer draws no sensor curves.
+  bool frame_tables = true;
   /// Threads for reading, posing, key reduction and conversion (the file is the same for any
   /// count): bake uses every core, batch one per worker.
   unsigned threads = 1;

@@ -107,7 +107,9 @@ measure "glovebake bake --smooth 4,0.01 --tolerance-mm 0.5" "$work/smooth_reduce
 smooth_stages=$(grep '^timings:' "$work/last.stdout" | sed 's/^timings: //')
 smooth_reduce_median=$(stage_median "pose + reduce")
 rows_a+=("| \`bake --smooth 4,0.01 --tolerance-mm 0.5\` (error vs the smoothed plain bake) | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | $(max_error "$work/smooth.glb" "$work/smooth_reduced.glb" 120) |")
-rm -f "$work/smooth.glb" "$work/smooth_reduced.glb"
+measure "glovebake bake --smooth 4,0.01 --tolerance-mm 0.5 --no-frame-tables" "$work/smooth_bare.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/smooth_bare.glb" --smooth 4,0.01 --tolerance-mm 0.5 --no-frame-tables
+rows_a+=("| \`bake --smooth 4,0.01 --tolerance-mm 0.5 --no-frame-tables\` (vs the smoothed plain bake) | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | $(max_error "$work/smooth.glb" "$work/smooth_bare.glb" 120) |")
+rm -f "$work/smooth.glb" "$work/smooth_reduced.glb" "$work/smooth_bare.glb"
 measure "one core: taskset -c 0 bake (plain)" "$work/one.glb" taskset -c 0 "$glovebake" bake "$work/model.json" "$take" -o "$work/one.glb"
 one_core=$(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}')
 mkdir -p "$work/copies"
@@ -124,6 +126,8 @@ rows_b+=("| \`bake --tolerance-mm 0.5\` | $WALL | $(mib "$BYTES") | $(max_error 
 "$glovebake" bake "$work/model.json" "$short" -o "$work/c_smooth.glb" --smooth 4,0.01 >/dev/null
 measure "10 min: bake --smooth 4,0.01 --tolerance-mm 0.5" "$work/c_smooth_reduced.glb" "$glovebake" bake "$work/model.json" "$short" -o "$work/c_smooth_reduced.glb" --smooth 4,0.01 --tolerance-mm 0.5
 rows_b+=("| \`bake --smooth 4,0.01 --tolerance-mm 0.5\` (vs the smoothed plain bake) | $WALL | $(mib "$BYTES") | $(max_error "$work/c_smooth.glb" "$work/c_smooth_reduced.glb" 120) |")
+measure "10 min: ... --no-frame-tables" "$work/c_smooth_bare.glb" "$glovebake" bake "$work/model.json" "$short" -o "$work/c_smooth_bare.glb" --smooth 4,0.01 --tolerance-mm 0.5 --no-frame-tables
+rows_b+=("| \`bake --smooth 4,0.01 --tolerance-mm 0.5 --no-frame-tables\` (vs the smoothed plain bake) | $WALL | $(mib "$BYTES") | $(max_error "$work/c_smooth.glb" "$work/c_smooth_bare.glb" 120) |")
 
 tools=""
 if command -v node >/dev/null && [[ -x "$root/bench/node_modules/.bin/gltf-transform" && -x "$root/bench/node_modules/.bin/gltfpack" ]]; then

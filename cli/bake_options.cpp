@@ -160,7 +160,10 @@ const char* const kBakeOptionsUsage =
     "  --embed-buffers   .gltf output: the buffer inside the JSON (base64), not OUT.bin beside it\n"
     "  --camera FILE.json  the studio camera (glovebake-camera/1) as a glTF camera node\n"
     "  --tolerance-mm X  keyframe reduction: drop keys while every segment's markers and mesh\n"
-    "                    box corners stay within X mm of the full animation at every frame\n";
+    "                    box corners stay within X mm of the full animation at every frame\n"
+    "  --no-frame-tables leave out each animation's per-frame glove stream and completion\n"
+    "                    spread (docs/formats.md): 0.14 KiB per frame smaller, no spread note,\n"
+    "                    no sensor curves in the viewer\n";
 
 const char* const kTakeReadingUsage =
     "reading takes (docs/formats.md, glove take CSV):\n"
@@ -272,6 +275,10 @@ GivenBakeOptions read_bake_options(Args& args) {
     if (!(*tolerance >= 1e-6)) throw UsageError("--tolerance-mm expects a tolerance >= 1e-6 mm");
     settings.tolerance_mm = *tolerance;
     signature << " --tolerance-mm " << *tolerance;
+  }
+  if (args.flag("--no-frame-tables")) {
+    settings.frame_tables = false;
+    signature << " --no-frame-tables";
   }
   given.signature = signature.str().empty() ? "" : signature.str().substr(1);
   return given;

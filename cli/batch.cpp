@@ -51,8 +51,9 @@ int run_batch(Args& args) {
   if (!render && farm.frames_per_task)
     throw UsageError("--frames-per-task is for --render (a render's frames split into tasks)");
   if (render) {
-    for (const char* bake_only : {"--tolerance-mm", "--rig", "--up", "--draco", "--position-bits",
-                                  "--normal-bits", "--uv-bits", "--embed-buffers", "--format"}) {
+    for (const char* bake_only :
+         {"--tolerance-mm", "--rig", "--up", "--draco", "--position-bits", "--normal-bits",
+          "--uv-bits", "--embed-buffers", "--format", "--no-frame-tables"}) {
       for (const GivenOption& option : args.given()) {
         if (option.name == bake_only)
           throw UsageError(std::string(bake_only) + " is for bakes; --render writes EXR frames");

@@ -227,6 +227,39 @@ TEST_F(BakeTest, EveryAnimationCarriesItsGloveStreamAndSpreadInItsExtras) {
   }
 }
 
+// --no-frame-tables: the same keys, no tables in the extras, and the file smaller by exactly
+// the tables' floats (frames × (sensors + segments)); the spread note goes with them.
+TEST_F(BakeTest, NoFrameTablesLeavesOutTheTablesAndNothingElse) {
+  const std::string take = (*takes_)[0].csv;
+  const Invocation with =
+      glovebake("bake " + path("model.json") + " " + take + " -o " + path("tables.gltf"));
+  ASSERT_EQ(with.exit_code, 0) << with.output;
+  const Invocation bare = glovebake("bake " + path("model.json") + " " + take +
+                                    " --no-frame-tables -o " + path("bare.gltf"));
+  ASSERT_EQ(bare.exit_code, 0) << bare.output;
+  EXPECT_NE(with.output.find("completion spread"), std::string::npos) << with.output;
+  EXPECT_EQ(bare.output.find("completion spread"), std::string::npos) << bare.output;
+
+  std::ifstream in(path("bare.gltf"));
+  const nlohmann::json json = nlohmann::json::parse(in);
+  const nlohmann::json& extras = json["animations"][0]["extras"];
+  EXPECT_FALSE(extras.contains("glovebake_sensors"));
+  EXPECT_FALSE(extras.contains("glovebake_spread"));
+  const std::size_t frames = extras["frames"];
+  EXPECT_EQ(
+      std::filesystem::file_size(path("tables.bin")) - std::filesystem::file_size(path("bare.bin")),
+      frames * (rig().sensors.size() + rig().segments.size()) * sizeof(float));
+
+  const GltfMotion a = read_gltf_motion(path("tables.gltf"));
+  const GltfMotion b = read_gltf_motion(path("bare.gltf"));
+  ASSERT_EQ(a.animations.size(), 1u);
+  ASSERT_EQ(b.animations.size(), 1u);
+  EXPECT_EQ(a.animations[0].times_s, b.animations[0].times_s);
+  ASSERT_EQ(a.animations[0].channels.size(), b.animations[0].channels.size());
+  for (std::size_t c = 0; c < a.animations[0].channels.size(); ++c)
+    EXPECT_EQ(a.animations[0].channels[c].values, b.animations[0].channels[c].values) << c;
+}
+
 // For every output, animation, key, segment and marker: (animated world × rest world⁻¹) applied
 // to the reference marker in glTF units, taken back to the rig frame, is predict's position.
 TEST_F(BakeTest, BakedMotionReadBackIsPredictsMarkersWithinAMicrometre) {
