@@ -230,9 +230,7 @@ BakeResult bake_takes(const HandModel& model, std::span<const TriangleMesh> mesh
       stream.keys = std::move(reduction.segments);
       // The keys hold their values, so the writer poses nothing: the take's glove samples can
       // go before the file is assembled (on a raw one-hour take, 62 of its 428 MiB peak).
-      if (std::all_of(stream.keys.begin(), stream.keys.end(), [](const KeySelection& k) {
-            return !k.rotations.empty() && !k.translations_mm.empty();
-          })) {
+      if (keys_hold_values(stream)) {
         std::vector<double>().swap(prepared[i].take.uniform.values);
         stream.open = [name = stream.name]() -> std::unique_ptr<MotionReader> {
           throw std::logic_error("take '" + name + "': posed again after its reduction");

@@ -21,7 +21,7 @@ std::vector<Eigen::Vector3d> example_pivots_mm(const HandModel& model) {
   for (std::size_t k = 0; k < examples; ++k) {
     for (std::size_t n = 0; n < segments; ++n) {
       const ExampleTransform& e = model.tables[n].examples[k];
-      local[n] = {e.motion.rotation, e.motion.translation_mm};
+      local[n] = e.motion;
     }
     pose(model.completion, local, std::span(track.motions).subspan(k * segments, segments));
   }

@@ -58,16 +58,13 @@ struct PoseTrack {
 /// A posed motion's rotation may be this far from unit length (|q| within 1 ± this) before
 /// baking it is an error; within it, it is normalised.
 inline constexpr double kUnitRotationTolerance = 1e-6;
-/// The same bound on |q|², as the vector loops compare it.
-inline constexpr double kMinUnitSquaredNorm =
-    (1.0 - kUnitRotationTolerance) * (1.0 - kUnitRotationTolerance);
-inline constexpr double kMaxUnitSquaredNorm =
-    (1.0 + kUnitRotationTolerance) * (1.0 + kUnitRotationTolerance);
 
 /// Whether a posed motion can be baked: finite, its rotation unit within kUnitRotationTolerance.
 inline bool bakeable(const RigidMotion& m) {
+  constexpr double lo = (1.0 - kUnitRotationTolerance) * (1.0 - kUnitRotationTolerance);
+  constexpr double hi = (1.0 + kUnitRotationTolerance) * (1.0 + kUnitRotationTolerance);
   const double n2 = m.rotation.coeffs().squaredNorm();  // NaN fails the range
-  return n2 >= kMinUnitSquaredNorm && n2 <= kMaxUnitSquaredNorm && m.translation_mm.allFinite();
+  return n2 >= lo && n2 <= hi && m.translation_mm.allFinite();
 }
 
 /// What is wrong with segment `segment`'s posed motion, for the error that names its frame

@@ -22,6 +22,13 @@ class TrackReader final : public MotionReader {
 
 }  // namespace
 
+bool keys_hold_values(const TakeStream& take) {
+  return !take.keys.empty() &&
+         std::all_of(take.keys.begin(), take.keys.end(), [](const KeySelection& k) {
+           return !k.rotations.empty() && !k.translations_mm.empty();
+         });
+}
+
 TakeStream stream_of(const PoseTrack& track) {
   return TakeStream{track.name,
                     track.fps,

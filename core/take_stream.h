@@ -49,6 +49,10 @@ struct TakeStream {
   std::vector<RigidMotion> camera_poses;
 };
 
+/// Whether the take's keys carry their values for every segment (a reduction's result): then
+/// writing it reads no motion.
+bool keys_hold_values(const TakeStream& take);
+
 /// `track` as a TakeStream reading its rows in place (no copy): valid while `track` is.
 TakeStream stream_of(const PoseTrack& track);
 

@@ -289,11 +289,7 @@ TakeKeys write_animation(tinygltf::Model& model, BufferWriter& writer,
 
   // The selection's own key values where it has them (a reduction's fitted keys), else the
   // take's local keys (at the selected frames).
-  bool selection_has_values = selection != nullptr;
-  for (std::size_t s = 0; selection != nullptr && s < segments; ++s) {
-    selection_has_values = selection_has_values && !(*selection)[s].rotations.empty() &&
-                           !(*selection)[s].translations_mm.empty();
-  }
+  const bool selection_has_values = keys_hold_values(take);
   TakeKeys keys = selection_has_values ? TakeKeys{}
                                        : node_keys(placement.rig, take, placement.axes,
                                                    placement.pivots_m, threads, progress);

@@ -126,13 +126,12 @@ class RunConverter {
       // exactly and keeps w; the rotation normalised.
       BlockWorld& w = world_[s];
       Lanes t_mm[3];
-      bool fine = true;  // finite, unit within the tolerance (NaN fails the range)
+      bool fine = true;  // every lane bakeable
       for (std::size_t i = 0; i < kLanes; ++i) {
         const RigidMotion& m = rows[std::min(i, n - 1) * segments + s];
         const double* q = m.rotation.coeffs().data();  // x y z w
         const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-        fine = fine && n2 >= kMinUnitSquaredNorm && n2 <= kMaxUnitSquaredNorm &&
-               m.translation_mm.allFinite();
+        fine = fine && bakeable(m);
         const double inv = 1.0 / std::sqrt(n2);
         for (int k = 0; k < 3; ++k) {
           w.q[k][i] = sign_[k] * q[from_[k]] * inv;

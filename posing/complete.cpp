@@ -401,11 +401,18 @@ CompletionMethod SegmentModel::method() const {
 }
 
 LocalMotion complete_segment(const SegmentModel& model, double phi) {
+  const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
+  return complete_segment(model, phi, centre);
+}
+
+LocalMotion complete_segment(const SegmentModel& model, double phi,
+                             std::span<const double, CoupledModel::kMaxInputs> psi) {
   if (model.sensor < 0) return {};
   if (model.extrapolation == Extrapolation::clamp)
     phi = std::clamp(phi, model.phi_min, model.phi_max);
   struct Complete {
     double phi;
+    std::span<const double, CoupledModel::kMaxInputs> psi;
     Extrapolation extrapolation;
     LocalMotion operator()(std::monostate) const { return {}; }
     LocalMotion operator()(const WeightedMeanModel& m) const {
@@ -418,24 +425,19 @@ LocalMotion complete_segment(const SegmentModel& model, double phi) {
       return complete_kinematic(m, phi, extrapolation);
     }
     LocalMotion operator()(const CoupledModel& m) const {
-      const double centre[CoupledModel::kMaxInputs] = {NAN, NAN};  // the examples' centre
-      return complete_coupled(m, phi, centre, extrapolation);
+      return complete_coupled(m, phi, psi, extrapolation);
     }
   };
-  return std::visit(Complete{phi, model.extrapolation}, model.fit);
+  return std::visit(Complete{phi, psi, model.extrapolation}, model.fit);
 }
 
 LocalMotion complete_segment(const SegmentModel& model, std::span<const double> glove) {
   if (model.sensor < 0) return {};
-  const double phi = glove[std::size_t(model.sensor)];
-  const CoupledModel* coupled = model.coupled();
-  if (!coupled) return complete_segment(model, phi);
   double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-  for (int j = 0; j < coupled->inputs; ++j) psi[j] = glove[std::size_t(coupled->sensor[j])];
-  const double clamped = model.extrapolation == Extrapolation::clamp
-                             ? std::clamp(phi, model.phi_min, model.phi_max)
-                             : phi;
-  return complete_coupled(*coupled, clamped, psi, model.extrapolation);
+  if (const CoupledModel* coupled = model.coupled()) {
+    for (int j = 0; j < coupled->inputs; ++j) psi[j] = glove[std::size_t(coupled->sensor[j])];
+  }
+  return complete_segment(model, glove[std::size_t(model.sensor)], psi);
 }
 
 void complete(const CompletionModel& model, std::span<const double> phi,

@@ -220,6 +220,11 @@ LocalMotion complete_segment(const SegmentModel& model, double phi);
 /// sensors from it. No allocation.
 LocalMotion complete_segment(const SegmentModel& model, std::span<const double> glove);
 
+/// The same with a coupled model's sensors given: psi[j] for its input j (NaN: the examples'
+/// centre); other models do not read psi. What the overloads above call. No allocation.
+LocalMotion complete_segment(const SegmentModel& model, double phi,
+                             std::span<const double, CoupledModel::kMaxInputs> psi);
+
 /// Completed relative motion of every segment for glove vector phi (size sensor_count) into
 /// local (size segments). No allocation. phi must be finite (a NaN gives NaN motions).
 void complete(const CompletionModel& model, std::span<const double> phi,

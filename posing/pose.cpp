@@ -311,17 +311,11 @@ struct TakePoser::State {
     const SegmentModel& m = static_cast<const State*>(context)->model.segments[n];
     const double* phi = cols[m.sensor];
     for (std::size_t f = 0; f < kFrames; ++f) {
-      LocalMotion local;
+      double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
       if (const CoupledModel* coupled = m.coupled()) {
-        double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
         for (int j = 0; j < coupled->inputs; ++j) psi[j] = cols[coupled->sensor[j]][f];
-        const double p = m.extrapolation == Extrapolation::clamp
-                             ? std::clamp(phi[f], m.phi_min, m.phi_max)
-                             : phi[f];
-        local = complete_coupled(*coupled, p, psi, m.extrapolation);
-      } else {
-        local = complete_segment(m, phi[f]);
       }
+      const LocalMotion local = complete_segment(m, phi[f], psi);
       c[0][f] = local.rotation.w();
       c[1][f] = local.rotation.x();
       c[2][f] = local.rotation.y();

@@ -50,14 +50,11 @@ double motion_distance_mm(const LocalMotion& a, const LocalMotion& b,
 }
 
 LocalMotion complete_at_example(const SegmentModel& model, const ExampleTransform& e) {
-  const CoupledModel* coupled = model.coupled();
-  if (!coupled) return complete_segment(model, e.phi);
-  const double phi = model.extrapolation == Extrapolation::clamp
-                         ? std::clamp(e.phi, model.phi_min, model.phi_max)
-                         : e.phi;
   double psi[CoupledModel::kMaxInputs] = {NAN, NAN};
-  for (int j = 0; j < coupled->inputs; ++j) psi[j] = e.coupled_phi[std::size_t(coupled->slot[j])];
-  return complete_coupled(*coupled, phi, psi, model.extrapolation);
+  if (const CoupledModel* coupled = model.coupled()) {
+    for (int j = 0; j < coupled->inputs; ++j) psi[j] = e.coupled_phi[std::size_t(coupled->slot[j])];
+  }
+  return complete_segment(model, e.phi, psi);
 }
 
 std::vector<double> leave_one_out_errors(const SegmentExamples& table,
