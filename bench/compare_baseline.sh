@@ -3,13 +3,14 @@
 # runs the same jobs with both on the deterministic sample and compares what they write.
 #   bench/compare_baseline.sh [--base REV] [--bound] [--keep] [--programs BASE CURRENT]
 # Default: every output byte-identical (a pure refactor), model.json up to its absolute paths.
-# --bound: outputs may differ in floating-point rounding; then predicted markers must stay
-# within 1e-6 mm of the baseline's and baked files within 1e-6 mm at every vertex and frame
-# (bench/gltf_motion_error), as the issue allows for changes that reorder operations.
+# --bound: outputs may differ in floating-point rounding, as the issue allows for changes that
+# reorder operations (bench/compare_outputs.py): numbers in text outputs (markers, meshes)
+# within 1e-6 mm (or a rounding flip of the text), in JSON (the model) within 1e-8
+# relative, and in baked files each stored float within 1e-9 (1e-6 mm in metres) or 2 float
+# ulps, every other byte identical.
 # The baseline is the tag arch-baseline (0043160, the tree before the redesign) unless --base.
 # --programs BASE CURRENT: compare two glovebake programs already built (any build type, the
-# same for both) instead of building the revisions; --bound then uses the gltf_motion_error
-# of CURRENT's build tree (bench/gltf_motion_error beside its cli/).
+# same for both) instead of building the revisions.
 # Exit 0 when everything matches, 1 otherwise, 2 on usage errors.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -34,7 +35,6 @@ if ((${#programs[@]})); then
   label="the base program"
   base_program=${programs[0]}
   current_program=${programs[1]}
-  motion_error=$(dirname "$current_program")/../bench/gltf_motion_error
   echo "compare_baseline: $base_program against $current_program"
 else
   if ! rev=$(git rev-parse --verify -q "$base^{commit}"); then
@@ -55,17 +55,14 @@ else
     local source=$1 dir=$2
     shift 2
     cmake -S "$source" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DGLOVEBAKE_TESTS=OFF \
-      -DGLOVEBAKE_BENCH=$([[ $bound == 1 ]] && echo ON || echo OFF) >/dev/null
+      -DGLOVEBAKE_BENCH=OFF >/dev/null
     cmake --build "$dir" -j"$(nproc)" --target "$@" >/dev/null
   }
-  targets=(glovebake)
-  [[ $bound == 1 ]] && targets+=(gltf_motion_error)
   build_one "$src" "$work/build-$rev" glovebake
-  build_one "$root" "$work/build-current" "${targets[@]}"
+  build_one "$root" "$work/build-current" glovebake
   label=${rev:0:10}
   base_program=$work/build-$rev/cli/glovebake
   current_program=$work/build-current/cli/glovebake
-  motion_error=$work/build-current/bench/gltf_motion_error
 fi
 
 # run SIDE PROGRAM: the same jobs in $work/out/SIDE, paths relative to it.
@@ -115,24 +112,11 @@ while IFS= read -r file; do
   elif cmp -s "$a" "$b"; then
     continue
   fi
-  if [[ $bound == 1 && "$rel" == *.glb ]]; then
-    err=$("$motion_error" "$a" "$b" 120 | sed -n 's/.*max \([0-9.e+-]*\) mm.*/\1/p')
-    if awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 1e-6) }'; then
-      echo "  within bound: $rel (max $err mm)"; continue
-    fi
-  fi
-  if [[ $bound == 1 && "$rel" == *.trc ]]; then
-    if python3 - "$a" "$b" <<'EOF'
-import sys
-rows = [open(p).read().splitlines()[5:] for p in sys.argv[1:3]]
-worst = 0.0
-for ra, rb in zip(*rows):
-    for x, y in zip(ra.split('\t')[2:], rb.split('\t')[2:]):
-        if x != y: worst = max(worst, abs(float(x) - float(y)))
-print(f"  trc max difference {worst:.3g} mm")
-sys.exit(0 if len(rows[0]) == len(rows[1]) and worst <= 1e-6 else 1)
-EOF
-    then continue; fi
+  if [[ $bound == 1 ]]; then
+    # A .gltf's buffer is judged with it.
+    [[ "$rel" == *.bin && -f "${a%.bin}.gltf" ]] && continue
+    python3 "$root/bench/compare_outputs.py" "$a" "$b" "$work/out/baseline" "$work/out/current" && continue
+    status=1; continue
   fi
   echo "  differs: $rel"
   status=1
@@ -144,7 +128,7 @@ if ! diff -rq baseline/hand current/hand >/dev/null; then
 fi
 cd "$root"
 if ((status == 0)); then
-  echo "compare_baseline: $compared outputs and the sample identical to $label$([[ $bound == 1 ]] && echo " (or within 1e-6 mm)")"
+  echo "compare_baseline: $compared outputs and the sample identical to $label$([[ $bound == 1 ]] && echo " (or within the bounds of --bound)")"
   ((keep)) || rm -rf "$work/out"
 else
   echo "compare_baseline: outputs differ from $label; both sides are in $work/out"
