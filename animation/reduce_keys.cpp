@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/node_local.h"
 
 namespace glovebake {
 namespace {
@@ -193,8 +194,8 @@ Take make_take(const std::string& name, double fps, std::size_t frames, const Ha
 }
 
 // One frame of a take in the reducer's terms: per segment its world motion (rotation
-// normalised) and its node-local TRS (W_n = M_n · Translation(pivot_n), L_n = W_parent⁻¹ W_n),
-// the local rotation's sign as computed (callers keep it continuous).
+// normalised) and its node-local TRS (core/node_local.h, as the exporter computes it), the
+// local rotation's sign as computed (callers keep it continuous).
 struct FrameValues {
   std::vector<Eigen::Quaterniond> world_rotation, local_rotation;
   std::vector<Eigen::Vector3d> world_translation, local_translation, origin;
@@ -206,6 +207,9 @@ struct FrameValues {
         origin(segments) {}
 };
 
+using node_local::eigen;
+using node_local::plain;
+
 // Frame k's values from its rows (one motion per segment). Throws InputError(take, "frame k")
 // for a non-finite motion or a rotation that is not a unit quaternion.
 void convert_frame(const Take& t, const RigidMotion* rows, std::size_t k, FrameValues& out) {
@@ -215,16 +219,19 @@ void convert_frame(const Take& t, const RigidMotion* rows, std::size_t k, FrameV
       throw InputError("take '" + t.name + "'", "frame " + std::to_string(k),
                        motion_problem(m, t.rig->segments[s].name));
     }
-    const Eigen::Quaterniond r = m.rotation.normalized();
-    out.world_rotation[s] = r;
     out.world_translation[s] = m.translation_mm;
-    out.origin[s] = r * t.pivot[s] + m.translation_mm;  // o_s = W_s · 0
+    const node_local::Node node =
+        node_local::world(plain(m.rotation), plain(m.translation_mm), plain(t.pivot[s]));
+    out.world_rotation[s] = eigen(node.rotation);
+    out.origin[s] = eigen(node.origin_mm);
     if (const int p = t.parent[s]; p >= 0) {
-      const Eigen::Quaterniond& rp = out.world_rotation[std::size_t(p)];
-      out.local_rotation[s] = (rp.conjugate() * r).normalized();
-      out.local_translation[s] = rp.conjugate() * (out.origin[s] - out.origin[std::size_t(p)]);
+      const node_local::Node parent{plain(out.world_rotation[std::size_t(p)]),
+                                    plain(out.origin[std::size_t(p)])};
+      const node_local::Node local = node_local::local(parent, node);
+      out.local_rotation[s] = eigen(local.rotation);
+      out.local_translation[s] = eigen(local.origin_mm);
     } else {
-      out.local_rotation[s] = r;
+      out.local_rotation[s] = out.world_rotation[s];
       out.local_translation[s] = out.origin[s];
     }
   }

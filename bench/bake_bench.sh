@@ -96,6 +96,9 @@ rows_a=()
 measure "glovebake bake (plain .glb)" "$work/plain.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/plain.glb" --timings
 stages=$(grep '^timings:' "$work/last.stdout" | sed 's/^timings: //')
 rows_a+=("| \`bake\` plain .glb | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | 0 (reference) |")
+measure "glovebake bake --no-frame-tables" "$work/bare.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/bare.glb" --no-frame-tables
+rows_a+=("| \`bake --no-frame-tables\` (as before the tables) | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | $(max_error "$work/plain.glb" "$work/bare.glb" 120) |")
+rm -f "$work/bare.glb"
 measure "glovebake bake --draco" "$work/draco.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/draco.glb" --draco
 rows_a+=("| \`bake --draco\` | $WALL | $(awk -v f="$frames" -v w="$WALL" 'BEGIN {printf "%.0f", f / w}') | $RSS | $(mib "$BYTES") | |")
 measure "glovebake bake --tolerance-mm 0.5" "$work/reduced.glb" "$glovebake" bake "$work/model.json" "$take" -o "$work/reduced.glb" --tolerance-mm 0.5 --timings

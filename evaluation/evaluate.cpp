@@ -50,12 +50,8 @@ RigidMotion root_motion(const HandRig& rig, const PostureExample& posture,
     to.push_back(posture.markers_mm[m]);
   }
   const std::string rig_name = rig.name.empty() ? "hand rig" : rig.name;
-  const RigidFit fit =
-      register_points(from, to, {rig_name, posture.name, "segment " + root.name}, options);
-  RigidMotion motion;
-  motion.rotation = Eigen::Quaterniond(fit.rotation).normalized();
-  motion.translation_mm = fit.translation_mm;
-  return motion;
+  return register_points(from, to, {rig_name, posture.name, "segment " + root.name}, options)
+      .motion;
 }
 
 void predict(const HandRig& rig, const CompletionModel& model, const PostureExample& posture,

@@ -292,7 +292,7 @@ TakeKeys write_animation(tinygltf::Model& model, BufferWriter& writer,
   const bool selection_has_values = keys_hold_values(take);
   TakeKeys keys = selection_has_values ? TakeKeys{}
                                        : node_keys(placement.rig, take, placement.axes,
-                                                   placement.pivots_m, threads, progress);
+                                                   placement.pivots_mm, threads, progress);
   for (std::size_t s = 0; s < segments; ++s) {
     const KeySelection* selected = selection ? &(*selection)[s] : nullptr;
     const NodeKeys* k = selection_has_values ? nullptr : &keys.nodes[s];

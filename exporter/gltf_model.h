@@ -19,8 +19,9 @@ inline constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
 /// The rig as the file places it (write_gltf.h: C = kMmToM · axes).
 struct RigPlacement {
   const HandRig& rig;
-  Eigen::Matrix3d axes;                   // rig → glTF axes, a signed permutation
-  std::vector<Eigen::Vector3d> pivots_m;  // node origins, one per segment: C · pivot_mm, metres
+  Eigen::Matrix3d axes;                    // rig → glTF axes, a signed permutation
+  std::vector<Eigen::Vector3d> pivots_m;   // node origins, one per segment: C · pivot_mm, metres
+  std::vector<Eigen::Vector3d> pivots_mm;  // the same in the rig's axes and mm (node_keys)
 };
 
 /// A rotation at rest: q is ±identity within kConstantTolerance (node_keys.h).

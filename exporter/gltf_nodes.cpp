@@ -25,7 +25,7 @@ void write_nodes(tinygltf::Model& model, const RigPlacement& placement) {
 
 void write_pose(tinygltf::Model& model, const RigPlacement& placement, const TakeStream& pose) {
   // The pose as the nodes' own TRS: the local keys of a one-frame take.
-  const TakeKeys local = node_keys(placement.rig, pose, placement.axes, placement.pivots_m, 1);
+  const TakeKeys local = node_keys(placement.rig, pose, placement.axes, placement.pivots_mm, 1);
   for (std::size_t s = 0; s < placement.rig.segments.size(); ++s) {
     const Eigen::Vector3d& t = local.nodes[s].first_translation;
     model.nodes[s].translation = {t[0], t[1], t[2]};

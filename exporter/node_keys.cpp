@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/errors.h"
+#include "core/node_local.h"
 
 namespace glovebake::detail {
 namespace {
@@ -37,30 +38,29 @@ struct RunEnds {
 constexpr std::size_t kLanes = 16;
 using Lanes = double[kLanes];
 
-// One segment's world motion for a block of frames in glTF axes and metres: q = (x, y, z, w).
+// One segment's node for a block of frames in the rig's axes and mm (core/node_local.h): its
+// world rotation q = (x, y, z, w), unit, and origin.
 struct BlockWorld {
   Lanes q[4];
-  Lanes t[3];
+  Lanes origin_mm[3];
 };
 
-// r = q v q⁻¹ per lane for unit q (x y z w): v + w·uv + u × uv with uv = 2 u × v.
-inline void rotate(const Lanes* q, const Lanes* v, Lanes* r) {
-  for (std::size_t i = 0; i < kLanes; ++i) {
-    const double ux = q[0][i], uy = q[1][i], uz = q[2][i], w = q[3][i];
-    const double vx = v[0][i], vy = v[1][i], vz = v[2][i];
-    const double cx = 2.0 * (uy * vz - uz * vy), cy = 2.0 * (uz * vx - ux * vz),
-                 cz = 2.0 * (ux * vy - uy * vx);
-    r[0][i] = vx + w * cx + (uy * cz - uz * cy);
-    r[1][i] = vy + w * cy + (uz * cx - ux * cz);
-    r[2][i] = vz + w * cz + (ux * cy - uy * cx);
-  }
+node_local::Node node_at(const BlockWorld& w, std::size_t i) {
+  return {{w.q[0][i], w.q[1][i], w.q[2][i], w.q[3][i]},
+          {w.origin_mm[0][i], w.origin_mm[1][i], w.origin_mm[2][i]}};
+}
+
+void store(const node_local::Node& node, Lanes* q, Lanes* t, std::size_t i) {
+  q[0][i] = node.rotation.x, q[1][i] = node.rotation.y, q[2][i] = node.rotation.z;
+  q[3][i] = node.rotation.w;
+  t[0][i] = node.origin_mm.x, t[1][i] = node.origin_mm.y, t[2][i] = node.origin_mm.z;
 }
 
 class RunConverter {
  public:
   RunConverter(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-               std::span<const Eigen::Vector3d> pivots_m, TakeKeys& keys)
-      : rig_(rig), take_(take), pivots_m_(pivots_m), keys_(keys), world_(rig.segments.size()) {
+               std::span<const Eigen::Vector3d> pivots_mm, TakeKeys& keys)
+      : rig_(rig), take_(take), pivots_mm_(pivots_mm), keys_(keys), world_(rig.segments.size()) {
     // The axes are a signed permutation: (axes · v)[k] = sign[k] · v[from[k]], exactly.
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j < 3; ++j) {
@@ -122,53 +122,48 @@ class RunConverter {
     const std::size_t segments = rig_.segments.size();
     const std::size_t frames = keys_.frames;
     for (std::size_t s = 0; s < segments; ++s) {
-      // Gather (lanes ≥ n repeat the last frame) and convert: C R C⁻¹ moves the vector part
-      // exactly and keeps w; the rotation normalised.
+      // Gather (lanes ≥ n repeat the last frame), then the node's world rotation and origin.
       BlockWorld& w = world_[s];
       Lanes t_mm[3];
       bool fine = true;  // every lane bakeable
       for (std::size_t i = 0; i < kLanes; ++i) {
         const RigidMotion& m = rows[std::min(i, n - 1) * segments + s];
-        const double* q = m.rotation.coeffs().data();  // x y z w
-        const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
         fine = fine && bakeable(m);
-        const double inv = 1.0 / std::sqrt(n2);
-        for (int k = 0; k < 3; ++k) {
-          w.q[k][i] = sign_[k] * q[from_[k]] * inv;
-          t_mm[k][i] = sign_[k] * m.translation_mm[from_[k]];
-        }
-        w.q[3][i] = q[3] * inv;
+        for (int k = 0; k < 4; ++k) w.q[k][i] = m.rotation.coeffs()[k];
+        for (int k = 0; k < 3; ++k) t_mm[k][i] = m.translation_mm[k];
       }
       if (!fine) [[unlikely]]
         throw_first_bad(f0, n, rows);
-      Lanes pivot[3];
-      for (int k = 0; k < 3; ++k) std::fill_n(pivot[k], kLanes, pivots_m_[s][k]);
-      rotate(w.q, pivot, w.t);
-      for (int k = 0; k < 3; ++k) {
-        for (std::size_t i = 0; i < kLanes; ++i) w.t[k][i] += kMmToM * t_mm[k][i];
+      const node_local::Vector pivot{pivots_mm_[s].x(), pivots_mm_[s].y(), pivots_mm_[s].z()};
+      for (std::size_t i = 0; i < kLanes; ++i) {
+        const node_local::Node node =
+            node_local::world({w.q[0][i], w.q[1][i], w.q[2][i], w.q[3][i]},
+                              {t_mm[0][i], t_mm[1][i], t_mm[2][i]}, pivot);
+        store(node, w.q, w.origin_mm, i);
       }
 
-      // Local to the parent: q = q_p⁻¹ q, t = q_p⁻¹ (t − t_p).
-      Lanes local_q[4], local_t[3];
-      const int parent = rig_.segments[s].parent;
-      if (parent < 0) {
-        std::copy_n(&w.q[0][0], 4 * kLanes, &local_q[0][0]);
-        std::copy_n(&w.t[0][0], 3 * kLanes, &local_t[0][0]);
-      } else {
+      // Local to the parent (a root's is its world), then in glTF's axes and metres: C L C⁻¹
+      // with C the signed permutation `axes` moves the rotation's vector part exactly and
+      // keeps w.
+      Lanes rig_q[4], rig_t[3];
+      if (const int parent = rig_.segments[s].parent; parent >= 0) {
         const BlockWorld& up = world_[static_cast<std::size_t>(parent)];
-        Lanes inverse[4], offset[3];
-        for (std::size_t i = 0; i < kLanes; ++i) {
-          const double ax = -up.q[0][i], ay = -up.q[1][i], az = -up.q[2][i], aw = up.q[3][i];
-          const double bx = w.q[0][i], by = w.q[1][i], bz = w.q[2][i], bw = w.q[3][i];
-          local_q[0][i] = aw * bx + ax * bw + ay * bz - az * by;
-          local_q[1][i] = aw * by + ay * bw + az * bx - ax * bz;
-          local_q[2][i] = aw * bz + az * bw + ax * by - ay * bx;
-          local_q[3][i] = aw * bw - ax * bx - ay * by - az * bz;
-          inverse[0][i] = ax, inverse[1][i] = ay, inverse[2][i] = az, inverse[3][i] = aw;
-          for (int k = 0; k < 3; ++k) offset[k][i] = w.t[k][i] - up.t[k][i];
-        }
-        rotate(inverse, offset, local_t);
+        for (std::size_t i = 0; i < kLanes; ++i)
+          store(node_local::local(node_at(up, i), node_at(w, i)), rig_q, rig_t, i);
+      } else {
+        std::copy_n(&w.q[0][0], 4 * kLanes, &rig_q[0][0]);
+        std::copy_n(&w.origin_mm[0][0], 3 * kLanes, &rig_t[0][0]);
       }
+      Lanes local_q[4], local_t[3];
+      for (int k = 0; k < 3; ++k) {
+        const double* q = rig_q[from_[k]];
+        const double* t = rig_t[from_[k]];
+        for (std::size_t i = 0; i < kLanes; ++i) {
+          local_q[k][i] = sign_[k] * q[i];
+          local_t[k][i] = kMmToM * (sign_[k] * t[i]);
+        }
+      }
+      std::copy_n(rig_q[3], kLanes, local_q[3]);
 
       // Hemisphere: each key in the previous key's (the run's first key as it comes).
       RunEnds& e = ends[s];
@@ -216,7 +211,7 @@ class RunConverter {
 
   const HandRig& rig_;
   const TakeStream& take_;
-  std::span<const Eigen::Vector3d> pivots_m_;
+  std::span<const Eigen::Vector3d> pivots_mm_;
   TakeKeys& keys_;
   int from_[3] = {0, 1, 2};
   double sign_[3] = {1, 1, 1};
@@ -235,11 +230,11 @@ bool within(const Vec& lo, const Vec& first, const Vec& hi) {
 std::string take_source(const TakeStream& take) { return "take '" + take.name + "'"; }
 
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, unsigned threads,
+                   std::span<const Eigen::Vector3d> pivots_mm, unsigned threads,
                    const std::function<void(std::size_t)>& progress) {
   const std::size_t segments = rig.segments.size();
   const std::size_t frames = take.frames;
-  assert(frames > 0 && pivots_m.size() == segments);
+  assert(frames > 0 && pivots_mm.size() == segments);
   TakeKeys keys;
   keys.frames = frames;
   keys.storage = std::make_unique_for_overwrite<float[]>(7 * segments * frames);
@@ -257,7 +252,7 @@ TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matr
     try {
       // The calling thread (run 0) reports for all.
       const std::function<void(std::size_t)>* report = r == 0 && progress ? &progress : nullptr;
-      RunConverter(rig, take, axes, pivots_m, keys)
+      RunConverter(rig, take, axes, pivots_mm, keys)
           .convert(bounds[r], bounds[r + 1], ends[r], done, report);
     } catch (...) {
       errors[r] = std::current_exception();

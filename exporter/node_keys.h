@@ -40,8 +40,8 @@ struct TakeKeys {
 /// "take '<name>'": how errors and warnings about a take name it.
 std::string take_source(const TakeStream& take);
 
-/// Node n's keys: W_k = C M_k C⁻¹ W_rest with W_rest = translate(pivot_n) and C = the rig → glTF
-/// axes (`axes`, a signed permutation, times 0.001), then local = parent W_k⁻¹ · W_k.
+/// Node n's keys: the node-local TRS of core/node_local.h (pivots_mm: the rig's pivots, in its
+/// axes), moved to glTF's as C L C⁻¹ with C = `axes` (a signed permutation) times 0.001.
 /// `threads` runs of frames are read and converted at once (the result does not depend on it).
 /// Throws InputError("take '<name>'", "frame <f>") for the first non-finite motion or rotation
 /// farther than kUnitRotationTolerance from unit length (motion_problem, core/motion.h), and
@@ -49,7 +49,7 @@ std::string take_source(const TakeStream& take);
 /// run's, by frame, when several fail).
 /// `progress` (may be empty) is called from the calling thread with the frames done so far.
 TakeKeys node_keys(const HandRig& rig, const TakeStream& take, const Eigen::Matrix3d& axes,
-                   std::span<const Eigen::Vector3d> pivots_m, unsigned threads,
+                   std::span<const Eigen::Vector3d> pivots_mm, unsigned threads,
                    const std::function<void(std::size_t)>& progress = {});
 
 }  // namespace glovebake::detail

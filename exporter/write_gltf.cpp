@@ -102,7 +102,10 @@ std::vector<TakeKeys> write_animations(tinygltf::Model& model, BufferWriter& wri
 // The rig → glTF axes and the node origins in metres: C · pivot_mm (write_gltf.h).
 RigPlacement placement_of(const HandRig& rig, GltfOptions::UpAxis rig_up,
                           std::span<const Eigen::Vector3d> pivots_mm) {
-  RigPlacement placement{rig, rig_to_y_up(rig_up), std::vector<Eigen::Vector3d>(pivots_mm.size())};
+  RigPlacement placement{rig,
+                         rig_to_y_up(rig_up),
+                         std::vector<Eigen::Vector3d>(pivots_mm.size()),
+                         {pivots_mm.begin(), pivots_mm.end()}};
   for (std::size_t s = 0; s < pivots_mm.size(); ++s) {
     assert(pivots_mm[s].allFinite());
     placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
@@ -223,7 +226,7 @@ std::vector<NodeTrs> gltf_node_pose(const HandRig& rig, std::span<const RigidMot
   const RigPlacement placement = placement_of(rig, rig_up, pivots_mm);
   const PoseTrack pose = one_frame_track(world);
   const detail::TakeKeys local =
-      detail::node_keys(rig, stream_of(pose), placement.axes, placement.pivots_m, 1);
+      detail::node_keys(rig, stream_of(pose), placement.axes, placement.pivots_mm, 1);
   std::vector<NodeTrs> nodes(rig.segments.size());
   for (std::size_t s = 0; s < nodes.size(); ++s) {
     nodes[s].translation_m = local.nodes[s].first_translation;

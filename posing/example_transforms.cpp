@@ -117,7 +117,7 @@ ExampleTransform example_transform(const HandRig& rig, int segment, const Postur
   // Step (b): p'_k,j = align(p_k,j); fit p' ≈ R p_0 + c over segment n's markers.
   gather(seg.markers, rig.reference_mm, from);
   gather(seg.markers, example.markers_mm, to);
-  for (Eigen::Vector3d& p : to) p = align.rotation * p + align.translation_mm;  // NaN stays NaN
+  for (Eigen::Vector3d& p : to) p = align.motion.apply(p);  // NaN stays NaN
   const std::string place = example_place + "segment " + seg.name;
   const RigidFit fit = register_points(from, to, {rig_name, example_name, place}, options);
 
@@ -132,8 +132,8 @@ ExampleTransform example_transform(const HandRig& rig, int segment, const Postur
   origin /= count;  // count >= 3: the parent registration above succeeded
 
   // R p0 + c = R (p0 − O) + t + O  ⇒  t = c + R O − O.
-  out.motion.rotation = canonical_sign(Eigen::Quaterniond(fit.rotation).normalized());
-  out.motion.translation_mm = fit.translation_mm + fit.rotation * origin - origin;
+  out.motion.rotation = canonical_sign(fit.motion.rotation);
+  out.motion.translation_mm = fit.motion.translation_mm + fit.motion.rotation * origin - origin;
   out.residual_mm = fit.rms_mm;
   return out;
 }

@@ -283,12 +283,9 @@ LocalMotion complete_coupled(const CoupledModel& model, double phi, std::span<co
     b += v[j] * model.axis_rot[std::size_t(j)];
     s += v[j] * model.coupled_slide_mm[std::size_t(j)];
   }
-  LocalMotion out;
-  out.rotation = model.outer ? exp_rotation(b) * model.q_centre * exp_rotation(a)
-                             : exp_rotation(a) * model.q_centre * exp_rotation(b);
-  out.rotation.normalize();
-  out.translation_mm = model.centre_mm - out.rotation.toRotationMatrix() * model.centre_mm + s;
-  return out;
+  const Eigen::Quaterniond q = model.outer ? exp_rotation(b) * model.q_centre * exp_rotation(a)
+                                           : exp_rotation(a) * model.q_centre * exp_rotation(b);
+  return RigidMotion::about(q.normalized(), s, model.centre_mm);
 }
 
 }  // namespace glovebake

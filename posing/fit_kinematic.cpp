@@ -43,11 +43,8 @@ void polynomial(const std::array<T, N>& c, double u, T& value, T& slope) {
 // The motion of rotation vector r (about q_mean) and slide s: a turn about the fitted centre.
 LocalMotion motion_at(const KinematicModel& model, const Eigen::Vector3d& r,
                       const Eigen::Vector3d& s) {
-  LocalMotion out;
-  out.rotation = exp_rotation(r) * model.q_mean;
-  out.rotation.normalize();
-  out.translation_mm = model.centre_mm - out.rotation.toRotationMatrix() * model.centre_mm + s;
-  return out;
+  const Eigen::Quaterniond q = exp_rotation(r) * model.q_mean;
+  return RigidMotion::about(q.normalized(), s, model.centre_mm);
 }
 
 }  // namespace

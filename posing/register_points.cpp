@@ -93,13 +93,14 @@ RigidFit register_points(std::span<const Eigen::Vector3d> from_mm,
   Eigen::Vector3d d(1.0, 1.0, (v * u.transpose()).determinant() < 0.0 ? -1.0 : 1.0);
 
   RigidFit fit;
-  fit.rotation = v * d.asDiagonal() * u.transpose();
-  fit.translation_mm = to_centroid - fit.rotation * from_centroid;
+  fit.motion.rotation = Eigen::Quaterniond(Eigen::Matrix3d(v * d.asDiagonal() * u.transpose()));
+  fit.motion.rotation.normalize();
+  fit.motion.translation_mm = to_centroid - fit.motion.rotation * from_centroid;
   fit.point_count = count;
   double sum_sq = 0.0;
   for (std::size_t i = 0; i < from_mm.size(); ++i) {
     if (!from_mm[i].allFinite() || !to_mm[i].allFinite()) continue;
-    sum_sq += (fit.rotation * from_mm[i] + fit.translation_mm - to_mm[i]).squaredNorm();
+    sum_sq += (fit.motion.apply(from_mm[i]) - to_mm[i]).squaredNorm();
   }
   fit.rms_mm = std::sqrt(sum_sq / count);
   return fit;

@@ -5,13 +5,14 @@
 #include <span>
 #include <string_view>
 
+#include "core/motion.h"
+
 namespace glovebake {
 
-/// x ↦ rotation · x + translation_mm mapping `from` onto `to` in the least-squares sense.
+/// The rigid motion mapping `from` onto `to` in the least-squares sense, and how well it does.
 struct RigidFit {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // proper: det = +1
-  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
-  double rms_mm = 0.0;  // sqrt(mean |rotation·from + translation − to|²) over the used pairs
+  RigidMotion motion;   // a proper rotation (never a reflection), unit
+  double rms_mm = 0.0;  // sqrt(mean |motion(from) − to|²) over the used pairs
   int point_count = 0;  // pairs used (both points present)
 };
 
@@ -35,7 +36,7 @@ struct RegisterLabels {
   std::string_view place;        // e.g. "segment index2"
 };
 
-/// Rigid motion with to ≈ R·from + t, pairs i where both from[i] and to[i] are finite (a
+/// Rigid motion with to ≈ motion(from), pairs i where both from[i] and to[i] are finite (a
 /// missing marker has NaN coordinates and is skipped). SVD of the 3×3 cross-covariance; the
 /// sign of det(V·Uᵀ) guards against returning a reflection (the best proper rotation is
 /// returned, with its larger residual, when `to` is a mirror image).

@@ -71,8 +71,7 @@ RootTrack track_root_markers(const HandRig& rig, const MarkerData& markers,
     if (present < 3) continue;
     try {
       const RigidFit fit = register_points(from, to, {rig.name, source, place}, options);
-      track.motions[f].rotation = Eigen::Quaterniond(fit.rotation).normalized();
-      track.motions[f].translation_mm = fit.translation_mm;
+      track.motions[f] = fit.motion;
       track.residual_mm[f] = fit.rms_mm;
       track.tracked[f] = 1;
       ++tracked;

@@ -464,8 +464,8 @@ ScanPlacement place_scan(const TriangleMesh& scan, std::span<const Eigen::Vector
                          std::to_string(int(std::lround(out.on_surface_mm))) +
                          " mm away at the median; were they picked on this scan?");
   const RigidFit fit = register_points(from, to, {source, rig.name, "the picked markers"});
-  out.rotation = fit.rotation;
-  out.translation_mm = fit.translation_mm;
+  out.rotation = fit.motion.rotation.toRotationMatrix();
+  out.translation_mm = fit.motion.translation_mm;
   out.rms_mm = fit.rms_mm;
   out.markers = fit.point_count;
   return out;

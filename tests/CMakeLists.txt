@@ -164,9 +164,10 @@ add_test(NAME Repository.StandsAlone COMMAND ${PROJECT_SOURCE_DIR}/scripts/check
 # The tree stays formatted (make format).
 add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 
-# core: atomic output files, output checks, interrupt clean-up
+# core: atomic output files, output checks, interrupt clean-up, node-local TRS
 glovebake_test(core_tests
-  SOURCES core/atomic_file_test.cpp core/input_file_test.cpp core/shell_words_test.cpp
+  SOURCES core/atomic_file_test.cpp core/input_file_test.cpp core/node_local_test.cpp
+          core/shell_words_test.cpp
   LIBS glovebake::core)
 
 # bake: the pipeline as a library

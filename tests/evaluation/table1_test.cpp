@@ -162,8 +162,7 @@ TEST(Table1, NoiseFreeExamplesAreReproducedByIdwAtTheirOwnGloveVectors) {
       }
       const RigidFit fit = register_points(from, to, {"reference", examples[k].name, "root"});
       RigidMotion root;
-      root.rotation = Eigen::Quaterniond(fit.rotation).normalized();
-      root.translation_mm = fit.translation_mm;
+      root = fit.motion;
       std::vector<RigidMotion> world(rig.segments.size());
       pose_frame(model, examples[k].phi, world, root);
 

@@ -18,6 +18,8 @@ using test::random_vector;
 
 const RegisterLabels kLabels{"pose_k", "rig", "segment index2"};
 
+Eigen::Matrix3d rotation_of(const RigidFit& fit) { return fit.motion.rotation.toRotationMatrix(); }
+
 double rms_of(const Eigen::Matrix3d& r, const Eigen::Vector3d& t,
               const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to) {
   double sum = 0.0;
@@ -37,11 +39,11 @@ TEST(RegisterPoints, RecoversRandomRigidMotions) {
       to.push_back(r * from.back() + t);
     }
     const RigidFit fit = register_points(from, to, kLabels);
-    EXPECT_LT((fit.rotation - r).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
-    EXPECT_LT((fit.translation_mm - t).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_LT((rotation_of(fit) - r).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_LT((fit.motion.translation_mm - t).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
     EXPECT_LT(fit.rms_mm, 1e-9);
     EXPECT_EQ(fit.point_count, n);
-    EXPECT_NEAR(fit.rotation.determinant(), 1.0, 1e-12);
+    EXPECT_NEAR(fit.motion.rotation.norm(), 1.0, 1e-15);
   }
 }
 
@@ -54,8 +56,8 @@ TEST(RegisterPoints, SaddleOffsetsGiveExactResidualAndIdentity) {
   std::vector<Eigen::Vector3d> to = from;
   for (int i = 0; i < 4; ++i) to[i].z() = (i % 2 ? -delta : delta);
   const RigidFit fit = register_points(from, to, kLabels);
-  EXPECT_LT((fit.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT(fit.translation_mm.norm(), 1e-12);
+  EXPECT_LT((rotation_of(fit) - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(fit.motion.translation_mm.norm(), 1e-12);
   EXPECT_NEAR(fit.rms_mm, delta, 1e-12);
 }
 
@@ -75,9 +77,9 @@ TEST(RegisterPoints, NoisyResidualMatchesNoiseLevel) {
   const RigidFit fit = register_points(from, to, kLabels);
   const double expected = 0.5 * std::sqrt((3.0 * n - 6.0) / n);
   EXPECT_NEAR(fit.rms_mm, expected, 0.03 * expected);
-  EXPECT_LT(Eigen::Quaterniond(fit.rotation).angularDistance(Eigen::Quaterniond(r)), 2e-3);
+  EXPECT_LT(fit.motion.rotation.angularDistance(Eigen::Quaterniond(r)), 2e-3);
   // The reported rms is the rms of the returned motion.
-  EXPECT_NEAR(fit.rms_mm, rms_of(fit.rotation, fit.translation_mm, from, to), 1e-12);
+  EXPECT_NEAR(fit.rms_mm, rms_of(rotation_of(fit), fit.motion.translation_mm, from, to), 1e-12);
 }
 
 TEST(RegisterPoints, PlanarMirrorImageIsAHalfTurn) {
@@ -88,7 +90,7 @@ TEST(RegisterPoints, PlanarMirrorImageIsAHalfTurn) {
   for (Eigen::Vector3d& p : to) p.x() = -p.x();
   const RigidFit fit = register_points(from, to, kLabels);
   const Eigen::Matrix3d half_turn = Eigen::Vector3d(-1, 1, -1).asDiagonal();
-  EXPECT_LT((fit.rotation - half_turn).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((rotation_of(fit) - half_turn).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT(fit.rms_mm, 1e-12);
 }
 
@@ -98,13 +100,12 @@ TEST(RegisterPoints, SolidMirrorImageGivesBestProperRotation) {
   std::vector<Eigen::Vector3d> to = from;
   for (Eigen::Vector3d& p : to) p.x() = -p.x();
   const RigidFit fit = register_points(from, to, kLabels);
-  EXPECT_NEAR(fit.rotation.determinant(), 1.0, 1e-12);
-  EXPECT_LT((fit.rotation * fit.rotation.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(fit.motion.rotation.norm(), 1.0, 1e-15);
   EXPECT_GT(fit.rms_mm, 1.0);  // a mirror image of a solid cannot be matched
   // Locally optimal: small rotations of the answer do not reduce the rms.
   std::mt19937 rng(5);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Matrix3d r = random_rotation(rng, 0.05).toRotationMatrix() * fit.rotation;
+    const Eigen::Matrix3d r = random_rotation(rng, 0.05).toRotationMatrix() * rotation_of(fit);
     Eigen::Vector3d c_from = Eigen::Vector3d::Zero(), c_to = Eigen::Vector3d::Zero();
     for (std::size_t j = 0; j < from.size(); ++j) {
       c_from += from[j] / from.size();
@@ -127,7 +128,7 @@ TEST(RegisterPoints, SkipsMissingMarkers) {
   from_missing[3] = Eigen::Vector3d::Constant(nan);
   const RigidFit fit = register_points(from_missing, to, kLabels);
   EXPECT_EQ(fit.point_count, 3);
-  EXPECT_LT((fit.rotation - r).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((rotation_of(fit) - r).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT(fit.rms_mm, 1e-12);
 
   std::vector<Eigen::Vector3d> to_missing = to;
