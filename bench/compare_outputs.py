@@ -12,8 +12,8 @@ model files name their meshes by absolute path):
                 accessor within 1e-9 of the base's (1e-6 mm in metres, 1e-9 in a rotation's
                 components) or 2 float ulps, every other byte identical.
   .trc / .obj   the same lines and words; numbers within 1e-6 (mm), as the issue allows, or
-                one unit of their last printed digit or 2 float ulps (a rounding flip of the
-                text, or of the float a mesh vertex is printed from).
+                one unit of their last printed digit (a rounding flip of the text); in an .obj
+                also 2 float ulps (a flip of the float a mesh vertex is printed from).
 Prints the largest difference seen; exit 0 within the bounds, 1 otherwise.
 """
 import json
@@ -140,7 +140,7 @@ def same_gltf(a, b, base_dir, current_dir, worst):
     return True
 
 
-def same_text(a, b, worst):
+def same_text(a, b, worst, printed_floats):
     lines_a = open(a).read().splitlines()
     lines_b = open(b).read().splitlines()
     if len(lines_a) != len(lines_b):
@@ -160,8 +160,10 @@ def same_text(a, b, worst):
                 return False
             worst.see(d, f"line {n}")
             # A mesh's text is printed from floats: a float's rounding flip is within 2 ulps.
-            room = max(1e-6, last_digit(x), last_digit(y), 2.0 * float_ulp(float(x)))
-            if not d <= room * (1.0 + 1e-9):
+            room = max(1e-6, last_digit(x), last_digit(y))
+            if printed_floats:
+                room = max(room, 2.0 * float_ulp(float(x)))
+            if not d <= room * (1.0 + 1e-6):  # the decimal text's own binary rounding
                 return False
     return True
 
@@ -178,7 +180,7 @@ def main():
         ok = same_gltf(a, b, base_dir, current_dir, worst)
         unit = "(absolute)"
     elif a.endswith((".trc", ".obj")):
-        ok = same_text(a, b, worst)
+        ok = same_text(a, b, worst, printed_floats=a.endswith(".obj"))
         unit = "mm"
     else:
         ok = open(a, "rb").read() == open(b, "rb").read()

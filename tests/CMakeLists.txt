@@ -163,6 +163,9 @@ target_compile_definitions(capture_tests PRIVATE GLOVEBAKE_CLI="$<TARGET_FILE:gl
 add_test(NAME Repository.StandsAlone COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-standalone.sh)
 # The tree stays formatted (make format).
 add_test(NAME Repository.Formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+# The refactoring guard's bounds (compare_baseline.sh --bound) pass rounding and fail the rest.
+add_test(NAME CompareOutputs.JudgesEveryKindWithinItsBounds
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/bench/compare_outputs_test.py)
 
 # core: atomic output files, output checks, interrupt clean-up, node-local TRS
 glovebake_test(core_tests
