@@ -50,6 +50,16 @@ else
   if [[ ! -d "$src" ]]; then
     git worktree add -q --detach "$src" "$rev"
   fi
+  # The viewer's build needs its npm packages (scripts/install-deps.sh puts them in the working
+  # tree): the same lock file shares them, another one installs its own.
+  if [[ -f "$src/viewer/package-lock.json" && ! -e "$src/viewer/node_modules" ]]; then
+    if cmp -s "$src/viewer/package-lock.json" "$root/viewer/package-lock.json" &&
+      [[ -d "$root/viewer/node_modules" ]]; then
+      ln -s "$root/viewer/node_modules" "$src/viewer/node_modules"
+    else
+      (cd "$src/viewer" && npm ci --no-audit --no-fund >/dev/null)
+    fi
+  fi
   echo "compare_baseline: baseline ${rev:0:10} in $src"
   build_one() {  # SOURCE BUILD_DIR TARGETS...
     local source=$1 dir=$2
