@@ -335,7 +335,7 @@ int write_meshes(tinygltf::Model& model, BufferWriter& writer, const RigPlacemen
                          "' is exported without a mesh");
       continue;
     }
-    const Eigen::Vector3d origin = skin ? Eigen::Vector3d::Zero() : placement.pivots_m[s];
+    const Eigen::Vector3d origin = skin ? Eigen::Vector3d::Zero() : placement.pivot_m(s);
     PrimitiveStreams streams = convert_mesh(rig, s, mesh, placement.axes, origin, warnings);
     if (skin) {
       streams.joints.assign(streams.positions.size(), {static_cast<std::uint16_t>(s), 0, 0, 0});

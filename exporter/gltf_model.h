@@ -20,8 +20,10 @@ inline constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
 struct RigPlacement {
   const HandRig& rig;
   Eigen::Matrix3d axes;                    // rig → glTF axes, a signed permutation
-  std::vector<Eigen::Vector3d> pivots_m;   // node origins, one per segment: C · pivot_mm, metres
-  std::vector<Eigen::Vector3d> pivots_mm;  // the same in the rig's axes and mm (node_keys)
+  std::vector<Eigen::Vector3d> pivots_mm;  // node origins, one per segment, in the rig's axes
+
+  /// Segment s's node origin in the file: C · pivot_mm, metres.
+  Eigen::Vector3d pivot_m(std::size_t s) const { return kMmToM * (axes * pivots_mm[s]); }
 };
 
 /// A rotation at rest: q is ±identity within kConstantTolerance (node_keys.h).

@@ -14,9 +14,9 @@ void write_nodes(tinygltf::Model& model, const RigPlacement& placement) {
     tinygltf::Node& node = model.nodes[s];
     node.name = rig.segments[s].name;
     const int parent = rig.segments[s].parent;
-    Eigen::Vector3d local = placement.pivots_m[s];
+    Eigen::Vector3d local = placement.pivot_m(s);
     if (parent >= 0) {
-      local -= placement.pivots_m[static_cast<std::size_t>(parent)];
+      local -= placement.pivot_m(static_cast<std::size_t>(parent));
       model.nodes[static_cast<std::size_t>(parent)].children.push_back(static_cast<int>(s));
     }
     node.translation = {local[0], local[1], local[2]};
@@ -103,7 +103,7 @@ void write_skin(tinygltf::Model& model, BufferWriter& writer, const RigPlacement
   for (std::size_t s = 0; s < segments; ++s) {
     gltf_skin.joints.push_back(static_cast<int>(s));
     Eigen::Matrix4f m = Eigen::Matrix4f::Identity();  // inverse of translate(pivot)
-    m.topRightCorner<3, 1>() = (-placement.pivots_m[s]).cast<float>();
+    m.topRightCorner<3, 1>() = (-placement.pivot_m(s)).cast<float>();
     std::memcpy(inverse_bind.data() + 16 * s, m.data(), 16 * sizeof(float));  // column-major
   }
   gltf_skin.skeleton = 0;

@@ -99,18 +99,12 @@ std::vector<TakeKeys> write_animations(tinygltf::Model& model, BufferWriter& wri
   return take_keys;
 }
 
-// The rig → glTF axes and the node origins in metres: C · pivot_mm (write_gltf.h).
+// The rig → glTF axes and the node origins (write_gltf.h).
 RigPlacement placement_of(const HandRig& rig, GltfOptions::UpAxis rig_up,
                           std::span<const Eigen::Vector3d> pivots_mm) {
-  RigPlacement placement{rig,
-                         rig_to_y_up(rig_up),
-                         std::vector<Eigen::Vector3d>(pivots_mm.size()),
-                         {pivots_mm.begin(), pivots_mm.end()}};
-  for (std::size_t s = 0; s < pivots_mm.size(); ++s) {
-    assert(pivots_mm[s].allFinite());
-    placement.pivots_m[s] = kMmToM * (placement.axes * pivots_mm[s]);
-  }
-  return placement;
+  assert(std::all_of(pivots_mm.begin(), pivots_mm.end(),
+                     [](const Eigen::Vector3d& p) { return p.allFinite(); }));
+  return {rig, rig_to_y_up(rig_up), {pivots_mm.begin(), pivots_mm.end()}};
 }
 
 // A static pose as a take of one frame, named "pose" (how errors about it name it).
