@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "core/motion.h"
@@ -157,6 +158,8 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
     }
   }
 
+  // Posed markers per method over the postures, posture-major (for the recording's noise).
+  std::array<std::vector<Eigen::Vector3d>, kFamilyMethods.size()> posed;
   for (std::size_t method = 0; method < kFamilyMethods.size(); ++method) {
     CalibrateOptions calibration;
     calibration.method = method == 0 ? CompletionMethod::linear : CompletionMethod::automatic;
@@ -203,9 +206,9 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
         for (int s : chains[n]) chain_outside = chain_outside || outside[p][std::size_t(s)];
         double segment_sum = 0.0;
         for (int m : rig.segments[n].markers) {
-          const double e =
-              (world[n].apply(rig.reference_mm[std::size_t(m)]) - dense[p].truth_mm[std::size_t(m)])
-                  .norm();
+          const Eigen::Vector3d at = world[n].apply(rig.reference_mm[std::size_t(m)]);
+          posed[method].push_back(at);
+          const double e = (at - dense[p].truth_mm[std::size_t(m)]).norm();
           segment_sum += e;
           all.push_back(e);
           (chain_outside ? out_of_range : in_range).push_back(e);
@@ -227,6 +230,28 @@ FamilyHand evaluate_hand(const SampleOptions& options, int dense_count, int floo
     result.out_of_range = summarise(out_of_range);
     if (method == 2) spread_against_truth(model, dense, segment_error_mm, out);
   }
+
+  // What the recording's errors move: each method fitted to the 16 grasps as recorded and as
+  // recorded perfectly, the mean distance between the two posed markers (the paper's line
+  // refitted here; the default's perfect fit is the reference above).
+  CalibrateOptions line;
+  line.method = CompletionMethod::linear;
+  const HandModel line_clean = calibrate(rig, clean, line);
+  std::vector<RigidMotion> world(rig.segments.size());
+  std::size_t i = 0;
+  for (const DensePosture& p : dense) {
+    pose_frame(line_clean.completion, p.phi, world);
+    for (std::size_t n = 0; n < rig.segments.size(); ++n) {
+      for (int m : rig.segments[n].markers) {
+        const Eigen::Vector3d at = world[n].apply(rig.reference_mm[std::size_t(m)]);
+        out.linear_noise_mm += (posed[0][i] - at).norm();
+        out.default_noise_mm += (posed[2][i] - posed[3][i]).norm();
+        ++i;
+      }
+    }
+  }
+  out.linear_noise_mm /= double(i);
+  out.default_noise_mm /= double(i);
   return out;
 }
 
@@ -413,6 +438,70 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families,
       << fixed(worst_max) << " (" << worst_max_at << "). " << all_meeting << " of " << all_hands
       << " hands meet the goal (mean and max ≤ 0.5 x `linear`).\n\n";
 
+  // What keeps each hand that misses the goal from it: the first limit that applies, judged by
+  // the two references (the same models on perfect recordings of the 16 grasps, on 60 exact
+  // examples).
+  {
+    const auto misses = [](const FamilyHand& h, std::size_t m) {
+      return ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5 ||
+             ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
+    };
+    enum Limit { kGlove, kExamples, kNegative, kRecording, kLimits };
+    std::array<std::size_t, kLimits> count{}, mean_only{}, max_only{};
+    std::size_t missing = 0, noise_over_half = 0;
+    double recording_line_noise = 0, recording_default_noise = 0, recording_noise_ratio = 0;
+    for (const FamilyResult& f : families) {
+      for (const FamilyHand& h : f.hands) {
+        if (!misses(h, 2)) continue;
+        ++missing;
+        const Limit limit = misses(h, 4)                   ? kGlove
+                            : misses(h, 3)                 ? kExamples
+                            : h.methods[2].max_on_negative ? kNegative
+                                                           : kRecording;
+        ++count[limit];
+        if (limit == kRecording) {
+          const double noise_ratio = h.default_noise_mm / h.methods[0].all.mean_mm;
+          recording_line_noise += h.linear_noise_mm;
+          recording_default_noise += h.default_noise_mm;
+          recording_noise_ratio += noise_ratio;
+          noise_over_half += noise_ratio > 0.5;
+        }
+        const bool mean_miss =
+            ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5;
+        const bool max_miss =
+            ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
+        mean_only[limit] += mean_miss && !max_miss;
+        max_only[limit] += max_miss && !mean_miss;
+      }
+    }
+    static constexpr std::array<std::string_view, kLimits> kLimitNames = {
+        "the glove: the default misses it even on exact examples (the floor)",
+        "16 examples: it meets it on exact examples, not on the 16 perfectly recorded grasps",
+        "a negative example not found: its largest error on a digit whose negative it used",
+        "the recording: it meets it on the 16 perfectly recorded grasps (re-grasp error, marker "
+        "noise, negatives)"};
+    out << "### What keeps a hand from the goal\n\n"
+        << "Each of the " << missing << " hands that miss the goal, by the first of these that "
+        << "holds (the references of the method table below: the default on the same 16 grasps "
+           "recorded perfectly, and on "
+        << options.floor_examples << " exact examples).\n\n"
+        << "| limit | hands | only the mean misses | only the max misses |\n|---|---:|---:|---:|\n";
+    for (std::size_t l = 0; l < kLimits; ++l) {
+      out << "| " << kLimitNames[l] << " | " << count[l] << " | " << mean_only[l] << " | "
+          << max_only[l] << " |\n";
+    }
+    if (const double n = double(count[kRecording]); n > 0) {
+      out << "\nOn the " << count[kRecording]
+          << " hands the recording limits, its errors alone (the default fitted to the grasps as "
+             "recorded and as recorded perfectly) move the default's markers by "
+          << fixed(recording_default_noise / n, 1) << " mm on average, the paper's line's by "
+          << fixed(recording_line_noise / n, 1) << " mm: " << fixed(recording_noise_ratio / n)
+          << " x the line's own mean error, more than 0.5 x on " << noise_over_half
+          << " of them. The more a model can follow, the more of the re-grasp error it follows.\n";
+    }
+    out << "\n";
+  }
+
   // Method comparison: linear / auto / default, means over all hands.
   out << "### Per method, over all hands\n\n"
       << "| method | mean ratio (mean / worst) | max ratio (mean / worst) | in-range mean mm | "
@@ -514,8 +603,9 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families,
   worst.resize(std::min<std::size_t>(worst.size(), 8));
   out << "### The hands furthest from the goal\n\n"
       << "| seed | joints, sensors | hand | size | re-grasp ° | negatives (found pairs) | "
-         "hysteresis | range used | mean ratio | max ratio | default max at |\n"
-      << "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+         "hysteresis | range used | mean ratio | max ratio | perfectly recorded: mean / max | "
+         "floor: mean / max | default max at |\n"
+      << "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const Worst& w : worst) {
     const FamilyHand& h = w.family->hands[w.hand];
     const HandDesign& d = h.sample.design;
@@ -527,6 +617,10 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families,
         << fixed(100.0 * (d.range_use_min + d.range_use_max) / 2.0, 0) << " % | "
         << fixed(ratio(def.all, h.methods[0].all, &ErrorSummary::mean_mm)) << " | "
         << fixed(ratio(def.all, h.methods[0].all, &ErrorSummary::max_mm)) << " | "
+        << fixed(ratio(h.methods[3].all, h.methods[0].all, &ErrorSummary::mean_mm)) << " / "
+        << fixed(ratio(h.methods[3].all, h.methods[0].all, &ErrorSummary::max_mm)) << " | "
+        << fixed(ratio(h.methods[4].all, h.methods[0].all, &ErrorSummary::mean_mm)) << " / "
+        << fixed(ratio(h.methods[4].all, h.methods[0].all, &ErrorSummary::max_mm)) << " | "
         << def.max_segment << (def.max_out_of_range ? ", out of range" : ", in range")
         << (def.max_on_negative ? ", used negative" : "") << " |\n";
   }

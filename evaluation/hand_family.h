@@ -64,6 +64,11 @@ struct FamilyHand {
   // most spread over that of the quarter with the least.
   double spread_rank_correlation = 0.0;
   double spread_quartile_ratio = 0.0;
+  // What the recording's errors (re-grasp, negatives, marker noise) move the pose by: the mean
+  // over marker samples of the distance between the method fitted to the 16 grasps as recorded
+  // and fitted to them recorded perfectly; the paper's line and the default.
+  double linear_noise_mm = 0.0;
+  double default_noise_mm = 0.0;
 };
 
 struct FamilyResult {

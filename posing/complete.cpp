@@ -362,7 +362,12 @@ SegmentModel build_segment_model(const SegmentExamples& table, int parent, Compl
     best = select_candidate(table, completion_candidates(method), probes);
     if (method == CompletionMethod::automatic && std::isfinite(best.loo_error_mm)) {
       const SelectedCandidate coupled = select_coupled(table, probes);
-      if (coupled.loo_error_mm < (1.0 - kCoupledMargin) * best.loo_error_mm) best = coupled;
+      // No margin (see kCoupledMargin); and a segment on the root (the wrist) with one coupled
+      // sensor named for it (wrist_abd on the standard glove) always takes it: both of the
+      // wrist's DOFs are measured, and every other segment inherits its error.
+      const bool wrist =
+          parent == 0 && table.coupled_sensors.size() == 1 && std::isfinite(coupled.loo_error_mm);
+      if (wrist || coupled.loo_error_mm < best.loo_error_mm) best = coupled;
     }
   }
   SegmentModel model = build_candidate_model(table, parent, best.candidate, extrapolation);

@@ -73,10 +73,14 @@ inline constexpr int kMinCoupledExamples = 6;
 SelectedCandidate select_coupled(const SegmentExamples& table,
                                  std::span<const Eigen::Vector3d> probe_mm);
 
-/// automatic takes the coupled candidate only if its leave-one-out error is below
-/// (1 − kCoupledMargin) × the best single-sensor candidate's (and select_coupled adds a second
-/// sensor only on the same terms): the coupled choice is made over more candidates, so its
-/// leave-one-out error is the more optimistic one.
+/// select_coupled adds a second coupled sensor only if it lowers the leave-one-out error below
+/// (1 − kCoupledMargin) × the first's: that choice is made over more candidates, so its error is
+/// the more optimistic one. automatic takes the coupled candidate whenever its error is below
+/// the best single-sensor candidate's, with no margin, and always on a segment whose parent is
+/// the root (the wrist) when it has one coupled sensor (wrist_abd on the standard glove): in the
+/// grasps a joint's abduction co-varies with its flexion, so
+/// leave-one-out undervalues the abduction sensor that a take, where the two move apart, needs
+/// (docs/method.md, "Hands we did not design").
 inline constexpr double kCoupledMargin = 0.1;
 
 }  // namespace glovebake

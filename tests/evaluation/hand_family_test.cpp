@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include "evaluation/dense_error.h"
+#include "posing/calibrate.h"
+#include "posing/select_completion.h"
 
 namespace glovebake {
 namespace {
@@ -109,6 +114,65 @@ TEST(HandFamily, MarkdownNamesEveryFamilyAndTheWorstCase) {
   EXPECT_NE(text.find("| linear | 1.00 / 1.00 | 1.00 / 1.00 |"), std::string::npos);
   EXPECT_EQ(text.find("nan"), std::string::npos);
   EXPECT_EQ(text, format_families_markdown(families, options, 0.46, 0.47));
+}
+
+// Every hand that misses the goal is counted once under one limit.
+TEST(HandFamily, EachHandThatMissesTheGoalIsGivenOneLimit) {
+  const FamilyOptions options{2, 12, 8, 2};
+  const std::vector<FamilyResult> families = compute_families(options);
+  std::size_t missing = 0;
+  for (const FamilyResult& f : families) {
+    for (const FamilyHand& h : f.hands) {
+      const double mean = h.methods[2].all.mean_mm / h.methods[0].all.mean_mm;
+      const double max = h.methods[2].all.max_mm / h.methods[0].all.max_mm;
+      missing += mean > 0.5 || max > 0.5;
+    }
+  }
+  ASSERT_GT(missing, 0u);  // 12 postures, 8 exact examples: some hand misses
+  const std::string text = format_families_markdown(families, options, 0.46, 0.47);
+  EXPECT_NE(text.find("Each of the " + std::to_string(missing) + " hands that miss the goal"),
+            std::string::npos);
+  const std::size_t table = text.find("| limit | hands |");
+  ASSERT_NE(table, std::string::npos);
+  std::istringstream rows(text.substr(table));
+  std::string line;
+  std::getline(rows, line);  // header
+  std::getline(rows, line);  // rule
+  std::size_t sum = 0;
+  for (int row = 0; row < 4 && std::getline(rows, line); ++row) {
+    const std::size_t bar = line.find(" | ", 2);
+    ASSERT_NE(bar, std::string::npos) << line;
+    sum += std::stoul(line.substr(bar + 3));
+  }
+  EXPECT_EQ(sum, missing);
+}
+
+// Two hands whose abduction the grasps hid: with a margin against the coupled models, `auto`
+// posed the palm (seed 7011) and the fingers' MCPs (seed 1001) from flexion alone, at 0.90 and
+// 0.82 of the paper's line (docs/fidelity.md before the change); the wrist's and the digits'
+// abduction sensors bring both to about half.
+TEST(HandFamily, AutoTakesTheAbductionSensorsThatTakesNeed) {
+  const std::vector<HandFamily> families = hand_families();
+  for (const auto& [family, hand] : {std::pair{6, 11}, std::pair{0, 1}}) {
+    const SampleOptions options = draw_family_hand(families[family], std::size_t(family), hand);
+    SCOPED_TRACE("seed " + std::to_string(options.seed));
+    const SampleHand sample(options);
+    std::vector<PostureExample> examples;
+    for (const SampleExample& e : sample.examples()) examples.push_back(e.example);
+    const std::vector<DensePosture> dense =
+        dense_postures(sample, 150, options.seed, 302, PostureDraw::free);
+    CalibrateOptions paper;
+    paper.method = CompletionMethod::linear;
+    const HandModel line = calibrate(sample.rig(), examples, paper);
+    CalibrateOptions defaults;
+    defaults.reject = RejectMode::automatic;
+    const HandModel model = calibrate(sample.rig(), examples, defaults);
+    EXPECT_EQ(candidate_of(model.completion.segments[1]).method, CompletionMethod::coupled)
+        << sample.rig().segments[1].name;
+    const double ratio = dense_error(sample.rig(), model.completion, dense).all.mean_mm /
+                         dense_error(sample.rig(), line.completion, dense).all.mean_mm;
+    EXPECT_LT(ratio, 0.6);
+  }
 }
 
 }  // namespace
