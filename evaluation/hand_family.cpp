@@ -283,6 +283,70 @@ double ratio(const ErrorSummary& a, const ErrorSummary& b, double ErrorSummary::
   return a.*field / b.*field;
 }
 
+// The "What keeps a hand from the goal" section: for each hand that misses the goal the first
+// limit that holds, judged by the two references (the default on perfect recordings of the 16
+// grasps, and on the floor's exact examples).
+void write_goal_limits(std::ostringstream& out, const std::vector<FamilyResult>& families,
+                       const FamilyOptions& options) {
+  const auto misses = [](const FamilyHand& h, std::size_t m) {
+    return ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5 ||
+           ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
+  };
+  enum Limit { kGlove, kExamples, kNegative, kRecording, kLimits };
+  std::array<std::size_t, kLimits> count{}, mean_only{}, max_only{};
+  std::size_t missing = 0, noise_over_half = 0;
+  double recording_line_noise = 0, recording_default_noise = 0, recording_noise_ratio = 0;
+  for (const FamilyResult& f : families) {
+    for (const FamilyHand& h : f.hands) {
+      if (!misses(h, 2)) continue;
+      ++missing;
+      const Limit limit = misses(h, 4)                   ? kGlove
+                          : misses(h, 3)                 ? kExamples
+                          : h.methods[2].max_on_negative ? kNegative
+                                                         : kRecording;
+      ++count[limit];
+      if (limit == kRecording) {
+        const double noise_ratio = h.default_noise_mm / h.methods[0].all.mean_mm;
+        recording_line_noise += h.linear_noise_mm;
+        recording_default_noise += h.default_noise_mm;
+        recording_noise_ratio += noise_ratio;
+        noise_over_half += noise_ratio > 0.5;
+      }
+      const bool mean_miss =
+          ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5;
+      const bool max_miss = ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
+      mean_only[limit] += mean_miss && !max_miss;
+      max_only[limit] += max_miss && !mean_miss;
+    }
+  }
+  static constexpr std::array<std::string_view, kLimits> kLimitNames = {
+      "the glove: the default misses it even on exact examples (the floor)",
+      "16 examples: it meets it on exact examples, not on the 16 perfectly recorded grasps",
+      "a negative example not found: its largest error on a digit whose negative it used",
+      "the recording: it meets it on the 16 perfectly recorded grasps (re-grasp error, marker "
+      "noise, negatives)"};
+  out << "### What keeps a hand from the goal\n\n"
+      << "Each of the " << missing << " hands that miss the goal, by the first of these that "
+      << "holds (the references of the method table below: the default on the same 16 grasps "
+         "recorded perfectly, and on "
+      << options.floor_examples << " exact examples).\n\n"
+      << "| limit | hands | only the mean misses | only the max misses |\n|---|---:|---:|---:|\n";
+  for (std::size_t l = 0; l < kLimits; ++l) {
+    out << "| " << kLimitNames[l] << " | " << count[l] << " | " << mean_only[l] << " | "
+        << max_only[l] << " |\n";
+  }
+  if (const double n = double(count[kRecording]); n > 0) {
+    out << "\nOn the " << count[kRecording]
+        << " hands the recording limits, its errors alone (the default fitted to the grasps as "
+           "recorded and as recorded perfectly) move the default's markers by "
+        << fixed(recording_default_noise / n, 1) << " mm on average, the paper's line's by "
+        << fixed(recording_line_noise / n, 1) << " mm: " << fixed(recording_noise_ratio / n)
+        << " x the line's own mean error, more than 0.5 x on " << noise_over_half
+        << " of them. The more a model can follow, the more of the re-grasp error it follows.\n";
+  }
+  out << "\n";
+}
+
 }  // namespace
 
 std::vector<HandFamily> hand_families() {
@@ -438,69 +502,7 @@ std::string format_families_markdown(const std::vector<FamilyResult>& families,
       << fixed(worst_max) << " (" << worst_max_at << "). " << all_meeting << " of " << all_hands
       << " hands meet the goal (mean and max ≤ 0.5 x `linear`).\n\n";
 
-  // What keeps each hand that misses the goal from it: the first limit that applies, judged by
-  // the two references (the same models on perfect recordings of the 16 grasps, on 60 exact
-  // examples).
-  {
-    const auto misses = [](const FamilyHand& h, std::size_t m) {
-      return ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5 ||
-             ratio(h.methods[m].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
-    };
-    enum Limit { kGlove, kExamples, kNegative, kRecording, kLimits };
-    std::array<std::size_t, kLimits> count{}, mean_only{}, max_only{};
-    std::size_t missing = 0, noise_over_half = 0;
-    double recording_line_noise = 0, recording_default_noise = 0, recording_noise_ratio = 0;
-    for (const FamilyResult& f : families) {
-      for (const FamilyHand& h : f.hands) {
-        if (!misses(h, 2)) continue;
-        ++missing;
-        const Limit limit = misses(h, 4)                   ? kGlove
-                            : misses(h, 3)                 ? kExamples
-                            : h.methods[2].max_on_negative ? kNegative
-                                                           : kRecording;
-        ++count[limit];
-        if (limit == kRecording) {
-          const double noise_ratio = h.default_noise_mm / h.methods[0].all.mean_mm;
-          recording_line_noise += h.linear_noise_mm;
-          recording_default_noise += h.default_noise_mm;
-          recording_noise_ratio += noise_ratio;
-          noise_over_half += noise_ratio > 0.5;
-        }
-        const bool mean_miss =
-            ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5;
-        const bool max_miss =
-            ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
-        mean_only[limit] += mean_miss && !max_miss;
-        max_only[limit] += max_miss && !mean_miss;
-      }
-    }
-    static constexpr std::array<std::string_view, kLimits> kLimitNames = {
-        "the glove: the default misses it even on exact examples (the floor)",
-        "16 examples: it meets it on exact examples, not on the 16 perfectly recorded grasps",
-        "a negative example not found: its largest error on a digit whose negative it used",
-        "the recording: it meets it on the 16 perfectly recorded grasps (re-grasp error, marker "
-        "noise, negatives)"};
-    out << "### What keeps a hand from the goal\n\n"
-        << "Each of the " << missing << " hands that miss the goal, by the first of these that "
-        << "holds (the references of the method table below: the default on the same 16 grasps "
-           "recorded perfectly, and on "
-        << options.floor_examples << " exact examples).\n\n"
-        << "| limit | hands | only the mean misses | only the max misses |\n|---|---:|---:|---:|\n";
-    for (std::size_t l = 0; l < kLimits; ++l) {
-      out << "| " << kLimitNames[l] << " | " << count[l] << " | " << mean_only[l] << " | "
-          << max_only[l] << " |\n";
-    }
-    if (const double n = double(count[kRecording]); n > 0) {
-      out << "\nOn the " << count[kRecording]
-          << " hands the recording limits, its errors alone (the default fitted to the grasps as "
-             "recorded and as recorded perfectly) move the default's markers by "
-          << fixed(recording_default_noise / n, 1) << " mm on average, the paper's line's by "
-          << fixed(recording_line_noise / n, 1) << " mm: " << fixed(recording_noise_ratio / n)
-          << " x the line's own mean error, more than 0.5 x on " << noise_over_half
-          << " of them. The more a model can follow, the more of the re-grasp error it follows.\n";
-    }
-    out << "\n";
-  }
+  write_goal_limits(out, families, options);
 
   // Method comparison: linear / auto / default, means over all hands.
   out << "### Per method, over all hands\n\n"
