@@ -298,7 +298,10 @@ void write_goal_limits(std::ostringstream& out, const std::vector<FamilyResult>&
   double recording_line_noise = 0, recording_default_noise = 0, recording_noise_ratio = 0;
   for (const FamilyResult& f : families) {
     for (const FamilyHand& h : f.hands) {
-      if (!misses(h, 2)) continue;
+      const bool mean_miss =
+          ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5;
+      const bool max_miss = ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
+      if (!mean_miss && !max_miss) continue;
       ++missing;
       const Limit limit = misses(h, 4)                   ? kGlove
                           : misses(h, 3)                 ? kExamples
@@ -312,9 +315,6 @@ void write_goal_limits(std::ostringstream& out, const std::vector<FamilyResult>&
         recording_noise_ratio += noise_ratio;
         noise_over_half += noise_ratio > 0.5;
       }
-      const bool mean_miss =
-          ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::mean_mm) > 0.5;
-      const bool max_miss = ratio(h.methods[2].all, h.methods[0].all, &ErrorSummary::max_mm) > 0.5;
       mean_only[limit] += mean_miss && !max_miss;
       max_only[limit] += max_miss && !mean_miss;
     }
